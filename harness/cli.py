@@ -1,0 +1,91 @@
+"""`lutao`: a thin argparse layer over the library; every failure is one message and an exit code."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from . import REPO_ROOT
+from .errors import LutaoError
+
+
+def cmd_build(a: argparse.Namespace) -> int:
+    from .toolchain.build import build
+    t0 = time.perf_counter()
+    src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
+    if not (src / "variants.toml").is_file():
+        raise LutaoError(f"{src / 'variants.toml'} not found: --src must be a folder like hlsl_src/")
+    res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
+                src_dir=src)
+    dt = time.perf_counter() - t0
+    print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
+          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; each validated")
+    return 0
+
+
+def cmd_doctor(a: argparse.Namespace) -> int:
+    from .doctor import check, report
+    text, ok = report(check())
+    print(text)
+    return 0 if ok else 3
+
+
+def cmd_bake(a: argparse.Namespace) -> int:
+    from .bake_cmd import bake
+    path = bake(a.output, a.encoding, a.format, a.seed, a.samples, a.noise_size)
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_run(a: argparse.Namespace) -> int:
+    from .run import run
+    return run(Path(a.out))
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="lutao", description=__doc__)
+    sub = p.add_subparsers(dest="cmd", required=True)
+
+    b = sub.add_parser("build", help="generate and validate GLSL ES 1.00/3.00 and WGSL from hlsl_src/")
+    b.add_argument("--target", action="append", help="es100, es300, es300-naga, wgsl (repeatable)")
+    b.add_argument("--variant", action="append", help="variant name or shader.variant (repeatable)")
+    b.add_argument("--out", help="output root (default: the repository; writes glsl_es/ and wgsl/ under it)")
+    b.add_argument("--src", help="canonical sources (default: hlsl_src/)")
+    b.add_argument("--no-cache", action="store_true", help="ignore the content-hash cache")
+    b.add_argument("--jobs", type=int, help="parallel builds (default: CPU count)")
+    b.set_defaults(fn=cmd_build)
+
+    d = sub.add_parser("doctor", help="check every external tool and runtime")
+    d.set_defaults(fn=cmd_doctor)
+
+    k = sub.add_parser("bake", help="bake the reflection LUT to an image file")
+    k.add_argument("-o", "--output", help="file (default: out/lut_<encoding>_<format>.<ext>)")
+    k.add_argument("--encoding", default="paper")
+    k.add_argument("--format", default="rgba8")
+    k.add_argument("--seed", type=int, default=0, help="noise seed")
+    k.add_argument("--samples", type=int, default=16, help="kernel size (16: the paper's kernel)")
+    k.add_argument("--noise-size", type=int, default=16)
+    k.set_defaults(fn=cmd_bake)
+
+    r = sub.add_parser("run", help="the main job: build, bake, quick matrix, report")
+    r.add_argument("--out", default=str(REPO_ROOT / "out"))
+    r.set_defaults(fn=cmd_run)
+
+    a = p.parse_args(argv)
+    try:
+        return a.fn(a)
+    except LutaoError as e:
+        print(f"lutao {a.cmd}: {e}", file=sys.stderr)
+        return e.exit_code
+    except ValueError as e:
+        print(f"lutao {a.cmd}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"lutao {a.cmd}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

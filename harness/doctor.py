@@ -1,0 +1,73 @@
+"""`lutao doctor`: each external tool and runtime, its version, or the command that installs it."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from . import tools
+from .errors import LutaoError
+from .toolchain import validate
+
+
+@dataclass
+class Finding:
+    name: str
+    ok: bool
+    detail: str      # version or renderer string when ok, install command otherwise
+    required: bool = True
+
+
+def _split_sampler_pass() -> Finding:
+    path = tools.find("spirv-opt")
+    if not path:
+        return Finding("spirv-opt --split-combined-image-sampler", False, tools.TOOLS["spirv-opt"].install)
+    import subprocess
+    res = subprocess.run([path, "--help"], capture_output=True, text=True)
+    ok = "--split-combined-image-sampler" in res.stdout
+    return Finding("spirv-opt --split-combined-image-sampler", ok,
+                   tools.version("spirv-opt") if ok else "needs SPIRV-Tools 2025.x: " + tools.TOOLS["spirv-opt"].install)
+
+
+def egl_renderer() -> str:
+    from .runners.gl import renderer_string
+    return renderer_string()
+
+
+def vulkan_adapter() -> str:
+    from .runners.wgpu_runner import adapter_string
+    return adapter_string()
+
+
+def check() -> list[Finding]:
+    out = []
+    for name in ("glslangValidator", "spirv-cross", "naga", "spirv-as", "spirv-dis", "spirv-val"):
+        path = tools.find(name)
+        out.append(Finding(name, path is not None,
+                           tools.version(name) if path else tools.TOOLS[name].install))
+    out.insert(1, _split_sampler_pass())
+    tint = validate.tint_path()
+    out.append(Finding("tint (second WGSL validator)", tint is not None,
+                       tint or "optional: not on PyPI/apt; WGSL is then validated by naga only", required=False))
+    for name, fn, hint in (("EGL (moderngl)", egl_renderer, "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"),
+                           ("Vulkan adapter (wgpu)", vulkan_adapter, "apt-get install mesa-vulkan-drivers libvulkan1")):
+        try:
+            out.append(Finding(name, True, fn()))
+        except LutaoError as e:
+            out.append(Finding(name, False, f"{e} -- {hint}"))
+    return out
+
+
+def report(findings: list[Finding]) -> tuple[str, bool]:
+    width = max(len(f.name) for f in findings)
+    lines = []
+    for f in findings:
+        mark = "ok  " if f.ok else ("MISS" if f.required else "skip")
+        lines.append(f"{mark} {f.name:<{width}}  {f.detail}")
+    ok = all(f.ok or not f.required for f in findings)
+    if not ok:
+        lines.append("\nInstall what is missing with the commands above, or run `bash scripts/setup.sh`.")
+    return "\n".join(lines), ok
+
+
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")

@@ -1,0 +1,57 @@
+"""What a runner takes: textures in their storage form, uniform values, a resolution."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..toolchain.reflection import StageReflection
+
+# Two triangles covering the viewport; corners are what fullscreen.hlsl reads as POSITION.
+QUAD = np.array([-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1], dtype=np.float32)
+
+
+@dataclass
+class TextureInput:
+    data: np.ndarray          # (H, W, C) row 0 = bottom; uint8 for UNORM, float16/float32 for float
+    srgb: bool = False
+    filter: str = "nearest"   # nearest | linear
+    mips: bool = False
+    wrap: str = "clamp"       # clamp | repeat
+    premultiplied: bool = False
+
+
+@dataclass
+class DrawInputs:
+    width: int
+    height: int
+    textures: dict[str, TextureInput]
+    uniforms: dict[str, float | tuple[float, ...]] = field(default_factory=dict)
+
+
+@dataclass
+class Program:
+    target: str
+    vert: StageReflection
+    frag: StageReflection
+    vert_src: str
+    frag_src: str
+
+
+def load_program(target: str, frag_file: Path, vert_file: Path, frag: StageReflection,
+                 vert: StageReflection) -> Program:
+    return Program(target, vert, frag, vert_file.read_text(), frag_file.read_text())
+
+
+def uniform_block(refl: StageReflection, values: dict[str, float | tuple[float, ...]]) -> bytes:
+    """The uniform block's bytes at the offsets the reflection gives (std140 / WGSL uniform layout)."""
+    size = refl.uniform_block_size or 0
+    buf = np.zeros(max(size, 16) // 4, dtype=np.float32)
+    for u in refl.uniforms:
+        if u.member not in values:
+            continue
+        v = np.atleast_1d(np.asarray(values[u.member], dtype=np.float32))
+        buf[u.offset // 4: u.offset // 4 + len(v)] = v
+    return buf.tobytes()

@@ -1,0 +1,113 @@
+"""moderngl over EGL (Mesa llvmpipe here, any EGL GPU elsewhere), offscreen."""
+
+from __future__ import annotations
+
+import functools
+import os
+
+import numpy as np
+
+from ..errors import LutaoError
+from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
+
+GL_SRGB8_ALPHA8 = 0x8C43
+
+
+@functools.cache
+def context():
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+    try:
+        import moderngl
+        return moderngl.create_standalone_context(backend="egl")
+    except Exception as e:  # moderngl raises plain Exception when EGL cannot start
+        raise LutaoError(f"cannot create an EGL OpenGL context ({e}); install Mesa's EGL with "
+                         "`apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri`") from None
+
+
+def renderer_string() -> str:
+    ctx = context()
+    return f"{ctx.info['GL_RENDERER']} ({ctx.info['GL_VERSION']})"
+
+
+def _texture(ctx, t: TextureInput):
+    import moderngl
+    h, w, c = t.data.shape
+    dtype = {np.dtype(np.uint8): "f1", np.dtype(np.float16): "f2", np.dtype(np.float32): "f4"}[t.data.dtype]
+    kw = {"internal_format": GL_SRGB8_ALPHA8} if t.srgb else {}
+    tex = ctx.texture((w, h), c, np.ascontiguousarray(t.data).tobytes(), dtype=dtype, alignment=1, **kw)
+    mag = moderngl.LINEAR if t.filter == "linear" else moderngl.NEAREST
+    if t.mips:
+        tex.build_mipmaps()
+        mn = moderngl.LINEAR_MIPMAP_LINEAR if t.filter == "linear" else moderngl.NEAREST_MIPMAP_NEAREST
+    else:
+        mn = mag
+    tex.filter = (mn, mag)
+    tex.repeat_x = tex.repeat_y = t.wrap == "repeat"
+    return tex
+
+
+class GLRun:
+    """One program bound to one set of inputs; draw() may be repeated (bench)."""
+
+    def __init__(self, program: Program, inputs: DrawInputs):
+        ctx = self.ctx = context()
+        try:
+            self.prog = ctx.program(vertex_shader=program.vert_src, fragment_shader=program.frag_src)
+        except Exception as e:
+            raise LutaoError(f"{program.frag.file}: the GL driver rejected the program: {e}") from None
+        attr = program.vert.inputs[0].name
+        self.vbo = ctx.buffer(QUAD.tobytes())
+        self.vao = ctx.vertex_array(self.prog, [(self.vbo, "2f", attr)])
+        self.textures = []
+        for t in program.frag.textures:
+            if t.hlsl_name not in inputs.textures:
+                raise LutaoError(f"{program.frag.file}: no input for texture {t.hlsl_name}")
+            tex = _texture(ctx, inputs.textures[t.hlsl_name])
+            tex.use(location=t.unit)
+            if t.name in self.prog:
+                self.prog[t.name].value = t.unit
+            self.textures.append((tex, t.unit))
+        self.ubo = None
+        if program.frag.uniform_block and program.target == "es300-naga":
+            self.ubo = ctx.buffer(uniform_block(program.frag, inputs.uniforms))
+            block = program.frag.uniform_block
+            if block in self.prog:
+                self.prog[block].binding = 0
+                self.ubo.bind_to_uniform_block(0)
+        else:
+            for u in program.frag.uniforms:
+                if u.member in inputs.uniforms and u.name in self.prog:
+                    self.prog[u.name].value = inputs.uniforms[u.member]
+        self.fbo = ctx.framebuffer(color_attachments=[ctx.texture((inputs.width, inputs.height), 4, dtype="f4")])
+        self.size = (inputs.width, inputs.height)
+
+    def draw(self) -> None:
+        self.fbo.use()
+        self.ctx.viewport = (0, 0, *self.size)
+        for tex, unit in self.textures:
+            tex.use(location=unit)
+        if self.ubo is not None:
+            self.ubo.bind_to_uniform_block(0)
+        self.vao.render()
+
+    def finish(self) -> None:
+        self.ctx.finish()
+
+    def read(self) -> np.ndarray:
+        data = self.fbo.read(components=4, dtype="f4")
+        return np.frombuffer(data, dtype=np.float32).reshape(self.size[1], self.size[0], 4).copy()
+
+    def release(self) -> None:
+        for obj in (self.vao, self.vbo, self.prog, self.fbo, *(t for t, _ in self.textures)):
+            obj.release()
+        if self.ubo is not None:
+            self.ubo.release()
+
+
+def render(program: Program, inputs: DrawInputs) -> np.ndarray:
+    run = GLRun(program, inputs)
+    try:
+        run.draw()
+        return run.read()
+    finally:
+        run.release()

@@ -1,0 +1,150 @@
+"""wgpu-py over Vulkan (Mesa lavapipe here), offscreen, for the committed WGSL."""
+
+from __future__ import annotations
+
+import functools
+import os
+
+import numpy as np
+
+from ..errors import LutaoError
+from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
+
+FORMATS = {(np.dtype(np.uint8), False): "rgba8unorm", (np.dtype(np.uint8), True): "rgba8unorm-srgb",
+           (np.dtype(np.float16), False): "rgba16float", (np.dtype(np.float32), False): "rgba32float"}
+
+
+@functools.cache
+def device():
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+    # Only Vulkan: wgpu-native's GL back end would make its own EGL context current under moderngl's.
+    os.environ.setdefault("WGPU_BACKEND_TYPE", "Vulkan")
+    try:
+        import wgpu
+        adapter = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
+    except Exception as e:
+        raise LutaoError(f"no Vulkan adapter for wgpu ({e}); install lavapipe with "
+                         "`apt-get install mesa-vulkan-drivers libvulkan1`") from None
+    wanted = [f for f in ("float32-filterable", "shader-f16", "timestamp-query") if f in adapter.features]
+    return adapter, adapter.request_device_sync(required_features=wanted)
+
+
+def adapter_string() -> str:
+    adapter, _ = device()
+    i = adapter.info
+    return f"{i['device']} ({i['backend_type']}, {i.get('description', '')})".strip()
+
+
+def _rgba(data: np.ndarray) -> np.ndarray:
+    if data.shape[2] == 4:
+        return data
+    pad = np.ones((*data.shape[:2], 4 - data.shape[2]), dtype=data.dtype)
+    if data.dtype == np.uint8:
+        pad *= 255
+    return np.concatenate([data, pad], axis=2)
+
+
+def _mips(data: np.ndarray) -> list[np.ndarray]:
+    # Box-filtered chain, as glGenerateMipmap does; WebGPU has no built-in generator.
+    levels = [data]
+    cur = data.astype(np.float64)
+    while cur.shape[0] > 1 or cur.shape[1] > 1:
+        h, w = max(1, cur.shape[0] // 2), max(1, cur.shape[1] // 2)
+        cur = cur[: h * 2 if cur.shape[0] > 1 else 1, : w * 2 if cur.shape[1] > 1 else 1]
+        cur = cur.reshape(h, cur.shape[0] // h, w, cur.shape[1] // w, 4).mean(axis=(1, 3))
+        levels.append(np.floor(cur + 0.5).astype(data.dtype) if data.dtype == np.uint8 else cur.astype(data.dtype))
+    return levels
+
+
+class WgpuRun:
+    def __init__(self, program: Program, inputs: DrawInputs):
+        import wgpu
+        self.wgpu = wgpu
+        _adapter, dev = self.adapter, self.dev = device()
+        try:
+            vs = dev.create_shader_module(code=program.vert_src)
+            fs = dev.create_shader_module(code=program.frag_src)
+        except Exception as e:
+            raise LutaoError(f"{program.frag.file}: wgpu rejected the shader: {e}") from None
+        self.size = (inputs.width, inputs.height)
+        self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",
+                                         usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+        self.pipeline = dev.create_render_pipeline(
+            layout="auto",
+            vertex={"module": vs, "entry_point": "main",
+                    "buffers": [{"array_stride": 8, "attributes": [
+                        {"format": "float32x2", "offset": 0, "shader_location": program.vert.inputs[0].location}]}]},
+            fragment={"module": fs, "entry_point": "main", "targets": [{"format": "rgba32float"}]},
+            primitive={"topology": "triangle-list"})
+        self.vbo = dev.create_buffer_with_data(data=QUAD.tobytes(), usage=wgpu.BufferUsage.VERTEX)
+        entries = []
+        for t in program.frag.textures:
+            if t.hlsl_name not in inputs.textures:
+                raise LutaoError(f"{program.frag.file}: no input for texture {t.hlsl_name}")
+            ti = inputs.textures[t.hlsl_name]
+            view = self._texture(ti)
+            mip = "linear" if ti.filter == "linear" else "nearest"
+            addr = "repeat" if ti.wrap == "repeat" else "clamp-to-edge"
+            sampler = dev.create_sampler(mag_filter=mip, min_filter=mip, mipmap_filter=mip,
+                                         address_mode_u=addr, address_mode_v=addr,
+                                         lod_max_clamp=32.0 if ti.mips else 0.0)
+            entries += [{"binding": t.unit, "resource": view}, {"binding": t.sampler_binding, "resource": sampler}]
+        if program.frag.uniform_block is not None:
+            ubo = dev.create_buffer_with_data(data=uniform_block(program.frag, inputs.uniforms),
+                                              usage=wgpu.BufferUsage.UNIFORM)
+            entries.append({"binding": program.frag.uniform_block_binding,
+                            "resource": {"buffer": ubo, "offset": 0, "size": ubo.size}})
+        self.bind_group = dev.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=entries)
+
+    def _texture(self, ti: TextureInput):
+        wgpu = self.wgpu
+        data = _rgba(ti.data)
+        key = (data.dtype, ti.srgb)
+        if key not in FORMATS:
+            raise LutaoError(f"texture of {data.dtype} (sRGB={ti.srgb}) has no WebGPU format")
+        levels = _mips(data) if ti.mips else [data]
+        h, w, _ = data.shape
+        tex = self.dev.create_texture(size=(w, h, 1), format=FORMATS[key], mip_level_count=len(levels),
+                                      usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+        for lvl, a in enumerate(levels):
+            a = np.ascontiguousarray(a)
+            self.dev.queue.write_texture({"texture": tex, "mip_level": lvl}, a.tobytes(),
+                                         {"bytes_per_row": a.shape[1] * a.itemsize * 4, "rows_per_image": a.shape[0]},
+                                         (a.shape[1], a.shape[0], 1))
+        return tex.create_view()
+
+    def draw(self) -> None:
+        enc = self.dev.create_command_encoder()
+        rp = enc.begin_render_pass(color_attachments=[{"view": self.target.create_view(), "load_op": "clear",
+                                                       "store_op": "store", "clear_value": (0, 0, 0, 0)}])
+        rp.set_pipeline(self.pipeline)
+        rp.set_bind_group(0, self.bind_group)
+        rp.set_vertex_buffer(0, self.vbo)
+        rp.draw(6)
+        rp.end()
+        self.dev.queue.submit([enc.finish()])
+
+    def finish(self) -> None:
+        # Reading one texel back waits for all submitted work, the only portable "finish".
+        self.dev.queue.read_texture({"texture": self.target, "origin": (0, 0, 0)},
+                                    {"bytes_per_row": 256, "rows_per_image": 1}, (1, 1, 1))
+
+    def read(self) -> np.ndarray:
+        w, h = self.size
+        data = self.dev.queue.read_texture({"texture": self.target}, {"bytes_per_row": w * 16, "rows_per_image": h},
+                                           (w, h, 1))
+        img = np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
+        # WebGPU's framebuffer row 0 is the top; lutao's arrays have row 0 at the bottom.
+        return img[::-1].copy()
+
+    def release(self) -> None:
+        self.target.destroy()
+
+
+def render(program: Program, inputs: DrawInputs) -> np.ndarray:
+    run = WgpuRun(program, inputs)
+    try:
+        run.draw()
+        return run.read()
+    finally:
+        run.release()

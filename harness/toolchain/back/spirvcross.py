@@ -1,0 +1,72 @@
+"""GLSL ES 1.00 and 3.00 by SPIRV-Cross, with loose uniforms so both GL targets bind alike."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from .. import spirv
+from ..proc import run
+from ..reflection import Interface, StageReflection, Texture, Uniform, block_members, spirv_reflect
+from ..variants import Shader, Variant
+from .base import Backend
+
+VARYING = "scrPos"        # the one varying, by the same name in both stages (ES 1.00 links by name)
+FRAG_OUT = "fragColor"
+GLOBALS = "_Globals"
+
+
+class _SpirvCross(Backend):
+    version: int
+
+    def translate(self, spv: Path, shader: Shader, variant: Variant, out: Path, what: str) -> str:
+        io = "out" if shader.stage == "vert" else "in"
+        args = [str(spv), "--es", "--version", str(self.version), "--glsl-emit-ubo-as-plain-uniforms",
+                "--rename-interface-variable", io, "0", VARYING]
+        if shader.stage == "frag" and self.version >= 300:
+            args += ["--rename-interface-variable", "out", "0", FRAG_OUT]
+        text = run("spirv-cross", args, what=what).stdout.decode()
+        first, rest = text.split("\n", 1)
+        return f"{first}\n{self.header(shader, variant)}\n{rest}"
+
+    def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
+                what: str) -> StageReflection:
+        refl = spirv_reflect(spv, what)
+        _, _, size, members = block_members(refl)
+        uniforms = [Uniform(f"{GLOBALS}.{n}", n, t, off) for n, t, off in members
+                    if re.search(rf"\b{re.escape(GLOBALS)}\.{re.escape(n)}\b", text)]
+        textures = [Texture(t["name"], t["name"], unit, None, None,
+                            shader.textures[t["name"]].as_dict() if t["name"] in shader.textures else {})
+                    for unit, t in enumerate(sorted(refl.get("textures", []), key=lambda t: t["binding"]))]
+        ins = [Interface(VARYING if shader.stage == "frag" else i["name"], i["location"], i["type"])
+               for i in refl.get("inputs", [])]
+        outs = [Interface(VARYING if shader.stage == "vert" else
+                          (FRAG_OUT if self.version >= 300 else "gl_FragData[0]"), o["location"], o["type"])
+                for o in refl.get("outputs", [])]
+        return StageReflection(file, shader.name, variant.name, self.target, shader.stage, variant.defines,
+                               variant.fp16emu, GLOBALS if uniforms else None, None, size, uniforms,
+                               textures, ins, outs, dict(variant.meta))
+
+
+class Es100Backend(_SpirvCross):
+    target = "es100"
+    version = 100
+
+    def spirv_text_passes(self, variant: Variant) -> list:
+        return [spirv.name_globals, spirv.mark_unroll]
+
+    def spirv_post_passes(self, variant: Variant) -> list[str]:
+        # Unroll first; the integer `%` is lowered after unrolling by a second text pass.
+        # -O after unrolling folds the kernel-array reads to constants: ES 1.00 has no array
+        # constructors for a `const vec3 k[16] = vec3[](...)`.
+        return ["--loop-unroll", "-O"]
+
+    def prepare(self, src: Path, dst: Path, variant: Variant, what: str) -> None:
+        super().prepare(src, dst, variant, what)
+        text = spirv.lower_int_mod(spirv.dedupe_decorations(spirv.disassemble(dst, what)))
+        spirv.assemble(text, dst, what)
+
+
+class Es300Backend(_SpirvCross):
+    target = "es300"
+    version = 300

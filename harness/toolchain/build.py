@@ -1,0 +1,169 @@
+"""Stage 5: build every (variant, target), cached by content hash, in parallel, written atomically."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import REPO_ROOT, tools
+from ..errors import CompileError, LutaoError
+from . import front, kernels_src, validate
+from .back import BACKENDS
+from .variants import HLSL_DIR, TARGETS, Shader, Variant, load, output_name, select
+
+CACHE_DIR = REPO_ROOT / ".cache" / "build"
+TOOLCHAIN_DIR = Path(__file__).parent
+
+
+@dataclass
+class Output:
+    rel: str                      # glsl_es/ssao_lut.es100.frag
+    text: str
+    reflection: dict[str, object]
+    checks: list[dict[str, object]] = field(default_factory=list)
+    cached: bool = False
+
+
+@dataclass
+class BuildResult:
+    outputs: list[Output]
+    written: list[Path]
+    cached: int
+
+
+def _digest_files(paths: list[Path]) -> str:
+    h = hashlib.sha256()
+    for p in sorted(paths):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def _sources_digest(src_dir: Path) -> str:
+    files = [p for p in src_dir.iterdir() if p.suffix in (".hlsl", ".hlsli", ".toml")]
+    files += [p for p in TOOLCHAIN_DIR.rglob("*") if p.suffix in (".py", ".conf")]
+    return _digest_files(files)
+
+
+def cache_key(variant: Variant, target: str, src_digest: str, versions: dict[str, str]) -> str:
+    h = hashlib.sha256(json.dumps({
+        "src": src_digest, "shader": variant.shader, "variant": variant.name,
+        "defines": sorted(variant.defines.items()), "fp16emu": variant.fp16emu, "meta": variant.meta,
+        "target": target, "tools": versions, "tint": bool(validate.tint_path()),
+    }, sort_keys=True).encode())
+    return h.hexdigest()[:32]
+
+
+def _build_variant(shader: Shader, variant: Variant, targets: list[str], src_digest: str,
+                   versions: dict[str, str], use_cache: bool) -> list[Output]:
+    outputs: list[Output] = []
+    todo: list[str] = []
+    for t in targets:
+        entry = CACHE_DIR / cache_key(variant, t, src_digest, versions)
+        if use_cache and (entry / "output.json").is_file():
+            data = json.loads((entry / "output.json").read_text())
+            outputs.append(Output(data["rel"], data["text"], data["reflection"], data["checks"], True))
+        else:
+            todo.append(t)
+    if not todo:
+        return outputs
+    with tempfile.TemporaryDirectory(prefix="lutao-build-") as tmp:
+        tmpd = Path(tmp)
+        base = tmpd / "base.spv"
+        front.compile_hlsl(shader, variant, base)
+        for t in todo:
+            backend = BACKENDS[t]
+            what = f"{shader.path} ({variant.shader}.{variant.name}, {t})"
+            spv = tmpd / f"{t}.spv"
+            backend.prepare(base, spv, variant, what)
+            rel = output_name(shader.name, variant.name, t, shader.stage)
+            staged = tmpd / t / Path(rel).name
+            staged.parent.mkdir()
+            text = backend.translate(spv, shader, variant, staged, what)
+            staged.write_text(text)
+            checks = validate.validate(staged, t)
+            refl = backend.reflect(spv, text, shader, variant, Path(rel).name, what)
+            refl.sha256 = hashlib.sha256(text.encode()).hexdigest()
+            refl.validated_by = [c.validator for c in checks if not c.skipped]
+            out = Output(rel, text, refl.to_json(), [c.__dict__ for c in checks])
+            outputs.append(out)
+            entry = CACHE_DIR / cache_key(variant, t, src_digest, versions)
+            entry.mkdir(parents=True, exist_ok=True)
+            tmpf = entry / "output.json.tmp"
+            tmpf.write_text(json.dumps(out.__dict__ | {"cached": False}))
+            os.replace(tmpf, entry / "output.json")
+    return outputs
+
+
+def build(out_dir: Path = REPO_ROOT, targets: list[str] | None = None, variants: list[str] | None = None,
+          use_cache: bool = True, jobs: int | None = None, src_dir: Path = HLSL_DIR) -> BuildResult:
+    if src_dir.resolve() == HLSL_DIR.resolve():
+        kernels_src.write_if_changed()
+    shaders = load(src_dir / "variants.toml")
+    jobs_list = select(shaders, variants, targets)
+    versions = tools.versions()
+    src_digest = _sources_digest(src_dir)
+    by_variant: dict[tuple[str, str], list[str]] = {}
+    vobj: dict[tuple[str, str], Variant] = {}
+    for v, t in jobs_list:
+        by_variant.setdefault((v.shader, v.name), []).append(t)
+        vobj[(v.shader, v.name)] = v
+    workers = jobs or max(2, os.cpu_count() or 2)
+    outputs: list[Output] = []
+    errors: list[str] = []
+    with ThreadPoolExecutor(workers) as pool:
+        futs = [pool.submit(_build_variant, shaders[s], vobj[(s, n)], ts, src_digest, versions, use_cache)
+                for (s, n), ts in by_variant.items()]
+        for f in futs:
+            try:
+                outputs.extend(f.result())
+            except LutaoError as e:
+                errors.append(str(e))
+    if errors:
+        raise CompileError("build failed; nothing was written:\n" + "\n\n".join(errors))
+    written = _write_atomically(out_dir, outputs, versions)
+    return BuildResult(sorted(outputs, key=lambda o: o.rel), written, sum(o.cached for o in outputs))
+
+
+def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, str]) -> list[Path]:
+    """Stage every file next to its destination, then rename each into place."""
+    folders = sorted({TARGETS[t]["dir"] for t in TARGETS})
+    staged: list[tuple[Path, Path]] = []
+    stage_root = Path(tempfile.mkdtemp(prefix=".lutao-staging-", dir=out_dir))
+    try:
+        for folder in folders:
+            mine = [o for o in outputs if o.rel.startswith(folder + "/")]
+            if not mine:
+                continue
+            dest_dir = out_dir / folder
+            manifest_path = dest_dir / "manifest.json"
+            stages: dict[str, object] = {}
+            if manifest_path.is_file():
+                try:
+                    stages = json.loads(manifest_path.read_text()).get("stages", {})
+                except (json.JSONDecodeError, AttributeError):
+                    stages = {}
+            for o in mine:
+                name = Path(o.rel).name
+                p = stage_root / folder / name
+                p.parent.mkdir(parents=True, exist_ok=True)
+                p.write_text(o.text)
+                staged.append((p, dest_dir / name))
+                stages[name] = o.reflection
+            manifest = {"generator": "lutao build", "tools": versions,
+                        "stages": dict(sorted(stages.items()))}
+            mp = stage_root / folder / "manifest.json"
+            mp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+            staged.append((mp, manifest_path))
+        for src, dst in staged:
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(src, dst)
+    finally:
+        shutil.rmtree(stage_root, ignore_errors=True)
+    return [dst for _, dst in staged]

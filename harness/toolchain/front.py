@@ -1,0 +1,26 @@
+"""Stage 1: canonical HLSL/Cg (DX9 sampler2D/tex2D) -> SPIR-V, by glslang."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from .proc import run
+from .variants import Shader, Variant
+
+GLSLANG_ARGS = ["-D", "-V", "--hlsl-dx9-compatible", "--auto-map-bindings", "--auto-map-locations",
+                "-e", "main"]
+
+
+def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> None:
+    defines = [f"-D{k}={v}" for k, v in sorted(variant.defines.items())]
+    try:
+        run("glslangValidator",
+            [*GLSLANG_ARGS, "-S", shader.stage, f"-I{shader.root}", *defines, shader.source, "-o", str(out)],
+            what=f"{shader.path} ({variant.shader}.{variant.name})", cwd=shader.root)
+    except Exception as e:
+        # glslang prints the file name first, then ERROR lines; keep only what names file and line.
+        msg = str(e)
+        lines = [ln for ln in msg.splitlines() if re.search(r"ERROR|error", ln)] or msg.splitlines()
+        e.args = (msg.splitlines()[0] + "\n" + "\n".join(lines[:20]),)
+        raise

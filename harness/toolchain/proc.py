@@ -1,0 +1,24 @@
+"""Running an external tool: one place that turns a failed run into a LutaoError."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+from .. import tools
+from ..errors import CompileError
+
+# naga warns about every RelaxedPrecision decoration it ignores; keep only its errors.
+_ENV = os.environ | {"RUST_LOG": "error"}
+
+
+def run(tool: str, args: list[str], *, what: str, cwd: Path | None = None, stdin: bytes | None = None,
+        ) -> subprocess.CompletedProcess[bytes]:
+    exe = tools.require(tool)
+    res = subprocess.run([exe, *args], capture_output=True, cwd=cwd, input=stdin, env=_ENV)
+    if res.returncode != 0:
+        log = "\n".join(ln for ln in (res.stdout + res.stderr).decode(errors="replace").splitlines()
+                        if "[WARN" not in ln).strip()
+        raise CompileError(f"{what}: {tool} failed (exit {res.returncode}):\n{log}")
+    return res

@@ -1,0 +1,86 @@
+"""Plain data types for what a generated stage declares; shared by every back end and runner."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .proc import run
+
+
+@dataclass
+class Uniform:
+    name: str            # the name the target's code uses: `_Globals._SampleRange`, `_SampleRange`
+    member: str          # the HLSL name
+    type: str
+    offset: int          # byte offset in the std140/uniform block (WGSL, UBO targets)
+
+
+@dataclass
+class Texture:
+    name: str            # the sampler (GL) or texture (WGSL) name in the target's code
+    hlsl_name: str
+    unit: int            # GL texture unit to bind; WGSL texture binding
+    sampler_binding: int | None
+    group: int | None
+    state: dict[str, object]   # filter, wrap, mips, colour space, format
+
+
+@dataclass
+class Interface:
+    name: str
+    location: int
+    type: str
+
+
+@dataclass
+class StageReflection:
+    file: str
+    shader: str
+    variant: str
+    target: str
+    stage: str
+    defines: dict[str, int]
+    fp16emu: bool
+    uniform_block: str | None
+    uniform_block_binding: int | None
+    uniform_block_size: int | None
+    uniforms: list[Uniform] = field(default_factory=list)
+    textures: list[Texture] = field(default_factory=list)
+    inputs: list[Interface] = field(default_factory=list)
+    outputs: list[Interface] = field(default_factory=list)
+    meta: dict[str, object] = field(default_factory=dict)
+    sha256: str = ""
+    validated_by: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, d: dict[str, object]) -> StageReflection:
+        d = dict(d)
+        d["uniforms"] = [Uniform(**u) for u in d.get("uniforms", [])]  # type: ignore[union-attr]
+        d["textures"] = [Texture(**t) for t in d.get("textures", [])]  # type: ignore[union-attr]
+        d["inputs"] = [Interface(**i) for i in d.get("inputs", [])]  # type: ignore[union-attr]
+        d["outputs"] = [Interface(**i) for i in d.get("outputs", [])]  # type: ignore[union-attr]
+        return cls(**d)  # type: ignore[arg-type]
+
+
+def spirv_reflect(spv: Path, what: str) -> dict:
+    """SPIRV-Cross's JSON reflection of a module: types, inputs, outputs, textures, ubos."""
+    return json.loads(run("spirv-cross", [str(spv), "--reflect"], what=what).stdout)
+
+
+def block_members(refl: dict) -> tuple[str | None, int | None, int | None, list[tuple[str, str, int]]]:
+    ubos = refl.get("ubos", [])
+    if not ubos:
+        return None, None, None, []
+    ubo = ubos[0]
+    members = [(m["name"], m["type"], m["offset"]) for m in refl["types"][ubo["type"]]["members"]]
+    return ubo["name"], ubo["binding"], ubo["block_size"], members
+
+
+def load_manifest(path: Path) -> dict[str, StageReflection]:
+    data = json.loads(path.read_text())
+    return {k: StageReflection.from_json(v) for k, v in data["stages"].items()}

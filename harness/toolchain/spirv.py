@@ -1,0 +1,225 @@
+"""Stage 2: SPIR-V -> SPIR-V, per target: spirv-opt passes and lutao's own text-level passes.
+
+lutao's passes work on `spirv-dis` text with friendly names and go back through `spirv-as`:
+- name_globals: the HLSL `$Global` cbuffer instance has no name; give it one, so GL uniforms are
+  `_Globals.<member>` instead of a numbered `_7`.
+- mark_unroll + `spirv-opt --loop-unroll`: GLSL ES 1.00 (Appendix A) allows only inductive for
+  loops, and SPIRV-Cross folds the paper's loop body into the for-increment clause. A fully
+  unrolled loop is legal everywhere, so the legalisation happens here, not in the source.
+- lower_int_mod: GLSL ES 1.00 reserves integer `%`; OpSMod/OpSRem become float floor/trunc math,
+  exact for the small integers the shaders use.
+- quantize_relaxed: rounds every RelaxedPrecision float result to binary16 (pack/unpackHalf2x16), so a
+  desktop driver that ignores mediump shows what a fp16 GPU (Mali-400) computes.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+from pathlib import Path
+
+from .proc import run
+
+RESULT_RE = re.compile(r"^\s*(%[\w.\-]+) = (Op\w+) (%[\w.\-]+)(.*)$")
+
+
+def optimize(src: Path, dst: Path, passes: list[str], what: str) -> None:
+    run("spirv-opt", [*passes, str(src), "-o", str(dst)], what=what)
+
+
+def disassemble(src: Path, what: str) -> str:
+    return run("spirv-dis", [str(src)], what=what).stdout.decode()
+
+
+def assemble(text: str, dst: Path, what: str) -> None:
+    with tempfile.NamedTemporaryFile("w", suffix=".spvasm", delete=False) as f:
+        f.write(text)
+    try:
+        run("spirv-as", ["--target-env", "spv1.0", f.name, "-o", str(dst)], what=what)
+    finally:
+        Path(f.name).unlink(missing_ok=True)
+    run("spirv-val", [str(dst)], what=what)
+
+
+def _names(text: str) -> dict[str, str]:
+    return dict(re.findall(r'OpName (%[\w.\-]+) "([^"]*)"', text))
+
+
+def _type_ids(text: str) -> dict[str, str]:
+    return {m.group(1): m.group(2) for m in re.finditer(r"^\s*(%[\w.\-]+) = (OpType\w+.*)$", text, re.M)}
+
+
+def name_globals(text: str, name: str = "_Globals") -> str:
+    names = _names(text)
+    block = next((i for i, n in names.items() if n == "$Global"), None)
+    if block is None:
+        return text
+    ptr = re.search(rf"^\s*(%[\w.\-]+) = OpTypePointer Uniform {re.escape(block)}$", text, re.M)
+    if not ptr:
+        return text
+    var = re.search(rf"^\s*(%[\w.\-]+) = OpVariable {re.escape(ptr.group(1))} Uniform", text, re.M)
+    if not var:
+        return text
+    v = var.group(1)
+    if v in names:
+        return re.sub(rf'OpName {re.escape(v)} "[^"]*"', f'OpName {v} "{name}"', text)
+    return text.replace(f'OpName {block} "$Global"', f'OpName {block} "$Global"\nOpName {v} "{name}"', 1)
+
+
+def mark_unroll(text: str) -> str:
+    return re.sub(r"(OpLoopMerge %[\w.\-]+ %[\w.\-]+) \w+[^\n]*$", r"\1 Unroll", text, flags=re.M)
+
+
+def dedupe_decorations(text: str) -> str:
+    """spirv-opt's loop unroller can repeat a RelaxedPrecision decoration, which spirv-val rejects."""
+    seen: set[str] = set()
+    out = []
+    for line in text.splitlines():
+        if line.lstrip().startswith("OpDecorate"):
+            if line.strip() in seen:
+                continue
+            seen.add(line.strip())
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def _find_type(text: str, decl: str) -> str:
+    for tid, t in _type_ids(text).items():
+        if t == decl:
+            return tid
+    raise ValueError(f"SPIR-V module has no {decl}")
+
+
+def lower_int_mod(text: str) -> str:
+    if not re.search(r"= Op(SMod|SRem) ", text):
+        return text
+    f32 = _find_type(text, "OpTypeFloat 32")
+    ext = re.search(r'^\s*(%[\w.\-]+) = OpExtInstImport "GLSL.std.450"', text, re.M)
+    head = ""
+    if ext:
+        glsl = ext.group(1)
+    else:
+        glsl = "%lutao_glsl"
+        head = f'{glsl} = OpExtInstImport "GLSL.std.450"\n'
+    ints = {tid for tid, t in _type_ids(text).items() if t.startswith("OpTypeInt 32")}
+    out: list[str] = []
+    n = 0
+    for line in text.splitlines():
+        m = re.match(r"^(\s*)(%[\w.\-]+) = Op(SMod|SRem) (%[\w.\-]+) (%[\w.\-]+) (%[\w.\-]+)\s*$", line)
+        if m and m.group(4) in ints:
+            ind, res, op, ty, a, b = m.groups()
+            n += 1
+            p = f"%lutao_mod{n}_"
+            rnd = "Floor" if op == "SMod" else "Trunc"  # SMod takes the divisor's sign, SRem the dividend's
+            out += [f"{ind}{p}a = OpConvertSToF {f32} {a}", f"{ind}{p}b = OpConvertSToF {f32} {b}",
+                    f"{ind}{p}q = OpFDiv {f32} {p}a {p}b", f"{ind}{p}r = OpExtInst {f32} {glsl} {rnd} {p}q",
+                    f"{ind}{p}m = OpFMul {f32} {p}r {p}b", f"{ind}{p}s = OpFSub {f32} {p}a {p}m",
+                    f"{ind}{res} = OpConvertFToS {ty} {p}s"]
+        else:
+            out.append(line)
+    text = "\n".join(out) + "\n"
+    if head:
+        text = re.sub(r"^(\s*OpMemoryModel)", head.rstrip() + r"\n\1", text, count=1, flags=re.M)
+    return text
+
+
+def _ensure_decls(text: str, decls: dict[str, str]) -> tuple[str, dict[str, str]]:
+    """Find or add the types/constants quantize needs; SPIR-V forbids duplicate scalar types."""
+    found: dict[str, str] = {}
+    add: list[str] = []
+    for key, decl in decls.items():
+        m = re.search(rf"^\s*(%[\w.\-]+) = {re.escape(decl)}\s*$", text, re.M)
+        if m:
+            found[key] = m.group(1)
+        else:
+            found[key] = f"%lutao_{key}"
+            add.append(f"{found[key]} = {decl}")
+    if add:
+        # Declarations go right after the last existing type/constant/global, before any function.
+        idx = text.index("OpFunction ")
+        idx = text.rindex("\n", 0, idx) + 1
+        text = text[:idx] + "\n".join(add) + "\n" + text[idx:]
+    return text, found
+
+
+def quantize_relaxed(text: str) -> str:
+    """Round every RelaxedPrecision float (vector) result to binary16 inside the shader.
+
+    Written as UnpackHalf2x16(PackHalf2x16(vec2(x, 0))).x rather than OpQuantizeToF16: naga's
+    SPIR-V reader does not know OpQuantizeToF16, and both SPIRV-Cross (packHalf2x16) and naga
+    (pack2x16float) translate the GLSL.std.450 pair.
+    """
+    relaxed = set(re.findall(r"OpDecorate (%[\w.\-]+) RelaxedPrecision", text))
+    if not relaxed:
+        return text
+    types = _type_ids(text)
+    f32 = _find_type(text, "OpTypeFloat 32")
+    vec_n = {tid: int(t.split()[2]) for tid, t in types.items()
+             if t.startswith("OpTypeVector") and t.split()[1] == f32}
+    ext = re.search(r'^\s*(%[\w.\-]+) = OpExtInstImport "GLSL.std.450"', text, re.M)
+    if not ext:
+        text = re.sub(r"^(\s*OpMemoryModel)", '%lutao_glsl = OpExtInstImport "GLSL.std.450"\n\\1', text,
+                      count=1, flags=re.M)
+    glsl = ext.group(1) if ext else "%lutao_glsl"
+    text, ids = _ensure_decls(text, {"u32": "OpTypeInt 32 0"})
+    text, ids2 = _ensure_decls(text, {"v2f32": f"OpTypeVector {f32} 2", "f0": f"OpConstant {f32} 0"})
+    ids |= ids2
+    v2, u32, zero = ids["v2f32"], ids["u32"], ids["f0"]
+
+    id_re = re.compile(r"%[\w.\-]+")
+    out: list[str] = []
+    rename: dict[str, str] = {}
+    pending: list[tuple[str, str, str]] = []
+    n = 0
+
+    def scalar(ind: str, src: str, dst: str) -> None:
+        nonlocal n
+        n += 1
+        p = f"%lutao_h{n}_"
+        out.extend([f"{ind}{p}v = OpCompositeConstruct {v2} {src} {zero}",
+                    f"{ind}{p}p = OpExtInst {u32} {glsl} PackHalf2x16 {p}v",
+                    f"{ind}{p}u = OpExtInst {v2} {glsl} UnpackHalf2x16 {p}p",
+                    f"{ind}{dst} = OpCompositeExtract {f32} {p}u 0"])
+
+    def flush() -> None:
+        for ind, res, ty in pending:
+            q = rename[res]
+            if ty == f32:
+                scalar(ind, res, q)
+            else:
+                comps = []
+                for c in range(vec_n[ty]):
+                    nonlocal_n = f"{q}_c{c}"
+                    out.append(f"{ind}{nonlocal_n}x = OpCompositeExtract {f32} {res} {c}")
+                    scalar(ind, f"{nonlocal_n}x", nonlocal_n)
+                    comps.append(nonlocal_n)
+                out.append(f"{ind}{q} = OpCompositeConstruct {ty} {' '.join(comps)}")
+        pending.clear()
+
+    for line in text.splitlines():
+        m = RESULT_RE.match(line)
+        if pending and not (m and m.group(2) == "OpPhi"):
+            flush()
+        is_decl = bool(m and m.group(2).startswith(("OpType", "OpConstant", "OpSpecConstant")))
+        if m and not is_decl:
+            res, op, ty, rest = m.groups()
+            rest = id_re.sub(lambda k: rename.get(k.group(0), k.group(0)), rest)
+            line = f"{line[: line.index(res)]}{res} = {op} {ty}{rest}"
+        elif not m and not line.lstrip().startswith(("OpDecorate", "OpName", "OpMemberName", "OpEntryPoint")):
+            line = id_re.sub(lambda k: rename.get(k.group(0), k.group(0)), line)
+        out.append(line)
+        if m and not is_decl:
+            res, op, ty, _ = m.groups()
+            if res in relaxed and (ty == f32 or ty in vec_n) and op not in ("OpVariable", "OpFunctionParameter"):
+                rename[res] = f"{res}_h"
+                pending.append((line[: len(line) - len(line.lstrip())], res, ty))
+    flush()
+    text = "\n".join(out) + "\n"
+    # A phi may name a value defined later in the text (a loop's back edge).
+    def fix_phi(mm: re.Match[str]) -> str:
+        return mm.group(1) + id_re.sub(lambda k: rename.get(k.group(0), k.group(0)), mm.group(2))
+    return re.sub(r"(OpPhi %[\w.\-]+)(.*)$", fix_phi, text, flags=re.M)
+
+
+GL_PASSES = ["--eliminate-dead-code-aggressive"]
+WGSL_PASSES = ["--split-combined-image-sampler", "--resolve-binding-conflicts"]

@@ -1,0 +1,58 @@
+"""Stage 4: every output checked by a validator independent of the translator that wrote it.
+
+GLSL ES 1.00 is checked against GLES2/WebGL 1 rules: glslang with a limits file that turns off
+non-inductive loops, while/do-while and general indexing (Appendix A) and sets GLES2's minimum
+resource limits. WGSL is checked by naga and, where one can be had, by Tint (a second WGSL
+implementation: the `tint` executable, Dawn's compiler).
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from .proc import run
+
+APPENDIX_A_CONF = Path(__file__).with_name("gles2_appendix_a.conf")
+
+
+@dataclass
+class Check:
+    validator: str
+    ok: bool
+    skipped: str | None = None   # the reason, when the validator is not available
+
+
+def glsl_es(path: Path, target: str) -> list[Check]:
+    args = [str(path)]
+    if target == "es100":
+        args = [str(APPENDIX_A_CONF), *args]
+    run("glslangValidator", args, what=f"{path} ({target}, glslangValidator)")
+    return [Check("glslangValidator" + (" + Appendix A limits" if target == "es100" else ""), True)]
+
+
+def tint_path() -> str | None:
+    return shutil.which("tint")
+
+
+def wgsl(path: Path) -> list[Check]:
+    run("naga", [str(path)], what=f"{path} (naga validator)")
+    checks = [Check("naga", True)]
+    tint = tint_path()
+    if tint is None:
+        checks.append(Check("tint", True, skipped="no `tint` executable on PATH (Dawn's WGSL compiler); "
+                                                  "wgpudawn cannot open an adapter on this Mesa"))
+    else:
+        res = subprocess.run([tint, str(path), "--format", "wgsl", "-o", "/dev/null"],
+                             capture_output=True, text=True)
+        if res.returncode != 0:
+            from ..errors import CompileError
+            raise CompileError(f"{path} (tint validator): {(res.stdout + res.stderr).strip()}")
+        checks.append(Check("tint", True))
+    return checks
+
+
+def validate(path: Path, target: str) -> list[Check]:
+    return wgsl(path) if target == "wgsl" else glsl_es(path, target)

@@ -1,0 +1,68 @@
+// The paper's technique, figure 6: the reflected kernel vector is fetched from a baked lookup
+// texture (lutgen) instead of computed. The LUT is SAMPLES tiles of 16x16 texels side by side.
+#include "ssao_common.hlsli"
+
+// LUT_ADDRESSING 0 (paper): one 16x16 tile stretched over the whole screen (scrPos.x*16/256), so
+// the noise pattern is not the original's. LUT_ADDRESSING 1: the tile repeats _NoiseFactor times
+// across the screen, the same noise texel the original reads.
+#ifndef LUT_ADDRESSING
+#define LUT_ADDRESSING 0
+#endif
+// SIGN_DECODE 0 (paper): |ray| in RGB and a sign code in alpha. 1: RGB = ray * 0.5 + 0.5 (any
+// UNORM format, alpha unused). 2: RGB = ray itself (signed: float or SNORM storage).
+#ifndef SIGN_DECODE
+#define SIGN_DECODE 0
+#endif
+
+#define LUT_WIDTH (16.0f * SAMPLES)
+
+sampler2D _SampleTex;
+float _NoiseFactor;
+
+real4 main(v2f pixel) : SV_Target
+{
+    real depth;
+    real3 normal;
+    DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy), depth, normal);
+
+    real3 position = real3(pixel.scrPos.xy, depth * _ProjectionParams.z);
+    real radius_depth = _SampleRange / 2048.0f / depth;
+    real falloff = _Falloff / 2048.0f;
+    real Area = _Area / 2048.0f;
+
+    real occlusion = 0.0;
+    for (int i = 0; i < SAMPLES; i++)
+    {
+#if LUT_ADDRESSING == 0
+        // With SAMPLES == 16 this is the paper's i*16/256 + scrPos.x*16/256.
+        float2 lut_uv = float2((i * 16.0f / LUT_WIDTH) + (pixel.scrPos.x * 16.0f / LUT_WIDTH), pixel.scrPos.y);
+#else
+        float2 tile_uv = pixel.scrPos.xy * _NoiseFactor;
+        float2 lut_uv = float2((i * 16.0f / LUT_WIDTH) + (frac(tile_uv.x) * 16.0f / LUT_WIDTH), tile_uv.y);
+#endif
+        real4 texray = tex2D(_SampleTex, lut_uv);
+
+#if SIGN_DECODE == 0
+        int iRayAlpha = texray.a * 256.0f;
+        texray.x *= iRayAlpha / 2 == 2 || iRayAlpha / 2 == 3 ? -1 : 1;
+        texray.y *= iRayAlpha / 2 == 1 || iRayAlpha / 2 == 3 ? -1 : 1;
+        texray.z *= iRayAlpha % 2 == 1 ? -1 : 1;
+#elif SIGN_DECODE == 1
+        texray.xyz = texray.xyz * 2.0 - 1.0;
+#endif
+
+        real fSign = sign(dot(texray.xyz, normal));
+        real3 hemi_ray = position + fSign * texray.xyz * radius_depth;
+
+        real occ_depth;
+        real3 occ_normal;
+        DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, hemi_ray.xy), occ_depth, occ_normal);
+
+        real difference = (depth - occ_depth);
+        real fCalcStep = step(falloff, difference);
+        real fSmoothStep = smoothstep(falloff, Area, difference);
+        occlusion += fCalcStep * (1.0f - fSmoothStep);
+    }
+    real ao = 1.0 - occlusion / SAMPLES;
+    return real4(ao, ao, ao, 1.0);
+}

@@ -1,0 +1,115 @@
+"""Baking the reflection LUT (paper figure 4) and decoding it as the shader does (figure 6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernels import PAPER_KERNEL
+
+
+@dataclass(frozen=True)
+class Encoding:
+    name: str
+    mirror: str        # "raw": the noise colour itself (figure 4); "normalized": normalize(2c - 1)
+    store: str         # "abs+code": |ray| in RGB, sign code in A; "biased": ray*0.5+0.5; "signed": ray
+    shader_decode: str  # the ssao_lut SIGN_DECODE that reads it: alpha, biased, signed
+    doc: str
+
+
+ENCODINGS: dict[str, Encoding] = {e.name: e for e in (
+    Encoding("paper", "raw", "abs+code", "alpha",
+             "figure 4 exactly: mirror = raw noise colour; RGB = |ray|, A = code/256, "
+             "code = 4(x<0) + 2(y<0) + (z<0). |ray| can exceed 1 and clips in UNORM storage."),
+    Encoding("corrected", "normalized", "abs+code", "alpha",
+             "as the original shader reflects: mirror = normalize(2c - 1); |ray| <= 1; same storage as paper"),
+    Encoding("biased", "normalized", "biased", "biased",
+             "mirror = normalize(2c - 1); RGB = ray * 0.5 + 0.5, A = 1: no sign code to lose to low alpha "
+             "bits, premultiplication, filtering or mips"),
+    Encoding("signed", "normalized", "signed", "signed",
+             "mirror = normalize(2c - 1); RGB = ray, A = 1: for float (or SNORM) storage, no decode at all"),
+)}
+
+
+def _check_encoding(encoding: str) -> Encoding:
+    if encoding not in ENCODINGS:
+        raise ValueError(f"unknown LUT encoding {encoding!r}; valid encodings: {', '.join(ENCODINGS)}")
+    return ENCODINGS[encoding]
+
+
+def mirror_vectors(noise: np.ndarray, encoding: str) -> np.ndarray:
+    """The vectors the kernel is reflected about, float64 (H, W, 3)."""
+    enc = _check_encoding(encoding)
+    noise = np.asarray(noise, dtype=np.float64)
+    if noise.ndim != 3 or noise.shape[2] != 3 or noise.shape[0] < 1 or noise.shape[1] < 1:
+        raise ValueError(f"noise must have shape (H, W, 3), got {noise.shape}")
+    if not np.all(np.isfinite(noise)):
+        raise ValueError("noise holds NaN or infinity")
+    if noise.min() < 0.0 or noise.max() > 1.0:
+        raise ValueError(f"noise values must lie in [0, 1] (a colour texture), got [{noise.min()}, {noise.max()}]")
+    if enc.mirror == "raw":
+        return noise
+    m = noise * 2.0 - 1.0
+    length = np.linalg.norm(m, axis=2, keepdims=True)
+    if np.any(length < 1e-6):
+        y, x = np.argwhere(length[..., 0] < 1e-6)[0]
+        raise ValueError(f"noise texel (x={x}, y={y}) remaps to the zero vector; encoding {encoding!r} "
+                         "normalizes it, which is undefined. Use another seed or a different texel value.")
+    return m / length
+
+
+def reflect_rays(noise: np.ndarray, kernel: np.ndarray, encoding: str) -> np.ndarray:
+    """ray[y, i*W + x] = s_i - 2 r (s_i . r), float64 (H, W*n, 3)."""
+    kernel = np.asarray(kernel, dtype=np.float64)
+    if kernel.ndim != 2 or kernel.shape[1] != 3 or len(kernel) < 1:
+        raise ValueError(f"kernel must have shape (n, 3), got {kernel.shape}")
+    if not np.all(np.isfinite(kernel)):
+        raise ValueError("kernel holds NaN or infinity")
+    r = mirror_vectors(noise, encoding)                       # (H, W, 3)
+    h, w, _ = r.shape
+    dots = np.einsum("ic,hwc->hiw", kernel, r)               # (H, n, W)
+    rays = kernel[None, :, None, :] - 2.0 * r[:, None, :, :] * dots[..., None]
+    return rays.reshape(h, len(kernel) * w, 3)
+
+
+def bake_lut(noise: np.ndarray, kernel: np.ndarray = PAPER_KERNEL, encoding: str = "paper") -> np.ndarray:
+    """The LUT before storage quantisation: float32 (H, W*n, 4), row 0 = bottom."""
+    enc = _check_encoding(encoding)
+    rays = reflect_rays(noise, kernel, encoding)
+    out = np.empty((*rays.shape[:2], 4), dtype=np.float64)
+    if enc.store == "abs+code":
+        out[..., :3] = np.abs(rays)
+        neg = rays < 0
+        out[..., 3] = (4 * neg[..., 0] + 2 * neg[..., 1] + neg[..., 2]) / 256.0
+    elif enc.store == "biased":
+        out[..., :3] = rays * 0.5 + 0.5
+        out[..., 3] = 1.0
+    else:
+        out[..., :3] = rays
+        out[..., 3] = 1.0
+    return out.astype(np.float32)
+
+
+def decode_lut(texels: np.ndarray, encoding: str) -> np.ndarray:
+    """The shader's decode (figure 6 for paper/corrected) in NumPy: signed ray vectors (..., 3)."""
+    enc = _check_encoding(encoding)
+    t = np.asarray(texels)
+    if t.shape[-1] != 4:
+        raise ValueError(f"texels must have 4 channels in the last axis, got shape {t.shape}")
+    rgb = t[..., :3].astype(np.float64)
+    if enc.store == "abs+code":
+        code = np.trunc(t[..., 3].astype(np.float32) * np.float32(256.0)).astype(np.int64)  # int(a * 256)
+        half = code // 2
+        sx = np.where((half == 2) | (half == 3), -1.0, 1.0)
+        sy = np.where((half == 1) | (half == 3), -1.0, 1.0)
+        sz = np.where(code % 2 == 1, -1.0, 1.0)
+        return rgb * np.stack([sx, sy, sz], axis=-1)
+    if enc.store == "biased":
+        return rgb * 2.0 - 1.0
+    return rgb
+
+
+def sign_codes(rays: np.ndarray) -> np.ndarray:
+    neg = np.asarray(rays) < 0
+    return 4 * neg[..., 0] + 2 * neg[..., 1] + neg[..., 2]

@@ -1,0 +1,54 @@
+"""Sample kernels and the noise texture."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# The paper's (and Babylon.js SSAORenderingPipeline's) 16-vector kernel, from paper figure 2.
+PAPER_KERNEL = np.array([
+    (0.5381, 0.1856, -0.4319), (0.1379, 0.2486, 0.4430), (0.3371, 0.5679, -0.0057),
+    (-0.6999, -0.0451, -0.0019), (0.0689, -0.1598, -0.8547), (0.0560, 0.0069, -0.1843),
+    (-0.0146, 0.1402, 0.0762), (0.0100, -0.1924, -0.0344), (-0.3577, -0.5301, -0.4358),
+    (-0.3169, 0.1063, 0.0158), (0.0103, -0.5869, 0.0046), (-0.0897, -0.4940, 0.3287),
+    (0.7119, -0.0154, -0.0918), (-0.0533, 0.0596, -0.5411), (0.0352, -0.0631, 0.5460),
+    (-0.4776, 0.2847, -0.0271),
+], dtype=np.float32)
+PAPER_KERNEL.setflags(write=False)
+
+DISTRIBUTIONS = ("sphere", "hemisphere")
+
+
+def kernel(n: int, seed: int = 0, distribution: str = "sphere") -> np.ndarray:
+    """n kernel vectors, float32 (n, 3).
+
+    Directions are uniform on the unit sphere ("sphere", like the paper's kernel, whose z takes both
+    signs) or on the +z hemisphere ("hemisphere"). Lengths grow as 0.1 + 0.9 (i/n)^2, so more
+    samples fall close to the centre (the usual SSAO kernel scaling); the order is shuffled so any
+    prefix of the kernel is spread over all lengths. The paper's shader flips each ray into the
+    normal's hemisphere itself, so either distribution works with it.
+    """
+    if n < 1:
+        raise ValueError(f"kernel: n must be >= 1, got {n}")
+    if distribution not in DISTRIBUTIONS:
+        raise ValueError(f"kernel: unknown distribution {distribution!r}; valid: {', '.join(DISTRIBUTIONS)}")
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    if distribution == "hemisphere":
+        d[:, 2] = np.abs(d[:, 2])
+    scale = 0.1 + 0.9 * (np.arange(n) / n) ** 2
+    scale = scale[rng.permutation(n)]
+    return (d * scale[:, None]).astype(np.float32)
+
+
+def shader_kernel(n: int) -> np.ndarray:
+    """The kernel a SAMPLES=n shader variant uses: the paper's for 16, kernel(n, seed=0) otherwise."""
+    return PAPER_KERNEL if n == 16 else kernel(n, seed=0)
+
+
+def noise_texture(size: int = 16, seed: int = 0) -> np.ndarray:
+    """An RGB8 random texture as a shader reads it: float64 (size, size, 3) of k/255, row 0 = bottom."""
+    if size < 1:
+        raise ValueError(f"noise_texture: size must be >= 1, got {size}")
+    rng = np.random.default_rng(seed)
+    return rng.integers(0, 256, size=(size, size, 3)).astype(np.float64) / 255.0

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs everything lutao needs on a fresh Debian 12 machine (Python 3.11, Rust, apt assumed).
+# Idempotent: each step checks first, so a second run takes a few seconds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+NAGA_VERSION=30.0.1
+APT_PACKAGES=(glslang-tools spirv-cross libegl1 libegl-mesa0 libgl1-mesa-dri libgles2
+              mesa-vulkan-drivers libvulkan1)
+
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: apt-get install ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if ! { [ -x .tools/bin/naga ] && [ "$(.tools/bin/naga --version 2>/dev/null)" = "$NAGA_VERSION" ]; }; then
+  echo "setup: cargo install naga-cli $NAGA_VERSION (about a minute)"
+  cargo install naga-cli --version "$NAGA_VERSION" --locked --root .tools --quiet
+fi
+
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: python3.11 -m venv .venv"
+  python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
+fi
+stamp=.venv/.lutao-installed
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+  echo "setup: pip install -e .[test,dawn]"
+  .venv/bin/python -m pip install -q -e ".[test,dawn]"
+  touch "$stamp"
+fi
