@@ -133,9 +133,9 @@ class WgpuRun:
         w, h = self.size
         data = self.dev.queue.read_texture({"texture": self.target}, {"bytes_per_row": w * 16, "rows_per_image": h},
                                            (w, h, 1))
-        img = np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
-        # WebGPU's framebuffer row 0 is the top; lutao's arrays have row 0 at the bottom.
-        return img[::-1].copy()
+        # No flip: glslang keeps HLSL's y-up clip space in SPIR-V, and naga's SPIR-V reader turns
+        # it into WebGPU's, so framebuffer row 0 is scrPos.y = 0, the texture's row 0 -- as in GL.
+        return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4).copy()
 
     def release(self) -> None:
         self.target.destroy()

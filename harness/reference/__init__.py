@@ -1,0 +1,8 @@
+"""The NumPy oracle: each shader variant's math with the GPU's texture semantics and precision."""
+
+from .precision import PRECISIONS, Precision
+from .ssao import LutInput, ReferenceInputs, render_lut, render_reflect, render_variant, render_with_tolerance
+from .textures import Sampler, mip_chain, sample
+
+__all__ = ["PRECISIONS", "LutInput", "Precision", "ReferenceInputs", "Sampler", "mip_chain", "render_lut",
+           "render_reflect", "render_variant", "render_with_tolerance", "sample"]

@@ -1,0 +1,191 @@
+"""ssao_reflect (paper figure 2) and ssao_lut (figure 6) in NumPy, op by op as the shaders compute.
+
+Every arithmetic result goes through P.q, so at binary16 each intermediate is rounded to half as a
+mediump GPU (or the fp16-emulating build) rounds it; at float32/float64 q is a cast.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lutgen.kernels import shader_kernel
+
+from .precision import PRECISIONS, Precision
+from .textures import Sampler, quad_lod, sample
+
+GBUF = Sampler("nearest", "clamp", False)
+NOISE = Sampler("nearest", "repeat", False)
+
+
+@dataclass
+class LutInput:
+    values: np.ndarray                    # (H, W*n, 4): what a NEAREST fetch of each texel returns
+    sampler: Sampler = field(default_factory=lambda: Sampler("nearest", "repeat", False))
+    levels: list[np.ndarray] | None = None   # mip chain of returned values, when sampler.mips
+
+
+@dataclass
+class ReferenceInputs:
+    gbuffer: np.ndarray                   # (H, W, 4) uint8, _CameraDepthNormalsTexture
+    noise: np.ndarray                     # (h, w, 3) uint8, _NoiseTex
+    params: dict[str, float | tuple[float, ...]]
+    width: int
+    height: int
+
+
+def _smoothstep(P: Precision, e0, e1, x):
+    t = P.q(np.clip(P.q(P.q(x - e0) / P.q(e1 - e0)), 0.0, 1.0))
+    return P.q(P.q(t * t) * P.q(P.c(3.0) - P.q(P.c(2.0) * t)))
+
+
+def _screen_uv(w: int, h: int, P: Precision, jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    x = (np.arange(w) + 0.5 + jitter[0]) / w
+    y = (np.arange(h) + 0.5 + jitter[1]) / h
+    xx, yy = np.meshgrid(x, y)
+    return P.q(np.stack([xx, yy], axis=-1))
+
+
+def _decode_depth(P: Precision, enc):
+    return P.q(P.q(enc[..., 2]) + P.q(enc[..., 3] * P.c(1.0 / 255.0)))
+
+
+def _decode_normal(P: Precision, enc):
+    k = P.c(1.7777)
+    nx = P.q(P.q(enc[..., 0] * P.c(2.0 * 1.7777)) - k)
+    ny = P.q(P.q(enc[..., 1] * P.c(2.0 * 1.7777)) - k)
+    nz = np.ones_like(nx)
+    g = P.q(P.c(2.0) / P.q(P.q(nx * nx) + P.q(ny * ny) + nz))
+    return np.stack([P.q(g * nx), P.q(g * ny), P.q(g - 1.0)], axis=-1)
+
+
+def _gbuf(P: Precision, g: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    return P.q(sample(g.astype(np.float64) / 255.0, uv, GBUF))
+
+
+def _dot(P: Precision, a, b):
+    return P.q(P.q(P.q(a[..., 0] * b[..., 0]) + P.q(a[..., 1] * b[..., 1])) + P.q(a[..., 2] * b[..., 2]))
+
+
+def _common(inp: ReferenceInputs, P: Precision, jitter: tuple[float, float]):
+    uv = _screen_uv(inp.width, inp.height, P, jitter)
+    enc = _gbuf(P, inp.gbuffer, uv)
+    depth = _decode_depth(P, enc)
+    normal = _decode_normal(P, enc)
+    pr = inp.params
+    with np.errstate(divide="ignore", invalid="ignore"):
+        radius_depth = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / depth)
+    falloff = P.q(P.c(float(pr["_Falloff"])) * P.c(1.0 / 2048.0))
+    area = P.q(P.c(float(pr["_Area"])) * P.c(1.0 / 2048.0))
+    return uv, depth, normal, radius_depth, falloff, area
+
+
+def _score(P: Precision, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area):
+    s = np.sign(_dot(P, ray, normal))
+    with np.errstate(invalid="ignore"):
+        off = P.q(P.q(s[..., None] * ray[..., :2]) * radius_depth[..., None])
+    hemi = P.q(uv + off)
+    hemi = np.nan_to_num(hemi, nan=0.0, posinf=1e9, neginf=-1e9)
+    near = _decode_depth(P, _gbuf(P, inp.gbuffer, hemi))
+    diff = P.q(depth - near)
+    step = (diff >= falloff).astype(uv.dtype)
+    return P.q(step * P.q(P.c(1.0) - _smoothstep(P, falloff, area, diff)))
+
+
+def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str = "float32",
+                   jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """The original algorithm: AO (H, W) as the shader writes it to every channel."""
+    P = PRECISIONS[precision]
+    n = int(defines.get("SAMPLES", 16))
+    kernel = P.q(shader_kernel(n).astype(np.float64))
+    uv, depth, normal, radius_depth, falloff, area = _common(inp, P, jitter)
+    nuv = P.q(uv * P.c(float(inp.params["_NoiseFactor"])))
+    noise = P.q(sample(inp.noise.astype(np.float64) / 255.0, nuv, NOISE))
+    if defines.get("NOISE_MODE", 0) == 1:
+        noise = P.q(P.q(noise * P.c(2.0)) - P.c(1.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rv = P.q(noise / P.q(np.sqrt(_dot(P, noise, noise)))[..., None])
+    occ = np.zeros(depth.shape, dtype=uv.dtype)
+    for i in range(n):
+        k = np.broadcast_to(kernel[i], rv.shape)
+        ray = P.q(k - P.q(P.q(P.c(2.0) * _dot(P, rv, k))[..., None] * rv))
+        occ = P.q(occ + _score(P, inp, uv, depth, ray, normal, radius_depth, falloff, area))
+    return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
+
+
+def lut_coords(uv: np.ndarray, i: int, n: int, addressing: int, noise_factor: float, P: Precision) -> np.ndarray:
+    lw = 16.0 * n
+    if addressing == 0:
+        u = P.q(P.c(i * 16.0 / lw) + P.q(uv[..., 0] * P.c(16.0 / lw)))
+        return np.stack([u, uv[..., 1]], axis=-1)
+    tile = P.q(uv * P.c(noise_factor))
+    fr = P.q(tile[..., 0] - np.floor(tile[..., 0]))
+    u = P.q(P.c(i * 16.0 / lw) + P.q(fr * P.c(16.0 / lw)))
+    return np.stack([u, tile[..., 1]], axis=-1)
+
+
+def decode_texray(P: Precision, tex: np.ndarray, sign_decode: int) -> np.ndarray:
+    rgb = tex[..., :3]
+    if sign_decode == 0:
+        code = np.trunc(P.q(tex[..., 3] * P.c(256.0))).astype(np.int64)   # int iRayAlpha = a * 256
+        half = code // 2
+        sx = np.where((half == 2) | (half == 3), -1.0, 1.0)
+        sy = np.where((half == 1) | (half == 3), -1.0, 1.0)
+        sz = np.where(code % 2 == 1, -1.0, 1.0)
+        return P.q(rgb * np.stack([sx, sy, sz], axis=-1))
+    if sign_decode == 1:
+        return P.q(P.q(rgb * P.c(2.0)) - P.c(1.0))
+    return rgb
+
+
+def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], precision: str = "float32",
+               jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """The paper's LUT variant: AO (H, W)."""
+    P = PRECISIONS[precision]
+    n = int(defines.get("SAMPLES", 16))
+    if lut.values.shape[1] != 16 * n or lut.values.shape[0] != 16:
+        raise ValueError(f"a {n}-sample LUT is {16 * n}x16 texels, got {lut.values.shape[1]}x{lut.values.shape[0]}")
+    addressing = int(defines.get("LUT_ADDRESSING", 0))
+    sign_decode = int(defines.get("SIGN_DECODE", 0))
+    uv, depth, normal, radius_depth, falloff, area = _common(inp, P, jitter)
+    occ = np.zeros(depth.shape, dtype=uv.dtype)
+    levels = lut.levels if lut.sampler.mips else None
+    nf = float(inp.params["_NoiseFactor"])
+    for i in range(n):
+        luv = lut_coords(uv, i, n, addressing, nf, P)
+        if levels is not None:
+            lod = quad_lod(luv, lut.values.shape[:2])
+            tex = sample(levels, luv, lut.sampler, lod)
+        else:
+            tex = sample(lut.values, luv, lut.sampler)
+        ray = decode_texray(P, P.q(tex), sign_decode)
+        occ = P.q(occ + _score(P, inp, uv, depth, ray, normal, radius_depth, falloff, area))
+    return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
+
+
+def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str,
+                   lut: LutInput | None = None, jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    if shader == "ssao_reflect":
+        return render_reflect(inp, defines, precision, jitter)
+    if shader == "ssao_lut":
+        if lut is None:
+            raise ValueError("ssao_lut needs a LUT")
+        return render_lut(inp, lut, defines, precision, jitter)
+    raise ValueError(f"no reference model for shader {shader!r}")
+
+
+# A GPU interpolates scrPos with its own rounding; where a pixel's result changes under a shift of a
+# thousandth of a pixel, either answer is correct (the interval idea of dEQP's precision tests).
+JITTERS = ((1e-3, 1e-3), (-1e-3, -1e-3), (1e-3, -1e-3), (-1e-3, 1e-3))
+
+
+def render_with_tolerance(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str,
+                          lut: LutInput | None = None, tol: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
+    """The reference image and the mask of pixels whose value is not determined to within tol."""
+    ao = render_variant(shader, inp, defines, precision, lut)
+    lo, hi = ao.copy(), ao.copy()
+    for j in JITTERS:
+        other = render_variant(shader, inp, defines, precision, lut, j)
+        lo, hi = np.minimum(lo, other), np.maximum(hi, other)
+    return ao, (hi - lo) > tol
