@@ -81,7 +81,19 @@ def _common(inp: ReferenceInputs, P: Precision, jitter: tuple[float, float]):
     return uv, depth, normal, radius_depth, falloff, area
 
 
-def _score(P: Precision, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area):
+def _edge_margin(uv: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """Distance, in texels, from a NEAREST lookup coordinate to the closest texel edge."""
+    t = uv * np.array([size[1], size[0]], dtype=np.float64)
+    return np.min(np.abs(t - np.round(t)), axis=-1)
+
+
+def _track(trace: dict[str, np.ndarray] | None, key: str, margin: np.ndarray) -> None:
+    if trace is not None:
+        trace[key] = np.minimum(trace[key], margin) if key in trace else margin
+
+
+def _score(P: Precision, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area,
+           trace: dict[str, np.ndarray] | None = None):
     s = np.sign(_dot(P, ray, normal))
     with np.errstate(invalid="ignore"):
         off = P.q(P.q(s[..., None] * ray[..., :2]) * radius_depth[..., None])
@@ -89,19 +101,27 @@ def _score(P: Precision, inp: ReferenceInputs, uv, depth, ray, normal, radius_de
     hemi = np.nan_to_num(hemi, nan=0.0, posinf=1e9, neginf=-1e9)
     near = _decode_depth(P, _gbuf(P, inp.gbuffer, hemi))
     diff = P.q(depth - near)
+    _track(trace, "texel", _edge_margin(hemi, inp.gbuffer.shape[:2]))
+    _track(trace, "step", np.abs(diff - falloff))
+    _track(trace, "sign", np.abs(_dot(P, ray, normal)))
     step = (diff >= falloff).astype(uv.dtype)
     return P.q(step * P.q(P.c(1.0) - _smoothstep(P, falloff, area, diff)))
 
 
 def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str = "float32",
-                   jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
-    """The original algorithm: AO (H, W) as the shader writes it to every channel."""
+                   jitter: tuple[float, float] = (0.0, 0.0), trace: dict[str, np.ndarray] | None = None,
+                   ) -> np.ndarray:
+    """The original algorithm: AO (H, W) as the shader writes it to every channel.
+
+    `trace`, when given, receives per-pixel minimum margins to every discontinuity the shader has
+    (a texel edge of a NEAREST fetch, the step threshold, the sign flip)."""
     P = PRECISIONS[precision]
     n = int(defines.get("SAMPLES", 16))
     kernel = P.q(shader_kernel(n).astype(np.float64))
     uv, depth, normal, radius_depth, falloff, area = _common(inp, P, jitter)
     nuv = P.q(uv * P.c(float(inp.params["_NoiseFactor"])))
     noise = P.q(sample(inp.noise.astype(np.float64) / 255.0, nuv, NOISE))
+    _track(trace, "texel", _edge_margin(nuv, inp.noise.shape[:2]))
     if defines.get("NOISE_MODE", 0) == 1:
         noise = P.q(P.q(noise * P.c(2.0)) - P.c(1.0))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -110,7 +130,7 @@ def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str
     for i in range(n):
         k = np.broadcast_to(kernel[i], rv.shape)
         ray = P.q(k - P.q(P.q(P.c(2.0) * _dot(P, rv, k))[..., None] * rv))
-        occ = P.q(occ + _score(P, inp, uv, depth, ray, normal, radius_depth, falloff, area))
+        occ = P.q(occ + _score(P, inp, uv, depth, ray, normal, radius_depth, falloff, area, trace))
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
 
 

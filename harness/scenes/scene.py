@@ -285,7 +285,7 @@ def _count_hits(scene: Scene, p: np.ndarray, n: np.ndarray, radius: float, rng: 
     t, b = _frame(n)
     d = (sin_t * np.cos(phi))[..., None] * t[:, None] + (sin_t * np.sin(phi))[..., None] * b[:, None] \
         + cos_t[..., None] * n[:, None]
-    o = np.repeat(p + n * 1e-5 * max(1.0, radius), ns, axis=0)
+    o = np.repeat(p + n * 1e-7, ns, axis=0)
     dist, _ = intersect(scene, o, d.reshape(-1, 3), tmin=1e-7, tmax=radius)
     return np.isfinite(dist).reshape(m, ns).sum(axis=1)
 
