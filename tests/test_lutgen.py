@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import lutgen
@@ -103,8 +103,8 @@ TOL = {"rgba8": 0.5 / 255 + 1e-6, "srgb8a8": 0.5 / 255 * 2.5, "rgba16f": 1e-3, "
 @given(s=st.tuples(*[st.floats(-0.95, 0.95)] * 3), c=st.tuples(*[st.integers(0, 255)] * 3),
        enc=st.sampled_from(["corrected", "biased"]), fmt=st.sampled_from(sorted(TOL)))
 def test_decode_quantize_encode_round_trip(s: tuple, c: tuple, enc: str, fmt: str) -> None:
-    if np.linalg.norm(np.array(c) / 255 * 2 - 1) < 1e-3:
-        return
+    # Kernel vectors lie in the unit ball, so a reflected ray fits a UNORM texel.
+    assume(np.linalg.norm(s) <= 1.0 and np.linalg.norm(np.array(c) / 255 * 2 - 1) > 1e-3)
     kern = np.array([s], dtype=np.float32)
     noise = _noise(tuple(np.array(c) / 255))
     v = lutgen.bake.reflect_rays(noise, kern, enc)
@@ -188,15 +188,15 @@ def test_file_is_flipped_for_viewers_and_alpha_is_not_premultiplied(tmp_path: Pa
 def test_malformed_files_are_rejected_with_the_file_name(tmp_path: Path) -> None:
     junk = tmp_path / "junk.png"
     junk.write_bytes(b"not a png at all")
-    with pytest.raises(ValueError, match="junk.png"):
+    with pytest.raises(ValueError, match=r"junk\.png"):
         lutgen.read(junk)
     plain = tmp_path / "plain.png"
     oiio.ImageBuf(np.zeros((16, 256, 4), np.float32)).write(str(plain), "uint8")
-    with pytest.raises(ValueError, match="plain.png"):
+    with pytest.raises(ValueError, match=r"plain\.png"):
         lutgen.read(plain)
     lut = lutgen.bake_lut(lutgen.noise_texture(16, 2), lutgen.PAPER_KERNEL, "paper")
     wrong = lutgen.write(tmp_path / "wrong.png", lut, "rgba8", {"encoding": "paper", "samples": 8, "noise_size": 16})
-    with pytest.raises(ValueError, match="need 128x16"):
+    with pytest.raises(ValueError, match=r"need 128x16"):
         lutgen.read(wrong)
     with pytest.raises(ValueError, match=r"\.exr"):
         lutgen.write(tmp_path / "x.png", lut, "rgba16f")

@@ -112,7 +112,7 @@ def test_every_default_scene_loads_and_maps_parameters() -> None:
 def test_malformed_scene_names_the_file(tmp_path: Path) -> None:
     p = tmp_path / "bad.toml"
     p.write_text('[camera]\nposition = [0, 0]\n')
-    with pytest.raises(LutaoError, match="bad.toml"):
+    with pytest.raises(LutaoError, match=r"bad\.toml"):
         scenes.load(p)
     p.write_text('[camera]\nposition=[0,0,1]\ntarget=[0,0,0]\nfov_y=50\nnear=0.1\nfar=10\n[ssao]\nradius=1\n'
                  '[[primitive]]\ntype = "torus"\n')

@@ -93,7 +93,7 @@ def sample(tex: np.ndarray | list[np.ndarray], uv: np.ndarray, s: Sampler,
     if s.filter == "nearest":
         # NEAREST_MIPMAP_NEAREST: the nearest level, ceil(lambda + 0.5) - 1 (GL spec 8.14.3)
         lvl = np.clip(np.ceil(lam + 0.5) - 1, 0, maxl).astype(np.int64)
-        out = np.zeros(uv.shape[:-1] + (levels[0].shape[-1],))
+        out = np.zeros((*uv.shape[:-1], levels[0].shape[-1]))
         for k in np.unique(lvl):
             m = lvl == k
             out[m] = _fetch(levels[k], uv[m], s)
@@ -103,7 +103,7 @@ def sample(tex: np.ndarray | list[np.ndarray], uv: np.ndarray, s: Sampler,
     lo = np.floor(lam).astype(np.int64)
     hi = np.minimum(lo + 1, maxl)
     f = (lam - lo)[..., None]
-    out = np.zeros(uv.shape[:-1] + (levels[0].shape[-1],))
+    out = np.zeros((*uv.shape[:-1], levels[0].shape[-1]))
     for k in np.unique(lo):
         m = lo == k
         a = _fetch(levels[k], uv[m], s)
