@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _clock import measure  # noqa: E402
+from _clock import measure
 
-import lutgen  # noqa: E402
+import lutgen
 
 
 def figure4_loops(noise: np.ndarray, kernel: np.ndarray) -> np.ndarray:

@@ -44,6 +44,25 @@ def cmd_run(a: argparse.Namespace) -> int:
     return run(Path(a.out))
 
 
+def cmd_matrix(a: argparse.Namespace) -> int:
+    from .matrix.cells import expand
+    from .matrix.runner import run_matrix
+    cells = expand(a.quick, Path(a.matrix) if a.matrix else None)
+    t0 = time.perf_counter()
+    s = run_matrix(Path(a.out), cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress)
+    counts = ", ".join(f"{k} {v}" for k, v in s.counts.items() if v)
+    print(f"matrix: {len(cells)} cells ({s.skipped} already done, {s.ran} run) in "
+          f"{time.perf_counter() - t0:.1f} s: {counts}\nresults: {s.results}\njunit: {s.junit}")
+    return 0
+
+
+def cmd_report(a: argparse.Namespace) -> int:
+    from .report import render
+    page, summary = render(Path(a.out))
+    print(f"report: {page}\nsummary: {summary}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="lutao", description=__doc__)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -68,6 +87,20 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("--samples", type=int, default=16, help="kernel size (16: the paper's kernel)")
     k.add_argument("--noise-size", type=int, default=16)
     k.set_defaults(fn=cmd_bake)
+
+    m = sub.add_parser("matrix", help="run the conformance matrix")
+    m.add_argument("--quick", action="store_true", help="every target, algorithm, precision and format once")
+    m.add_argument("--resume", action="store_true", help="skip cells already in results.jsonl")
+    m.add_argument("--out", default=str(REPO_ROOT / "out" / "matrix"))
+    m.add_argument("--matrix", help="another matrix declaration (default: harness/matrix/matrix.toml)")
+    m.add_argument("--jobs", type=int, default=2)
+    m.add_argument("--timeout", type=float, default=60.0, help="seconds per cell")
+    m.add_argument("--no-progress", action="store_true")
+    m.set_defaults(fn=cmd_matrix)
+
+    rp = sub.add_parser("report", help="HTML + Markdown report from the matrix (and bench, stability) results")
+    rp.add_argument("--out", default=str(REPO_ROOT / "out"), help="the run folder (holds matrix/results.jsonl)")
+    rp.set_defaults(fn=cmd_report)
 
     r = sub.add_parser("run", help="the main job: build, bake, quick matrix, report")
     r.add_argument("--out", default=str(REPO_ROOT / "out"))

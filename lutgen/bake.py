@@ -12,7 +12,7 @@ from .kernels import PAPER_KERNEL
 @dataclass(frozen=True)
 class Encoding:
     name: str
-    mirror: str        # "raw": the noise colour itself (figure 4); "normalized": normalize(2c - 1)
+    mirror: str        # "raw": the colour (figure 4); "normalized-raw": normalize(c); "normalized": normalize(2c - 1)
     store: str         # "abs+code": |ray| in RGB, sign code in A; "biased": ray*0.5+0.5; "signed": ray
     shader_decode: str  # the ssao_lut SIGN_DECODE that reads it: alpha, biased, signed
     doc: str
@@ -22,8 +22,12 @@ ENCODINGS: dict[str, Encoding] = {e.name: e for e in (
     Encoding("paper", "raw", "abs+code", "alpha",
              "figure 4 exactly: mirror = raw noise colour; RGB = |ray|, A = code/256, "
              "code = 4(x<0) + 2(y<0) + (z<0). |ray| can exceed 1 and clips in UNORM storage."),
+    Encoding("normalized", "normalized-raw", "abs+code", "alpha",
+             "as the paper's original shader reflects: mirror = normalize(c), no remap; |ray| <= 1; "
+             "same storage as paper. With tiled addressing it reproduces ssao_reflect's default exactly"),
     Encoding("corrected", "normalized", "abs+code", "alpha",
-             "as the original shader reflects: mirror = normalize(2c - 1); |ray| <= 1; same storage as paper"),
+             "mirror = normalize(2c - 1), a random direction on the whole sphere (ssao_reflect's `remap` "
+             "variant); |ray| <= 1; same storage as paper"),
     Encoding("biased", "normalized", "biased", "biased",
              "mirror = normalize(2c - 1); RGB = ray * 0.5 + 0.5, A = 1: no sign code to lose to low alpha "
              "bits, premultiplication, filtering or mips"),
@@ -50,7 +54,7 @@ def mirror_vectors(noise: np.ndarray, encoding: str) -> np.ndarray:
         raise ValueError(f"noise values must lie in [0, 1] (a colour texture), got [{noise.min()}, {noise.max()}]")
     if enc.mirror == "raw":
         return noise
-    m = noise * 2.0 - 1.0
+    m = noise if enc.mirror == "normalized-raw" else noise * 2.0 - 1.0
     length = np.linalg.norm(m, axis=2, keepdims=True)
     if np.any(length < 1e-6):
         y, x = np.argwhere(length[..., 0] < 1e-6)[0]

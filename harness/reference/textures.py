@@ -15,6 +15,9 @@ class Sampler:
     filter: str = "nearest"   # nearest | linear
     wrap: str = "clamp"       # clamp | repeat
     mips: bool = False
+    # "float": the spec's filtering of the texel values. "fixed8": 8-bit fixed point as llvmpipe
+    # filters UNORM8 texels -- weights rounded to 1/256, each lerp a + ((b - a) w + 128) >> 8.
+    arithmetic: str = "float"
 
 
 def _wrap(i: np.ndarray, n: int, wrap: str) -> np.ndarray:
@@ -30,12 +33,19 @@ def _fetch(tex: np.ndarray, uv: np.ndarray, s: Sampler) -> np.ndarray:
         return tex[y, x]
     x, y = u * w - 0.5, v * h - 0.5
     x0, y0 = np.floor(x), np.floor(y)
-    # GPUs filter with 8 bits of sub-texel weight precision.
-    fx = (np.floor((x - x0) * 256.0) / 256.0)[..., None]
-    fy = (np.floor((y - y0) * 256.0) / 256.0)[..., None]
     x0i, y0i = x0.astype(np.int64), y0.astype(np.int64)
     xa, xb = _wrap(x0i, w, s.wrap), _wrap(x0i + 1, w, s.wrap)
     ya, yb = _wrap(y0i, h, s.wrap), _wrap(y0i + 1, h, s.wrap)
+    if s.arithmetic == "fixed8":
+        wx = np.round((x - x0) * 256.0)[..., None]
+        wy = np.round((y - y0) * 256.0)[..., None]
+        t = np.round(tex.astype(np.float64) * 255.0)
+
+        def lerp(a: np.ndarray, b: np.ndarray, wt: np.ndarray) -> np.ndarray:
+            return a + np.floor(((b - a) * wt + 128.0) / 256.0)
+        return lerp(lerp(t[ya, xa], t[ya, xb], wx), lerp(t[yb, xa], t[yb, xb], wx), wy) / 255.0
+    fx = (x - x0)[..., None]
+    fy = (y - y0)[..., None]
     t = tex.astype(np.float64)
     return ((t[ya, xa] * (1 - fx) + t[ya, xb] * fx) * (1 - fy) + (t[yb, xa] * (1 - fx) + t[yb, xb] * fx) * fy)
 
@@ -108,7 +118,11 @@ def sample(tex: np.ndarray | list[np.ndarray], uv: np.ndarray, s: Sampler,
         m = lo == k
         a = _fetch(levels[k], uv[m], s)
         b = _fetch(levels[int(min(k + 1, maxl))], uv[m], s)
-        out[m] = a * (1 - f[m]) + b * f[m]
+        if s.arithmetic == "fixed8":
+            a8, b8, w8 = np.round(a * 255.0), np.round(b * 255.0), np.round(f[m] * 256.0)
+            out[m] = (a8 + np.floor(((b8 - a8) * w8 + 128.0) / 256.0)) / 255.0
+        else:
+            out[m] = a * (1 - f[m]) + b * f[m]
     del hi
     out[mag] = _fetch(levels[0], uv[mag], s)
     return out

@@ -21,6 +21,7 @@ class TextureInput:
     mips: bool = False
     wrap: str = "clamp"       # clamp | repeat
     premultiplied: bool = False
+    internal_format: int | None = None   # GL sized internal format, when it is not implied by data
 
 
 @dataclass

@@ -34,6 +34,8 @@ def _texture(ctx, t: TextureInput):
     h, w, c = t.data.shape
     dtype = {np.dtype(np.uint8): "f1", np.dtype(np.float16): "f2", np.dtype(np.float32): "f4"}[t.data.dtype]
     kw = {"internal_format": GL_SRGB8_ALPHA8} if t.srgb else {}
+    if t.internal_format is not None:
+        kw = {"internal_format": t.internal_format}
     tex = ctx.texture((w, h), c, np.ascontiguousarray(t.data).tobytes(), dtype=dtype, alignment=1, **kw)
     mag = moderngl.LINEAR if t.filter == "linear" else moderngl.NEAREST
     if t.mips:

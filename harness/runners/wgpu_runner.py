@@ -21,9 +21,11 @@ def device():
     os.environ.setdefault("WGPU_BACKEND_TYPE", "Vulkan")
     try:
         import wgpu
+        # wgpu installs its own logger class on import; only after that may its level change.
+        wgpu.logger.setLevel("ERROR")
         adapter = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
     except Exception as e:
-        raise LutaoError(f"no Vulkan adapter for wgpu ({e}); install lavapipe with "
+        raise LutaoError(f"no Vulkan adapter for wgpu ({type(e).__name__}: {e}); install lavapipe with "
                          "`apt-get install mesa-vulkan-drivers libvulkan1`") from None
     wanted = [f for f in ("float32-filterable", "shader-f16", "timestamp-query") if f in adapter.features]
     return adapter, adapter.request_device_sync(required_features=wanted)

@@ -1,0 +1,39 @@
+"""Image comparison with OpenImageIO's ImageBufAlgo.compare (the idiff convention), with masks.
+
+OIIO's compare has no mask; excluded pixels (sky, model-ambiguous pixels) are made equal in both
+images before comparing, and the pixel share is taken over the pixels that remain.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import OpenImageIO as oiio
+
+
+def _buf(a: np.ndarray) -> oiio.ImageBuf:
+    return oiio.ImageBuf(np.ascontiguousarray(a.astype(np.float32)[..., None]))
+
+
+def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.ndarray | None = None,
+            ) -> dict[str, float]:
+    """Metrics of a against b over mask (True = compared): mean, RMS, max, share over fail/warn, PSNR."""
+    if a.shape != b.shape:
+        raise ValueError(f"images differ in shape: {a.shape} against {b.shape}")
+    mask = np.ones(a.shape, bool) if mask is None else mask
+    n = int(mask.sum())
+    if n == 0:
+        return {"mean": 0.0, "rms": 0.0, "max": 0.0, "fail_percent": 0.0, "warn_percent": 0.0, "psnr": math.inf,
+                "pixels": 0}
+    a2 = np.where(mask, a, b)
+    a2 = np.nan_to_num(a2, nan=1e6, posinf=1e6, neginf=-1e6)   # a NaN pixel is a failing pixel
+    r = oiio.ImageBufAlgo.compare(_buf(a2), _buf(b), fail, warn)
+    total = a.size
+    # OIIO averages over every pixel; rescale to the compared ones.
+    mean = r.meanerror * total / n
+    rms = math.sqrt(r.rms_error ** 2 * total / n)
+    psnr = math.inf if rms == 0 else 20 * math.log10(1.0 / rms)
+    return {"mean": float(mean), "rms": float(rms), "max": float(r.maxerror),
+            "fail_percent": 100.0 * r.nfail / n, "warn_percent": 100.0 * r.nwarn / n, "psnr": float(psnr),
+            "pixels": n}

@@ -1,0 +1,52 @@
+"""A matrix worker process: cells in on stdin, records out on stdout, one JSON line each.
+
+The parent (runner.py) kills and replaces a worker whose cell runs past its deadline or that dies,
+so a driver hang or crash costs one cell, never the run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+PREFIX = "@@lutao-cell@@ "
+
+
+def main() -> None:
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+    from .cells import Cell
+    from .execute import run_cell
+    out = Path(sys.argv[1])
+    proto = os.fdopen(os.dup(1), "w", buffering=1)
+    os.dup2(2, 1)   # anything a library prints goes to stderr, not into the protocol
+    proto.write(PREFIX + json.dumps({"ready": True}) + "\n")
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        cell = Cell.from_json(json.loads(line))
+        t0 = time.perf_counter()
+        try:
+            rec = run_cell(cell, out)
+        except Exception as e:   # a harness bug in one cell must not stop the others
+            rec = cell.to_json() | {"cell": cell.id, "status": "crash",
+                                    "explanation": f"harness error: {type(e).__name__}: {e}",
+                                    "log": traceback.format_exc()}
+        rec["duration_s"] = round(time.perf_counter() - t0, 3)
+        proto.write(PREFIX + json.dumps(rec, default=_json) + "\n")
+
+
+def _json(o: object) -> object:
+    import numpy as np
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,36 @@
+"""`lutao run`, the README's main job: build, bake, quick matrix, quick bench and stability, report."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .bake_cmd import bake
+from .matrix.cells import expand
+from .matrix.runner import run_matrix
+from .report import render
+from .toolchain.build import build
+
+
+def run(out: Path, with_bench: bool = True) -> int:
+    t0 = time.perf_counter()
+    res = build()
+    print(f"[1/5] build: {len(res.outputs)} shaders ({res.cached} cached), every one validated")
+    for enc, fmt in (("paper", "rgba8"), ("normalized", "rgba8"), ("biased", "rgba8"), ("signed", "rgba16f")):
+        p = bake(str(out / "luts" / f"lut_{enc}_{fmt}{'.exr' if fmt == 'rgba16f' else '.png'}"), enc, fmt, 0, 16, 16)
+    print(f"[2/5] bake: LUTs in {p.parent}")
+    s = run_matrix(out / "matrix", expand(True), resume=False)
+    print("[3/5] matrix --quick: " + ", ".join(f"{k} {v}" for k, v in s.counts.items() if v))
+    try:
+        from .bench import bench, stability
+    except ImportError:
+        with_bench = False
+        print("[4/5] bench/stability: not part of this build yet")
+    if with_bench:
+        b = bench.run(out, quick=True)
+        print(f"[4/5] bench --quick: {len(b)} timings; stability --quick: ", end="")
+        st = stability.run(out, quick=True)
+        print(f"{len(st)} sweeps")
+    page, summary = render(out)
+    print(f"[5/5] report: {page}\n      summary: {summary}\n(done in {time.perf_counter() - t0:.0f} s)")
+    return 0
