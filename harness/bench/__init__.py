@@ -1,0 +1,1 @@
+"""Speed against accuracy (bench), and where methods break (stability)."""

@@ -1,0 +1,30 @@
+// Speed floor: the same number and pattern of texture fetches as an SSAO variant, and no more
+// arithmetic than the addressing needs, so each variant's time is a ratio to its fetch-bound limit.
+// FETCH_PATTERN 0: the original's (the noise fetch inside the loop, as the paper writes it and as
+// SPIR-V keeps it, then one dependent G-buffer fetch per sample); 1: the LUT's (one LUT fetch and
+// one dependent G-buffer fetch per sample).
+#include "ssao_common.hlsli"
+
+#ifndef FETCH_PATTERN
+#define FETCH_PATTERN 1
+#endif
+
+sampler2D _NoiseTex;
+sampler2D _SampleTex;
+float _NoiseFactor;
+
+float4 main(v2f pixel) : SV_Target
+{
+    float4 centre = tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy);
+    float acc = centre.z;
+    for (int i = 0; i < SAMPLES; i++)
+    {
+#if FETCH_PATTERN == 0
+        float2 off = tex2D(_NoiseTex, pixel.scrPos.xy * _NoiseFactor).xy * (i + 1) * 0.001;
+#else
+        float2 off = tex2D(_SampleTex, float2((i * 16.0f + pixel.scrPos.x * 16.0f) / (16.0f * SAMPLES), pixel.scrPos.y)).xy * 0.01;
+#endif
+        acc += tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy + off).z;
+    }
+    return float4(acc / (SAMPLES + 1), 0.0, 0.0, 1.0);
+}
