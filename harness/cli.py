@@ -63,6 +63,30 @@ def cmd_report(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(a: argparse.Namespace) -> int:
+    from .bench import bench
+    recs = bench.run(Path(a.out), quick=a.quick)
+    for r in recs:
+        if "ms_median" in r:
+            tq = "-" if r["timer_query_ms"] is None else f"{r['timer_query_ms']:.1f}"
+            print(f"{r['runtime']:5} {r['resolution'][0]}x{r['resolution'][1]:<5} {r['variant']:26} "
+                  f"{r['ms_median']:8.1f} ms (min {r['ms_min']:.1f}, max {r['ms_max']:.1f}; GPU timer {tq} ms) "
+                  f"x{r['fetch_bound_ratio']:.2f} of fetch floor, error vs GT {r.get('error_vs_ground_truth', float('nan')):.3f}")
+        else:
+            print(f"{r['runtime']}: {r['status']}: {r['explanation']}")
+    print(f"bench: {Path(a.out) / 'bench.json'}, {Path(a.out) / 'pareto.png'}, {Path(a.out) / 'claims.md'}")
+    return 0
+
+
+def cmd_stability(a: argparse.Namespace) -> int:
+    from .bench import stability
+    data = stability.run(Path(a.out), quick=a.quick)
+    for s in data:
+        print(f"{s['name']:10} boundary ({s['metric']} > {s['threshold']}): {s['boundary']}")
+    print(f"stability: {Path(a.out) / 'stability.json'}, {Path(a.out) / 'stability.png'}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="lutao", description=__doc__)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -97,6 +121,16 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--timeout", type=float, default=60.0, help="seconds per cell")
     m.add_argument("--no-progress", action="store_true")
     m.set_defaults(fn=cmd_matrix)
+
+    bn = sub.add_parser("bench", help="frame time of each variant on each renderer against its accuracy")
+    bn.add_argument("--quick", action="store_true", help="the main variants at 1920x1080 only")
+    bn.add_argument("--out", default=str(REPO_ROOT / "out"))
+    bn.set_defaults(fn=cmd_bench)
+
+    st = sub.add_parser("stability", help="sweep the conditions under which methods break")
+    st.add_argument("--quick", action="store_true")
+    st.add_argument("--out", default=str(REPO_ROOT / "out"))
+    st.set_defaults(fn=cmd_stability)
 
     rp = sub.add_parser("report", help="HTML + Markdown report from the matrix (and bench, stability) results")
     rp.add_argument("--out", default=str(REPO_ROOT / "out"), help="the run folder (holds matrix/results.jsonl)")

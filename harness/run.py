@@ -21,12 +21,8 @@ def run(out: Path, with_bench: bool = True) -> int:
     print(f"[2/5] bake: LUTs in {p.parent}")
     s = run_matrix(out / "matrix", expand(True), resume=False)
     print("[3/5] matrix --quick: " + ", ".join(f"{k} {v}" for k, v in s.counts.items() if v))
-    try:
-        from .bench import bench, stability
-    except ImportError:
-        with_bench = False
-        print("[4/5] bench/stability: not part of this build yet")
     if with_bench:
+        from .bench import bench, stability
         b = bench.run(out, quick=True)
         print(f"[4/5] bench --quick: {len(b)} timings; stability --quick: ", end="")
         st = stability.run(out, quick=True)

@@ -28,11 +28,11 @@ ENCODINGS: dict[str, Encoding] = {e.name: e for e in (
     Encoding("corrected", "normalized", "abs+code", "alpha",
              "mirror = normalize(2c - 1), a random direction on the whole sphere (ssao_reflect's `remap` "
              "variant); |ray| <= 1; same storage as paper"),
-    Encoding("biased", "normalized", "biased", "biased",
-             "mirror = normalize(2c - 1); RGB = ray * 0.5 + 0.5, A = 1: no sign code to lose to low alpha "
-             "bits, premultiplication, filtering or mips"),
-    Encoding("signed", "normalized", "signed", "signed",
-             "mirror = normalize(2c - 1); RGB = ray, A = 1: for float (or SNORM) storage, no decode at all"),
+    Encoding("biased", "normalized-raw", "biased", "biased",
+             "the original's mirror normalize(c); RGB = ray * 0.5 + 0.5, A = 1: no sign code to lose to "
+             "low alpha bits or premultiplication"),
+    Encoding("signed", "normalized-raw", "signed", "signed",
+             "the original's mirror normalize(c); RGB = ray, A = 1: for float (or SNORM) storage, no decode"),
 )}
 
 
@@ -58,7 +58,7 @@ def mirror_vectors(noise: np.ndarray, encoding: str) -> np.ndarray:
     length = np.linalg.norm(m, axis=2, keepdims=True)
     if np.any(length < 1e-6):
         y, x = np.argwhere(length[..., 0] < 1e-6)[0]
-        raise ValueError(f"noise texel (x={x}, y={y}) remaps to the zero vector; encoding {encoding!r} "
+        raise ValueError(f"noise texel (x={x}, y={y}) is the zero vector; encoding {encoding!r} "
                          "normalizes it, which is undefined. Use another seed or a different texel value.")
     return m / length
 

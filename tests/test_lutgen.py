@@ -104,7 +104,8 @@ TOL = {"rgba8": 0.5 / 255 + 1e-6, "srgb8a8": 0.5 / 255 * 2.5, "rgba16f": 1e-3, "
        enc=st.sampled_from(["corrected", "biased"]), fmt=st.sampled_from(sorted(TOL)))
 def test_decode_quantize_encode_round_trip(s: tuple, c: tuple, enc: str, fmt: str) -> None:
     # Kernel vectors lie in the unit ball, so a reflected ray fits a UNORM texel.
-    assume(np.linalg.norm(s) <= 1.0 and np.linalg.norm(np.array(c) / 255 * 2 - 1) > 1e-3)
+    mirror = np.array(c) / 255 * 2 - 1 if lutgen.ENCODINGS[enc].mirror == "normalized" else np.array(c) / 255
+    assume(np.linalg.norm(s) <= 1.0 and np.linalg.norm(mirror) > 1e-3)
     kern = np.array([s], dtype=np.float32)
     noise = _noise(tuple(np.array(c) / 255))
     v = lutgen.bake.reflect_rays(noise, kern, enc)
@@ -135,6 +136,13 @@ def test_paper_lut_clips_where_the_ray_is_longer_than_one(c: tuple, i: int) -> N
 def test_degenerate_noise_is_rejected(bad: np.ndarray, msg: str) -> None:
     with pytest.raises(ValueError, match=msg):
         lutgen.bake_lut(bad, lutgen.PAPER_KERNEL, "corrected")
+
+
+def test_black_noise_texel_cannot_be_normalized() -> None:
+    # normalize(c) of a black texel is 0/0: the original shader makes NaN there; lutgen refuses.
+    with pytest.raises(ValueError, match="zero vector"):
+        lutgen.bake_lut(np.zeros((2, 2, 3)), lutgen.PAPER_KERNEL, "normalized")
+    assert np.all(np.isfinite(lutgen.bake_lut(np.zeros((2, 2, 3)), lutgen.PAPER_KERNEL, "paper")))
 
 
 def test_bad_kernel_encoding_and_format_are_rejected() -> None:

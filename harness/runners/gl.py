@@ -95,6 +95,17 @@ class GLRun:
     def finish(self) -> None:
         self.ctx.finish()
 
+    def timed_draw(self) -> tuple[float, float | None]:
+        """Wall-clock ms around draw + finish, and the GL timer query's ms for the same draw."""
+        import time
+        q = self.ctx.query(time=True)
+        t0 = time.perf_counter()
+        with q:
+            self.draw()
+        self.ctx.finish()
+        wall = (time.perf_counter() - t0) * 1000.0
+        return wall, q.elapsed / 1e6
+
     def read(self) -> np.ndarray:
         data = self.fbo.read(components=4, dtype="f4")
         return np.frombuffer(data, dtype=np.float32).reshape(self.size[1], self.size[0], 4).copy()

@@ -115,16 +115,40 @@ class WgpuRun:
                                          (a.shape[1], a.shape[0], 1))
         return tex.create_view()
 
-    def draw(self) -> None:
+    def draw(self, timestamps: bool = False) -> None:
         enc = self.dev.create_command_encoder()
+        kw = {}
+        if timestamps:
+            kw["timestamp_writes"] = {"query_set": self._qs, "beginning_of_pass_write_index": 0,
+                                      "end_of_pass_write_index": 1}
         rp = enc.begin_render_pass(color_attachments=[{"view": self.target.create_view(), "load_op": "clear",
-                                                       "store_op": "store", "clear_value": (0, 0, 0, 0)}])
+                                                       "store_op": "store", "clear_value": (0, 0, 0, 0)}], **kw)
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind_group)
         rp.set_vertex_buffer(0, self.vbo)
         rp.draw(6)
         rp.end()
+        if timestamps:
+            enc.resolve_query_set(self._qs, 0, 2, self._qbuf, 0)
         self.dev.queue.submit([enc.finish()])
+
+    def timed_draw(self) -> tuple[float, float | None]:
+        """Wall-clock ms around draw + finish, and the render pass's GPU timestamps in ms."""
+        import time
+        has_ts = "timestamp-query" in self.dev.features
+        if has_ts and not hasattr(self, "_qs"):
+            self._qs = self.dev.create_query_set(type="timestamp", count=2)
+            self._qbuf = self.dev.create_buffer(size=16, usage=self.wgpu.BufferUsage.QUERY_RESOLVE
+                                                | self.wgpu.BufferUsage.COPY_SRC)
+        t0 = time.perf_counter()
+        self.draw(timestamps=has_ts)
+        self.finish()
+        wall = (time.perf_counter() - t0) * 1000.0
+        if not has_ts:
+            return wall, None
+        ts = np.frombuffer(self.dev.queue.read_buffer(self._qbuf), dtype=np.uint64)
+        # wgpu reports timestamps in nanoseconds on Vulkan (lavapipe's timestampPeriod is 1).
+        return wall, float(ts[1] - ts[0]) / 1e6
 
     def finish(self) -> None:
         # Reading one texel back waits for all submitted work, the only portable "finish".

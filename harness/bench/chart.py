@@ -1,0 +1,110 @@
+"""The speed/accuracy chart with its Pareto front, and the paper's claims against the measurements."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+
+def pareto_front(points: list[tuple[float, float]]) -> list[int]:
+    """Indices of the points no other point beats on both time and error."""
+    front = []
+    for i, (t, e) in enumerate(points):
+        if not any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points) if j != i):
+            front.append(i)
+    return sorted(front, key=lambda i: points[i][0])
+
+
+def pareto(records: list[dict], out: Path) -> list[Path]:
+    rows = [r for r in records if "ms_median" in r and r.get("error_vs_ground_truth") is not None]
+    full = max((tuple(r["resolution"]) for r in rows), default=None, key=lambda x: x[0] * x[1])
+    renderers = sorted({r["renderer"] for r in rows})
+    if not rows or not renderers:
+        return []
+    fig, axes = plt.subplots(1, len(renderers), figsize=(7 * len(renderers), 5.5), squeeze=False)
+    for ax, rname in zip(axes[0], renderers, strict=True):
+        rs = [r for r in rows if r["renderer"] == rname and tuple(r["resolution"]) == full]
+        pts = [(r["ms_median"], r["error_vs_ground_truth"]) for r in rs]
+        for r, (t, e) in zip(rs, pts, strict=True):
+            marker, colour = ("*", "crimson") if r["paper"] else ("D", "seagreen") if r["beyond_paper"] else ("o", "steelblue")
+            ax.scatter(t, e, marker=marker, s=140 if r["paper"] else 50, c=colour, zorder=3)
+            ax.annotate(r["variant"], (t, e), fontsize=7, xytext=(4, 3), textcoords="offset points")
+        front = pareto_front(pts)
+        ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
+        ax.set_xlabel(f"frame time at {full[0]}x{full[1]}, ms (median, wall clock)")
+        ax.set_ylabel("mean |AO - ray-cast ground truth|")
+        ax.set_title(rname, fontsize=9)
+        ax.scatter([], [], marker="*", c="crimson", label="the paper's two variants")
+        ax.scatter([], [], marker="D", c="seagreen", label="beyond the paper")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    paths = [out / "pareto.png", out / "pareto.svg"]
+    for p in paths:
+        fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return paths
+
+
+def _get(records: list[dict], variant: str, runtime: str, res: tuple[int, int]) -> dict | None:
+    return next((r for r in records if r.get("variant") == variant and r.get("runtime") == runtime
+                 and tuple(r.get("resolution", ())) == res), None)
+
+
+def _name(r: dict) -> str:
+    return f"{'lavapipe' if r['runtime'] == 'wgpu' else 'llvmpipe'} ({r['runtime']})" \
+        if "llvmpipe" in r["renderer"] else f"{r['renderer']} ({r['runtime']})"
+
+
+def claims(records: list[dict], out: Path) -> Path:
+    rows = [r for r in records if "ms_median" in r]
+    res = max((tuple(r["resolution"]) for r in rows), default=(1920, 1080), key=lambda x: x[0] * x[1])
+    lines = ["| claim (paper) | measured here | verdict |", "|---|---|---|"]
+    data = []
+    speed, ratios = [], {}
+    for rt in sorted({r["runtime"] for r in rows}):
+        o, lp = _get(rows, "original", rt, res), _get(rows, "lut-paper", rt, res)
+        if o and lp:
+            ratios[rt] = o["ms_median"] / lp["ms_median"]
+            speed.append(f"{_name(lp)}: original {o['ms_median']:.0f} ms, LUT {lp['ms_median']:.0f} ms "
+                         f"= {ratios[rt]:.2f}x")
+    o16 = next((r for r in rows if r["variant"] == "original"), None)
+    lp16 = next((r for r in rows if r["variant"] == "lut-paper"), None)
+    static = ""
+    if o16 and lp16:
+        static = (f"; statically (SPIR-V) the paper's LUT shader has {lp16['static_alu']} ALU ops and "
+                  f"{lp16['static_fetches']} fetches against the original's {o16['static_alu']} and "
+                  f"{o16['static_fetches']}: the alpha-code decode costs more ALU than the reflect it replaces")
+    held = [rt for rt, x in ratios.items() if x >= 3.0]
+    verdict = ("not reproducible here (no Mali-400 or Adreno 330); on the CPU renderers "
+               + ", ".join(f"{'holds' if rt in held else 'does not hold'} on {rt} ({x:.2f}x)" for rt, x in ratios.items())
+               + ": the speed-up is a property of the compiler and hardware, not of the technique")
+    lines.append(f"| LUT 3-4x faster than the original on Galaxy Note 2 (Mali-400) and Note 3 (Adreno 330) | "
+                 f"{'; '.join(speed)} at {res[0]}x{res[1]}{static} | {verdict} |")
+    data.append({"claim": "3-4x speed-up", "measured": speed, "ratios": ratios, "verdict": verdict})
+    fps_rows = [r for r in rows if r["variant"] == "original" and tuple(r["resolution"]) == res]
+    fps = [f"{_name(r)}: {1000 / r['ms_median']:.1f} FPS" for r in fps_rows]
+    under = [_name(r) for r in fps_rows if 1000 / r["ms_median"] < 5]
+    v5 = ("not reproducible here (the phones' GPUs are not here); at this resolution the original is under "
+          f"5 FPS on {', '.join(under) or 'none of the CPU renderers'}")
+    lines.append(f"| the original runs under 5 FPS on the phones | {'; '.join(fps)} at {res[0]}x{res[1]} | {v5} |")
+    data.append({"claim": "original under 5 FPS", "measured": fps, "verdict": v5})
+    acc_p = next((r.get("error_vs_original") for r in rows if r["variant"] == "lut-paper"), None)
+    acc_c = next((r.get("error_vs_original") for r in rows if r["variant"] == "lut-corrected"), None)
+    if acc_p is not None:
+        verdict = "refuted for the paper-faithful variant" if acc_p > 0.02 else "confirmed"
+        if acc_c is not None and acc_c <= 0.02:
+            verdict += f"; confirmed for the corrected LUT ({acc_c:.3f})"
+        lines.append(f"| 'no big difference' between LUT and original images | mean |LUT - original| = "
+                     f"{acc_p:.3f} AO for the paper's LUT (its tile stretched over the screen and un-normalised "
+                     f"bake), {acc_c if acc_c is not None else float('nan'):.3f} for the corrected one | {verdict} |")
+        data.append({"claim": "no big difference", "measured": {"paper": acc_p, "corrected": acc_c}, "verdict": verdict})
+    text = "\n".join(lines) + "\n"
+    (out / "claims.md").write_text(text)
+    (out / "claims.json").write_text(json.dumps(data, indent=1) + "\n")
+    return out / "claims.md"

@@ -1,0 +1,90 @@
+"""Bench and stability: the pieces that decide what the charts and tables say."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.bench import bench, stability
+from harness.bench.chart import claims, pareto_front
+from harness.bench.static_cost import static_cost
+
+
+def test_pareto_front_keeps_only_undominated_points() -> None:
+    pts = [(1.0, 5.0), (2.0, 2.0), (3.0, 3.0), (4.0, 1.0), (2.5, 2.0)]
+    # (3, 3) is beaten by (2, 2) on both; (2.5, 2) by (2, 2) on time at equal error.
+    assert pareto_front(pts) == [0, 1, 3]
+
+
+def test_clock_choice_distrusts_a_timer_that_misses_the_draw() -> None:
+    assert bench.trusted_clock(258.0, 1.4).startswith("wall (GPU timer does not cover")
+    assert bench.trusted_clock(100.0, 97.0) == "wall, confirmed by GPU timer"
+    assert bench.trusted_clock(100.0, None) == "wall (no GPU timer)"
+
+
+def test_each_fetch_floor_has_its_variants_fetch_count() -> None:
+    cfg = bench.config()
+    for v in cfg["variant"]:
+        p = v["passes"][0]
+        n = bench._samples(v["passes"])
+        floor = bench._fetch_floor(cfg, v["algorithm"], n)
+        assert static_cost(floor["shader"], floor["variant"])["static_fetches"] == \
+            static_cost(p["shader"], p["variant"])["static_fetches"], v["name"]
+
+
+def test_static_cost_counts_per_iteration_and_total() -> None:
+    c = static_cost("ssao_lut", "default")
+    assert c["static_fetches_per_iteration"] == 2 and c["static_fetches"] == 2 * 16 + 1
+    assert c["static_alu"] > c["static_alu_per_iteration"] * 16 * 0.9
+    assert static_cost("floor_empty", "default")["static_fetches"] == 0
+
+
+def test_sweep_boundary_is_the_first_failing_value() -> None:
+    s = stability.Sweep("x", "p", [1.0, 2.0, 3.0, 4.0], {"a": [0.0, 0.1, 0.5, float("nan")], "b": [0.0] * 4},
+                        0.2, "m", "")
+    assert s.boundary() == {"a": 3.0, "b": None}
+    assert s.to_json()["fails_at"] == {"a": [3.0, 4.0], "b": []}
+
+
+def test_quick_stability_emits_every_sweep(tmp_path: Path) -> None:
+    data = stability.run(tmp_path, quick=True)
+    assert {d["name"] for d in data} == {"depth", "normals", "mediump", "radius", "resolution", "edges", "storage", "noise"}
+    assert (tmp_path / "stability.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "stability.json").read_text()) == json.loads(json.dumps(data))
+    for d in data:
+        assert all(len(v) == len(d["values"]) for v in d["errors"].values())
+
+
+def test_bench_records_two_clocks_floors_and_accuracy(gl_ok: None, wgpu_ok: None, tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    cfg = bench.config()
+    small = dict(cfg, resolutions=[[64, 64]], quick_resolutions=[[64, 64]], quick_runs=3,
+                 quick_accuracy_scenes=["crease"], accuracy_resolution=[48, 48],
+                 variant=[v for v in cfg["variant"] if v["name"] in ("original", "lut-paper", "lut-halfres-upsample")])
+    monkeypatch.setattr(bench, "config", lambda: small)
+    recs = bench.run(tmp_path, quick=True)
+    timed = [r for r in recs if "ms_median" in r]
+    assert {r["runtime"] for r in timed} == {"gl", "wgpu"} and len(timed) == 6
+    for r in timed:
+        assert 0 < r["ms_min"] <= r["ms_median"] <= r["ms_max"]
+        assert r["timer_query_ms"] is not None and r["clock"].startswith("wall")
+        assert r["floor_fetch_ms"] > 0 and r["floor_empty_ms"] > 0
+        assert np.isfinite(r["error_vs_ground_truth"]) and np.isfinite(r["error_vs_original"])
+    orig = next(r for r in timed if r["variant"] == "original")
+    assert orig["error_vs_original"] < 1e-6          # the original against itself
+    for f in ("bench.json", "pareto.png", "pareto.svg", "claims.md"):
+        assert (tmp_path / f).is_file(), f
+
+
+def test_claims_table_reads_the_measurements(tmp_path: Path) -> None:
+    rec = {"resolution": [1920, 1080], "renderer": "llvmpipe x", "static_alu": 1, "static_fetches": 1,
+           "error_vs_original": 0.0}
+    rows = [dict(rec, variant="original", runtime="gl", ms_median=100.0),
+            dict(rec, variant="lut-paper", runtime="gl", ms_median=25.0, error_vs_original=0.09),
+            dict(rec, variant="lut-corrected", runtime="gl", ms_median=30.0, error_vs_original=0.001)]
+    text = claims(rows, tmp_path).read_text()
+    assert "4.00x" in text and "holds on gl" in text
+    assert "refuted for the paper-faithful variant" in text and "confirmed for the corrected LUT" in text
