@@ -250,7 +250,7 @@ def plot(sweeps: list[Sweep], path: Path) -> None:
             e = np.array([np.nan if x is None else x for x in errs], dtype=float)
             ax.plot(s.values, e, "o-", label=m, ms=4)
         ax.axhline(s.threshold, color="red", lw=0.8, ls=":", label="threshold")
-        for m, b in s.boundary().items():
+        for b in s.boundary().values():
             if b is not None:
                 ax.axvline(b, color="grey", lw=0.6, ls="--")
         ax.set_title(s.name, fontsize=10)
