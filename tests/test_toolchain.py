@@ -165,8 +165,12 @@ def test_manifest_names_exist_in_the_code_and_stages_link(target: str) -> None:
             if not itf.name.startswith("gl_") and itf.name != "return":
                 assert re.search(rf"\b{re.escape(itf.name)}\b", text), (name, itf.name)
         if st.stage == "frag":
-            assert [(i.name, i.location) for i in st.inputs] == [(o.name, o.location) for o in vert.outputs] \
-                or (target == "wgsl" and [i.location for i in st.inputs] == [o.location for o in vert.outputs])
+            # Every varying a fragment stage reads is one the vertex stage writes, by name and
+            # location (ES 1.00 links by name; WGSL by location). A floor pass may read none.
+            key = (lambda i: i.location) if target == "wgsl" else (lambda i: (i.name, i.location))
+            assert {key(i) for i in st.inputs} <= {key(o) for o in vert.outputs}, name
+            if st.shader.startswith("ssao_"):
+                assert st.inputs, name
 
 
 # --- bad input: clear message, non-zero exit, nothing destroyed ---------------------------------
