@@ -131,6 +131,20 @@ def render(out: Path) -> tuple[Path, Path]:
     for r in records:
         if r["status"] != "pass":
             md.append(f"- `{r['cell']}`: {r['status']} -- {r.get('explanation', '')}")
+    stage_rows = [r for r in records if r.get("metrics", {}).get("mediump_by_stage")]
+    if stage_rows:
+        stages_ = list(stage_rows[0]["metrics"]["mediump_by_stage"])
+        md += ["", "## Where mediump changes the image (reference model, one stage at binary16 at a time)", "",
+               "Mean |AO change| (percent of pixels changed by more than one sample).", "",
+               "| cell | all stages | " + " | ".join(stages_) + " |", "|---|---|" + "---|" * len(stages_)]
+        for r in stage_rows:
+            m = r["metrics"]
+            allm = m["mediump_vs_highp_model"]
+            cells = [f"{allm['mean']:.4f} ({allm['fail_percent']:.1f}%)"]
+            for st in stages_:
+                x = m["mediump_by_stage"].get(st)
+                cells.append("-" if x is None else f"{x['mean']:.4f} ({x['fail_percent']:.1f}%)")
+            md.append(f"| {r['cell']} | " + " | ".join(cells) + " |")
     md += ["", "## Verdicts (LUT against the original algorithm)", "", "| cell | status | verdict | vs original mean | vs GT mean |",
            "|---|---|---|---|---|"]
     for r in sorted(records, key=lambda r: r["cell"]):

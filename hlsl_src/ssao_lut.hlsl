@@ -14,7 +14,13 @@
 #define SIGN_DECODE 0
 #endif
 
-#define LUT_WIDTH (16.0f * SAMPLES)
+// The paper's tile is 16x16 (one tile per kernel vector, a 16x16 noise texture); NOISE_SIZE
+// generalises it, and the LUT is then NOISE_SIZE * SAMPLES texels wide, NOISE_SIZE high.
+#ifndef NOISE_SIZE
+#define NOISE_SIZE 16
+#endif
+#define TILE ((float)NOISE_SIZE)
+#define LUT_WIDTH (TILE * SAMPLES)
 
 sampler2D _SampleTex;
 float _NoiseFactor;
@@ -34,11 +40,12 @@ real4 main(v2f pixel) : SV_Target
     for (int i = 0; i < SAMPLES; i++)
     {
 #if LUT_ADDRESSING == 0
-        // With SAMPLES == 16 this is the paper's i*16/256 + scrPos.x*16/256.
-        float2 lut_uv = float2((i * 16.0f / LUT_WIDTH) + (pixel.scrPos.x * 16.0f / LUT_WIDTH), pixel.scrPos.y);
+        // With SAMPLES == 16 and NOISE_SIZE == 16 this is the paper's i*16/256 + scrPos.x*16/256
+        // (the paper writes `Float2`, which Cg does not have).
+        float2 lut_uv = float2((i * TILE / LUT_WIDTH) + (pixel.scrPos.x * TILE / LUT_WIDTH), pixel.scrPos.y);
 #else
         float2 tile_uv = pixel.scrPos.xy * _NoiseFactor;
-        float2 lut_uv = float2((i * 16.0f / LUT_WIDTH) + (frac(tile_uv.x) * 16.0f / LUT_WIDTH), tile_uv.y);
+        float2 lut_uv = float2((i * TILE / LUT_WIDTH) + (frac(tile_uv.x) * TILE / LUT_WIDTH), tile_uv.y);
 #endif
         real4 texray = tex2D(_SampleTex, lut_uv);
 

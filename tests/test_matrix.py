@@ -177,13 +177,14 @@ def test_records_carry_every_field_the_issue_lists(gl_ok: None, tmp_path: Path) 
     r = read_results(tmp_path / "results.jsonl")[0]
     for k in ("cell", "algorithm", "variant", "target", "runtime", "renderer", "precision", "lut_format",
               "lut_filter", "premultiplied", "scene", "resolution", "status", "verdict", "metrics", "images",
-              "shader_sha256", "tool_versions"):
+              "shader_sha256", "tool_versions", "profile"):
         assert k in r, k
     assert set(r["metrics"]) >= {"vs_reference", "vs_original", "vs_ground_truth"}
     for m in r["metrics"].values():
         assert {"mean", "rms", "max", "fail_percent", "psnr"} <= set(m)
     for p in r["images"].values():
         assert (tmp_path / p).is_file()
+    assert r["profile"] == ["adreno330", "webgl2"]
     json.dumps(r)
 
 

@@ -60,16 +60,19 @@ def _scene(scene: str, w: int, h: int):
 def _inputs(p: dict, runtime: str, scene: str, res: tuple[int, int], prev: np.ndarray | None,
             renderer_name: str) -> DrawInputs:
     w, h = res
-    _, gb, params = _scene(scene, w, h)
+    _, gb, _ = _scene(scene, w, h)
+    defines = load_variants()[p["shader"]].variants[p["variant"]].defines
+    ns = int(defines.get("NOISE_SIZE", 16))
+    params = scenes.shader_params(scenes.load(scene), w, h, noise_size=ns)
     tex = {"_CameraDepthNormalsTexture": TextureInput(gb.encoded),
-           "_NoiseTex": TextureInput(execute._noise_bytes(), wrap="repeat")}
+           "_NoiseTex": TextureInput(execute._noise_bytes(ns), wrap="repeat")}
     uniforms = dict(params)
     if p["shader"] in ("ssao_lut", "floor_fetch"):
         c = _cell({**p, "shader": "ssao_lut", "variant": p.get("lut_variant", p["variant"]),
                    "lut_encoding": p.get("lut_encoding", "paper"), "lut_format": p.get("lut_format", "rgba8")},
                   RUNTIMES[runtime], scene, res)
-        samples = int(load_variants()[p["shader"]].variants[p["variant"]].defines.get("SAMPLES", 16))
-        tex["_SampleTex"] = execute._upload(c, execute.lut_for(c, samples, renderer_name))
+        samples = int(defines.get("SAMPLES", 16))
+        tex["_SampleTex"] = execute._upload(c, execute.lut_for(c, samples, renderer_name, ns))
     if prev is not None:
         tex["_AOTex"] = TextureInput(np.ascontiguousarray(prev.astype(np.float32)))
         ph, pw = prev.shape[:2]

@@ -15,11 +15,31 @@ from lutgen.kernels import shader_kernel
 
 from .. import REPO_ROOT, programs, scenes, tools
 from ..errors import LutaoError
-from ..reference import LutInput, ReferenceInputs, Sampler, mip_chain, render_with_tolerance
+from ..reference import LutInput, ReferenceInputs, Sampler, mip_chain, render_variant, render_with_tolerance
+from ..reference.ssao import STAGES
 from ..runners.common import DrawInputs, TextureInput
 from ..toolchain.variants import load as load_variants
-from .cells import Cell, thresholds
+from .cells import Cell, profiles, thresholds
 from .compare import compare
+
+LANGUAGE = {"es100": "es100", "es300": "es300", "es300-naga": "es300", "wgsl": "wgsl"}
+
+
+def profiles_for(cell: Cell) -> list[str]:
+    """The device profiles whose constraints this cell meets (language, format, filter, precision)."""
+    out = []
+    for name, p in profiles().items():
+        if p["language"] != LANGUAGE[cell.target]:
+            continue
+        if cell.lut_format and cell.lut_format not in p["formats"]:
+            continue
+        if cell.lut_format in p.get("unfilterable", []) and cell.lut_filter != "nearest":
+            continue
+        if p["fragment_precision"] == "mediump" and cell.precision == "highp":
+            continue
+        out.append(name)
+    return out
+
 
 GL_INTERNAL = {"rgba4": 0x8056, "rgb5a1": 0x8057, "srgb8a8": 0x8C43}
 WGPU_FORMATS = ("rgba8", "srgb8a8", "rgba16f", "rgba32f")
@@ -37,13 +57,13 @@ class LutData:
 
 
 @functools.cache
-def _scene_inputs(scene: str, w: int, h: int):
+def _scene_inputs(scene: str, w: int, h: int, noise_size: int = 16):
     s = scenes.load(scene)
-    return s, scenes.gbuffer(s, w, h), scenes.shader_params(s, w, h)
+    return s, scenes.gbuffer(s, w, h), scenes.shader_params(s, w, h, noise_size=noise_size)
 
 
-def _noise_bytes() -> np.ndarray:
-    return np.round(lutgen.noise_texture(16, NOISE_SEED) * 255).astype(np.uint8)
+def _noise_bytes(size: int = 16) -> np.ndarray:
+    return np.round(lutgen.noise_texture(size, NOISE_SEED) * 255).astype(np.uint8)
 
 
 @functools.cache
@@ -66,8 +86,8 @@ def _bit_replicate(stored: np.ndarray, fmt: str) -> np.ndarray:
     return out
 
 
-def lut_for(cell: Cell, samples: int, renderer_name: str = "") -> LutData:
-    lut = lutgen.bake_lut(lutgen.noise_texture(16, NOISE_SEED), shader_kernel(samples), str(cell.lut_encoding))
+def lut_for(cell: Cell, samples: int, renderer_name: str = "", noise_size: int = 16) -> LutData:
+    lut = lutgen.bake_lut(lutgen.noise_texture(noise_size, NOISE_SEED), shader_kernel(samples), str(cell.lut_encoding))
     if cell.premultiplied:
         # An engine importing with "alpha is transparency" stores RGB * A.
         lut = lut.copy()
@@ -158,15 +178,16 @@ def _draw(cell: Cell, shader: str, variant: str, inputs: DrawInputs, frag_overri
 
 
 @functools.cache
-def _original(variant: str, target: str, scene: str, w: int, h: int) -> np.ndarray:
+def _original(variant: str, target: str, scene: str, w: int, h: int, noise_size: int = 16) -> np.ndarray:
+    """The original algorithm on the same renderer, over the same noise texture."""
     c = Cell("ssao_reflect", variant, target, None, None, None, False, scene, (w, h))
-    return _draw(c, "ssao_reflect", variant, _draw_inputs(c, None))[..., 0]
+    return _draw(c, "ssao_reflect", variant, _draw_inputs(c, None, noise_size))[..., 0]
 
 
-def _draw_inputs(cell: Cell, lut_tex: TextureInput | None) -> DrawInputs:
-    _, gb, params = _scene_inputs(cell.scene, *cell.resolution)
+def _draw_inputs(cell: Cell, lut_tex: TextureInput | None, noise_size: int = 16) -> DrawInputs:
+    _, gb, params = _scene_inputs(cell.scene, *cell.resolution, noise_size)
     tex = {"_CameraDepthNormalsTexture": TextureInput(gb.encoded),
-           "_NoiseTex": TextureInput(_noise_bytes(), wrap="repeat")}
+           "_NoiseTex": TextureInput(_noise_bytes(noise_size), wrap="repeat")}
     if lut_tex is not None:
         tex["_SampleTex"] = lut_tex
     return DrawInputs(cell.resolution[0], cell.resolution[1], tex, dict(params))
@@ -177,9 +198,11 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
     variant = load_variants()[cell.shader].variants[cell.variant]
     th = thresholds()
     w, h = cell.resolution
-    scene, gb, params = _scene_inputs(cell.scene, w, h)
+    ns = int(variant.defines.get("NOISE_SIZE", 16))
+    scene, gb, params = _scene_inputs(cell.scene, w, h, ns)
     rec: dict[str, object] = cell.to_json() | {
         "cell": cell.id, "algorithm": cell.algorithm, "precision": cell.precision, "runtime": cell.runtime,
+        "profile": profiles_for(cell),
         "defines": variant.defines, "tool_versions": tools.versions()}
     fpath = Path(cell.frag_override) if cell.frag_override else \
         programs.stage_path(REPO_ROOT, cell.shader, cell.variant, cell.target, "frag")
@@ -193,18 +216,18 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
     lut_tex = None
     if cell.shader == "ssao_lut":
         samples = int(variant.defines.get("SAMPLES", 16))
-        lut = lut_for(cell, samples, str(rec["renderer"]))
+        lut = lut_for(cell, samples, str(rec["renderer"]), ns)
         try:
             lut_tex = _upload(cell, lut)
         except Unsupported as e:
             return rec | {"status": "unsupported", "explanation": str(e)}
-    inputs = _draw_inputs(cell, lut_tex)
+    inputs = _draw_inputs(cell, lut_tex, ns)
     try:
         img = _draw(cell, cell.shader, cell.variant, inputs, cell.frag_override)[..., 0]
     except LutaoError as e:
         return rec | {"status": "compile_error", "explanation": str(e).splitlines()[0][:300], "log": str(e)}
     ref_prec = "binary16" if variant.fp16emu else "float32"
-    rinp = ReferenceInputs(gb.encoded, _noise_bytes(), params, w, h)
+    rinp = ReferenceInputs(gb.encoded, _noise_bytes(ns), params, w, h)
     ref, ambiguous = render_with_tolerance(cell.shader, rinp, variant.defines, ref_prec,
                                            lut.returned if lut else None)
     geo = gb.mask
@@ -212,7 +235,7 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
     m_ref = compare(img, ref, t["fail"], t["warn"], ~ambiguous)
     m_ref["ambiguous_percent"] = 100.0 * float(ambiguous.mean())
     rec["original_variant"] = original_for(cell)
-    original = _original(str(rec["original_variant"]), cell.target, cell.scene, w, h)
+    original = _original(str(rec["original_variant"]), cell.target, cell.scene, w, h, ns)
     to = th["vs_original"]
     m_orig = compare(img, original, to["fail"], to["fail"] / 2, geo)
     gt = scenes.ground_truth(scene, w, h)
@@ -225,6 +248,12 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
         r32 = ref if ref_prec == "float32" else render_with_tolerance(
             cell.shader, rinp, variant.defines, "float32", lut.returned if lut else None)[0]
         metrics["mediump_vs_highp_model"] = compare(r16, r32, t["fail"], t["warn"], geo)
+        # Which part of the shader mediump changes the image through: one stage at binary16 at a time.
+        lr = lut.returned if lut else None
+        metrics["mediump_by_stage"] = {
+            stage: compare(render_variant(cell.shader, rinp, variant.defines, {stage: "binary16"}, lr), r32,
+                           t["fail"], t["warn"], geo)
+            for stage in STAGES if stage != "alpha" or cell.shader == "ssao_lut"}
     passed = m_ref["fail_percent"] <= t["fail_percent"] and np.all(np.isfinite(img))
     status = "pass" if passed else "fail"
     if passed:

@@ -16,6 +16,29 @@ from .precision import PRECISIONS, Precision
 from .textures import Sampler, quad_lod, sample
 
 GBUF = Sampler("nearest", "clamp", False)
+# Where mediump can act, for attributing its effect: the depth/normal decode (and depth
+# differences), 1/depth in the sample radius, the /2048 thresholds and constants, the LUT's alpha
+# code, and everything else (rays, offsets, smoothstep, the sum).
+STAGES = ("decode", "radius", "constants", "alpha", "rest")
+
+
+@dataclass(frozen=True)
+class Stages:
+    decode: Precision
+    radius: Precision
+    constants: Precision
+    alpha: Precision
+    rest: Precision
+
+
+def stages(precision: str | dict[str, str]) -> Stages:
+    """One precision for every stage, or {stage: precision} with float32 for the stages not named."""
+    if isinstance(precision, str):
+        return Stages(*(PRECISIONS[precision],) * len(STAGES))
+    unknown = set(precision) - set(STAGES)
+    if unknown:
+        raise ValueError(f"unknown precision stages {sorted(unknown)}; stages: {', '.join(STAGES)}")
+    return Stages(*(PRECISIONS[precision.get(k, "float32")] for k in STAGES))
 NOISE = Sampler("nearest", "repeat", False)
 
 
@@ -68,16 +91,17 @@ def _dot(P: Precision, a, b):
     return P.q(P.q(P.q(a[..., 0] * b[..., 0]) + P.q(a[..., 1] * b[..., 1])) + P.q(a[..., 2] * b[..., 2]))
 
 
-def _common(inp: ReferenceInputs, P: Precision, jitter: tuple[float, float]):
-    uv = _screen_uv(inp.width, inp.height, P, jitter)
-    enc = _gbuf(P, inp.gbuffer, uv)
-    depth = _decode_depth(P, enc)
-    normal = _decode_normal(P, enc)
+def _common(inp: ReferenceInputs, S: Stages, jitter: tuple[float, float]):
+    uv = _screen_uv(inp.width, inp.height, S.rest, jitter)
+    enc = _gbuf(S.decode, inp.gbuffer, uv)
+    depth = _decode_depth(S.decode, enc)
+    normal = _decode_normal(S.decode, enc)
     pr = inp.params
+    R, C = S.radius, S.constants
     with np.errstate(divide="ignore", invalid="ignore"):
-        radius_depth = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / depth)
-    falloff = P.q(P.c(float(pr["_Falloff"])) * P.c(1.0 / 2048.0))
-    area = P.q(P.c(float(pr["_Area"])) * P.c(1.0 / 2048.0))
+        radius_depth = R.q(R.q(R.c(float(pr["_SampleRange"])) * R.c(1.0 / 2048.0)) / depth)
+    falloff = C.q(C.c(float(pr["_Falloff"])) * C.c(1.0 / 2048.0))
+    area = C.q(C.c(float(pr["_Area"])) * C.c(1.0 / 2048.0))
     return uv, depth, normal, radius_depth, falloff, area
 
 
@@ -92,15 +116,17 @@ def _track(trace: dict[str, np.ndarray] | None, key: str, margin: np.ndarray) ->
         trace[key] = np.minimum(trace[key], margin) if key in trace else margin
 
 
-def _score(P: Precision, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area,
+def _score(S: Stages, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area,
            trace: dict[str, np.ndarray] | None = None):
+    P = S.rest
     s = np.sign(_dot(P, ray, normal))
     with np.errstate(invalid="ignore"):
         off = P.q(P.q(s[..., None] * ray[..., :2]) * radius_depth[..., None])
     hemi = P.q(uv + off)
+    # A NaN coordinate (a black noise texel normalized) reads texel 0, as llvmpipe does.
     hemi = np.nan_to_num(hemi, nan=0.0, posinf=1e9, neginf=-1e9)
-    near = _decode_depth(P, _gbuf(P, inp.gbuffer, hemi))
-    diff = P.q(depth - near)
+    near = _decode_depth(S.decode, _gbuf(S.decode, inp.gbuffer, hemi))
+    diff = S.decode.q(depth - near)
     _track(trace, "texel", _edge_margin(hemi, inp.gbuffer.shape[:2]))
     _track(trace, "step", np.abs(diff - falloff))
     _track(trace, "sign", np.abs(_dot(P, ray, normal)))
@@ -108,17 +134,18 @@ def _score(P: Precision, inp: ReferenceInputs, uv, depth, ray, normal, radius_de
     return P.q(step * P.q(P.c(1.0) - _smoothstep(P, falloff, area, diff)))
 
 
-def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str = "float32",
+def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str] = "float32",
                    jitter: tuple[float, float] = (0.0, 0.0), trace: dict[str, np.ndarray] | None = None,
                    ) -> np.ndarray:
     """The original algorithm: AO (H, W) as the shader writes it to every channel.
 
     `trace`, when given, receives per-pixel minimum margins to every discontinuity the shader has
     (a texel edge of a NEAREST fetch, the step threshold, the sign flip)."""
-    P = PRECISIONS[precision]
+    S = stages(precision)
+    P = S.rest
     n = int(defines.get("SAMPLES", 16))
     kernel = P.q(shader_kernel(n).astype(np.float64))
-    uv, depth, normal, radius_depth, falloff, area = _common(inp, P, jitter)
+    uv, depth, normal, radius_depth, falloff, area = _common(inp, S, jitter)
     nuv = P.q(uv * P.c(float(inp.params["_NoiseFactor"])))
     noise = P.q(sample(inp.noise.astype(np.float64) / 255.0, nuv, NOISE))
     _track(trace, "texel", _edge_margin(nuv, inp.noise.shape[:2]))
@@ -130,18 +157,20 @@ def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str
     for i in range(n):
         k = np.broadcast_to(kernel[i], rv.shape)
         ray = P.q(k - P.q(P.q(P.c(2.0) * _dot(P, rv, k))[..., None] * rv))
-        occ = P.q(occ + _score(P, inp, uv, depth, ray, normal, radius_depth, falloff, area, trace))
+        occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area, trace))
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
 
 
-def lut_coords(uv: np.ndarray, i: int, n: int, addressing: int, noise_factor: float, P: Precision) -> np.ndarray:
-    lw = 16.0 * n
+def lut_coords(uv: np.ndarray, i: int, n: int, addressing: int, noise_factor: float, P: Precision,
+               tile_size: int = 16) -> np.ndarray:
+    t = float(tile_size)
+    lw = t * n
     if addressing == 0:
-        u = P.q(P.c(i * 16.0 / lw) + P.q(uv[..., 0] * P.c(16.0 / lw)))
+        u = P.q(P.c(i * t / lw) + P.q(uv[..., 0] * P.c(t / lw)))
         return np.stack([u, uv[..., 1]], axis=-1)
     tile = P.q(uv * P.c(noise_factor))
     fr = P.q(tile[..., 0] - np.floor(tile[..., 0]))
-    u = P.q(P.c(i * 16.0 / lw) + P.q(fr * P.c(16.0 / lw)))
+    u = P.q(P.c(i * t / lw) + P.q(fr * P.c(t / lw)))
     return np.stack([u, tile[..., 1]], axis=-1)
 
 
@@ -159,32 +188,35 @@ def decode_texray(P: Precision, tex: np.ndarray, sign_decode: int) -> np.ndarray
     return rgb
 
 
-def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], precision: str = "float32",
+def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], precision: str | dict[str, str] = "float32",
                jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
     """The paper's LUT variant: AO (H, W)."""
-    P = PRECISIONS[precision]
+    S = stages(precision)
+    P = S.rest
     n = int(defines.get("SAMPLES", 16))
-    if lut.values.shape[1] != 16 * n or lut.values.shape[0] != 16:
-        raise ValueError(f"a {n}-sample LUT is {16 * n}x16 texels, got {lut.values.shape[1]}x{lut.values.shape[0]}")
+    ts = int(defines.get("NOISE_SIZE", 16))
+    if lut.values.shape[1] != ts * n or lut.values.shape[0] != ts:
+        raise ValueError(f"a {n}-sample LUT over {ts}x{ts} noise is {ts * n}x{ts} texels, "
+                         f"got {lut.values.shape[1]}x{lut.values.shape[0]}")
     addressing = int(defines.get("LUT_ADDRESSING", 0))
     sign_decode = int(defines.get("SIGN_DECODE", 0))
-    uv, depth, normal, radius_depth, falloff, area = _common(inp, P, jitter)
+    uv, depth, normal, radius_depth, falloff, area = _common(inp, S, jitter)
     occ = np.zeros(depth.shape, dtype=uv.dtype)
     levels = lut.levels if lut.sampler.mips else None
     nf = float(inp.params["_NoiseFactor"])
     for i in range(n):
-        luv = lut_coords(uv, i, n, addressing, nf, P)
+        luv = lut_coords(uv, i, n, addressing, nf, P, ts)
         if levels is not None:
             lod = quad_lod(luv, lut.values.shape[:2])
             tex = sample(levels, luv, lut.sampler, lod)
         else:
             tex = sample(lut.values, luv, lut.sampler)
-        ray = decode_texray(P, P.q(tex), sign_decode)
-        occ = P.q(occ + _score(P, inp, uv, depth, ray, normal, radius_depth, falloff, area))
+        ray = decode_texray(S.alpha, P.q(tex), sign_decode)
+        occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area))
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
 
 
-def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str,
+def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
                    lut: LutInput | None = None, jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
     if shader == "ssao_reflect":
         return render_reflect(inp, defines, precision, jitter)
@@ -200,7 +232,7 @@ def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], p
 JITTERS = ((1e-3, 1e-3), (-1e-3, -1e-3), (1e-3, -1e-3), (-1e-3, 1e-3))
 
 
-def render_with_tolerance(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str,
+def render_with_tolerance(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
                           lut: LutInput | None = None, tol: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
     """The reference image and the mask of pixels whose value is not determined to within tol."""
     ao = render_variant(shader, inp, defines, precision, lut)

@@ -326,7 +326,8 @@ def ground_truth(scene: Scene, width: int, height: int, rays: int = DEFAULT_RAYS
     return GroundTruth(ao, se, m, radius, rays, weighting)
 
 
-def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float = 0.02) -> dict[str, float]:
+def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float = 0.02,
+                  noise_size: int = 16) -> dict[str, float]:
     """The paper's uniforms for this scene, so the shader's radius is the ground truth's.
 
     The shader offsets a sample by ray * _SampleRange / 2048 / depth in screen UV, with depth the
@@ -335,7 +336,7 @@ def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float
     reach R (vertically; the paper scales x by the same UV amount, so horizontally it reaches
     R * aspect). Depth differences are in 0..1 depth too: _Area = 2048 R / far admits occluders up
     to R in front of the surface; _Falloff = 2048 * 0.02 R / far ignores the surface's own
-    depth-quantisation noise. _NoiseFactor tiles a 16x16 noise texture once per 16x16 pixels.
+    depth-quantisation noise. _NoiseFactor tiles an N x N noise texture once per N x N pixels.
     """
     cam = scene.camera
     r = scene.radius
@@ -343,6 +344,6 @@ def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float
         "_SampleRange": 2048.0 * r / (2.0 * cam.far * np.tan(np.radians(cam.fov_y) / 2.0)),
         "_Area": 2048.0 * r / cam.far,
         "_Falloff": 2048.0 * falloff_fraction * r / cam.far,
-        "_NoiseFactor": width / 16.0,
+        "_NoiseFactor": width / float(noise_size),
         "_ProjectionParams": (1.0, cam.near, cam.far, 1.0 / cam.far),
     }
