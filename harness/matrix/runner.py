@@ -65,6 +65,7 @@ class Runner:
         self.results = out / RESULTS
         (out / "logs").mkdir(parents=True, exist_ok=True)
         self.fh = self.results.open("a")
+        self.start_failures = 0
 
     def _spawn(self) -> Worker:
         err = self.out / "logs" / f"worker-{os.getpid()}-{time.monotonic_ns()}.log"
@@ -101,6 +102,16 @@ class Runner:
         except OSError:
             return ""
 
+    def _lost(self, w: Worker, status: str, explanation: str, bar) -> int:
+        """The cell a worker held ends as crash or timeout; the worker is replaced."""
+        assert w.cell is not None
+        self._record(w.cell.to_json() | {"cell": w.cell.id, "status": status, "explanation": explanation,
+                                         "log": self._stderr_tail(w)})
+        if bar:
+            bar.update(1)
+        self._kill(w)
+        return 1
+
     def run(self, cells: list[Cell]) -> int:
         todo = list(cells)
         done = 0
@@ -125,14 +136,18 @@ class Runner:
                 chunk = os.read(w.proc.stdout.fileno(), 1 << 16)
                 if not chunk:
                     if w.cell is not None:
-                        self._record(w.cell.to_json() | {
-                            "cell": w.cell.id, "status": "crash",
-                            "explanation": f"worker died (exit {w.proc.poll()}) during the cell",
-                            "log": self._stderr_tail(w)})
-                        done += 1
-                        if bar:
-                            bar.update(1)
-                    self._kill(w)
+                        done += self._lost(w, "crash", f"worker died (exit {w.proc.poll()}) during the cell", bar)
+                    else:
+                        self.start_failures += 1
+                        self._kill(w)
+                        if self.start_failures >= 3:
+                            # A worker that cannot even start will not start for the next cell either.
+                            log = self._stderr_tail(w)
+                            for c in todo:
+                                self._record(c.to_json() | {"cell": c.id, "status": "crash", "log": log,
+                                                            "explanation": "matrix worker failed to start (see log)"})
+                            done += len(todo)
+                            todo.clear()
                     continue
                 w.buf += chunk
                 while b"\n" in w.buf:
@@ -152,14 +167,7 @@ class Runner:
             now = time.monotonic()
             for w in list(self.workers):
                 if w.cell is not None and now > w.deadline:
-                    self._record(w.cell.to_json() | {
-                        "cell": w.cell.id, "status": "timeout",
-                        "explanation": f"no result within {self.timeout:.0f} s; worker killed",
-                        "log": self._stderr_tail(w)})
-                    done += 1
-                    if bar:
-                        bar.update(1)
-                    self._kill(w)
+                    done += self._lost(w, "timeout", f"no result within {self.timeout:.0f} s; worker killed", bar)
         if bar:
             bar.close()
         for w in list(self.workers):
