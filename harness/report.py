@@ -58,6 +58,19 @@ def shippable(records: list[dict]) -> dict[str, list[dict]]:
     return out
 
 
+def scene_table() -> list[str]:
+    """How the paper's uniforms map to each scene's world units (scenes.shader_params)."""
+    from . import scenes
+    rows = ["| scene | what | far | fov_y | AO radius (world) | _SampleRange | _Area | _Falloff |",
+            "|---|---|---|---|---|---|---|---|"]
+    for n in scenes.list_scenes():
+        s = scenes.load(n)
+        p = scenes.shader_params(s, 96, 96)
+        rows.append(f"| {n} | {s.doc} | {s.camera.far:g} | {s.camera.fov_y:g} | {s.radius:g} | "
+                    f"{p['_SampleRange']:.2f} | {p['_Area']:.2f} | {p['_Falloff']:.3f} |")
+    return rows
+
+
 def _img(rel: str | None) -> str:
     return f'<img src="{html.escape(rel)}" width="160">' if rel else ""
 
@@ -88,6 +101,7 @@ def render(out: Path) -> tuple[Path, Path]:
     h += extra
     if (out / "claims.md").is_file():
         h.append("<h2>The paper's claims</h2><pre>" + html.escape((out / "claims.md").read_text()) + "</pre>")
+    h.append("<h2>Scenes and parameters</h2><pre>" + html.escape("\n".join(scene_table())) + "</pre>")
     h.append("<h2>Device profiles: what ships</h2>")
     for pname, rows in ship.items():
         good = [x for x in rows if x["shippable"]]
@@ -123,6 +137,9 @@ def render(out: Path) -> tuple[Path, Path]:
           "Renderers: " + "; ".join(renderers), ""]
     if (out / "claims.md").is_file():
         md += [(out / "claims.md").read_text(), ""]
+    md += ["## Scenes and the shader's parameters in their world units", "",
+           "_SampleRange = 2048 R / (2 far tan(fov/2)), _Area = 2048 R / far, _Falloff = 2048 * 0.02 R / far, "
+           "_NoiseFactor = width / 16 (see harness/scenes/scene.py: shader_params).", "", *scene_table(), ""]
     md += ["## Shippable per device profile", ""]
     for pname, rows in ship.items():
         good = [x["cell"] for x in rows if x["shippable"]]
