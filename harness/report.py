@@ -71,6 +71,50 @@ def scene_table() -> list[str]:
     return rows
 
 
+def md_table(lines: list[str]) -> str:
+    """A Markdown pipe table as an HTML table (the claims and scene tables appear in both reports)."""
+    rows = [[c.strip() for c in ln.strip().strip("|").split(" | ")] for ln in lines if ln.strip().startswith("|")]
+    rows = [r for r in rows if not set("".join(r)) <= {"-", "|"}]
+    if not rows:
+        return ""
+    head, body = rows[0], rows[1:]
+    out = ["<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head) + "</tr>"]
+    out += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in body]
+    return "\n".join(out) + "</table>"
+
+
+def bench_table(out: Path) -> list[str]:
+    p = out / "bench.json"
+    if not p.is_file():
+        return []
+    rows = ["| renderer | resolution | variant | ms median (min-max), wall | GPU timer ms | clock | fetch floor ms | "
+            "x fetch floor | empty pass ms | static ALU / fetches (per iteration) | error vs GT | error vs original |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in json.loads(p.read_text()):
+        if "ms_median" not in r:
+            rows.append(f"| {r.get('runtime')} | - | - | {r.get('status')}: {r.get('explanation')} | | | | | | | | |")
+            continue
+        tq = "-" if r["timer_query_ms"] is None else f"{r['timer_query_ms']:.1f}"
+        rows.append(f"| {r['runtime']}: {r['renderer']} | {r['resolution'][0]}x{r['resolution'][1]} | {r['variant']} | "
+                    f"{r['ms_median']:.1f} ({r['ms_min']:.1f}-{r['ms_max']:.1f}) | {tq} | {r['clock']} | "
+                    f"{r['floor_fetch_ms']:.1f} | {r['fetch_bound_ratio']:.2f} | {r['floor_empty_ms']:.1f} | "
+                    f"{r['static_alu']} / {r['static_fetches']} ({r['static_alu_per_iteration']} / "
+                    f"{r['static_fetches_per_iteration']}) | {r.get('error_vs_ground_truth', float('nan')):.3f} | "
+                    f"{r.get('error_vs_original', float('nan')):.3f} |")
+    return rows
+
+
+def stability_table(out: Path) -> list[str]:
+    p = out / "stability.json"
+    if not p.is_file():
+        return []
+    rows = ["| sweep | parameter | metric > threshold | boundary (first failing value) per method |", "|---|---|---|---|"]
+    for sw in json.loads(p.read_text()):
+        b = "; ".join(f"{m}: {'never' if v is None else v}" for m, v in sw["boundary"].items())
+        rows.append(f"| {sw['name']} | {sw['parameter']} | {sw['metric']} > {sw['threshold']} | {b} |")
+    return rows
+
+
 def _img(rel: str | None) -> str:
     return f'<img src="{html.escape(rel)}" width="160">' if rel else ""
 
@@ -99,9 +143,13 @@ def render(out: Path) -> tuple[Path, Path]:
         if (out / name).is_file():
             extra.append(f'<h2>{title}</h2><img src="{name}" width="900">')
     h += extra
+    if bench_table(out):
+        h.append("<h2>Frame times</h2>" + md_table(bench_table(out)))
+    if stability_table(out):
+        h.append("<h2>Where methods break</h2>" + md_table(stability_table(out)))
     if (out / "claims.md").is_file():
-        h.append("<h2>The paper's claims</h2><pre>" + html.escape((out / "claims.md").read_text()) + "</pre>")
-    h.append("<h2>Scenes and parameters</h2><pre>" + html.escape("\n".join(scene_table())) + "</pre>")
+        h.append("<h2>The paper's claims</h2>" + md_table((out / "claims.md").read_text().splitlines()))
+    h.append("<h2>Scenes and parameters</h2>" + md_table(scene_table()))
     h.append("<h2>Device profiles: what ships</h2>")
     for pname, rows in ship.items():
         good = [x for x in rows if x["shippable"]]
@@ -137,6 +185,10 @@ def render(out: Path) -> tuple[Path, Path]:
           "Renderers: " + "; ".join(renderers), ""]
     if (out / "claims.md").is_file():
         md += [(out / "claims.md").read_text(), ""]
+    if bench_table(out):
+        md += ["## Frame times", "", *bench_table(out), ""]
+    if stability_table(out):
+        md += ["## Where methods break", "", *stability_table(out), ""]
     md += ["## Scenes and the shader's parameters in their world units", "",
            "_SampleRange = 2048 R / (2 far tan(fov/2)), _Area = 2048 R / far, _Falloff = 2048 * 0.02 R / far, "
            "_NoiseFactor = width / 16 (see harness/scenes/scene.py: shader_params).", "", *scene_table(), ""]

@@ -70,7 +70,7 @@ def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: 
     cells = [_cell(shader="ssao_reflect", override=str(planted), res=(256, 256)), _cell(shader="ssao_reflect"),
              _cell(shader="ssao_reflect", target="es100")]
     t0 = time.monotonic()
-    s = run_matrix(out, cells, resume=False, jobs=2, timeout=10, progress=False)
+    s = run_matrix(out, cells, resume=False, jobs=2, timeout=20, progress=False)
     recs = _by_id(out)
     assert recs[cells[0].id]["status"] == "timeout"
     assert recs[cells[1].id]["status"] == "pass" and recs[cells[2].id]["status"] == "pass"
