@@ -9,6 +9,8 @@ from . import tools
 from .errors import LutaoError
 from .toolchain import validate
 
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+
 
 @dataclass
 class Finding:
@@ -69,5 +71,3 @@ def report(findings: list[Finding]) -> tuple[str, bool]:
         lines.append("\nInstall what is missing with the commands above, or run `bash scripts/setup.sh`.")
     return "\n".join(lines), ok
 
-
-os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")

@@ -223,6 +223,3 @@ def render(out: Path) -> tuple[Path, Path]:
     summary.write_text("\n".join(md) + "\n")
     return page, summary
 
-
-def load_json(path: Path) -> object:
-    return json.loads(path.read_text())

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -39,11 +38,6 @@ class Program:
     frag: StageReflection
     vert_src: str
     frag_src: str
-
-
-def load_program(target: str, frag_file: Path, vert_file: Path, frag: StageReflection,
-                 vert: StageReflection) -> Program:
-    return Program(target, vert, frag, vert_file.read_text(), frag_file.read_text())
 
 
 def uniform_block(refl: StageReflection, values: dict[str, float | tuple[float, ...]]) -> bytes:

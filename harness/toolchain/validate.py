@@ -13,6 +13,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import CompileError
 from .proc import run
 
 APPENDIX_A_CONF = Path(__file__).with_name("gles2_appendix_a.conf")
@@ -48,7 +49,6 @@ def wgsl(path: Path) -> list[Check]:
         res = subprocess.run([tint, str(path), "--format", "wgsl", "-o", "/dev/null"],
                              capture_output=True, text=True)
         if res.returncode != 0:
-            from ..errors import CompileError
             raise CompileError(f"{path} (tint validator): {(res.stdout + res.stderr).strip()}")
         checks.append(Check("tint", True))
     return checks
