@@ -73,7 +73,7 @@ def cmd_bench(a: argparse.Namespace) -> int:
                   f"{r['ms_median']:8.1f} ms (min {r['ms_min']:.1f}, max {r['ms_max']:.1f}; GPU timer {tq} ms) "
                   f"x{r['fetch_bound_ratio']:.2f} of fetch floor, error vs GT {r.get('error_vs_ground_truth', float('nan')):.3f}")
         else:
-            print(f"{r['runtime']}: {r['status']}: {r['explanation']}")
+            print(f"{r['runtime']} {r.get('variant', '')}: {r['status']}: {r['explanation']}")
     print(f"bench: {Path(a.out) / 'bench.json'}, {Path(a.out) / 'pareto.png'}, {Path(a.out) / 'claims.md'}")
     return 0
 

@@ -92,7 +92,9 @@ def bench_table(out: Path) -> list[str]:
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in json.loads(p.read_text()):
         if "ms_median" not in r:
-            rows.append(f"| {r.get('runtime')} | - | - | {r.get('status')}: {r.get('explanation')} | | | | | | | | |")
+            res = "x".join(map(str, r.get("resolution", []))) or "-"
+            rows.append(f"| {r.get('runtime')} | {res} | {r.get('variant', '-')} | {r.get('status')}: "
+                        f"{r.get('explanation')} | | | | | | | | |")
             continue
         tq = "-" if r["timer_query_ms"] is None else f"{r['timer_query_ms']:.1f}"
         rows.append(f"| {r['runtime']}: {r['renderer']} | {r['resolution'][0]}x{r['resolution'][1]} | {r['variant']} | "

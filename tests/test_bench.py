@@ -63,11 +63,14 @@ def test_bench_records_two_clocks_floors_and_accuracy(gl_ok: None, wgpu_ok: None
     cfg = bench.config()
     small = dict(cfg, resolutions=[[64, 64]], quick_resolutions=[[64, 64]], quick_runs=3,
                  quick_accuracy_scenes=["crease"], accuracy_resolution=[48, 48],
-                 variant=[v for v in cfg["variant"] if v["name"] in ("original", "lut-paper", "lut-halfres-upsample")])
+                 variant=[v for v in cfg["variant"] if v["name"] in ("original", "lut-paper", "lut-halfres-upsample",
+                                                                     "lut-paper-rgba4")])
     monkeypatch.setattr(bench, "config", lambda: small)
     recs = bench.run(tmp_path, quick=True)
     timed = [r for r in recs if "ms_median" in r]
-    assert {r["runtime"] for r in timed} == {"gl", "wgpu"} and len(timed) == 6
+    assert {r["runtime"] for r in timed} == {"gl", "wgpu"} and len(timed) == 7
+    skipped = [r for r in recs if r.get("status") == "unsupported"]
+    assert [(r["variant"], r["runtime"]) for r in skipped] == [("lut-paper-rgba4", "wgpu")]   # WebGPU has no 4444
     for r in timed:
         assert 0 < r["ms_min"] <= r["ms_median"] <= r["ms_max"]
         assert r["timer_query_ms"] is not None and r["clock"].startswith("wall")

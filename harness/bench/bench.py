@@ -185,7 +185,12 @@ def run(out: Path, quick: bool = False) -> list[dict]:
                 key = f"fetch-{v['algorithm']}-{n}"
                 if key not in floors:
                     floors[key] = time_passes([_fetch_floor(cfg, v["algorithm"], n)], runtime, "crease", res, runs, rname)
-                t = time_passes(v["passes"], runtime, "crease", res, runs, rname)
+                try:
+                    t = time_passes(v["passes"], runtime, "crease", res, runs, rname)
+                except execute.Unsupported as e:
+                    records.append({"variant": v["name"], "runtime": runtime, "renderer": rname,
+                                    "resolution": list(res), "status": "unsupported", "explanation": str(e)})
+                    continue
                 sc = [static_cost(p["shader"], p["variant"]) for p in v["passes"]]
                 if v["name"] not in acc_cache and "gl" in renderers:
                     acc_cache[v["name"]] = accuracy(v["passes"], acc_scenes, acc_res, original, gl_name)

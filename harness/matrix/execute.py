@@ -46,7 +46,7 @@ WGPU_FORMATS = ("rgba8", "srgb8a8", "rgba16f", "rgba32f")
 NOISE_SEED = 0
 
 
-class Unsupported(Exception):
+class Unsupported(LutaoError):
     """The runtime cannot represent this configuration; the reason is the message."""
 
 
