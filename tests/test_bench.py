@@ -63,8 +63,8 @@ def test_bench_records_two_clocks_floors_and_accuracy(gl_ok: None, wgpu_ok: None
     cfg = bench.config()
     small = dict(cfg, resolutions=[[64, 64]], quick_resolutions=[[64, 64]], quick_runs=3,
                  quick_accuracy_scenes=["crease"], accuracy_resolution=[48, 48],
-                 variant=[v for v in cfg["variant"] if v["name"] in ("original", "lut-paper", "lut-halfres-upsample",
-                                                                     "lut-paper-rgba4")])
+                 variant=[dict(v, quick=True) for v in cfg["variant"]
+                          if v["name"] in ("original", "lut-paper", "lut-halfres-upsample", "lut-paper-rgba4")])
     monkeypatch.setattr(bench, "config", lambda: small)
     recs = bench.run(tmp_path, quick=True)
     timed = [r for r in recs if "ms_median" in r]
