@@ -204,3 +204,12 @@ def test_unsupported_format_is_a_reason_not_a_pass(wgpu_ok: None, tmp_path: Path
 def test_bad_matrix_file_is_a_clear_error(bad: str, tmp_path: Path) -> None:
     res = subprocess.run(_cli(*bad.split(), "--out", str(tmp_path)), cwd=REPO_ROOT, capture_output=True, text=True)
     assert res.returncode != 0 and "Traceback" not in res.stderr and "nonexistent.toml" in res.stderr
+
+
+def test_a_cell_that_errors_is_a_crash_and_the_run_goes_on(gl_ok: None, tmp_path: Path) -> None:
+    bad = Cell("ssao_reflect", "default", "es300", None, None, None, False, "no-such-scene", RES)
+    good = _cell(shader="ssao_reflect")
+    s = run_matrix(tmp_path, [bad, good], resume=False, jobs=1, progress=False)
+    recs = _by_id(tmp_path)
+    assert recs[bad.id]["status"] == "crash" and "no-such-scene" in recs[bad.id]["explanation"]
+    assert recs[good.id]["status"] == "pass" and s.counts["crash"] == 1

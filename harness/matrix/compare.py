@@ -17,14 +17,14 @@ def _buf(a: np.ndarray) -> oiio.ImageBuf:
 
 
 def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.ndarray | None = None,
-            ) -> dict[str, float]:
+            ) -> dict[str, float | None]:
     """Metrics of a against b over mask (True = compared): mean, RMS, max, share over fail/warn, PSNR."""
     if a.shape != b.shape:
         raise ValueError(f"images differ in shape: {a.shape} against {b.shape}")
     mask = np.ones(a.shape, bool) if mask is None else mask
     n = int(mask.sum())
     if n == 0:
-        return {"mean": 0.0, "rms": 0.0, "max": 0.0, "fail_percent": 0.0, "warn_percent": 0.0, "psnr": math.inf,
+        return {"mean": 0.0, "rms": 0.0, "max": 0.0, "fail_percent": 0.0, "warn_percent": 0.0, "psnr": None,
                 "pixels": 0}
     a2 = np.where(mask, a, b)
     a2 = np.nan_to_num(a2, nan=1e6, posinf=1e6, neginf=-1e6)   # a NaN pixel is a failing pixel
@@ -33,7 +33,8 @@ def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.nda
     # OIIO averages over every pixel; rescale to the compared ones.
     mean = r.meanerror * total / n
     rms = math.sqrt(r.rms_error ** 2 * total / n)
-    psnr = math.inf if rms == 0 else 20 * math.log10(1.0 / rms)
+    # Identical images have no finite PSNR; None keeps the records strict JSON.
+    psnr = None if rms == 0 else 20 * math.log10(1.0 / rms)
     return {"mean": float(mean), "rms": float(rms), "max": float(r.maxerror),
-            "fail_percent": 100.0 * r.nfail / n, "warn_percent": 100.0 * r.nwarn / n, "psnr": float(psnr),
+            "fail_percent": 100.0 * r.nfail / n, "warn_percent": 100.0 * r.nwarn / n, "psnr": psnr,
             "pixels": n}

@@ -242,6 +242,11 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
     tg = th["vs_ground_truth"]
     m_gt = compare(img, gt.ao.astype(np.float32), tg["fail"], tg["warn"], geo)
     metrics = {"vs_reference": m_ref, "vs_original": m_orig, "vs_ground_truth": m_gt}
+    if cell.target == "es300-naga" and not cell.frag_override:
+        # The second translator against the first, same renderer and inputs.
+        other = Cell(**(cell.to_json() | {"target": "es300", "resolution": cell.resolution}))
+        m = compare(img, _draw(other, cell.shader, cell.variant, inputs)[..., 0], t["fail"], t["warn"])
+        metrics["vs_spirv_cross"] = m
     if cell.precision != "highp" or variant.defines.get("PRECISION_MEDIUMP"):
         # What mediump would do on a GPU that honours it: the binary16 model against the float32 one.
         r16, _ = render_with_tolerance(cell.shader, rinp, variant.defines, "binary16", lut.returned if lut else None)

@@ -7,6 +7,7 @@ and a crash or hang is a status of that cell, not of the run.
 from __future__ import annotations
 
 import json
+import math
 import os
 import selectors
 import signal
@@ -33,6 +34,17 @@ class Worker:
     deadline: float = 0.0
     ready: bool = False
     stderr_path: Path | None = None
+
+
+def _finite(o: object) -> object:
+    """Records are strict JSON: a non-finite number becomes null."""
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [_finite(v) for v in o]
+    return o
 
 
 def read_results(path: Path) -> list[dict]:
@@ -92,7 +104,7 @@ class Runner:
         self.workers.remove(w)
 
     def _record(self, rec: dict) -> None:
-        self.fh.write(json.dumps(rec, sort_keys=True) + "\n")
+        self.fh.write(json.dumps(_finite(rec), sort_keys=True, allow_nan=False) + "\n")
         self.fh.flush()
         os.fsync(self.fh.fileno())
 
