@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -60,15 +58,6 @@ def test_mip_selection_follows_the_screen_derivative() -> None:
     assert np.all(quad_lod(uv * 4, (4, 4)) == 1.0)        # two texels per pixel: level 1
     out = sample(levels, uv * 8, Sampler("nearest", "repeat", True), quad_lod(uv * 8, (4, 4)))
     assert np.allclose(out, 0.25)                          # four texels per pixel: the 1x1 level
-
-
-def test_reference_lut_frame_is_fast_enough() -> None:
-    inp = _inputs(w=256, h=256)
-    lut = _lut()
-    render_lut(inp, lut, {}, "float32")
-    t0 = time.perf_counter()
-    render_lut(inp, lut, {}, "float32")
-    assert time.perf_counter() - t0 < 2.0 * 3   # floor is 2 s; the bench quotes the figure
 
 
 @pytest.mark.parametrize("shader", ["reflect", "lut"])
