@@ -20,8 +20,11 @@ def cmd_build(a: argparse.Namespace) -> int:
     res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
                 src_dir=src)
     dt = time.perf_counter() - t0
+    validators = sorted({c["validator"] for o in res.outputs for c in o.checks if not c.get("skipped")})
+    skipped = sorted({f"{c['validator']} ({c['skipped']})" for o in res.outputs for c in o.checks if c.get("skipped")})
     print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
-          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; each validated")
+          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}"
+          + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
     return 0
 
 
@@ -148,6 +151,9 @@ def main(argv: list[str] | None = None) -> int:
         return e.exit_code
     except ValueError as e:
         print(f"lutao {a.cmd}: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"lutao {a.cmd}: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"lutao {a.cmd}: interrupted", file=sys.stderr)

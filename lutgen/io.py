@@ -80,7 +80,8 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
     tmp = path.with_name(path.name + ".tmp" + path.suffix)
     out = oiio.ImageOutput.create(str(tmp))
     if out is None or not out.open(str(tmp), spec) or not out.write_image(pixels) or not out.close():
-        raise ValueError(f"{path}: OpenImageIO could not write it: {oiio.geterror()}")
+        why = (out.geterror() if out is not None else "") or oiio.geterror() or "check the folder exists and is writable"
+        raise ValueError(f"{path}: OpenImageIO could not write it: {why}")
     tmp.replace(path)
     return path
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import shutil
@@ -150,7 +151,7 @@ def test_manifest_names_exist_in_the_code_and_stages_link(target: str) -> None:
     vert = mine[Path(output_name("fullscreen", "default", target, "vert")).name]
     for name, st in mine.items():
         text = (folder / name).read_text()
-        assert st.sha256 and st.validated_by
+        assert st.sha256 == hashlib.sha256((folder / name).read_bytes()).hexdigest()
         for u in st.uniforms:
             field_name = u.name.split(".")[-1]
             assert re.search(rf"\b{re.escape(field_name)}\b", text), (name, u.name)

@@ -90,7 +90,6 @@ def _build_variant(shader: Shader, variant: Variant, targets: list[str], src_dig
             checks = validate.validate(staged, t)
             refl = backend.reflect(spv, text, shader, variant, Path(rel).name, what)
             refl.sha256 = hashlib.sha256(text.encode()).hexdigest()
-            refl.validated_by = [c.validator for c in checks if not c.skipped]
             out = Output(rel, text, refl.to_json(), [c.__dict__ for c in checks])
             outputs.append(out)
             entry = CACHE_DIR / cache_key(variant, t, src_digest, versions)
@@ -135,6 +134,7 @@ def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, 
     """Stage every file next to its destination, then rename each into place."""
     folders = sorted({TARGETS[t]["dir"] for t in TARGETS})
     staged: list[tuple[Path, Path]] = []
+    out_dir.mkdir(parents=True, exist_ok=True)
     stage_root = Path(tempfile.mkdtemp(prefix=".lutao-staging-", dir=out_dir))
     try:
         for folder in folders:

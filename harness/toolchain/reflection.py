@@ -52,9 +52,10 @@ class StageReflection:
     outputs: list[Interface] = field(default_factory=list)
     meta: dict[str, object] = field(default_factory=dict)
     sha256: str = ""
-    validated_by: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict[str, object]:
+        # Which validators ran depends on the machine (tint is optional), so it is not part of the
+        # committed manifest; `lutao build` reports it.
         return asdict(self)
 
     @classmethod
