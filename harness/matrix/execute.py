@@ -15,7 +15,15 @@ from lutgen.kernels import shader_kernel
 
 from .. import REPO_ROOT, programs, scenes, tools
 from ..errors import LutaoError
-from ..reference import LutInput, ReferenceInputs, Sampler, mip_chain, render_variant, render_with_tolerance
+from ..reference import (
+    LutInput,
+    ReferenceInputs,
+    Sampler,
+    mip_chain,
+    mip_chain_fixed8,
+    render_variant,
+    render_with_tolerance,
+)
 from ..reference.ssao import STAGES
 from ..runners.common import DrawInputs, TextureInput
 from ..toolchain.variants import load as load_variants
@@ -72,8 +80,9 @@ def _quirks() -> list[dict]:
     return tomllib.loads((Path(__file__).with_name("quirks.toml")).read_text()).get("quirk", [])
 
 
-def quirks_for(renderer_name: str, fmt: str) -> list[dict]:
-    return [q for q in _quirks() if q["renderer"] in renderer_name and fmt in q["formats"]]
+def quirks_for(renderer_name: str, fmt: str, runtime: str | None = None) -> list[dict]:
+    return [q for q in _quirks() if q["renderer"] in renderer_name and fmt in q["formats"]
+            and q.get("runtime", runtime) == runtime]
 
 
 def _bit_replicate(stored: np.ndarray, fmt: str) -> np.ndarray:
@@ -87,6 +96,7 @@ def _bit_replicate(stored: np.ndarray, fmt: str) -> np.ndarray:
 
 
 def lut_for(cell: Cell, samples: int, renderer_name: str = "", noise_size: int = 16) -> LutData:
+    """The LUT a cell uploads, and what its fetches return on this renderer (quirks.toml)."""
     lut = lutgen.bake_lut(lutgen.noise_texture(noise_size, NOISE_SEED), shader_kernel(samples), str(cell.lut_encoding))
     if cell.premultiplied:
         # An engine importing with "alpha is transparency" stores RGB * A.
@@ -95,13 +105,18 @@ def lut_for(cell: Cell, samples: int, renderer_name: str = "", noise_size: int =
     fmt = str(cell.lut_format)
     stored = lutgen.to_storage(lut, fmt)
     values = lutgen.from_storage(stored, fmt)
-    quirks = quirks_for(renderer_name, fmt)
+    quirks = quirks_for(renderer_name, fmt, cell.runtime)
     if any(q.get("unorm_expand") == "bit_replicate" for q in quirks):
         values = _bit_replicate(stored, fmt)
     arith = next((q["filter_arithmetic"] for q in quirks if "filter_arithmetic" in q), "float")
     filt = "linear" if cell.lut_filter in ("linear", "linear_mips") else "nearest"
     mips = cell.lut_filter == "linear_mips"
-    levels = mip_chain(values, lambda v: lutgen.quantize(v, fmt)) if mips else None
+    levels = None
+    if mips:
+        if any(q.get("mip_generation") == "fixed8" for q in quirks):
+            levels = mip_chain_fixed8(values)
+        else:
+            levels = mip_chain(values, lambda v: lutgen.quantize(v, fmt))
     return LutData(stored, LutInput(values, Sampler(filt, "repeat", mips, arith), levels))
 
 
@@ -266,7 +281,7 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
     else:
         explanation = (f"{m_ref['fail_percent']:.2f}% of pixels differ from the reference model by more "
                        f"than {t['fail']} (allowed {t['fail_percent']}%), max {m_ref['max']:.3f}")
-        gap = [q for q in quirks_for(str(rec["renderer"]), str(cell.lut_format))
+        gap = [q for q in quirks_for(str(rec["renderer"]), str(cell.lut_format), cell.runtime)
                if q.get("unmodelled_filter") == cell.lut_filter]
         if gap:
             explanation += f"; known model gap, not a port bug: {gap[0]['why']}"

@@ -50,6 +50,25 @@ def _fetch(tex: np.ndarray, uv: np.ndarray, s: Sampler) -> np.ndarray:
     return ((t[ya, xa] * (1 - fx) + t[ya, xb] * fx) * (1 - fy) + (t[yb, xa] * (1 - fx) + t[yb, xb] * fx) * fy)
 
 
+def _lerp8(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a + np.floor(((b - a) * 128.0 + 128.0) / 256.0)
+
+
+def mip_chain_fixed8(tex: np.ndarray) -> list[np.ndarray]:
+    """Levels as llvmpipe's glGenerateMipmap makes them for UNORM8: a bilinear blit at the 2x2
+    centre in 8-bit fixed point, x then y, each lerp rounded (measured to the bit)."""
+    levels = [tex]
+    cur = np.round(tex.astype(np.float64) * 255.0)
+    while cur.shape[0] > 1 or cur.shape[1] > 1:
+        if cur.shape[0] == 1:
+            cur = np.concatenate([cur, cur], axis=0)
+        if cur.shape[1] == 1:
+            cur = np.concatenate([cur, cur], axis=1)
+        cur = _lerp8(_lerp8(cur[0::2, 0::2], cur[0::2, 1::2]), _lerp8(cur[1::2, 0::2], cur[1::2, 1::2]))
+        levels.append(cur / 255.0)
+    return levels
+
+
 def mip_chain(tex: np.ndarray, requantize=None) -> list[np.ndarray]:
     """Box-filtered levels down to 1x1, as glGenerateMipmap; `requantize` maps each level to storage."""
     levels = [tex]
