@@ -12,6 +12,7 @@ from harness.reference import (
     ReferenceInputs,
     Sampler,
     mip_chain,
+    mip_chain_fixed8,
     render_lut,
     render_reflect,
     sample,
@@ -97,3 +98,11 @@ def test_reference_sees_rgba4_destroy_the_paper_lut() -> None:
     good = render_lut(inp, _lut("paper", "rgba8"), {}, "float32")
     bad = render_lut(inp, _lut("paper", "rgba4"), {}, "float32")
     assert np.abs(good - bad).mean() > 0.01
+
+
+def test_llvmpipe_mip_generation_rounds_each_lerp() -> None:
+    # Texels 0, 1 / 1, 2 (bytes): the box mean is exactly 1, but llvmpipe's blit lerps x then y in
+    # 8-bit fixed point with rounding: lerp(0, 1) = 1, lerp(1, 2) = 2, lerp(1, 2) = 2 -> 2.
+    tex = np.array([[[0.0], [1.0]], [[1.0], [2.0]]]) / 255.0
+    assert mip_chain_fixed8(tex)[1][0, 0, 0] * 255 == pytest.approx(2.0)
+    assert np.round(mip_chain(tex, lambda v: np.floor(v * 255 + 0.5) / 255)[1][0, 0, 0] * 255) == 1.0
