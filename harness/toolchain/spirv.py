@@ -189,10 +189,10 @@ def quantize_relaxed(text: str) -> str:
             else:
                 comps = []
                 for c in range(vec_n[ty]):
-                    nonlocal_n = f"{q}_c{c}"
-                    out.append(f"{ind}{nonlocal_n}x = OpCompositeExtract {f32} {res} {c}")
-                    scalar(ind, f"{nonlocal_n}x", nonlocal_n)
-                    comps.append(nonlocal_n)
+                    comp = f"{q}_c{c}"
+                    out.append(f"{ind}{comp}x = OpCompositeExtract {f32} {res} {c}")
+                    scalar(ind, f"{comp}x", comp)
+                    comps.append(comp)
                 out.append(f"{ind}{q} = OpCompositeConstruct {ty} {' '.join(comps)}")
         pending.clear()
 
@@ -221,5 +221,5 @@ def quantize_relaxed(text: str) -> str:
     return re.sub(r"(OpPhi %[\w.\-]+)(.*)$", fix_phi, text, flags=re.M)
 
 
-GL_PASSES = ["--eliminate-dead-code-aggressive"]
+# naga's SPIR-V reader rejects combined image-samplers ("invalid id"); SPIRV-Tools 2025.x splits them.
 WGSL_PASSES = ["--split-combined-image-sampler", "--resolve-binding-conflicts"]
