@@ -222,3 +222,11 @@ def test_doctor_names_the_install_command_when_a_tool_is_missing(tmp_path: Path)
     res = lutao("doctor", env=os.environ | {"PATH": str(tmp_path)})
     assert res.returncode == 3
     assert re.search(r"^MISS\s+glslangValidator\s+apt-get install glslang-tools", res.stdout, re.M)
+
+
+def test_spirv_passes_add_the_glsl_import_when_the_module_lacks_it() -> None:
+    text = ("OpCapability Shader\nOpMemoryModel Logical GLSL450\n%int = OpTypeInt 32 1\n"
+            "%float = OpTypeFloat 32\n%r = OpSMod %int %a %b\n")
+    out = spirv.lower_int_mod(text)
+    assert out.index('%lutao_glsl = OpExtInstImport "GLSL.std.450"') < out.index("OpMemoryModel")
+    assert "OpExtInst %float %lutao_glsl Floor" in out

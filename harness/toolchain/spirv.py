@@ -90,17 +90,22 @@ def _find_type(text: str, decl: str) -> str:
     raise ValueError(f"SPIR-V module has no {decl}")
 
 
+def _glsl_import(text: str) -> tuple[str, str]:
+    """The module's GLSL.std.450 import id, adding the import when the module has none."""
+    ext = re.search(r'^\s*(%[\w.\-]+) = OpExtInstImport "GLSL.std.450"', text, re.M)
+    if ext:
+        return text, ext.group(1)
+    glsl = "%lutao_glsl"
+    text = re.sub(r"^(\s*OpMemoryModel)", f'{glsl} = OpExtInstImport "GLSL.std.450"\n\\1', text,
+                  count=1, flags=re.M)
+    return text, glsl
+
+
 def lower_int_mod(text: str) -> str:
     if not re.search(r"= Op(SMod|SRem) ", text):
         return text
     f32 = _find_type(text, "OpTypeFloat 32")
-    ext = re.search(r'^\s*(%[\w.\-]+) = OpExtInstImport "GLSL.std.450"', text, re.M)
-    head = ""
-    if ext:
-        glsl = ext.group(1)
-    else:
-        glsl = "%lutao_glsl"
-        head = f'{glsl} = OpExtInstImport "GLSL.std.450"\n'
+    text, glsl = _glsl_import(text)
     ints = {tid for tid, t in _type_ids(text).items() if t.startswith("OpTypeInt 32")}
     out: list[str] = []
     n = 0
@@ -117,10 +122,7 @@ def lower_int_mod(text: str) -> str:
                     f"{ind}{res} = OpConvertFToS {ty} {p}s"]
         else:
             out.append(line)
-    text = "\n".join(out) + "\n"
-    if head:
-        text = re.sub(r"^(\s*OpMemoryModel)", head.rstrip() + r"\n\1", text, count=1, flags=re.M)
-    return text
+    return "\n".join(out) + "\n"
 
 
 def _ensure_decls(text: str, decls: dict[str, str]) -> tuple[str, dict[str, str]]:
@@ -156,11 +158,7 @@ def quantize_relaxed(text: str) -> str:
     f32 = _find_type(text, "OpTypeFloat 32")
     vec_n = {tid: int(t.split()[2]) for tid, t in types.items()
              if t.startswith("OpTypeVector") and t.split()[1] == f32}
-    ext = re.search(r'^\s*(%[\w.\-]+) = OpExtInstImport "GLSL.std.450"', text, re.M)
-    if not ext:
-        text = re.sub(r"^(\s*OpMemoryModel)", '%lutao_glsl = OpExtInstImport "GLSL.std.450"\n\\1', text,
-                      count=1, flags=re.M)
-    glsl = ext.group(1) if ext else "%lutao_glsl"
+    text, glsl = _glsl_import(text)
     text, ids = _ensure_decls(text, {"u32": "OpTypeInt 32 0"})
     text, ids2 = _ensure_decls(text, {"v2f32": f"OpTypeVector {f32} 2", "f0": f"OpConstant {f32} 0"})
     ids |= ids2
