@@ -9,8 +9,6 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _clock import measure
@@ -23,7 +21,7 @@ from harness.reference import LutInput, ReferenceInputs, render_lut, render_refl
 def main() -> None:
     s = scenes.load("crease")
     gb = scenes.gbuffer(s, 256, 256)
-    noise = np.round(lutgen.noise_texture(16, 0) * 255).astype(np.uint8)
+    noise = lutgen.noise_bytes(16, 0)
     inp = ReferenceInputs(gb.encoded, noise, scenes.shader_params(s, 256, 256), 256, 256)
     lut = LutInput(lutgen.quantize(lutgen.bake_lut(lutgen.noise_texture(16, 0)), "rgba8"))
     res = {"lut_float32": measure(lambda: render_lut(inp, lut, {}, "float32")),

@@ -7,8 +7,8 @@ kernel[i] about noise texel (x, y) at column W*i + x, row y, row 0 = bottom (tex
 
 from .bake import ENCODINGS, Encoding, bake_lut, decode_lut
 from .io import read, write
-from .kernels import PAPER_KERNEL, kernel, noise_texture
+from .kernels import PAPER_KERNEL, kernel, noise_bytes, noise_texture
 from .storage import FORMATS, StorageFormat, from_storage, quantize, to_storage
 
 __all__ = ["ENCODINGS", "FORMATS", "PAPER_KERNEL", "Encoding", "StorageFormat", "bake_lut", "decode_lut",
-           "from_storage", "kernel", "noise_texture", "quantize", "read", "to_storage", "write"]
+           "from_storage", "kernel", "noise_bytes", "noise_texture", "quantize", "read", "to_storage", "write"]

@@ -52,3 +52,8 @@ def noise_texture(size: int = 16, seed: int = 0) -> np.ndarray:
         raise ValueError(f"noise_texture: size must be >= 1, got {size}")
     rng = np.random.default_rng(seed)
     return rng.integers(0, 256, size=(size, size, 3)).astype(np.float64) / 255.0
+
+
+def noise_bytes(size: int = 16, seed: int = 0) -> np.ndarray:
+    """The same texture as stored in an RGB8 upload: uint8 (size, size, 3), row 0 = bottom."""
+    return np.round(noise_texture(size, seed) * 255).astype(np.uint8)

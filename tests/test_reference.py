@@ -23,7 +23,7 @@ from harness.reference.textures import quad_lod
 def _inputs(name: str = "crease", w: int = 96, h: int = 96) -> ReferenceInputs:
     s = scenes.load(name)
     gb = scenes.gbuffer(s, w, h)
-    noise = np.round(lutgen.noise_texture(16, 0) * 255).astype(np.uint8)
+    noise = lutgen.noise_bytes(16, 0)
     return ReferenceInputs(gb.encoded, noise, scenes.shader_params(s, w, h), w, h)
 
 

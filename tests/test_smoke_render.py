@@ -20,7 +20,7 @@ from harness.runners.common import DrawInputs, TextureInput
 def _inputs() -> DrawInputs:
     g = np.broadcast_to(np.array([128, 128, 100, 50], np.uint8), (32, 32, 4)).copy()
     lut = lutgen.to_storage(lutgen.bake_lut(lutgen.noise_texture(16, 0)), "rgba8").astype(np.uint8)
-    noise = np.round(lutgen.noise_texture(16, 0) * 255).astype(np.uint8)
+    noise = lutgen.noise_bytes(16, 0)
     return DrawInputs(40, 24, {"_CameraDepthNormalsTexture": TextureInput(g),
                                "_SampleTex": TextureInput(lut, wrap="repeat"),
                                "_NoiseTex": TextureInput(noise, wrap="repeat")},

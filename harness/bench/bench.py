@@ -9,7 +9,6 @@ there; the report prints both and the ratio between them.
 
 from __future__ import annotations
 
-import functools
 import json
 import statistics
 import tomllib
@@ -51,25 +50,18 @@ def _cell(p: dict, target: str, scene: str, res: tuple[int, int]) -> Cell:
                 p.get("lut_format") if lut else None, "nearest" if lut else None, False, scene, res)
 
 
-@functools.cache
-def _scene(scene: str, w: int, h: int):
-    s = scenes.load(scene)
-    return s, scenes.gbuffer(s, w, h), scenes.shader_params(s, w, h)
-
-
 def _inputs(p: dict, runtime: str, scene: str, res: tuple[int, int], prev: np.ndarray | None,
             renderer_name: str) -> DrawInputs:
     w, h = res
-    _, gb, _ = _scene(scene, w, h)
     defines = load_variants()[p["shader"]].variants[p["variant"]].defines
     ns = int(defines.get("NOISE_SIZE", 16))
-    params = scenes.shader_params(scenes.load(scene), w, h, noise_size=ns)
+    _, gb, params = execute._scene_inputs(scene, w, h, ns)
     tex = {"_CameraDepthNormalsTexture": TextureInput(gb.encoded),
            "_NoiseTex": TextureInput(execute._noise_bytes(ns), wrap="repeat")}
     uniforms = dict(params)
     if p["shader"] in ("ssao_lut", "floor_fetch"):
-        c = _cell({**p, "shader": "ssao_lut", "variant": p.get("lut_variant", p["variant"]),
-                   "lut_encoding": p.get("lut_encoding", "paper"), "lut_format": p.get("lut_format", "rgba8")},
+        # floor_fetch reads the same LUT the paper's variant does.
+        c = _cell({**p, "shader": "ssao_lut", "lut_encoding": p.get("lut_encoding", "paper"), "lut_format": p.get("lut_format", "rgba8")},
                   RUNTIMES[runtime], scene, res)
         samples = int(defines.get("SAMPLES", 16))
         tex["_SampleTex"] = execute._upload(c, execute.lut_for(c, samples, renderer_name, ns))
@@ -140,7 +132,7 @@ def accuracy(passes: list[dict], scenes_: list[str], res: tuple[int, int], origi
              renderer_name: str) -> dict[str, float]:
     gts, origs = [], []
     for sc in scenes_:
-        s, gb, _ = _scene(sc, *res)
+        s, gb, _ = execute._scene_inputs(sc, *res)
         img = render_passes(passes, "gl", sc, res, renderer_name)[..., 0]
         ref = render_passes(original, "gl", sc, res, renderer_name)[..., 0]
         gt = scenes.ground_truth(s, *res)

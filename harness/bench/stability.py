@@ -42,25 +42,21 @@ class Sweep:
     threshold: float
     metric: str
     note: str
-    direction: str = "up"      # "up": boundary is the first value whose error exceeds threshold
+
+    def fails_at(self, method: str) -> list[float]:
+        """The parameter values at which a method's error passes the threshold (or is not finite)."""
+        return [v for v, e in zip(self.values, self.errors[method], strict=True)
+                if not np.isfinite(e) or e > self.threshold]
 
     def boundary(self) -> dict[str, float | None]:
-        out: dict[str, float | None] = {}
-        for m, errs in self.errors.items():
-            hit = [v for v, e in zip(self.values, errs, strict=True) if not np.isfinite(e) or e > self.threshold]
-            out[m] = (min(hit) if self.direction == "up" else max(hit)) if hit else None
-        return out
+        """Per method, the first failing parameter value; None where it never fails."""
+        return {m: min(self.fails_at(m), default=None) for m in self.errors}
 
     def to_json(self) -> dict:
         return {"name": self.name, "parameter": self.parameter, "values": self.values,
                 "errors": {k: [None if not np.isfinite(e) else float(e) for e in v] for k, v in self.errors.items()},
                 "threshold": self.threshold, "metric": self.metric, "boundary": self.boundary(),
-                "fails_at": {m: [v for v, e in zip(self.values, errs, strict=True) if not np.isfinite(e) or e > self.threshold]
-                             for m, errs in self.errors.items()}, "note": self.note}
-
-
-def _noise(seed: int = 0) -> np.ndarray:
-    return np.round(lutgen.noise_texture(16, seed) * 255).astype(np.uint8)
+                "fails_at": {m: self.fails_at(m) for m in self.errors}, "note": self.note}
 
 
 def _lut(enc: str, fmt: str = "rgba8", filt: str = "nearest", noise: np.ndarray | None = None) -> LutInput:
@@ -93,7 +89,7 @@ def _plane_scene(depth: float, tilt_deg: float, far: float = 10.0) -> Scene:
 def _open_plane_error(method: str, depth: float, tilt: float, res: int, precision: str = "float32") -> float:
     sc = _plane_scene(depth, tilt)
     gb = scenes.gbuffer(sc, res, res)
-    inp = ReferenceInputs(gb.encoded, _noise(), scenes.shader_params(sc, res, res), res, res)
+    inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 0), scenes.shader_params(sc, res, res), res, res)
     ao = _render(method, inp, precision)
     return _err(ao, np.ones_like(ao), gb.mask)   # an open plane is unoccluded: AO = 1
 
@@ -123,7 +119,7 @@ def sweep_mediump(res: int, quick: bool) -> Sweep:
         for d in depths:
             sc = _plane_scene(d, 20.0)
             gb = scenes.gbuffer(sc, res, res)
-            inp = ReferenceInputs(gb.encoded, _noise(), scenes.shader_params(sc, res, res), res, res)
+            inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 0), scenes.shader_params(sc, res, res), res, res)
             a16, a32 = _render(m, inp, "binary16"), _render(m, inp, "float32")
             row.append(float(np.abs(a16 - a32)[gb.mask].mean()))
         errs[m] = row
@@ -140,7 +136,7 @@ def sweep_radius(res: int, quick: bool) -> Sweep:
         sc = Scene(base.name, base.doc, base.camera, base.primitives, base.radius * k, base.source + f"\n#k={k}")
         gb = scenes.gbuffer(sc, res, res)
         gt = scenes.ground_truth(sc, res, res, rays=400 if quick else 2500)
-        inp = ReferenceInputs(gb.encoded, _noise(), scenes.shader_params(sc, res, res), res, res)
+        inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 0), scenes.shader_params(sc, res, res), res, res)
         for m in METHODS:
             errs[m].append(_err(_render(m, inp), gt.ao, gb.mask))
     return Sweep("radius", "sample radius (x the scene's 0.5 world units)", ks, errs, 0.15,
@@ -153,7 +149,7 @@ def sweep_resolution(quick: bool) -> Sweep:
     errs: dict[str, list[float]] = {m: [] for m in METHODS if m != "original"}
     for w, h in sizes:
         gb = scenes.gbuffer(base, w, h)
-        inp = ReferenceInputs(gb.encoded, _noise(), scenes.shader_params(base, w, h), w, h)
+        inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 0), scenes.shader_params(base, w, h), w, h)
         orig = _render("original", inp)
         for m in errs:
             errs[m].append(_err(_render(m, inp), orig, gb.mask))
@@ -167,7 +163,7 @@ def sweep_edges(res: int, quick: bool) -> Sweep:
     base = scenes.load("crease")
     gb = scenes.gbuffer(base, res, res)
     gt = scenes.ground_truth(base, res, res)
-    inp = ReferenceInputs(gb.encoded, _noise(), scenes.shader_params(base, res, res), res, res)
+    inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 0), scenes.shader_params(base, res, res), res, res)
     bands = [2.0, 4.0, 8.0, 16.0]
     yy, xx = np.mgrid[0:res, 0:res]
     edge = np.minimum(np.minimum(xx, res - 1 - xx), np.minimum(yy, res - 1 - yy))
@@ -189,7 +185,7 @@ def sweep_storage(res: int, quick: bool) -> Sweep:
     base = scenes.load("crease")
     w, h = res * 5 // 3, res * 15 // 16   # between-texel sampling, as at 160x90
     gb = scenes.gbuffer(base, w, h)
-    inp = ReferenceInputs(gb.encoded, _noise(), scenes.shader_params(base, w, h), w, h)
+    inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 0), scenes.shader_params(base, w, h), w, h)
     orig = _render("original", inp)
     configs = [("rgba8", "nearest"), ("srgb8a8", "nearest"), ("rgba16f", "nearest"), ("rgb5a1", "nearest"),
                ("rgba4", "nearest"), ("rgba8", "linear")]
@@ -211,10 +207,10 @@ def sweep_noise(res: int, quick: bool) -> Sweep:
     params = scenes.shader_params(base, res, res)
     counts = [0, 1, 4, 16] if quick else [0, 1, 2, 4, 8, 16, 64]
     errs: dict[str, list[float]] = {m: [] for m in ("original", "lut-paper")}
-    clean_inp = ReferenceInputs(gb.encoded, _noise(3), params, res, res)
-    clean = {m: _render(m, clean_inp, noise_for_lut=_noise(3)) for m in errs}
+    clean_inp = ReferenceInputs(gb.encoded, lutgen.noise_bytes(16, 3), params, res, res)
+    clean = {m: _render(m, clean_inp, noise_for_lut=lutgen.noise_bytes(16, 3)) for m in errs}
     for k in counts:
-        noise = _noise(3).copy().reshape(-1, 3)
+        noise = lutgen.noise_bytes(16, 3).copy().reshape(-1, 3)
         noise[np.random.default_rng(k).choice(len(noise), k, replace=False)] = 0   # black texels
         noise = noise.reshape(16, 16, 3)
         inp = ReferenceInputs(gb.encoded, noise, params, res, res)

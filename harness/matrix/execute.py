@@ -49,7 +49,7 @@ def profiles_for(cell: Cell) -> list[str]:
     return out
 
 
-GL_INTERNAL = {"rgba4": 0x8056, "rgb5a1": 0x8057, "srgb8a8": 0x8C43}
+GL_INTERNAL = {"rgba4": 0x8056, "rgb5a1": 0x8057}   # sRGB goes through TextureInput.srgb
 WGPU_FORMATS = ("rgba8", "srgb8a8", "rgba16f", "rgba32f")
 NOISE_SEED = 0
 
@@ -71,7 +71,7 @@ def _scene_inputs(scene: str, w: int, h: int, noise_size: int = 16):
 
 
 def _noise_bytes(size: int = 16) -> np.ndarray:
-    return np.round(lutgen.noise_texture(size, NOISE_SEED) * 255).astype(np.uint8)
+    return lutgen.noise_bytes(size, NOISE_SEED)
 
 
 @functools.cache
@@ -151,10 +151,8 @@ def _upload(cell: Cell, lut: LutData) -> TextureInput:
     # UNORM: upload 8-bit values that the driver converts back to exactly the stored integers.
     maxv = np.array([(1 << b) - 1 for b in f.bits], dtype=np.float64)  # type: ignore[union-attr]
     data = np.floor(lut.stored / maxv * 255 + 0.5).astype(np.uint8)
-    ti = TextureInput(data, srgb=f.srgb, **kw)
-    if fmt in ("rgba4", "rgb5a1"):
-        ti.internal_format = GL_INTERNAL[fmt]  # type: ignore[attr-defined]
-    return ti
+    # RGBA4/RGB5_A1 go to GL as sized internal formats, so the driver stores 4/5 bits for real.
+    return TextureInput(data, srgb=f.srgb, internal_format=GL_INTERNAL.get(fmt), **kw)
 
 
 def _runner(runtime: str):
