@@ -8,6 +8,7 @@ import os
 import numpy as np
 
 from ..errors import LutaoError
+from ..reference.textures import mip_chain
 from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 FORMATS = {(np.dtype(np.uint8), False): "rgba8unorm", (np.dtype(np.uint8), True): "rgba8unorm-srgb",
@@ -47,15 +48,13 @@ def _rgba(data: np.ndarray) -> np.ndarray:
 
 
 def _mips(data: np.ndarray) -> list[np.ndarray]:
-    # Box-filtered chain, as glGenerateMipmap does; WebGPU has no built-in generator.
-    levels = [data]
-    cur = data.astype(np.float64)
-    while cur.shape[0] > 1 or cur.shape[1] > 1:
-        h, w = max(1, cur.shape[0] // 2), max(1, cur.shape[1] // 2)
-        cur = cur[: h * 2 if cur.shape[0] > 1 else 1, : w * 2 if cur.shape[1] > 1 else 1]
-        cur = cur.reshape(h, cur.shape[0] // h, w, cur.shape[1] // w, 4).mean(axis=(1, 3))
-        levels.append(np.floor(cur + 0.5).astype(data.dtype) if data.dtype == np.uint8 else cur.astype(data.dtype))
-    return levels
+    """The chain WebGPU lacks a generator for: the reference model's box filter, so the model's
+    mip levels for a WebGPU cell are the uploaded ones; UNORM levels round to the nearest byte."""
+    if data.dtype == np.uint8:
+        levels = mip_chain(data.astype(np.float64), lambda v: np.floor(v + 0.5))
+    else:
+        levels = mip_chain(data)
+    return [np.ascontiguousarray(lv.astype(data.dtype)) for lv in levels]
 
 
 class WgpuRun:
