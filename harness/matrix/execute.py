@@ -262,12 +262,13 @@ def run_cell(cell: Cell, out: Path) -> dict[str, object]:
         metrics["vs_spirv_cross"] = m
     if cell.precision != "highp" or variant.defines.get("PRECISION_MEDIUMP"):
         # What mediump would do on a GPU that honours it: the binary16 model against the float32 one.
-        r16, _ = render_with_tolerance(cell.shader, rinp, variant.defines, "binary16", lut.returned if lut else None)
-        r32 = ref if ref_prec == "float32" else render_with_tolerance(
-            cell.shader, rinp, variant.defines, "float32", lut.returned if lut else None)[0]
+        # The reference already computed is one of the two; only the other is rendered here.
+        lr = lut.returned if lut else None
+        other_prec = "float32" if ref_prec == "binary16" else "binary16"
+        other = render_variant(cell.shader, rinp, variant.defines, other_prec, lr)
+        r16, r32 = (ref, other) if ref_prec == "binary16" else (other, ref)
         metrics["mediump_vs_highp_model"] = compare(r16, r32, t["fail"], t["warn"], geo)
         # Which part of the shader mediump changes the image through: one stage at binary16 at a time.
-        lr = lut.returned if lut else None
         metrics["mediump_by_stage"] = {
             stage: compare(render_variant(cell.shader, rinp, variant.defines, {stage: "binary16"}, lr), r32,
                            t["fail"], t["warn"], geo)
