@@ -9,6 +9,7 @@ from pathlib import Path
 
 from . import REPO_ROOT
 from .errors import LutaoError
+from .targets import TARGETS
 
 
 def cmd_build(a: argparse.Namespace) -> int:
@@ -52,7 +53,8 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     from .matrix.runner import run_matrix
     cells = expand(a.quick, Path(a.matrix) if a.matrix else None)
     t0 = time.perf_counter()
-    s = run_matrix(Path(a.out), cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress)
+    root = Path(a.programs) if a.programs else REPO_ROOT
+    s = run_matrix(Path(a.out), cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress, root=root)
     counts = ", ".join(f"{k} {v}" for k, v in s.counts.items() if v)
     print(f"matrix: {len(cells)} cells ({s.skipped} already done, {s.ran} run) in "
           f"{time.perf_counter() - t0:.1f} s: {counts}\nresults: {s.results}\njunit: {s.junit}")
@@ -95,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = p.add_subparsers(dest="cmd", required=True)
 
     b = sub.add_parser("build", help="generate and validate GLSL ES 1.00/3.00 and WGSL from hlsl_src/")
-    b.add_argument("--target", action="append", help="es100, es300, es300-naga, wgsl (repeatable)")
+    b.add_argument("--target", action="append", help=", ".join(TARGETS) + " (repeatable)")
     b.add_argument("--variant", action="append", help="variant name or shader.variant (repeatable)")
     b.add_argument("--out", help="output root (default: the repository; writes glsl_es/ and wgsl/ under it)")
     b.add_argument("--src", help="canonical sources (default: hlsl_src/)")
@@ -122,6 +124,8 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--matrix", help="another matrix declaration (default: harness/matrix/matrix.toml)")
     m.add_argument("--jobs", type=int, default=2)
     m.add_argument("--timeout", type=float, default=60.0, help="seconds per cell")
+    m.add_argument("--programs", help="generated shaders to test: a `lutao build --out` folder (default: the "
+                   "repository's committed glsl_es/ and wgsl/)")
     m.add_argument("--no-progress", action="store_true")
     m.set_defaults(fn=cmd_matrix)
 
@@ -147,14 +151,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return a.fn(a)
     except LutaoError as e:
+        # Only domain errors become a message; anything else is a bug and keeps its traceback.
         print(f"lutao {a.cmd}: {e}", file=sys.stderr)
         return e.exit_code
-    except ValueError as e:
-        print(f"lutao {a.cmd}: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"lutao {a.cmd}: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print(f"lutao {a.cmd}: interrupted", file=sys.stderr)
         return 130

@@ -37,8 +37,8 @@ def egl_renderer() -> str:
 
 
 def vulkan_adapter() -> str:
-    from .runners.wgpu_runner import adapter_string
-    return adapter_string()
+    from .runners.wgpu_runner import renderer_string
+    return renderer_string()
 
 
 def check() -> list[Finding]:

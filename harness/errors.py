@@ -1,4 +1,14 @@
-"""The one exception type the CLI turns into a clear message and a non-zero exit."""
+"""Domain errors: the only exceptions the CLI turns into a message and an exit code.
+
+Each is raised at an input or output boundary with a message that names the file and what to do;
+anything else that escapes is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 
 class LutaoError(Exception):
@@ -16,3 +26,17 @@ class ToolMissing(LutaoError):
 
 class CompileError(LutaoError):
     exit_code = 4
+
+
+class OutputError(LutaoError):
+    """A file or folder could not be written (full disk, read-only folder, permissions)."""
+
+
+@contextmanager
+def writing(path: Path | str) -> Iterator[None]:
+    """Turn an OSError while writing `path` into an OutputError that names it."""
+    try:
+        yield
+    except OSError as e:
+        where = e.filename or path
+        raise OutputError(f"{where}: cannot write it ({e.strerror or e}); check free space and permissions") from None

@@ -1,17 +1,14 @@
-"""Committed generated programs (glsl_es/, wgsl/) and their manifests, as runners load them."""
+"""Generated programs (glsl_es/, wgsl/ under a build root) and their manifests, as runners load them."""
 
 from __future__ import annotations
 
 import functools
 from pathlib import Path
 
-from . import REPO_ROOT
+from . import REPO_ROOT, targets
 from .errors import LutaoError
 from .runners.common import Program
 from .toolchain.reflection import StageReflection, load_manifest
-from .toolchain.variants import TARGETS, output_name
-
-RUNTIME = {"es100": "gl", "es300": "gl", "es300-naga": "gl", "wgsl": "wgpu"}
 
 
 @functools.cache
@@ -23,25 +20,23 @@ def _manifest(folder: Path) -> dict[str, StageReflection]:
 
 
 def stage_path(root: Path, shader: str, variant: str, target: str, stage: str) -> Path:
-    return root / output_name(shader, variant, target, stage)
+    return root / targets.get(target).output_name(shader, variant, stage)
 
 
-def load(shader: str, variant: str, target: str, root: Path = REPO_ROOT, frag_override: Path | None = None,
-         ) -> Program:
-    """fullscreen (vertex) + shader.variant (fragment) for one target, exactly as committed.
+def load(shader: str, variant: str, target: str, root: Path = REPO_ROOT) -> Program:
+    """fullscreen (vertex) + shader.variant (fragment) for one target, as built under `root`.
 
-    `frag_override` swaps in another fragment file (tests plant bugs in a copy) with the same manifest.
+    `root` is the repository (the committed outputs) or any `lutao build --out` folder, such as a
+    copy in which a test has planted a bug.
     """
-    if target not in TARGETS:
-        raise LutaoError(f"unknown target {target!r}; valid targets: {', '.join(TARGETS)}")
-    folder = root / TARGETS[target]["dir"]
+    t = targets.get(target)
+    folder = root / t.folder
     man = _manifest(folder)
     fpath = stage_path(root, shader, variant, target, "frag")
     vpath = stage_path(root, "fullscreen", "default", target, "vert")
     for p in (fpath, vpath):
         if p.name not in man:
             raise LutaoError(f"{p} is not in {folder / 'manifest.json'}; run `lutao build`")
-    src = frag_override or fpath
-    if not src.is_file():
-        raise LutaoError(f"{src} is missing; run `lutao build`")
-    return Program(target, man[vpath.name], man[fpath.name], vpath.read_text(), src.read_text())
+        if not p.is_file():
+            raise LutaoError(f"{p} is missing; run `lutao build`")
+    return Program(t, man[vpath.name], man[fpath.name], vpath.read_text(), fpath.read_text())

@@ -7,55 +7,19 @@ import json
 from collections import defaultdict
 from pathlib import Path
 
-from .matrix.cells import profiles
-from .matrix.runner import RESULTS, read_results
+from .errors import LutaoError, writing
+from .matrix.profiles import shippable
+from .matrix.record import CellRecord, read_records
+from .matrix.runner import RESULTS
 
 COLOURS = {"pass": "#cfe8cf", "fail": "#f4c7c3", "compile_error": "#f4b183", "crash": "#e06666",
            "timeout": "#e69138", "unsupported": "#dddddd"}
 VERDICT_COLOURS = {"faithful": "#cfe8cf", "degraded": "#fff2cc", "broken": "#f4c7c3"}
-LANG_TARGETS = {"es100": ("es100",), "es300": ("es300", "es300-naga"), "wgsl": ("wgsl",)}
 
 
-def _m(r: dict, which: str, key: str) -> str:
-    v = r.get("metrics", {}).get(which, {}).get(key)
+def _m(r: CellRecord, which: str, key: str) -> str:
+    v = r.metrics.get(which, {}).get(key)
     return "" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
-
-
-def shippable(records: list[dict]) -> dict[str, list[dict]]:
-    """Per device profile: each variant configuration, whether it compiles, passes and is faithful.
-
-    A mediump-only profile (mali400, webgl1) takes its verdict from the binary16-emulating build of
-    the same shader, when one exists, since its GPU computes at mediump what desktop drivers do not.
-    """
-    out: dict[str, list[dict]] = {}
-    by_key = {r["cell"]: r for r in records}
-    for pname, prof in profiles().items():
-        rows = []
-        for r in records:
-            if r.get("target") not in LANG_TARGETS[prof["language"]] or r.get("precision") == "mediump-fp16emu":
-                continue
-            fmt, filt = r.get("lut_format"), r.get("lut_filter")
-            if fmt and fmt not in prof["formats"]:
-                continue
-            if fmt and filt != "nearest" and fmt in prof.get("unfilterable", []):
-                continue
-            verdict, note = r.get("verdict"), ""
-            if prof["fragment_precision"] == "mediump":
-                if r.get("precision") != "mediump":
-                    continue
-                emu = next((o for o in by_key.values() if o.get("precision") == "mediump-fp16emu"
-                            and o.get("shader") == r.get("shader") and o.get("lut_encoding") == r.get("lut_encoding")
-                            and o.get("lut_format") == fmt and o.get("lut_filter") == filt
-                            and o.get("premultiplied") == r.get("premultiplied") and o.get("scene") == r.get("scene")
-                            and o.get("resolution") == r.get("resolution")), None)
-                if emu is None:
-                    verdict, note = None, "no binary16-emulating cell to judge mediump by"
-                else:
-                    verdict, note = emu.get("verdict"), f"verdict from {emu['cell']}"
-            ok = r["status"] == "pass" and verdict == "faithful"
-            rows.append({"cell": r["cell"], "status": r["status"], "verdict": verdict, "shippable": ok, "note": note})
-        out[pname] = rows
-    return out
 
 
 def scene_table() -> list[str]:
@@ -123,22 +87,21 @@ def _img(rel: str | None) -> str:
 
 def render(out: Path) -> tuple[Path, Path]:
     results = out / "matrix" / RESULTS if (out / "matrix" / RESULTS).is_file() else out / RESULTS
-    records = read_results(results)
+    records = read_records(results)
     if not records:
-        from .errors import LutaoError
         raise LutaoError(f"{results} has no results; run `lutao matrix` first")
     base = results.parent
     rel = lambda p: str((base / p).relative_to(out)) if p else None  # noqa: E731
     counts: dict[str, int] = defaultdict(int)
     for r in records:
-        counts[r["status"]] += 1
+        counts[r.status.value] += 1
     ship = shippable(records)
     h = ['<!doctype html><meta charset="utf-8"><title>lutao report</title>',
          "<style>body{font-family:sans-serif;margin:1em}table{border-collapse:collapse;font-size:12px}"
          "td,th{border:1px solid #aaa;padding:2px 4px}pre{white-space:pre-wrap;font-size:11px;max-height:20em;overflow:auto}</style>",
          "<h1>lutao conformance report</h1>",
          f"<p>{len(records)} cells: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + "</p>"]
-    renderers = sorted({r.get("renderer", "") for r in records if r.get("renderer")})
+    renderers = sorted({r.renderer for r in records if r.renderer})
     h.append("<p>Renderers: " + "; ".join(html.escape(x) for x in renderers) + "</p>")
     extra = []
     for name, title in (("pareto.png", "Speed against accuracy"), ("stability.png", "Stability sweeps")):
@@ -154,35 +117,37 @@ def render(out: Path) -> tuple[Path, Path]:
     h.append("<h2>Scenes and parameters</h2>" + md_table(scene_table()))
     h.append("<h2>Device profiles: what ships</h2>")
     for pname, rows in ship.items():
-        good = [x for x in rows if x["shippable"]]
+        good = [x for x in rows if x.shippable]
         h.append(f"<h3>{html.escape(pname)}: {len(good)} of {len(rows)} configurations shippable</h3><table>"
                  "<tr><th>cell</th><th>status</th><th>verdict</th><th>shippable</th><th>note</th></tr>")
         for x in rows:
-            c = "#cfe8cf" if x["shippable"] else "#f4c7c3"
-            h.append(f'<tr style="background:{c}"><td>{html.escape(x["cell"])}</td><td>{x["status"]}</td>'
-                     f'<td>{x["verdict"] or "-"}</td><td>{"yes" if x["shippable"] else "no"}</td><td>{html.escape(x["note"])}</td></tr>')
+            c = "#cfe8cf" if x.shippable else "#f4c7c3"
+            h.append(f'<tr style="background:{c}"><td>{html.escape(x.cell)}</td><td>{x.status}</td>'
+                     f'<td>{x.verdict or "-"}</td><td>{"yes" if x.shippable else "no"}</td><td>{html.escape(x.note)}</td></tr>')
         h.append("</table>")
     h.append("<h2>Matrix</h2><table><tr><th>cell</th><th>target</th><th>precision</th><th>LUT</th><th>status</th>"
              "<th>verdict</th><th>vs ref fail%</th><th>ambiguous%</th><th>vs orig mean</th><th>vs GT mean</th>"
              "<th>vs GT PSNR</th><th>why</th><th>GPU | reference | diff | original | ground truth</th></tr>")
-    for r in sorted(records, key=lambda r: r["cell"]):
-        lut = " ".join(str(r.get(k)) for k in ("lut_encoding", "lut_format", "lut_filter") if r.get(k))
-        if r.get("premultiplied"):
+    for r in sorted(records, key=lambda r: r.id):
+        c = r.cell
+        lut = " ".join(str(v) for v in (c.lut_encoding, c.lut_format, c.lut_filter) if v)
+        if c.premultiplied:
             lut += " premult"
-        imgs = r.get("images", {})
-        why = html.escape(r.get("explanation", "") or "")
-        if r.get("log"):
-            why += f"<details><summary>log</summary><pre>{html.escape(r['log'])}</pre></details>"
-        h.append(f'<tr><td>{html.escape(r["cell"])}</td><td>{r.get("target", "")}</td><td>{r.get("precision", "")}</td>'
-                 f'<td>{html.escape(lut)}</td><td style="background:{COLOURS.get(r["status"], "#fff")}">{r["status"]}</td>'
-                 f'<td style="background:{VERDICT_COLOURS.get(r.get("verdict") or "", "#fff")}">{r.get("verdict") or "-"}</td>'
+        imgs = r.images
+        why = html.escape(r.explanation)
+        if r.log:
+            why += f"<details><summary>log</summary><pre>{html.escape(r.log)}</pre></details>"
+        h.append(f'<tr><td>{html.escape(r.id)}</td><td>{c.target}</td><td>{r.precision}</td>'
+                 f'<td>{html.escape(lut)}</td><td style="background:{COLOURS.get(r.status.value, "#fff")}">{r.status.value}</td>'
+                 f'<td style="background:{VERDICT_COLOURS.get(r.verdict or "", "#fff")}">{r.verdict or "-"}</td>'
                  f'<td>{_m(r, "vs_reference", "fail_percent")}</td><td>{_m(r, "vs_reference", "ambiguous_percent")}</td>'
                  f'<td>{_m(r, "vs_original", "mean")}</td><td>{_m(r, "vs_ground_truth", "mean")}</td>'
                  f'<td>{_m(r, "vs_ground_truth", "psnr")}</td><td>{why}</td>'
                  f'<td>{"".join(_img(rel(imgs.get(k))) for k in ("gpu", "reference", "diff", "original", "ground_truth"))}</td></tr>')
     h.append("</table>")
     page = out / "report.html"
-    page.write_text("\n".join(h) + "\n")
+    with writing(page):
+        page.write_text("\n".join(h) + "\n")
     md = ["# lutao report", "", f"{len(records)} cells: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())), "",
           "Renderers: " + "; ".join(renderers), ""]
     if (out / "claims.md").is_file():
@@ -196,32 +161,33 @@ def render(out: Path) -> tuple[Path, Path]:
            "_NoiseFactor = width / 16 (see harness/scenes/scene.py: shader_params).", "", *scene_table(), ""]
     md += ["## Shippable per device profile", ""]
     for pname, rows in ship.items():
-        good = [x["cell"] for x in rows if x["shippable"]]
+        good = [x.cell for x in rows if x.shippable]
         md.append(f"- **{pname}**: {len(good)} of {len(rows)} shippable" + (": " + ", ".join(good[:8]) if good else ""))
     md += ["", "## Cells that are not pass", ""]
     for r in records:
-        if r["status"] != "pass":
-            md.append(f"- `{r['cell']}`: {r['status']} -- {r.get('explanation', '')}")
-    stage_rows = [r for r in records if r.get("metrics", {}).get("mediump_by_stage")]
+        if r.status.value != "pass":
+            md.append(f"- `{r.id}`: {r.status.value} -- {r.explanation}")
+    stage_rows = [r for r in records if r.metrics.get("mediump_by_stage")]
     if stage_rows:
-        stages_ = list(stage_rows[0]["metrics"]["mediump_by_stage"])
+        stages_ = list(stage_rows[0].metrics["mediump_by_stage"])
         md += ["", "## Where mediump changes the image (reference model, one stage at binary16 at a time)", "",
                "Mean |AO change| (percent of pixels changed by more than one sample).", "",
                "| cell | all stages | " + " | ".join(stages_) + " |", "|---|---|" + "---|" * len(stages_)]
         for r in stage_rows:
-            m = r["metrics"]
+            m = r.metrics
             allm = m["mediump_vs_highp_model"]
             cells = [f"{allm['mean']:.4f} ({allm['fail_percent']:.1f}%)"]
             for st in stages_:
                 x = m["mediump_by_stage"].get(st)
                 cells.append("-" if x is None else f"{x['mean']:.4f} ({x['fail_percent']:.1f}%)")
-            md.append(f"| {r['cell']} | " + " | ".join(cells) + " |")
+            md.append(f"| {r.id} | " + " | ".join(cells) + " |")
     md += ["", "## Verdicts (LUT against the original algorithm)", "", "| cell | status | verdict | vs original mean | vs GT mean |",
            "|---|---|---|---|---|"]
-    for r in sorted(records, key=lambda r: r["cell"]):
-        if r.get("verdict"):
-            md.append(f"| {r['cell']} | {r['status']} | {r['verdict']} | {_m(r, 'vs_original', 'mean')} | {_m(r, 'vs_ground_truth', 'mean')} |")
+    for r in sorted(records, key=lambda r: r.id):
+        if r.verdict:
+            md.append(f"| {r.id} | {r.status.value} | {r.verdict} | {_m(r, 'vs_original', 'mean')} | {_m(r, 'vs_ground_truth', 'mean')} |")
     summary = out / "summary.md"
-    summary.write_text("\n".join(md) + "\n")
+    with writing(summary):
+        summary.write_text("\n".join(md) + "\n")
     return page, summary
 

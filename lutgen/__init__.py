@@ -5,10 +5,13 @@ kernel[i] about noise texel (x, y) at column W*i + x, row y, row 0 = bottom (tex
 `GetPixel` order). Files on disk are flipped so a viewer shows them as the paper's figure 5.
 """
 
-from .bake import ENCODINGS, Encoding, bake_lut, decode_lut
-from .io import read, write
+from .bake import CODE_SCALE, ENCODINGS, Encoding, bake_lut, code_signs, decode_lut, sign_codes
+from .errors import LutgenError
+from .io import LutImage, read, write
 from .kernels import PAPER_KERNEL, kernel, noise_bytes, noise_texture
+from .mips import mip_chain, mip_chain_fixed8
 from .storage import FORMATS, StorageFormat, from_storage, quantize, to_storage
 
-__all__ = ["ENCODINGS", "FORMATS", "PAPER_KERNEL", "Encoding", "StorageFormat", "bake_lut", "decode_lut",
-           "from_storage", "kernel", "noise_bytes", "noise_texture", "quantize", "read", "to_storage", "write"]
+__all__ = ["CODE_SCALE", "ENCODINGS", "FORMATS", "PAPER_KERNEL", "Encoding", "LutImage", "LutgenError", "StorageFormat",
+           "bake_lut", "code_signs", "decode_lut", "from_storage", "kernel", "mip_chain", "mip_chain_fixed8",
+           "noise_bytes", "noise_texture", "quantize", "read", "sign_codes", "to_storage", "write"]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import LutgenError
+
 # The paper's (and Babylon.js SSAORenderingPipeline's) 16-vector kernel, from paper figure 2.
 PAPER_KERNEL = np.array([
     (0.5381, 0.1856, -0.4319), (0.1379, 0.2486, 0.4430), (0.3371, 0.5679, -0.0057),
@@ -28,9 +30,9 @@ def kernel(n: int, seed: int = 0, distribution: str = "sphere") -> np.ndarray:
     normal's hemisphere itself, so either distribution works with it.
     """
     if n < 1:
-        raise ValueError(f"kernel: n must be >= 1, got {n}")
+        raise LutgenError(f"kernel: n must be >= 1, got {n}")
     if distribution not in DISTRIBUTIONS:
-        raise ValueError(f"kernel: unknown distribution {distribution!r}; valid: {', '.join(DISTRIBUTIONS)}")
+        raise LutgenError(f"kernel: unknown distribution {distribution!r}; valid: {', '.join(DISTRIBUTIONS)}")
     rng = np.random.default_rng(seed)
     d = rng.normal(size=(n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -49,7 +51,7 @@ def shader_kernel(n: int) -> np.ndarray:
 def noise_texture(size: int = 16, seed: int = 0) -> np.ndarray:
     """An RGB8 random texture as a shader reads it: float64 (size, size, 3) of k/255, row 0 = bottom."""
     if size < 1:
-        raise ValueError(f"noise_texture: size must be >= 1, got {size}")
+        raise LutgenError(f"noise_texture: size must be >= 1, got {size}")
     rng = np.random.default_rng(seed)
     return rng.integers(0, 256, size=(size, size, 3)).astype(np.float64) / 255.0
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.matrix.compare import compare
+from harness.stages.compare import compare
 
 
 def test_metrics_over_the_mask_only() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -14,21 +15,33 @@ import pytest
 
 from harness import REPO_ROOT
 from harness.matrix.cells import Cell, expand
-from harness.matrix.runner import read_results, run_matrix
+from harness.matrix.record import read_records
+from harness.matrix.runner import run_matrix
 
 RES = (64, 64)
 
 
 def _cell(variant: str = "default", target: str = "es300", enc: str | None = "paper", fmt: str | None = "rgba8",
-          filt: str | None = "nearest", premult: bool = False, shader: str = "ssao_lut", res=RES,
-          override: str | None = None) -> Cell:
+          filt: str | None = "nearest", premult: bool = False, shader: str = "ssao_lut", res=RES) -> Cell:
     if shader == "ssao_reflect":
         enc = fmt = filt = None
-    return Cell(shader, variant, target, enc, fmt, filt, premult, "crease", res, override)
+    return Cell(shader, variant, target, enc, fmt, filt, premult, "crease", res)
 
 
 def _by_id(out: Path) -> dict[str, dict]:
-    return {r["cell"]: r for r in read_results(out / "results.jsonl")}
+    return {r.id: r.to_json() for r in read_records(out / "results.jsonl")}
+
+
+def planted(tmp_path: Path, rel: str, edit) -> Path:
+    """A copy of the generated programs with one file changed, as `lutao matrix --programs` takes it."""
+    root = tmp_path / "programs"
+    for d in ("glsl_es", "wgsl"):
+        shutil.copytree(REPO_ROOT / d, root / d)
+    src = (root / rel).read_text()
+    bad = edit(src)
+    assert bad != src, f"the planted edit did not change {rel}"
+    (root / rel).write_text(bad)
+    return root
 
 
 def test_quick_matrix_covers_every_axis_once() -> None:
@@ -41,36 +54,30 @@ def test_quick_matrix_covers_every_axis_once() -> None:
 
 
 def test_planted_sign_bug_fails_its_cell(gl_ok: None, tmp_path: Path) -> None:
-    src = (REPO_ROOT / "glsl_es" / "ssao_lut.es300.frag").read_text()
-    bad, n = re.subn(r"sign\(dot\(", "-sign(dot(", src, count=1)
-    assert n == 1
-    planted = tmp_path / "ssao_lut.planted.es300.frag"
-    planted.write_text(bad)
-    out = tmp_path / "m"
-    run_matrix(out, [_cell(), _cell(override=str(planted))], resume=False, jobs=2, progress=False)
-    recs = _by_id(out)
-    good, broken = recs[_cell().id], recs[_cell(override=str(planted)).id]
+    root = planted(tmp_path, "glsl_es/ssao_lut.es300.frag", lambda s: re.sub(r"sign\(dot\(", "-sign(dot(", s, count=1))
+    run_matrix(tmp_path / "good", [_cell()], resume=False, progress=False)
+    run_matrix(tmp_path / "bad", [_cell()], resume=False, progress=False, root=root)
+    good, broken = _by_id(tmp_path / "good")[_cell().id], _by_id(tmp_path / "bad")[_cell().id]
     assert good["status"] == "pass", good.get("explanation")
+    assert broken["shader_file"].startswith(str(root))
     assert broken["status"] == "fail" and "differ from the reference" in broken["explanation"]
 
 
 def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: Path) -> None:
-    src = (REPO_ROOT / "glsl_es" / "ssao_reflect.es300.frag").read_text()
     # llvmpipe stops any loop after 65535 iterations per invocation, so no shader can hang it for
     # ever; this one runs 65535 iterations of eight fetches per pixel, over an hour on two cores.
     fetches = " ".join(f"acc += texture(_CameraDepthNormalsTexture, vec2(float(a) * 1e-5, {k}.0 / 8.0)).w;"
                        for k in range(8))
-    hang = src.replace("void main()\n{", "void main()\n{\n    float acc = 0.0;\n"
-                       f"    for (int a = 0; a < 100000000; a++) {{ {fetches} }}\n"
-                       "    if (acc == 12345.0) { discard; }", 1)
-    assert hang != src
-    planted = tmp_path / "ssao_reflect.hang.es300.frag"
-    planted.write_text(hang)
+    root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", lambda src: src.replace(
+        "void main()\n{", "void main()\n{\n    float acc = 0.0;\n"
+        f"    for (int a = 0; a < 100000000; a++) {{ {fetches} }}\n"
+        "    if (acc == 12345.0) { discard; }", 1))
     out = tmp_path / "m"
-    cells = [_cell(shader="ssao_reflect", override=str(planted), res=(256, 256)), _cell(shader="ssao_reflect"),
+    # The other cells (and the originals they are compared with) use programs the plant left alone.
+    cells = [_cell(shader="ssao_reflect", res=(256, 256)), _cell(target="es100"),
              _cell(shader="ssao_reflect", target="es100")]
     t0 = time.monotonic()
-    s = run_matrix(out, cells, resume=False, jobs=2, timeout=20, progress=False)
+    s = run_matrix(out, cells, resume=False, jobs=2, timeout=20, progress=False, root=root)
     recs = _by_id(out)
     assert recs[cells[0].id]["status"] == "timeout"
     assert recs[cells[1].id]["status"] == "pass" and recs[cells[2].id]["status"] == "pass"
@@ -115,13 +122,13 @@ def test_killed_run_resumes_to_the_same_results(gl_ok: None, tmp_path: Path) -> 
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
-        if len(read_results(part / "results.jsonl")) >= 3:
+        if len(read_records(part / "results.jsonl")) >= 3:
             break
         time.sleep(0.05)
     import os
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    done_before = len(read_results(part / "results.jsonl"))
+    done_before = len(read_records(part / "results.jsonl"))
     assert 3 <= done_before < 8, "the run was not interrupted part-way"
     res = subprocess.run(_cli("--quick", "--resume", "--matrix", str(decl), "--out", str(part)), cwd=REPO_ROOT,
                          capture_output=True, text=True, timeout=300)
@@ -174,7 +181,7 @@ def test_two_runs_give_identical_images(gl_ok: None, wgpu_ok: None, tmp_path: Pa
 
 def test_records_carry_every_field_the_issue_lists(gl_ok: None, tmp_path: Path) -> None:
     run_matrix(tmp_path, [_cell()], resume=False, progress=False)
-    r = read_results(tmp_path / "results.jsonl")[0]
+    r = read_records(tmp_path / "results.jsonl")[0].to_json()
     for k in ("cell", "algorithm", "variant", "target", "runtime", "renderer", "precision", "lut_format",
               "lut_filter", "premultiplied", "scene", "resolution", "status", "verdict", "metrics", "images",
               "shader_sha256", "tool_versions", "profile"):
@@ -196,7 +203,7 @@ def test_an_earlier_results_file_is_kept_aside(gl_ok: None, tmp_path: Path) -> N
 
 def test_unsupported_format_is_a_reason_not_a_pass(wgpu_ok: None, tmp_path: Path) -> None:
     run_matrix(tmp_path, [_cell(target="wgsl", fmt="rgba4")], resume=False, progress=False)
-    r = read_results(tmp_path / "results.jsonl")[0]
+    r = read_records(tmp_path / "results.jsonl")[0].to_json()
     assert r["status"] == "unsupported" and "rgba4" in r["explanation"]
 
 

@@ -11,13 +11,12 @@ from harness.reference import (
     LutInput,
     ReferenceInputs,
     Sampler,
-    mip_chain,
-    mip_chain_fixed8,
     render_lut,
     render_reflect,
     sample,
 )
 from harness.reference.textures import quad_lod
+from lutgen import mip_chain, mip_chain_fixed8
 
 
 def _inputs(name: str = "crease", w: int = 96, h: int = 96) -> ReferenceInputs:

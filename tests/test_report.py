@@ -2,27 +2,27 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from harness.report import md_table, render, shippable
+from harness.matrix.cells import Cell
+from harness.matrix.profiles import profiles_for, shippable
+from harness.matrix.record import CellRecord, Status, dumps
+from harness.report import md_table, render
 
 from .conftest import lutao
 
 
-def _rec(**kw) -> dict:
-    base = {"cell": "ssao_lut.default.es100.paper.rgba8.nearest.straight.crease.96x96", "shader": "ssao_lut",
-            "variant": "default", "target": "es100", "precision": "mediump", "lut_encoding": "paper",
-            "lut_format": "rgba8", "lut_filter": "nearest", "premultiplied": False, "scene": "crease",
-            "resolution": [96, 96], "status": "pass", "verdict": "faithful", "metrics": {}, "images": {}}
-    return base | kw
+def _rec(variant: str = "mediump", target: str = "es100", status: Status = Status.PASS,
+         verdict: str | None = "faithful", **kw) -> CellRecord:
+    cell = Cell("ssao_lut", variant, target, "paper", "rgba8", "nearest", False, "crease", (96, 96))
+    return CellRecord.of(cell, status, verdict=verdict, profile=profiles_for(cell), **kw)
 
 
 def test_report_escapes_logs_and_colours_statuses(tmp_path: Path) -> None:
     (tmp_path / "matrix").mkdir()
-    recs = [_rec(), _rec(cell="x.es300", target="es300", status="compile_error", verdict=None,
-                          explanation="driver said <b>no</b>", log="<script>alert(1)</script>")]
-    (tmp_path / "matrix" / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
+    recs = [_rec(), _rec(target="es300", status=Status.COMPILE_ERROR, verdict=None,
+                         explanation="driver said <b>no</b>", log="<script>alert(1)</script>")]
+    (tmp_path / "matrix" / "results.jsonl").write_text("".join(dumps(r) + "\n" for r in recs))
     page, summary = render(tmp_path)
     text = page.read_text()
     assert "<script>alert(1)</script>" not in text and "&lt;script&gt;" in text
@@ -31,13 +31,18 @@ def test_report_escapes_logs_and_colours_statuses(tmp_path: Path) -> None:
 
 
 def test_mediump_profile_needs_a_binary16_cell_to_judge_by() -> None:
-    ship = shippable([_rec()])
-    row = ship["mali400"][0]
-    assert row["shippable"] is False and "no binary16-emulating cell" in row["note"]
-    emu = _rec(cell="emu", target="es300", variant="mediump_fp16emu", precision="mediump-fp16emu", verdict="faithful")
-    assert shippable([_rec(), emu])["mali400"][0]["shippable"] is True
-    broken = dict(emu, verdict="broken")
-    assert shippable([_rec(), broken])["mali400"][0]["shippable"] is False
+    row = shippable([_rec()])["mali400"][0]
+    assert row.shippable is False and "no binary16-emulating cell" in row.note
+    emu = _rec("mediump_fp16emu", "es300")
+    assert shippable([_rec(), emu])["mali400"][0].shippable is True
+    broken = _rec("mediump_fp16emu", "es300", verdict="broken")
+    assert shippable([_rec(), broken])["mali400"][0].shippable is False
+
+
+def test_emulating_builds_judge_but_do_not_ship() -> None:
+    emu = _rec("mediump_fp16emu", "es300")
+    assert emu.profile == []
+    assert all(r.cell != emu.id for rows in shippable([emu]).values() for r in rows)
 
 
 def test_markdown_tables_become_html() -> None:

@@ -12,10 +12,12 @@ import pytest
 
 from harness import REPO_ROOT
 from harness.errors import CompileError
+from harness.targets import TARGETS
+from harness.targets import get as get_target
 from harness.toolchain import kernels_src, spirv, validate
 from harness.toolchain.build import build
 from harness.toolchain.reflection import load_manifest
-from harness.toolchain.variants import TARGETS, load, output_name
+from harness.toolchain.variants import load, output_name
 
 from .conftest import lutao
 
@@ -91,20 +93,20 @@ def test_es100_validator_rejects_what_gles2_rejects(tmp_path: Path, case: str) -
     p = tmp_path / "bad.frag"
     p.write_text(BAD_ES100[case])
     with pytest.raises(CompileError):
-        validate.validate(p, "es100")
+        validate.validate(p, get_target("es100"))
 
 
 def test_es100_validator_accepts_appendix_a_loop(tmp_path: Path) -> None:
     p = tmp_path / "good.frag"
     p.write_text(GOOD_ES100)
-    assert validate.validate(p, "es100")[0].ok
+    assert validate.validate(p, get_target("es100"))[0].ok
 
 
 def test_es300_validator_rejects_bad_shader(tmp_path: Path) -> None:
     p = tmp_path / "bad.frag"
     p.write_text("#version 300 es\nprecision highp float;\nout vec4 c;\nvoid main(){ c = vec3(1.0); }\n")
     with pytest.raises(CompileError):
-        validate.validate(p, "es300")
+        validate.validate(p, get_target("es300"))
 
 
 def test_naga_rejects_bad_wgsl(tmp_path: Path) -> None:
@@ -144,7 +146,7 @@ def test_quantize_pass_wraps_every_relaxed_float(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("target", list(TARGETS))
 def test_manifest_names_exist_in_the_code_and_stages_link(target: str) -> None:
-    folder = REPO_ROOT / TARGETS[target]["dir"]
+    folder = REPO_ROOT / TARGETS[target].folder
     man = load_manifest(folder / "manifest.json")
     mine = {k: v for k, v in man.items() if v.target == target}
     assert mine

@@ -9,7 +9,7 @@ parameter value at which its error passes the sweep's threshold (None: it never 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import matplotlib
@@ -22,9 +22,10 @@ import lutgen
 from lutgen.kernels import shader_kernel
 
 from .. import scenes
+from ..errors import writing
 from ..reference import LutInput, ReferenceInputs, Sampler, render_lut, render_reflect
-from ..reference import ssao as ref_ssao
 from ..scenes.scene import Camera, Scene
+from ..toolchain.variants import SIGN_DECODE
 
 METHODS = {
     "original": ("ssao_reflect", {}, None),
@@ -59,6 +60,11 @@ class Sweep:
                 "fails_at": {m: self.fails_at(m) for m in self.errors}, "note": self.note}
 
 
+def lut_defines(enc: str, **defines: int) -> dict[str, int]:
+    """The ssao_lut defines that read a LUT of encoding `enc`: its SIGN_DECODE, plus `defines`."""
+    return {**defines, "SIGN_DECODE": SIGN_DECODE[lutgen.ENCODINGS[enc].shader_decode]}
+
+
 def _lut(enc: str, fmt: str = "rgba8", filt: str = "nearest", noise: np.ndarray | None = None) -> LutInput:
     n = lutgen.noise_texture(16, 0) if noise is None else noise.astype(np.float64) / 255.0
     lut = lutgen.bake_lut(n, shader_kernel(16), enc)
@@ -70,7 +76,7 @@ def _render(method: str, inp: ReferenceInputs, precision: str = "float32", lut: 
     shader, defines, enc = METHODS[method]
     if shader == "ssao_reflect":
         return render_reflect(inp, defines, precision)
-    return render_lut(inp, lut or _lut(str(enc), noise=noise_for_lut), defines, precision)
+    return render_lut(inp, lut or _lut(str(enc), noise=noise_for_lut), lut_defines(str(enc), **defines), precision)
 
 
 def _err(ao: np.ndarray, gt: np.ndarray, mask: np.ndarray) -> float:
@@ -169,12 +175,7 @@ def sweep_edges(res: int, quick: bool) -> Sweep:
     edge = np.minimum(np.minimum(xx, res - 1 - xx), np.minimum(yy, res - 1 - yy))
     errs: dict[str, list[float]] = {}
     for wrap in ("clamp", "repeat"):
-        old = ref_ssao.GBUF
-        ref_ssao.GBUF = Sampler("nearest", wrap, False)
-        try:
-            ao = _render("original", inp)
-        finally:
-            ref_ssao.GBUF = old
+        ao = _render("original", replace(inp, gbuffer_sampler=Sampler("nearest", wrap, False)))
         errs[f"original, G-buffer {wrap}"] = [_err(ao, gt.ao, gb.mask & (edge < b)) for b in bands]
     return Sweep("edges", "distance from the screen edge (px, band)", bands, errs, 0.15,
                  "mean |AO - ground truth| inside the band",
@@ -193,8 +194,7 @@ def sweep_storage(res: int, quick: bool) -> Sweep:
     for enc in ("normalized", "biased"):
         row = []
         for fmt, filt in configs:
-            row.append(_err(render_lut(inp, _lut(enc, fmt, filt), {"LUT_ADDRESSING": 1, "SIGN_DECODE": 0 if enc != "biased" else 1}),
-                            orig, gb.mask))
+            row.append(_err(render_lut(inp, _lut(enc, fmt, filt), lut_defines(enc, LUT_ADDRESSING=1)), orig, gb.mask))
         errs[f"tiled LUT, {enc} encoding"] = row
     return Sweep("storage", "LUT storage: " + ", ".join(f"{i}={f}/{fl}" for i, (f, fl) in enumerate(configs)),
                  [float(i) for i in range(len(configs))], errs, 0.02, "mean |LUT - original|",
@@ -231,9 +231,10 @@ def run(out: Path, quick: bool = False) -> list[dict]:
     sweeps = [sweep_depth(res, quick), sweep_normals(res, quick), sweep_mediump(res, quick), sweep_radius(res, quick),
               sweep_resolution(quick), sweep_edges(res, quick), sweep_storage(res, quick), sweep_noise(res, quick)]
     data = [s.to_json() for s in sweeps]
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "stability.json").write_text(json.dumps(data, indent=1) + "\n")
-    plot(sweeps, out / "stability.png")
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "stability.json").write_text(json.dumps(data, indent=1) + "\n")
+        plot(sweeps, out / "stability.png")
     return data
 
 

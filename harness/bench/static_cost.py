@@ -1,5 +1,8 @@
 """Static cost of a variant from its SPIR-V: ALU instructions and texture fetches, per loop iteration
-and in total (loop fully unrolled) -- a platform-independent view, since mobile GPUs are not here."""
+and in total -- a platform-independent view, since mobile GPUs are not here.
+
+The total counts the SPIR-V the ES 1.00 back end emits (its own preparation: the loop unrolled, the
+integer `%` lowered), i.e. the program a GLES2 phone such as the paper's Mali-400 is given."""
 
 from __future__ import annotations
 
@@ -8,8 +11,10 @@ import re
 import tempfile
 from pathlib import Path
 
+from .. import targets
 from ..toolchain import front, spirv
-from ..toolchain.variants import load
+from ..toolchain.back import backend_for
+from ..toolchain.variants import catalog
 
 FETCH = re.compile(r"= OpImage(Sample|Fetch|Gather)\w*")
 # Arithmetic, conversions and GLSL.std.450 calls: the work an ALU does.
@@ -36,19 +41,17 @@ def _loop_region(text: str) -> str:
 
 @functools.cache
 def static_cost(shader: str, variant: str) -> dict[str, float]:
-    sh = load()[shader]
+    sh = catalog()[shader]
     v = sh.variants[variant]
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
         front.compile_hlsl(sh, v, t / "base.spv")
         spirv.optimize(t / "base.spv", t / "rolled.spv", ["-O"], shader)
         rolled = spirv.disassemble(t / "rolled.spv", shader)
-        marked = spirv.mark_unroll(rolled)
-        spirv.assemble(marked, t / "marked.spv", shader)
-        spirv.optimize(t / "marked.spv", t / "unrolled.spv", ["--loop-unroll", "-O"], shader)
+        backend_for(targets.get("es100")).prepare(t / "base.spv", t / "unrolled.spv", v, shader)
         unrolled = spirv.disassemble(t / "unrolled.spv", shader)
     alu, fetch = _counts(unrolled)
     loop_alu, loop_fetch = _counts(_loop_region(rolled))
-    n = int(v.defines.get("SAMPLES", 16))
+    n = v.samples
     return {"static_alu": alu, "static_fetches": fetch, "loop_iterations": n if loop_alu or loop_fetch else 0,
             "static_alu_per_iteration": loop_alu, "static_fetches_per_iteration": loop_fetch}

@@ -1,4 +1,4 @@
-"""Expanding matrix.toml into cells; thresholds and profiles as data."""
+"""What a cell is, and expanding matrix.toml into cells."""
 
 from __future__ import annotations
 
@@ -7,11 +7,14 @@ import tomllib
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from ..errors import LutaoError
-from ..programs import RUNTIME
-from ..toolchain.variants import load as load_variants
+import lutgen
 
-HERE = Path(__file__).parent
+from .. import targets
+from ..errors import LutaoError
+from ..stages.inputs import LUT_FILTERS, LutSpec
+from ..toolchain.variants import Variant, catalog
+
+MATRIX_FILE = Path(__file__).with_name("matrix.toml")
 AXES = ("shader", "variant", "target", "lut_encoding", "lut_format", "lut_filter", "premultiplied", "scene",
         "resolution")
 
@@ -27,20 +30,28 @@ class Cell:
     premultiplied: bool
     scene: str
     resolution: tuple[int, int]
-    frag_override: str | None = None     # tests plant bugs in a copy of a generated shader
 
     @property
     def algorithm(self) -> str:
         return "original" if self.shader == "ssao_reflect" else "lut"
 
     @property
+    def variant_info(self) -> Variant:
+        return catalog()[self.shader].variants[self.variant]
+
+    @property
     def precision(self) -> str:
-        v = self.variant
-        return "mediump-fp16emu" if v.endswith("fp16emu") else "mediump" if "mediump" in v else "highp"
+        return self.variant_info.precision
 
     @property
     def runtime(self) -> str:
-        return RUNTIME[self.target]
+        return targets.get(self.target).runtime
+
+    @property
+    def lut(self) -> LutSpec | None:
+        if self.lut_encoding is None:
+            return None
+        return LutSpec(self.lut_encoding, str(self.lut_format), str(self.lut_filter), self.premultiplied)
 
     @property
     def id(self) -> str:
@@ -49,8 +60,6 @@ class Cell:
             parts += [str(self.lut_encoding), str(self.lut_format), str(self.lut_filter),
                       "premult" if self.premultiplied else "straight"]
         parts += [self.scene, f"{self.resolution[0]}x{self.resolution[1]}"]
-        if self.frag_override:
-            parts.append("override-" + Path(self.frag_override).stem.replace(".", "-"))
         return ".".join(parts)
 
     def to_json(self) -> dict[str, object]:
@@ -58,52 +67,59 @@ class Cell:
 
     @classmethod
     def from_json(cls, d: dict) -> Cell:
-        d = dict(d)
-        d["resolution"] = tuple(d["resolution"])
-        return cls(**d)
+        kw = {a: d[a] for a in AXES}
+        kw["resolution"] = tuple(kw["resolution"])
+        return cls(**kw)
 
 
-def _load(name: str) -> dict:
-    p = HERE / name
+def _read(path: Path) -> dict:
     try:
-        return tomllib.loads(p.read_text())
+        data = tomllib.loads(path.read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
-        raise LutaoError(f"{p}: {e}") from None
+        raise LutaoError(f"{path}: cannot read the matrix declaration: {e}") from None
+    for key, kind in (("defaults", dict), ("group", list)):
+        if not isinstance(data.get(key), kind):
+            raise LutaoError(f"{path}: needs a [{key}] table" if kind is dict else f"{path}: needs [[{key}]] entries")
+    return data
 
 
-def thresholds() -> dict:
-    return _load("thresholds.toml")
+def _check(c: Cell, path: Path) -> None:
+    """Every axis value names something that exists, and the variant can read the LUT it is given."""
+    where = f"{path}: cell {c.id}"
+    if c.lut_encoding is None:
+        return
+    v = c.variant_info
+    if c.lut_encoding not in v.lut_encodings:
+        raise LutaoError(f"{where}: {c.shader}.{c.variant} decodes {', '.join(v.lut_encodings) or 'no LUT'} "
+                         f"(variants.toml meta.lut_encodings), not {c.lut_encoding!r}")
+    if c.lut_format not in lutgen.FORMATS:
+        raise LutaoError(f"{where}: unknown lut_format {c.lut_format!r}; valid: {', '.join(lutgen.FORMATS)}")
+    if c.lut_filter not in LUT_FILTERS:
+        raise LutaoError(f"{where}: unknown lut_filter {c.lut_filter!r}; valid: {', '.join(LUT_FILTERS)}")
 
 
-def profiles() -> dict:
-    return _load("profiles.toml")
+def _axes(g: dict, defaults: dict, full: dict, quick: bool) -> dict[str, list]:
+    out = {}
+    for a in AXES:
+        if a in g:
+            out[a] = g[a]
+        elif not quick and a in full:
+            out[a] = full[a]
+        else:
+            out[a] = defaults.get(a, [None])
+    return out
 
 
 def expand(quick: bool, path: Path | None = None) -> list[Cell]:
-    if path is not None:
-        try:
-            data = tomllib.loads(path.read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
-            raise LutaoError(f"{path}: cannot read the matrix declaration: {e}") from None
-    else:
-        data = _load("matrix.toml")
-    defaults = data["defaults"]
-    full = data.get("full", {})
-    shaders = load_variants()
+    """The cells of a matrix declaration (the union of its groups' cross products), in order."""
+    path = path or MATRIX_FILE
+    data = _read(path)
+    shaders = catalog()
     cells: dict[str, Cell] = {}
     for g in data["group"]:
         if quick and not g.get("quick"):
             continue
-        axes = {}
-        for a in AXES:
-            if a in g:
-                axes[a] = g[a]
-            elif not quick and a in full:
-                axes[a] = full[a]
-            elif a in defaults:
-                axes[a] = defaults[a]
-            else:
-                axes[a] = [None]
+        axes = _axes(g, data["defaults"], data.get("full", {}), quick)
         for combo in itertools.product(*(axes[a] for a in AXES)):
             kw = dict(zip(AXES, combo, strict=True))
             if kw["shader"] != "ssao_lut":
@@ -112,9 +128,12 @@ def expand(quick: bool, path: Path | None = None) -> list[Cell]:
             kw["premultiplied"] = bool(kw["premultiplied"])
             sh = shaders.get(kw["shader"])
             if sh is None or kw["variant"] not in sh.variants:
-                raise LutaoError(f"matrix.toml names {kw['shader']}.{kw['variant']}, which variants.toml lacks")
+                raise LutaoError(f"{path} names {kw['shader']}.{kw['variant']}, which variants.toml lacks")
+            if kw["target"] not in targets.TARGETS:
+                raise LutaoError(f"{path}: unknown target {kw['target']!r}; valid targets: {', '.join(targets.TARGETS)}")
             if kw["target"] not in sh.variants[kw["variant"]].targets:
                 continue
             c = Cell(**kw)
+            _check(c, path)
             cells.setdefault(c.id, c)
     return list(cells.values())

@@ -7,7 +7,6 @@ and a crash or hang is a status of that cell, not of the run.
 from __future__ import annotations
 
 import json
-import math
 import os
 import selectors
 import signal
@@ -19,11 +18,13 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from .. import REPO_ROOT
+from ..errors import writing
 from .cells import Cell
+from .profiles import profiles_for
+from .record import CellRecord, Status, append, dumps, parse, read_records
 from .worker import PREFIX
 
 RESULTS = "results.jsonl"
-STATUSES = ("pass", "fail", "compile_error", "crash", "timeout", "unsupported")
 
 
 @dataclass
@@ -36,30 +37,6 @@ class Worker:
     stderr_path: Path | None = None
 
 
-def _finite(o: object) -> object:
-    """Records are strict JSON: a non-finite number becomes null."""
-    if isinstance(o, float) and not math.isfinite(o):
-        return None
-    if isinstance(o, dict):
-        return {k: _finite(v) for k, v in o.items()}
-    if isinstance(o, list):
-        return [_finite(v) for v in o]
-    return o
-
-
-def read_results(path: Path) -> list[dict]:
-    """Every complete record; a line cut short by a kill is ignored (and rerun on --resume)."""
-    out = []
-    if not path.is_file():
-        return out
-    for line in path.read_text().splitlines():
-        try:
-            out.append(json.loads(line))
-        except json.JSONDecodeError:
-            continue
-    return out
-
-
 @dataclass
 class Summary:
     counts: dict[str, int] = field(default_factory=dict)
@@ -70,20 +47,21 @@ class Summary:
 
 
 class Runner:
-    def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True):
-        self.out, self.jobs, self.timeout, self.progress = out, jobs, timeout, progress
+    def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True, root: Path = REPO_ROOT):
+        self.out, self.jobs, self.timeout, self.progress, self.root = out, jobs, timeout, progress, root
         self.sel = selectors.DefaultSelector()
         self.workers: list[Worker] = []
         self.results = out / RESULTS
-        (out / "logs").mkdir(parents=True, exist_ok=True)
-        self.fh = self.results.open("a")
+        with writing(out):
+            (out / "logs").mkdir(parents=True, exist_ok=True)
+            self.fh = self.results.open("a")
         self.start_failures = 0
 
     def _spawn(self) -> Worker:
         err = self.out / "logs" / f"worker-{os.getpid()}-{time.monotonic_ns()}.log"
         env = os.environ | {"PYTHONPATH": str(REPO_ROOT), "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
                             "PATH": f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"}
-        proc = subprocess.Popen([sys.executable, "-m", "harness.matrix.worker", str(self.out)],
+        proc = subprocess.Popen([sys.executable, "-m", "harness.matrix.worker", str(self.out), str(self.root)],
                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err.open("w"),
                                 env=env, cwd=REPO_ROOT, start_new_session=True)
         w = Worker(proc, stderr_path=err)
@@ -103,10 +81,11 @@ class Runner:
         w.proc.wait()
         self.workers.remove(w)
 
-    def _record(self, rec: dict) -> None:
-        self.fh.write(json.dumps(_finite(rec), sort_keys=True, allow_nan=False) + "\n")
-        self.fh.flush()
-        os.fsync(self.fh.fileno())
+    def _record(self, rec: CellRecord) -> None:
+        append(self.fh, rec)
+
+    def _lost_record(self, cell: Cell, status: Status, explanation: str, log: str) -> CellRecord:
+        return CellRecord.of(cell, status, profile=profiles_for(cell), explanation=explanation, log=log)
 
     def _stderr_tail(self, w: Worker) -> str:
         try:
@@ -114,11 +93,10 @@ class Runner:
         except OSError:
             return ""
 
-    def _lost(self, w: Worker, status: str, explanation: str, bar) -> int:
+    def _lost(self, w: Worker, status: Status, explanation: str, bar) -> int:
         """The cell a worker held ends as crash or timeout; the worker is replaced."""
         assert w.cell is not None
-        self._record(w.cell.to_json() | {"cell": w.cell.id, "status": status, "explanation": explanation,
-                                         "log": self._stderr_tail(w)})
+        self._record(self._lost_record(w.cell, status, explanation, self._stderr_tail(w)))
         if bar:
             bar.update(1)
         self._kill(w)
@@ -148,7 +126,7 @@ class Runner:
                 chunk = os.read(w.proc.stdout.fileno(), 1 << 16)
                 if not chunk:
                     if w.cell is not None:
-                        done += self._lost(w, "crash", f"worker died (exit {w.proc.poll()}) during the cell", bar)
+                        done += self._lost(w, Status.CRASH, f"worker died (exit {w.proc.poll()}) during the cell", bar)
                     else:
                         self.start_failures += 1
                         self._kill(w)
@@ -156,8 +134,8 @@ class Runner:
                             # A worker that cannot even start will not start for the next cell either.
                             log = self._stderr_tail(w)
                             for c in todo:
-                                self._record(c.to_json() | {"cell": c.id, "status": "crash", "log": log,
-                                                            "explanation": "matrix worker failed to start (see log)"})
+                                self._record(self._lost_record(c, Status.CRASH, "matrix worker failed to start (see log)",
+                                                               log))
                             done += len(todo)
                             todo.clear()
                     continue
@@ -167,11 +145,11 @@ class Runner:
                     text = line.decode(errors="replace")
                     if not text.startswith(PREFIX):
                         continue
-                    msg = json.loads(text[len(PREFIX):])
-                    if msg.get("ready"):
+                    body = text[len(PREFIX):]
+                    if json.loads(body).get("ready"):
                         w.ready = True
                         continue
-                    self._record(msg)
+                    self._record(parse(body, "matrix worker"))
                     w.cell = None
                     done += 1
                     if bar:
@@ -179,7 +157,7 @@ class Runner:
             now = time.monotonic()
             for w in list(self.workers):
                 if w.cell is not None and now > w.deadline:
-                    done += self._lost(w, "timeout", f"no result within {self.timeout:.0f} s; worker killed", bar)
+                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.timeout:.0f} s; worker killed", bar)
         if bar:
             bar.close()
         for w in list(self.workers):
@@ -192,19 +170,18 @@ class Runner:
         return done
 
 
-def write_junit(records: list[dict], path: Path) -> None:
-    failures = sum(r["status"] in ("fail", "compile_error", "crash", "timeout") for r in records)
-    skipped = sum(r["status"] == "unsupported" for r in records)
+def write_junit(records: list[CellRecord], path: Path) -> None:
+    failures = sum(r.status.is_failure for r in records)
+    skipped = sum(r.status is Status.UNSUPPORTED for r in records)
     lines = ['<?xml version="1.0" encoding="utf-8"?>',
              f'<testsuite name="lutao-matrix" tests="{len(records)}" failures="{failures}" skipped="{skipped}">']
     for r in records:
-        name = quoteattr(r["cell"])
-        t = r.get("duration_s", 0)
-        lines.append(f'  <testcase classname="lutao.{r.get("shader", "")}.{r.get("target", "")}" name={name} time="{t}">')
-        msg = quoteattr(r.get("explanation", "") or r["status"])
-        if r["status"] in ("fail", "compile_error", "crash", "timeout"):
-            lines.append(f'    <failure type="{r["status"]}" message={msg}>{escape(r.get("log", "") or "")}</failure>')
-        elif r["status"] == "unsupported":
+        t = r.duration_s or 0
+        lines.append(f'  <testcase classname="lutao.{r.cell.shader}.{r.cell.target}" name={quoteattr(r.id)} time="{t}">')
+        msg = quoteattr(r.explanation or r.status.value)
+        if r.status.is_failure:
+            lines.append(f'    <failure type="{r.status.value}" message={msg}>{escape(r.log or "")}</failure>')
+        elif r.status is Status.UNSUPPORTED:
             lines.append(f"    <skipped message={msg}/>")
         lines.append("  </testcase>")
     lines.append("</testsuite>")
@@ -214,24 +191,26 @@ def write_junit(records: list[dict], path: Path) -> None:
 
 
 def run_matrix(out: Path, cells: list[Cell], resume: bool, jobs: int = 2, timeout: float = 60.0,
-               progress: bool = True) -> Summary:
-    out.mkdir(parents=True, exist_ok=True)
+               progress: bool = True, root: Path = REPO_ROOT) -> Summary:
+    """Run `cells` into `out`; `root` holds the generated programs (the repository by default)."""
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
     results = out / RESULTS
     if results.exists() and not resume:
         # A fresh run never overwrites earlier results: they move aside.
         results.replace(out / (RESULTS + ".prev"))
-    finished = {r["cell"] for r in read_results(results)} if resume else set()
+    earlier = read_records(results) if resume else []
     if resume and results.exists():
         # Drop a torn last line so appends start on a line of their own.
-        good = [json.dumps(r, sort_keys=True) for r in read_results(results)]
         tmp = results.with_suffix(".tmp")
-        tmp.write_text("".join(g + "\n" for g in good))
+        tmp.write_text("".join(dumps(r) + "\n" for r in earlier))
         tmp.replace(results)
+    finished = {r.id for r in earlier}
     todo = [c for c in cells if c.id not in finished]
-    ran = Runner(out, jobs, timeout, progress).run(todo) if todo else 0
+    ran = Runner(out, jobs, timeout, progress, root).run(todo) if todo else 0
     wanted = {c.id for c in cells}
-    records = [r for r in read_results(results) if r["cell"] in wanted]
+    records = [r for r in read_records(results) if r.id in wanted]
     junit = out / "results.junit.xml"
     write_junit(records, junit)
-    counts = {s: sum(r["status"] == s for r in records) for s in STATUSES}
+    counts = {s.value: sum(r.status is s for r in records) for s in Status}
     return Summary(counts, ran, len(cells) - len(todo), results, junit)

@@ -20,7 +20,9 @@ def main() -> None:
     os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
     from .cells import Cell
     from .execute import run_cell
-    out = Path(sys.argv[1])
+    from .profiles import profiles_for
+    from .record import CellRecord, Status, dumps
+    out, root = Path(sys.argv[1]), Path(sys.argv[2])
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)   # anything a library prints goes to stderr, not into the protocol
     proto.write(PREFIX + json.dumps({"ready": True}) + "\n")
@@ -30,22 +32,12 @@ def main() -> None:
         cell = Cell.from_json(json.loads(line))
         t0 = time.perf_counter()
         try:
-            rec = run_cell(cell, out)
+            rec = run_cell(cell, out, root)
         except Exception as e:   # a harness bug in one cell must not stop the others
-            rec = cell.to_json() | {"cell": cell.id, "status": "crash",
-                                    "explanation": f"harness error: {type(e).__name__}: {e}",
-                                    "log": traceback.format_exc()}
-        rec["duration_s"] = round(time.perf_counter() - t0, 3)
-        proto.write(PREFIX + json.dumps(rec, default=_json) + "\n")
-
-
-def _json(o: object) -> object:
-    import numpy as np
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(type(o))
+            rec = CellRecord.of(cell, Status.CRASH, profile=profiles_for(cell),
+                                explanation=f"harness error: {type(e).__name__}: {e}", log=traceback.format_exc())
+        rec.duration_s = round(time.perf_counter() - t0, 3)
+        proto.write(PREFIX + dumps(rec) + "\n")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 
 from .precision import PRECISIONS, Precision
 from .ssao import LutInput, ReferenceInputs, render_lut, render_reflect, render_variant, render_with_tolerance
-from .textures import Sampler, mip_chain, mip_chain_fixed8, sample
+from .textures import Sampler, sample
 
-__all__ = ["PRECISIONS", "LutInput", "Precision", "ReferenceInputs", "Sampler", "mip_chain", "mip_chain_fixed8", "render_lut",
-           "render_reflect", "render_variant", "render_with_tolerance", "sample"]
+__all__ = ["PRECISIONS", "LutInput", "Precision", "ReferenceInputs", "Sampler", "render_lut", "render_reflect",
+           "render_variant", "render_with_tolerance", "sample"]

@@ -10,12 +10,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lutgen import CODE_SCALE, code_signs
 from lutgen.kernels import shader_kernel
 
+from ..toolchain.variants import resolve
 from .precision import PRECISIONS, Precision
 from .textures import Sampler, quad_lod, sample
 
-GBUF = Sampler("nearest", "clamp", False)
 # Where mediump can act, for attributing its effect: the depth/normal decode (and depth
 # differences), 1/depth in the sample radius, the /2048 thresholds and constants, the LUT's alpha
 # code, and everything else (rays, offsets, smoothstep, the sum).
@@ -56,6 +57,8 @@ class ReferenceInputs:
     params: dict[str, float | tuple[float, ...]]
     width: int
     height: int
+    # The G-buffer's sampler state: the shaders declare NEAREST + clamp (variants.toml).
+    gbuffer_sampler: Sampler = field(default_factory=lambda: Sampler("nearest", "clamp", False))
 
 
 def _smoothstep(P: Precision, e0, e1, x):
@@ -83,8 +86,8 @@ def _decode_normal(P: Precision, enc):
     return np.stack([P.q(g * nx), P.q(g * ny), P.q(g - 1.0)], axis=-1)
 
 
-def _gbuf(P: Precision, g: np.ndarray, uv: np.ndarray) -> np.ndarray:
-    return P.q(sample(g.astype(np.float64) / 255.0, uv, GBUF))
+def _gbuf(P: Precision, inp: ReferenceInputs, uv: np.ndarray) -> np.ndarray:
+    return P.q(sample(inp.gbuffer.astype(np.float64) / 255.0, uv, inp.gbuffer_sampler))
 
 
 def _dot(P: Precision, a, b):
@@ -93,7 +96,7 @@ def _dot(P: Precision, a, b):
 
 def _common(inp: ReferenceInputs, S: Stages, jitter: tuple[float, float]):
     uv = _screen_uv(inp.width, inp.height, S.rest, jitter)
-    enc = _gbuf(S.decode, inp.gbuffer, uv)
+    enc = _gbuf(S.decode, inp, uv)
     depth = _decode_depth(S.decode, enc)
     normal = _decode_normal(S.decode, enc)
     pr = inp.params
@@ -125,7 +128,7 @@ def _score(S: Stages, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth
     hemi = P.q(uv + off)
     # A NaN coordinate (a black noise texel normalized) reads texel 0, as llvmpipe does.
     hemi = np.nan_to_num(hemi, nan=0.0, posinf=1e9, neginf=-1e9)
-    near = _decode_depth(S.decode, _gbuf(S.decode, inp.gbuffer, hemi))
+    near = _decode_depth(S.decode, _gbuf(S.decode, inp, hemi))
     diff = S.decode.q(depth - near)
     _track(trace, "texel", _edge_margin(hemi, inp.gbuffer.shape[:2]))
     _track(trace, "step", np.abs(diff - falloff))
@@ -143,13 +146,14 @@ def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str
     (a texel edge of a NEAREST fetch, the step threshold, the sign flip)."""
     S = stages(precision)
     P = S.rest
-    n = int(defines.get("SAMPLES", 16))
+    d = resolve(defines)
+    n = d["SAMPLES"]
     kernel = P.q(shader_kernel(n).astype(np.float64))
     uv, depth, normal, radius_depth, falloff, area = _common(inp, S, jitter)
     nuv = P.q(uv * P.c(float(inp.params["_NoiseFactor"])))
     noise = P.q(sample(inp.noise.astype(np.float64) / 255.0, nuv, NOISE))
     _track(trace, "texel", _edge_margin(nuv, inp.noise.shape[:2]))
-    if defines.get("NOISE_MODE", 0) == 1:
+    if d["NOISE_MODE"] == 1:
         noise = P.q(P.q(noise * P.c(2.0)) - P.c(1.0))
     with np.errstate(invalid="ignore", divide="ignore"):
         rv = P.q(noise / P.q(np.sqrt(_dot(P, noise, noise)))[..., None])
@@ -177,12 +181,8 @@ def lut_coords(uv: np.ndarray, i: int, n: int, addressing: int, noise_factor: fl
 def decode_texray(P: Precision, tex: np.ndarray, sign_decode: int) -> np.ndarray:
     rgb = tex[..., :3]
     if sign_decode == 0:
-        code = np.trunc(P.q(tex[..., 3] * P.c(256.0))).astype(np.int64)   # int iRayAlpha = a * 256
-        half = code // 2
-        sx = np.where((half == 2) | (half == 3), -1.0, 1.0)
-        sy = np.where((half == 1) | (half == 3), -1.0, 1.0)
-        sz = np.where(code % 2 == 1, -1.0, 1.0)
-        return P.q(rgb * np.stack([sx, sy, sz], axis=-1))
+        code = np.trunc(P.q(tex[..., 3] * P.c(CODE_SCALE)))   # int iRayAlpha = a * 256
+        return P.q(rgb * code_signs(code))
     if sign_decode == 1:
         return P.q(P.q(rgb * P.c(2.0)) - P.c(1.0))
     return rgb
@@ -193,13 +193,12 @@ def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], pre
     """The paper's LUT variant: AO (H, W)."""
     S = stages(precision)
     P = S.rest
-    n = int(defines.get("SAMPLES", 16))
-    ts = int(defines.get("NOISE_SIZE", 16))
+    d = resolve(defines)
+    n, ts = d["SAMPLES"], d["NOISE_SIZE"]
     if lut.values.shape[1] != ts * n or lut.values.shape[0] != ts:
         raise ValueError(f"a {n}-sample LUT over {ts}x{ts} noise is {ts * n}x{ts} texels, "
                          f"got {lut.values.shape[1]}x{lut.values.shape[0]}")
-    addressing = int(defines.get("LUT_ADDRESSING", 0))
-    sign_decode = int(defines.get("SIGN_DECODE", 0))
+    addressing, sign_decode = d["LUT_ADDRESSING"], d["SIGN_DECODE"]
     uv, depth, normal, radius_depth, falloff, area = _common(inp, S, jitter)
     occ = np.zeros(depth.shape, dtype=uv.dtype)
     levels = lut.levels if lut.sampler.mips else None

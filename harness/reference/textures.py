@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lutgen.mips import lerp_fixed8
+
 
 @dataclass(frozen=True)
 class Sampler:
@@ -40,47 +42,11 @@ def _fetch(tex: np.ndarray, uv: np.ndarray, s: Sampler) -> np.ndarray:
         wx = np.round((x - x0) * 256.0)[..., None]
         wy = np.round((y - y0) * 256.0)[..., None]
         t = np.round(tex.astype(np.float64) * 255.0)
-
-        def lerp(a: np.ndarray, b: np.ndarray, wt: np.ndarray) -> np.ndarray:
-            return a + np.floor(((b - a) * wt + 128.0) / 256.0)
-        return lerp(lerp(t[ya, xa], t[ya, xb], wx), lerp(t[yb, xa], t[yb, xb], wx), wy) / 255.0
+        return lerp_fixed8(lerp_fixed8(t[ya, xa], t[ya, xb], wx), lerp_fixed8(t[yb, xa], t[yb, xb], wx), wy) / 255.0
     fx = (x - x0)[..., None]
     fy = (y - y0)[..., None]
     t = tex.astype(np.float64)
     return ((t[ya, xa] * (1 - fx) + t[ya, xb] * fx) * (1 - fy) + (t[yb, xa] * (1 - fx) + t[yb, xb] * fx) * fy)
-
-
-def _lerp8(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a + np.floor(((b - a) * 128.0 + 128.0) / 256.0)
-
-
-def mip_chain_fixed8(tex: np.ndarray) -> list[np.ndarray]:
-    """Levels as llvmpipe's glGenerateMipmap makes them for UNORM8: a bilinear blit at the 2x2
-    centre in 8-bit fixed point, x then y, each lerp rounded (measured to the bit)."""
-    levels = [tex]
-    cur = np.round(tex.astype(np.float64) * 255.0)
-    while cur.shape[0] > 1 or cur.shape[1] > 1:
-        if cur.shape[0] == 1:
-            cur = np.concatenate([cur, cur], axis=0)
-        if cur.shape[1] == 1:
-            cur = np.concatenate([cur, cur], axis=1)
-        cur = _lerp8(_lerp8(cur[0::2, 0::2], cur[0::2, 1::2]), _lerp8(cur[1::2, 0::2], cur[1::2, 1::2]))
-        levels.append(cur / 255.0)
-    return levels
-
-
-def mip_chain(tex: np.ndarray, requantize=None) -> list[np.ndarray]:
-    """Box-filtered levels down to 1x1, as glGenerateMipmap; `requantize` maps each level to storage."""
-    levels = [tex]
-    cur = tex.astype(np.float64)
-    while cur.shape[0] > 1 or cur.shape[1] > 1:
-        h2, w2 = max(1, cur.shape[0] // 2), max(1, cur.shape[1] // 2)
-        fy, fx = cur.shape[0] // h2, cur.shape[1] // w2
-        cur = cur[: h2 * fy, : w2 * fx].reshape(h2, fy, w2, fx, -1).mean(axis=(1, 3))
-        if requantize is not None:
-            cur = requantize(cur).astype(np.float64)
-        levels.append(cur)
-    return levels
 
 
 def quad_lod(uv: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -130,7 +96,6 @@ def sample(tex: np.ndarray | list[np.ndarray], uv: np.ndarray, s: Sampler,
         return out
     # LINEAR_MIPMAP_LINEAR: bilinear in the two nearest levels, blended by frac(lambda).
     lo = np.floor(lam).astype(np.int64)
-    hi = np.minimum(lo + 1, maxl)
     f = (lam - lo)[..., None]
     out = np.zeros((*uv.shape[:-1], levels[0].shape[-1]))
     for k in np.unique(lo):
@@ -138,10 +103,8 @@ def sample(tex: np.ndarray | list[np.ndarray], uv: np.ndarray, s: Sampler,
         a = _fetch(levels[k], uv[m], s)
         b = _fetch(levels[int(min(k + 1, maxl))], uv[m], s)
         if s.arithmetic == "fixed8":
-            a8, b8, w8 = np.round(a * 255.0), np.round(b * 255.0), np.round(f[m] * 256.0)
-            out[m] = (a8 + np.floor(((b8 - a8) * w8 + 128.0) / 256.0)) / 255.0
+            out[m] = lerp_fixed8(np.round(a * 255.0), np.round(b * 255.0), np.round(f[m] * 256.0)) / 255.0
         else:
             out[m] = a * (1 - f[m]) + b * f[m]
-    del hi
     out[mag] = _fetch(levels[0], uv[mag], s)
     return out

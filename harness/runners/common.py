@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..targets import Target
 from ..toolchain.reflection import StageReflection
 
 # Two triangles covering the viewport; corners are what fullscreen.hlsl reads as POSITION.
@@ -19,8 +20,10 @@ class TextureInput:
     filter: str = "nearest"   # nearest | linear
     mips: bool = False
     wrap: str = "clamp"       # clamp | repeat
-    premultiplied: bool = False
     internal_format: int | None = None   # GL sized internal format, when it is not implied by data
+    # Mip levels to upload (level 0 first) where the runtime has no generator (WebGPU); GL
+    # generates its own from level 0 when `mips` is set and this is None.
+    levels: list[np.ndarray] | None = None
 
 
 @dataclass
@@ -33,7 +36,7 @@ class DrawInputs:
 
 @dataclass
 class Program:
-    target: str
+    target: Target
     vert: StageReflection
     frag: StageReflection
     vert_src: str

@@ -70,7 +70,7 @@ class GLRun:
                 self.prog[t.name].value = t.unit
             self.textures.append((tex, t.unit))
         self.ubo = None
-        if program.frag.uniform_block and program.target == "es300-naga":
+        if program.target.uniforms == "block" and program.frag.uniform_block:
             self.ubo = ctx.buffer(uniform_block(program.frag, inputs.uniforms))
             block = program.frag.uniform_block
             if block in self.prog:
@@ -124,3 +124,6 @@ def render(program: Program, inputs: DrawInputs) -> np.ndarray:
         return run.read()
     finally:
         run.release()
+
+
+Run = GLRun

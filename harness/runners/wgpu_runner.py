@@ -8,7 +8,6 @@ import os
 import numpy as np
 
 from ..errors import LutaoError
-from ..reference.textures import mip_chain
 from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 FORMATS = {(np.dtype(np.uint8), False): "rgba8unorm", (np.dtype(np.uint8), True): "rgba8unorm-srgb",
@@ -32,7 +31,7 @@ def device():
     return adapter, adapter.request_device_sync(required_features=wanted)
 
 
-def adapter_string() -> str:
+def renderer_string() -> str:
     adapter, _ = device()
     i = adapter.info
     return f"{i['device']} ({i['backend_type']}, {i.get('description', '')})".strip()
@@ -45,16 +44,6 @@ def _rgba(data: np.ndarray) -> np.ndarray:
     if data.dtype == np.uint8:
         pad *= 255
     return np.concatenate([data, pad], axis=2)
-
-
-def _mips(data: np.ndarray) -> list[np.ndarray]:
-    """The chain WebGPU lacks a generator for: the reference model's box filter, so the model's
-    mip levels for a WebGPU cell are the uploaded ones; UNORM levels round to the nearest byte."""
-    if data.dtype == np.uint8:
-        levels = mip_chain(data.astype(np.float64), lambda v: np.floor(v + 0.5))
-    else:
-        levels = mip_chain(data)
-    return [np.ascontiguousarray(lv.astype(data.dtype)) for lv in levels]
 
 
 class WgpuRun:
@@ -103,7 +92,9 @@ class WgpuRun:
         key = (data.dtype, ti.srgb)
         if key not in FORMATS:
             raise LutaoError(f"texture of {data.dtype} (sRGB={ti.srgb}) has no WebGPU format")
-        levels = _mips(data) if ti.mips else [data]
+        if ti.mips and ti.levels is None:
+            raise LutaoError("WebGPU has no mipmap generator: a mipmapped texture needs its levels in TextureInput.levels")
+        levels = [_rgba(lv) for lv in ti.levels] if ti.mips and ti.levels else [data]
         h, w, _ = data.shape
         tex = self.dev.create_texture(size=(w, h, 1), format=FORMATS[key], mip_level_count=len(levels),
                                       usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
@@ -173,3 +164,6 @@ def render(program: Program, inputs: DrawInputs) -> np.ndarray:
         return run.read()
     finally:
         run.release()
+
+
+Run = WgpuRun

@@ -132,9 +132,7 @@ def intersect(scene: Scene, o: np.ndarray, d: np.ndarray, tmin: float = 1e-6,
             inside = tnear <= tmin
             t = np.where(inside, tfar, tnear)
             t = np.where((tnear <= tfar) & (tfar > tmin), t, np.inf)
-            axis = np.where(inside[:, None], thi, tlo)
             ax = np.where(inside, np.argmin(thi, axis=1), np.argmax(tlo, axis=1))
-            del axis
             nrm = np.zeros((n, 3))
             sgn = np.where(inside, 1.0, -1.0) * np.sign(d[np.arange(n), ax])
             nrm[np.arange(n), ax] = sgn

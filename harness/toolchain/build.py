@@ -11,11 +11,11 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import REPO_ROOT, tools
-from ..errors import CompileError, LutaoError
+from .. import REPO_ROOT, targets, tools
+from ..errors import CompileError, LutaoError, writing
 from . import front, kernels_src, validate
-from .back import BACKENDS
-from .variants import HLSL_DIR, TARGETS, Shader, Variant, load, output_name, select
+from .back import backend_for
+from .variants import HLSL_DIR, Shader, Variant, load, select
 
 CACHE_DIR = REPO_ROOT / ".cache" / "build"
 TOOLCHAIN_DIR = Path(__file__).parent
@@ -60,11 +60,11 @@ def cache_key(variant: Variant, target: str, src_digest: str, versions: dict[str
     return h.hexdigest()[:32]
 
 
-def _build_variant(shader: Shader, variant: Variant, targets: list[str], src_digest: str,
+def _build_variant(shader: Shader, variant: Variant, target_names: list[str], src_digest: str,
                    versions: dict[str, str], use_cache: bool) -> list[Output]:
     outputs: list[Output] = []
     todo: list[str] = []
-    for t in targets:
+    for t in target_names:
         entry = CACHE_DIR / cache_key(variant, t, src_digest, versions)
         if use_cache and (entry / "output.json").is_file():
             data = json.loads((entry / "output.json").read_text())
@@ -78,16 +78,17 @@ def _build_variant(shader: Shader, variant: Variant, targets: list[str], src_dig
         base = tmpd / "base.spv"
         front.compile_hlsl(shader, variant, base)
         for t in todo:
-            backend = BACKENDS[t]
+            target = targets.get(t)
+            backend = backend_for(target)
             what = f"{shader.path} ({variant.shader}.{variant.name}, {t})"
             spv = tmpd / f"{t}.spv"
             backend.prepare(base, spv, variant, what)
-            rel = output_name(shader.name, variant.name, t, shader.stage)
+            rel = target.output_name(shader.name, variant.name, shader.stage)
             staged = tmpd / t / Path(rel).name
             staged.parent.mkdir()
             text = backend.translate(spv, shader, variant, staged, what)
             staged.write_text(text)
-            checks = validate.validate(staged, t)
+            checks = validate.validate(staged, target)
             refl = backend.reflect(spv, text, shader, variant, Path(rel).name, what)
             refl.sha256 = hashlib.sha256(text.encode()).hexdigest()
             out = Output(rel, text, refl.to_json(), [c.__dict__ for c in checks])
@@ -100,12 +101,12 @@ def _build_variant(shader: Shader, variant: Variant, targets: list[str], src_dig
     return outputs
 
 
-def build(out_dir: Path = REPO_ROOT, targets: list[str] | None = None, variants: list[str] | None = None,
+def build(out_dir: Path = REPO_ROOT, target_names: list[str] | None = None, variants: list[str] | None = None,
           use_cache: bool = True, jobs: int | None = None, src_dir: Path = HLSL_DIR) -> BuildResult:
     if src_dir.resolve() == HLSL_DIR.resolve():
-        kernels_src.write_if_changed()
+        kernels_src.check()
     shaders = load(src_dir / "variants.toml")
-    jobs_list = select(shaders, variants, targets)
+    jobs_list = select(shaders, variants, target_names)
     versions = tools.versions()
     src_digest = _sources_digest(src_dir)
     by_variant: dict[tuple[str, str], list[str]] = {}
@@ -126,13 +127,14 @@ def build(out_dir: Path = REPO_ROOT, targets: list[str] | None = None, variants:
                 errors.append(str(e))
     if errors:
         raise CompileError("build failed; nothing was written:\n" + "\n\n".join(errors))
-    written = _write_atomically(out_dir, outputs, versions)
+    with writing(out_dir):
+        written = _write_atomically(out_dir, outputs, versions)
     return BuildResult(sorted(outputs, key=lambda o: o.rel), written, sum(o.cached for o in outputs))
 
 
 def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, str]) -> list[Path]:
     """Stage every file next to its destination, then rename each into place."""
-    folders = sorted({TARGETS[t]["dir"] for t in TARGETS})
+    folders = targets.folders()
     staged: list[tuple[Path, Path]] = []
     out_dir.mkdir(parents=True, exist_ok=True)
     stage_root = Path(tempfile.mkdtemp(prefix=".lutao-staging-", dir=out_dir))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from ..errors import CompileError
 from .proc import run
 from .variants import Shader, Variant
 
@@ -18,9 +19,8 @@ def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> None:
         run("glslangValidator",
             [*GLSLANG_ARGS, "-S", shader.stage, f"-I{shader.root}", *defines, shader.source, "-o", str(out)],
             what=f"{shader.path} ({variant.shader}.{variant.name})", cwd=shader.root)
-    except Exception as e:
+    except CompileError as e:
         # glslang prints the file name first, then ERROR lines; keep only what names file and line.
-        msg = str(e)
-        lines = [ln for ln in msg.splitlines() if re.search(r"ERROR|error", ln)] or msg.splitlines()
-        e.args = (msg.splitlines()[0] + "\n" + "\n".join(lines[:20]),)
-        raise
+        msg = str(e).splitlines()
+        lines = [ln for ln in msg if re.search(r"ERROR|error", ln)] or msg
+        raise CompileError(msg[0] + "\n" + "\n".join(lines[:20])) from None

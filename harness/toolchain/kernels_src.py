@@ -1,15 +1,24 @@
-"""hlsl_src/kernels.hlsli is generated from lutgen, so shader and LUT bake use the same vectors."""
+"""hlsl_src/kernels.hlsli is generated from lutgen, so shader and LUT bake use the same vectors.
+
+It is committed beside the sources rather than generated into each build's folder: the canonical
+HLSL must compile as it stands (an engine takes hlsl_src/ as it is, with no lutao build step), so the
+include lives there, and `lutao build` only checks it against lutgen, never writes it.
+Regenerate it with `python -m harness.toolchain.kernels_src`.
+"""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from lutgen.kernels import shader_kernel
 
+from ..errors import LutaoError
 from .variants import HLSL_DIR
 
 KERNELS_FILE = HLSL_DIR / "kernels.hlsli"
 SAMPLE_COUNTS = (4, 8, 16, 32)
+REGENERATE = "python -m harness.toolchain.kernels_src"
 
 
 def render() -> str:
@@ -28,7 +37,14 @@ def render() -> str:
     return "\n".join(lines)
 
 
-def write_if_changed(path: Path = KERNELS_FILE) -> bool:
+def check(path: Path = KERNELS_FILE) -> None:
+    """Refuse to build from a kernel include that lutgen no longer agrees with."""
+    if not path.is_file() or path.read_text() != render():
+        raise LutaoError(f"{path} is missing or differs from lutgen's kernels (the LUT bake would use other "
+                         f"vectors than the shaders); regenerate it with `{REGENERATE}` and commit it")
+
+
+def write(path: Path = KERNELS_FILE) -> bool:
     text = render()
     if path.is_file() and path.read_text() == text:
         return False
@@ -36,3 +52,8 @@ def write_if_changed(path: Path = KERNELS_FILE) -> bool:
     tmp.write_text(text)
     tmp.replace(path)
     return True
+
+
+if __name__ == "__main__":
+    print(f"{KERNELS_FILE}: {'rewritten' if write() else 'already up to date'}")
+    sys.exit(0)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import CompileError
+from ..targets import Target
 from .proc import run
 
 APPENDIX_A_CONF = Path(__file__).with_name("gles2_appendix_a.conf")
@@ -26,12 +27,12 @@ class Check:
     skipped: str | None = None   # the reason, when the validator is not available
 
 
-def glsl_es(path: Path, target: str) -> list[Check]:
+def glsl_es(path: Path, language: str) -> list[Check]:
     args = [str(path)]
-    if target == "es100":
+    if language == "es100":
         args = [str(APPENDIX_A_CONF), *args]
-    run("glslangValidator", args, what=f"{path} ({target}, glslangValidator)")
-    return [Check("glslangValidator" + (" + Appendix A limits" if target == "es100" else ""), True)]
+    run("glslangValidator", args, what=f"{path} ({language}, glslangValidator)")
+    return [Check("glslangValidator" + (" + Appendix A limits" if language == "es100" else ""), True)]
 
 
 def tint_path() -> str | None:
@@ -54,5 +55,5 @@ def wgsl(path: Path) -> list[Check]:
     return checks
 
 
-def validate(path: Path, target: str) -> list[Check]:
-    return wgsl(path) if target == "wgsl" else glsl_es(path, target)
+def validate(path: Path, target: Target) -> list[Check]:
+    return wgsl(path) if target.language == "wgsl" else glsl_es(path, target.language)

@@ -1,24 +1,44 @@
-"""The declared shader variants (hlsl_src/variants.toml) as plain data."""
+"""The declared shader variants (hlsl_src/variants.toml) as plain data.
+
+A variant is a set of preprocessor defines over one HLSL source. The defaults of those defines are
+declared once, in the sources (`#ifndef X` / `#define X value`), and read from there.
+"""
 
 from __future__ import annotations
 
+import functools
+import re
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import REPO_ROOT
+import lutgen
+
+from .. import REPO_ROOT, targets
 from ..errors import LutaoError
 
 HLSL_DIR = REPO_ROOT / "hlsl_src"
 VARIANTS_FILE = HLSL_DIR / "variants.toml"
 
-TARGETS: dict[str, dict[str, str]] = {
-    # target -> (output folder, file extension per stage, translator)
-    "es100": {"dir": "glsl_es", "vert": "vert", "frag": "frag", "translator": "spirv-cross"},
-    "es300": {"dir": "glsl_es", "vert": "vert", "frag": "frag", "translator": "spirv-cross"},
-    "es300-naga": {"dir": "glsl_es", "vert": "vert", "frag": "frag", "translator": "naga"},
-    "wgsl": {"dir": "wgsl", "vert": "wgsl", "frag": "wgsl", "translator": "naga"},
-}
+# The ssao_lut SIGN_DECODE define, by the decode name lutgen's encodings and variants.toml use.
+SIGN_DECODE = {"alpha": 0, "biased": 1, "signed": 2}
+_DEFAULT_RE = re.compile(r"^#ifndef (\w+)\s*\n#define \1 (-?\d+)\s*$", re.M)
+
+
+@functools.cache
+def source_defaults(src_dir: Path = HLSL_DIR) -> dict[str, int]:
+    """Every define the sources read, with the value they give it when a variant does not."""
+    out: dict[str, int] = {}
+    for p in sorted(src_dir.glob("*.hlsl*")):
+        for name, value in _DEFAULT_RE.findall(p.read_text()):
+            out[name] = int(value)
+    return out
+
+
+def resolve(defines: Mapping[str, int], src_dir: Path = HLSL_DIR) -> dict[str, int]:
+    """A variant's defines completed with the sources' defaults: what the compiled shader sees."""
+    return source_defaults(src_dir) | dict(defines)
 
 
 @dataclass(frozen=True)
@@ -43,10 +63,35 @@ class Variant:
     fp16emu: bool = False
     doc: str = ""
     meta: dict[str, object] = field(default_factory=dict)
+    root: Path = HLSL_DIR
 
     @property
     def is_default(self) -> bool:
         return self.name == "default"
+
+    @property
+    def settings(self) -> dict[str, int]:
+        return resolve(self.defines, self.root)
+
+    @property
+    def samples(self) -> int:
+        return self.settings["SAMPLES"]
+
+    @property
+    def noise_size(self) -> int:
+        return self.settings.get("NOISE_SIZE", 16)
+
+    @property
+    def precision(self) -> str:
+        """highp, mediump (relaxed, as the driver takes it) or mediump-fp16emu (rounded to binary16)."""
+        if self.fp16emu:
+            return "mediump-fp16emu"
+        return "mediump" if self.settings.get("PRECISION_MEDIUMP") else "highp"
+
+    @property
+    def lut_encodings(self) -> tuple[str, ...]:
+        """The lutgen encodings this variant decodes (variants.toml meta; empty for non-LUT shaders)."""
+        return tuple(self.meta.get("lut_encodings", ()))  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -65,12 +110,7 @@ class Shader:
 
 def output_name(shader: str, variant: str, target: str, stage: str) -> str:
     """Relative output path: glsl_es/ssao_lut.es100.frag, wgsl/ssao_lut.s32.wgsl, ..."""
-    t = TARGETS[target]
-    parts = [shader] if variant == "default" else [shader, variant]
-    if target != "wgsl":
-        parts.append(target)
-    parts.append(t[stage])
-    return f"{t['dir']}/{'.'.join(parts)}"
+    return targets.get(target).output_name(shader, variant, stage)
 
 
 def load(path: Path = VARIANTS_FILE) -> dict[str, Shader]:
@@ -81,34 +121,57 @@ def load(path: Path = VARIANTS_FILE) -> dict[str, Shader]:
         raise LutaoError(f"{path}: cannot read the variant table: {type(e).__name__}: {e}") from None
 
 
+@functools.cache
+def catalog() -> dict[str, Shader]:
+    """The repository's own variant table, read once per process."""
+    return load()
+
+
+def _check_lut_meta(v: Variant, path: Path) -> None:
+    """`meta.lut_decode` must be what SIGN_DECODE compiles, and every listed encoding must be read by it."""
+    decode = v.meta.get("lut_decode")
+    if decode is None:
+        return
+    where = f"{path}: variant {v.shader}.{v.name}"
+    if decode not in SIGN_DECODE:
+        raise LutaoError(f"{where}: meta.lut_decode {decode!r} is not one of {', '.join(SIGN_DECODE)}")
+    compiled = v.settings.get("SIGN_DECODE", 0)
+    if SIGN_DECODE[str(decode)] != compiled:
+        raise LutaoError(f"{where}: meta.lut_decode is {decode!r} but the variant compiles SIGN_DECODE={compiled}")
+    for enc in v.lut_encodings:
+        if enc not in lutgen.ENCODINGS:
+            raise LutaoError(f"{where}: meta.lut_encodings names {enc!r}; lutgen has {', '.join(lutgen.ENCODINGS)}")
+        if lutgen.ENCODINGS[enc].shader_decode != decode:
+            raise LutaoError(f"{where}: encoding {enc!r} is decoded by {lutgen.ENCODINGS[enc].shader_decode!r}, "
+                             f"not by this variant's {decode!r}")
+
+
 def _parse(data: dict, path: Path) -> dict[str, Shader]:
-    all_targets = tuple(data.get("targets", TARGETS))
     shaders: dict[str, Shader] = {}
     for sname, s in data["shaders"].items():
         textures = {t: SamplerState(**st) for t, st in s.get("textures", {}).items()}
         variants = {}
         for vname, v in s["variants"].items():
-            targets = tuple(v.get("targets", s.get("targets", all_targets)))
-            unknown = [t for t in targets if t not in TARGETS]
+            names = tuple(v.get("targets", s.get("targets", tuple(targets.TARGETS))))
+            unknown = [t for t in names if t not in targets.TARGETS]
             if unknown:
                 raise LutaoError(f"{path}: variant {sname}.{vname} names unknown targets {unknown}; "
-                                 f"valid: {', '.join(TARGETS)}")
-            variants[vname] = Variant(sname, vname, dict(v.get("defines", {})), targets,
+                                 f"valid: {', '.join(targets.TARGETS)}")
+            variants[vname] = Variant(sname, vname, dict(v.get("defines", {})), names,
                                       bool(v.get("fp16emu", False)), v.get("doc", ""),
-                                      dict(v.get("meta", {})))
+                                      dict(v.get("meta", {})), path.parent)
+            _check_lut_meta(variants[vname], path)
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {sname} has no `default` variant")
         shaders[sname] = Shader(sname, s["source"], s["stage"], textures, variants, path.parent)
     return shaders
 
 
-def select(shaders: dict[str, Shader], variant_names: list[str] | None, targets: list[str] | None,
+def select(shaders: dict[str, Shader], variant_names: list[str] | None, target_names: list[str] | None,
            ) -> list[tuple[Variant, str]]:
     """(variant, target) jobs for the CLI's --variant/--target filters; unknown names list valid ones."""
-    if targets:
-        bad = [t for t in targets if t not in TARGETS]
-        if bad:
-            raise LutaoError(f"unknown target {', '.join(bad)}; valid targets: {', '.join(TARGETS)}")
+    for t in target_names or []:
+        targets.get(t)
     every = {f"{v.shader}.{v.name}": v for s in shaders.values() for v in s.variants.values()}
     chosen: list[Variant]
     if variant_names:
@@ -120,4 +183,4 @@ def select(shaders: dict[str, Shader], variant_names: list[str] | None, targets:
             chosen.extend(h for h in hits if h not in chosen)
     else:
         chosen = list(every.values())
-    return [(v, t) for v in chosen for t in v.targets if not targets or t in targets]
+    return [(v, t) for v in chosen for t in v.targets if not target_names or t in target_names]

@@ -17,7 +17,7 @@ class _Naga(Backend):
 
     def spirv_opt_passes(self, variant: Variant) -> list[str]:
         # naga's SPIR-V reader rejects combined image-samplers ("invalid id"); SPIRV-Tools 2025.x
-        # splits them (DESIGN.md).
+        # splits them (Debian's SPIRV-Tools is too old for the pass).
         return [*relax_passes(variant), *spirv.WGSL_PASSES]
 
     def naga_args(self, shader: Shader) -> list[str]:
@@ -28,7 +28,7 @@ class _Naga(Backend):
         dst = out.parent / f"naga_out{self.suffix or '.' + shader.stage}"
         run("naga", [str(spv), str(dst), *self.naga_args(shader)], what=what)
         text = dst.read_text()
-        if self.comment == "//" and text.startswith("#version"):
+        if text.startswith("#version"):
             first, rest = text.split("\n", 1)
             return f"{first}\n{self.header(shader, variant)}\n{rest}"
         return f"{self.header(shader, variant)}\n{text}"
@@ -39,7 +39,7 @@ class _Naga(Backend):
         for unit, img in enumerate(sorted(refl.get("separate_images", []), key=lambda t: t["binding"])):
             hlsl = img["name"].removesuffix("_image")
             smp = samplers.get(hlsl)
-            out.append(Texture(name_of(img), hlsl, unit if self.target != "wgsl" else img["binding"],
+            out.append(Texture(name_of(img), hlsl, img["binding"] if self.target.runtime == "wgpu" else unit,
                                smp["binding"] if smp else None, img["set"],
                                shader.textures[hlsl].as_dict() if hlsl in shader.textures else {}))
         return out
@@ -66,7 +66,6 @@ def wgsl_interface(text: str) -> tuple[list[Interface], list[Interface]]:
 
 
 class WgslBackend(_Naga):
-    target = "wgsl"
     suffix = ".wgsl"
 
     def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
@@ -76,13 +75,11 @@ class WgslBackend(_Naga):
         uniforms = [Uniform(n, n, t, off) for n, t, off in members]
         textures = self._textures(refl, shader, lambda img: img["name"])
         ins, outs = wgsl_interface(text)
-        return StageReflection(file, shader.name, variant.name, self.target, shader.stage, variant.defines,
-                               variant.fp16emu, block, binding, size, uniforms, textures, ins, outs,
-                               dict(variant.meta))
+        return self.reflection(file, shader, variant, block=block, binding=binding, size=size,
+                               uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)
 
 
 class NagaGlslBackend(_Naga):
-    target = "es300-naga"
     suffix = ""
 
     def naga_args(self, shader: Shader) -> list[str]:
@@ -106,6 +103,5 @@ class NagaGlslBackend(_Naga):
         for itf in ins + outs:
             if not re.search(rf"\b{itf.name}\b", text):
                 raise ValueError(f"{file}: naga's output has no {itf.name}; its naming scheme changed")
-        return StageReflection(file, shader.name, variant.name, self.target, shader.stage, variant.defines,
-                               variant.fp16emu, block, binding, size, uniforms, textures, ins, outs,
-                               dict(variant.meta))
+        return self.reflection(file, shader, variant, block=block, binding=binding, size=size,
+                               uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)

@@ -14,10 +14,34 @@ from .base import Backend
 VARYING = "scrPos"        # the one varying, by the same name in both stages (ES 1.00 links by name)
 FRAG_OUT = "fragColor"
 GLOBALS = "_Globals"
+VERSIONS = {"es100": 100, "es300": 300}
 
 
-class _SpirvCross(Backend):
-    version: int
+class SpirvCrossBackend(Backend):
+    @property
+    def version(self) -> int:
+        return VERSIONS[self.target.language]
+
+    @property
+    def legalise_es100(self) -> bool:
+        return self.version == 100
+
+    def spirv_text_passes(self, variant: Variant) -> list:
+        if self.legalise_es100:
+            return [spirv.name_globals, spirv.mark_unroll]
+        return super().spirv_text_passes(variant)
+
+    def spirv_post_passes(self, variant: Variant) -> list[str]:
+        # Unroll first; the integer `%` is lowered after unrolling by a second text pass.
+        # -O after unrolling folds the kernel-array reads to constants: ES 1.00 has no array
+        # constructors for a `const vec3 k[16] = vec3[](...)`.
+        return ["--loop-unroll", "-O"] if self.legalise_es100 else []
+
+    def prepare(self, src: Path, dst: Path, variant: Variant, what: str) -> None:
+        super().prepare(src, dst, variant, what)
+        if self.legalise_es100:
+            text = spirv.lower_int_mod(spirv.dedupe_decorations(spirv.disassemble(dst, what)))
+            spirv.assemble(text, dst, what)
 
     def translate(self, spv: Path, shader: Shader, variant: Variant, out: Path, what: str) -> str:
         io = "out" if shader.stage == "vert" else "in"
@@ -43,30 +67,5 @@ class _SpirvCross(Backend):
         outs = [Interface(VARYING if shader.stage == "vert" else
                           (FRAG_OUT if self.version >= 300 else "gl_FragData[0]"), o["location"], o["type"])
                 for o in refl.get("outputs", [])]
-        return StageReflection(file, shader.name, variant.name, self.target, shader.stage, variant.defines,
-                               variant.fp16emu, GLOBALS if uniforms else None, None, size, uniforms,
-                               textures, ins, outs, dict(variant.meta))
-
-
-class Es100Backend(_SpirvCross):
-    target = "es100"
-    version = 100
-
-    def spirv_text_passes(self, variant: Variant) -> list:
-        return [spirv.name_globals, spirv.mark_unroll]
-
-    def spirv_post_passes(self, variant: Variant) -> list[str]:
-        # Unroll first; the integer `%` is lowered after unrolling by a second text pass.
-        # -O after unrolling folds the kernel-array reads to constants: ES 1.00 has no array
-        # constructors for a `const vec3 k[16] = vec3[](...)`.
-        return ["--loop-unroll", "-O"]
-
-    def prepare(self, src: Path, dst: Path, variant: Variant, what: str) -> None:
-        super().prepare(src, dst, variant, what)
-        text = spirv.lower_int_mod(spirv.dedupe_decorations(spirv.disassemble(dst, what)))
-        spirv.assemble(text, dst, what)
-
-
-class Es300Backend(_SpirvCross):
-    target = "es300"
-    version = 300
+        return self.reflection(file, shader, variant, block=GLOBALS if uniforms else None, binding=None,
+                               size=size, uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)

@@ -38,3 +38,20 @@ def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.nda
     return {"mean": float(mean), "rms": float(rms), "max": float(r.maxerror),
             "fail_percent": 100.0 * r.nfail / n, "warn_percent": 100.0 * r.nwarn / n, "psnr": psnr,
             "pixels": n}
+
+
+Metrics = dict[str, float | None]
+
+
+def vs_reference(img: np.ndarray, ref: np.ndarray, ambiguous: np.ndarray, t: dict) -> Metrics:
+    """The GPU against the model, over the pixels the model determines; their share is recorded."""
+    m = compare(img, ref, t["fail"], t["warn"], ~ambiguous)
+    m["ambiguous_percent"] = 100.0 * float(ambiguous.mean())
+    return m
+
+
+def mediump_metrics(binary16: np.ndarray, float32: np.ndarray, by_stage: dict[str, np.ndarray],
+                    mask: np.ndarray, t: dict) -> dict[str, object]:
+    """How far mediump moves the image, in all and per shader stage (models only, over geometry)."""
+    return {"mediump_vs_highp_model": compare(binary16, float32, t["fail"], t["warn"], mask),
+            "mediump_by_stage": {s: compare(img, float32, t["fail"], t["warn"], mask) for s, img in by_stage.items()}}

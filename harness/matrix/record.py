@@ -1,0 +1,138 @@
+"""The record of one cell: a typed `CellRecord`, written and read as one strict-JSON line by one pair
+of functions (`dumps`, `read_records`). `SCHEMA` changes whenever a field changes meaning."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from enum import StrEnum
+from pathlib import Path
+from typing import IO, Any
+
+from ..errors import LutaoError
+from .cells import AXES, Cell
+
+SCHEMA = 1
+
+
+class Status(StrEnum):
+    PASS = "pass"
+    FAIL = "fail"
+    COMPILE_ERROR = "compile_error"
+    CRASH = "crash"
+    TIMEOUT = "timeout"
+    UNSUPPORTED = "unsupported"
+
+    @property
+    def is_failure(self) -> bool:
+        """A status that CI should see: the port is wrong, or the cell could not be judged."""
+        return self not in (Status.PASS, Status.UNSUPPORTED)
+
+
+@dataclass
+class CellRecord:
+    cell: Cell
+    status: Status
+    algorithm: str
+    precision: str
+    runtime: str
+    explanation: str = ""
+    log: str = ""
+    profile: list[str] = field(default_factory=list)       # device profiles whose constraints it meets
+    defines: dict[str, int] = field(default_factory=dict)
+    tool_versions: dict[str, str] = field(default_factory=dict)
+    shader_file: str | None = None
+    shader_sha256: str | None = None
+    renderer: str | None = None
+    verdict: str | None = None                             # LUT against the original: faithful/degraded/broken
+    original_variant: str | None = None
+    metrics: dict[str, Any] = field(default_factory=dict)  # comparison name -> compare() metrics
+    images: dict[str, str] = field(default_factory=dict)   # kind -> path relative to the run folder
+    image_sha256: str | None = None
+    duration_s: float | None = None
+
+    @classmethod
+    def of(cls, cell: Cell, status: Status, **kw: Any) -> CellRecord:
+        """A record of `cell`; the facts derived from the cell are fixed here, once."""
+        try:
+            precision = cell.precision
+        except KeyError:      # a variant variants.toml no longer has; the record still says what ran
+            precision = "unknown"
+        return cls(cell, Status(status), cell.algorithm, precision, cell.runtime, **kw)
+
+    @property
+    def id(self) -> str:
+        return self.cell.id
+
+    def to_json(self) -> dict[str, Any]:
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "cell"}
+        return {"schema": SCHEMA, "cell": self.cell.id, **self.cell.to_json(), **d, "status": self.status.value}
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> CellRecord:
+        cell = Cell.from_json(d)
+        kw = {k: d[k] for k in cls.__dataclass_fields__ if k in d and k not in ("cell", "status")}
+        return cls(cell=cell, status=Status(d["status"]), **kw)
+
+
+def _finite(o: object) -> object:
+    """Records are strict JSON: a non-finite number becomes null."""
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_finite(v) for v in o]
+    return o
+
+
+def dumps(rec: CellRecord) -> str:
+    """One record as one line of strict JSON (no NaN), keys sorted so equal records are equal bytes."""
+    return json.dumps(_finite(rec.to_json()), sort_keys=True, allow_nan=False)
+
+
+def append(fh: IO[str], rec: CellRecord) -> None:
+    """Append one record and make it durable before the next cell starts."""
+    fh.write(dumps(rec) + "\n")
+    fh.flush()
+    os.fsync(fh.fileno())
+
+
+def parse(line: str, where: str) -> CellRecord:
+    """One line as a record; a line of another schema, or not a record at all, is a clear error."""
+    d = json.loads(line)
+    if not isinstance(d, dict):
+        raise LutaoError(f"{where}: not a cell record (a JSON {type(d).__name__})")
+    if d.get("schema") != SCHEMA:
+        raise LutaoError(f"{where}: a record of schema {d.get('schema')!r}; this lutao reads schema {SCHEMA}. "
+                         "Rerun the matrix into a new --out folder.")
+    missing = [k for k in ("cell", "status", *AXES) if k not in d]
+    if missing:
+        raise LutaoError(f"{where}: a cell record without {', '.join(missing)}")
+    try:
+        rec = CellRecord.from_json(d)
+    except (TypeError, ValueError) as e:
+        raise LutaoError(f"{where}: malformed cell record ({e})") from None
+    if rec.id != d["cell"]:
+        raise LutaoError(f"{where}: record names cell {d['cell']!r} but its axes make {rec.id!r}")
+    return rec
+
+
+def read_records(path: Path) -> list[CellRecord]:
+    """Every record of a results file; a last line cut short by a kill is ignored (and rerun on --resume)."""
+    if not path.is_file():
+        return []
+    lines = path.read_text().splitlines()
+    out = []
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            out.append(parse(line, f"{path}:{n}"))
+        except json.JSONDecodeError:
+            if n == len(lines):
+                continue
+            raise LutaoError(f"{path}:{n}: not a JSON line; the file is damaged -- rerun into a new --out") from None
+    return out

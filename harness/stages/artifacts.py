@@ -1,0 +1,52 @@
+"""Stage 6: a cell's images on disk -- PNGs a person looks at, the raw float image, a heat map."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from ..errors import LutaoError
+
+HEAT_SCALE = 0.25   # |difference| mapped to the top of the colour map
+
+
+def save_png(path: Path, img: np.ndarray) -> Path:
+    """An AO (H, W) or colour (H, W, 3) image in [0, 1]; row 0 = bottom in memory, files are top-down."""
+    a = np.ascontiguousarray(np.clip(np.nan_to_num(img, nan=1.0), 0, 1)[::-1].astype(np.float32))
+    if a.ndim == 2:
+        a = np.repeat(a[..., None], 3, axis=2)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise LutaoError(f"{path.parent}: cannot create the image folder: {e.strerror}") from None
+    buf = oiio.ImageBuf(a)
+    if not buf.write(str(path), "uint8"):
+        raise LutaoError(f"{path}: OpenImageIO could not write it: {buf.geterror()}")
+    return path
+
+
+def heat(diff: np.ndarray, scale: float = HEAT_SCALE) -> np.ndarray:
+    """|difference| (H, W) as an inferno colour map, NaN at the top."""
+    from matplotlib import colormaps
+    return colormaps["inferno"](np.clip(np.nan_to_num(diff, nan=1.0) / scale, 0, 1))[..., :3]
+
+
+def image_digest(img: np.ndarray) -> str:
+    return hashlib.sha256(img.astype(np.float32).tobytes()).hexdigest()
+
+
+def save_cell_images(out: Path, cell_id: str, gpu: np.ndarray, ref: np.ndarray, original: np.ndarray,
+                     ground_truth: np.ndarray) -> dict[str, str]:
+    """Every image of one cell under out/images/, and the GPU image as .npy; paths relative to out."""
+    base = out / "images"
+    named = {"gpu": (".gpu.png", gpu), "reference": (".ref.png", ref), "diff": (".diff.png", heat(np.abs(gpu - ref))),
+             "original": (".orig.png", original), "ground_truth": (".gt.png", ground_truth)}
+    images = {k: str(save_png(base / (cell_id + suffix), img).relative_to(out)) for k, (suffix, img) in named.items()}
+    try:
+        np.save(base / (cell_id + ".gpu.npy"), gpu.astype(np.float32))
+    except OSError as e:
+        raise LutaoError(f"{base / (cell_id + '.gpu.npy')}: cannot write it: {e.strerror}") from None
+    return images
