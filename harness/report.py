@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 import json
 from collections import defaultdict
+from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import LutaoError, writing
@@ -85,29 +86,39 @@ def _img(rel: str | None) -> str:
     return f'<img src="{html.escape(rel)}" width="160">' if rel else ""
 
 
-def render(out: Path) -> tuple[Path, Path]:
-    results = out / "matrix" / RESULTS if (out / "matrix" / RESULTS).is_file() else out / RESULTS
-    records = read_records(results)
-    if not records:
-        raise LutaoError(f"{results} has no results; run `lutao matrix` first")
-    base = results.parent
-    rel = lambda p: str((base / p).relative_to(out)) if p else None  # noqa: E731
-    counts: dict[str, int] = defaultdict(int)
-    for r in records:
-        counts[r.status.value] += 1
-    ship = shippable(records)
+@dataclass
+class Run:
+    """One matrix run as the report reads it."""
+    out: Path
+    records: list[CellRecord]
+    base: Path                     # the folder of results.jsonl, which image paths are relative to
+
+    @property
+    def counts(self) -> dict[str, int]:
+        counts: dict[str, int] = defaultdict(int)
+        for r in self.records:
+            counts[r.status.value] += 1
+        return dict(sorted(counts.items()))
+
+    @property
+    def renderers(self) -> list[str]:
+        return sorted({r.renderer for r in self.records if r.renderer})
+
+    def rel(self, p: str | None) -> str | None:
+        return str((self.base / p).relative_to(self.out)) if p else None
+
+
+def _html_head(run: Run) -> list[str]:
+    out = run.out
     h = ['<!doctype html><meta charset="utf-8"><title>lutao report</title>',
          "<style>body{font-family:sans-serif;margin:1em}table{border-collapse:collapse;font-size:12px}"
          "td,th{border:1px solid #aaa;padding:2px 4px}pre{white-space:pre-wrap;font-size:11px;max-height:20em;overflow:auto}</style>",
          "<h1>lutao conformance report</h1>",
-         f"<p>{len(records)} cells: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + "</p>"]
-    renderers = sorted({r.renderer for r in records if r.renderer})
-    h.append("<p>Renderers: " + "; ".join(html.escape(x) for x in renderers) + "</p>")
-    extra = []
+         f"<p>{len(run.records)} cells: " + ", ".join(f"{k} {v}" for k, v in run.counts.items()) + "</p>",
+         "<p>Renderers: " + "; ".join(html.escape(x) for x in run.renderers) + "</p>"]
     for name, title in (("pareto.png", "Speed against accuracy"), ("stability.png", "Stability sweeps")):
         if (out / name).is_file():
-            extra.append(f'<h2>{title}</h2><img src="{name}" width="900">')
-    h += extra
+            h.append(f'<h2>{title}</h2><img src="{name}" width="900">')
     if bench_table(out):
         h.append("<h2>Frame times</h2>" + md_table(bench_table(out)))
     if stability_table(out):
@@ -115,7 +126,11 @@ def render(out: Path) -> tuple[Path, Path]:
     if (out / "claims.md").is_file():
         h.append("<h2>The paper's claims</h2>" + md_table((out / "claims.md").read_text().splitlines()))
     h.append("<h2>Scenes and parameters</h2>" + md_table(scene_table()))
-    h.append("<h2>Device profiles: what ships</h2>")
+    return h
+
+
+def _html_profiles(ship: dict[str, list]) -> list[str]:
+    h = ["<h2>Device profiles: what ships</h2>"]
     for pname, rows in ship.items():
         good = [x for x in rows if x.shippable]
         h.append(f"<h3>{html.escape(pname)}: {len(good)} of {len(rows)} configurations shippable</h3><table>"
@@ -125,31 +140,59 @@ def render(out: Path) -> tuple[Path, Path]:
             h.append(f'<tr style="background:{c}"><td>{html.escape(x.cell)}</td><td>{x.status}</td>'
                      f'<td>{x.verdict or "-"}</td><td>{"yes" if x.shippable else "no"}</td><td>{html.escape(x.note)}</td></tr>')
         h.append("</table>")
+    return h
+
+
+def _html_row(run: Run, r: CellRecord) -> str:
+    c = r.cell
+    lut = " ".join(str(v) for v in (c.lut_encoding, c.lut_format, c.lut_filter) if v)
+    if c.premultiplied:
+        lut += " premult"
+    why = html.escape(r.explanation)
+    if r.log:
+        why += f"<details><summary>log</summary><pre>{html.escape(r.log)}</pre></details>"
+    imgs = "".join(_img(run.rel(r.images.get(k))) for k in ("gpu", "reference", "diff", "original", "ground_truth"))
+    return (f'<tr><td>{html.escape(r.id)}</td><td>{c.target}</td><td>{r.precision}</td>'
+            f'<td>{html.escape(lut)}</td><td style="background:{COLOURS.get(r.status.value, "#fff")}">{r.status.value}</td>'
+            f'<td style="background:{VERDICT_COLOURS.get(r.verdict or "", "#fff")}">{r.verdict or "-"}</td>'
+            f'<td>{_m(r, "vs_reference", "fail_percent")}</td><td>{_m(r, "vs_reference", "ambiguous_percent")}</td>'
+            f'<td>{_m(r, "vs_original", "mean")}</td><td>{_m(r, "vs_ground_truth", "mean")}</td>'
+            f'<td>{_m(r, "vs_ground_truth", "psnr")}</td><td>{why}</td><td>{imgs}</td></tr>')
+
+
+def html_page(run: Run) -> str:
+    h = _html_head(run) + _html_profiles(shippable(run.records))
     h.append("<h2>Matrix</h2><table><tr><th>cell</th><th>target</th><th>precision</th><th>LUT</th><th>status</th>"
              "<th>verdict</th><th>vs ref fail%</th><th>ambiguous%</th><th>vs orig mean</th><th>vs GT mean</th>"
              "<th>vs GT PSNR</th><th>why</th><th>GPU | reference | diff | original | ground truth</th></tr>")
-    for r in sorted(records, key=lambda r: r.id):
-        c = r.cell
-        lut = " ".join(str(v) for v in (c.lut_encoding, c.lut_format, c.lut_filter) if v)
-        if c.premultiplied:
-            lut += " premult"
-        imgs = r.images
-        why = html.escape(r.explanation)
-        if r.log:
-            why += f"<details><summary>log</summary><pre>{html.escape(r.log)}</pre></details>"
-        h.append(f'<tr><td>{html.escape(r.id)}</td><td>{c.target}</td><td>{r.precision}</td>'
-                 f'<td>{html.escape(lut)}</td><td style="background:{COLOURS.get(r.status.value, "#fff")}">{r.status.value}</td>'
-                 f'<td style="background:{VERDICT_COLOURS.get(r.verdict or "", "#fff")}">{r.verdict or "-"}</td>'
-                 f'<td>{_m(r, "vs_reference", "fail_percent")}</td><td>{_m(r, "vs_reference", "ambiguous_percent")}</td>'
-                 f'<td>{_m(r, "vs_original", "mean")}</td><td>{_m(r, "vs_ground_truth", "mean")}</td>'
-                 f'<td>{_m(r, "vs_ground_truth", "psnr")}</td><td>{why}</td>'
-                 f'<td>{"".join(_img(rel(imgs.get(k))) for k in ("gpu", "reference", "diff", "original", "ground_truth"))}</td></tr>')
+    h += [_html_row(run, r) for r in sorted(run.records, key=lambda r: r.id)]
     h.append("</table>")
-    page = out / "report.html"
-    with writing(page):
-        page.write_text("\n".join(h) + "\n")
-    md = ["# lutao report", "", f"{len(records)} cells: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())), "",
-          "Renderers: " + "; ".join(renderers), ""]
+    return "\n".join(h) + "\n"
+
+
+def _md_mediump(records: list[CellRecord]) -> list[str]:
+    stage_rows = [r for r in records if r.metrics.get("mediump_by_stage")]
+    if not stage_rows:
+        return []
+    stages_ = list(stage_rows[0].metrics["mediump_by_stage"])
+    md = ["", "## Where mediump changes the image (reference model, one stage at binary16 at a time)", "",
+          "Mean |AO change| (percent of pixels changed by more than one sample).", "",
+          "| cell | all stages | " + " | ".join(stages_) + " |", "|---|---|" + "---|" * len(stages_)]
+    for r in stage_rows:
+        m = r.metrics
+        allm = m["mediump_vs_highp_model"]
+        cells = [f"{allm['mean']:.4f} ({allm['fail_percent']:.1f}%)"]
+        for st in stages_:
+            x = m["mediump_by_stage"].get(st)
+            cells.append("-" if x is None else f"{x['mean']:.4f} ({x['fail_percent']:.1f}%)")
+        md.append(f"| {r.id} | " + " | ".join(cells) + " |")
+    return md
+
+
+def markdown(run: Run) -> str:
+    out, records = run.out, run.records
+    md = ["# lutao report", "", f"{len(records)} cells: " + ", ".join(f"{k} {v}" for k, v in run.counts.items()), "",
+          "Renderers: " + "; ".join(run.renderers), ""]
     if (out / "claims.md").is_file():
         md += [(out / "claims.md").read_text(), ""]
     if bench_table(out):
@@ -160,34 +203,32 @@ def render(out: Path) -> tuple[Path, Path]:
            "_SampleRange = 2048 R / (2 far tan(fov/2)), _Area = 2048 R / far, _Falloff = 2048 * 0.02 R / far, "
            "_NoiseFactor = width / 16 (see harness/scenes/scene.py: shader_params).", "", *scene_table(), ""]
     md += ["## Shippable per device profile", ""]
-    for pname, rows in ship.items():
+    for pname, rows in shippable(records).items():
         good = [x.cell for x in rows if x.shippable]
         md.append(f"- **{pname}**: {len(good)} of {len(rows)} shippable" + (": " + ", ".join(good[:8]) if good else ""))
     md += ["", "## Cells that are not pass", ""]
-    for r in records:
-        if r.status.value != "pass":
-            md.append(f"- `{r.id}`: {r.status.value} -- {r.explanation}")
-    stage_rows = [r for r in records if r.metrics.get("mediump_by_stage")]
-    if stage_rows:
-        stages_ = list(stage_rows[0].metrics["mediump_by_stage"])
-        md += ["", "## Where mediump changes the image (reference model, one stage at binary16 at a time)", "",
-               "Mean |AO change| (percent of pixels changed by more than one sample).", "",
-               "| cell | all stages | " + " | ".join(stages_) + " |", "|---|---|" + "---|" * len(stages_)]
-        for r in stage_rows:
-            m = r.metrics
-            allm = m["mediump_vs_highp_model"]
-            cells = [f"{allm['mean']:.4f} ({allm['fail_percent']:.1f}%)"]
-            for st in stages_:
-                x = m["mediump_by_stage"].get(st)
-                cells.append("-" if x is None else f"{x['mean']:.4f} ({x['fail_percent']:.1f}%)")
-            md.append(f"| {r.id} | " + " | ".join(cells) + " |")
-    md += ["", "## Verdicts (LUT against the original algorithm)", "", "| cell | status | verdict | vs original mean | vs GT mean |",
-           "|---|---|---|---|---|"]
-    for r in sorted(records, key=lambda r: r.id):
-        if r.verdict:
-            md.append(f"| {r.id} | {r.status.value} | {r.verdict} | {_m(r, 'vs_original', 'mean')} | {_m(r, 'vs_ground_truth', 'mean')} |")
-    summary = out / "summary.md"
-    with writing(summary):
-        summary.write_text("\n".join(md) + "\n")
-    return page, summary
+    md += [f"- `{r.id}`: {r.status.value} -- {r.explanation}" for r in records if r.status.value != "pass"]
+    md += _md_mediump(records)
+    md += ["", "## Verdicts (LUT against the original algorithm)", "",
+           "| cell | status | verdict | vs original mean | vs GT mean |", "|---|---|---|---|---|"]
+    md += [f"| {r.id} | {r.status.value} | {r.verdict} | {_m(r, 'vs_original', 'mean')} | {_m(r, 'vs_ground_truth', 'mean')} |"
+           for r in sorted(records, key=lambda r: r.id) if r.verdict]
+    return "\n".join(md) + "\n"
 
+
+def load_run(out: Path) -> Run:
+    results = out / "matrix" / RESULTS if (out / "matrix" / RESULTS).is_file() else out / RESULTS
+    records = read_records(results)
+    if not records:
+        raise LutaoError(f"{results} has no results; run `lutao matrix` first")
+    return Run(out, records, results.parent)
+
+
+def render(out: Path) -> tuple[Path, Path]:
+    """report.html and summary.md in `out`, from out/matrix/results.jsonl (and bench, stability)."""
+    run = load_run(out)
+    page, summary = out / "report.html", out / "summary.md"
+    for path, text in ((page, html_page(run)), (summary, markdown(run))):
+        with writing(path):
+            path.write_text(text)
+    return page, summary

@@ -27,17 +27,15 @@ from .record import CellRecord, Status
 def original_for(cell: Cell) -> str:
     """The ssao_reflect variant a cell is compared with: same sample count, same noise handling, highp."""
     shaders = catalog()
-    d = cell.variant_info.defines
+    v = cell.variant_info
     if cell.shader == "ssao_reflect":
-        want = {k: v for k, v in d.items() if k in ("SAMPLES", "NOISE_MODE")}
+        want = {k: x for k, x in v.defines.items() if k in ("SAMPLES", "NOISE_MODE")}
     else:
-        want = {}
-        if d.get("SAMPLES", 16) != 16:
-            want["SAMPLES"] = d["SAMPLES"]
+        want = {"SAMPLES": v.samples} if v.samples != shaders["ssao_reflect"].variants["default"].samples else {}
         if cell.lut_encoding and lutgen.ENCODINGS[cell.lut_encoding].mirror == "normalized":
             want["NOISE_MODE"] = 1
-    for name, v in shaders["ssao_reflect"].variants.items():
-        if v.defines == want and not v.fp16emu:
+    for name, o in shaders["ssao_reflect"].variants.items():
+        if o.defines == want and not o.fp16emu:
             return name
     return "default"
 

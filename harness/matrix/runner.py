@@ -102,6 +102,54 @@ class Runner:
         self._kill(w)
         return 1
 
+    def _assign(self, todo: list[Cell]) -> None:
+        """Keep up to `jobs` workers, and give each ready idle one the next cell."""
+        while len(self.workers) < min(self.jobs, len(todo) + sum(1 for w in self.workers if w.cell)):
+            self._spawn()
+        for w in self.workers:
+            if w.ready and w.cell is None and todo:
+                w.cell = todo.pop(0)
+                w.deadline = time.monotonic() + self.timeout
+                assert w.proc.stdin is not None
+                w.proc.stdin.write((json.dumps(w.cell.to_json()) + "\n").encode())
+                w.proc.stdin.flush()
+
+    def _closed(self, w: Worker, todo: list[Cell], bar) -> int:
+        """A worker's output ended: it died during a cell, or before it could take one."""
+        if w.cell is not None:
+            return self._lost(w, Status.CRASH, f"worker died (exit {w.proc.poll()}) during the cell", bar)
+        self.start_failures += 1
+        self._kill(w)
+        if self.start_failures < 3:
+            return 0
+        # A worker that cannot even start will not start for the next cell either.
+        log = self._stderr_tail(w)
+        for c in todo:
+            self._record(self._lost_record(c, Status.CRASH, "matrix worker failed to start (see log)", log))
+        n = len(todo)
+        todo.clear()
+        return n
+
+    def _received(self, w: Worker, chunk: bytes, bar) -> int:
+        """Protocol lines from a worker: `ready`, or a finished cell's record."""
+        done = 0
+        w.buf += chunk
+        while b"\n" in w.buf:
+            line, w.buf = w.buf.split(b"\n", 1)
+            text = line.decode(errors="replace")
+            if not text.startswith(PREFIX):
+                continue
+            body = text[len(PREFIX):]
+            if json.loads(body).get("ready"):
+                w.ready = True
+                continue
+            self._record(parse(body, "matrix worker"))
+            w.cell = None
+            done += 1
+            if bar:
+                bar.update(1)
+        return done
+
     def run(self, cells: list[Cell]) -> int:
         todo = list(cells)
         done = 0
@@ -110,50 +158,13 @@ class Runner:
             from tqdm import tqdm
             bar = tqdm(total=len(cells), unit="cell", desc="matrix", file=sys.stderr)
         while todo or any(w.cell for w in self.workers):
-            while len(self.workers) < min(self.jobs, len(todo) + sum(1 for w in self.workers if w.cell)):
-                self._spawn()
-            for w in self.workers:
-                if w.ready and w.cell is None and todo:
-                    w.cell = todo.pop(0)
-                    w.deadline = time.monotonic() + self.timeout
-                    assert w.proc.stdin is not None
-                    w.proc.stdin.write((json.dumps(w.cell.to_json()) + "\n").encode())
-                    w.proc.stdin.flush()
+            self._assign(todo)
             now = time.monotonic()
             wait = min([w.deadline - now for w in self.workers if w.cell] or [1.0])
             for key, _ in self.sel.select(timeout=max(0.01, wait)):
                 w = key.data
                 chunk = os.read(w.proc.stdout.fileno(), 1 << 16)
-                if not chunk:
-                    if w.cell is not None:
-                        done += self._lost(w, Status.CRASH, f"worker died (exit {w.proc.poll()}) during the cell", bar)
-                    else:
-                        self.start_failures += 1
-                        self._kill(w)
-                        if self.start_failures >= 3:
-                            # A worker that cannot even start will not start for the next cell either.
-                            log = self._stderr_tail(w)
-                            for c in todo:
-                                self._record(self._lost_record(c, Status.CRASH, "matrix worker failed to start (see log)",
-                                                               log))
-                            done += len(todo)
-                            todo.clear()
-                    continue
-                w.buf += chunk
-                while b"\n" in w.buf:
-                    line, w.buf = w.buf.split(b"\n", 1)
-                    text = line.decode(errors="replace")
-                    if not text.startswith(PREFIX):
-                        continue
-                    body = text[len(PREFIX):]
-                    if json.loads(body).get("ready"):
-                        w.ready = True
-                        continue
-                    self._record(parse(body, "matrix worker"))
-                    w.cell = None
-                    done += 1
-                    if bar:
-                        bar.update(1)
+                done += self._received(w, chunk, bar) if chunk else self._closed(w, todo, bar)
             now = time.monotonic()
             for w in list(self.workers):
                 if w.cell is not None and now > w.deadline:

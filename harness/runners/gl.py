@@ -53,9 +53,10 @@ class GLRun:
 
     def __init__(self, program: Program, inputs: DrawInputs):
         ctx = self.ctx = context()
+        import moderngl
         try:
             self.prog = ctx.program(vertex_shader=program.vert_src, fragment_shader=program.frag_src)
-        except Exception as e:
+        except moderngl.Error as e:
             raise LutaoError(f"{program.frag.file}: the GL driver rejected the program: {e}") from None
         attr = program.vert.inputs[0].name
         self.vbo = ctx.buffer(QUAD.tobytes())

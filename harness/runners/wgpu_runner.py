@@ -54,7 +54,7 @@ class WgpuRun:
         try:
             vs = dev.create_shader_module(code=program.vert_src)
             fs = dev.create_shader_module(code=program.frag_src)
-        except Exception as e:
+        except wgpu.GPUError as e:
             raise LutaoError(f"{program.frag.file}: wgpu rejected the shader: {e}") from None
         self.size = (inputs.width, inputs.height)
         self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",

@@ -144,6 +144,84 @@ def _ensure_decls(text: str, decls: dict[str, str]) -> tuple[str, dict[str, str]
     return text, found
 
 
+ID_RE = re.compile(r"%[\w.\-]+")
+
+
+class _HalfRounder:
+    """Rewrites module text so that each relaxed float result is rounded right after it is defined;
+    later uses read the rounded value (`<id>_h`)."""
+
+    def __init__(self, text: str, relaxed: set[str]):
+        self.relaxed = relaxed
+        types = _type_ids(text)
+        self.f32 = _find_type(text, "OpTypeFloat 32")
+        self.vec_n = {tid: int(t.split()[2]) for tid, t in types.items()
+                      if t.startswith("OpTypeVector") and t.split()[1] == self.f32}
+        text, self.glsl = _glsl_import(text)
+        text, ids = _ensure_decls(text, {"u32": "OpTypeInt 32 0"})
+        text, ids2 = _ensure_decls(text, {"v2f32": f"OpTypeVector {self.f32} 2", "f0": f"OpConstant {self.f32} 0"})
+        ids |= ids2
+        self.text, self.v2, self.u32, self.zero = text, ids["v2f32"], ids["u32"], ids["f0"]
+        self.out: list[str] = []
+        self.rename: dict[str, str] = {}
+        self.pending: list[tuple[str, str, str]] = []
+        self.n = 0
+
+    def renamed(self, s: str) -> str:
+        return ID_RE.sub(lambda k: self.rename.get(k.group(0), k.group(0)), s)
+
+    def scalar(self, ind: str, src: str, dst: str) -> None:
+        self.n += 1
+        p = f"%lutao_h{self.n}_"
+        self.out.extend([f"{ind}{p}v = OpCompositeConstruct {self.v2} {src} {self.zero}",
+                         f"{ind}{p}p = OpExtInst {self.u32} {self.glsl} PackHalf2x16 {p}v",
+                         f"{ind}{p}u = OpExtInst {self.v2} {self.glsl} UnpackHalf2x16 {p}p",
+                         f"{ind}{dst} = OpCompositeExtract {self.f32} {p}u 0"])
+
+    def flush(self) -> None:
+        for ind, res, ty in self.pending:
+            q = self.rename[res]
+            if ty == self.f32:
+                self.scalar(ind, res, q)
+                continue
+            comps = []
+            for c in range(self.vec_n[ty]):
+                comp = f"{q}_c{c}"
+                self.out.append(f"{ind}{comp}x = OpCompositeExtract {self.f32} {res} {c}")
+                self.scalar(ind, f"{comp}x", comp)
+                comps.append(comp)
+            self.out.append(f"{ind}{q} = OpCompositeConstruct {ty} {' '.join(comps)}")
+        self.pending.clear()
+
+    def line(self, line: str) -> None:
+        m = RESULT_RE.match(line)
+        # Rounding goes after a block's phis, which must stay first.
+        if self.pending and not (m and m.group(2) == "OpPhi"):
+            self.flush()
+        is_decl = bool(m and m.group(2).startswith(("OpType", "OpConstant", "OpSpecConstant")))
+        if m and not is_decl:
+            res, op, ty, rest = m.groups()
+            line = f"{line[: line.index(res)]}{res} = {op} {ty}{self.renamed(rest)}"
+        elif not m and not line.lstrip().startswith(("OpDecorate", "OpName", "OpMemberName", "OpEntryPoint")):
+            line = self.renamed(line)
+        self.out.append(line)
+        if m and not is_decl:
+            res, op, ty, _ = m.groups()
+            if res in self.relaxed and (ty == self.f32 or ty in self.vec_n) and op not in ("OpVariable",
+                                                                                          "OpFunctionParameter"):
+                self.rename[res] = f"{res}_h"
+                self.pending.append((line[: len(line) - len(line.lstrip())], res, ty))
+
+    def run(self) -> str:
+        for ln in self.text.splitlines():
+            self.line(ln)
+        self.flush()
+        text = "\n".join(self.out) + "\n"
+        # A phi may name a value defined later in the text (a loop's back edge).
+        return re.sub(r"(OpPhi %[\w.\-]+)(.*)$", lambda mm: mm.group(1) + self.renamed(mm.group(2)), text,
+                      flags=re.M)
+
+
 def quantize_relaxed(text: str) -> str:
     """Round every RelaxedPrecision float (vector) result to binary16 inside the shader.
 
@@ -154,69 +232,7 @@ def quantize_relaxed(text: str) -> str:
     relaxed = set(re.findall(r"OpDecorate (%[\w.\-]+) RelaxedPrecision", text))
     if not relaxed:
         return text
-    types = _type_ids(text)
-    f32 = _find_type(text, "OpTypeFloat 32")
-    vec_n = {tid: int(t.split()[2]) for tid, t in types.items()
-             if t.startswith("OpTypeVector") and t.split()[1] == f32}
-    text, glsl = _glsl_import(text)
-    text, ids = _ensure_decls(text, {"u32": "OpTypeInt 32 0"})
-    text, ids2 = _ensure_decls(text, {"v2f32": f"OpTypeVector {f32} 2", "f0": f"OpConstant {f32} 0"})
-    ids |= ids2
-    v2, u32, zero = ids["v2f32"], ids["u32"], ids["f0"]
-
-    id_re = re.compile(r"%[\w.\-]+")
-    out: list[str] = []
-    rename: dict[str, str] = {}
-    pending: list[tuple[str, str, str]] = []
-    n = 0
-
-    def scalar(ind: str, src: str, dst: str) -> None:
-        nonlocal n
-        n += 1
-        p = f"%lutao_h{n}_"
-        out.extend([f"{ind}{p}v = OpCompositeConstruct {v2} {src} {zero}",
-                    f"{ind}{p}p = OpExtInst {u32} {glsl} PackHalf2x16 {p}v",
-                    f"{ind}{p}u = OpExtInst {v2} {glsl} UnpackHalf2x16 {p}p",
-                    f"{ind}{dst} = OpCompositeExtract {f32} {p}u 0"])
-
-    def flush() -> None:
-        for ind, res, ty in pending:
-            q = rename[res]
-            if ty == f32:
-                scalar(ind, res, q)
-            else:
-                comps = []
-                for c in range(vec_n[ty]):
-                    comp = f"{q}_c{c}"
-                    out.append(f"{ind}{comp}x = OpCompositeExtract {f32} {res} {c}")
-                    scalar(ind, f"{comp}x", comp)
-                    comps.append(comp)
-                out.append(f"{ind}{q} = OpCompositeConstruct {ty} {' '.join(comps)}")
-        pending.clear()
-
-    for line in text.splitlines():
-        m = RESULT_RE.match(line)
-        if pending and not (m and m.group(2) == "OpPhi"):
-            flush()
-        is_decl = bool(m and m.group(2).startswith(("OpType", "OpConstant", "OpSpecConstant")))
-        if m and not is_decl:
-            res, op, ty, rest = m.groups()
-            rest = id_re.sub(lambda k: rename.get(k.group(0), k.group(0)), rest)
-            line = f"{line[: line.index(res)]}{res} = {op} {ty}{rest}"
-        elif not m and not line.lstrip().startswith(("OpDecorate", "OpName", "OpMemberName", "OpEntryPoint")):
-            line = id_re.sub(lambda k: rename.get(k.group(0), k.group(0)), line)
-        out.append(line)
-        if m and not is_decl:
-            res, op, ty, _ = m.groups()
-            if res in relaxed and (ty == f32 or ty in vec_n) and op not in ("OpVariable", "OpFunctionParameter"):
-                rename[res] = f"{res}_h"
-                pending.append((line[: len(line) - len(line.lstrip())], res, ty))
-    flush()
-    text = "\n".join(out) + "\n"
-    # A phi may name a value defined later in the text (a loop's back edge).
-    def fix_phi(mm: re.Match[str]) -> str:
-        return mm.group(1) + id_re.sub(lambda k: rename.get(k.group(0), k.group(0)), mm.group(2))
-    return re.sub(r"(OpPhi %[\w.\-]+)(.*)$", fix_phi, text, flags=re.M)
+    return _HalfRounder(text, relaxed).run()
 
 
 # naga's SPIR-V reader rejects combined image-samplers ("invalid id"); SPIRV-Tools 2025.x splits them.

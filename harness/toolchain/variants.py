@@ -79,7 +79,7 @@ class Variant:
 
     @property
     def noise_size(self) -> int:
-        return self.settings.get("NOISE_SIZE", 16)
+        return self.settings["NOISE_SIZE"]
 
     @property
     def precision(self) -> str:
