@@ -15,6 +15,7 @@ CODE_SCALE = 256.0
 
 @dataclass(frozen=True)
 class Encoding:
+    """What a LUT's texels hold: which vector the kernel is mirrored about, and how RGBA store the ray."""
     name: str
     mirror: str        # "raw": the colour (figure 4); "normalized-raw": normalize(c); "normalized": normalize(2c - 1)
     store: str         # "abs+code": |ray| in RGB, sign code in A; "biased": ray*0.5+0.5; "signed": ray

@@ -25,6 +25,7 @@ FILE_TYPE = {"rgba8": ("png", "uint8"), "srgb8a8": ("png", "uint8"), "rgba4": ("
 
 @dataclass
 class LutImage:
+    """A LUT read back from a file: the values a shader samples, its storage format and its metadata."""
     lut: np.ndarray                # float32 (H, W*n, 4), row 0 = bottom: what the shader samples
     fmt: str
     meta: dict[str, object] = field(default_factory=dict)

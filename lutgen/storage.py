@@ -16,6 +16,7 @@ from .errors import LutgenError
 
 @dataclass(frozen=True)
 class StorageFormat:
+    """A texture format as the GPU stores it: UNORM bits per channel (sRGB or not), or a float type."""
     name: str
     bits: tuple[int, int, int, int] | None   # UNORM bits per channel; None for float formats
     srgb: bool = False
@@ -23,6 +24,7 @@ class StorageFormat:
 
     @property
     def is_float(self) -> bool:
+        """True for half/float formats, which store values as they are (no [0, 1] clamp)."""
         return self.float_dtype is not None
 
     @property

@@ -206,3 +206,20 @@ def test_target_names_live_in_the_registry_only() -> None:
     for p in _modules("harness"):
         if p.name != "targets.py":
             assert '"es300-naga"' not in p.read_text(), p
+
+
+def test_the_cli_turns_domain_errors_into_messages_and_lets_bugs_show(monkeypatch: pytest.MonkeyPatch,
+                                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    from harness import cli, doctor
+
+    def bad_input() -> list:
+        raise LutaoError("scene.toml: radius must be > 0")
+    monkeypatch.setattr(doctor, "check", bad_input)
+    assert cli.main(["doctor"]) == 2
+    assert capsys.readouterr().err.strip() == "lutao doctor: scene.toml: radius must be > 0"
+
+    def bug() -> list:
+        raise ValueError("an off-by-one in the harness")
+    monkeypatch.setattr(doctor, "check", bug)
+    with pytest.raises(ValueError, match="off-by-one"):
+        cli.main(["doctor"])
