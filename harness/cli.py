@@ -7,6 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+from lutgen import cli as lutgen_cli
+
 from . import REPO_ROOT
 from .errors import LutaoError
 from .targets import TARGETS
@@ -108,13 +110,9 @@ def main(argv: list[str] | None = None) -> int:
     d = sub.add_parser("doctor", help="check every external tool and runtime")
     d.set_defaults(fn=cmd_doctor)
 
-    k = sub.add_parser("bake", help="bake the reflection LUT to an image file")
-    k.add_argument("-o", "--output", help="file (default: out/lut_<encoding>_<format>.<ext>)")
-    k.add_argument("--encoding", default="paper")
-    k.add_argument("--format", default="rgba8")
-    k.add_argument("--seed", type=int, default=0, help="noise seed")
-    k.add_argument("--samples", type=int, default=16, help="kernel size (16: the paper's kernel)")
-    k.add_argument("--noise-size", type=int, default=16)
+    k = sub.add_parser("bake", help="bake the reflection LUT to an image file (the options of `lutgen bake`)",
+                       description="Without -o the file goes to out/ under the repository.")
+    lutgen_cli.add_bake_arguments(k)
     k.set_defaults(fn=cmd_bake)
 
     m = sub.add_parser("matrix", help="run the conformance matrix")

@@ -1,26 +1,45 @@
 """LUT files through OpenImageIO: PNG for 8-bit formats, 16-bit TIFF for rgb5a1, EXR for half/float.
 
-The file holds the format's stored values (sRGB-encoded bytes for srgb8a8), flipped so that row 0
-of the file is the top (as a viewer shows the paper's figure 5), with metadata naming the encoding,
-kernel, noise seed and format. Alpha is written and read as unassociated: OpenImageIO's PNG reader
-otherwise premultiplies RGB by alpha, which wipes out a paper LUT whose alpha is code/256.
+The file format is written down in lutgen/README.md. In short: the file holds the format's stored
+values (sRGB-encoded bytes for srgb8a8), top row first, so that a viewer shows the paper's figure 5
+(the texture's row 0 is the file's last row, as Unity's EncodeToPNG writes it); a JSON object under
+the key "lutgen" in ImageDescription names the format, encoding, sizes and seed. Alpha is written and
+read as unassociated: OpenImageIO's PNG reader otherwise premultiplies RGB by alpha, which wipes out a
+paper LUT whose alpha is code/256.
+
+OpenImageIO is an optional dependency (`pip install lutgen[io]`), imported only here, only when a
+file is read or written.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
-import OpenImageIO as oiio
 
 from .bake import ENCODINGS
-from .errors import LutgenError
+from .errors import LutgenError, MissingExtra
 from .storage import FORMATS, from_storage, to_storage
 
 FILE_TYPE = {"rgba8": ("png", "uint8"), "srgb8a8": ("png", "uint8"), "rgba4": ("png", "uint8"),
              "rgb5a1": ("tif", "uint16"), "rgba16f": ("exr", "half"), "rgba32f": ("exr", "float")}
+FILE_FORMAT = 1          # the version of the layout + metadata written down in README.md
+META_KEY = "lutgen"      # files written before lutgen was its own distribution say "lutao"
+# What a file without lutgen metadata (a LUT from another tool) is taken to be, by its pixel type.
+FOREIGN_FORMATS = {"uint8": "rgba8", "half": "rgba16f", "float": "rgba32f"}
+
+
+def _oiio() -> ModuleType:
+    try:
+        import OpenImageIO
+    except ImportError:
+        raise MissingExtra("lutgen.read and lutgen.write need OpenImageIO: install the extra with "
+                           "`pip install 'lutgen[io]'` (or `pip install OpenImageIO`)") from None
+    return OpenImageIO
 
 
 @dataclass
@@ -38,6 +57,8 @@ class LutImage:
 
 def suffix_for(fmt: str) -> str:
     """The file extension `write` uses for a storage format: .png, .tif or .exr."""
+    if fmt not in FILE_TYPE:
+        raise LutgenError(f"unknown storage format {fmt!r}; valid formats: {', '.join(FILE_TYPE)}")
     return "." + FILE_TYPE[fmt][0]
 
 
@@ -58,20 +79,26 @@ def _snap(pixels: np.ndarray, fmt: str) -> np.ndarray:
     return np.floor(pixels / full * f.max_values + 0.5).astype(np.uint16)
 
 
-def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] | None = None) -> Path:
-    """Store `lut` (float (H, W*n, 4), row 0 = bottom) in format `fmt` at `path`, atomically.
+def _sizes(shape: tuple[int, ...], where: str) -> tuple[int, int]:
+    """(samples, noise_size) of a LUT image: n square tiles of noise_size side by side."""
+    h, w = shape[:2]
+    if h < 1 or w % h:
+        raise LutgenError(f"{where}: {w}x{h} texels is not a row of square tiles (width a multiple of height)")
+    return w // h, h
 
-    The extension must be the format's (`suffix_for`); `meta` (encoding, seed, sizes) goes into the
-    file's ImageDescription with the format. Returns the path; raises LutgenError when it cannot.
-    """
-    path = Path(path)
-    if fmt not in FILE_TYPE:
-        raise LutgenError(f"unknown storage format {fmt!r}; valid formats: {', '.join(FILE_TYPE)}")
-    ext, dt = FILE_TYPE[fmt]
-    if path.suffix.lower().lstrip(".") not in (ext, "tiff" if ext == "tif" else ext):
-        raise LutgenError(f"{path}: format {fmt} is written as .{ext}, not {path.suffix or '(no suffix)'}")
-    stored = to_storage(lut, fmt)
-    pixels = np.ascontiguousarray(_expand(stored, fmt)[::-1])
+
+def _full_meta(meta: dict[str, object] | None, fmt: str, shape: tuple[int, ...], path: Path) -> dict[str, object]:
+    from . import __version__
+    samples, noise_size = _sizes(shape, str(path))
+    meta = dict(meta or {})
+    for key, value in (("samples", samples), ("noise_size", noise_size)):
+        if meta.setdefault(key, value) != value:
+            raise LutgenError(f"{path}: metadata says {key} = {meta[key]}, the LUT has {value}")
+    return meta | {"format": fmt, "file_format": FILE_FORMAT, "lutgen_version": __version__}
+
+
+def _write_pixels(oiio: ModuleType, path: Path, pixels: np.ndarray, fmt: str, meta: dict[str, object]) -> None:
+    _ext, dt = FILE_TYPE[fmt]
     h, w, c = pixels.shape
     spec = oiio.ImageSpec(w, h, c, dt)
     spec.attribute("oiio:UnassociatedAlpha", 1)
@@ -79,60 +106,142 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
         spec.attribute("oiio:ColorSpace", "sRGB")
     else:
         spec.attribute("oiio:ColorSpace", "Linear" if FORMATS[fmt].is_float else "Raw")
-    meta = dict(meta or {}) | {"format": fmt}
     # ImageDescription is kept by PNG, TIFF and EXR alike (TIFF drops unknown attributes).
-    spec.attribute("ImageDescription", json.dumps({"lutao": meta}, sort_keys=True))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp" + path.suffix)
-    out = oiio.ImageOutput.create(str(tmp))
-    if out is None or not out.open(str(tmp), spec) or not out.write_image(pixels) or not out.close():
+    spec.attribute("ImageDescription", json.dumps({META_KEY: meta}, sort_keys=True))
+    out = oiio.ImageOutput.create(str(path))
+    if out is None or not out.open(str(path), spec) or not out.write_image(pixels) or not out.close():
         why = (out.geterror() if out is not None else "") or oiio.geterror() or "check the folder exists and is writable"
         raise LutgenError(f"{path}: OpenImageIO could not write it: {why}")
-    tmp.replace(path)
+
+
+def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] | None = None) -> Path:
+    """Store `lut` (float (H, W*n, 4), row 0 = bottom) in format `fmt` at `path`, atomically.
+
+    The extension must be the format's (`suffix_for`). `meta` (encoding, kernel, noise_seed, ...) goes
+    into the file with the format, the sizes and lutgen's version. The file is written beside `path`,
+    read back and compared, synced, then renamed into place, so a full disk never replaces a good
+    LUT with a truncated one. Returns the path; raises LutgenError when it cannot.
+    """
+    path = Path(path)
+    ext = suffix_for(fmt)[1:]
+    if path.suffix.lower().lstrip(".") not in (ext, "tiff" if ext == "tif" else ext):
+        raise LutgenError(f"{path}: format {fmt} is written as .{ext}, not {path.suffix or '(no suffix)'}")
+    oiio = _oiio()
+    stored = to_storage(lut, fmt)
+    if FORMATS[fmt].is_float and not np.all(np.isfinite(stored)):
+        raise LutgenError(f"{path}: the LUT overflows {fmt} (a value beyond the format's range)")
+    pixels = np.ascontiguousarray(_expand(stored, fmt)[::-1])
+    full = _full_meta(meta, fmt, pixels.shape, path)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _write_pixels(oiio, tmp, pixels, fmt, full)
+        back = _read_pixels(oiio, tmp, FILE_TYPE[fmt][1])[1]
+        if back is None or back.shape != pixels.shape or not np.array_equal(back, pixels, equal_nan=True):
+            raise LutgenError(f"{path}: the file did not read back as written (is the disk full?); nothing replaced")
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        tmp.replace(path)
+    except OSError as e:
+        raise LutgenError(f"{path}: cannot write it ({e.strerror or e})") from None
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
 
 
-def read(path: str | Path) -> LutImage:
-    """Read a LUT written by `write`: what the GPU samples from it (float32, row 0 = bottom).
-
-    Checks the metadata (format, encoding, sizes) and the values; raises LutgenError naming the file.
-    """
-    path = Path(path)
+def _open(oiio: ModuleType, path: Path):
     cfg = oiio.ImageSpec()
     cfg.attribute("oiio:UnassociatedAlpha", 1)
     inp = oiio.ImageInput.open(str(path), cfg)
     if inp is None:
         raise LutgenError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
+    return inp
+
+
+def _read_pixels(oiio: ModuleType, path: Path, dtype: str) -> tuple[object, np.ndarray | None]:
+    """(spec, pixels top row first) of an image file, alpha unassociated; pixels None on a read error."""
+    inp = _open(oiio, path)
+    try:
+        pixels = inp.read_image(dtype)
+        return inp.spec(), None if pixels is None else np.asarray(pixels)
+    finally:
+        inp.close()
+
+
+def _file_meta(path: Path, desc: str | None) -> dict[str, object] | None:
+    if not desc:
+        return None
+    try:
+        d = json.loads(desc)
+    except json.JSONDecodeError:
+        return None
+    meta = d.get(META_KEY, d.get("lutao")) if isinstance(d, dict) else None
+    if meta is not None and not isinstance(meta, dict):
+        raise LutgenError(f"{path}: its ImageDescription holds malformed lutgen metadata: {desc!r:.80}")
+    return meta
+
+
+def _resolve(path: Path, meta: dict[str, object] | None, spec: object, encoding: str | None,
+             fmt: str | None) -> dict[str, object]:
+    """The file's metadata, or for a file from another tool what the caller says it is."""
+    if meta is None:
+        if encoding is None:
+            raise LutgenError(f"{path}: no lutgen metadata (a file from another tool?); say what it holds with "
+                              "read(path, encoding=...) -- the paper's own C# bake is encoding 'paper'")
+        pixel_type = str(spec.format)  # type: ignore[attr-defined]
+        fmt = fmt or FOREIGN_FORMATS.get(pixel_type)
+        if fmt is None:
+            raise LutgenError(f"{path}: {pixel_type} pixels; say which storage format with read(path, fmt=...)")
+        return {"encoding": encoding, "format": fmt, "source": "foreign"}
+    for key, given in (("encoding", encoding), ("format", fmt)):
+        if given is not None and meta.get(key) != given:
+            raise LutgenError(f"{path}: the file says {key} {meta.get(key)!r}, the caller {given!r}")
+    return meta
+
+
+def _check_meta(path: Path, meta: dict[str, object], shape: tuple[int, ...], nchannels: int) -> None:
+    if meta.get("format") not in FILE_TYPE:
+        raise LutgenError(f"{path}: format {meta.get('format')!r} is not one of {', '.join(FILE_TYPE)}; "
+                          "re-bake it with `lutgen bake`")
+    if meta.get("encoding") not in ENCODINGS:
+        raise LutgenError(f"{path}: encoding is {meta.get('encoding')!r}; valid: {', '.join(ENCODINGS)}")
+    if nchannels != 4:
+        raise LutgenError(f"{path}: a LUT has 4 channels, this file has {nchannels}")
+    samples, nsize = _sizes(shape, str(path))
+    if meta.get("source") == "foreign":
+        meta.update(samples=samples, noise_size=nsize)
+        return
+    want_s, want_n = meta.get("samples"), meta.get("noise_size")
+    if not isinstance(want_s, int) or not isinstance(want_n, int):
+        raise LutgenError(f"{path}: its metadata lacks samples and noise_size; re-bake it with `lutgen bake`")
+    if (samples, nsize) != (want_s, want_n):
+        raise LutgenError(f"{path}: {shape[1]}x{shape[0]} texels, but {want_s} tiles of {want_n}x{want_n} "
+                          f"need {want_n * want_s}x{want_n}")
+
+
+def read(path: str | Path, encoding: str | None = None, fmt: str | None = None) -> LutImage:
+    """Read a LUT file: what the GPU samples from it, float32 (H, W*n, 4), row 0 = bottom.
+
+    A file written by `write` describes itself; `encoding`/`fmt`, when given, must agree with it. A
+    file from another tool (the paper's Unity bake saved with EncodeToPNG, say) has no metadata: pass
+    `encoding` (and `fmt` unless its pixel type says it: 8-bit -> rgba8, half -> rgba16f, float ->
+    rgba32f); its sizes come from the image (square tiles side by side). Raises LutgenError naming
+    the file for anything else.
+    """
+    path = Path(path)
+    oiio = _oiio()
+    inp = _open(oiio, path)
     try:
         spec = inp.spec()
-        desc = spec.getattribute("ImageDescription")
-        try:
-            meta = json.loads(desc)["lutao"] if desc else {}
-            if not isinstance(meta, dict):
-                raise TypeError
-        except (TypeError, KeyError, json.JSONDecodeError):
-            raise LutgenError(f"{path}: its ImageDescription is not lutgen metadata: {desc!r:.80}") from None
-        fmt = meta.get("format")
-        if fmt not in FILE_TYPE:
-            raise LutgenError(f"{path}: no lutao:format metadata (not written by lutgen.write?); "
-                             f"re-bake it with `lutao bake`")
-        if meta.get("encoding") not in ENCODINGS:
-            raise LutgenError(f"{path}: lutao:encoding is {meta.get('encoding')!r}; valid: {', '.join(ENCODINGS)}")
-        if spec.nchannels != 4:
-            raise LutgenError(f"{path}: a LUT has 4 channels, this file has {spec.nchannels}")
-        _, dt = FILE_TYPE[str(fmt)]
-        pixels = inp.read_image(dt)
+        meta = _resolve(path, _file_meta(path, spec.getattribute("ImageDescription")), spec, encoding, fmt)
+        _check_meta(path, meta, (spec.height, spec.width), spec.nchannels)
+        f = str(meta["format"])
+        pixels = inp.read_image(FILE_TYPE[f][1])
         if pixels is None:
-            raise LutgenError(f"{path}: could not read pixels ({inp.geterror()})")
+            raise LutgenError(f"{path}: could not read its pixels ({inp.geterror()})")
     finally:
         inp.close()
     pixels = np.asarray(pixels)[::-1]
-    samples, nsize = meta.get("samples"), meta.get("noise_size")
-    if isinstance(samples, int) and isinstance(nsize, int):
-        if pixels.shape[:2] != (nsize, nsize * samples):
-            raise LutgenError(f"{path}: {pixels.shape[1]}x{pixels.shape[0]} texels, but {samples} tiles of "
-                             f"{nsize}x{nsize} need {nsize * samples}x{nsize}")
-    if FORMATS[str(fmt)].is_float and not np.all(np.isfinite(pixels)):
+    if FORMATS[f].is_float and not np.all(np.isfinite(pixels)):
         raise LutgenError(f"{path}: holds NaN or infinity; a LUT never does. Re-bake it.")
-    values = from_storage(_snap(pixels, str(fmt)), str(fmt))
-    return LutImage(values, str(fmt), meta)
+    return LutImage(from_storage(_snap(pixels, f), f), f, meta)

@@ -29,8 +29,9 @@ if [ ! -x .venv/bin/python ]; then
   python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
 fi
 stamp=.venv/.lutao-installed
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-  echo "setup: pip install -e .[test,dawn]"
-  .venv/bin/python -m pip install -q -e ".[test,dawn]"
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ lutgen/pyproject.toml -nt "$stamp" ]; then
+  # lutgen is a distribution of its own (lutgen/pyproject.toml) that lutao depends on.
+  echo "setup: pip install -e ./lutgen[io] -e .[test,dawn]"
+  .venv/bin/python -m pip install -q -e "./lutgen[io]" -e ".[test,dawn]"
   touch "$stamp"
 fi

@@ -203,9 +203,23 @@ def test_malformed_files_are_rejected_with_the_file_name(tmp_path: Path) -> None
     with pytest.raises(ValueError, match=r"plain\.png"):
         lutgen.read(plain)
     lut = lutgen.bake_lut(lutgen.noise_texture(16, 2), lutgen.PAPER_KERNEL, "paper")
-    wrong = lutgen.write(tmp_path / "wrong.png", lut, "rgba8", {"encoding": "paper", "samples": 8, "noise_size": 16})
+    with pytest.raises(ValueError, match=r"metadata says samples = 8, the LUT has 16"):
+        lutgen.write(tmp_path / "wrong.png", lut, "rgba8", {"encoding": "paper", "samples": 8, "noise_size": 16})
+    # A file whose metadata another writer got wrong.
+    wrong = tmp_path / "wrong.png"
+    spec = oiio.ImageSpec(256, 16, 4, "uint8")
+    spec.attribute("ImageDescription", '{"lutgen": {"format": "rgba8", "encoding": "paper", "samples": 8, '
+                   '"noise_size": 16}}')
+    out = oiio.ImageOutput.create(str(wrong))
+    assert out.open(str(wrong), spec) and out.write_image(np.zeros((16, 256, 4), np.uint8)) and out.close()
     with pytest.raises(ValueError, match=r"need 128x16"):
         lutgen.read(wrong)
+    sizeless = tmp_path / "sizeless.png"
+    spec.attribute("ImageDescription", '{"lutgen": {"format": "rgba8", "encoding": "paper"}}')
+    out = oiio.ImageOutput.create(str(sizeless))
+    assert out.open(str(sizeless), spec) and out.write_image(np.zeros((16, 256, 4), np.uint8)) and out.close()
+    with pytest.raises(ValueError, match=r"sizeless\.png: its metadata lacks samples"):
+        lutgen.read(sizeless)
     with pytest.raises(ValueError, match=r"\.exr"):
         lutgen.write(tmp_path / "x.png", lut, "rgba16f")
 
