@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 from lutgen import cli as lutgen_cli
 
 from . import REPO_ROOT
-from .errors import LutaoError
+from .errors import LutaoError, writing
 from .targets import TARGETS
 
 
@@ -50,17 +51,74 @@ def cmd_run(a: argparse.Namespace) -> int:
     return run(Path(a.out))
 
 
+def _verdict(records: list, what: str, exp_file: str | None) -> int:
+    """Exit 0 when every cell passed or is expected (expectations.toml), else 1 with the reasons."""
+    from .matrix import expectations
+    outcome = expectations.judge(records, expectations.load(Path(exp_file)) if exp_file else None)
+    for line in outcome.lines():
+        print(line, file=sys.stderr)
+    if outcome.expected:
+        print(f"{what}: {len(outcome.expected)} cells ended as expectations.toml says")
+    return 0 if outcome.clean else 1
+
+
+def _resume_hint(a: argparse.Namespace) -> str:
+    args = ["lutao matrix --resume", f"--out {a.out}"]
+    args += ["--quick"] if a.quick else []
+    args += [f"--matrix {a.matrix}"] if a.matrix else []
+    args += [f"--shard {a.shard}"] if a.shard else []
+    args += [f"--programs {a.programs}"] if a.programs else []
+    return " ".join(args)
+
+
+def _sigterm_is_interrupt() -> None:
+    # CI systems cancel a job with SIGTERM: stop as cleanly as on Ctrl-C.
+    def handler(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, handler)
+
+
 def cmd_matrix(a: argparse.Namespace) -> int:
+    from . import tools
+    from .matrix import shards
     from .matrix.cells import expand
     from .matrix.runner import run_matrix
-    cells = expand(a.quick, Path(a.matrix) if a.matrix else None)
+    every = expand(a.quick, Path(a.matrix) if a.matrix else None)
+    which = shards.parse_shard(a.shard) if a.shard else (1, 1)
+    cells = shards.shard(every, *which)
+    tools.versions()        # every record names the tools; a missing one stops the run before it starts
+    out = Path(a.out)
     t0 = time.perf_counter()
     root = Path(a.programs) if a.programs else REPO_ROOT
-    s = run_matrix(Path(a.out), cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress, root=root)
+    _sigterm_is_interrupt()
+    try:
+        s = run_matrix(out, cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress, root=root,
+                       force=a.force, retries=a.retries, run_info=shards.run_info(every, cells, which))
+    except KeyboardInterrupt:
+        print(f"lutao matrix: interrupted; what finished is in {out / 'results.jsonl'}. Continue with:\n  "
+              f"{_resume_hint(a)}", file=sys.stderr)
+        return 130
     counts = ", ".join(f"{k} {v}" for k, v in s.counts.items() if v)
-    print(f"matrix: {len(cells)} cells ({s.skipped} already done, {s.ran} run) in "
+    part = f" (shard {which[0]}/{which[1]} of {len(every)})" if which[1] > 1 else ""
+    print(f"matrix: {len(cells)} cells{part} ({s.skipped} already done, {s.ran} run) in "
           f"{time.perf_counter() - t0:.1f} s: {counts}\nresults: {s.results}\njunit: {s.junit}")
-    return 0
+    return _verdict(s.records, "matrix", a.expectations)
+
+
+def cmd_merge(a: argparse.Namespace) -> int:
+    from .matrix.runner import OutLock
+    from .matrix.shards import merge
+    from .report import render
+    out = Path(a.out)
+    if (out / "results.jsonl").exists() and not a.force:
+        raise LutaoError(f"{out} already holds results; merge into another --out, or pass --force")
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
+    with OutLock(out):
+        records = merge([Path(d) for d in a.folders], out)
+    page, _ = render(out)
+    print(f"merged {len(a.folders)} shards: {len(records)} cells into {out / 'results.jsonl'}; report: {page}")
+    return _verdict(records, "merge", a.expectations)
 
 
 def cmd_report(a: argparse.Namespace) -> int:
@@ -94,6 +152,28 @@ def cmd_stability(a: argparse.Namespace) -> int:
     return 0
 
 
+def _count(least: int):
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if v < least:
+            raise argparse.ArgumentTypeError(f"must be >= {least}, got {v}")
+        return v
+    return parse
+
+
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not (0 < v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text}")
+    return v
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="lutao", description=__doc__)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -117,15 +197,27 @@ def main(argv: list[str] | None = None) -> int:
 
     m = sub.add_parser("matrix", help="run the conformance matrix")
     m.add_argument("--quick", action="store_true", help="every target, algorithm, precision and format once")
-    m.add_argument("--resume", action="store_true", help="skip cells already in results.jsonl")
+    m.add_argument("--resume", action="store_true",
+                   help="keep the cells already in results.jsonl; rerun crashed and timed-out ones (--retries)")
+    m.add_argument("--retries", type=_count(0), default=1, help="reruns of a crash or timeout on --resume (default 1)")
+    m.add_argument("--force", action="store_true", help="replace a finished run in --out (it moves to .prev)")
+    m.add_argument("--shard", help="I/N: run the I-th of N balanced shares of the cells (merge with `lutao merge`)")
     m.add_argument("--out", default=str(REPO_ROOT / "out" / "matrix"))
     m.add_argument("--matrix", help="another matrix declaration (default: harness/matrix/matrix.toml)")
-    m.add_argument("--jobs", type=int, default=2)
-    m.add_argument("--timeout", type=float, default=60.0, help="seconds per cell")
+    m.add_argument("--jobs", type=_count(1), default=2, help="worker processes (>= 1)")
+    m.add_argument("--timeout", type=_seconds, default=60.0, help="seconds per cell (> 0)")
     m.add_argument("--programs", help="generated shaders to test: a `lutao build --out` folder (default: the "
                    "repository's committed glsl_es/ and wgsl/)")
+    m.add_argument("--expectations", help="known outcomes (default: harness/matrix/expectations.toml)")
     m.add_argument("--no-progress", action="store_true")
     m.set_defaults(fn=cmd_matrix)
+
+    mg = sub.add_parser("merge", help="merge `lutao matrix --shard` folders into one run and report")
+    mg.add_argument("folders", nargs="+", help="the shards' --out folders, every shard exactly once")
+    mg.add_argument("--out", required=True, help="the merged run's folder")
+    mg.add_argument("--force", action="store_true", help="replace a run already in --out")
+    mg.add_argument("--expectations", help="known outcomes (default: harness/matrix/expectations.toml)")
+    mg.set_defaults(fn=cmd_merge)
 
     bn = sub.add_parser("bench", help="frame time of each variant on each renderer against its accuracy")
     bn.add_argument("--quick", action="store_true", help="the main variants at 1920x1080 only")

@@ -6,8 +6,10 @@ import time
 from pathlib import Path
 
 from .bake_cmd import bake
+from .matrix import expectations
 from .matrix.cells import expand
 from .matrix.runner import run_matrix
+from .matrix.shards import run_info
 from .report import render
 from .toolchain.build import build
 
@@ -19,8 +21,13 @@ def run(out: Path, with_bench: bool = True) -> int:
     for enc, fmt in (("paper", "rgba8"), ("normalized", "rgba8"), ("biased", "rgba8"), ("signed", "rgba16f")):
         p = bake(str(out / "luts" / f"lut_{enc}_{fmt}{'.exr' if fmt == 'rgba16f' else '.png'}"), enc, fmt, 0, 16, 16)
     print(f"[2/5] bake: LUTs in {p.parent}")
-    s = run_matrix(out / "matrix", expand(True), resume=False)
+    cells = expand(True)
+    # The main job owns out/matrix: each `make run` replaces the last one's (kept as .prev).
+    s = run_matrix(out / "matrix", cells, resume=False, force=True, run_info=run_info(cells, cells, (1, 1)))
+    outcome = expectations.judge(s.records)
     print("[3/5] matrix --quick: " + ", ".join(f"{k} {v}" for k, v in s.counts.items() if v))
+    for line in outcome.lines():
+        print("      " + line)
     if with_bench:
         from .bench import bench, stability
         b = bench.run(out, quick=True)
@@ -29,4 +36,4 @@ def run(out: Path, with_bench: bool = True) -> int:
         print(f"{len(st)} sweeps")
     page, summary = render(out)
     print(f"[5/5] report: {page}\n      summary: {summary}\n(done in {time.perf_counter() - t0:.0f} s)")
-    return 0
+    return 0 if outcome.clean else 1

@@ -84,8 +84,9 @@ def reflect_rays(noise: np.ndarray, kernel: np.ndarray, encoding: str) -> np.nda
         raise LutgenError("kernel holds NaN or infinity")
     r = mirror_vectors(noise, encoding)                       # (H, W, 3)
     h, w, _ = r.shape
-    dots = np.einsum("ic,hwc->hiw", kernel, r)               # (H, n, W)
-    rays = kernel[None, :, None, :] - 2.0 * r[:, None, :, :] * dots[..., None]
+    with np.errstate(over="ignore", invalid="ignore"):     # bake_lut refuses a non-finite result
+        dots = np.einsum("ic,hwc->hiw", kernel, r)           # (H, n, W)
+        rays = kernel[None, :, None, :] - 2.0 * r[:, None, :, :] * dots[..., None]
     return rays.reshape(h, len(kernel) * w, 3)
 
 
@@ -109,7 +110,12 @@ def bake_lut(noise: np.ndarray, kernel: np.ndarray = PAPER_KERNEL, encoding: str
     else:
         out[..., :3] = rays
         out[..., 3] = 1.0
-    return out.astype(np.float32)
+    with np.errstate(over="ignore", invalid="ignore"):
+        lut = out.astype(np.float32)
+    if not np.all(np.isfinite(lut)):
+        raise LutgenError("the baked LUT is not finite (a kernel or noise so large that the reflection "
+                          "overflows float32); kernel vectors are at most unit length")
+    return lut
 
 
 def decode_lut(texels: np.ndarray, encoding: str) -> np.ndarray:

@@ -1,8 +1,10 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -49,3 +51,38 @@ def wgpu_ok() -> None:
     why = _wgpu_available()
     if why:
         pytest.skip(f"wgpu Vulkan adapter unavailable: {why}")
+
+
+def planted(tmp_path: Path, rel: str, edit) -> Path:
+    """A copy of the generated programs with one file changed, as `lutao matrix --programs` takes it."""
+    root = tmp_path / "programs"
+    for d in ("glsl_es", "wgsl"):
+        shutil.copytree(REPO_ROOT / d, root / d)
+    src = (root / rel).read_text()
+    bad = edit(src)
+    assert bad != src, f"the planted edit did not change {rel}"
+    (root / rel).write_text(bad)
+    return root
+
+
+def slow(src: str) -> str:
+    # llvmpipe stops a shader's loops after 65535 iterations in all (one counter per invocation, nested
+    # loops included), so no shader hangs it for ever; this one runs the most it allows, 8 fetches each.
+    fetches = " ".join(f"acc += texture(_CameraDepthNormalsTexture, vec2(float(a) * 1e-5, {k}.0 / 8.0)).w;"
+                       for k in range(8))
+    return src.replace("void main()\n{", "void main()\n{\n    float acc = 0.0;\n"
+                       f"    for (int a = 0; a < 100000000; a++) {{ {fetches} }}\n"
+                       "    if (acc == 12345.0) { discard; }", 1)
+
+
+def hang_size(root: Path, seconds: float) -> int:
+    """The frame side at which the slow shader needs `seconds` on this machine, by calibration:
+    its time grows with the pixel count, measured here at 32x32."""
+    from harness import programs
+    from harness.stages import inputs, render
+    prog = programs.load("ssao_reflect", "default", "es300", root)
+    t0 = time.perf_counter()
+    render.draw(prog, inputs.draw_inputs(inputs.scene_inputs("crease", 32, 32)))
+    per_pixel = (time.perf_counter() - t0) / (32 * 32)
+    side = int((seconds / per_pixel) ** 0.5)
+    return min(2048, max(64, side - side % 16))

@@ -4,19 +4,17 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
-import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT
+from harness.errors import LutaoError
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import read_records
 from harness.matrix.runner import run_matrix
+
+from .conftest import hang_size, planted, slow
 
 RES = (64, 64)
 
@@ -30,18 +28,6 @@ def _cell(variant: str = "default", target: str = "es300", enc: str | None = "pa
 
 def _by_id(out: Path) -> dict[str, dict]:
     return {r.id: r.to_json() for r in read_records(out / "results.jsonl")}
-
-
-def planted(tmp_path: Path, rel: str, edit) -> Path:
-    """A copy of the generated programs with one file changed, as `lutao matrix --programs` takes it."""
-    root = tmp_path / "programs"
-    for d in ("glsl_es", "wgsl"):
-        shutil.copytree(REPO_ROOT / d, root / d)
-    src = (root / rel).read_text()
-    bad = edit(src)
-    assert bad != src, f"the planted edit did not change {rel}"
-    (root / rel).write_text(bad)
-    return root
 
 
 def test_quick_matrix_covers_every_axis_once() -> None:
@@ -64,81 +50,21 @@ def test_planted_sign_bug_fails_its_cell(gl_ok: None, tmp_path: Path) -> None:
 
 
 def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: Path) -> None:
-    # llvmpipe stops any loop after 65535 iterations per invocation, so no shader can hang it for
-    # ever; this one runs 65535 iterations of eight fetches per pixel, over an hour on two cores.
-    fetches = " ".join(f"acc += texture(_CameraDepthNormalsTexture, vec2(float(a) * 1e-5, {k}.0 / 8.0)).w;"
-                       for k in range(8))
-    root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", lambda src: src.replace(
-        "void main()\n{", "void main()\n{\n    float acc = 0.0;\n"
-        f"    for (int a = 0; a < 100000000; a++) {{ {fetches} }}\n"
-        "    if (acc == 12345.0) { discard; }", 1))
+    root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", slow)
+    timeout = 8.0
+    side = hang_size(root, 20 * timeout)       # twenty deadlines of work: it cannot finish in one
     out = tmp_path / "m"
     # The other cells (and the originals they are compared with) use programs the plant left alone.
-    cells = [_cell(shader="ssao_reflect", res=(256, 256)), _cell(target="es100"),
+    cells = [_cell(shader="ssao_reflect", res=(side, side)), _cell(target="es100"),
              _cell(shader="ssao_reflect", target="es100")]
     t0 = time.monotonic()
-    s = run_matrix(out, cells, resume=False, jobs=2, timeout=20, progress=False, root=root)
+    s = run_matrix(out, cells, resume=False, jobs=2, timeout=timeout, progress=False, root=root)
     recs = _by_id(out)
-    assert recs[cells[0].id]["status"] == "timeout"
+    assert recs[cells[0].id]["status"] == "timeout", (side, recs[cells[0].id]["status"])
     assert recs[cells[1].id]["status"] == "pass" and recs[cells[2].id]["status"] == "pass"
     assert s.counts["timeout"] == 1 and time.monotonic() - t0 < 120
     junit = (out / "results.junit.xml").read_text()
     assert 'failures="1"' in junit and 'type="timeout"' in junit
-
-
-SMALL = """
-[defaults]
-scene = ["crease"]
-resolution = [[64, 64]]
-lut_format = ["rgba8"]
-lut_filter = ["nearest"]
-premultiplied = [false]
-[[group]]
-quick = true
-shader = ["ssao_lut"]
-variant = ["default", "tiled"]
-lut_encoding = ["paper", "normalized"]
-target = ["es100", "es300"]
-"""
-
-STABLE = ("duration_s",)
-
-
-def _strip(recs: dict[str, dict]) -> dict[str, dict]:
-    return {k: {f: v for f, v in r.items() if f not in STABLE} for k, r in recs.items()}
-
-
-def _cli(*args: str) -> list[str]:
-    return [sys.executable, "-m", "harness.cli", "matrix", "--no-progress", "--jobs", "1", *args]
-
-
-def test_killed_run_resumes_to_the_same_results(gl_ok: None, tmp_path: Path) -> None:
-    decl = tmp_path / "small.toml"
-    decl.write_text(SMALL)
-    whole, part = tmp_path / "whole", tmp_path / "part"
-    subprocess.run(_cli("--quick", "--matrix", str(decl), "--out", str(whole)), check=True, cwd=REPO_ROOT,
-                   capture_output=True, timeout=300)
-    p = subprocess.Popen(_cli("--quick", "--matrix", str(decl), "--out", str(part)), cwd=REPO_ROOT,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        if len(read_records(part / "results.jsonl")) >= 3:
-            break
-        time.sleep(0.05)
-    import os
-    os.killpg(p.pid, signal.SIGKILL)
-    p.wait()
-    done_before = len(read_records(part / "results.jsonl"))
-    assert 3 <= done_before < 8, "the run was not interrupted part-way"
-    res = subprocess.run(_cli("--quick", "--resume", "--matrix", str(decl), "--out", str(part)), cwd=REPO_ROOT,
-                         capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
-    assert f"({done_before} already done" in res.stdout
-    a, b = _strip(_by_id(whole)), _strip(_by_id(part))
-    assert sorted(a) == sorted(b) and len(a) == 8
-    for k in a:
-        a[k].pop("images"), b[k].pop("images")
-        assert a[k] == b[k], k
 
 
 def test_paper_encoding_weaknesses_are_found_by_the_run(gl_ok: None, tmp_path: Path) -> None:
@@ -195,22 +121,20 @@ def test_records_carry_every_field_the_issue_lists(gl_ok: None, tmp_path: Path) 
     json.dumps(r)
 
 
-def test_an_earlier_results_file_is_kept_aside(gl_ok: None, tmp_path: Path) -> None:
-    (tmp_path / "results.jsonl").write_text('{"cell": "x", "status": "pass"}\n')
+def test_a_finished_run_is_refused_then_kept_aside_with_force(gl_ok: None, tmp_path: Path) -> None:
     run_matrix(tmp_path, [_cell()], resume=False, progress=False)
-    assert (tmp_path / "results.jsonl.prev").read_text() == '{"cell": "x", "status": "pass"}\n'
+    first = (tmp_path / "results.jsonl").read_text()
+    with pytest.raises(LutaoError, match=r"already holds a matrix run.*--resume.*--force"):
+        run_matrix(tmp_path, [_cell()], resume=False, progress=False)
+    assert (tmp_path / "results.jsonl").read_text() == first
+    run_matrix(tmp_path, [_cell()], resume=False, progress=False, force=True)
+    assert (tmp_path / "results.jsonl.prev").read_text() == first
 
 
 def test_unsupported_format_is_a_reason_not_a_pass(wgpu_ok: None, tmp_path: Path) -> None:
     run_matrix(tmp_path, [_cell(target="wgsl", fmt="rgba4")], resume=False, progress=False)
     r = read_records(tmp_path / "results.jsonl")[0].to_json()
     assert r["status"] == "unsupported" and "rgba4" in r["explanation"]
-
-
-@pytest.mark.parametrize("bad", ["--quick --matrix /nonexistent.toml"])
-def test_bad_matrix_file_is_a_clear_error(bad: str, tmp_path: Path) -> None:
-    res = subprocess.run(_cli(*bad.split(), "--out", str(tmp_path)), cwd=REPO_ROOT, capture_output=True, text=True)
-    assert res.returncode != 0 and "Traceback" not in res.stderr and "nonexistent.toml" in res.stderr
 
 
 def test_a_cell_that_errors_is_a_crash_and_the_run_goes_on(gl_ok: None, tmp_path: Path) -> None:

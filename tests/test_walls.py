@@ -116,6 +116,8 @@ def _variants_with(tmp_path: Path, old: str, new: str) -> Path:
     assert old in text
     p = tmp_path / "variants.toml"
     p.write_text(text.replace(old, new, 1))
+    for f in variants.HLSL_DIR.glob("*.hlsl*"):
+        (tmp_path / f.name).write_text(f.read_text())
     return p
 
 

@@ -59,7 +59,9 @@ class Cell:
         if self.shader == "ssao_lut":
             parts += [str(self.lut_encoding), str(self.lut_format), str(self.lut_filter),
                       "premult" if self.premultiplied else "straight"]
-        parts += [self.scene, f"{self.resolution[0]}x{self.resolution[1]}"]
+        # A scene given as a file path is named by its stem, so the id stays a file name.
+        scene = Path(self.scene).stem if self.scene.endswith(".toml") else self.scene
+        parts += [scene, f"{self.resolution[0]}x{self.resolution[1]}"]
         return ".".join(parts)
 
     def to_json(self) -> dict[str, object]:

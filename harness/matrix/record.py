@@ -52,6 +52,8 @@ class CellRecord:
     images: dict[str, str] = field(default_factory=dict)   # kind -> path relative to the run folder
     image_sha256: str | None = None
     duration_s: float | None = None
+    # Earlier attempts at this cell that crashed or timed out (--resume retries them), oldest first.
+    attempts: list[dict[str, Any]] = field(default_factory=list)
 
     @classmethod
     def of(cls, cell: Cell, status: Status, **kw: Any) -> CellRecord:
@@ -65,6 +67,12 @@ class CellRecord:
     @property
     def id(self) -> str:
         return self.cell.id
+
+    def retried(self, earlier: CellRecord) -> CellRecord:
+        """This record as the retry of `earlier`, whose outcome is kept in `attempts`."""
+        self.attempts = [*earlier.attempts, {"status": earlier.status.value, "explanation": earlier.explanation,
+                                             "duration_s": earlier.duration_s}]
+        return self
 
     def to_json(self) -> dict[str, Any]:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "cell"}
@@ -118,6 +126,15 @@ def parse(line: str, where: str) -> CellRecord:
     if rec.id != d["cell"]:
         raise LutaoError(f"{where}: record names cell {d['cell']!r} but its axes make {rec.id!r}")
     return rec
+
+
+def latest(records: list[CellRecord]) -> dict[str, CellRecord]:
+    """The last record of each cell (a retry is appended after the attempt it replaces), in file order."""
+    out: dict[str, CellRecord] = {}
+    for r in records:
+        out.pop(r.id, None)
+        out[r.id] = r
+    return out
 
 
 def read_records(path: Path) -> list[CellRecord]:

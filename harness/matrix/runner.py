@@ -1,11 +1,13 @@
 """Runs cells in isolated worker processes with per-cell timeouts; results appended and fsync'd.
 
-Shaped after deqp-runner: each cell's record is final once written, `--resume` skips finished cells,
-and a crash or hang is a status of that cell, not of the run.
+Shaped after deqp-runner: each cell's record is final once written, `--resume` skips finished cells
+and retries crashed or timed-out ones, and a crash or hang is a status of that cell, not of the run.
+One run owns its output folder (a lock), and workers die with the run that started them.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import selectors
@@ -15,16 +17,19 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.sax.saxutils import escape, quoteattr
 
 from .. import REPO_ROOT
-from ..errors import writing
+from ..errors import LutaoError, writing
 from .cells import Cell
+from .junit import write_junit
 from .profiles import profiles_for
-from .record import CellRecord, Status, append, dumps, parse, read_records
+from .record import CellRecord, Status, append, dumps, latest, parse, read_records
+from .shards import record_run_info
 from .worker import PREFIX
 
 RESULTS = "results.jsonl"
+LOCK = ".lutao-matrix.lock"
+START_FAILURES = 3     # consecutive workers that die before taking a cell: the run cannot go on
 
 
 @dataclass
@@ -44,11 +49,25 @@ class Summary:
     skipped: int = 0
     results: Path = Path()
     junit: Path = Path()
+    records: list[CellRecord] = field(default_factory=list)
+
+
+def _exit_text(code: int | None) -> str:
+    if code is None:
+        return "still running"
+    if code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit {code}"
 
 
 class Runner:
-    def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True, root: Path = REPO_ROOT):
+    def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True, root: Path = REPO_ROOT,
+                 earlier: dict[str, CellRecord] | None = None):
         self.out, self.jobs, self.timeout, self.progress, self.root = out, jobs, timeout, progress, root
+        self.earlier = earlier or {}      # records being retried: their outcome goes into `attempts`
         self.sel = selectors.DefaultSelector()
         self.workers: list[Worker] = []
         self.results = out / RESULTS
@@ -61,9 +80,12 @@ class Runner:
         err = self.out / "logs" / f"worker-{os.getpid()}-{time.monotonic_ns()}.log"
         env = os.environ | {"PYTHONPATH": str(REPO_ROOT), "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
                             "PATH": f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"}
-        proc = subprocess.Popen([sys.executable, "-m", "harness.matrix.worker", str(self.out), str(self.root)],
-                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err.open("w"),
+        with writing(err):
+            errf = err.open("w")
+        proc = subprocess.Popen([sys.executable, "-m", "harness.matrix.worker", str(self.out), str(self.root),
+                                 str(os.getpid())], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errf,
                                 env=env, cwd=REPO_ROOT, start_new_session=True)
+        errf.close()
         w = Worker(proc, stderr_path=err)
         self.sel.register(proc.stdout, selectors.EVENT_READ, w)
         self.workers.append(w)
@@ -81,8 +103,13 @@ class Runner:
         w.proc.wait()
         self.workers.remove(w)
 
+    def kill_all(self) -> None:
+        for w in list(self.workers):
+            self._kill(w)
+
     def _record(self, rec: CellRecord) -> None:
-        append(self.fh, rec)
+        earlier = self.earlier.get(rec.id)
+        append(self.fh, rec.retried(earlier) if earlier else rec)
 
     def _lost_record(self, cell: Cell, status: Status, explanation: str, log: str) -> CellRecord:
         return CellRecord.of(cell, status, profile=profiles_for(cell), explanation=explanation, log=log)
@@ -116,16 +143,21 @@ class Runner:
 
     def _closed(self, w: Worker, todo: list[Cell], bar) -> int:
         """A worker's output ended: it died during a cell, or before it could take one."""
+        try:
+            code = w.proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            code = None
         if w.cell is not None:
-            return self._lost(w, Status.CRASH, f"worker died (exit {w.proc.poll()}) during the cell", bar)
+            return self._lost(w, Status.CRASH, f"worker died ({_exit_text(code)}) during the cell", bar)
         self.start_failures += 1
         self._kill(w)
-        if self.start_failures < 3:
+        if self.start_failures < START_FAILURES:
             return 0
-        # A worker that cannot even start will not start for the next cell either.
+        # Workers that cannot even start will not start for the next cell either.
         log = self._stderr_tail(w)
         for c in todo:
-            self._record(self._lost_record(c, Status.CRASH, "matrix worker failed to start (see log)", log))
+            self._record(self._lost_record(c, Status.CRASH, f"matrix worker failed to start ({_exit_text(code)}; "
+                                           "see log)", log))
         n = len(todo)
         todo.clear()
         return n
@@ -142,6 +174,7 @@ class Runner:
             body = text[len(PREFIX):]
             if json.loads(body).get("ready"):
                 w.ready = True
+                self.start_failures = 0
                 continue
             self._record(parse(body, "matrix worker"))
             w.cell = None
@@ -150,13 +183,8 @@ class Runner:
                 bar.update(1)
         return done
 
-    def run(self, cells: list[Cell]) -> int:
-        todo = list(cells)
+    def _loop(self, todo: list[Cell], bar) -> int:
         done = 0
-        bar = None
-        if self.progress:
-            from tqdm import tqdm
-            bar = tqdm(total=len(cells), unit="cell", desc="matrix", file=sys.stderr)
         while todo or any(w.cell for w in self.workers):
             self._assign(todo)
             now = time.monotonic()
@@ -168,60 +196,113 @@ class Runner:
             now = time.monotonic()
             for w in list(self.workers):
                 if w.cell is not None and now > w.deadline:
-                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.timeout:.0f} s; worker killed", bar)
-        if bar:
-            bar.close()
-        for w in list(self.workers):
-            assert w.proc.stdin is not None
-            w.proc.stdin.close()
-            w.proc.wait(timeout=30)
-            self.sel.unregister(w.proc.stdout)
-            self.workers.remove(w)
-        self.fh.close()
+                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.timeout:g} s; worker killed", bar)
         return done
 
+    def run(self, cells: list[Cell]) -> int:
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+            bar = tqdm(total=len(cells), unit="cell", desc="matrix", file=sys.stderr)
+        try:
+            done = self._loop(list(cells), bar)
+            for w in list(self.workers):
+                assert w.proc.stdin is not None
+                w.proc.stdin.close()
+                w.proc.wait(timeout=30)
+                self.sel.unregister(w.proc.stdout)
+                self.workers.remove(w)
+            return done
+        finally:
+            # On Ctrl-C, SIGTERM or a harness bug, no worker outlives the run.
+            self.kill_all()
+            if bar:
+                bar.close()
+            self.fh.close()
 
-def write_junit(records: list[CellRecord], path: Path) -> None:
-    failures = sum(r.status.is_failure for r in records)
-    skipped = sum(r.status is Status.UNSUPPORTED for r in records)
-    lines = ['<?xml version="1.0" encoding="utf-8"?>',
-             f'<testsuite name="lutao-matrix" tests="{len(records)}" failures="{failures}" skipped="{skipped}">']
-    for r in records:
-        t = r.duration_s or 0
-        lines.append(f'  <testcase classname="lutao.{r.cell.shader}.{r.cell.target}" name={quoteattr(r.id)} time="{t}">')
-        msg = quoteattr(r.explanation or r.status.value)
-        if r.status.is_failure:
-            lines.append(f'    <failure type="{r.status.value}" message={msg}>{escape(r.log or "")}</failure>')
-        elif r.status is Status.UNSUPPORTED:
-            lines.append(f"    <skipped message={msg}/>")
-        lines.append("  </testcase>")
-    lines.append("</testsuite>")
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)
+
+class OutLock:
+    """One run per output folder: an exclusive flock, released by the kernel when its holder dies."""
+
+    def __init__(self, out: Path):
+        self.path = out / LOCK
+        self.fh = None
+
+    def __enter__(self) -> OutLock:
+        with writing(self.path):
+            self.fh = self.path.open("a+")
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.fh.seek(0)
+            owner = self.fh.read().strip() or "unknown"
+            self.fh.close()
+            raise LutaoError(f"{self.path.parent}: another lutao matrix (pid {owner}) is writing this folder; "
+                             "wait for it to finish, or use another --out") from None
+        self.fh.seek(0)
+        self.fh.truncate()
+        self.fh.write(str(os.getpid()))
+        self.fh.flush()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        assert self.fh is not None
+        self.fh.close()
+
+
+def _start_fresh(out: Path, results: Path, force: bool) -> None:
+    """A fresh run never silently replaces a run: it refuses, or with --force moves it aside."""
+    if not results.exists():
+        return
+    earlier = read_records(results)
+    if earlier and not force:
+        raise LutaoError(f"{out} already holds a matrix run ({len(earlier)} records); continue it with --resume, "
+                         "replace it with --force (it moves to results.jsonl.prev), or use another --out")
+    results.replace(out / (RESULTS + ".prev"))
+
+
+def _continue(results: Path) -> dict[str, CellRecord]:
+    """The records a resumed run keeps, rewritten once per cell so appends start on a line of their own."""
+    earlier = latest(read_records(results))
+    if results.exists():
+        tmp = results.with_suffix(".tmp")
+        with writing(tmp):
+            with tmp.open("w") as fh:
+                fh.write("".join(dumps(r) + "\n" for r in earlier.values()))
+                fh.flush()
+                os.fsync(fh.fileno())
+            tmp.replace(results)
+    return earlier
 
 
 def run_matrix(out: Path, cells: list[Cell], resume: bool, jobs: int = 2, timeout: float = 60.0,
-               progress: bool = True, root: Path = REPO_ROOT) -> Summary:
-    """Run `cells` into `out`; `root` holds the generated programs (the repository by default)."""
+               progress: bool = True, root: Path = REPO_ROOT, force: bool = False, retries: int = 1,
+               run_info: dict | None = None) -> Summary:
+    """Run `cells` into `out`; `root` holds the generated programs (the repository by default).
+
+    With `resume`, cells already recorded are kept, except crash and timeout records with fewer than
+    `retries` earlier attempts, which run again. The JUnit file is rewritten however the run ends."""
+    if jobs < 1 or not (timeout > 0 and timeout < float("inf")):
+        raise LutaoError(f"jobs must be >= 1 and the timeout a finite number of seconds > 0 (got {jobs}, {timeout})")
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
-    results = out / RESULTS
-    if results.exists() and not resume:
-        # A fresh run never overwrites earlier results: they move aside.
-        results.replace(out / (RESULTS + ".prev"))
-    earlier = read_records(results) if resume else []
-    if resume and results.exists():
-        # Drop a torn last line so appends start on a line of their own.
-        tmp = results.with_suffix(".tmp")
-        tmp.write_text("".join(dumps(r) + "\n" for r in earlier))
-        tmp.replace(results)
-    finished = {r.id for r in earlier}
-    todo = [c for c in cells if c.id not in finished]
-    ran = Runner(out, jobs, timeout, progress, root).run(todo) if todo else 0
-    wanted = {c.id for c in cells}
-    records = [r for r in read_records(results) if r.id in wanted]
-    junit = out / "results.junit.xml"
-    write_junit(records, junit)
+    results, junit = out / RESULTS, out / "results.junit.xml"
+    with OutLock(out):
+        junit.unlink(missing_ok=True)   # it described results that are about to change
+        if not resume:
+            _start_fresh(out, results, force)
+        if run_info is not None:
+            record_run_info(out, run_info, resume)
+        earlier = _continue(results) if resume else {}
+        retry = {k: r for k, r in earlier.items()
+                 if r.status in (Status.CRASH, Status.TIMEOUT) and len(r.attempts) < retries}
+        todo = [c for c in cells if c.id not in earlier or c.id in retry]
+        ran = 0
+        try:
+            ran = Runner(out, jobs, timeout, progress, root, retry).run(todo) if todo else 0
+        finally:
+            wanted = {c.id for c in cells}
+            records = [r for r in latest(read_records(results)).values() if r.id in wanted]
+            write_junit(records, junit)
     counts = {s.value: sum(r.status is s for r in records) for s in Status}
-    return Summary(counts, ran, len(cells) - len(todo), results, junit)
+    return Summary(counts, ran, len(cells) - len(todo), results, junit, records)

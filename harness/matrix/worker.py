@@ -14,6 +14,19 @@ import traceback
 from pathlib import Path
 
 PREFIX = "@@lutao-cell@@ "
+PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent(parent: int) -> None:
+    """Ask Linux to SIGKILL this worker when the run that started it dies, even mid-draw."""
+    import ctypes
+    import signal
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):   # not Linux: the parent's kill_all and the stdin EOF remain
+        pass
+    if os.getppid() != parent:          # the parent died before the request took effect
+        os._exit(1)
 
 
 def main() -> None:
@@ -23,6 +36,7 @@ def main() -> None:
     from .profiles import profiles_for
     from .record import CellRecord, Status, dumps
     out, root = Path(sys.argv[1]), Path(sys.argv[2])
+    die_with_parent(int(sys.argv[3]))
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)   # anything a library prints goes to stderr, not into the protocol
     proto.write(PREFIX + json.dumps({"ready": True}) + "\n")

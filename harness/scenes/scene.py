@@ -59,6 +59,50 @@ def _vec(d: dict, key: str, where: str) -> np.ndarray:
     return v
 
 
+def _primitive(prim: dict, where: str) -> dict:
+    kind = prim.get("type")
+    if kind == "plane":
+        n = _vec(prim, "normal", where)
+        if np.linalg.norm(n) < 1e-9:
+            raise LutaoError(f"{where}: a plane's `normal` must not be the zero vector")
+        return {"type": "plane", "point": _vec(prim, "point", where), "normal": n / np.linalg.norm(n)}
+    if kind == "sphere":
+        r = float(prim["radius"])
+        if not (0 < r < np.inf):
+            raise LutaoError(f"{where}: a sphere's `radius` must be a finite number > 0, got {prim['radius']}")
+        return {"type": "sphere", "center": _vec(prim, "center", where), "radius": r}
+    if kind == "box":
+        lo, hi = _vec(prim, "min", where), _vec(prim, "max", where)
+        if np.any(hi <= lo):
+            raise LutaoError(f"{where}: box min must be below max on every axis")
+        return {"type": "box", "min": lo, "max": hi}
+    raise LutaoError(f"{where}: unknown primitive type {kind!r}; valid: plane, sphere, box")
+
+
+def _check_camera(cam: Camera, where: str) -> None:
+    if not (0 < cam.fov_y < 180):
+        raise LutaoError(f"{where}: camera fov_y must lie in (0, 180) degrees, got {cam.fov_y}")
+    if not (0 < cam.near < cam.far < np.inf):
+        raise LutaoError(f"{where}: camera needs 0 < near < far, got near {cam.near}, far {cam.far}")
+    fwd = cam.target - cam.position
+    if np.linalg.norm(fwd) < 1e-9:
+        raise LutaoError(f"{where}: camera position and target are the same point")
+    if np.linalg.norm(np.cross(fwd / np.linalg.norm(fwd), [0.0, 1.0, 0.0])) < 1e-6:
+        raise LutaoError(f"{where}: the camera looks straight up or down; its up vector (+y) is undefined")
+
+
+def _check_placement(cam: Camera, prims: list[dict], where: str) -> None:
+    """The camera must see the primitives from outside, not from inside a solid or on a plane."""
+    pos = cam.position
+    for i, prim in enumerate(prims):
+        if prim["type"] == "sphere" and np.linalg.norm(pos - prim["center"]) <= prim["radius"]:
+            raise LutaoError(f"{where} primitive {i}: the camera is inside this sphere")
+        if prim["type"] == "box" and np.all(pos > prim["min"]) and np.all(pos < prim["max"]):
+            raise LutaoError(f"{where} primitive {i}: the camera is inside this box")
+        if prim["type"] == "plane" and abs(float((pos - prim["point"]) @ prim["normal"])) < cam.near:
+            raise LutaoError(f"{where} primitive {i}: the camera is on this plane (closer than near)")
+
+
 def load(name_or_path: str | Path) -> Scene:
     p = Path(name_or_path)
     if not p.suffix:
@@ -71,25 +115,14 @@ def load(name_or_path: str | Path) -> Scene:
         c = d["camera"]
         cam = Camera(_vec(c, "position", str(p)), _vec(c, "target", str(p)), float(c["fov_y"]),
                      float(c["near"]), float(c["far"]))
-        prims = []
-        for i, prim in enumerate(d.get("primitive", [])):
-            where = f"{p} primitive {i}"
-            kind = prim.get("type")
-            if kind == "plane":
-                n = _vec(prim, "normal", where)
-                prims.append({"type": "plane", "point": _vec(prim, "point", where), "normal": n / np.linalg.norm(n)})
-            elif kind == "sphere":
-                prims.append({"type": "sphere", "center": _vec(prim, "center", where), "radius": float(prim["radius"])})
-            elif kind == "box":
-                lo, hi = _vec(prim, "min", where), _vec(prim, "max", where)
-                if np.any(hi <= lo):
-                    raise LutaoError(f"{where}: box min must be below max on every axis")
-                prims.append({"type": "box", "min": lo, "max": hi})
-            else:
-                raise LutaoError(f"{where}: unknown primitive type {kind!r}; valid: plane, sphere, box")
+        prims = [_primitive(prim, f"{p} primitive {i}") for i, prim in enumerate(d.get("primitive", []))]
         radius = float(d["ssao"]["radius"])
     except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
         raise LutaoError(f"{p}: malformed scene file ({type(e).__name__}: {e})") from None
+    _check_camera(cam, str(p))
+    _check_placement(cam, prims, str(p))
+    if not (0 < radius < cam.far):
+        raise LutaoError(f"{p}: [ssao] radius must lie in (0, far = {cam.far}), got {radius}")
     return Scene(p.stem, d.get("doc", ""), cam, tuple(prims), radius, text)
 
 

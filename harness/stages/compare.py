@@ -26,8 +26,10 @@ def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.nda
     if n == 0:
         return {"mean": 0.0, "rms": 0.0, "max": 0.0, "fail_percent": 0.0, "warn_percent": 0.0, "psnr": None,
                 "pixels": 0}
-    a2 = np.where(mask, a, b)
-    a2 = np.nan_to_num(a2, nan=1e6, posinf=1e6, neginf=-1e6)   # a NaN pixel is a failing pixel
+    # A pixel that is not finite in either image is a failing pixel: far apart in both directions,
+    # so a NaN reference can never pass, not even against a NaN image.
+    a2 = np.nan_to_num(np.where(mask, a, b), nan=1e6, posinf=1e6, neginf=-1e6)
+    b = np.nan_to_num(np.where(mask, b, a2), nan=-1e6, posinf=-1e6, neginf=1e6)
     r = oiio.ImageBufAlgo.compare(_buf(a2), _buf(b), fail, warn)
     total = a.size
     # OIIO averages over every pixel; rescale to the compared ones.

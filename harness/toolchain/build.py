@@ -51,11 +51,21 @@ def _sources_digest(src_dir: Path) -> str:
     return _digest_files(files)
 
 
+def tools_for(target: targets.Target) -> tuple[str, ...]:
+    """The tools a target's build runs: glslang (front end and GLSL validation), SPIRV-Tools,
+    SPIRV-Cross (reflection of every target), and naga where it translates or validates."""
+    need = ["glslangValidator", "spirv-opt", "spirv-cross"]
+    if target.translator == "naga" or target.language == "wgsl":
+        need.append("naga")
+    return tuple(need)
+
+
 def cache_key(variant: Variant, target: str, src_digest: str, versions: dict[str, str]) -> str:
     h = hashlib.sha256(json.dumps({
         "src": src_digest, "shader": variant.shader, "variant": variant.name,
         "defines": sorted(variant.defines.items()), "fp16emu": variant.fp16emu, "meta": variant.meta,
-        "target": target, "tools": versions, "tint": bool(validate.tint_path()),
+        "target": target, "tools": {k: versions[k] for k in tools_for(targets.get(target))},
+        "tint": bool(validate.tint_path()),
     }, sort_keys=True).encode())
     return h.hexdigest()[:32]
 
@@ -107,7 +117,11 @@ def build(out_dir: Path = REPO_ROOT, target_names: list[str] | None = None, vari
         kernels_src.check()
     shaders = load(src_dir / "variants.toml")
     jobs_list = select(shaders, variants, target_names)
-    versions = tools.versions()
+    if not jobs_list:
+        raise LutaoError(f"the build selects nothing: no variant {variants or ''} is declared for target "
+                         f"{target_names or ''} in {src_dir / 'variants.toml'}")
+    # Only the tools the selected targets need: an ES 1.00 build does not require naga.
+    versions = tools.versions(tuple(dict.fromkeys(n for _, t in jobs_list for n in tools_for(targets.get(t)))))
     src_digest = _sources_digest(src_dir)
     by_variant: dict[tuple[str, str], list[str]] = {}
     vobj: dict[tuple[str, str], Variant] = {}
@@ -146,9 +160,11 @@ def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, 
             dest_dir = out_dir / folder
             manifest_path = dest_dir / "manifest.json"
             stages: dict[str, object] = {}
+            old_tools: dict[str, str] = {}
             if manifest_path.is_file():
                 try:
-                    stages = json.loads(manifest_path.read_text()).get("stages", {})
+                    old = json.loads(manifest_path.read_text())
+                    stages, old_tools = old.get("stages", {}), old.get("tools", {})
                 except (json.JSONDecodeError, AttributeError):
                     stages = {}
             for o in mine:
@@ -158,7 +174,8 @@ def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, 
                 p.write_text(o.text)
                 staged.append((p, dest_dir / name))
                 stages[name] = o.reflection
-            manifest = {"generator": "lutao build", "tools": versions,
+            # A partial build keeps the versions an earlier build recorded for tools it did not run.
+            manifest = {"generator": "lutao build", "tools": dict(sorted((old_tools | versions).items())),
                         "stages": dict(sorted(stages.items()))}
             mp = stage_root / folder / "manifest.json"
             mp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")

@@ -24,6 +24,18 @@ VARIANTS_FILE = HLSL_DIR / "variants.toml"
 # The ssao_lut SIGN_DECODE define, by the decode name lutgen's encodings and variants.toml use.
 SIGN_DECODE = {"alpha": 0, "biased": 1, "signed": 2}
 _DEFAULT_RE = re.compile(r"^#ifndef (\w+)\s*\n#define \1 (-?\d+)\s*$", re.M)
+_INCLUDE_RE = re.compile(r'^#include "([^"]+)"', re.M)
+
+
+def declared_defines(source: Path, seen: frozenset[Path] = frozenset()) -> set[str]:
+    """The defines a source and the files it includes read, as they declare them with a default."""
+    if source in seen or not source.is_file():
+        return set()
+    text = source.read_text()
+    out = {name for name, _ in _DEFAULT_RE.findall(text)}
+    for inc in _INCLUDE_RE.findall(text):
+        out |= declared_defines(source.parent / inc, seen | {source})
+    return out
 
 
 @functools.cache
@@ -146,6 +158,16 @@ def _check_lut_meta(v: Variant, path: Path) -> None:
                              f"not by this variant's {decode!r}")
 
 
+def _check_defines(path: Path, shader: str, source: Path, variants: dict[str, Variant]) -> None:
+    """A define the source never reads is a typo that would build a copy of the default variant."""
+    known = declared_defines(source)
+    for v in variants.values():
+        unknown = sorted(set(v.defines) - known)
+        if unknown:
+            raise LutaoError(f"{path}: variant {shader}.{v.name} sets {', '.join(unknown)}, which {source.name} "
+                             f"does not read; it reads {', '.join(sorted(known)) or 'no defines'}")
+
+
 def _parse(data: dict, path: Path) -> dict[str, Shader]:
     shaders: dict[str, Shader] = {}
     for sname, s in data["shaders"].items():
@@ -163,6 +185,9 @@ def _parse(data: dict, path: Path) -> dict[str, Shader]:
             _check_lut_meta(variants[vname], path)
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {sname} has no `default` variant")
+        if not (path.parent / s["source"]).is_file():
+            raise LutaoError(f"{path}: shader {sname}'s source {s['source']} is not in {path.parent}")
+        _check_defines(path, sname, path.parent / s["source"], variants)
         shaders[sname] = Shader(sname, s["source"], s["stage"], textures, variants, path.parent)
     return shaders
 
