@@ -225,3 +225,40 @@ def test_the_cli_turns_domain_errors_into_messages_and_lets_bugs_show(monkeypatc
     monkeypatch.setattr(doctor, "check", bug)
     with pytest.raises(ValueError, match="off-by-one"):
         cli.main(["doctor"])
+
+
+# --- Mali-400 can compile what it is given ------------------------------------------------------------
+
+GUARDED = """#version 100
+#ifdef GL_FRAGMENT_PRECISION_HIGH
+precision highp float;
+#else
+precision mediump float;
+#endif
+void main() { gl_FragColor = vec4(1.0); }
+"""
+
+
+def test_unguarded_highp_is_found_and_a_guarded_one_is_not() -> None:
+    from harness.toolchain import validate
+    assert validate.unguarded_highp(GUARDED) == []
+    bad = GUARDED.replace("void main()", "uniform highp float u;\nvoid main()")
+    assert validate.unguarded_highp(bad) == ["line 7: uniform highp float u;"]
+    assert validate.unguarded_highp("#version 100\nprecision highp float;\n") == ["line 2: precision highp float;"]
+
+
+def test_mali400_refuses_a_fragment_shader_with_unguarded_highp(tmp_path: Path) -> None:
+    from .conftest import planted
+    cell = Cell("ssao_reflect", "mediump", "es100", None, None, None, False, "crease", (96, 96))
+    assert "mali400" in profiles_for(cell) and "webgl1" in profiles_for(cell)
+    root = planted(tmp_path, "glsl_es/ssao_reflect.mediump.es100.frag",
+                   lambda s: s.replace("precision mediump int;", "precision highp int;"))
+    assert profiles_for(cell, root) == []
+
+
+def test_no_committed_mediump_es100_fragment_asks_for_highp() -> None:
+    from harness.toolchain import validate
+    files = sorted((REPO_ROOT / "glsl_es").glob("*mediump*.es100.frag"))
+    assert files
+    for f in files:
+        assert validate.unguarded_highp(f.read_text()) == [], f.name

@@ -49,7 +49,7 @@ def _original(variant: str, target: str, scene: str, w: int, h: int, noise_size:
 
 def _provenance(cell: Cell, root: Path) -> dict[str, object]:
     fpath = programs.stage_path(root, cell.shader, cell.variant, cell.target, "frag")
-    return {"profile": profiles_for(cell), "defines": cell.variant_info.defines, "tool_versions": tools.versions(),
+    return {"profile": profiles_for(cell, root), "defines": cell.variant_info.defines, "tool_versions": tools.versions(),
             "shader_file": str(fpath.relative_to(REPO_ROOT)) if fpath.is_relative_to(REPO_ROOT) else str(fpath),
             "shader_sha256": hashlib.sha256(fpath.read_bytes()).hexdigest() if fpath.is_file() else None}
 

@@ -13,8 +13,9 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import targets
+from .. import REPO_ROOT, programs, targets
 from ..errors import LutaoError
+from ..toolchain import validate
 from .cells import Cell
 from .record import CellRecord, Status
 
@@ -29,8 +30,18 @@ def profiles() -> dict[str, dict]:
         raise LutaoError(f"{PROFILES_FILE}: {e}") from None
 
 
-def accepts(p: dict, cell: Cell) -> bool:
+@functools.cache
+def _passes_static_check(check: str, path: Path) -> bool:
+    if check != "fragment_highp_guarded":
+        raise LutaoError(f"{PROFILES_FILE}: unknown static check {check!r}; known: fragment_highp_guarded")
+    return path.is_file() and not validate.unguarded_highp(path.read_text())
+
+
+def accepts(p: dict, cell: Cell, root: Path = REPO_ROOT) -> bool:
     if p["language"] != targets.get(cell.target).language:
+        return False
+    frag = programs.stage_path(root, cell.shader, cell.variant, cell.target, "frag")
+    if not all(_passes_static_check(c, frag) for c in p.get("static_checks", [])):
         return False
     if cell.precision == "mediump-fp16emu":
         return False
@@ -41,9 +52,10 @@ def accepts(p: dict, cell: Cell) -> bool:
     return not (p["fragment_precision"] == "mediump" and cell.precision == "highp")
 
 
-def profiles_for(cell: Cell) -> list[str]:
-    """The device profiles whose constraints this cell meets (language, format, filter, precision)."""
-    return [name for name, p in profiles().items() if accepts(p, cell)]
+def profiles_for(cell: Cell, root: Path = REPO_ROOT) -> list[str]:
+    """The device profiles whose constraints this cell meets (language, format, filter, precision,
+    and the profile's static checks of the fragment source under `root`)."""
+    return [name for name, p in profiles().items() if accepts(p, cell, root)]
 
 
 def _emulating_twin(rec: CellRecord, records: list[CellRecord]) -> CellRecord | None:

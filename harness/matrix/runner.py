@@ -112,7 +112,7 @@ class Runner:
         append(self.fh, rec.retried(earlier) if earlier else rec)
 
     def _lost_record(self, cell: Cell, status: Status, explanation: str, log: str) -> CellRecord:
-        return CellRecord.of(cell, status, profile=profiles_for(cell), explanation=explanation, log=log)
+        return CellRecord.of(cell, status, profile=profiles_for(cell, self.root), explanation=explanation, log=log)
 
     def _stderr_tail(self, w: Worker) -> str:
         try:

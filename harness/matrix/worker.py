@@ -48,7 +48,7 @@ def main() -> None:
         try:
             rec = run_cell(cell, out, root)
         except Exception as e:   # a harness bug in one cell must not stop the others
-            rec = CellRecord.of(cell, Status.CRASH, profile=profiles_for(cell),
+            rec = CellRecord.of(cell, Status.CRASH, profile=profiles_for(cell, root),
                                 explanation=f"harness error: {type(e).__name__}: {e}", log=traceback.format_exc())
         rec.duration_s = round(time.perf_counter() - t0, 3)
         proto.write(PREFIX + dumps(rec) + "\n")

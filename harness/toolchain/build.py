@@ -99,6 +99,9 @@ def _build_variant(shader: Shader, variant: Variant, target_names: list[str], sr
             text = backend.translate(spv, shader, variant, staged, what)
             staged.write_text(text)
             checks = validate.validate(staged, target)
+            if target.language == "es100" and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):
+                # A mediump ES 1.00 build is the one a Mali-400 or WebGL 1 profile ships.
+                checks += validate.gles2_fragment_precision(staged)
             refl = backend.reflect(spv, text, shader, variant, Path(rel).name, what)
             refl.sha256 = hashlib.sha256(text.encode()).hexdigest()
             out = Output(rel, text, refl.to_json(), [c.__dict__ for c in checks])

@@ -8,6 +8,7 @@ implementation: the `tint` executable, Dawn's compiler).
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 from dataclasses import dataclass
@@ -33,6 +34,34 @@ def glsl_es(path: Path, language: str) -> list[Check]:
         args = [str(APPENDIX_A_CONF), *args]
     run("glslangValidator", args, what=f"{path} ({language}, glslangValidator)")
     return [Check("glslangValidator" + (" + Appendix A limits" if language == "es100" else ""), True)]
+
+
+def unguarded_highp(text: str) -> list[str]:
+    """Lines that ask for highp outside `#ifdef GL_FRAGMENT_PRECISION_HIGH` (GLSL ES 1.00 4.5.4): what
+    a GLES2 fragment stage without high precision (Mali-400) may refuse to compile."""
+    stack: list[bool] = []        # per open #if: is this branch guarded by GL_FRAGMENT_PRECISION_HIGH?
+    bad = []
+    for n, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if s.startswith("#if"):
+            stack.append(bool(re.match(r"#if(def\s+|\s+defined\s*\(?\s*)GL_FRAGMENT_PRECISION_HIGH\b", s)))
+        elif s.startswith("#else") or s.startswith("#elif"):
+            if stack:
+                stack[-1] = False
+        elif s.startswith("#endif"):
+            if stack:
+                stack.pop()
+        elif re.search(r"\bhighp\b", s.split("//")[0]) and not any(stack):
+            bad.append(f"line {n}: {s}")
+    return bad
+
+
+def gles2_fragment_precision(path: Path) -> list[Check]:
+    bad = unguarded_highp(path.read_text())
+    if bad:
+        raise CompileError(f"{path} (GLES2 fragment precision): highp without #ifdef GL_FRAGMENT_PRECISION_HIGH, "
+                           "which a Mali-400 may reject:\n" + "\n".join(bad[:10]))
+    return [Check("GLES2 fragment precision (no unguarded highp)", True)]
 
 
 def tint_path() -> str | None:

@@ -17,6 +17,16 @@ GLOBALS = "_Globals"
 VERSIONS = {"es100": 100, "es300": 300}
 
 
+def mediump_only(text: str) -> str:
+    """A GLES2 fragment stage without GL_FRAGMENT_PRECISION_HIGH (Mali-400) may reject `highp`, so a
+    mediump variant's ES 1.00 fragment shader declares nothing highp: ints mediump, samplers mediump
+    (not the fragment default lowp, which would cut fetches to 8 bits), everything else the default
+    `precision mediump float`. SPIRV-Cross 2021 has no option for it; Mali-400 computes so anyway."""
+    text = text.replace("precision highp int;", "precision mediump int;")
+    text = re.sub(r"\bhighp (sampler2D|samplerCube)\b", r"mediump \1", text)
+    return re.sub(r"\bhighp\s+", "", text)
+
+
 class SpirvCrossBackend(Backend):
     @property
     def version(self) -> int:
@@ -50,6 +60,8 @@ class SpirvCrossBackend(Backend):
         if shader.stage == "frag" and self.version >= 300:
             args += ["--rename-interface-variable", "out", "0", FRAG_OUT]
         text = run("spirv-cross", args, what=what).stdout.decode()
+        if self.legalise_es100 and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):
+            text = mediump_only(text)
         first, rest = text.split("\n", 1)
         return f"{first}\n{self.header(shader, variant)}\n{rest}"
 
