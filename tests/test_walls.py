@@ -252,7 +252,7 @@ def test_mali400_refuses_a_fragment_shader_with_unguarded_highp(tmp_path: Path) 
     cell = Cell("ssao_reflect", "mediump", "es100", None, None, None, False, "crease", (96, 96))
     assert "mali400" in profiles_for(cell) and "webgl1" in profiles_for(cell)
     root = planted(tmp_path, "glsl_es/ssao_reflect.mediump.es100.frag",
-                   lambda s: s.replace("precision mediump int;", "precision highp int;"))
+                   lambda s: s.replace("precision mediump float;", "precision highp float;"))
     assert profiles_for(cell, root) == []
 
 

@@ -17,14 +17,24 @@ GLOBALS = "_Globals"
 VERSIONS = {"es100": 100, "es300": 300}
 
 
-def mediump_only(text: str) -> str:
-    """A GLES2 fragment stage without GL_FRAGMENT_PRECISION_HIGH (Mali-400) may reject `highp`, so a
-    mediump variant's ES 1.00 fragment shader declares nothing highp: ints mediump, samplers mediump
-    (not the fragment default lowp, which would cut fetches to 8 bits), everything else the default
-    `precision mediump float`. SPIRV-Cross 2021 has no option for it; Mali-400 computes so anyway."""
-    text = text.replace("precision highp int;", "precision mediump int;")
-    text = re.sub(r"\bhighp (sampler2D|samplerCube)\b", r"mediump \1", text)
-    return re.sub(r"\bhighp\s+", "", text)
+HIGHP_GUARD = """#ifdef GL_FRAGMENT_PRECISION_HIGH
+#define LUTAO_HIGHP highp
+#else
+#define LUTAO_HIGHP mediump
+#endif
+"""
+
+
+def guard_highp(body: str) -> str:
+    """A GLES2 fragment stage without GL_FRAGMENT_PRECISION_HIGH (Mali-400) may reject `highp`
+    (GLSL ES 1.00 4.5.4), so every highp of a mediump variant's ES 1.00 fragment shader becomes
+    LUTAO_HIGHP: highp where the device has it, mediump where it has not.
+
+    Not plain mediump everywhere: Mesa's llvmpipe then lowers part of the shader to fp16 -- the paper
+    LUT at 160x90 moves 0.009 mean AO from the float32 model and 0.001 from the binary16 one, so no
+    model predicts it -- while the guarded shader computes on a desktop exactly what it did before.
+    SPIRV-Cross 2021 has no option for either."""
+    return HIGHP_GUARD + re.sub(r"\bhighp\b", "LUTAO_HIGHP", body)
 
 
 class SpirvCrossBackend(Backend):
@@ -60,9 +70,9 @@ class SpirvCrossBackend(Backend):
         if shader.stage == "frag" and self.version >= 300:
             args += ["--rename-interface-variable", "out", "0", FRAG_OUT]
         text = run("spirv-cross", args, what=what).stdout.decode()
-        if self.legalise_es100 and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):
-            text = mediump_only(text)
         first, rest = text.split("\n", 1)
+        if self.legalise_es100 and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):
+            rest = guard_highp(rest)
         return f"{first}\n{self.header(shader, variant)}\n{rest}"
 
     def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
