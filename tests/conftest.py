@@ -53,15 +53,25 @@ def wgpu_ok() -> None:
         pytest.skip(f"wgpu Vulkan adapter unavailable: {why}")
 
 
-def planted(tmp_path: Path, rel: str, edit) -> Path:
-    """A copy of the generated programs with one file changed, as `lutao matrix --programs` takes it."""
+def copy_programs(tmp_path: Path) -> Path:
+    """A copy of the generated programs, as `lutao matrix --programs` takes it."""
     root = tmp_path / "programs"
     for d in ("glsl_es", "wgsl"):
         shutil.copytree(REPO_ROOT / d, root / d)
+    return root
+
+
+def plant(root: Path, rel: str, edit) -> None:
     src = (root / rel).read_text()
     bad = edit(src)
     assert bad != src, f"the planted edit did not change {rel}"
     (root / rel).write_text(bad)
+
+
+def planted(tmp_path: Path, rel: str, edit) -> Path:
+    """A copy of the generated programs with one file changed."""
+    root = copy_programs(tmp_path)
+    plant(root, rel, edit)
     return root
 
 

@@ -46,7 +46,7 @@ def test_planted_sign_bug_fails_its_cell(gl_ok: None, tmp_path: Path) -> None:
     good, broken = _by_id(tmp_path / "good")[_cell().id], _by_id(tmp_path / "bad")[_cell().id]
     assert good["status"] == "pass", good.get("explanation")
     assert broken["shader_file"].startswith(str(root))
-    assert broken["status"] == "fail" and "differ from the reference" in broken["explanation"]
+    assert broken["status"] == "fail" and "from every answer the highp model allows" in broken["explanation"]
 
 
 def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: Path) -> None:

@@ -95,7 +95,7 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
     rec.metrics = _metrics(cell, img, ref, original, gt.ao, si, lut, draw_in, root)
     # 5. verdict
     gaps = inputs.quirks_for(rec.renderer, str(cell.lut_format), cell.runtime)
-    j = verdict.judge(rec.metrics, img, gaps, cell.lut_filter)
+    j = verdict.judge(rec.metrics, img, ref.rule, gaps, cell.lut_filter)
     rec.status, rec.explanation, rec.verdict = Status(j.status), j.explanation, j.verdict
     # 6. artifacts
     rec.images = artifacts.save_cell_images(out, cell.id, img, ref.image, original, gt.ao)
@@ -112,18 +112,20 @@ def _metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, original: np.nd
              si: inputs.SceneInputs, lut: inputs.LutData | None, draw_in: DrawInputs, root: Path,
              ) -> dict[str, object]:
     th = verdict.thresholds()
-    t, to, tg = th["vs_reference"], th["vs_original"], th["vs_ground_truth"]
+    t, to, tg = th["vs_reference"][ref.rule] | {"warn": th["vs_reference"]["warn"]}, th["vs_original"], \
+        th["vs_ground_truth"]
     geo = si.gbuffer.mask
     metrics: dict[str, object] = {
-        "vs_reference": compare.vs_reference(img, ref.image, ref.ambiguous, t),
+        "vs_reference": compare.vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean) | {"rule": ref.rule},
         "vs_original": compare.compare(img, original, to["fail"], to["fail"] / 2, geo),
         "vs_ground_truth": compare.compare(img, gt.astype(np.float32), tg["fail"], tg["warn"], geo)}
     twin = targets.get(cell.target).compare_with
     if twin is not None:
         # A second translator against the first, on the same renderer and inputs.
         other = render.draw_variant(cell.shader, cell.variant, twin, draw_in, root)
-        metrics[f"vs_{targets.get(twin).translator.replace('-', '_')}"] = compare.compare(img, other, t["fail"], t["warn"])
+        metrics[f"vs_{targets.get(twin).translator.replace('-', '_')}"] = compare.compare(img, other, t["fail"],
+                                                                                         t["warn"])
     if oracle.needs_mediump_models(cell.variant_info):
         mm = oracle.mediump_models(cell.variant_info, si.reference(), lut.returned if lut else None, ref)
-        metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, geo, t)
+        metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, geo)
     return metrics

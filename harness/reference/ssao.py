@@ -231,12 +231,20 @@ def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], p
 JITTERS = ((1e-3, 1e-3), (-1e-3, -1e-3), (1e-3, -1e-3), (-1e-3, 1e-3))
 
 
-def render_with_tolerance(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
-                          lut: LutInput | None = None, tol: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
-    """The reference image and the mask of pixels whose value is not determined to within tol."""
+def render_interval(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
+                    lut: LutInput | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The reference image and, per pixel, the lowest and highest answer over the JITTERS: the set
+    of values a GPU that interpolates scrPos a thousandth of a pixel differently may give."""
     ao = render_variant(shader, inp, defines, precision, lut)
     lo, hi = ao.copy(), ao.copy()
     for j in JITTERS:
         other = render_variant(shader, inp, defines, precision, lut, j)
-        lo, hi = np.minimum(lo, other), np.maximum(hi, other)
+        lo, hi = np.fmin(lo, other), np.fmax(hi, other)
+    return ao, lo, hi
+
+
+def render_with_tolerance(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
+                          lut: LutInput | None = None, tol: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
+    """The reference image and the mask of pixels whose value is not determined to within tol."""
+    ao, lo, hi = render_interval(shader, inp, defines, precision, lut)
     return ao, (hi - lo) > tol

@@ -43,17 +43,26 @@ def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.nda
 
 
 Metrics = dict[str, float | None]
+ONE_SAMPLE = 0.07      # just over 1/16: a pixel this far off has a sample of 16 wrong
 
 
-def vs_reference(img: np.ndarray, ref: np.ndarray, ambiguous: np.ndarray, t: dict) -> Metrics:
-    """The GPU against the model, over the pixels the model determines; their share is recorded."""
-    m = compare(img, ref, t["fail"], t["warn"], ~ambiguous)
+def vs_reference(img: np.ndarray, lo: np.ndarray, hi: np.ndarray, ambiguous: np.ndarray, t: dict,
+                 gap_mean: float | None = None) -> Metrics:
+    """The GPU against the answers the model allows, pixel by pixel: the distance of each GPU value
+    to the range [lo, hi] (zero inside it), over every pixel; the undetermined share is recorded."""
+    allowed = np.clip(np.nan_to_num(img, nan=np.inf), lo, hi)
+    m = compare(img, allowed, t["fail"], t["warn"])
+    with np.errstate(invalid="ignore"):
+        m["one_sample_percent"] = 100.0 * float(np.mean(~(np.abs(img - allowed) <= ONE_SAMPLE)))
     m["ambiguous_percent"] = 100.0 * float(ambiguous.mean())
+    if gap_mean is not None:
+        m["model_gap_mean"] = gap_mean
     return m
 
 
 def mediump_metrics(binary16: np.ndarray, float32: np.ndarray, by_stage: dict[str, np.ndarray],
-                    mask: np.ndarray, t: dict) -> dict[str, object]:
-    """How far mediump moves the image, in all and per shader stage (models only, over geometry)."""
-    return {"mediump_vs_highp_model": compare(binary16, float32, t["fail"], t["warn"], mask),
-            "mediump_by_stage": {s: compare(img, float32, t["fail"], t["warn"], mask) for s, img in by_stage.items()}}
+                    mask: np.ndarray) -> dict[str, object]:
+    """How far mediump moves the image, in all and per shader stage (models only, over geometry);
+    `fail_percent` counts pixels moved by a whole sample, `warn_percent` by more than 1e-3."""
+    return {"mediump_vs_highp_model": compare(binary16, float32, ONE_SAMPLE, 1e-3, mask),
+            "mediump_by_stage": {s: compare(img, float32, ONE_SAMPLE, 1e-3, mask) for s, img in by_stage.items()}}

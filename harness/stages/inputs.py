@@ -21,6 +21,7 @@ from .. import scenes
 from ..errors import LutaoError
 from ..reference import LutInput, ReferenceInputs, Sampler
 from ..runners.common import DrawInputs, TextureInput
+from . import probes
 
 NOISE_SEED = 0
 GL_INTERNAL = {"rgba4": 0x8056, "rgb5a1": 0x8057}   # sRGB goes through TextureInput.srgb
@@ -121,6 +122,11 @@ def lut_for(spec: LutSpec, samples: int, renderer_name: str, runtime: str, noise
     quirks = quirks_for(renderer_name, fmt, runtime)
     if any(q.get("unorm_expand") == "bit_replicate" for q in quirks):
         values = _bit_replicate(stored, fmt)
+    table = next((q["srgb_decode"] for q in quirks if "srgb_decode" in q), None)
+    if table is not None:
+        # The renderer's own sRGB decode, measured code by code (probes.py); alpha stays linear.
+        values = values.copy()
+        values[..., :3] = probes.load_table(table)[stored[..., :3].astype(np.int64)]
     arith = next((q["filter_arithmetic"] for q in quirks if "filter_arithmetic" in q), "float")
     filt = "linear" if spec.filter in ("linear", "linear_mips") else "nearest"
     mips = spec.filter == "linear_mips"

@@ -1,8 +1,13 @@
 """Stage 3: what the GPU should have drawn -- the NumPy reference model of the same configuration.
 
-The model runs at the precision the generated shader computes at: binary16 for the fp16-emulating
-builds, float32 otherwise. Pixels whose answer a thousandth of a pixel of interpolation error can
-change are marked ambiguous (render_with_tolerance).
+Per pixel the model gives a range of allowed answers, judged by one of three rules (verdict.py):
+- highp: the float32 model; where a thousandth of a pixel of interpolation error changes the answer
+  (dEQP's interval idea), anything between the jittered answers.
+- mediump: a mediump program may be evaluated at any precision from mediump up (GLSL ES 1.00
+  4.5.2), and desktop drivers differ in what they lower (llvmpipe lowers part of it): anything
+  between the float32 and binary16 models' ranges.
+- fp16emu: the binary16-emulating builds compute at binary16 for real, so the binary16 model's
+  range, and its distance from the float32 model on the same cell says how close is close.
 """
 
 from __future__ import annotations
@@ -11,16 +16,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..reference import LutInput, ReferenceInputs, render_variant, render_with_tolerance
-from ..reference.ssao import STAGES
+from ..reference import LutInput, ReferenceInputs, render_variant
+from ..reference.ssao import STAGES, render_interval
 from ..toolchain.variants import Variant
+
+RULES = {"highp": "highp", "mediump": "mediump", "mediump-fp16emu": "fp16emu"}
+AMBIGUOUS = 1e-4       # a pixel whose jittered answers spread wider than this is not determined
 
 
 @dataclass
 class Reference:
-    image: np.ndarray          # (H, W) AO
-    ambiguous: np.ndarray      # (H, W) bool
-    precision: str             # the model precision it was computed at
+    image: np.ndarray          # (H, W) the model's own answer, at `precision`
+    lo: np.ndarray             # (H, W) the lowest allowed answer
+    hi: np.ndarray             # (H, W) the highest
+    ambiguous: np.ndarray      # (H, W) bool: undetermined under sub-pixel jitter
+    precision: str             # the precision `image` was computed at
+    rule: str                  # highp | mediump | fp16emu: which thresholds judge the cell
+    other: np.ndarray | None = None   # the other precision's answer, where the rule needed it
+    gap_mean: float | None = None     # mean |binary16 - float32| model answer, where both were made
+
+
+def precision_of(variant: Variant) -> str:
+    return "binary16" if variant.fp16emu else "float32"
+
+
+def reference(variant: Variant, rinp: ReferenceInputs, lut: LutInput | None) -> Reference:
+    rule = RULES[variant.precision]
+    prec = precision_of(variant)
+    img, lo, hi = render_interval(variant.shader, rinp, variant.defines, prec, lut)
+    ref = Reference(img, lo, hi, (hi - lo) > AMBIGUOUS, prec, rule)
+    if rule == "highp":
+        return ref
+    other_prec = "float32" if prec == "binary16" else "binary16"
+    if rule == "mediump":
+        other, lo2, hi2 = render_interval(variant.shader, rinp, variant.defines, other_prec, lut)
+        ref.lo, ref.hi = np.fmin(lo, lo2), np.fmax(hi, hi2)
+    else:
+        other = render_variant(variant.shader, rinp, variant.defines, other_prec, lut)
+    ref.other = other
+    ref.gap_mean = float(np.abs(other - img).mean())
+    return ref
 
 
 @dataclass
@@ -31,25 +66,14 @@ class MediumpModels:
     by_stage: dict[str, np.ndarray]
 
 
-def precision_of(variant: Variant) -> str:
-    return "binary16" if variant.fp16emu else "float32"
-
-
-def reference(variant: Variant, rinp: ReferenceInputs, lut: LutInput | None) -> Reference:
-    prec = precision_of(variant)
-    img, ambiguous = render_with_tolerance(variant.shader, rinp, variant.defines, prec, lut)
-    return Reference(img, ambiguous, prec)
-
-
 def needs_mediump_models(variant: Variant) -> bool:
     return variant.precision != "highp"
 
 
 def mediump_models(variant: Variant, rinp: ReferenceInputs, lut: LutInput | None, ref: Reference) -> MediumpModels:
-    """What mediump would do on a GPU that honours it; the reference already rendered is one of the two."""
-    other_prec = "float32" if ref.precision == "binary16" else "binary16"
-    other = render_variant(variant.shader, rinp, variant.defines, other_prec, lut)
-    r16, r32 = (ref.image, other) if ref.precision == "binary16" else (other, ref.image)
+    """What mediump would do on a GPU that honours it; both answers are already in `ref`."""
+    assert ref.other is not None
+    r16, r32 = (ref.image, ref.other) if ref.precision == "binary16" else (ref.other, ref.image)
     # The LUT's alpha code is a stage only where there is a LUT.
     stages = [s for s in STAGES if s != "alpha" or variant.shader == "ssao_lut"]
     by_stage = {s: render_variant(variant.shader, rinp, variant.defines, {s: "binary16"}, lut) for s in stages}

@@ -31,20 +31,38 @@ class Judgement:
     verdict: str         # faithful | degraded | broken
 
 
-def port_status(m_ref: Metrics, img: np.ndarray, model_gaps: list[dict], lut_filter: str | None,
+def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,
                 ) -> tuple[str, str]:
-    """pass when few enough pixels disagree with the model and none is NaN; else fail and why.
-
-    A failure in a configuration that quirks.toml lists as unmodelled on this renderer says so."""
-    t = thresholds()["vs_reference"]
-    if m_ref["fail_percent"] <= t["fail_percent"] and np.all(np.isfinite(img)):   # type: ignore[operator]
+    """pass when the GPU stays within what the model allows, by the cell's rule (thresholds.toml
+    [vs_reference.<rule>]); else fail, and why. A failure in a configuration that quirks.toml lists
+    as unmodelled on this renderer says so."""
+    base = thresholds()["vs_reference"]
+    t = base[rule]
+    why = []
+    if not np.all(np.isfinite(img)):
+        why.append("the GPU image holds NaN or infinity")
+    if m_ref["ambiguous_percent"] > base["ambiguous_max_percent"]:   # type: ignore[operator]
+        why.append(f"{m_ref['ambiguous_percent']:.1f}% of pixels are undetermined by the model (allowed "
+                   f"{base['ambiguous_max_percent']}%): it cannot judge this cell")
+    if "fail_percent" in t and m_ref["fail_percent"] > t["fail_percent"]:   # type: ignore[operator]
+        why.append(f"{m_ref['fail_percent']:.2f}% of pixels are more than {t['fail']} from every answer the "
+                   f"{rule} model allows (allowed {t['fail_percent']}%), max {m_ref['max']:.3g}")
+    if "mean" in t and m_ref["mean"] > t["mean"]:   # type: ignore[operator]
+        why.append(f"mean distance to the {rule} model {m_ref['mean']:.2g} (allowed {t['mean']:g})")
+    gap = m_ref.get("model_gap_mean")
+    if "mean_of_gap" in t and gap is not None and m_ref["mean"] > t["mean_of_gap"] * gap:   # type: ignore[operator]
+        why.append(f"mean distance to the binary16 model {m_ref['mean']:.2g} is over {t['mean_of_gap']} of its "
+                   f"distance to the float32 model ({gap:.2g}): it does not compute at binary16")
+    if m_ref.get("one_sample_percent", 0.0) > base["fail_percent_of_one_sample"]:   # type: ignore[operator]
+        why.append(f"{m_ref['one_sample_percent']:.2f}% of pixels are a whole sample away (allowed "
+                   f"{base['fail_percent_of_one_sample']}%)")
+    if not why:
         return "pass", ""
-    why = (f"{m_ref['fail_percent']:.2f}% of pixels differ from the reference model by more "
-           f"than {t['fail']} (allowed {t['fail_percent']}%), max {m_ref['max']:.3f}")
-    gap = [q for q in model_gaps if q.get("unmodelled_filter") == lut_filter]
-    if gap:
-        why += f"; known model gap, not a port bug: {gap[0]['why']}"
-    return "fail", why
+    text = "; ".join(why)
+    gap_q = [q for q in model_gaps if q.get("unmodelled_filter") == lut_filter]
+    if gap_q:
+        text += f"; known model gap, not a port bug: {gap_q[0]['why']}"
+    return "fail", text
 
 
 def replacement_verdict(m_orig: Metrics) -> str:
@@ -57,7 +75,7 @@ def replacement_verdict(m_orig: Metrics) -> str:
     return "broken"
 
 
-def judge(metrics: dict[str, Metrics], img: np.ndarray, model_gaps: list[dict], lut_filter: str | None,
+def judge(metrics: dict[str, Metrics], img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,
           ) -> Judgement:
-    status, why = port_status(metrics["vs_reference"], img, model_gaps, lut_filter)
+    status, why = port_status(metrics["vs_reference"], img, rule, model_gaps, lut_filter)
     return Judgement(status, why, replacement_verdict(metrics["vs_original"]))

@@ -1,0 +1,113 @@
+"""The port oracle sees the smallest real port bugs: each planted, in a copy of the generated
+ES 3.00 programs, must fail every quick-matrix cell that runs it -- and the same cells pass with the
+committed programs (the quick matrix itself)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from harness import REPO_ROOT, programs
+from harness.matrix.cells import Cell, expand
+from harness.matrix.record import Status, read_records
+from harness.matrix.runner import run_matrix
+from harness.stages import oracle
+from harness.stages.compare import vs_reference
+from harness.stages.verdict import port_status, thresholds
+
+from .conftest import copy_programs
+from .conftest import plant as plant_in
+
+
+def _once(pattern: str, repl: str):
+    def edit(src: str) -> str:
+        out, n = re.subn(pattern, repl, src, count=1)
+        assert n == 1, f"plant {pattern!r} found nothing"
+        return out
+    return edit
+
+
+def _with_file(name: str):
+    text = (REPO_ROOT / "glsl_es" / name).read_text()
+    return lambda src: text
+
+
+# What a real port bug looks like, each at its smallest.
+PLANTS = {
+    # The loop starts at 1: one sample of sixteen never taken.
+    "dropped sample": (("ssao_reflect.es300.frag", "ssao_lut.es300.frag"),
+                       _once(r"for \(int (_\d+) = 0; \1 < 16; \)", r"for (int \1 = 1; \1 < 16; )")),
+    # Every sample's occlusion 10% weaker.
+    "10% weaker occlusion": (("ssao_reflect.es300.frag", "ssao_lut.es300.frag"),
+                             _once(r"(_\d+) = (step\(.*\)) \+ \1;", r"\1 = 0.9 * (\2) + \1;")),
+    # The occluder's depth fetched one texel (of 96) to the right.
+    "one-texel G-buffer offset": (("ssao_reflect.es300.frag", "ssao_lut.es300.frag"),
+                                  _once(r"texture\(_CameraDepthNormalsTexture, \(",
+                                        "texture(_CameraDepthNormalsTexture, vec2(1.0 / 96.0, 0.0) + (")),
+    # y negated for sign codes 0-1 instead of 2-3 of figure 6's decode.
+    "wrong sign-code bit": (("ssao_lut.es300.frag",), _once(r"\(\((_\d+) / 2\) == 1\)", r"((\1 / 2) == 0)")),
+    # The binary16 emulation switched off: the highp program in its place.
+    "fp16 emulation off": (("ssao_reflect.mediump_fp16emu.es300.frag", "ssao_lut.mediump_fp16emu.es300.frag"),
+                           None),
+}
+
+
+def _cells_running(files: tuple[str, ...]) -> list[Cell]:
+    """The quick cells whose fragment program is one of `files`, where a bug can show: not the
+    premultiplied paper LUT, whose rays are all but zero (a blank frame every bug leaves blank)."""
+    out = []
+    for c in expand(True):
+        if programs.stage_path(REPO_ROOT, c.shader, c.variant, c.target, "frag").name in files and not c.premultiplied:
+            out.append(c)
+    return out
+
+
+@pytest.mark.parametrize("plant", sorted(PLANTS))
+def test_a_planted_port_bug_fails_every_quick_cell_that_runs_it(plant: str, gl_ok: None, tmp_path: Path) -> None:
+    files, edit = PLANTS[plant]
+    root = copy_programs(tmp_path)
+    for f in files:
+        # The fp16-off plant puts the highp program of the same shader in the emulating one's place.
+        plant_in(root, f"glsl_es/{f}", edit or _with_file(f.replace(".mediump_fp16emu", "")))
+    cells = _cells_running(files)
+    assert len(cells) >= 2
+    out = tmp_path / "m"
+    run_matrix(out, cells, resume=False, jobs=2, progress=False, root=root)
+    recs = {r.id: r for r in read_records(out / "results.jsonl")}
+    missed = [c.id for c in cells if recs[c.id].status is not Status.FAIL]
+    assert not missed, f"{plant} passed {missed}"
+
+
+def _ref(rule: str, lo: float, hi: float, gap: float | None = None) -> oracle.Reference:
+    import numpy as np
+    z = np.zeros((10, 10), np.float32)
+    return oracle.Reference(z + lo, z + lo, z + hi, z.astype(bool), "float32", rule, gap_mean=gap)
+
+
+def _judge(img_value: float, ref: oracle.Reference) -> tuple[str, str]:
+    import numpy as np
+    th = thresholds()["vs_reference"]
+    t = th[ref.rule] | {"warn": th["warn"]}
+    img = np.full((10, 10), img_value, np.float32)
+    m = vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean)
+    return port_status(m, img, ref.rule, [], None)
+
+
+def test_each_rule_accepts_what_its_models_allow_and_no_more() -> None:
+    assert _judge(0.5, _ref("highp", 0.5, 0.5))[0] == "pass"
+    assert _judge(0.5 + 2e-3, _ref("highp", 0.5, 0.5))[0] == "fail"            # a 1/500 of AO is a bug here
+    assert _judge(0.52, _ref("highp", 0.5, 0.53))[0] == "pass"                 # inside the jittered range
+    assert _judge(0.52, _ref("mediump", 0.5, 0.53))[0] == "pass"
+    assert _judge(0.51, _ref("fp16emu", 0.5, 0.5, gap=0.03))[0] == "pass"      # a third of the way to float32
+    status, why = _judge(0.53, _ref("fp16emu", 0.5, 0.5, gap=0.03))            # as far as float32: no emulation
+    assert status == "fail" and "does not compute at binary16" in why
+
+
+def test_a_cell_the_model_cannot_determine_fails() -> None:
+    import numpy as np
+    ref = _ref("highp", 0.5, 0.5)
+    ref.ambiguous = np.ones((10, 10), bool)
+    status, why = _judge(0.5, ref)
+    assert status == "fail" and "cannot judge" in why
