@@ -25,59 +25,61 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
+    float phi_45_ = 0.0;
     float phi_48_ = 0.0;
-    float phi_51_ = 0.0;
-    int phi_53_ = 0;
+    int phi_50_ = 0;
+    float phi_46_ = 0.0;
     float phi_49_ = 0.0;
-    float phi_52_ = 0.0;
-    int phi_62_ = 0;
+    int phi_59_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
     float local_3 = 0.0;
-    vec2 _e19 = pixel_u002e_scrPos_1;
-    vec4 _e20 = texture(_group_0_binding_0_fs, vec2(_e19));
+    vec2 _e16 = pixel_u002e_scrPos_1;
+    vec4 _e17 = texture(_group_0_binding_0_fs, vec2(_e16));
+    float _e19 = dot(_e17.zw, vec2(1.0, 0.003921569));
+    phi_45_ = 0.0;
     phi_48_ = 0.0;
-    phi_51_ = 0.0;
-    phi_53_ = -2;
+    phi_50_ = -2;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e66 = local_2;
+            float _e63 = local_2;
+            phi_45_ = _e63;
+            float _e66 = local_3;
             phi_48_ = _e66;
-            float _e69 = local_3;
-            phi_51_ = _e69;
-            phi_53_ = (phi_53_ + 1);
+            phi_50_ = (phi_50_ + 1);
         }
         loop_init = false;
-        float _e24 = phi_48_;
-        float _e26 = phi_51_;
-        int _e28 = phi_53_;
-        local = _e26;
-        local_1 = _e24;
-        if ((_e28 < 2)) {
-            phi_49_ = _e24;
-            phi_52_ = _e26;
-            phi_62_ = -2;
+        float _e21 = phi_45_;
+        float _e23 = phi_48_;
+        int _e25 = phi_50_;
+        local = _e23;
+        local_1 = _e21;
+        if ((_e25 < 2)) {
+            phi_46_ = _e21;
+            phi_49_ = _e23;
+            phi_59_ = -2;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec4 _e42 = _group_0_binding_2_fs._AOTexelSize;
-                    vec2 _e44 = ((vec2(float(phi_62_), float(_e28)) + vec2(0.5, 0.5)) * _e42.xy + _e19);
-                    vec4 _e45 = texture(_group_0_binding_0_fs, vec2(_e44));
-                    float _e51 = (1.0 / (abs((dot(_e20.zw, vec2(1.0, 0.003921569)) - dot(_e45.zw, vec2(1.0, 0.003921569)))) * 1000.0 + 0.001));
-                    vec4 _e52 = texture(_group_0_binding_3_fs, vec2(_e44));
-                    phi_49_ = (phi_49_ + _e51);
-                    phi_52_ = (_e52.x * _e51 + phi_52_);
-                    phi_62_ = (phi_62_ + 1);
+                    vec4 _e38 = _group_0_binding_2_fs._AOTexelSize;
+                    vec2 _e40 = (vec2(float(phi_59_), float(_e25)) * _e38.xy + _e16);
+                    vec4 _e41 = texture(_group_0_binding_0_fs, vec2(_e40));
+                    float _e46 = ((_e19 - dot(_e41.zw, vec2(1.0, 0.003921569))) / (0.02 * _e19));
+                    float _e48 = (1.0 / (_e46 * _e46 + 1.0));
+                    vec4 _e49 = texture(_group_0_binding_3_fs, vec2(_e40));
+                    phi_46_ = (phi_46_ + _e48);
+                    phi_49_ = (_e49.x * _e48 + phi_49_);
+                    phi_59_ = (phi_59_ + 1);
                 }
                 loop_init_1 = false;
-                float _e31 = phi_49_;
-                float _e33 = phi_52_;
-                int _e35 = phi_62_;
-                local_2 = _e31;
-                local_3 = _e33;
-                if ((_e35 < 2)) {
+                float _e28 = phi_46_;
+                float _e30 = phi_49_;
+                int _e32 = phi_59_;
+                local_2 = _e28;
+                local_3 = _e30;
+                if ((_e32 < 2)) {
                     continue;
                 } else {
                     break;
@@ -88,10 +90,10 @@ void main_1() {
             break;
         }
     }
-    float _e59 = local;
-    float _e61 = local_1;
-    float _e62 = (_e59 / _e61);
-    u0040_entryPointOutput = vec4(_e62, _e62, _e62, 1.0);
+    float _e56 = local;
+    float _e58 = local_1;
+    float _e59 = (_e56 / _e58);
+    u0040_entryPointOutput = vec4(_e59, _e59, _e59, 1.0);
     return;
 }
 

@@ -22,31 +22,32 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _38 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _40 = dot(_38.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec4 _35 = texture(_CameraDepthNormalsTexture, scrPos);
+    highp float _37 = dot(_35.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp float _39;
     highp float _42;
-    highp float _45;
-    int _47;
+    int _44;
+    _39 = 0.0;
     _42 = 0.0;
-    _45 = 0.0;
-    _47 = -2;
+    _44 = -2;
+    highp float _40;
     highp float _43;
-    highp float _46;
-    for (; _47 < 2; _42 = _43, _45 = _46, _47++)
+    for (; _44 < 2; _39 = _40, _42 = _43, _44++)
     {
+        _40 = _39;
         _43 = _42;
-        _46 = _45;
-        for (int _56 = -2; _56 < 2; )
+        for (int _53 = -2; _53 < 2; )
         {
-            highp vec2 _67 = (vec2(float(_56), float(_47)) + vec2(0.5)) * _Globals._AOTexelSize.xy + scrPos;
-            highp float _75 = 1.0 / (abs(_40 - dot(texture(_CameraDepthNormalsTexture, _67).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
-            _43 += _75;
-            _46 = texture(_AOTex, _67).x * _75 + _46;
-            _56++;
+            highp vec2 _63 = vec2(float(_53), float(_44)) * _Globals._AOTexelSize.xy + scrPos;
+            highp float _70 = (_37 - dot(texture(_CameraDepthNormalsTexture, _63).zw, vec2(1.0, 0.0039215688593685626983642578125))) / (0.0199999995529651641845703125 * _37);
+            highp float _72 = 1.0 / (_70 * _70 + 1.0);
+            _40 += _72;
+            _43 = texture(_AOTex, _63).x * _72 + _43;
+            _53++;
             continue;
         }
     }
-    highp float _79 = _45 / _42;
-    fragColor = vec4(_79, _79, _79, 1.0);
+    highp float _76 = _42 / _39;
+    fragColor = vec4(_76, _76, _76, 1.0);
 }
 

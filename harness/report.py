@@ -53,7 +53,8 @@ def bench_table(out: Path) -> list[str]:
     if not p.is_file():
         return []
     rows = ["| renderer | resolution | variant | ms median (min-max), wall | GPU timer ms | clock | fetch floor ms | "
-            "x fetch floor | empty pass ms | static ALU / fetches (per iteration) | error vs GT | error vs original |",
+            "x fetch floor | empty pass ms | static ALU / fetches (per iteration) | score vs GT | vs original (floor), raw; "
+            "after blur |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in json.loads(p.read_text()):
         if "ms_median" not in r:
@@ -67,8 +68,15 @@ def bench_table(out: Path) -> list[str]:
                     f"{r['floor_fetch_ms']:.1f} | {r['fetch_bound_ratio']:.2f} | {r['floor_empty_ms']:.1f} | "
                     f"{r['static_alu']} / {r['static_fetches']} ({r['static_alu_per_iteration']} / "
                     f"{r['static_fetches_per_iteration']}) | {r.get('error_vs_ground_truth', float('nan')):.3f} | "
-                    f"{r.get('error_vs_original', float('nan')):.3f} |")
+                    f"{_vs_original(r)} |")
     return rows
+
+
+def _vs_original(r: dict) -> str:
+    if "floor_raw" not in r:
+        return "-"
+    return (f"{r['error_vs_original']:.3f} ({r['floor_raw']:.3f}) {r['verdict_raw']}; "
+            f"{r['error_vs_original_blurred']:.3f} ({r['floor_blurred']:.3f}) {r['verdict_blurred']}")
 
 
 def stability_table(out: Path) -> list[str]:
@@ -143,6 +151,19 @@ def _html_profiles(ship: dict[str, list]) -> list[str]:
     return h
 
 
+IMAGE_ORDER = ("gpu", "reference", "diff", "original", "original_twin", "blurred", "original_blurred", "ground_truth")
+
+
+def _floor(r: CellRecord) -> str:
+    """The LUT's difference from the original beside what another noise seed does to the original."""
+    f = r.metrics.get("vs_original_floor")
+    if not f:
+        return ""
+    raw, blur = r.metrics["vs_original"], r.metrics["vs_original_blurred"]
+    return (f"{raw['mean']:.3f} ({f['bound_raw']:.3f}) {r.verdicts.get('raw', '')}; "
+            f"{blur['mean']:.3f} ({f['bound_blurred']:.3f}) {r.verdicts.get('blurred', '')}")
+
+
 def _html_row(run: Run, r: CellRecord) -> str:
     c = r.cell
     lut = " ".join(str(v) for v in (c.lut_encoding, c.lut_format, c.lut_filter) if v)
@@ -151,20 +172,20 @@ def _html_row(run: Run, r: CellRecord) -> str:
     why = html.escape(r.explanation)
     if r.log:
         why += f"<details><summary>log</summary><pre>{html.escape(r.log)}</pre></details>"
-    imgs = "".join(_img(run.rel(r.images.get(k))) for k in ("gpu", "reference", "diff", "original", "ground_truth"))
+    imgs = "".join(_img(run.rel(r.images.get(k))) for k in IMAGE_ORDER)
     return (f'<tr><td>{html.escape(r.id)}</td><td>{c.target}</td><td>{r.precision}</td>'
             f'<td>{html.escape(lut)}</td><td style="background:{COLOURS.get(r.status.value, "#fff")}">{r.status.value}</td>'
             f'<td style="background:{VERDICT_COLOURS.get(r.verdict or "", "#fff")}">{r.verdict or "-"}</td>'
             f'<td>{_m(r, "vs_reference", "fail_percent")}</td><td>{_m(r, "vs_reference", "ambiguous_percent")}</td>'
-            f'<td>{_m(r, "vs_original", "mean")}</td><td>{_m(r, "vs_ground_truth", "mean")}</td>'
-            f'<td>{_m(r, "vs_ground_truth", "psnr")}</td><td>{why}</td><td>{imgs}</td></tr>')
+            f'<td>{_floor(r)}</td><td>{_m(r, "vs_ground_truth", "score")}</td>'
+            f'<td>{_m(r, "vs_ground_truth", "mean")}</td><td>{why}</td><td>{imgs}</td></tr>')
 
 
 def html_page(run: Run) -> str:
     h = _html_head(run) + _html_profiles(shippable(run.records))
     h.append("<h2>Matrix</h2><table><tr><th>cell</th><th>target</th><th>precision</th><th>LUT</th><th>status</th>"
-             "<th>verdict</th><th>vs ref fail%</th><th>ambiguous%</th><th>vs orig mean</th><th>vs GT mean</th>"
-             "<th>vs GT PSNR</th><th>why</th><th>GPU | reference | diff | original | ground truth</th></tr>")
+             "<th>verdict</th><th>vs ref fail%</th><th>ambiguous%</th><th>vs original (noise floor): raw; after blur</th>"
+             "<th>score vs GT</th><th>vs GT mean</th><th>why</th><th>" + " | ".join(IMAGE_ORDER) + "</th></tr>")
     h += [_html_row(run, r) for r in sorted(run.records, key=lambda r: r.id)]
     h.append("</table>")
     return "\n".join(h) + "\n"
@@ -209,9 +230,11 @@ def markdown(run: Run) -> str:
     md += ["", "## Cells that are not pass", ""]
     md += [f"- `{r.id}`: {r.status.value} -- {r.explanation}" for r in records if r.status.value != "pass"]
     md += _md_mediump(records)
-    md += ["", "## Verdicts (LUT against the original algorithm)", "",
-           "| cell | status | verdict | vs original mean | vs GT mean |", "|---|---|---|---|---|"]
-    md += [f"| {r.id} | {r.status.value} | {r.verdict} | {_m(r, 'vs_original', 'mean')} | {_m(r, 'vs_ground_truth', 'mean')} |"
+    md += ["", "## Verdicts (LUT against the original algorithm, against the noise floor)", "",
+           "Mean |difference| from the original, with in brackets the floor's bound (the original against itself "
+           "under other noise seeds), raw and after the 16x16 depth-aware blur.", "",
+           "| cell | status | verdict | vs original (floor): raw; after blur | score vs GT |", "|---|---|---|---|---|"]
+    md += [f"| {r.id} | {r.status.value} | {r.verdict} | {_floor(r)} | {_m(r, 'vs_ground_truth', 'score')} |"
            for r in sorted(records, key=lambda r: r.id) if r.verdict]
     return "\n".join(md) + "\n"
 

@@ -1,26 +1,33 @@
-// Beyond the paper: fewer samples, then a depth-aware (bilateral) 4x4 blur, which averages away the
-// 4x4 noise pattern of an interleaved kernel while keeping depth edges.
+// The pass an SSAO pipeline runs next: a depth-aware (bilateral) box blur of BLUR_SIZE x BLUR_SIZE
+// texels, which averages away the noise tile's pattern while keeping depth edges. `tile16` blurs
+// over the whole 16x16 noise tile: the blur lutao judges a LUT against the original after
+// (harness/stages/score.py models it tap for tap).
 #include "ssao_common.hlsli"
 
-sampler2D _AOTex;          // full-resolution noisy AO (in r)
+#ifndef BLUR_SIZE
+#define BLUR_SIZE 4
+#endif
+// A tap counts fully when its depth lies within a few percent of the centre's (a surface, even a
+// slanted one), and hardly at all across a depth edge: w = 1 / (1 + (dd / (BLUR_SIGMA * depth))^2).
+#define BLUR_SIGMA 0.02
+
+sampler2D _AOTex;          // AO at the same resolution (in r)
 float4 _AOTexelSize;
 
 float4 main(v2f pixel) : SV_Target
 {
-    float depth;
-    float3 normal;
-    DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy), depth, normal);
+    float depth = DecodeFloatRG(tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy).zw);
     float sum = 0.0;
     float wsum = 0.0;
-    for (int j = -2; j < 2; j++)
+    for (int j = -(BLUR_SIZE / 2); j < BLUR_SIZE - BLUR_SIZE / 2; j++)
     {
-        for (int i = -2; i < 2; i++)
+        for (int i = -(BLUR_SIZE / 2); i < BLUR_SIZE - BLUR_SIZE / 2; i++)
         {
-            float2 uv = pixel.scrPos.xy + (float2(i, j) + 0.5) * _AOTexelSize.xy;
-            float d;
-            float3 n;
-            DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, uv), d, n);
-            float w = 1.0 / (abs(depth - d) * 1000.0 + 0.001);
+            // Whole-texel offsets from the pixel centre: every tap is a texel centre.
+            float2 uv = pixel.scrPos.xy + float2(i, j) * _AOTexelSize.xy;
+            float d = DecodeFloatRG(tex2D(_CameraDepthNormalsTexture, uv).zw);
+            float rel = (depth - d) / (BLUR_SIGMA * depth);
+            float w = 1.0 / (1.0 + rel * rel);
             sum += tex2D(_AOTex, uv).r * w;
             wsum += w;
         }

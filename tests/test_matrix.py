@@ -92,7 +92,10 @@ def test_paper_encoding_weaknesses_are_found_by_the_run(gl_ok: None, tmp_path: P
     # The biased encoding (alpha = 1) survives premultiplication. LINEAR blends unrelated rays in
     # any encoding, so it is no cure there: the run measures it, the test only checks the model.
     assert recs[robust.id]["verdict"] == "faithful"
-    assert recs[biased_linear.id]["status"] == "pass" and recs[biased_linear.id]["verdict"] != "faithful"
+    # LINEAR blends neighbouring rays in any encoding: measurable damage, which the noise floor
+    # then weighs (it is within what another noise seed does to the original on this scene).
+    assert recs[biased_linear.id]["status"] == "pass"
+    assert recs[biased_linear.id]["metrics"]["vs_original"]["mean"] > 3 * base_err + 0.01
 
 
 def test_two_runs_give_identical_images(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
@@ -112,9 +115,15 @@ def test_records_carry_every_field_the_issue_lists(gl_ok: None, tmp_path: Path) 
               "lut_filter", "premultiplied", "scene", "resolution", "status", "verdict", "metrics", "images",
               "shader_sha256", "tool_versions", "profile"):
         assert k in r, k
-    assert set(r["metrics"]) >= {"vs_reference", "vs_original", "vs_ground_truth"}
-    for m in r["metrics"].values():
-        assert {"mean", "rms", "max", "fail_percent", "psnr"} <= set(m)
+    comparisons = {"vs_reference", "vs_original", "vs_original_blurred", "vs_ground_truth"}
+    assert set(r["metrics"]) >= comparisons | {"vs_original_floor"}
+    for k in comparisons:
+        assert {"mean", "rms", "max", "fail_percent", "psnr"} <= set(r["metrics"][k])
+    assert {"bias", "score", "correlation_blurred", "mean_abs_blurred"} <= set(r["metrics"]["vs_ground_truth"])
+    floor = r["metrics"]["vs_original_floor"]
+    assert floor["seeds"] == 8 and len(floor["raw"]) == len(floor["blurred"]) == 8
+    assert set(r["verdicts"]) == {"raw", "blurred"}
+    assert {"original_twin", "blurred", "original_blurred"} <= set(r["images"])
     for p in r["images"].values():
         assert (tmp_path / p).is_file()
     assert r["profile"] == ["adreno330", "webgl2"]

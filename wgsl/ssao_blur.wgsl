@@ -21,52 +21,54 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
+    var phi_45_: f32;
     var phi_48_: f32;
-    var phi_51_: f32;
-    var phi_53_: i32;
+    var phi_50_: i32;
+    var phi_46_: f32;
     var phi_49_: f32;
-    var phi_52_: f32;
-    var phi_62_: i32;
+    var phi_59_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
     var local_3: f32;
 
-    let _e19 = pixel_u002e_scrPos_1;
-    let _e20 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e19);
+    let _e16 = pixel_u002e_scrPos_1;
+    let _e17 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e16);
+    let _e19 = dot(_e17.zw, vec2<f32>(1f, 0.003921569f));
+    phi_45_ = 0f;
     phi_48_ = 0f;
-    phi_51_ = 0f;
-    phi_53_ = -2i;
+    phi_50_ = -2i;
     loop {
-        let _e24 = phi_48_;
-        let _e26 = phi_51_;
-        let _e28 = phi_53_;
-        local = _e26;
-        local_1 = _e24;
-        if (_e28 < 2i) {
-            phi_49_ = _e24;
-            phi_52_ = _e26;
-            phi_62_ = -2i;
+        let _e21 = phi_45_;
+        let _e23 = phi_48_;
+        let _e25 = phi_50_;
+        local = _e23;
+        local_1 = _e21;
+        if (_e25 < 2i) {
+            phi_46_ = _e21;
+            phi_49_ = _e23;
+            phi_59_ = -2i;
             loop {
-                let _e31 = phi_49_;
-                let _e33 = phi_52_;
-                let _e35 = phi_62_;
-                local_2 = _e31;
-                local_3 = _e33;
-                if (_e35 < 2i) {
+                let _e28 = phi_46_;
+                let _e30 = phi_49_;
+                let _e32 = phi_59_;
+                local_2 = _e28;
+                local_3 = _e30;
+                if (_e32 < 2i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e42 = _Globals._AOTexelSize;
-                    let _e44 = fma((vec2<f32>(f32(_e35), f32(_e28)) + vec2<f32>(0.5f, 0.5f)), _e42.xy, _e19);
-                    let _e45 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e44);
-                    let _e51 = (1f / fma(abs((dot(_e20.zw, vec2<f32>(1f, 0.003921569f)) - dot(_e45.zw, vec2<f32>(1f, 0.003921569f)))), 1000f, 0.001f));
-                    let _e52 = textureSample(_AOTex_image, _AOTex_sampler, _e44);
-                    phi_49_ = (_e31 + _e51);
-                    phi_52_ = fma(_e52.x, _e51, _e33);
-                    phi_62_ = (_e35 + 1i);
+                    let _e38 = _Globals._AOTexelSize;
+                    let _e40 = fma(vec2<f32>(f32(_e32), f32(_e25)), _e38.xy, _e16);
+                    let _e41 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e40);
+                    let _e46 = ((_e19 - dot(_e41.zw, vec2<f32>(1f, 0.003921569f))) / (0.02f * _e19));
+                    let _e48 = (1f / fma(_e46, _e46, 1f));
+                    let _e49 = textureSample(_AOTex_image, _AOTex_sampler, _e40);
+                    phi_46_ = (_e28 + _e48);
+                    phi_49_ = fma(_e49.x, _e48, _e30);
+                    phi_59_ = (_e32 + 1i);
                 }
             }
             continue;
@@ -74,17 +76,17 @@ fn main_1() {
             break;
         }
         continuing {
-            let _e66 = local_2;
+            let _e63 = local_2;
+            phi_45_ = _e63;
+            let _e66 = local_3;
             phi_48_ = _e66;
-            let _e69 = local_3;
-            phi_51_ = _e69;
-            phi_53_ = (_e28 + 1i);
+            phi_50_ = (_e25 + 1i);
         }
     }
-    let _e59 = local;
-    let _e61 = local_1;
-    let _e62 = (_e59 / _e61);
-    u0040_entryPointOutput = vec4<f32>(_e62, _e62, _e62, 1f);
+    let _e56 = local;
+    let _e58 = local_1;
+    let _e59 = (_e56 / _e58);
+    u0040_entryPointOutput = vec4<f32>(_e59, _e59, _e59, 1f);
     return;
 }
 

@@ -18,8 +18,7 @@ import numpy as np
 from .. import programs, scenes, targets
 from ..errors import LutaoError, writing
 from ..runners.common import DrawInputs, TextureInput
-from ..stages import inputs, render
-from ..stages.compare import compare
+from ..stages import compare, inputs, oracle, render, score, verdict
 from ..toolchain.variants import Variant, catalog
 from .static_cost import static_cost
 
@@ -113,17 +112,39 @@ def time_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int
             "timer_query_ms": float(statistics.median(timers)) if timers else None}
 
 
+def _scene_accuracy(img: np.ndarray, ref: np.ndarray, si: inputs.SceneInputs) -> dict:
+    """One scene: the headline score against ground truth, and the difference from the original
+    judged against the noise floor, raw and after the pipeline's blur (as the matrix judges cells)."""
+    to = verdict.thresholds()["vs_original"]
+    g, mask = si.gbuffer.encoded, si.gbuffer.mask
+    gt = scenes.ground_truth(si.scene, si.width, si.height)
+    s = score.score(img, gt.ao, gt.stderr, g, mask, to["blur_size"])
+    floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
+    fs = compare.floor_stats(floor.images, floor.blurred, mask)
+    raw = compare.with_bias(compare.compare(img, ref, 0.1, 0.05, mask), img, ref, mask)
+    bi, br = score.blur(img, g, to["blur_size"]), score.blur(ref, g, to["blur_size"])
+    blurred = compare.with_bias(compare.compare(bi, br, 0.1, 0.05, mask), bi, br, mask)
+    v = verdict.replacement_verdicts(raw, blurred, fs)
+    return {"scene": si.scene.name, "score": s.score, "mean_abs_vs_gt": s.mean_abs, "bias_vs_gt": s.bias,
+            "vs_original": raw["mean"], "vs_original_blurred": blurred["mean"], "bias_vs_original": raw["bias"],
+            "floor_raw": fs["bound_raw"], "floor_blurred": fs["bound_blurred"], "verdict_raw": v["raw"],
+            "verdict_blurred": v["blurred"]}
+
+
 def accuracy(passes: list[dict], scenes_: list[str], res: tuple[int, int], original: list[dict],
-             target: str, renderer_name: str) -> dict[str, float]:
-    gts, origs = [], []
+             target: str, renderer_name: str) -> dict:
+    per = []
     for sc in scenes_:
         si = inputs.scene_inputs(sc, *res)
         img = render_passes(passes, target, sc, res, renderer_name)[..., 0]
         ref = render_passes(original, target, sc, res, renderer_name)[..., 0]
-        gt = scenes.ground_truth(si.scene, *res)
-        gts.append(compare(img, gt.ao.astype(np.float32), 0.1, 0.05, si.gbuffer.mask)["mean"])
-        origs.append(compare(img, ref, 0.1, 0.05, si.gbuffer.mask)["mean"])
-    return {"error_vs_ground_truth": float(np.mean(gts)), "error_vs_original": float(np.mean(origs))}
+        per.append(_scene_accuracy(img, ref, si))
+    worst = lambda k: max((p[k] for p in per), key=verdict.RANK.__getitem__)  # noqa: E731
+    mean = lambda k: float(np.mean([p[k] for p in per]))  # noqa: E731
+    return {"error_vs_ground_truth": mean("score"), "mean_abs_vs_ground_truth": mean("mean_abs_vs_gt"),
+            "error_vs_original": mean("vs_original"), "error_vs_original_blurred": mean("vs_original_blurred"),
+            "floor_raw": mean("floor_raw"), "floor_blurred": mean("floor_blurred"),
+            "verdict_raw": worst("verdict_raw"), "verdict_blurred": worst("verdict_blurred"), "per_scene": per}
 
 
 def _samples(passes: list[dict]) -> int:

@@ -37,7 +37,7 @@ def pareto(records: list[dict], out: Path) -> list[Path]:
         front = pareto_front(pts)
         ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
         ax.set_xlabel(f"frame time at {full[0]}x{full[1]}, ms (median, wall clock)")
-        ax.set_ylabel("mean |AO - ray-cast ground truth|")
+        ax.set_ylabel("structural error vs ray-cast ground truth (score; lower is better)")
         ax.set_title(rname, fontsize=9)
         ax.scatter([], [], marker="*", c="crimson", label="the paper's two variants")
         ax.scatter([], [], marker="D", c="seagreen", label="beyond the paper")
@@ -59,6 +59,29 @@ def _get(records: list[dict], variant: str, runtime: str, res: tuple[int, int]) 
 def _name(r: dict) -> str:
     return f"{'lavapipe' if r['runtime'] == 'wgpu' else 'llvmpipe'} ({r['runtime']})" \
         if "llvmpipe" in r["renderer"] else f"{r['renderer']} ({r['runtime']})"
+
+
+def _no_big_difference(rows: list[dict]) -> tuple[list[str], list[dict]]:
+    """The paper's "no big difference", judged as the matrix judges it: against the noise floor (the
+    original under other noise seeds), raw and after the pipeline's 16x16 blur."""
+    p = next((r for r in rows if r["variant"] == "lut-paper" and "verdict_raw" in r), None)
+    c = next((r for r in rows if r["variant"] == "lut-corrected" and "verdict_raw" in r), None)
+    if p is None:
+        return [], []
+
+    def said(r: dict) -> str:
+        return (f"raw {r['error_vs_original']:.3f} against a floor of {r['floor_raw']:.3f} ({r['verdict_raw']}), "
+                f"after the blur {r['error_vs_original_blurred']:.3f} against {r['floor_blurred']:.3f} "
+                f"({r['verdict_blurred']})")
+    res = "x".join(map(str, p.get("accuracy_resolution", [])))
+    verdict = (f"{'true' if p['verdict_raw'] == 'faithful' else 'nearly true' if p['verdict_raw'] == 'degraded' else 'false'}"
+               f" at the noise floor, {'true' if p['verdict_blurred'] == 'faithful' else 'false'} after the blur"
+               + (f"; the corrected LUT is {c['verdict_blurred']} after the blur" if c else ""))
+    measured = (f"paper's LUT, mean over {', '.join(p.get('accuracy_scenes', []))} at {res}: {said(p)}"
+                + (f"; corrected LUT: {said(c)}" if c else ""))
+    return ([f"| 'no big difference' between LUT and original images | {measured} | {verdict} |"],
+            [{"claim": "no big difference", "measured": {"paper": p.get("per_scene"), "corrected": c and c.get("per_scene")},
+              "verdict": verdict}])
 
 
 def claims(records: list[dict], out: Path) -> Path:
@@ -94,16 +117,9 @@ def claims(records: list[dict], out: Path) -> Path:
           f"5 FPS on {', '.join(under) or 'none of the CPU renderers'}")
     lines.append(f"| the original runs under 5 FPS on the phones | {'; '.join(fps)} at {res[0]}x{res[1]} | {v5} |")
     data.append({"claim": "original under 5 FPS", "measured": fps, "verdict": v5})
-    acc_p = next((r.get("error_vs_original") for r in rows if r["variant"] == "lut-paper"), None)
-    acc_c = next((r.get("error_vs_original") for r in rows if r["variant"] == "lut-corrected"), None)
-    if acc_p is not None:
-        verdict = "refuted for the paper-faithful variant" if acc_p > 0.02 else "confirmed"
-        if acc_c is not None and acc_c <= 0.02:
-            verdict += f"; confirmed for the corrected LUT ({acc_c:.3f})"
-        lines.append(f"| 'no big difference' between LUT and original images | mean |LUT - original| = "
-                     f"{acc_p:.3f} AO for the paper's LUT (its tile stretched over the screen and un-normalised "
-                     f"bake), {acc_c if acc_c is not None else float('nan'):.3f} for the corrected one | {verdict} |")
-        data.append({"claim": "no big difference", "measured": {"paper": acc_p, "corrected": acc_c}, "verdict": verdict})
+    lines_, d = _no_big_difference(rows)
+    lines += lines_
+    data += d
     text = "\n".join(lines) + "\n"
     (out / "claims.md").write_text(text)
     (out / "claims.json").write_text(json.dumps(data, indent=1) + "\n")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ import lutgen
 from .. import REPO_ROOT, programs, scenes, targets, tools
 from ..errors import LutaoError
 from ..runners.common import DrawInputs, TextureInput
-from ..stages import artifacts, compare, inputs, oracle, render, verdict
+from ..stages import artifacts, compare, inputs, oracle, render, score, verdict
 from ..toolchain.variants import catalog
 from .cells import Cell
 from .profiles import profiles_for
@@ -63,6 +64,17 @@ def _lut(cell: Cell, renderer: str) -> tuple[inputs.LutData | None, TextureInput
     return lut, inputs.upload(lut, spec.format, cell.runtime)
 
 
+@dataclass
+class Judged:
+    """What a cell's comparisons look at, besides the GPU's own image."""
+    ref: oracle.Reference
+    original: np.ndarray           # the original algorithm on the same renderer
+    gt: scenes.GroundTruth
+    floor: oracle.Floor            # the original under other noise seeds (model)
+    blurred: np.ndarray            # the GPU image after the pipeline's blur
+    original_blurred: np.ndarray
+
+
 def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
     """Everything one cell records. Raises only on harness bugs; GPU failures become statuses.
 
@@ -86,21 +98,36 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
         img = render.draw_variant(cell.shader, cell.variant, cell.target, draw_in, root)
     except LutaoError as e:
         return _ended(rec, Status.COMPILE_ERROR, str(e).splitlines()[0][:300], log=str(e))
-    # 3. oracle; the original algorithm on the same renderer; ground truth
-    ref = oracle.reference(variant, si.reference(), lut.returned if lut else None)
+    # 3. oracle; the original algorithm on the same renderer and under other noise; ground truth
     rec.original_variant = original_for(cell)
-    original = _original(rec.original_variant, cell.target, cell.scene, w, h, variant.noise_size, root)
-    gt = scenes.ground_truth(si.scene, w, h)
+    j = _judged(cell, img, si, lut, rec.original_variant, root)
     # 4. compare
-    rec.metrics = _metrics(cell, img, ref, original, gt.ao, si, lut, draw_in, root)
+    rec.metrics = _port_metrics(cell, img, j.ref, si, lut, draw_in, root) | _replacement_metrics(img, j, si) | \
+        {"vs_ground_truth": _accuracy(img, j.gt, si)}
     # 5. verdict
     gaps = inputs.quirks_for(rec.renderer, str(cell.lut_format), cell.runtime)
-    j = verdict.judge(rec.metrics, img, ref.rule, gaps, cell.lut_filter)
-    rec.status, rec.explanation, rec.verdict = Status(j.status), j.explanation, j.verdict
+    v = verdict.judge(rec.metrics, img, j.ref.rule, gaps, cell.lut_filter)
+    rec.status, rec.explanation, rec.verdict, rec.verdicts = Status(v.status), v.explanation, v.verdict, v.verdicts
     # 6. artifacts
-    rec.images = artifacts.save_cell_images(out, cell.id, img, ref.image, original, gt.ao)
+    rec.images = artifacts.save_cell_images(out, cell.id, {
+        "gpu": img, "reference": j.ref.image, "diff": artifacts.heat(np.abs(img - j.ref.image)), "original": j.original,
+        "original_twin": j.floor.images[1], "blurred": j.blurred, "original_blurred": j.original_blurred,
+        "ground_truth": j.gt.ao})
     rec.image_sha256 = artifacts.image_digest(img)
     return rec
+
+
+def _judged(cell: Cell, img: np.ndarray, si: inputs.SceneInputs, lut: inputs.LutData | None, original_variant: str,
+            root: Path) -> Judged:
+    to = verdict.thresholds()["vs_original"]
+    w, h = cell.resolution
+    ref = oracle.reference(cell.variant_info, si.reference(), lut.returned if lut else None)
+    original = _original(original_variant, cell.target, cell.scene, w, h, si.noise_size, root)
+    floor = oracle.noise_floor(catalog()["ssao_reflect"].variants[original_variant], si, to["floor_seeds"],
+                               to["blur_size"])
+    g = si.gbuffer.encoded
+    return Judged(ref, original, scenes.ground_truth(si.scene, w, h), floor, score.blur(img, g, to["blur_size"]),
+                  score.blur(original, g, to["blur_size"]))
 
 
 def _ended(rec: CellRecord, status: Status, explanation: str, log: str = "") -> CellRecord:
@@ -108,17 +135,13 @@ def _ended(rec: CellRecord, status: Status, explanation: str, log: str = "") -> 
     return rec
 
 
-def _metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, original: np.ndarray, gt: np.ndarray,
-             si: inputs.SceneInputs, lut: inputs.LutData | None, draw_in: DrawInputs, root: Path,
-             ) -> dict[str, object]:
-    th = verdict.thresholds()
-    t, to, tg = th["vs_reference"][ref.rule] | {"warn": th["vs_reference"]["warn"]}, th["vs_original"], \
-        th["vs_ground_truth"]
-    geo = si.gbuffer.mask
+def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs.SceneInputs,
+                  lut: inputs.LutData | None, draw_in: DrawInputs, root: Path) -> dict[str, object]:
+    """Is the port right: the GPU against the model, a second translator, what mediump changes."""
+    th = verdict.thresholds()["vs_reference"]
+    t = th[ref.rule] | {"warn": th["warn"]}
     metrics: dict[str, object] = {
-        "vs_reference": compare.vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean) | {"rule": ref.rule},
-        "vs_original": compare.compare(img, original, to["fail"], to["fail"] / 2, geo),
-        "vs_ground_truth": compare.compare(img, gt.astype(np.float32), tg["fail"], tg["warn"], geo)}
+        "vs_reference": compare.vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean) | {"rule": ref.rule}}
     twin = targets.get(cell.target).compare_with
     if twin is not None:
         # A second translator against the first, on the same renderer and inputs.
@@ -127,5 +150,26 @@ def _metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, original: np.nd
                                                                                          t["warn"])
     if oracle.needs_mediump_models(cell.variant_info):
         mm = oracle.mediump_models(cell.variant_info, si.reference(), lut.returned if lut else None, ref)
-        metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, geo)
+        metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, si.gbuffer.mask)
     return metrics
+
+
+def _replacement_metrics(img: np.ndarray, j: Judged, si: inputs.SceneInputs) -> dict[str, object]:
+    """Is it a replacement for the original: raw, after the blur, and what noise alone does."""
+    to = verdict.thresholds()["vs_original"]
+    geo = si.gbuffer.mask
+    return {"vs_original": compare.with_bias(compare.compare(img, j.original, to["fail"], to["fail"] / 2, geo),
+                                             img, j.original, geo),
+            "vs_original_blurred": compare.with_bias(compare.compare(j.blurred, j.original_blurred, to["fail"],
+                                                                     to["fail"] / 2, geo),
+                                                     j.blurred, j.original_blurred, geo),
+            "vs_original_floor": compare.floor_stats(j.floor.images, j.floor.blurred, geo)}
+
+
+def _accuracy(img: np.ndarray, gt: scenes.GroundTruth, si: inputs.SceneInputs) -> dict[str, object]:
+    """How right is it: against ray-cast ground truth, with the headline score (score.py)."""
+    tg = verdict.thresholds()["vs_ground_truth"]
+    geo = si.gbuffer.mask
+    m = compare.compare(img, gt.ao.astype(np.float32), tg["fail"], tg["warn"], geo)
+    s = score.score(img, gt.ao, gt.stderr, si.gbuffer.encoded, geo, verdict.thresholds()["vs_original"]["blur_size"])
+    return m | {k: v for k, v in s.to_json().items() if k != "pixels"}

@@ -14,7 +14,8 @@ from typing import IO, Any
 from ..errors import LutaoError
 from .cells import AXES, Cell
 
-SCHEMA = 1
+# 2: verdicts against the noise floor (raw and after the blur), the interval port oracle, the score.
+SCHEMA = 2
 
 
 class Status(StrEnum):
@@ -47,6 +48,7 @@ class CellRecord:
     shader_sha256: str | None = None
     renderer: str | None = None
     verdict: str | None = None                             # LUT against the original: faithful/degraded/broken
+    verdicts: dict[str, str] = field(default_factory=dict)  # raw and blurred; `verdict` is the worse
     original_variant: str | None = None
     metrics: dict[str, Any] = field(default_factory=dict)  # comparison name -> compare() metrics
     images: dict[str, str] = field(default_factory=dict)   # kind -> path relative to the run folder

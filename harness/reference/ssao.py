@@ -77,6 +77,11 @@ def _decode_depth(P: Precision, enc):
     return P.q(P.q(enc[..., 2]) + P.q(enc[..., 3] * P.c(1.0 / 255.0)))
 
 
+def decode_depth_bytes(gbuffer: np.ndarray) -> np.ndarray:
+    """The linear 0..1 depth of an RGBA8 DepthNormals texture, as DecodeFloatRG reads it, float32 (H, W)."""
+    return _decode_depth(PRECISIONS["float32"], gbuffer.astype(np.float64) / 255.0)
+
+
 def _decode_normal(P: Precision, enc):
     k = P.c(1.7777)
     nx = P.q(P.q(enc[..., 0] * P.c(2.0 * 1.7777)) - k)

@@ -38,15 +38,20 @@ def image_digest(img: np.ndarray) -> str:
     return hashlib.sha256(img.astype(np.float32).tobytes()).hexdigest()
 
 
-def save_cell_images(out: Path, cell_id: str, gpu: np.ndarray, ref: np.ndarray, original: np.ndarray,
-                     ground_truth: np.ndarray) -> dict[str, str]:
-    """Every image of one cell under out/images/, and the GPU image as .npy; paths relative to out."""
+# Each image of a cell, by the name the record gives it, and its file's suffix.
+SUFFIXES = {"gpu": ".gpu.png", "reference": ".ref.png", "diff": ".diff.png", "original": ".orig.png",
+            "original_twin": ".orig-twin.png", "blurred": ".blur.png", "original_blurred": ".orig-blur.png",
+            "ground_truth": ".gt.png"}
+
+
+def save_cell_images(out: Path, cell_id: str, images: dict[str, np.ndarray]) -> dict[str, str]:
+    """Every image of one cell under out/images/ (names from SUFFIXES), and the GPU image as .npy;
+    returns the paths relative to out."""
     base = out / "images"
-    named = {"gpu": (".gpu.png", gpu), "reference": (".ref.png", ref), "diff": (".diff.png", heat(np.abs(gpu - ref))),
-             "original": (".orig.png", original), "ground_truth": (".gt.png", ground_truth)}
-    images = {k: str(save_png(base / (cell_id + suffix), img).relative_to(out)) for k, (suffix, img) in named.items()}
+    saved = {k: str(save_png(base / (cell_id + SUFFIXES[k]), img).relative_to(out)) for k, img in images.items()}
+    npy = base / (cell_id + ".gpu.npy")
     try:
-        np.save(base / (cell_id + ".gpu.npy"), gpu.astype(np.float32))
+        np.save(npy, images["gpu"].astype(np.float32))
     except OSError as e:
-        raise LutaoError(f"{base / (cell_id + '.gpu.npy')}: cannot write it: {e.strerror}") from None
-    return images
+        raise LutaoError(f"{npy}: cannot write it: {e.strerror}") from None
+    return saved

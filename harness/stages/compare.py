@@ -66,3 +66,22 @@ def mediump_metrics(binary16: np.ndarray, float32: np.ndarray, by_stage: dict[st
     `fail_percent` counts pixels moved by a whole sample, `warn_percent` by more than 1e-3."""
     return {"mediump_vs_highp_model": compare(binary16, float32, ONE_SAMPLE, 1e-3, mask),
             "mediump_by_stage": {s: compare(img, float32, ONE_SAMPLE, 1e-3, mask) for s, img in by_stage.items()}}
+
+
+def with_bias(m: Metrics, a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> Metrics:
+    """Add the signed mean of a - b over mask: which way a differs, not only how much."""
+    m["bias"] = float((a - b)[mask].mean()) if mask.any() else 0.0
+    return m
+
+
+def floor_stats(images: np.ndarray, blurred: np.ndarray, mask: np.ndarray) -> dict[str, object]:
+    """The seed twins (images[1:]) against seed 0, raw and blurred: mean |difference| and signed bias
+    per twin over mask, and the bound each verdict is judged by (verdict.floor_bound)."""
+    from .verdict import floor_bound
+    out: dict[str, object] = {"seeds": len(images) - 1}
+    for name, stack in (("raw", images), ("blurred", blurred)):
+        d = [float(np.abs(x - stack[0])[mask].mean()) for x in stack[1:]]
+        b = [float((x - stack[0])[mask].mean()) for x in stack[1:]]
+        key_b = "bias" if name == "raw" else "bias_blurred"
+        out |= {name: d, key_b: b, f"bound_{name}": floor_bound(d), f"bound_{key_b}": floor_bound(b)}
+    return out

@@ -12,13 +12,22 @@ Per pixel the model gives a range of allowed answers, judged by one of three rul
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from ..reference import LutInput, ReferenceInputs, render_variant
+import lutgen
+
+from .. import REPO_ROOT
+from ..reference import LutInput, ReferenceInputs, render_reflect, render_variant
 from ..reference.ssao import STAGES, render_interval
 from ..toolchain.variants import Variant
+from .inputs import SceneInputs
+from .score import blur
 
 RULES = {"highp": "highp", "mediump": "mediump", "mediump-fp16emu": "fp16emu"}
 AMBIGUOUS = 1e-4       # a pixel whose jittered answers spread wider than this is not determined
@@ -78,3 +87,47 @@ def mediump_models(variant: Variant, rinp: ReferenceInputs, lut: LutInput | None
     stages = [s for s in STAGES if s != "alpha" or variant.shader == "ssao_lut"]
     by_stage = {s: render_variant(variant.shader, rinp, variant.defines, {s: "binary16"}, lut) for s in stages}
     return MediumpModels(r16, r32, by_stage)
+
+
+# --- the noise floor --------------------------------------------------------------------------------
+
+FLOOR_CACHE = REPO_ROOT / ".cache" / "noise_floor"
+
+
+@dataclass
+class Floor:
+    """The original algorithm under seeds 0..K of the noise texture (reference model), raw and blurred:
+    how far the original differs from itself by randomness alone."""
+    images: np.ndarray         # (K + 1, H, W) float32; seed 0 is the noise every cell uses
+    blurred: np.ndarray        # the same after the pipeline's blur
+
+
+def _model_digest() -> str:
+    """The reference model's own source: a cached floor is stale once the model changes."""
+    h = hashlib.sha256()
+    for p in [*sorted((REPO_ROOT / "harness" / "reference").glob("*.py")), Path(__file__).with_name("score.py")]:
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def noise_floor(original: Variant, si: SceneInputs, seeds: int, blur_size: int) -> Floor:
+    """The original `original` over the scene's inputs with noise seeds 0..seeds, cached on disk."""
+    key = hashlib.sha256(json.dumps([si.scene.digest, si.width, si.height, si.noise_size, original.defines, seeds,
+                                     blur_size, _model_digest()], sort_keys=True).encode()).hexdigest()[:16]
+    path = FLOOR_CACHE / f"{si.scene.name}-{si.width}x{si.height}-{key}.npz"
+    if path.is_file():
+        z = np.load(path)
+        return Floor(z["images"], z["blurred"])
+    g = si.gbuffer.encoded
+    images = np.stack([render_reflect(ReferenceInputs(g, lutgen.noise_bytes(si.noise_size, k), dict(si.params),
+                                                      si.width, si.height), original.defines, "float32")
+                       for k in range(seeds + 1)]).astype(np.float32)
+    blurred = np.stack([blur(x, g, blur_size) for x in images]).astype(np.float32)
+    try:
+        FLOOR_CACHE.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.stem + f".tmp{os.getpid()}.npz")
+        np.savez_compressed(tmp, images=images, blurred=blurred)
+        tmp.replace(path)
+    except OSError:
+        pass        # a cache that cannot be written costs time, not results
+    return Floor(images, blurred)

@@ -28,7 +28,8 @@ def thresholds() -> dict:
 class Judgement:
     status: str          # pass | fail
     explanation: str     # why it failed; empty on a pass
-    verdict: str         # faithful | degraded | broken
+    verdict: str         # faithful | degraded | broken: the worse of raw and after the blur
+    verdicts: dict[str, str]   # raw, blurred
 
 
 def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,
@@ -65,17 +66,33 @@ def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dic
     return "fail", text
 
 
-def replacement_verdict(m_orig: Metrics) -> str:
-    """faithful / degraded / broken, from the difference to the original on the same renderer."""
-    to = thresholds()["vs_original"]
-    if m_orig["mean"] <= to["faithful_mean"] and m_orig["fail_percent"] <= to["faithful_percent"]:  # type: ignore[operator]
-        return "faithful"
-    if m_orig["mean"] <= to["degraded_mean"]:   # type: ignore[operator]
-        return "degraded"
-    return "broken"
+def floor_bound(values: list[float]) -> float:
+    """The edge of what randomness alone produces: the largest seed twin's value, or mean + 3 sd."""
+    v = np.abs(np.asarray(values, dtype=np.float64))
+    return float(max(v.max(), v.mean() + 3.0 * v.std()))
+
+
+def relative_verdict(mean: float, bias: float, floor_means: list[float], floor_biases: list[float]) -> tuple[str, float]:
+    """faithful / degraded / broken by how far outside the noise floor, and that ratio (1 = its edge)."""
+    ratio = max(mean / max(floor_bound(floor_means), 1e-9), abs(bias) / max(floor_bound(floor_biases), 1e-9))
+    if ratio <= 1.0:
+        return "faithful", ratio
+    return ("degraded" if ratio <= thresholds()["vs_original"]["degraded_ratio"] else "broken"), ratio
+
+
+RANK = {"faithful": 0, "degraded": 1, "broken": 2}
+
+
+def replacement_verdicts(raw: Metrics, blurred: Metrics, floor: dict) -> dict[str, str]:
+    """The verdict raw and after the blur, and the cell's verdict: the worse of the two."""
+    v_raw, _ = relative_verdict(float(raw["mean"]), float(raw["bias"]), floor["raw"], floor["bias"])  # type: ignore[arg-type]
+    v_blur, _ = relative_verdict(float(blurred["mean"]), float(blurred["bias"]), floor["blurred"],  # type: ignore[arg-type]
+                                 floor["bias_blurred"])
+    return {"raw": v_raw, "blurred": v_blur, "verdict": max(v_raw, v_blur, key=RANK.__getitem__)}
 
 
 def judge(metrics: dict[str, Metrics], img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,
           ) -> Judgement:
     status, why = port_status(metrics["vs_reference"], img, rule, model_gaps, lut_filter)
-    return Judgement(status, why, replacement_verdict(metrics["vs_original"]))
+    v = replacement_verdicts(metrics["vs_original"], metrics["vs_original_blurred"], metrics["vs_original_floor"])  # type: ignore[arg-type]
+    return Judgement(status, why, v["verdict"], {"raw": v["raw"], "blurred": v["blurred"]})
