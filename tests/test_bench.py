@@ -84,10 +84,14 @@ def test_bench_records_two_clocks_floors_and_accuracy(gl_ok: None, wgpu_ok: None
 
 def test_claims_table_reads_the_measurements(tmp_path: Path) -> None:
     rec = {"resolution": [1920, 1080], "renderer": "llvmpipe x", "static_alu": 1, "static_fetches": 1,
-           "error_vs_original": 0.0}
+           "error_vs_original": 0.0, "accuracy_scenes": ["crease"], "accuracy_resolution": [96, 96]}
+    judged = {"floor_raw": 0.087, "floor_blurred": 0.012}
     rows = [dict(rec, variant="original", runtime="gl", ms_median=100.0),
-            dict(rec, variant="lut-paper", runtime="gl", ms_median=25.0, error_vs_original=0.09),
-            dict(rec, variant="lut-corrected", runtime="gl", ms_median=30.0, error_vs_original=0.001)]
+            dict(rec, **judged, variant="lut-paper", runtime="gl", ms_median=25.0, error_vs_original=0.094,
+                 error_vs_original_blurred=0.031, verdict_raw="degraded", verdict_blurred="broken"),
+            dict(rec, **judged, variant="lut-corrected", runtime="gl", ms_median=30.0, error_vs_original=0.002,
+                 error_vs_original_blurred=0.001, verdict_raw="faithful", verdict_blurred="faithful")]
     text = claims(rows, tmp_path).read_text()
     assert "4.00x" in text and "holds on gl" in text
-    assert "refuted for the paper-faithful variant" in text and "confirmed for the corrected LUT" in text
+    assert "nearly true at the noise floor, false after the blur" in text
+    assert "after the blur 0.031 against 0.012 (broken)" in text and "the corrected LUT is faithful" in text
