@@ -77,22 +77,23 @@ def planted(tmp_path: Path, rel: str, edit) -> Path:
 
 def slow(src: str) -> str:
     # llvmpipe stops a shader's loops after 65535 iterations in all (one counter per invocation, nested
-    # loops included), so no shader hangs it for ever; this one runs the most it allows, 8 fetches each.
-    fetches = " ".join(f"acc += texture(_CameraDepthNormalsTexture, vec2(float(a) * 1e-5, {k}.0 / 8.0)).w;"
-                       for k in range(8))
+    # loops included), so no shader hangs it for ever; this one runs the most it allows, 32 fetches each.
+    fetches = " ".join(f"acc += texture(_CameraDepthNormalsTexture, vec2(float(a) * 1e-5, {k}.0 / 32.0)).w;"
+                       for k in range(32))
     return src.replace("void main()\n{", "void main()\n{\n    float acc = 0.0;\n"
                        f"    for (int a = 0; a < 100000000; a++) {{ {fetches} }}\n"
                        "    if (acc == 12345.0) { discard; }", 1)
 
 
-def hang_size(root: Path, seconds: float) -> int:
-    """The frame side at which the slow shader needs `seconds` on this machine, by calibration:
-    its time grows with the pixel count, measured here at 32x32."""
+def hang_size(root: Path, timeout: float, margin: float = 20.0) -> int:
+    """The frame side at which the slow shader needs `margin` times the deadline the matrix gives a
+    cell of that size (runner.deadline: timeout x side / 96 for a highp cell), by calibration on
+    this machine: its time grows with the pixel count, measured here at 32x32."""
     from harness import programs
     from harness.stages import inputs, render
     prog = programs.load("ssao_reflect", "default", "es300", root)
     t0 = time.perf_counter()
     render.draw(prog, inputs.draw_inputs(inputs.scene_inputs("crease", 32, 32)))
     per_pixel = (time.perf_counter() - t0) / (32 * 32)
-    side = int((seconds / per_pixel) ** 0.5)
-    return min(2048, max(64, side - side % 16))
+    side = int(margin * timeout / (96 * per_pixel)) + 1
+    return min(2048, max(96, side + (-side) % 16))

@@ -56,10 +56,12 @@ PLANTS = {
 
 def _cells_running(files: tuple[str, ...]) -> list[Cell]:
     """The quick cells whose fragment program is one of `files`, where a bug can show: not the
-    premultiplied paper LUT, whose rays are all but zero (a blank frame every bug leaves blank)."""
+    premultiplied paper LUT, whose rays are all but zero (a blank frame every bug leaves blank). The
+    phones' 1280x720 cells run the same programs and are left to the quick matrix itself."""
     out = []
     for c in expand(True):
-        if programs.stage_path(REPO_ROOT, c.shader, c.variant, c.target, "frag").name in files and not c.premultiplied:
+        name = programs.stage_path(REPO_ROOT, c.shader, c.variant, c.target, "frag").name
+        if name in files and not c.premultiplied and c.resolution[0] * c.resolution[1] <= 160 * 90:
             out.append(c)
     return out
 

@@ -290,7 +290,7 @@ def test_resume_retries_a_crash_and_keeps_the_first_attempt(gl_ok: None, tmp_pat
 def _hanging(tmp_path: Path) -> tuple[Path, Path]:
     """A matrix of one cell that cannot finish within a minute here (calibrated), and its programs."""
     root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", slow)
-    side = hang_size(root, 60.0)
+    side = hang_size(root, 60.0, margin=1.0)     # a minute of work at the default deadline
     return _decl(tmp_path, HANG.replace("[[48, 48]]", f"[[{side}, {side}]]")), root
 
 
@@ -373,7 +373,8 @@ def test_shards_partition_the_full_matrix_and_balance_its_cost() -> None:
         ids = [c.id for p in parts for c in p]
         assert sorted(ids) == sorted(c.id for c in cells) and len(set(ids)) == len(ids)
         costs = [sum(shards.cost(c) for c in p) for p in parts]
-        assert max(costs) / min(costs) < 1.02, costs
+        # Dealt most expensive first: shards differ by less than one cell.
+        assert max(costs) - min(costs) <= max(shards.cost(c) for c in cells), costs
         assert parts == [shards.shard(cells, i, n) for i in range(1, n + 1)]      # deterministic
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import programs, scenes, targets
+from .. import programs, targets
 from ..errors import LutaoError, writing
 from ..runners.common import DrawInputs, TextureInput
 from ..stages import compare, inputs, oracle, render, score, verdict
@@ -117,8 +117,8 @@ def _scene_accuracy(img: np.ndarray, ref: np.ndarray, si: inputs.SceneInputs) ->
     judged against the noise floor, raw and after the pipeline's blur (as the matrix judges cells)."""
     to = verdict.thresholds()["vs_original"]
     g, mask = si.gbuffer.encoded, si.gbuffer.mask
-    gt = scenes.ground_truth(si.scene, si.width, si.height)
-    s = score.score(img, gt.ao, gt.stderr, g, mask, to["blur_size"])
+    gt = score.ground_truth(si.scene, si.width, si.height)
+    s = score.score(img, gt.ao, gt.stderr, g, gt.mask, to["blur_size"])
     floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
     fs = compare.floor_stats(floor.images, floor.blurred, mask)
     raw = compare.with_bias(compare.compare(img, ref, 0.1, 0.05, mask), img, ref, mask)

@@ -126,7 +126,7 @@ def _judged(cell: Cell, img: np.ndarray, si: inputs.SceneInputs, lut: inputs.Lut
     floor = oracle.noise_floor(catalog()["ssao_reflect"].variants[original_variant], si, to["floor_seeds"],
                                to["blur_size"])
     g = si.gbuffer.encoded
-    return Judged(ref, original, scenes.ground_truth(si.scene, w, h), floor, score.blur(img, g, to["blur_size"]),
+    return Judged(ref, original, score.ground_truth(si.scene, w, h), floor, score.blur(img, g, to["blur_size"]),
                   score.blur(original, g, to["blur_size"]))
 
 
@@ -169,7 +169,6 @@ def _replacement_metrics(img: np.ndarray, j: Judged, si: inputs.SceneInputs) -> 
 def _accuracy(img: np.ndarray, gt: scenes.GroundTruth, si: inputs.SceneInputs) -> dict[str, object]:
     """How right is it: against ray-cast ground truth, with the headline score (score.py)."""
     tg = verdict.thresholds()["vs_ground_truth"]
-    geo = si.gbuffer.mask
-    m = compare.compare(img, gt.ao.astype(np.float32), tg["fail"], tg["warn"], geo)
-    s = score.score(img, gt.ao, gt.stderr, si.gbuffer.encoded, geo, verdict.thresholds()["vs_original"]["blur_size"])
-    return m | {k: v for k, v in s.to_json().items() if k != "pixels"}
+    m = compare.compare(img, gt.ao.astype(np.float32), tg["fail"], tg["warn"], gt.mask)
+    s = score.score(img, gt.ao, gt.stderr, si.gbuffer.encoded, gt.mask, verdict.thresholds()["vs_original"]["blur_size"])
+    return m | {k: v for k, v in s.to_json().items() if k != "pixels"} | {"gt_rays": gt.rays}

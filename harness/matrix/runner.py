@@ -24,12 +24,13 @@ from .cells import Cell
 from .junit import write_junit
 from .profiles import profiles_for
 from .record import CellRecord, Status, append, dumps, latest, parse, read_records
-from .shards import record_run_info
+from .shards import cost, record_run_info
 from .worker import PREFIX
 
 RESULTS = "results.jsonl"
 LOCK = ".lutao-matrix.lock"
 START_FAILURES = 3     # consecutive workers that die before taking a cell: the run cannot go on
+BASE_COST = 96 * 96    # shards.cost of a 96x96 highp cell: what --timeout is meant for
 
 
 @dataclass
@@ -136,10 +137,15 @@ class Runner:
         for w in self.workers:
             if w.ready and w.cell is None and todo:
                 w.cell = todo.pop(0)
-                w.deadline = time.monotonic() + self.timeout
+                w.deadline = time.monotonic() + self.deadline(w.cell)
                 assert w.proc.stdin is not None
                 w.proc.stdin.write((json.dumps(w.cell.to_json()) + "\n").encode())
                 w.proc.stdin.flush()
+
+    def deadline(self, cell: Cell) -> float:
+        """--timeout is for a cell of up to 96x96 at highp; a bigger one gets it times the square
+        root of its relative cost (a 1920x1080 mediump cell: 26x), so a slow cell is not a hang."""
+        return self.timeout * max(1.0, cost(cell) / BASE_COST) ** 0.5
 
     def _closed(self, w: Worker, todo: list[Cell], bar) -> int:
         """A worker's output ended: it died during a cell, or before it could take one."""
@@ -196,7 +202,8 @@ class Runner:
             now = time.monotonic()
             for w in list(self.workers):
                 if w.cell is not None and now > w.deadline:
-                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.timeout:g} s; worker killed", bar)
+                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.deadline(w.cell):.0f} s; worker "
+                                       "killed", bar)
         return done
 
     def run(self, cells: list[Cell]) -> int:

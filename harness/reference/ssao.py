@@ -66,7 +66,7 @@ def _smoothstep(P: Precision, e0, e1, x):
     return P.q(P.q(t * t) * P.q(P.c(3.0) - P.q(P.c(2.0) * t)))
 
 
-def _screen_uv(w: int, h: int, P: Precision, jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+def _screen_uv(w: int, h: int, P: Precision, jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
     x = (np.arange(w) + 0.5 + jitter[0]) / w
     y = (np.arange(h) + 0.5 + jitter[1]) / h
     xx, yy = np.meshgrid(x, y)
@@ -99,8 +99,8 @@ def _dot(P: Precision, a, b):
     return P.q(P.q(P.q(a[..., 0] * b[..., 0]) + P.q(a[..., 1] * b[..., 1])) + P.q(a[..., 2] * b[..., 2]))
 
 
-def _common(inp: ReferenceInputs, S: Stages, jitter: tuple[float, float]):
-    uv = _screen_uv(inp.width, inp.height, S.rest, jitter)
+def _common(inp: ReferenceInputs, S: Stages, jitter: tuple[float, ...]):
+    uv = _screen_uv(inp.width, inp.height, S.rest, (jitter[0], jitter[1]))
     enc = _gbuf(S.decode, inp, uv)
     depth = _decode_depth(S.decode, enc)
     normal = _decode_normal(S.decode, enc)
@@ -108,6 +108,10 @@ def _common(inp: ReferenceInputs, S: Stages, jitter: tuple[float, float]):
     R, C = S.radius, S.constants
     with np.errstate(divide="ignore", invalid="ignore"):
         radius_depth = R.q(R.q(R.c(float(pr["_SampleRange"])) * R.c(1.0 / 2048.0)) / depth)
+    if len(jitter) > 2:
+        # A relative change of the sample offsets: where the GPU's arithmetic (contracted, reordered)
+        # differs from the model's in the last bits, a lookup near a texel edge may land either side.
+        radius_depth = (radius_depth * (1.0 + jitter[2])).astype(radius_depth.dtype)
     falloff = C.q(C.c(float(pr["_Falloff"])) * C.c(1.0 / 2048.0))
     area = C.q(C.c(float(pr["_Area"])) * C.c(1.0 / 2048.0))
     return uv, depth, normal, radius_depth, falloff, area
@@ -124,10 +128,14 @@ def _track(trace: dict[str, np.ndarray] | None, key: str, margin: np.ndarray) ->
         trace[key] = np.minimum(trace[key], margin) if key in trace else margin
 
 
+def _dot_bias(jitter: tuple[float, ...]) -> float:
+    return jitter[3] if len(jitter) > 3 else 0.0
+
+
 def _score(S: Stages, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area,
-           trace: dict[str, np.ndarray] | None = None):
+           trace: dict[str, np.ndarray] | None = None, dot_bias: float = 0.0):
     P = S.rest
-    s = np.sign(_dot(P, ray, normal))
+    s = np.sign(_dot(P, ray, normal) + dot_bias)
     with np.errstate(invalid="ignore"):
         off = P.q(P.q(s[..., None] * ray[..., :2]) * radius_depth[..., None])
     hemi = P.q(uv + off)
@@ -138,12 +146,12 @@ def _score(S: Stages, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth
     _track(trace, "texel", _edge_margin(hemi, inp.gbuffer.shape[:2]))
     _track(trace, "step", np.abs(diff - falloff))
     _track(trace, "sign", np.abs(_dot(P, ray, normal)))
-    step = (diff >= falloff).astype(uv.dtype)
+    step = (diff >= falloff + dot_bias).astype(uv.dtype)     # the same last-bit doubt at the step threshold
     return P.q(step * P.q(P.c(1.0) - _smoothstep(P, falloff, area, diff)))
 
 
 def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str] = "float32",
-                   jitter: tuple[float, float] = (0.0, 0.0), trace: dict[str, np.ndarray] | None = None,
+                   jitter: tuple[float, ...] = (0.0, 0.0), trace: dict[str, np.ndarray] | None = None,
                    ) -> np.ndarray:
     """The original algorithm: AO (H, W) as the shader writes it to every channel.
 
@@ -166,7 +174,8 @@ def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str
     for i in range(n):
         k = np.broadcast_to(kernel[i], rv.shape)
         ray = P.q(k - P.q(P.q(P.c(2.0) * _dot(P, rv, k))[..., None] * rv))
-        occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area, trace))
+        occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area, trace,
+                               _dot_bias(jitter)))
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
 
 
@@ -194,7 +203,7 @@ def decode_texray(P: Precision, tex: np.ndarray, sign_decode: int) -> np.ndarray
 
 
 def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], precision: str | dict[str, str] = "float32",
-               jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+               jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
     """The paper's LUT variant: AO (H, W)."""
     S = stages(precision)
     P = S.rest
@@ -216,12 +225,13 @@ def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], pre
         else:
             tex = sample(lut.values, luv, lut.sampler)
         ray = decode_texray(S.alpha, P.q(tex), sign_decode)
-        occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area))
+        occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area,
+                               dot_bias=_dot_bias(jitter)))
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
 
 
 def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
-                   lut: LutInput | None = None, jitter: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+                   lut: LutInput | None = None, jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
     if shader == "ssao_reflect":
         return render_reflect(inp, defines, precision, jitter)
     if shader == "ssao_lut":
@@ -232,8 +242,13 @@ def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], p
 
 
 # A GPU interpolates scrPos with its own rounding; where a pixel's result changes under a shift of a
-# thousandth of a pixel, either answer is correct (the interval idea of dEQP's precision tests).
-JITTERS = ((1e-3, 1e-3), (-1e-3, -1e-3), (1e-3, -1e-3), (-1e-3, 1e-3))
+# thousandth of a pixel, either answer is correct (the interval idea of dEQP's precision tests). The
+# last two stand for the GPU's own arithmetic rounding (a contracted decode or reflect, say): the
+# sample offsets scaled by 1 -+ 1e-5 (a lookup at a texel edge), and 1e-6 added to the dot product
+# whose sign flips a sample into the normal's hemisphere and to the depth difference at the step
+# threshold (a flat floor's quantised depths land exactly on `falloff`).
+JITTERS = ((1e-3, 1e-3), (-1e-3, -1e-3), (1e-3, -1e-3), (-1e-3, 1e-3), (0.0, 0.0, 1e-5, 1e-6),
+           (0.0, 0.0, -1e-5, -1e-6))
 
 
 def render_interval(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],

@@ -10,10 +10,12 @@ contrast of the scene; an image that follows the occlusion pays less. Lower is b
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .. import scenes
 from ..reference.ssao import decode_depth_bytes
 
 # ssao_blur.hlsl's weight: w = 1 / (1 + (|depth - depth'| / (BLUR_SIGMA * depth))^2): taps within a few
@@ -74,3 +76,14 @@ def score(ao: np.ndarray, gt: np.ndarray, gt_stderr: np.ndarray, gbuffer: np.nda
     mae_b = float(np.abs(eb).mean())
     return Score(mae_b + (1.0 - r) * float(g.std()), float(np.abs(e).mean()), float(e.mean()), mae_b, r,
                  float(g.std()), float(gt_stderr[mask].max()) if mask.any() else 0.0, int(mask.sum()))
+
+
+def ground_truth(scene: scenes.Scene, width: int, height: int) -> scenes.GroundTruth:
+    """The ground truth a frame is scored against: every pixel up to max_pixels, else a grid of about
+    max_pixels with fewer rays (thresholds.toml [vs_ground_truth]); cached on disk."""
+    from .verdict import thresholds
+    t = thresholds()["vs_ground_truth"]
+    if width * height <= t["max_pixels"]:
+        return scenes.ground_truth(scene, width, height)
+    stride = math.ceil(math.sqrt(width * height / t["max_pixels"]))
+    return scenes.ground_truth(scene, width, height, rays=t["large_rays"], stride=stride)
