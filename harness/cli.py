@@ -121,6 +121,32 @@ def cmd_merge(a: argparse.Namespace) -> int:
     return _verdict(records, "merge", a.expectations)
 
 
+def cmd_scenes_export(a: argparse.Namespace) -> int:
+    from . import scenes
+    from .scenes.export import export
+    names = a.scene or scenes.list_scenes()
+    w, h = _resolution(a.resolution)
+    files = [f for n in names for f in export(scenes.load(n), w, h, Path(a.out))]
+    print(f"exported {len(names)} scenes at {w}x{h}: {len(files)} files in {a.out}")
+    return 0
+
+
+def cmd_score(a: argparse.Namespace) -> int:
+    from .score_cmd import run
+    print(run(a.image, a.scene, a.resolution, a.json))
+    return 0
+
+
+def _resolution(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+        if w < 1 or h < 1 or w * h > 4096 * 4096:
+            raise ValueError
+    except ValueError:
+        raise LutaoError(f"--resolution {text!r}: give WxH, each >= 1, at most 4096x4096, e.g. 1280x720") from None
+    return w, h
+
+
 def cmd_report(a: argparse.Namespace) -> int:
     from .report import render
     page, summary = render(Path(a.out))
@@ -218,6 +244,22 @@ def main(argv: list[str] | None = None) -> int:
     mg.add_argument("--force", action="store_true", help="replace a run already in --out")
     mg.add_argument("--expectations", help="known outcomes (default: harness/matrix/expectations.toml)")
     mg.set_defaults(fn=cmd_merge)
+
+    sc = sub.add_parser("scenes", help="the minimal scenes")
+    scs = sc.add_subparsers(dest="scenes_cmd", required=True)
+    ex = scs.add_parser("export", help="every scene's inputs as files: DepthNormals PNG, depth and normals EXR, "
+                        "camera and shader parameters JSON")
+    ex.add_argument("--out", required=True)
+    ex.add_argument("--scene", action="append", help="scene name (repeatable; default: all)")
+    ex.add_argument("--resolution", default="96x96", help="WxH (default 96x96)")
+    ex.set_defaults(fn=cmd_scenes_export)
+
+    so = sub.add_parser("score", help="score an AO image against ground truth and the original on a scene")
+    so.add_argument("image", help="AO in the first channel, 1 = unoccluded, top row first (as `scenes export` writes)")
+    so.add_argument("--scene", required=True)
+    so.add_argument("--resolution", help="WxH the image must have (default: the image's own)")
+    so.add_argument("--json", action="store_true", help="one JSON object; `score` is the headline, lower is better")
+    so.set_defaults(fn=cmd_score)
 
     bn = sub.add_parser("bench", help="frame time of each variant on each renderer against its accuracy")
     bn.add_argument("--quick", action="store_true", help="the main variants at 1920x1080 only")

@@ -49,3 +49,60 @@ def test_a_blank_image_scores_below_the_original_on_every_scene(scene: str) -> N
     # Mean |error| alone gets it backwards on most scenes: the reason for the score.
     if scene in ("contact", "crease", "sky"):
         assert s_blank.mean_abs < s_orig.mean_abs
+
+
+# --- lutao scenes export / lutao score ----------------------------------------------------------------
+
+def _write_ao(path, ao: np.ndarray, fmt: str = "float") -> None:
+    import OpenImageIO as oiio
+    assert oiio.ImageBuf(np.ascontiguousarray(ao[::-1, :, None].astype(np.float32))).write(str(path), fmt)
+
+
+def test_exported_inputs_are_the_ones_the_shaders_sample(tmp_path) -> None:
+    import json
+
+    import OpenImageIO as oiio
+
+    from .conftest import lutao
+    res = lutao("scenes", "export", "--out", str(tmp_path), "--scene", "steps", "--resolution", "64x48")
+    assert res.returncode == 0, res.stderr
+    si = inputs.scene_inputs("steps", 64, 48)
+    cfg = oiio.ImageSpec()
+    cfg.attribute("oiio:UnassociatedAlpha", 1)
+    png = oiio.ImageInput.open(str(tmp_path / "steps_64x48.depthnormals.png"), cfg).read_image("uint8")
+    assert np.array_equal(np.asarray(png)[::-1], si.gbuffer.encoded)          # bytes exact, row 0 = last row
+    depth = np.asarray(oiio.ImageInput.open(str(tmp_path / "steps_64x48.depth.exr")).read_image("float"))[::-1, :, 0]
+    np.testing.assert_allclose(depth, si.gbuffer.depth, atol=1e-7)
+    meta = json.loads((tmp_path / "steps_64x48.json").read_text())
+    assert meta["shader_params"]["_NoiseFactor"] == 4.0 and "row_order" in meta["notes"]
+
+
+@pytest.mark.parametrize("scene", scenes.list_scenes())
+def test_lutao_score_ranks_a_blank_image_below_the_original(scene: str, tmp_path) -> None:
+    import json
+
+    from .conftest import lutao
+    si = inputs.scene_inputs(scene, 96, 96)
+    _write_ao(tmp_path / "orig.exr", render_reflect(si.reference(), {}, "float32"))
+    _write_ao(tmp_path / "blank.png", np.ones((96, 96)), "uint8")
+    got = {}
+    for name in ("orig.exr", "blank.png"):
+        res = lutao("score", str(tmp_path / name), "--scene", scene, "--json")
+        assert res.returncode == 0, res.stderr
+        got[name] = json.loads(res.stdout)["score"]
+    assert got["orig.exr"] < got["blank.png"]
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--scene", "nowhere"], "unknown scene 'nowhere'"),
+    (["--scene", "crease", "--resolution", "128x128"], "is 96x96, not the --resolution 128x128"),
+    (["--scene", "crease", "--resolution", "big"], "give WxH"),
+])
+def test_lutao_score_refuses_bad_input(args: list[str], message: str, tmp_path) -> None:
+    from .conftest import lutao
+    _write_ao(tmp_path / "x.exr", np.ones((96, 96)))
+    res = lutao("score", str(tmp_path / "x.exr"), *args)
+    assert res.returncode == 2 and message in res.stderr and "Traceback" not in res.stderr
+    (tmp_path / "junk.png").write_bytes(b"not an image")
+    res = lutao("score", str(tmp_path / "junk.png"), "--scene", "crease")
+    assert res.returncode == 2 and "junk.png" in res.stderr and "Traceback" not in res.stderr

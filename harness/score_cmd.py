@@ -1,0 +1,104 @@
+"""`lutao score IMAGE --scene S`: anyone's AO image against ray-cast ground truth and the original
+algorithm, with the matrix's metrics and headline score (stages/score.py), beside what the original
+itself and a blank (all 1) image score on the same scene."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+import lutgen
+
+from . import scenes
+from .errors import LutaoError
+from .reference import render_reflect
+from .stages import compare, inputs, oracle, score, verdict
+from .toolchain.variants import catalog
+
+
+def read_ao(path: Path) -> np.ndarray:
+    """The first channel of an image file (top row first), as (H, W) float with row 0 = bottom."""
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
+    try:
+        pixels = inp.read_image("float")
+    finally:
+        inp.close()
+    if pixels is None:
+        raise LutaoError(f"{path}: its pixels could not be read")
+    a = np.asarray(pixels, dtype=np.float64)
+    a = a[..., 0] if a.ndim == 3 else a
+    if not np.all(np.isfinite(a)):
+        raise LutaoError(f"{path}: holds NaN or infinity; an AO image is in [0, 1]")
+    return a[::-1]
+
+
+def _vs_original(img: np.ndarray, orig: np.ndarray, si: inputs.SceneInputs) -> dict[str, object]:
+    to = verdict.thresholds()["vs_original"]
+    g, m = si.gbuffer.encoded, si.gbuffer.mask
+    floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
+    fs = compare.floor_stats(floor.images, floor.blurred, m)
+    bi, bo = score.blur(img, g, to["blur_size"]), score.blur(orig, g, to["blur_size"])
+    raw = compare.with_bias({"mean": float(np.abs(img - orig)[m].mean())}, img, orig, m)
+    blurred = compare.with_bias({"mean": float(np.abs(bi - bo)[m].mean())}, bi, bo, m)
+    v = verdict.replacement_verdicts(raw, blurred, fs)
+    return {"raw": raw, "blurred": blurred, "floor_bound_raw": fs["bound_raw"],
+            "floor_bound_blurred": fs["bound_blurred"], "verdict": v["verdict"], "verdicts": {k: v[k] for k in ("raw", "blurred")}}
+
+
+def score_image(path: Path, scene: str, resolution: tuple[int, int] | None = None) -> dict[str, object]:
+    """Everything `lutao score` reports, as one JSON-able object; `score` is the headline number."""
+    img = read_ao(path)
+    h, w = img.shape
+    if resolution is not None and resolution != (w, h):
+        raise LutaoError(f"{path}: is {w}x{h}, not the --resolution {resolution[0]}x{resolution[1]} given")
+    si = inputs.scene_inputs(scene, w, h)
+    gt = score.ground_truth(si.scene, w, h)
+    orig = render_reflect(si.reference(), {}, "float32").astype(np.float64)
+    size = verdict.thresholds()["vs_original"]["blur_size"]
+    args = (gt.ao, gt.stderr, si.gbuffer.encoded, gt.mask, size)
+    yours = score.score(img, *args)
+    return {"score": yours.score, "image": str(path), "scene": scene, "resolution": [w, h],
+            "metrics": yours.to_json(), "original": score.score(orig, *args).to_json(),
+            "blank": score.score(np.ones_like(img), *args).to_json(), "vs_original": _vs_original(img, orig, si),
+            "ground_truth": {"rays": gt.rays, "pixels": int(gt.mask.sum()), "stderr_max": float(gt.stderr[gt.mask].max())},
+            "noise": {"size": si.noise_size, "seed": inputs.NOISE_SEED, "texture": "lutgen.noise_bytes",
+                      "lutgen_version": lutgen.__version__}}
+
+
+def table(r: dict) -> str:
+    rows = [("image", r["metrics"]), ("original (lutao's model)", r["original"]), ("blank (all 1)", r["blank"])]
+    out = [f"{r['image']} on {r['scene']} at {r['resolution'][0]}x{r['resolution'][1]} "
+           f"(ground truth: {r['ground_truth']['pixels']} pixels, {r['ground_truth']['rays']} rays, "
+           f"standard error <= {r['ground_truth']['stderr_max']:.3f})", "",
+           f"{'':26} {'score':>7} {'|err|':>7} {'bias':>7} {'|err| blurred':>14} {'r blurred':>10}"]
+    for name, m in rows:
+        out.append(f"{name:26} {m['score']:7.3f} {m['mean_abs']:7.3f} {m['bias']:+7.3f} {m['mean_abs_blurred']:14.3f} "
+                   f"{m['correlation_blurred']:10.3f}")
+    v = r["vs_original"]
+    out += ["", f"against the original: {v['raw']['mean']:.3f} mean |difference| (noise floor {v['floor_bound_raw']:.3f}), "
+                f"{v['blurred']['mean']:.3f} after the blur (floor {v['floor_bound_blurred']:.3f}): {v['verdict']}",
+            "score: structural error, mean |blur(AO) - GT| + (1 - r) std(GT); lower is better"]
+    return "\n".join(out)
+
+
+def list_or_fail(scene: str) -> None:
+    if scene not in scenes.list_scenes() and not Path(scene).is_file():
+        raise LutaoError(f"unknown scene {scene!r}; scenes: {', '.join(scenes.list_scenes())}")
+
+
+def run(image: str, scene: str, resolution: str | None, as_json: bool) -> str:
+    list_or_fail(scene)
+    res = None
+    if resolution:
+        try:
+            w, h = (int(x) for x in resolution.lower().split("x"))
+        except ValueError:
+            raise LutaoError(f"--resolution {resolution!r}: give WxH, e.g. 1280x720") from None
+        res = (w, h)
+    r = score_image(Path(image), scene, res)
+    return json.dumps(r, indent=1) if as_json else table(r)
