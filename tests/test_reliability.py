@@ -234,6 +234,13 @@ def test_a_kernel_that_overflows_is_refused() -> None:
         lutgen.bake_lut(lutgen.noise_texture(4, 0), np.full((2, 3), 1e308), "paper")
 
 
+def test_a_lut_that_overflows_half_is_not_written(tmp_path: Path) -> None:
+    lut = lutgen.bake_lut(lutgen.noise_texture(4, 0), lutgen.PAPER_KERNEL, "signed") * 1e5
+    with pytest.raises(lutgen.LutgenError, match="overflows rgba16f"):
+        lutgen.write(tmp_path / "l.exr", lut, "rgba16f")
+    assert not list(tmp_path.iterdir())
+
+
 def test_a_scene_given_as_a_path_names_its_cells_by_file_stem() -> None:
     c = Cell("ssao_reflect", "default", "es300", None, None, None, False, "/some/where/room.toml", (8, 8))
     assert c.id == "ssao_reflect.default.es300.room.8x8"
@@ -356,6 +363,8 @@ def test_ten_random_kills_and_resumes_lose_nothing(gl_ok: None, tmp_path: Path) 
         p.wait()
         kills += 1
         assert _wait_for(lambda: not _workers_of(part), 10), "workers outlived a killed run"
+        # No JUnit from an earlier run sits beside results it no longer describes.
+        assert not (part / "results.junit.xml").exists()
     res = _run("--quick", "--resume", "--matrix", str(decl), "--out", str(part))
     assert res.returncode == 0, res.stderr
     assert kills == 10, f"the run finished after {kills} kills"
