@@ -80,7 +80,8 @@ def to_storage(lut: np.ndarray, fmt: str) -> np.ndarray:
     f = _fmt(fmt)
     a = _check(lut)
     if f.is_float:
-        return a.astype(f.float_dtype)
+        with np.errstate(over="ignore"):      # a value beyond the format becomes inf, as on a GPU
+            return a.astype(f.float_dtype)
     if f.srgb:
         a = a.copy()
         a[..., :3] = linear_to_srgb(a[..., :3])
