@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
+from harness import REPO_ROOT
 from harness.errors import LutaoError
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import read_records
@@ -153,3 +156,15 @@ def test_a_cell_that_errors_is_a_crash_and_the_run_goes_on(gl_ok: None, tmp_path
     recs = _by_id(tmp_path)
     assert recs[bad.id]["status"] == "crash" and "no-such-scene" in recs[bad.id]["explanation"]
     assert recs[good.id]["status"] == "pass" and s.counts["crash"] == 1
+
+
+def test_the_quick_matrix_is_clean_on_the_renderers_its_bars_were_measured_on(gl_ok: None, wgpu_ok: None,
+                                                                              tmp_path: Path) -> None:
+    """`lutao matrix --quick` exits 0: every cell passes or ends as expectations.toml says. Its bars
+    and expectations were measured on Mesa's llvmpipe and lavapipe; elsewhere they are to be measured."""
+    from harness.stages import render
+    if "llvmpipe" not in render.renderer("gl"):
+        pytest.skip(f"thresholds and expectations are measured for Mesa llvmpipe, not {render.renderer('gl')}")
+    res = subprocess.run([sys.executable, "-m", "harness.cli", "matrix", "--quick", "--no-progress",
+                          "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stdout + res.stderr
