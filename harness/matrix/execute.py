@@ -106,7 +106,7 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
         {"vs_ground_truth": _accuracy(img, j.gt, si)}
     # 5. verdict
     gaps = inputs.quirks_for(rec.renderer, str(cell.lut_format), cell.runtime)
-    v = verdict.judge(rec.metrics, img, j.ref.rule, gaps, cell.lut_filter)
+    v = verdict.judge(rec.metrics, img, j.ref.rule, gaps, cell.lut_filter, rec.renderer, cell.target, cell.shader)
     rec.status, rec.explanation, rec.verdict, rec.verdicts = Status(v.status), v.explanation, v.verdict, v.verdicts
     # 6. artifacts
     rec.images = artifacts.save_cell_images(out, cell.id, {

@@ -32,13 +32,24 @@ class Judgement:
     verdicts: dict[str, str]   # raw, blurred
 
 
+def rule_thresholds(rule: str, renderer: str = "", target: str = "", shader: str = "") -> dict:
+    """The bars of a rule, with the overrides measured for this renderer, target and shader applied."""
+    base = thresholds()["vs_reference"]
+    t = dict(base[rule])
+    for o in base.get("override", []):
+        if (o["rule"] == rule and o["renderer"] in renderer and target in o.get("targets", [target])
+                and shader in o.get("shaders", [shader])):
+            t |= {k: v for k, v in o.items() if k not in ("rule", "renderer", "targets", "shaders", "why")}
+    return t
+
+
 def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,
-                ) -> tuple[str, str]:
+                renderer: str = "", target: str = "", shader: str = "") -> tuple[str, str]:
     """pass when the GPU stays within what the model allows, by the cell's rule (thresholds.toml
     [vs_reference.<rule>]); else fail, and why. A failure in a configuration that quirks.toml lists
     as unmodelled on this renderer says so."""
     base = thresholds()["vs_reference"]
-    t = base[rule]
+    t = rule_thresholds(rule, renderer, target, shader)
     why = []
     if not np.all(np.isfinite(img)):
         why.append("the GPU image holds NaN or infinity")
@@ -51,7 +62,8 @@ def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dic
     if "mean" in t and m_ref["mean"] > t["mean"]:   # type: ignore[operator]
         why.append(f"mean distance to the {rule} model {m_ref['mean']:.2g} (allowed {t['mean']:g})")
     gap = m_ref.get("model_gap_mean")
-    if "mean_of_gap" in t and gap is not None and m_ref["mean"] > t["mean_of_gap"] * gap:   # type: ignore[operator]
+    if "mean_of_gap" in t and gap is not None and m_ref["mean"] > max(t["mean_of_gap"] * gap,  # type: ignore[operator]
+                                                                     t.get("mean_floor", 0.0)):
         why.append(f"mean distance to the binary16 model {m_ref['mean']:.2g} is over {t['mean_of_gap']} of its "
                    f"distance to the float32 model ({gap:.2g}): it does not compute at binary16")
     if m_ref.get("one_sample_percent", 0.0) > base["fail_percent_of_one_sample"]:   # type: ignore[operator]
@@ -92,7 +104,7 @@ def replacement_verdicts(raw: Metrics, blurred: Metrics, floor: dict) -> dict[st
 
 
 def judge(metrics: dict[str, Metrics], img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,
-          ) -> Judgement:
-    status, why = port_status(metrics["vs_reference"], img, rule, model_gaps, lut_filter)
+          renderer: str = "", target: str = "", shader: str = "") -> Judgement:
+    status, why = port_status(metrics["vs_reference"], img, rule, model_gaps, lut_filter, renderer, target, shader)
     v = replacement_verdicts(metrics["vs_original"], metrics["vs_original_blurred"], metrics["vs_original_floor"])  # type: ignore[arg-type]
     return Judgement(status, why, v["verdict"], {"raw": v["raw"], "blurred": v["blurred"]})
