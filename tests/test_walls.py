@@ -262,3 +262,16 @@ def test_no_committed_mediump_es100_fragment_asks_for_highp() -> None:
     assert files
     for f in files:
         assert validate.unguarded_highp(f.read_text()) == [], f.name
+
+
+def test_a_lut_cell_without_an_original_to_compare_with_is_refused(monkeypatch: pytest.MonkeyPatch,
+                                                                    tmp_path: Path) -> None:
+    originals = variants.catalog()["ssao_reflect"].variants
+    monkeypatch.delitem(originals, "s4_remap")
+    decl = tmp_path / "m.toml"
+    decl.write_text('[defaults]\nscene = ["crease"]\nresolution = [[48, 48]]\nlut_format = ["rgba8"]\n'
+                    'lut_filter = ["nearest"]\npremultiplied = [false]\n'
+                    '[[group]]\nshader = ["ssao_lut"]\nvariant = ["s4"]\nlut_encoding = ["corrected"]\n'
+                    'target = ["es300"]\n')
+    with pytest.raises(LutaoError, match=r"no ssao_reflect variant has the defines \{'SAMPLES': 4, 'NOISE_MODE': 1\}"):
+        expand(False, decl)

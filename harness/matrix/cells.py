@@ -74,6 +74,24 @@ class Cell:
         return cls(**kw)
 
 
+def original_for(cell: Cell) -> str:
+    """The ssao_reflect variant a cell is compared with: same sample count, same noise handling,
+    highp. A LUT configuration with no such original is an error of the variant table, not a verdict."""
+    shaders = catalog()
+    v = cell.variant_info
+    if cell.shader == "ssao_reflect":
+        want = {k: x for k, x in v.defines.items() if k in ("SAMPLES", "NOISE_MODE")}
+    else:
+        want = {"SAMPLES": v.samples} if v.samples != shaders["ssao_reflect"].variants["default"].samples else {}
+        if cell.lut_encoding and lutgen.ENCODINGS[cell.lut_encoding].mirror == "normalized":
+            want["NOISE_MODE"] = 1
+    for name, o in shaders["ssao_reflect"].variants.items():
+        if o.defines == want and not o.fp16emu:
+            return name
+    raise LutaoError(f"cell {cell.id}: no ssao_reflect variant has the defines {want} to compare it with; "
+                     "declare one in hlsl_src/variants.toml")
+
+
 def _read(path: Path) -> dict:
     try:
         data = tomllib.loads(path.read_text())
@@ -91,6 +109,7 @@ def _check(c: Cell, path: Path) -> None:
     if c.lut_encoding is None:
         return
     v = c.variant_info
+    original_for(c)
     if c.lut_encoding not in v.lut_encodings:
         raise LutaoError(f"{where}: {c.shader}.{c.variant} decodes {', '.join(v.lut_encodings) or 'no LUT'} "
                          f"(variants.toml meta.lut_encodings), not {c.lut_encoding!r}")

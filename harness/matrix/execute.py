@@ -13,32 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-import lutgen
-
 from .. import REPO_ROOT, programs, scenes, targets, tools
 from ..errors import LutaoError
 from ..runners.common import DrawInputs, TextureInput
 from ..stages import artifacts, compare, inputs, oracle, render, score, verdict
 from ..toolchain.variants import catalog
-from .cells import Cell
+from .cells import Cell, original_for
 from .profiles import profiles_for
 from .record import CellRecord, Status
-
-
-def original_for(cell: Cell) -> str:
-    """The ssao_reflect variant a cell is compared with: same sample count, same noise handling, highp."""
-    shaders = catalog()
-    v = cell.variant_info
-    if cell.shader == "ssao_reflect":
-        want = {k: x for k, x in v.defines.items() if k in ("SAMPLES", "NOISE_MODE")}
-    else:
-        want = {"SAMPLES": v.samples} if v.samples != shaders["ssao_reflect"].variants["default"].samples else {}
-        if cell.lut_encoding and lutgen.ENCODINGS[cell.lut_encoding].mirror == "normalized":
-            want["NOISE_MODE"] = 1
-    for name, o in shaders["ssao_reflect"].variants.items():
-        if o.defines == want and not o.fp16emu:
-            return name
-    return "default"
 
 
 @functools.cache

@@ -86,7 +86,9 @@ def floor_bound(values: list[float]) -> float:
 
 def relative_verdict(mean: float, bias: float, floor_means: list[float], floor_biases: list[float]) -> tuple[str, float]:
     """faithful / degraded / broken by how far outside the noise floor, and that ratio (1 = its edge)."""
-    ratio = max(mean / max(floor_bound(floor_means), 1e-9), abs(bias) / max(floor_bound(floor_biases), 1e-9))
+    to = thresholds()["vs_original"]
+    ratio = max(mean / max(floor_bound(floor_means), to["mean_negligible"]),
+                abs(bias) / max(floor_bound(floor_biases), to["bias_negligible"]))
     if ratio <= 1.0:
         return "faithful", ratio
     return ("degraded" if ratio <= thresholds()["vs_original"]["degraded_ratio"] else "broken"), ratio
