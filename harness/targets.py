@@ -31,6 +31,9 @@ class Target:
     name_in_file: bool = True
     # A target written by a second translator: the matrix compares its image with this target's.
     compare_with: str | None = None
+    # Loops fully unrolled in SPIR-V before translation: what GLSL ES 1.00 (Appendix A) requires,
+    # and elsewhere a choice a compiler's own unroll heuristics may not make.
+    unroll: bool = False
     doc: str = ""
 
     def ext(self, stage: str) -> str:
@@ -46,7 +49,7 @@ class Target:
 
 
 TARGETS: dict[str, Target] = {t.name: t for t in (
-    Target("es100", "glsl_es", "es100", "spirv-cross", "gl", "struct", "vert", "frag",
+    Target("es100", "glsl_es", "es100", "spirv-cross", "gl", "struct", "vert", "frag", unroll=True,
            doc="GLSL ES 1.00 (GLES2, WebGL 1), Appendix A legal"),
     Target("es300", "glsl_es", "es300", "spirv-cross", "gl", "struct", "vert", "frag",
            doc="GLSL ES 3.00 (GLES3, WebGL 2)"),
@@ -54,6 +57,8 @@ TARGETS: dict[str, Target] = {t.name: t for t in (
            doc="GLSL ES 3.00 by a second translator, compared with SPIRV-Cross's output"),
     Target("wgsl", "wgsl", "wgsl", "naga", "wgpu", "buffer", "wgsl", "wgsl", name_in_file=False,
            doc="WGSL (WebGPU)"),
+    Target("wgsl-unroll", "wgsl", "wgsl", "naga", "wgpu", "buffer", "wgsl", "wgsl", compare_with="wgsl",
+           unroll=True, doc="WGSL with every loop unrolled in SPIR-V, the kernel folded into constants"),
 )}
 
 

@@ -16,6 +16,7 @@ from harness.errors import LutaoError
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import read_records
 from harness.matrix.runner import run_matrix
+from harness.targets import TARGETS
 
 from .conftest import hang_size, planted, slow
 
@@ -35,7 +36,7 @@ def _by_id(out: Path) -> dict[str, dict]:
 
 def test_quick_matrix_covers_every_axis_once() -> None:
     cells = expand(True)
-    assert {c.target for c in cells} == {"es100", "es300", "es300-naga", "wgsl"}
+    assert {c.target for c in cells} == set(TARGETS)
     assert {c.algorithm for c in cells} == {"original", "lut"}
     assert {c.precision for c in cells} == {"highp", "mediump", "mediump-fp16emu"}
     assert {c.lut_format for c in cells if c.lut_format} == {"rgba8", "rgba4", "rgb5a1", "srgb8a8", "rgba16f", "rgba32f"}

@@ -30,13 +30,17 @@ class Backend(ABC):
         passes = [spirv.name_globals]
         if variant.fp16emu:
             passes.append(spirv.quantize_relaxed)
+        if self.target.unroll:
+            passes.append(spirv.mark_unroll)
         return passes
 
     def spirv_opt_passes(self, variant: Variant) -> list[str]:
         return relax_passes(variant)
 
     def spirv_post_passes(self, variant: Variant) -> list[str]:
-        return []
+        # Unroll; -O after unrolling folds the kernel-array reads to constants (ES 1.00 has no array
+        # constructors for a `const vec3 k[16] = vec3[](...)`).
+        return ["--loop-unroll", "-O"] if self.target.unroll else []
 
     def prepare(self, src: Path, dst: Path, variant: Variant, what: str) -> None:
         """Per-target SPIR-V: spirv-opt passes first, then lutao's text passes, then post passes."""

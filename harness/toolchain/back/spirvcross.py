@@ -46,18 +46,8 @@ class SpirvCrossBackend(Backend):
     def legalise_es100(self) -> bool:
         return self.version == 100
 
-    def spirv_text_passes(self, variant: Variant) -> list:
-        if self.legalise_es100:
-            return [spirv.name_globals, spirv.mark_unroll]
-        return super().spirv_text_passes(variant)
-
-    def spirv_post_passes(self, variant: Variant) -> list[str]:
-        # Unroll first; the integer `%` is lowered after unrolling by a second text pass.
-        # -O after unrolling folds the kernel-array reads to constants: ES 1.00 has no array
-        # constructors for a `const vec3 k[16] = vec3[](...)`.
-        return ["--loop-unroll", "-O"] if self.legalise_es100 else []
-
     def prepare(self, src: Path, dst: Path, variant: Variant, what: str) -> None:
+        # The loop is unrolled first (target.unroll); the integer `%` is lowered after unrolling.
         super().prepare(src, dst, variant, what)
         if self.legalise_es100:
             text = spirv.lower_int_mod(spirv.dedupe_decorations(spirv.disassemble(dst, what)))
