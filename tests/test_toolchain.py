@@ -170,7 +170,7 @@ def test_manifest_names_exist_in_the_code_and_stages_link(target: str) -> None:
         if st.stage == "frag":
             # Every varying a fragment stage reads is one the vertex stage writes, by name and
             # location (ES 1.00 links by name; WGSL by location). A floor pass may read none.
-            key = (lambda i: i.location) if target == "wgsl" else (lambda i: (i.name, i.location))
+            key = (lambda i: i.location) if TARGETS[target].language == "wgsl" else (lambda i: (i.name, i.location))
             assert {key(i) for i in st.inputs} <= {key(o) for o in vert.outputs}, name
             if st.shader.startswith("ssao_"):
                 assert st.inputs, name
@@ -232,3 +232,17 @@ def test_spirv_passes_add_the_glsl_import_when_the_module_lacks_it() -> None:
     out = spirv.lower_int_mod(text)
     assert out.index('%lutao_glsl = OpExtInstImport "GLSL.std.450"') < out.index("OpMemoryModel")
     assert "OpExtInst %float %lutao_glsl Floor" in out
+
+
+def test_unrolled_targets_refuse_fp16_emulation(tmp_path: Path) -> None:
+    # spirv-opt -O after the rounding pass folded the sample loop to AO = 1: a refusal, not that shader.
+    from harness.errors import CompileError
+    from harness.toolchain import front
+    from harness.toolchain.back import backend_for
+    from harness.toolchain.variants import catalog
+    sh = catalog()["ssao_reflect"]
+    v = sh.variants["mediump_fp16emu"]
+    front.compile_hlsl(sh, v, tmp_path / "base.spv")
+    for t in ("es100", "wgsl-unroll"):
+        with pytest.raises(CompileError, match="fp16 emulation"):
+            backend_for(TARGETS[t]).prepare(tmp_path / "base.spv", tmp_path / f"{t}.spv", v, "ssao_reflect")

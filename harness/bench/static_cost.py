@@ -6,6 +6,7 @@ integer `%` lowered), i.e. the program a GLES2 phone such as the paper's Mali-40
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import re
 import tempfile
@@ -42,7 +43,8 @@ def _loop_region(text: str) -> str:
 @functools.cache
 def static_cost(shader: str, variant: str) -> dict[str, float]:
     sh = catalog()[shader]
-    v = sh.variants[variant]
+    # The fp16 emulation is the harness's stand-in for a mediump GPU, not work the phone does.
+    v = dataclasses.replace(sh.variants[variant], fp16emu=False)
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
         front.compile_hlsl(sh, v, t / "base.spv")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from pathlib import Path
 
+from ...errors import CompileError
 from ...targets import Target
 from .. import spirv
 from ..reflection import Interface, StageReflection, Texture, Uniform
@@ -44,6 +45,11 @@ class Backend(ABC):
 
     def prepare(self, src: Path, dst: Path, variant: Variant, what: str) -> None:
         """Per-target SPIR-V: spirv-opt passes first, then lutao's text passes, then post passes."""
+        if variant.fp16emu and self.target.unroll:
+            # Measured: spirv-opt -O after the binary16 rounding folds the whole sample loop to a
+            # constant AO of 1, a silently wrong shader; no unrolled target carries the emulation.
+            raise CompileError(f"{what}: fp16 emulation is not supported on the unrolled target "
+                               f"{self.target.name}; build the variant for es300 or wgsl")
         cur = src
         opt = self.spirv_opt_passes(variant)
         if opt:
