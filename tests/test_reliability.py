@@ -332,7 +332,14 @@ def test_ctrl_c_stops_workers_writes_junit_and_says_how_to_resume(gl_ok: None, t
     time.sleep(2)
     assert p.poll() is None
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
+    # Generous: once (under a loaded -n 2 suite) the run took over 60 s to exit. An ignored Ctrl-C
+    # still fails below, since the run would then end the cell and exit 1, not 130.
+    try:
+        _, err = p.communicate(timeout=180)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        _, err = p.communicate()
+        raise AssertionError(f"no exit 180 s after Ctrl-C; stderr: {err[-2000:]}") from None
     assert p.returncode == 130 and "lutao matrix --resume" in err and f"--out {out}" in err
     assert (out / "results.junit.xml").is_file()
     assert _wait_for(lambda: not _workers_of(out), 10)
