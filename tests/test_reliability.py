@@ -22,7 +22,7 @@ from harness.errors import LutaoError
 from harness.matrix import expectations, shards
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import CellRecord, Status, dumps, latest, read_records
-from harness.matrix.runner import OutLock, _exit_text, run_matrix
+from harness.matrix.runner import START_FAILURES, OutLock, Runner, _exit_text, run_matrix
 from harness.stages.compare import compare
 from harness.toolchain import variants
 from harness.toolchain.build import build
@@ -427,3 +427,40 @@ def test_sharded_runs_merge_to_the_unsharded_run(gl_ok: None, tmp_path: Path) ->
     (two[1] / "results.jsonl").write_text("\n".join(recs[1:]) + "\n")
     res = _run(*map(str, two), "--out", str(tmp_path / "bad5"), cmd="merge")
     assert res.returncode == 2 and "no record for 1 of its cells" in res.stderr and "--resume --shard 2/2" in res.stderr
+
+
+class _FlakyStart(Runner):
+    """Workers that exit before saying `ready` for the first `fails` spawns, then real ones."""
+
+    def __init__(self, out: Path, fails: int):
+        super().__init__(out, jobs=1, timeout=120, progress=False)
+        self.fails, self.spawns = fails, 0
+
+    def worker_command(self) -> list[str]:
+        self.spawns += 1
+        if self.spawns <= self.fails:
+            return [sys.executable, "-c", "import sys; print('no GPU here', file=sys.stderr); sys.exit(3)"]
+        return super().worker_command()
+
+
+def _small_cells(tmp_path: Path, n: int) -> list[Cell]:
+    return expand(True, _decl(tmp_path))[:n]
+
+
+def test_workers_that_cannot_start_end_the_run_with_a_crash_per_cell(tmp_path: Path) -> None:
+    cells = _small_cells(tmp_path, 3)
+    r = _FlakyStart(tmp_path / "m", fails=10**6)
+    assert r.run(cells) == len(cells)
+    assert r.spawns == START_FAILURES              # no endless respawning
+    recs = read_records(tmp_path / "m" / "results.jsonl")
+    assert [x.status for x in recs] == [Status.CRASH] * len(cells)
+    assert all("failed to start (exit 3" in x.explanation and "no GPU here" in x.log for x in recs)
+
+
+def test_fewer_start_failures_than_the_limit_do_not_stop_the_run(gl_ok: None, tmp_path: Path) -> None:
+    cells = _small_cells(tmp_path, 2)
+    r = _FlakyStart(tmp_path / "m", fails=START_FAILURES - 1)
+    assert r.run(cells) == len(cells)
+    recs = read_records(tmp_path / "m" / "results.jsonl")
+    assert {x.id for x in recs} == {c.id for c in cells}
+    assert all(x.status is not Status.CRASH for x in recs), [x.explanation for x in recs]

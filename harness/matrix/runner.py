@@ -77,14 +77,16 @@ class Runner:
             self.fh = self.results.open("a")
         self.start_failures = 0
 
+    def worker_command(self) -> list[str]:
+        return [sys.executable, "-m", "harness.matrix.worker", str(self.out), str(self.root), str(os.getpid())]
+
     def _spawn(self) -> Worker:
         err = self.out / "logs" / f"worker-{os.getpid()}-{time.monotonic_ns()}.log"
         env = os.environ | {"PYTHONPATH": str(REPO_ROOT), "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
                             "PATH": f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"}
         with writing(err):
             errf = err.open("w")
-        proc = subprocess.Popen([sys.executable, "-m", "harness.matrix.worker", str(self.out), str(self.root),
-                                 str(os.getpid())], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errf,
+        proc = subprocess.Popen(self.worker_command(), stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errf,
                                 env=env, cwd=REPO_ROOT, start_new_session=True)
         errf.close()
         w = Worker(proc, stderr_path=err)
