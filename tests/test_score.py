@@ -30,6 +30,27 @@ def test_the_gpu_blur_is_the_modelled_blur(target: str, gl_ok: None, wgpu_ok: No
     assert np.abs(model - ao).mean() > 0.02          # and it blurs: the noise pattern is gone
 
 
+def test_the_blur_of_a_stack_is_each_image_blurred_and_matches_a_pixel_worked_by_hand() -> None:
+    from harness.reference.ssao import decode_depth_bytes
+    from harness.stages.score import BLUR_SIGMA
+    si = inputs.scene_inputs("steps", 40, 24)
+    g = si.gbuffer.encoded
+    rng = np.random.default_rng(3)
+    stack = rng.random((3, 24, 40))
+    b = blur(stack, g, 8)
+    for k in range(3):
+        assert np.array_equal(b[k], blur(stack[k], g, 8))
+    depth = decode_depth_bytes(g)
+    for y, x in [(0, 0), (23, 39), (12, 5), (2, 38)]:       # corners and edges exercise the clamp
+        num = den = 0.0
+        for dy in range(-4, 4):
+            for dx in range(-4, 4):
+                yy, xx = min(max(y + dy, 0), 23), min(max(x + dx, 0), 39)
+                wt = 1.0 / (1.0 + ((depth[y, x] - depth[yy, xx]) / (BLUR_SIGMA * depth[y, x])) ** 2)
+                num, den = num + stack[1, yy, xx] * wt, den + wt
+        assert abs(b[1, y, x] - num / den) < 1e-6    # the weights are float32 arithmetic; one tap is ~1e-2
+
+
 def test_the_blur_keeps_depth_edges() -> None:
     si = inputs.scene_inputs("sky", 96, 96)
     ao = np.where(si.gbuffer.mask, 0.25, 1.0)         # dark objects on a white far plane

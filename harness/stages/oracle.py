@@ -122,7 +122,7 @@ def noise_floor(original: Variant, si: SceneInputs, seeds: int, blur_size: int) 
     images = np.stack([render_reflect(ReferenceInputs(g, lutgen.noise_bytes(si.noise_size, k), dict(si.params),
                                                       si.width, si.height), original.defines, "float32")
                        for k in range(seeds + 1)]).astype(np.float32)
-    blurred = np.stack([blur(x, g, blur_size) for x in images]).astype(np.float32)
+    blurred = blur(images, g, blur_size).astype(np.float32)
     try:
         FLOOR_CACHE.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.stem + f".tmp{os.getpid()}.npz")

@@ -24,24 +24,26 @@ BLUR_SIGMA = 0.02
 
 
 def blur(ao: np.ndarray, gbuffer: np.ndarray, size: int = 16) -> np.ndarray:
-    """The depth-aware box blur of ssao_blur.hlsl (BLUR_SIZE = size) in NumPy: float64 (H, W).
+    """The depth-aware box blur of ssao_blur.hlsl (BLUR_SIZE = size) in NumPy: float64 (H, W), or
+    (K, H, W) for a stack of K images over the same G-buffer (the weights are computed once).
 
     Taps at whole-texel offsets -size/2 .. size/2 - 1 around each pixel, clamped at the edges,
     weighted by the decoded depth difference -- the blur an SSAO pipeline runs over the noise tile."""
     depth = decode_depth_bytes(gbuffer)
-    h, w = ao.shape
-    lo = size // 2
-    ys, xs = np.arange(h), np.arange(w)
-    acc = np.zeros((h, w))
+    h, w = depth.shape
+    lo, hi = size // 2, size - size // 2 - 1
+    # Edge padding is the clamp-to-edge of the shader's taps; slices of it avoid a gather per tap.
+    dpad = np.pad(depth, ((lo, hi), (lo, hi)), mode="edge")
+    a = np.asarray(ao, dtype=np.float64)
+    apad = np.pad(a, [(0, 0)] * (a.ndim - 2) + [(lo, hi), (lo, hi)], mode="edge")
+    acc = np.zeros(a.shape)
     wsum = np.zeros((h, w))
-    a = ao.astype(np.float64)
-    for dy in range(-lo, size - lo):
-        yy = np.clip(ys + dy, 0, h - 1)[:, None]
-        for dx in range(-lo, size - lo):
-            xx = np.clip(xs + dx, 0, w - 1)[None, :]
-            rel = (depth - depth[yy, xx]) / (BLUR_SIGMA * depth)
+    scale = BLUR_SIGMA * depth
+    for oy in range(size):
+        for ox in range(size):
+            rel = (depth - dpad[oy:oy + h, ox:ox + w]) / scale
             wt = 1.0 / (1.0 + rel * rel)
-            acc += a[yy, xx] * wt
+            acc += apad[..., oy:oy + h, ox:ox + w] * wt
             wsum += wt
     return acc / wsum
 
