@@ -14,6 +14,8 @@ import sys
 
 from harness import programs
 from harness.bench.bench import trusted_clock
+from harness.cli import _resolution
+from harness.errors import LutaoError
 from harness.stages import inputs, render
 
 
@@ -36,9 +38,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs", type=int, default=7)
     p.add_argument("--resolution", default="1920x1080")
     a = p.parse_args(argv)
-    res = tuple(int(x) for x in a.resolution.split("x"))
-    print(f"renderer: {render.renderer('wgpu')}")
-    rows = [time_program(v, t, res, a.runs) for v in ("s4", "s8", "default", "s32") for t in ("wgsl", "wgsl-unroll")]
+    try:
+        if a.runs < 1:
+            raise LutaoError(f"--runs {a.runs}: give at least 1")
+        res = _resolution(a.resolution)
+        print(f"renderer: {render.renderer('wgpu')}")
+        rows = [time_program(v, t, res, a.runs) for v in ("s4", "s8", "default", "s32")
+                for t in ("wgsl", "wgsl-unroll")]
+    except LutaoError as e:
+        print(f"unroll_cliff: {e}", file=sys.stderr)
+        return e.exit_code
     for r in rows:
         gpu = "-" if r["gpu_ms_median"] is None else f"{r['gpu_ms_median']:.1f}"
         print(f"{r['variant']:8} {r['target']:12} {r['ms_median']:8.1f} ms wall, {gpu:>8} ms GPU  ({r['clock']})")
