@@ -6,6 +6,7 @@ mediump GPU (or the fp16-emulating build) rounds it; at float32/float64 q is a c
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -123,9 +124,11 @@ def _edge_margin(uv: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     return np.min(np.abs(t - np.round(t)), axis=-1)
 
 
-def _track(trace: dict[str, np.ndarray] | None, key: str, margin: np.ndarray) -> None:
+def _track(trace: dict[str, np.ndarray] | None, key: str, margin: Callable[[], np.ndarray]) -> None:
+    # The margin is computed only when traced: it is a third of an untraced render's time.
     if trace is not None:
-        trace[key] = np.minimum(trace[key], margin) if key in trace else margin
+        m = margin()
+        trace[key] = np.minimum(trace[key], m) if key in trace else m
 
 
 def _dot_bias(jitter: tuple[float, ...]) -> float:
@@ -143,9 +146,9 @@ def _score(S: Stages, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth
     hemi = np.nan_to_num(hemi, nan=0.0, posinf=1e9, neginf=-1e9)
     near = _decode_depth(S.decode, _gbuf(S.decode, inp, hemi))
     diff = S.decode.q(depth - near)
-    _track(trace, "texel", _edge_margin(hemi, inp.gbuffer.shape[:2]))
-    _track(trace, "step", np.abs(diff - falloff))
-    _track(trace, "sign", np.abs(_dot(P, ray, normal)))
+    _track(trace, "texel", lambda: _edge_margin(hemi, inp.gbuffer.shape[:2]))
+    _track(trace, "step", lambda: np.abs(diff - falloff))
+    _track(trace, "sign", lambda: np.abs(_dot(P, ray, normal)))
     step = (diff >= falloff + dot_bias).astype(uv.dtype)     # the same last-bit doubt at the step threshold
     return P.q(step * P.q(P.c(1.0) - _smoothstep(P, falloff, area, diff)))
 
@@ -165,7 +168,7 @@ def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str
     uv, depth, normal, radius_depth, falloff, area = _common(inp, S, jitter)
     nuv = P.q(uv * P.c(float(inp.params["_NoiseFactor"])))
     noise = P.q(sample(inp.noise.astype(np.float64) / 255.0, nuv, NOISE))
-    _track(trace, "texel", _edge_margin(nuv, inp.noise.shape[:2]))
+    _track(trace, "texel", lambda: _edge_margin(nuv, inp.noise.shape[:2]))
     if d["NOISE_MODE"] == 1:
         noise = P.q(P.q(noise * P.c(2.0)) - P.c(1.0))
     with np.errstate(invalid="ignore", divide="ignore"):
