@@ -12,9 +12,13 @@ Per pixel the model gives a range of allowed answers, judged by one of three rul
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import os
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -116,18 +120,47 @@ def noise_floor(original: Variant, si: SceneInputs, seeds: int, blur_size: int) 
                                      blur_size, _model_digest()], sort_keys=True).encode()).hexdigest()[:16]
     path = FLOOR_CACHE / f"{si.scene.name}-{si.width}x{si.height}-{key}.npz"
     if path.is_file():
-        z = np.load(path)
-        return Floor(z["images"], z["blurred"])
-    g = si.gbuffer.encoded
-    images = np.stack([render_reflect(ReferenceInputs(g, lutgen.noise_bytes(si.noise_size, k), dict(si.params),
-                                                      si.width, si.height), original.defines, "float32")
-                       for k in range(seeds + 1)]).astype(np.float32)
-    blurred = blur(images, g, blur_size).astype(np.float32)
+        return _load_floor(path)
+    # Matrix workers that need the same floor take turns: the second waits and loads the first's
+    # file instead of computing it again, and the first renders its seeds on every core.
+    with _cache_lock(path):
+        if path.is_file():
+            return _load_floor(path)
+        floor = _render_floor(original, si, seeds, blur_size)
+        try:
+            tmp = path.with_name(path.stem + f".tmp{os.getpid()}.npz")
+            np.savez_compressed(tmp, images=floor.images, blurred=floor.blurred)
+            tmp.replace(path)
+        except OSError:
+            pass        # a cache that cannot be written costs time, not results
+    return floor
+
+
+def _load_floor(path: Path) -> Floor:
+    z = np.load(path)
+    return Floor(z["images"], z["blurred"])
+
+
+@contextlib.contextmanager
+def _cache_lock(path: Path) -> Iterator[None]:
     try:
         FLOOR_CACHE.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.stem + f".tmp{os.getpid()}.npz")
-        np.savez_compressed(tmp, images=images, blurred=blurred)
-        tmp.replace(path)
+        fh = path.with_suffix(".lock").open("a")
     except OSError:
-        pass        # a cache that cannot be written costs time, not results
-    return Floor(images, blurred)
+        yield           # no lock where the cache cannot be written: each worker computes its own
+        return
+    with fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        yield
+
+
+def _render_floor(original: Variant, si: SceneInputs, seeds: int, blur_size: int) -> Floor:
+    g = si.gbuffer.encoded
+
+    def one(k: int) -> np.ndarray:
+        return render_reflect(ReferenceInputs(g, lutgen.noise_bytes(si.noise_size, k), dict(si.params), si.width,
+                                              si.height), original.defines, "float32")
+    # NumPy releases the GIL in the array arithmetic: seeds in threads use the cores an idle worker leaves.
+    with ThreadPoolExecutor(max_workers=min(seeds + 1, os.cpu_count() or 1)) as pool:
+        images = np.stack(list(pool.map(one, range(seeds + 1)))).astype(np.float32)
+    return Floor(images, blur(images, g, blur_size).astype(np.float32))
