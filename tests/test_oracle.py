@@ -113,3 +113,26 @@ def test_a_cell_the_model_cannot_determine_fails() -> None:
     ref.ambiguous = np.ones((10, 10), bool)
     status, why = _judge(0.5, ref)
     assert status == "fail" and "cannot judge" in why
+
+
+def test_the_noise_floor_is_each_seed_rendered_alone_and_cached_once(tmp_path: Path, monkeypatch) -> None:
+    import numpy as np
+
+    import lutgen
+    from harness.reference import ReferenceInputs, render_reflect
+    from harness.stages import inputs
+    from harness.stages.score import blur
+    from harness.toolchain.variants import catalog
+    monkeypatch.setattr(oracle, "FLOOR_CACHE", tmp_path)
+    v = catalog()["ssao_reflect"].variants["default"]
+    si = inputs.scene_inputs("steps", 48, 32)
+    f = oracle.noise_floor(v, si, 3, 16)
+    for k in range(4):      # threads must not mix seeds up or share a buffer
+        alone = render_reflect(ReferenceInputs(si.gbuffer.encoded, lutgen.noise_bytes(si.noise_size, k),
+                                               dict(si.params), 48, 32), v.defines, "float32")
+        assert np.array_equal(f.images[k], alone.astype(np.float32))
+        assert np.array_equal(f.blurred[k], blur(alone.astype(np.float32), si.gbuffer.encoded, 16).astype(np.float32))
+    assert not np.array_equal(f.images[0], f.images[1])
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    again = oracle.noise_floor(v, si, 3, 16)
+    assert np.array_equal(again.images, f.images)
