@@ -14,7 +14,7 @@ import sys
 
 from harness import programs
 from harness.bench.bench import trusted_clock
-from harness.cli import _resolution
+from harness.cli import parse_resolution
 from harness.errors import LutaoError
 from harness.stages import inputs, render
 
@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if a.runs < 1:
             raise LutaoError(f"--runs {a.runs}: give at least 1")
-        res = _resolution(a.resolution)
+        res = parse_resolution(a.resolution)
         print(f"renderer: {render.renderer('wgpu')}")
         rows = [time_program(v, t, res, a.runs) for v in ("s4", "s8", "default", "s32")
                 for t in ("wgsl", "wgsl-unroll")]

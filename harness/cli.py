@@ -125,7 +125,7 @@ def cmd_scenes_export(a: argparse.Namespace) -> int:
     from . import scenes
     from .scenes.export import export
     names = a.scene or scenes.list_scenes()
-    w, h = _resolution(a.resolution)
+    w, h = parse_resolution(a.resolution)
     files = [f for n in names for f in export(scenes.load(n), w, h, Path(a.out))]
     print(f"exported {len(names)} scenes at {w}x{h}: {len(files)} files in {a.out}")
     return 0
@@ -133,11 +133,11 @@ def cmd_scenes_export(a: argparse.Namespace) -> int:
 
 def cmd_score(a: argparse.Namespace) -> int:
     from .score_cmd import run
-    print(run(a.image, a.scene, a.resolution, a.json))
+    print(run(a.image, a.scene, parse_resolution(a.resolution) if a.resolution else None, a.json))
     return 0
 
 
-def _resolution(text: str) -> tuple[int, int]:
+def parse_resolution(text: str) -> tuple[int, int]:
     try:
         w, h = (int(x) for x in text.lower().split("x"))
         if w < 1 or h < 1 or w * h > 4096 * 4096:

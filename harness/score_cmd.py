@@ -14,7 +14,6 @@ import lutgen
 
 from . import scenes
 from .errors import LutaoError
-from .reference import render_reflect
 from .stages import compare, inputs, oracle, score, verdict
 from .toolchain.variants import catalog
 
@@ -37,12 +36,13 @@ def read_ao(path: Path) -> np.ndarray:
     return a[::-1]
 
 
-def _vs_original(img: np.ndarray, orig: np.ndarray, si: inputs.SceneInputs) -> dict[str, object]:
+def _vs_original(img: np.ndarray, floor: oracle.Floor, si: inputs.SceneInputs) -> dict[str, object]:
     to = verdict.thresholds()["vs_original"]
-    g, m = si.gbuffer.encoded, si.gbuffer.mask
-    floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
+    m = si.gbuffer.mask
     fs = compare.floor_stats(floor.images, floor.blurred, m)
-    bi, bo = score.blur(img, g, to["blur_size"]), score.blur(orig, g, to["blur_size"])
+    # Seed 0 of the floor is the original under the matrix's noise texture, already blurred.
+    orig, bo = floor.images[0].astype(np.float64), floor.blurred[0].astype(np.float64)
+    bi = score.blur(img, si.gbuffer.encoded, to["blur_size"])
     raw = compare.with_bias({"mean": float(np.abs(img - orig)[m].mean())}, img, orig, m)
     blurred = compare.with_bias({"mean": float(np.abs(bi - bo)[m].mean())}, bi, bo, m)
     v = verdict.replacement_verdicts(raw, blurred, fs)
@@ -58,13 +58,14 @@ def score_image(path: Path, scene: str, resolution: tuple[int, int] | None = Non
         raise LutaoError(f"{path}: is {w}x{h}, not the --resolution {resolution[0]}x{resolution[1]} given")
     si = inputs.scene_inputs(scene, w, h)
     gt = score.ground_truth(si.scene, w, h)
-    orig = render_reflect(si.reference(), {}, "float32").astype(np.float64)
-    size = verdict.thresholds()["vs_original"]["blur_size"]
-    args = (gt.ao, gt.stderr, si.gbuffer.encoded, gt.mask, size)
+    to = verdict.thresholds()["vs_original"]
+    floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
+    orig = floor.images[0].astype(np.float64)
+    args = (gt.ao, gt.stderr, si.gbuffer.encoded, gt.mask, to["blur_size"])
     yours = score.score(img, *args)
     return {"score": yours.score, "image": str(path), "scene": scene, "resolution": [w, h],
             "metrics": yours.to_json(), "original": score.score(orig, *args).to_json(),
-            "blank": score.score(np.ones_like(img), *args).to_json(), "vs_original": _vs_original(img, orig, si),
+            "blank": score.score(np.ones_like(img), *args).to_json(), "vs_original": _vs_original(img, floor, si),
             "ground_truth": {"rays": gt.rays, "pixels": int(gt.mask.sum()), "stderr_max": float(gt.stderr[gt.mask].max())},
             "noise": {"size": si.noise_size, "seed": inputs.NOISE_SEED, "texture": "lutgen.noise_bytes",
                       "lutgen_version": lutgen.__version__}}
@@ -86,19 +87,7 @@ def table(r: dict) -> str:
     return "\n".join(out)
 
 
-def list_or_fail(scene: str) -> None:
-    if scene not in scenes.list_scenes() and not Path(scene).is_file():
-        raise LutaoError(f"unknown scene {scene!r}; scenes: {', '.join(scenes.list_scenes())}")
-
-
-def run(image: str, scene: str, resolution: str | None, as_json: bool) -> str:
-    list_or_fail(scene)
-    res = None
-    if resolution:
-        try:
-            w, h = (int(x) for x in resolution.lower().split("x"))
-        except ValueError:
-            raise LutaoError(f"--resolution {resolution!r}: give WxH, e.g. 1280x720") from None
-        res = (w, h)
-    r = score_image(Path(image), scene, res)
+def run(image: str, scene: str, resolution: tuple[int, int] | None, as_json: bool) -> str:
+    scenes.load(scene)      # an unknown scene is named before the image is read
+    r = score_image(Path(image), scene, resolution)
     return json.dumps(r, indent=1) if as_json else table(r)

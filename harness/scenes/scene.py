@@ -109,7 +109,7 @@ def load(name_or_path: str | Path) -> Scene:
     if not p.suffix:
         p = SCENE_DIR / f"{name_or_path}.toml"
     if not p.is_file():
-        raise LutaoError(f"scene {name_or_path!r} not found; scenes: {', '.join(list_scenes())}")
+        raise LutaoError(f"unknown scene {name_or_path!r}; scenes: {', '.join(list_scenes())}")
     text = p.read_text()
     try:
         d = tomllib.loads(text)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import functools
 import hashlib
 import json
 import os
@@ -106,6 +107,7 @@ class Floor:
     blurred: np.ndarray        # the same after the pipeline's blur
 
 
+@functools.cache
 def _model_digest() -> str:
     """The reference model's own source: a cached floor is stale once the model changes."""
     h = hashlib.sha256()

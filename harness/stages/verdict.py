@@ -91,7 +91,7 @@ def relative_verdict(mean: float, bias: float, floor_means: list[float], floor_b
                 abs(bias) / max(floor_bound(floor_biases), to["bias_negligible"]))
     if ratio <= 1.0:
         return "faithful", ratio
-    return ("degraded" if ratio <= thresholds()["vs_original"]["degraded_ratio"] else "broken"), ratio
+    return ("degraded" if ratio <= to["degraded_ratio"] else "broken"), ratio
 
 
 RANK = {"faithful": 0, "degraded": 1, "broken": 2}
