@@ -48,6 +48,25 @@ def md_table(lines: list[str]) -> str:
     return "\n".join(out) + "</table>"
 
 
+def _sections_html(text: str) -> str:
+    """A Markdown file of headings, paragraphs and pipe tables (ablation.md) as HTML."""
+    h: list[str] = []
+    table: list[str] = []
+    for ln in [*text.splitlines(), ""]:
+        if ln.startswith("|"):
+            table.append(ln)
+            continue
+        if table:
+            h.append(md_table(table))
+            table = []
+        if ln.startswith("#"):
+            level = min(len(ln) - len(ln.lstrip("#")), 4)
+            h.append(f"<h{level}>{html.escape(ln.lstrip('#').strip())}</h{level}>")
+        elif ln.strip():
+            h.append(f"<p>{html.escape(ln)}</p>")
+    return "\n".join(h)
+
+
 def bench_table(out: Path) -> list[str]:
     p = out / "bench.json"
     if not p.is_file():
@@ -164,6 +183,8 @@ def _html_head(run: Run) -> list[str]:
         h.append("<h2>Where methods break</h2>" + md_table(stability_table(out)))
     if (out / "claims.md").is_file():
         h.append("<h2>The paper's claims</h2>" + md_table((out / "claims.md").read_text().splitlines()))
+    if (out / "ablation.md").is_file():
+        h.append(_sections_html((out / "ablation.md").read_text()))
     h.append("<h2>Scenes and parameters</h2>" + md_table(scene_table()))
     return h
 
@@ -249,6 +270,8 @@ def markdown(run: Run) -> str:
         md += [(out / "claims.md").read_text(), ""]
     if bench_table(out):
         md += ["## Frame times", "", *bench_table(out), ""]
+    if (out / "ablation.md").is_file():
+        md += [(out / "ablation.md").read_text(), ""]
     if phones_table(out):
         md += ["## The paper's phones (Mesa's lima and ir3 compilers, cost model)", "",
                "Not measured on a phone: dynamic issue cycles per pixel from the compilers' disassembly "

@@ -3,7 +3,8 @@
 // FETCH_PATTERN 0: the original's (the noise fetch inside the loop, as the paper writes it and as
 // SPIR-V keeps it, then one dependent G-buffer fetch per sample); 1: the LUT's (one LUT fetch and
 // one dependent G-buffer fetch per sample); 2: the horizon method's (one noise fetch, then
-// SAMPLES dependent G-buffer fetches: hbao's directions x steps).
+// SAMPLES dependent G-buffer fetches: hbao's directions x steps); 3: one G-buffer fetch, written out
+// (a point-sampled copy: drawn at half resolution, the depth downsample a half-resolution AO pass needs).
 #include "ssao_common.hlsli"
 
 #ifndef FETCH_PATTERN
@@ -17,6 +18,9 @@ float _NoiseFactor;
 float4 main(v2f pixel) : SV_Target
 {
     float4 centre = tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy);
+#if FETCH_PATTERN == 3
+    return centre;
+#else
     float acc = centre.z;
 #if FETCH_PATTERN == 2
     float2 dir = tex2D(_NoiseTex, pixel.scrPos.xy * _NoiseFactor).xy * 0.001;
@@ -33,4 +37,5 @@ float4 main(v2f pixel) : SV_Target
         acc += tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy + off).z;
     }
     return float4(acc / (SAMPLES + 1), 0.0, 0.0, 1.0);
+#endif
 }

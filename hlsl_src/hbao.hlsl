@@ -17,6 +17,11 @@
 #ifndef DIRECTION_FROM_NOISE
 #define DIRECTION_FROM_NOISE 0
 #endif
+// OUTPUT_DEPTH 1: write (AO, linear depth) for a half-resolution pass, so that the upsample
+// (ao_upsample.hlsl) reads both with one bilinear fetch.
+#ifndef OUTPUT_DEPTH
+#define OUTPUT_DEPTH 0
+#endif
 #define HORIZON_BIAS 0.1
 
 float4 main(v2f pixel) : SV_Target
@@ -59,5 +64,9 @@ float4 main(v2f pixel) : SV_Target
         occlusion += horizon;
     }
     float ao = 1.0 - occlusion / DIRECTIONS;
+#if OUTPUT_DEPTH
+    return float4(ao, depth, 0.0, 1.0);
+#else
     return float4(ao, ao, ao, 1.0);
+#endif
 }

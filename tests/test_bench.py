@@ -28,7 +28,7 @@ def test_clock_choice_distrusts_a_timer_that_misses_the_draw() -> None:
 def test_each_fetch_floor_has_its_variants_fetch_count() -> None:
     cfg = bench.config()
     for v in cfg["variant"]:
-        p = v["passes"][0]
+        p = bench.ao_pass(v["passes"])
         floor = bench.fetch_floor(cfg, v)
         assert static_cost(floor["shader"], floor["variant"])["static_fetches"] == \
             static_cost(p["shader"], p["variant"])["static_fetches"], v["name"]
@@ -109,6 +109,23 @@ def test_fastest_at_the_originals_accuracy_is_chosen_by_score_then_time() -> Non
     assert d["fastest"] == "fast-but-worse"
     [d] = fastest_at_original_accuracy([row("original", 90, 0.130), row("worse", 10, 0.131)])
     assert d["best"] is None and d["fastest"] == "worse" and not d["goal_3x"]
+
+
+def test_the_goal_is_judged_scene_by_scene_not_by_the_mean() -> None:
+    """A variant better on average but worse on one scene is not 'at the original's accuracy'."""
+    from harness.bench.chart import fastest_at_original_accuracy
+
+    def row(v: str, ms: float, scores: dict[str, float]) -> dict:
+        return {"variant": v, "runtime": "gl", "renderer": "r", "resolution": [8, 8], "ms_median": ms,
+                "error_vs_ground_truth": sum(scores.values()) / len(scores),
+                "per_scene": [{"scene": k, "score": x} for k, x in scores.items()]}
+    rows = [row("original", 90, {"a": 0.10, "b": 0.03}), row("better-mean", 10, {"a": 0.05, "b": 0.031}),
+            row("every-scene", 45, {"a": 0.10, "b": 0.03})]
+    [d] = fastest_at_original_accuracy(rows)
+    assert d["best"] == "every-scene" and not d["goal_3x"]
+    assert d["best_mean"]["variant"] == "better-mean" and d["best_mean"]["worst_scene"] == "b"
+    assert d["best_3x"]["variant"] == "better-mean"
+    assert abs(d["best_3x"]["worst_scene_excess"] - 0.001) < 1e-12
 
 
 def test_score_tolerance_admits_only_what_the_score_cannot_resolve() -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import programs, targets
+from .. import REPO_ROOT, programs, targets
 from ..errors import LutaoError, writing
 from ..phones import estimate
 from ..runners.common import DrawInputs, TextureInput
@@ -44,10 +44,13 @@ def _variant(p: dict) -> Variant:
     return catalog()[p["shader"]].variants[p["variant"]]
 
 
-def _inputs(p: dict, target: str, scene: str, res: tuple[int, int], prev: np.ndarray | None,
+def _inputs(p: dict, target: str, scene: str, frame: tuple[int, int], prev: np.ndarray | None,
             renderer_name: str) -> DrawInputs:
+    """A pass's textures and uniforms. A pass drawn at `scale` of the frame sees the scene at its own
+    resolution (the downsampled G-buffer), unless it is the downsample itself (`gbuffer = "frame"`)."""
     v = _variant(p)
-    si = inputs.scene_inputs(scene, res[0], res[1], v.noise_size)
+    res = _pass_res(p, frame)
+    si = inputs.scene_inputs(scene, *(frame if p.get("gbuffer") == "frame" else res), v.noise_size)
     lut_tex = None
     if p["shader"] in ("ssao_lut", "floor_fetch"):
         # floor_fetch reads the same LUT the paper's variant does.
@@ -56,12 +59,16 @@ def _inputs(p: dict, target: str, scene: str, res: tuple[int, int], prev: np.nda
         lut = inputs.lut_for(spec, v.samples, renderer_name, runtime, v.noise_size)
         lut_tex = inputs.upload(lut, spec.format, runtime)
     d = inputs.draw_inputs(si, lut_tex)
+    d.width, d.height = res
     if prev is not None:
-        d.textures["_AOTex"] = TextureInput(np.ascontiguousarray(prev.astype(np.float32)))
+        # The previous pass's image as this shader declares its AO texture (format, filter).
+        decl = catalog()[p["shader"]].textures["_AOTex"]
+        dtype = np.float16 if decl.format == "rgba16f" else np.float32
+        d.textures["_AOTex"] = TextureInput(np.ascontiguousarray(prev.astype(dtype)), filter=decl.filter)
         ph, pw = prev.shape[:2]
         d.uniforms["_AOTexelSize"] = (1.0 / pw, 1.0 / ph, float(pw), float(ph))
-    if p.get("scale"):
-        # The AO pass of a half-resolution variant: same noise density per screen pixel.
+    if p.get("scale") and p.get("noise") == "screen":
+        # The same noise density per screen pixel as at full resolution (the LUT's tile).
         d.uniforms["_NoiseFactor"] = float(d.uniforms["_NoiseFactor"]) * p["scale"]
     return d
 
@@ -72,12 +79,14 @@ def _pass_res(p: dict, res: tuple[int, int]) -> tuple[int, int]:
 
 
 def render_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int], renderer_name: str,
-                  ) -> np.ndarray:
+                  root: Path = REPO_ROOT) -> np.ndarray:
+    """The chain's last image; `root` is the build root its programs are loaded from."""
     prev = None
     for p in passes:
-        prog = programs.load(p["shader"], p["variant"], target)
-        run = render.run_class(prog.target.runtime)(prog, _inputs(p, target, scene, _pass_res(p, res), prev,
-                                                                  renderer_name))
+        if p.get("timing_only"):
+            continue
+        prog = programs.load(p["shader"], p["variant"], target, root)
+        run = render.run_class(prog.target.runtime)(prog, _inputs(p, target, scene, res, prev, renderer_name))
         try:
             run.draw()
             prev = run.read()
@@ -88,15 +97,17 @@ def render_passes(passes: list[dict], target: str, scene: str, res: tuple[int, i
 
 
 def time_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int], runs: int,
-                renderer_name: str) -> dict[str, float | None]:
+                renderer_name: str, root: Path = REPO_ROOT) -> dict[str, float | None]:
     """Median over runs of the summed passes, by wall clock and by the GPU timer."""
     prev = None
     walls = np.zeros(runs)
     timers: list[float] | None = [0.0] * runs
     for p in passes:
-        prog = programs.load(p["shader"], p["variant"], target)
-        run = render.run_class(prog.target.runtime)(prog, _inputs(p, target, scene, _pass_res(p, res), prev,
-                                                                  renderer_name))
+        prog = programs.load(p["shader"], p["variant"], target, root)
+        # A timing-only pass (the depth downsample) feeds nothing forward: the next pass reads the
+        # scene at its own resolution, the image that downsample stands for.
+        run = render.run_class(prog.target.runtime)(prog, _inputs(p, target, scene, res, None if p.get(
+            "timing_only") else prev, renderer_name))
         try:
             run.timed_draw()                  # warm-up: compile, upload, first-touch
             for i in range(runs):
@@ -106,7 +117,8 @@ def time_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int
                     timers = None
                 else:
                     timers[i] += t
-            prev = run.read()
+            if not p.get("timing_only"):
+                prev = run.read()
         finally:
             run.release()
     return {"ms_median": float(np.median(walls)), "ms_min": float(walls.min()), "ms_max": float(walls.max()),
@@ -148,8 +160,13 @@ def accuracy(passes: list[dict], scenes_: list[str], res: tuple[int, int], origi
             "verdict_raw": worst("verdict_raw"), "verdict_blurred": worst("verdict_blurred"), "per_scene": per}
 
 
+def ao_pass(passes: list[dict]) -> dict:
+    """The pass that computes the AO (a timing-only depth downsample may come before it)."""
+    return next(p for p in passes if not p.get("timing_only"))
+
+
 def _samples(passes: list[dict]) -> int:
-    return _variant(passes[0]).samples
+    return _variant(ao_pass(passes)).samples
 
 
 def fetch_floor(cfg: dict, v: dict) -> dict:
@@ -176,6 +193,7 @@ def _renderers(cfg: dict, records: list[dict]) -> dict[str, str]:
 def _record(v: dict, target: str, rname: str, res: tuple[int, int], t: dict, floors: dict[str, dict], key: str,
             runs: int, accuracy_: dict) -> dict:
     sc = [static_cost(p["shader"], p["variant"]) for p in v["passes"]]
+    k = v["passes"].index(ao_pass(v["passes"]))
     return {"variant": v["name"], "algorithm": v["algorithm"], "samples": _samples(v["passes"]), "renderer": rname,
             "runtime": targets.get(target).runtime, "target": target, "resolution": list(res), **t,
             "clock": trusted_clock(t["ms_median"], t["timer_query_ms"]), "runs": runs,
@@ -183,8 +201,8 @@ def _record(v: dict, target: str, rname: str, res: tuple[int, int], t: dict, flo
             "fetch_bound_ratio": t["ms_median"] / floors[key]["ms_median"],
             "empty_pass_ratio": t["ms_median"] / floors["empty"]["ms_median"],
             "static_alu": sum(s["static_alu"] for s in sc), "static_fetches": sum(s["static_fetches"] for s in sc),
-            "static_alu_per_iteration": sc[0]["static_alu_per_iteration"],
-            "static_fetches_per_iteration": sc[0]["static_fetches_per_iteration"],
+            "static_alu_per_iteration": sc[k]["static_alu_per_iteration"],
+            "static_fetches_per_iteration": sc[k]["static_fetches_per_iteration"],
             "paper": bool(v.get("paper")), "beyond_paper": bool(v.get("beyond")), "doc": v.get("doc", ""),
             # The paper's phones as Mesa's compilers and the cost model see this chain of passes.
             "phones": estimate.columns(v["passes"]), **accuracy_}
@@ -232,4 +250,8 @@ def run(out: Path, quick: bool = False) -> list[dict]:
         from .chart import claims, pareto
         pareto(records, out)
         claims(records, out, cfg["score_tolerance"])
+    if not quick:
+        # Where the time goes in the variants the plan names, one part removed at a time.
+        from . import ablation
+        ablation.run(out)
     return records

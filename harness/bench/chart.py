@@ -137,10 +137,22 @@ def _phones(rows: list[dict]) -> tuple[list[str], list[dict]]:
     return lines, data
 
 
+def scene_excess(r: dict, o: dict) -> tuple[str | None, float]:
+    """How much worse than the original a variant scores on its worst scene (<= 0: as good on every
+    scene), and that scene. Rows measured without per-scene scores compare by the mean."""
+    mine = {p["scene"]: p["score"] for p in r.get("per_scene", [])}
+    theirs = {p["scene"]: p["score"] for p in o.get("per_scene", [])}
+    if not mine or mine.keys() != theirs.keys():
+        return None, r["error_vs_ground_truth"] - o["error_vs_ground_truth"]
+    return max(((sc, mine[sc] - theirs[sc]) for sc in mine), key=lambda x: x[1])
+
+
 def fastest_at_original_accuracy(rows: list[dict], tolerance: float = 0.0) -> list[dict]:
     """Per renderer and resolution: the fastest variant whose headline score (structural error vs
-    ground truth, lower is better) is at most the original's, its speed-up, and whether it reaches
-    the 3x goal; where none does, the fastest variant of all and what it gives up."""
+    ground truth, lower is better) is at most the original's on every scene (the goal's test; to
+    within `tolerance`), its speed-up and whether it reaches the 3x goal; beside it, the fastest at
+    the original's mean score (a weaker test, so a user sees what the per-scene test costs); where
+    none qualifies, the fastest variant of all and what it gives up."""
     out = []
     for key in sorted({(r["runtime"], r["renderer"], tuple(r["resolution"])) for r in rows}):
         same = [r for r in rows if (r["runtime"], r["renderer"], tuple(r["resolution"])) == key
@@ -148,16 +160,20 @@ def fastest_at_original_accuracy(rows: list[dict], tolerance: float = 0.0) -> li
         o = next((r for r in same if r["variant"] == "original"), None)
         if o is None:
             continue
-        ok = [r for r in same if r["error_vs_ground_truth"] <= o["error_vs_ground_truth"] + tolerance
-              and r["variant"] != "original"]
+        others = [r for r in same if r["variant"] != "original"]
+        ok = [r for r in others if scene_excess(r, o)[1] <= tolerance]
+        ok_mean = [r for r in others if r["error_vs_ground_truth"] <= o["error_vs_ground_truth"] + tolerance]
         best = min(ok, key=lambda r: r["ms_median"], default=None)
+        best_mean = min(ok_mean, key=lambda r: r["ms_median"], default=None)
         fastest = min(same, key=lambda r: r["ms_median"])
         out.append({"runtime": key[0], "renderer": key[1], "resolution": list(key[2]),
                     "original_ms": o["ms_median"], "original_score": o["error_vs_ground_truth"],
+                    "criterion": "score at most the original's on every scene",
                     "best": best and best["variant"], "best_ms": best and best["ms_median"],
                     "best_score": best and best["error_vs_ground_truth"],
                     "speedup": best and o["ms_median"] / best["ms_median"],
                     "goal_3x": bool(best and o["ms_median"] / best["ms_median"] >= 3.0),
+                    "best_mean": best_mean and _summary(best_mean, o),
                     "fastest": fastest["variant"], "fastest_speedup": o["ms_median"] / fastest["ms_median"],
                     "fastest_score": fastest["error_vs_ground_truth"],
                     # Why 3x may be out of reach: the original's time over the time of its fetches
@@ -167,11 +183,22 @@ def fastest_at_original_accuracy(rows: list[dict], tolerance: float = 0.0) -> li
     return out
 
 
+def _summary(r: dict, o: dict) -> dict:
+    scene, excess = scene_excess(r, o)
+    return {"variant": r["variant"], "score": r["error_vs_ground_truth"], "speedup": o["ms_median"] / r["ms_median"],
+            "worst_scene": scene, "worst_scene_excess": excess}
+
+
 def _best_3x(same: list[dict], o: dict) -> dict | None:
+    """Of the variants at least 3x faster, the one closest to the original on its worst scene."""
     fast = [r for r in same if r["ms_median"] * 3.0 <= o["ms_median"]]
-    b = min(fast, key=lambda r: r["error_vs_ground_truth"], default=None)
-    return b and {"variant": b["variant"], "score": b["error_vs_ground_truth"],
-                  "speedup": o["ms_median"] / b["ms_median"]}
+    b = min(fast, key=lambda r: scene_excess(r, o)[1], default=None)
+    return b and _summary(b, o)
+
+
+def _worse_on(s: dict) -> str:
+    return (f"worse than the original on {s['worst_scene']} (+{s['worst_scene_excess']:.4f})"
+            if s["worst_scene"] else f"+{s['worst_scene_excess']:.4f} in mean score")
 
 
 def _fastest_lines(rows: list[dict], tolerance: float = 0.0) -> tuple[list[str], list[dict]]:
@@ -181,21 +208,26 @@ def _fastest_lines(rows: list[dict], tolerance: float = 0.0) -> tuple[list[str],
         res = "x".join(map(str, d["resolution"]))
         head = f"{_name(d)} {res}: original {d['original_ms']:.0f} ms (score {d['original_score']:.3f})"
         if d["best"]:
-            said.append(f"{head}; {d['best']} {d['best_ms']:.0f} ms (score {d['best_score']:.3f}) = "
+            said.append(f"{head}; on every scene {d['best']} {d['best_ms']:.0f} ms (score {d['best_score']:.3f}) = "
                         f"{d['speedup']:.2f}x{' (goal met)' if d['goal_3x'] else ''}")
         else:
-            said.append(f"{head}; no variant is as accurate; the fastest, {d['fastest']}, is "
+            said.append(f"{head}; no variant is as accurate on every scene; the fastest, {d['fastest']}, is "
                         f"{d['fastest_speedup']:.2f}x at score {d['fastest_score']:.3f}")
+        bm = d["best_mean"]
+        if bm and bm["variant"] != d["best"]:
+            said[-1] += (f"; at the mean score {bm['variant']} {bm['speedup']:.2f}x (score {bm['score']:.3f}), "
+                         f"{_worse_on(bm)}")
         r, b3 = d["original_fetch_floor_ratio"], d["best_3x"]
         if not d["goal_3x"]:
             why = (f"the original is only {r:.2f}x the time of its own fetches, so 3x needs fewer fetches "
                    "per pixel (fewer samples or pixels); ") if r is not None and r < 3.0 else ""
-            said[-1] += " -- " + why + (f"the most accurate variant 3x faster, {b3['variant']}, scores "
-                                        f"{b3['score']:.3f}" if b3 else "no variant here is 3x faster")
+            said[-1] += " -- " + why + (f"the closest variant 3x faster, {b3['variant']} ({b3['speedup']:.2f}x, "
+                                        f"score {b3['score']:.3f}), is {_worse_on(b3)}" if b3
+                                        else "no variant here is 3x faster")
     if not said:
         return [], []
     met = [d for d in data if d["goal_3x"]]
-    verdict = f"met on {len(met)} of {len(data)} renderer-resolution pairs"
+    verdict = f"met on {len(met)} of {len(data)} renderer-resolution pairs (accuracy judged scene by scene)"
     return ([f"| beyond the paper: a variant 3x faster than the original at its accuracy | {'; '.join(said)} | {verdict} |"],
             [{"claim": "3x faster at the original's accuracy", "measured": data, "verdict": verdict}])
 
