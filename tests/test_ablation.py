@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from harness import REPO_ROOT
@@ -74,3 +75,12 @@ def test_a_rewrite_that_keeps_the_image_is_timed_and_one_that_does_not_is_refuse
     with pytest.raises(LutaoError, match="declared the same image but differs"):
         ablation.run(tmp_path / "out2", plan_path=_plan(tmp_path, planted), only_targets=["es300"])
     assert not (tmp_path / "out2" / "ablation.json").exists()
+
+
+def test_a_saving_is_resolved_only_beyond_the_rounds_noise() -> None:
+    rng = np.random.default_rng(3)
+    drift = rng.uniform(80.0, 120.0, 11)                 # the machine's speed, shared by a round
+    full = drift + rng.normal(0.0, 1.0, 11)
+    med, _, resolved = ablation.saving(full, drift * 0.95 + rng.normal(0.0, 1.0, 11))
+    assert resolved and abs(med - 0.05 * np.median(drift)) < 3.0
+    assert not ablation.saving(full, drift + rng.normal(0.0, 1.0, 11))[2]

@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, targets
+from .. import REPO_ROOT, programs
 from ..errors import LutaoError, writing
+from ..stages import render
 from ..toolchain.build import build
 from ..toolchain.variants import catalog
 from . import bench
@@ -113,20 +114,53 @@ def run(out: Path, runs: int | None = None, res: tuple[int, int] | None = None,
     return records
 
 
+def _interleaved(programs_: list, d: object, runtime: str, runs: int) -> tuple[np.ndarray, np.ndarray]:
+    """(programs, runs) wall-clock ms and GPU-timer ms (NaN where none), each round drawing every program once in turn, so that a drift
+    of the machine's speed (this 2-core VM's varies by tens of percent over minutes) falls on all alike."""
+    live = []
+    try:
+        for prog in programs_:
+            live.append(render.run_class(runtime)(prog, d))
+            live[-1].timed_draw()                 # warm-up: compile, upload, first-touch
+        walls = np.zeros((len(live), runs))
+        gpus = np.full((len(live), runs), np.nan)
+        for r in range(runs):
+            for k, run in enumerate(live):
+                wall, gpu = run.timed_draw()
+                walls[k, r] = wall
+                gpus[k, r] = np.nan if gpu is None else gpu
+        return walls, gpus
+    finally:
+        for run in live:
+            run.release()
+
+
+def saving(full: np.ndarray, without: np.ndarray) -> tuple[float, float, bool]:
+    """What removing a part saves, from paired rounds: the median of the per-round differences, its
+    robust standard error (1.4826 MAD / sqrt(n)), and whether it is resolved (beyond twice that)."""
+    diff = full - without
+    med = float(np.median(diff))
+    se = float(1.4826 * np.median(np.abs(diff - med)) / np.sqrt(len(diff)))
+    return med, se, abs(med) > 2.0 * se
+
+
 def _measure(v: dict, bv: dict, target: str, rname: str, res: tuple[int, int], scene: str, runs: int,
              roots: dict[str, Path], bcfg: dict, plan_name: str) -> dict:
     passes = bv["passes"]
-    full = bench.time_passes(passes, target, scene, res, runs, rname, roots[""])
+    p = passes[0]
+    progs = [programs.load(p["shader"], p["variant"], target, roots[k]) for k in ["", *(q["part"] for q in v["part"])]]
+    runtime = progs[0].target.runtime
+    walls, gpus = _interleaved(progs, bench.pass_inputs(p, target, scene, res, None, rname), runtime, runs)
     floor = bench.time_passes([bench.fetch_floor(bcfg, bv)], target, scene, res, runs, rname)
     empty = bench.time_passes([bcfg["floors"]["empty"]], target, scene, res, runs, rname)
     small = tuple(bcfg["accuracy_resolution"])
     ref_img = bench.render_passes(passes, target, scene, small, rname, roots[""])
+    full_ms = float(np.median(walls[0]))
     parts = []
-    for part in v["part"]:
-        t = bench.time_passes(passes, target, scene, res, runs, rname, roots[part["part"]])
-        row = {"part": part["part"], "removed": part["removed"], "ms_median": t["ms_median"],
-               "saved_ms": full["ms_median"] - t["ms_median"],
-               "saved_share": (full["ms_median"] - t["ms_median"]) / full["ms_median"], "clock": bench.trusted_clock(t["ms_median"], t["timer_query_ms"])}
+    for k, part in enumerate(v["part"], start=1):
+        med, se, resolved = saving(walls[0], walls[k])
+        row = {"part": part["part"], "removed": part["removed"], "ms_median": float(np.median(walls[k])),
+               "saved_ms": med, "saved_se_ms": se, "resolved": resolved, "saved_share": med / full_ms}
         if part.get("same_image"):
             img = bench.render_passes(passes, target, scene, small, rname, roots[part["part"]])
             row["max_abs_diff"] = float(np.abs(img - ref_img).max())
@@ -134,18 +168,22 @@ def _measure(v: dict, bv: dict, target: str, rname: str, res: tuple[int, int], s
                 raise LutaoError(f"{plan_name}: {v['name']} / {part['part']} is declared the same image but "
                                  f"differs by {row['max_abs_diff']:.2e}: the edit changes the algorithm")
         parts.append(row)
-    return {"variant": v["name"], "target": target, "runtime": targets.get(target).runtime, "renderer": rname,
-            "resolution": list(res), "scene": scene, "runs": runs, "ms_median": full["ms_median"],
-            "clock": bench.trusted_clock(full["ms_median"], full["timer_query_ms"]), "floor_fetch_ms": floor["ms_median"], "floor_empty_ms": empty["ms_median"],
-            "fetch_floor_ratio": full["ms_median"] / floor["ms_median"], "parts": parts,
-            "sum_saved_ms": sum(p["saved_ms"] for p in parts)}
+    return {"variant": v["name"], "target": target, "runtime": runtime, "renderer": rname,
+            "resolution": list(res), "scene": scene, "runs": runs, "ms_median": full_ms,
+            "ms_min": float(walls[0].min()), "ms_max": float(walls[0].max()),
+            "clock": bench.trusted_clock(full_ms, None if np.isnan(gpus[0]).any() else float(np.median(gpus[0]))),
+            "floor_fetch_ms": floor["ms_median"], "floor_empty_ms": empty["ms_median"],
+            "fetch_floor_ratio": full_ms / floor["ms_median"], "parts": parts,
+            "sum_saved_ms": sum(q["saved_ms"] for q in parts)}
 
 
 def markdown(records: list[dict]) -> list[str]:
     """One table per renderer: each variant, its floors, and what removing each part saves."""
     lines = ["## Where the time goes", "",
              "Each part removed on its own (harness/bench/ablation.toml), timed beside the unedited program "
-             "(median of the runs, wall clock). Saved = the variant's time less the time without that part.", ""]
+             "in interleaved rounds (wall clock around draw + finish). Saved = the median over rounds of the "
+             "variant's time less the time without that part, +- its robust standard error; '(noise)' where "
+             "it is within twice that.", ""]
     for key in sorted({(r["runtime"], r["renderer"]) for r in records}):
         rows = [r for r in records if (r["runtime"], r["renderer"]) == key]
         res = "x".join(map(str, rows[0]["resolution"]))
@@ -157,8 +195,9 @@ def markdown(records: list[dict]) -> list[str]:
                     f"({r['floor_fetch_ms']:.1f} ms) | {r['ms_median'] / r['floor_empty_ms']:.1f} |")
             for p in r["parts"]:
                 same = f" (same image, max diff {p['max_abs_diff']:.0e})" if "max_abs_diff" in p else ""
+                noise = "" if p["resolved"] else " (noise)"
                 lines.append(f"{head} {p['part']}: {p['removed']}{same} | {p['ms_median']:.1f} | "
-                             f"{p['saved_ms']:+.1f} | {100 * p['saved_share']:+.0f}% |")
+                             f"{p['saved_ms']:+.1f} +- {p['saved_se_ms']:.1f}{noise} | {100 * p['saved_share']:+.0f}% |")
             lines.append(f"{head} sum of the savings above | - | {r['sum_saved_ms']:+.1f} | "
                          f"{100 * r['sum_saved_ms'] / r['ms_median']:+.0f}% |")
         lines.append("")

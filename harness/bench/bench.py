@@ -44,7 +44,7 @@ def _variant(p: dict) -> Variant:
     return catalog()[p["shader"]].variants[p["variant"]]
 
 
-def _inputs(p: dict, target: str, scene: str, frame: tuple[int, int], prev: np.ndarray | None,
+def pass_inputs(p: dict, target: str, scene: str, frame: tuple[int, int], prev: np.ndarray | None,
             renderer_name: str) -> DrawInputs:
     """A pass's textures and uniforms. A pass drawn at `scale` of the frame sees the scene at its own
     resolution (the downsampled G-buffer), unless it is the downsample itself (`gbuffer = "frame"`)."""
@@ -86,7 +86,7 @@ def render_passes(passes: list[dict], target: str, scene: str, res: tuple[int, i
         if p.get("timing_only"):
             continue
         prog = programs.load(p["shader"], p["variant"], target, root)
-        run = render.run_class(prog.target.runtime)(prog, _inputs(p, target, scene, res, prev, renderer_name))
+        run = render.run_class(prog.target.runtime)(prog, pass_inputs(p, target, scene, res, prev, renderer_name))
         try:
             run.draw()
             prev = run.read()
@@ -106,7 +106,7 @@ def time_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int
         prog = programs.load(p["shader"], p["variant"], target, root)
         # A timing-only pass (the depth downsample) feeds nothing forward: the next pass reads the
         # scene at its own resolution, the image that downsample stands for.
-        run = render.run_class(prog.target.runtime)(prog, _inputs(p, target, scene, res, None if p.get(
+        run = render.run_class(prog.target.runtime)(prog, pass_inputs(p, target, scene, res, None if p.get(
             "timing_only") else prev, renderer_name))
         try:
             run.timed_draw()                  # warm-up: compile, upload, first-touch

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import matplotlib
@@ -201,6 +202,11 @@ def _worse_on(s: dict) -> str:
             if s["worst_scene"] else f"+{s['worst_scene_excess']:.4f} in mean score")
 
 
+def _times(x: float) -> str:
+    """A speed-up to two decimals, truncated: 2.998 is not "3.00x" beside a 3x goal it misses."""
+    return f"{math.floor(x * 100.0) / 100.0:.2f}x"
+
+
 def _fastest_lines(rows: list[dict], tolerance: float = 0.0) -> tuple[list[str], list[dict]]:
     data = fastest_at_original_accuracy(rows, tolerance)
     said = []
@@ -209,21 +215,26 @@ def _fastest_lines(rows: list[dict], tolerance: float = 0.0) -> tuple[list[str],
         head = f"{_name(d)} {res}: original {d['original_ms']:.0f} ms (score {d['original_score']:.3f})"
         if d["best"]:
             said.append(f"{head}; on every scene {d['best']} {d['best_ms']:.0f} ms (score {d['best_score']:.3f}) = "
-                        f"{d['speedup']:.2f}x{' (goal met)' if d['goal_3x'] else ''}")
+                        f"{_times(d['speedup'])}{' (goal met)' if d['goal_3x'] else ''}")
         else:
             said.append(f"{head}; no variant is as accurate on every scene; the fastest, {d['fastest']}, is "
-                        f"{d['fastest_speedup']:.2f}x at score {d['fastest_score']:.3f}")
+                        f"{_times(d['fastest_speedup'])} at score {d['fastest_score']:.3f}")
         bm = d["best_mean"]
         if bm and bm["variant"] != d["best"]:
-            said[-1] += (f"; at the mean score {bm['variant']} {bm['speedup']:.2f}x (score {bm['score']:.3f}), "
+            said[-1] += (f"; at the mean score {bm['variant']} {_times(bm['speedup'])} (score {bm['score']:.3f}), "
                          f"{_worse_on(bm)}")
         r, b3 = d["original_fetch_floor_ratio"], d["best_3x"]
         if not d["goal_3x"]:
             why = (f"the original is only {r:.2f}x the time of its own fetches, so 3x needs fewer fetches "
                    "per pixel (fewer samples or pixels); ") if r is not None and r < 3.0 else ""
-            said[-1] += " -- " + why + (f"the closest variant 3x faster, {b3['variant']} ({b3['speedup']:.2f}x, "
-                                        f"score {b3['score']:.3f}), is {_worse_on(b3)}" if b3
-                                        else "no variant here is 3x faster")
+            if b3 and bm and b3["variant"] == bm["variant"]:
+                closest = "it is also the closest variant 3x faster on the worst scene"
+            elif b3:
+                closest = (f"the closest variant 3x faster, {b3['variant']} ({_times(b3['speedup'])}, "
+                           f"score {b3['score']:.3f}), is {_worse_on(b3)}")
+            else:
+                closest = "no variant here is 3x faster"
+            said[-1] += " -- " + why + closest
     if not said:
         return [], []
     met = [d for d in data if d["goal_3x"]]
