@@ -22,7 +22,7 @@ def _source(bench_variant: str) -> str:
 
 def test_every_part_of_the_plan_applies_once_and_changes_the_source() -> None:
     cfg = ablation.plan()
-    assert {v["name"] for v in cfg["variant"]} >= {"original", "lut-paper", "hbao-fast"}
+    assert {v["name"] for v in cfg["variant"]} >= {"original", "lut-paper", "hbao-fast", "gtao"}
     for v in cfg["variant"]:
         src = _source(v["name"])
         for part in v["part"]:

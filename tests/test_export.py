@@ -207,6 +207,12 @@ def test_bundle_uniform_formulas_are_lutaos(browser_ok: None) -> None:
 
 # ---- the demos: the G-buffer adapter on three.js's and WebGPU's own depth buffers --------------------
 
+def _performance_hint(text: str) -> bool:
+    """Chromium's WebGL performance notes (from 156.0.8078.149: "GPU stall due to ReadPixels", for the
+    readback the test itself asks for) are advice, not an error of the demo."""
+    return "GL Driver Message (OpenGL, Performance" in text
+
+
 def _demo(folder: Path) -> tuple[dict, np.ndarray]:
     from harness.runners import browser
     s = browser.session()
@@ -214,7 +220,8 @@ def _demo(folder: Path) -> tuple[dict, np.ndarray]:
     page = s.browser.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
-    page.on("console", lambda m: errors.append(m.text) if m.type in ("error", "warning") else None)
+    page.on("console", lambda m: errors.append(m.text) if m.type in ("error", "warning")
+            and not _performance_hint(m.text) else None)
     try:
         page.goto(f"http://127.0.0.1:{s.server.server_address[1]}/bundle/demo.html")
         page.wait_for_function("window.lutaoDemo !== undefined", timeout=60000)
