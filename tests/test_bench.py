@@ -136,3 +136,18 @@ def test_score_tolerance_admits_only_what_the_score_cannot_resolve() -> None:
     assert fastest_at_original_accuracy(rows, 0.0)[0]["best"] is None
     d = fastest_at_original_accuracy(rows, 1e-4)[0]
     assert d["best"] == "same-program" and d["goal_3x"]
+
+
+@pytest.mark.usefixtures("wgpu_ok")
+def test_interleaved_chains_keep_each_chains_rounds_and_isolate_one_a_runtime_cannot_draw() -> None:
+    from harness.stages import inputs, render
+    cfg = bench.config()
+    rgba4 = next(v for v in cfg["variant"] if v["name"] == "lut-paper-rgba4")["passes"]
+    chains = {"empty": ([cfg["floors"]["empty"]], "wgsl"), "rgba4": (rgba4, "wgsl"),
+              "original": ([{"shader": "ssao_reflect", "variant": "default"}], "wgsl")}
+    t = bench.time_chains(chains, "crease", (32, 32), 3, render.renderer("wgpu"))
+    assert list(t) == ["empty", "rgba4", "original"]
+    assert isinstance(t["rgba4"], inputs.Unsupported) and "rgba4" in str(t["rgba4"])
+    for k in ("empty", "original"):
+        assert len(t[k]["ms_runs"]) == 3 and t[k]["ms_min"] <= t[k]["ms_median"] <= t[k]["ms_max"]
+        assert t[k]["timer_query_ms"] is not None

@@ -18,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, programs
+from .. import REPO_ROOT, targets
 from ..errors import LutaoError, writing
-from ..stages import render
 from ..toolchain.build import build
 from ..toolchain.variants import catalog
 from . import bench
@@ -114,27 +113,6 @@ def run(out: Path, runs: int | None = None, res: tuple[int, int] | None = None,
     return records
 
 
-def _interleaved(programs_: list, d: object, runtime: str, runs: int) -> tuple[np.ndarray, np.ndarray]:
-    """(programs, runs) wall-clock ms and GPU-timer ms (NaN where none), each round drawing every program once in turn, so that a drift
-    of the machine's speed (this 2-core VM's varies by tens of percent over minutes) falls on all alike."""
-    live = []
-    try:
-        for prog in programs_:
-            live.append(render.run_class(runtime)(prog, d))
-            live[-1].timed_draw()                 # warm-up: compile, upload, first-touch
-        walls = np.zeros((len(live), runs))
-        gpus = np.full((len(live), runs), np.nan)
-        for r in range(runs):
-            for k, run in enumerate(live):
-                wall, gpu = run.timed_draw()
-                walls[k, r] = wall
-                gpus[k, r] = np.nan if gpu is None else gpu
-        return walls, gpus
-    finally:
-        for run in live:
-            run.release()
-
-
 def saving(full: np.ndarray, without: np.ndarray) -> tuple[float, float, bool]:
     """What removing a part saves, from paired rounds: the median of the per-round differences, its
     robust standard error (1.4826 MAD / sqrt(n)), and whether it is resolved (beyond twice that)."""
@@ -147,12 +125,13 @@ def saving(full: np.ndarray, without: np.ndarray) -> tuple[float, float, bool]:
 def _measure(v: dict, bv: dict, target: str, rname: str, res: tuple[int, int], scene: str, runs: int,
              roots: dict[str, Path], bcfg: dict, plan_name: str) -> dict:
     passes = bv["passes"]
-    p = passes[0]
-    progs = [programs.load(p["shader"], p["variant"], target, roots[k]) for k in ["", *(q["part"] for q in v["part"])]]
-    runtime = progs[0].target.runtime
-    walls, gpus = _interleaved(progs, bench.pass_inputs(p, target, scene, res, None, rname), runtime, runs)
-    floor = bench.time_passes([bench.fetch_floor(bcfg, bv)], target, scene, res, runs, rname)
-    empty = bench.time_passes([bcfg["floors"]["empty"]], target, scene, res, runs, rname)
+    names = ["", *(q["part"] for q in v["part"])]
+    chains: dict[str, tuple] = {k: (passes, target, roots[k]) for k in names}
+    chains["floor fetch"] = ([bench.fetch_floor(bcfg, bv)], target)
+    chains["floor empty"] = ([bcfg["floors"]["empty"]], target)
+    timed = bench.time_chains(chains, scene, res, runs, rname)
+    walls = np.array([timed[k]["ms_runs"] for k in names])
+    floor, empty, full = timed["floor fetch"], timed["floor empty"], timed[""]
     small = tuple(bcfg["accuracy_resolution"])
     ref_img = bench.render_passes(passes, target, scene, small, rname, roots[""])
     full_ms = float(np.median(walls[0]))
@@ -168,10 +147,10 @@ def _measure(v: dict, bv: dict, target: str, rname: str, res: tuple[int, int], s
                 raise LutaoError(f"{plan_name}: {v['name']} / {part['part']} is declared the same image but "
                                  f"differs by {row['max_abs_diff']:.2e}: the edit changes the algorithm")
         parts.append(row)
-    return {"variant": v["name"], "target": target, "runtime": runtime, "renderer": rname,
+    return {"variant": v["name"], "target": target, "runtime": targets.get(target).runtime, "renderer": rname,
             "resolution": list(res), "scene": scene, "runs": runs, "ms_median": full_ms,
             "ms_min": float(walls[0].min()), "ms_max": float(walls[0].max()),
-            "clock": bench.trusted_clock(full_ms, None if np.isnan(gpus[0]).any() else float(np.median(gpus[0]))),
+            "clock": bench.trusted_clock(full_ms, full["timer_query_ms"]),
             "floor_fetch_ms": floor["ms_median"], "floor_empty_ms": empty["ms_median"],
             "fetch_floor_ratio": full_ms / floor["ms_median"], "parts": parts,
             "sum_saved_ms": sum(q["saved_ms"] for q in parts)}

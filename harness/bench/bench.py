@@ -1,7 +1,8 @@
 """`lutao bench`: frame time of each variant on each renderer, floors, static cost, accuracy, claims.
 
 Every timing is the median of several runs after a warm-up, each run timed by the wall clock around
-draw + finish and by the GPU's own timer (GL timer query, WebGPU timestamps). On llvmpipe the GL
+draw + finish and by the GPU's own timer (GL timer query, WebGPU timestamps); the runs of every
+variant and floor of one renderer and resolution are interleaved rounds (`time_chains`). On llvmpipe the GL
 timer query returns when the draw is queued, not when it is done (README, "Things a user should
 know"), so a GPU timer is trusted only where it agrees with the wall clock; the report prints both.
 """
@@ -99,30 +100,69 @@ def render_passes(passes: list[dict], target: str, scene: str, res: tuple[int, i
 def time_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int], runs: int,
                 renderer_name: str, root: Path = REPO_ROOT) -> dict[str, float | None]:
     """Median over runs of the summed passes, by wall clock and by the GPU timer."""
-    prev = None
-    walls = np.zeros(runs)
-    timers: list[float] | None = [0.0] * runs
+    t = time_chains({"": (passes, target)}, scene, res, runs, renderer_name, root)[""]
+    if isinstance(t, inputs.Unsupported):
+        raise t
+    return t
+
+
+def _open_chain(passes: list[dict], target: str, scene: str, res: tuple[int, int], renderer_name: str,
+                root: Path, live: list) -> list:
+    """Each pass's run, drawn once (compile, upload, first-touch) and its image fed to the next pass.
+    A timing-only pass (the depth downsample) feeds nothing forward: the next pass reads the scene at
+    its own resolution, the image that downsample stands for."""
+    prev, runs_ = None, []
     for p in passes:
         prog = programs.load(p["shader"], p["variant"], target, root)
-        # A timing-only pass (the depth downsample) feeds nothing forward: the next pass reads the
-        # scene at its own resolution, the image that downsample stands for.
-        run = render.run_class(prog.target.runtime)(prog, pass_inputs(p, target, scene, res, None if p.get(
-            "timing_only") else prev, renderer_name))
-        try:
-            run.timed_draw()                  # warm-up: compile, upload, first-touch
-            for i in range(runs):
-                w, t = run.timed_draw()
-                walls[i] += w
-                if t is None or timers is None:
-                    timers = None
-                else:
-                    timers[i] += t
-            if not p.get("timing_only"):
-                prev = run.read()
-        finally:
+        run = render.run_class(prog.target.runtime)(prog, pass_inputs(p, target, scene, res, prev, renderer_name))
+        live.append(run)
+        runs_.append(run)
+        run.timed_draw()
+        if not p.get("timing_only"):
+            prev = run.read()
+    return runs_
+
+
+def time_chains(chains: dict[str, tuple], scene: str, res: tuple[int, int], runs: int,
+                renderer_name: str, root: Path = REPO_ROOT) -> dict[str, dict | inputs.Unsupported]:
+    """name -> timing of each chain of passes (on its target), timed in interleaved rounds: each round
+    draws every chain once in turn, so that a drift of the machine's speed over the minutes a bench
+    takes falls on all of them alike rather than on whichever was timed then. Per chain: the median,
+    min and max over rounds of the summed passes' wall clock, and the median of the GPU timer's sums
+    (None where a pass has no timer), and each round's wall clock (`ms_runs`, for paired comparisons);
+    a chain is (passes, target) or (passes, target, build root); one a runtime cannot draw is its
+    Unsupported."""
+    live: list = []
+    out: dict[str, dict | inputs.Unsupported] = {}
+    try:
+        opened = {}
+        for name, (passes, target, *own_root) in chains.items():
+            try:
+                opened[name] = _open_chain(passes, target, scene, res, renderer_name, own_root[0] if own_root
+                                           else root, live)
+            except inputs.Unsupported as e:
+                out[name] = e
+        walls = {n: np.zeros(runs) for n in opened}
+        timers: dict[str, np.ndarray | None] = {n: np.zeros(runs) for n in opened}
+        for i in range(runs):
+            for name, chain in opened.items():
+                for run in chain:
+                    w, t = run.timed_draw()
+                    walls[name][i] += w
+                    tn = timers[name]
+                    if t is None or tn is None:
+                        timers[name] = None
+                    else:
+                        tn[i] += t
+        for name in opened:
+            w, tn = walls[name], timers[name]
+            out[name] = {"ms_median": float(np.median(w)), "ms_min": float(w.min()), "ms_max": float(w.max()),
+                         "timer_query_ms": float(statistics.median(tn)) if tn is not None else None,
+                         "ms_runs": [float(x) for x in w]}
+    finally:
+        for run in live:
             run.release()
-    return {"ms_median": float(np.median(walls)), "ms_min": float(walls.min()), "ms_max": float(walls.max()),
-            "timer_query_ms": float(statistics.median(timers)) if timers else None}
+    return {n: out[n] for n in chains}
 
 
 def _scene_accuracy(img: np.ndarray, ref: np.ndarray, si: inputs.SceneInputs) -> dict:
@@ -224,27 +264,38 @@ def run(out: Path, quick: bool = False) -> list[dict]:
     acc_cache: dict[str, dict] = {}
     for target, rname in renderers.items():
         for res in resolutions:
-            floors = {"empty": time_passes([cfg["floors"]["empty"]], target, "crease", res, runs, rname)}
+            # Every variant and floor of this renderer and resolution in the same interleaved rounds.
+            floor_specs = {"empty": cfg["floors"]["empty"]}
+            floor_key = {}
             for v in variants:
                 fspec = fetch_floor(cfg, v)
-                key = f"fetch-{fspec['variant']}"
-                if key not in floors:
-                    floors[key] = time_passes([fspec], target, "crease", res, runs, rname)
-                # A variant may run on another target of the same runtime (`target_for`): the
-                # original unrolled, say -- the same program in another form.
-                ptarget = v.get("target_for", {}).get(target, target)
-                try:
-                    t = time_passes(v["passes"], ptarget, "crease", res, runs, rname)
-                except inputs.Unsupported as e:
+                floor_key[v["name"]] = f"fetch-{fspec['variant']}"
+                floor_specs[floor_key[v["name"]]] = fspec
+            # A variant may run on another target of the same runtime (`target_for`): the original
+            # unrolled, say -- the same program in another form.
+            ptargets = {v["name"]: v.get("target_for", {}).get(target, target) for v in variants}
+            chains = {f"floor {k}": ([f], target) for k, f in floor_specs.items()}
+            chains |= {v["name"]: (v["passes"], ptargets[v["name"]]) for v in variants}
+            timed = time_chains(chains, "crease", res, runs, rname)
+            floors = {}
+            for k in floor_specs:
+                f = timed[f"floor {k}"]
+                if isinstance(f, inputs.Unsupported):
+                    raise LutaoError(f"bench.toml: the floor {k} cannot be drawn on {rname}: {f}")
+                floors[k] = f
+            for v in variants:
+                t = timed[v["name"]]
+                if isinstance(t, inputs.Unsupported):
                     records.append({"variant": v["name"], "runtime": targets.get(target).runtime, "renderer": rname,
-                                    "resolution": list(res), "status": "unsupported", "explanation": str(e)})
+                                    "resolution": list(res), "status": "unsupported", "explanation": str(t)})
                     continue
                 if v["name"] not in acc_cache and acc_target in renderers:
                     at = v.get("target_for", {}).get(acc_target, acc_target)
                     acc_cache[v["name"]] = accuracy(v["passes"], acc_scenes, acc_res, original, at,
                                                     renderers[acc_target]) | {
                         "accuracy_scenes": acc_scenes, "accuracy_resolution": list(acc_res), "accuracy_target": at}
-                records.append(_record(v, ptarget, rname, res, t, floors, key, runs, acc_cache.get(v["name"], {})))
+                records.append(_record(v, ptargets[v["name"]], rname, res, t, floors, floor_key[v["name"]], runs,
+                                       acc_cache.get(v["name"], {})))
     with writing(out):
         (out / "bench.json").write_text(json.dumps(records, indent=1) + "\n")
         from .chart import claims, pareto
