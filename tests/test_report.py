@@ -53,3 +53,20 @@ def test_markdown_tables_become_html() -> None:
 def test_report_without_results_is_a_clear_error(tmp_path: Path) -> None:
     res = lutao("report", "--out", str(tmp_path))
     assert res.returncode == 2 and "run `lutao matrix` first" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_where_the_time_goes_reaches_both_reports(tmp_path: Path) -> None:
+    from harness.bench.ablation import markdown
+    (tmp_path / "matrix").mkdir()
+    (tmp_path / "matrix" / "results.jsonl").write_text(dumps(_rec()) + "\n")
+    part = {"part": "reflect", "removed": "reflect <gone>", "ms_median": 8.0, "saved_ms": 2.0, "saved_se_ms": 0.1,
+            "resolved": True, "saved_share": 0.2}
+    rec = {"variant": "original", "target": "es300", "runtime": "gl", "renderer": "llvmpipe", "resolution": [8, 8],
+           "scene": "crease", "ms_median": 10.0, "floor_fetch_ms": 4.0, "floor_empty_ms": 1.0,
+           "fetch_floor_ratio": 2.5, "parts": [part], "sum_saved_ms": 2.0}
+    (tmp_path / "ablation.md").write_text("\n".join(markdown([rec])) + "\n")
+    page, summary = render(tmp_path)
+    html = page.read_text()
+    assert "<h2>Where the time goes</h2>" in html and "reflect: reflect &lt;gone&gt;" in html
+    assert "<td>+2.0 +- 0.1</td>" in html
+    assert "| original (es300) | 10.0 | 2.50 (4.0 ms) | 10.0 | reflect: reflect <gone> |" in summary.read_text()
