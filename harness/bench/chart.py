@@ -10,6 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 
 
 def pareto_front(points: list[tuple[float, float]]) -> list[int]:
@@ -48,6 +49,8 @@ def pareto(records: list[dict], out: Path) -> list[Path]:
         front = pareto_front(pts)
         ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
         ax.set_xscale("log")
+        # A span of under a decade would label every minor tick in 10^x form, overprinting each other.
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel(f"frame time at {res[0]}x{res[1]}, ms (median, wall clock; log)")
         ax.set_ylabel("structural error vs ground truth (lower is better)")
         ax.set_title(rname, fontsize=8)
