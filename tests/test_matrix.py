@@ -55,7 +55,9 @@ def test_planted_sign_bug_fails_its_cell(gl_ok: None, tmp_path: Path) -> None:
 
 def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: Path) -> None:
     root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", slow)
-    timeout = 2.0
+    # A healthy 96x96 cell must finish within the deadline on a slow, busy 2-core machine too: one took
+    # over 2 s here (a 2.0 GHz VM, both cores shared with another test worker).
+    timeout = 4.0
     side = hang_size(root, timeout)            # twenty deadlines of work: it cannot finish in one
     out = tmp_path / "m"
     # The other cells (and the originals they are compared with) use programs the plant left alone.
