@@ -165,15 +165,15 @@ def cmd_bench(a: argparse.Namespace) -> int:
                   f"x{r['fetch_bound_ratio']:.2f} of fetch floor, error vs GT {r.get('error_vs_ground_truth', float('nan')):.3f}")
         else:
             print(f"{r['runtime']} {r.get('variant', '')}: {r['status']}: {r['explanation']}")
-    from .bench.chart import fastest_at_original_accuracy
+    from .bench.chart import fastest_at_original_accuracy, speedup_text
     for d in fastest_at_original_accuracy([r for r in recs if "ms_median" in r], bench.config()["score_tolerance"]):
         res = "x".join(map(str, d["resolution"]))
         bm = d["best_mean"]
         print(f"{d['runtime']:5} {res:9} fastest at the original's accuracy on every scene: "
-              + (f"{d['best']} {d['speedup']:.2f}x" if d["best"] else
-                 f"none; fastest {d['fastest']} {d['fastest_speedup']:.2f}x at score {d['fastest_score']:.3f} "
+              + (f"{d['best']} {speedup_text(d['speedup'])}" if d["best"] else
+                 f"none; fastest {d['fastest']} {speedup_text(d['fastest_speedup'])} at score {d['fastest_score']:.3f} "
                  f"against {d['original_score']:.3f}")
-              + (f"; at the mean score: {bm['variant']} {bm['speedup']:.2f}x" if bm else ""))
+              + (f"; at the mean score: {bm['variant']} {speedup_text(bm['speedup'])}" if bm else ""))
     print(f"bench: {Path(a.out) / 'bench.json'}, {Path(a.out) / 'pareto.png'}, {Path(a.out) / 'claims.md'}")
     return 0
 

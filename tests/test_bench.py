@@ -151,3 +151,8 @@ def test_interleaved_chains_keep_each_chains_rounds_and_isolate_one_a_runtime_ca
     for k in ("empty", "original"):
         assert len(t[k]["ms_runs"]) == 3 and t[k]["ms_min"] <= t[k]["ms_median"] <= t[k]["ms_max"]
         assert t[k]["timer_query_ms"] is not None
+
+
+def test_a_speedup_just_short_of_the_goal_is_not_printed_as_the_goal() -> None:
+    from harness.bench.chart import speedup_text
+    assert speedup_text(2.998) == "2.99x" and speedup_text(3.0) == "3.00x" and speedup_text(7.625) == "7.62x"

@@ -11,9 +11,8 @@ from harness import programs
 from harness.reference.ssao import decode_depth_bytes
 from harness.reference.textures import sample
 from harness.reference.upsample import LINEAR, UPSAMPLE_TOLERANCE, pixel_centres, render_upsample
-from harness.runners import gl, wgpu_runner
 from harness.runners.common import DrawInputs, TextureInput
-from harness.stages import inputs
+from harness.stages import inputs, render
 
 FRAME = (96, 96)
 # GPU against the model: measured on llvmpipe and lavapipe (Mesa 22.3.6) at most 9.3e-6 (edge-aware)
@@ -40,8 +39,7 @@ def _draw(variant: str, target: str, tex: np.ndarray, full: np.ndarray) -> np.nd
     d = DrawInputs(full.shape[1], full.shape[0],
                    {"_CameraDepthNormalsTexture": TextureInput(full), "_AOTex": TextureInput(tex, filter="linear")},
                    {"_AOTexelSize": (1.0 / w, 1.0 / h, float(w), float(h))})
-    run = wgpu_runner.render if prog.target.runtime == "wgpu" else gl.render
-    return run(prog, d)[..., 0]
+    return render.draw(prog, d)
 
 
 def agrees(img: np.ndarray, model: np.ndarray) -> bool:

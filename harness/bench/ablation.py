@@ -1,7 +1,7 @@
 """Where a variant's time goes, measured by removing one part at a time (ablation.toml).
 
 Each part is a text edit of the variant's HLSL; the edited copy of `hlsl_src/` is built into a
-temporary root by the same toolchain `lutao build` runs and timed beside the unedited program, its
+temporary root by the same toolchain `lutao build` runs and timed beside the committed program, its
 fetch floor and the empty pass, in the same process on the same renderer. What removing a part saves
 is that part's cost with everything else in place; parts overlap (a removed fetch also stops its
 latency hiding the ALU around it), so the savings need not add up to the total, and the table says
@@ -64,14 +64,12 @@ def edited(src: str, edits: list[dict], where: str) -> str:
     return src
 
 
-def _build_edited(tmp: Path, label: str, shader: str, variant: str, text: str | None,
-                  target_names: list[str]) -> Path:
+def _build_edited(tmp: Path, label: str, shader: str, variant: str, text: str, target_names: list[str]) -> Path:
     """A build root holding fullscreen + shader.variant, from hlsl_src/ with the shader's source
-    replaced by `text` (None: as it is)."""
+    replaced by `text`."""
     src = tmp / f"src-{label}"
     shutil.copytree(REPO_ROOT / "hlsl_src", src)
-    if text is not None:
-        (src / catalog()[shader].source).write_text(text)
+    (src / catalog()[shader].source).write_text(text)
     root = tmp / f"root-{label}"
     build(out_dir=root, src_dir=src, target_names=target_names, variants=["fullscreen.default", f"{shader}.{variant}"],
           use_cache=False)
@@ -99,7 +97,8 @@ def run(out: Path, runs: int | None = None, res: tuple[int, int] | None = None,
             p = bv["passes"][0]
             tnames = [bv.get("target_for", {}).get(x, x) for x in renderers]
             source = (REPO_ROOT / "hlsl_src" / catalog()[p["shader"]].source).read_text()
-            roots = {"": _build_edited(tmp, f"{v['name']}-full", p["shader"], p["variant"], None, tnames)}
+            # The unedited program is the committed one (the drift test keeps it what the build gives).
+            roots = {"": REPO_ROOT}
             for k, part in enumerate(v["part"]):
                 text = edited(source, part["edits"], f"{plan_path.name}: {v['name']} / {part['part']}")
                 roots[part["part"]] = _build_edited(tmp, f"{v['name']}-{k}", p["shader"], p["variant"], text, tnames)
@@ -132,9 +131,9 @@ def _measure(v: dict, bv: dict, target: str, rname: str, res: tuple[int, int], s
     timed = bench.time_chains(chains, scene, res, runs, rname)
     walls = np.array([timed[k]["ms_runs"] for k in names])
     floor, empty, full = timed["floor fetch"], timed["floor empty"], timed[""]
+    full_ms = full["ms_median"]
     small = tuple(bcfg["accuracy_resolution"])
     ref_img = bench.render_passes(passes, target, scene, small, rname, roots[""])
-    full_ms = float(np.median(walls[0]))
     parts = []
     for k, part in enumerate(v["part"], start=1):
         med, se, resolved = saving(walls[0], walls[k])
@@ -149,8 +148,7 @@ def _measure(v: dict, bv: dict, target: str, rname: str, res: tuple[int, int], s
         parts.append(row)
     return {"variant": v["name"], "target": target, "runtime": targets.get(target).runtime, "renderer": rname,
             "resolution": list(res), "scene": scene, "runs": runs, "ms_median": full_ms,
-            "ms_min": float(walls[0].min()), "ms_max": float(walls[0].max()),
-            "clock": bench.trusted_clock(full_ms, full["timer_query_ms"]),
+            "ms_min": full["ms_min"], "ms_max": full["ms_max"], "clock": bench.trusted_clock(full_ms, full["timer_query_ms"]),
             "floor_fetch_ms": floor["ms_median"], "floor_empty_ms": empty["ms_median"],
             "fetch_floor_ratio": full_ms / floor["ms_median"], "parts": parts,
             "sum_saved_ms": sum(q["saved_ms"] for q in parts)}

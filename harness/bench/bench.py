@@ -3,8 +3,9 @@
 Every timing is the median of several runs after a warm-up, each run timed by the wall clock around
 draw + finish and by the GPU's own timer (GL timer query, WebGPU timestamps); the runs of every
 variant and floor of one renderer and resolution are interleaved rounds (`time_chains`). On llvmpipe the GL
-timer query returns when the draw is queued, not when it is done (README, "Things a user should
-know"), so a GPU timer is trusted only where it agrees with the wall clock; the report prints both.
+timer query covers the draw only when draws of different programs alternate, as they do here (README,
+"Things a user should know"), so a GPU timer is trusted only where it agrees with the wall clock; the
+report prints both.
 """
 
 from __future__ import annotations
@@ -95,15 +96,6 @@ def render_passes(passes: list[dict], target: str, scene: str, res: tuple[int, i
             run.release()
     assert prev is not None
     return prev
-
-
-def time_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int], runs: int,
-                renderer_name: str, root: Path = REPO_ROOT) -> dict[str, float | None]:
-    """Median over runs of the summed passes, by wall clock and by the GPU timer."""
-    t = time_chains({"": (passes, target)}, scene, res, runs, renderer_name, root)[""]
-    if isinstance(t, inputs.Unsupported):
-        raise t
-    return t
 
 
 def _open_chain(passes: list[dict], target: str, scene: str, res: tuple[int, int], renderer_name: str,

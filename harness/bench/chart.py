@@ -205,7 +205,7 @@ def _worse_on(s: dict) -> str:
             if s["worst_scene"] else f"+{s['worst_scene_excess']:.4f} in mean score")
 
 
-def _times(x: float) -> str:
+def speedup_text(x: float) -> str:
     """A speed-up to two decimals, truncated: 2.998 is not "3.00x" beside a 3x goal it misses."""
     return f"{math.floor(x * 100.0) / 100.0:.2f}x"
 
@@ -218,13 +218,13 @@ def _fastest_lines(rows: list[dict], tolerance: float = 0.0) -> tuple[list[str],
         head = f"{_name(d)} {res}: original {d['original_ms']:.0f} ms (score {d['original_score']:.3f})"
         if d["best"]:
             said.append(f"{head}; on every scene {d['best']} {d['best_ms']:.0f} ms (score {d['best_score']:.3f}) = "
-                        f"{_times(d['speedup'])}{' (goal met)' if d['goal_3x'] else ''}")
+                        f"{speedup_text(d['speedup'])}{' (goal met)' if d['goal_3x'] else ''}")
         else:
             said.append(f"{head}; no variant is as accurate on every scene; the fastest, {d['fastest']}, is "
-                        f"{_times(d['fastest_speedup'])} at score {d['fastest_score']:.3f}")
+                        f"{speedup_text(d['fastest_speedup'])} at score {d['fastest_score']:.3f}")
         bm = d["best_mean"]
         if bm and bm["variant"] != d["best"]:
-            said[-1] += (f"; at the mean score {bm['variant']} {_times(bm['speedup'])} (score {bm['score']:.3f}), "
+            said[-1] += (f"; at the mean score {bm['variant']} {speedup_text(bm['speedup'])} (score {bm['score']:.3f}), "
                          f"{_worse_on(bm)}")
         r, b3 = d["original_fetch_floor_ratio"], d["best_3x"]
         if not d["goal_3x"]:
@@ -233,7 +233,7 @@ def _fastest_lines(rows: list[dict], tolerance: float = 0.0) -> tuple[list[str],
             if b3 and bm and b3["variant"] == bm["variant"]:
                 closest = "it is also the closest variant 3x faster on the worst scene"
             elif b3:
-                closest = (f"the closest variant 3x faster, {b3['variant']} ({_times(b3['speedup'])}, "
+                closest = (f"the closest variant 3x faster, {b3['variant']} ({speedup_text(b3['speedup'])}, "
                            f"score {b3['score']:.3f}), is {_worse_on(b3)}")
             else:
                 closest = "no variant here is 3x faster"
