@@ -24,6 +24,11 @@ class ToolMissing(LutaoError):
     exit_code = 3
 
 
+class RendererUnavailable(ToolMissing):
+    """No renderer of a kind on this machine (no EGL display, no Vulkan adapter, no Chromium): the
+    one condition under which a test that needs it may skip."""
+
+
 class CompileError(LutaoError):
     exit_code = 4
 

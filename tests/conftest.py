@@ -4,53 +4,72 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT
+from harness import REPO_ROOT, cache
+from harness.errors import RendererUnavailable, ToolMissing
 
 os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
 os.environ["PATH"] = f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"
+# A cap against a hung subprocess, not a margin: no healthy command in the suite comes within 10x.
+HANG_CAP = 1800
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """One cache for this session, made empty at its start and shared by its xdist workers and the
+    CLI processes they start: no test sees what a developer's run or an earlier session left, and
+    since a cache only saves time (every entry is keyed by its inputs), no outcome depends on what
+    another test of the session put there first."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        os.environ[cache.ENV] = tempfile.mkdtemp(prefix="lutao-test-cache-")
+        config._lutao_cache = os.environ[cache.ENV]  # type: ignore[attr-defined]
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    path = getattr(config, "_lutao_cache", None)
+    if path:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+def require(probe: Callable[[], object], what: str) -> None:
+    """Skip when `probe` finds `what` absent from this machine (RendererUnavailable or ToolMissing),
+    and only then; any other exception is a bug and fails the test. In CI (CI=true), where setup
+    installs everything, an absent renderer or tool fails too: a skip there would hide it."""
+    try:
+        probe()
+    except (RendererUnavailable, ToolMissing) as e:
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(f"{what} is missing in CI: {e}")
+        pytest.skip(f"{what} unavailable: {e}")
 
 
 def lutao(*args: str, env: dict[str, str] | None = None, cwd: Path = REPO_ROOT) -> subprocess.CompletedProcess[str]:
     """The CLI as a user runs it, in its own process."""
     return subprocess.run([sys.executable, "-m", "harness.cli", *args], capture_output=True, text=True,
-                          env=env or os.environ.copy(), cwd=cwd, timeout=600)
-
-
-def _gl_available() -> str | None:
-    try:
-        from harness.runners import gl
-        gl.context()
-        return None
-    except Exception as e:
-        return str(e)
-
-
-def _wgpu_available() -> str | None:
-    try:
-        from harness.runners import wgpu_runner
-        wgpu_runner.device()
-        return None
-    except Exception as e:
-        return str(e)
+                          env=env or os.environ.copy(), cwd=cwd, timeout=HANG_CAP)
 
 
 @pytest.fixture(scope="session")
 def gl_ok() -> None:
-    why = _gl_available()
-    if why:
-        pytest.skip(f"moderngl over EGL unavailable: {why}")
+    from harness.runners import gl
+    require(gl.context, "moderngl over EGL")
 
 
 @pytest.fixture(scope="session")
 def wgpu_ok() -> None:
-    why = _wgpu_available()
-    if why:
-        pytest.skip(f"wgpu Vulkan adapter unavailable: {why}")
+    from harness.runners import wgpu_runner
+    require(wgpu_runner.device, "wgpu with a Vulkan adapter")
+
+
+@pytest.fixture(scope="session")
+def browser_ok() -> None:
+    from harness.runners import browser
+    require(lambda: browser.renderer_string("webgl2"), "headless Chromium")
 
 
 def copy_programs(tmp_path: Path) -> Path:
@@ -86,14 +105,17 @@ def slow(src: str) -> str:
 
 
 def hang_size(root: Path, timeout: float, margin: float = 20.0) -> int:
-    """The frame side at which the slow shader needs `margin` times the deadline the matrix gives a
-    cell of that size (runner.deadline: timeout x side / 96 for a highp cell), by calibration on
-    this machine: its time grows with the pixel count, measured here at 32x32."""
+    """The frame side at which the slow shader needs `margin` times the render deadline the matrix
+    gives a cell of that size (runner.deadline: timeout x side / 96 CPU seconds for a highp cell), by
+    calibration in CPU time, which another process's load does not change: the shader's CPU time
+    grows with the pixel count, measured here at 32x32 (after a first draw that compiles it)."""
     from harness import programs
     from harness.stages import inputs, render
     prog = programs.load("ssao_reflect", "default", "es300", root)
-    t0 = time.perf_counter()
-    render.draw(prog, inputs.draw_inputs(inputs.scene_inputs("crease", 32, 32)))
-    per_pixel = (time.perf_counter() - t0) / (32 * 32)
+    di = inputs.draw_inputs(inputs.scene_inputs("crease", 32, 32))
+    render.draw(prog, di)
+    t0 = time.process_time()
+    render.draw(prog, di)
+    per_pixel = (time.process_time() - t0) / (32 * 32)
     side = int(margin * timeout / (96 * per_pixel)) + 1
     return min(2048, max(96, side + (-side) % 16))

@@ -132,13 +132,9 @@ def test_wgsl_bindings_are_what_the_pipeline_asks_for(wgpu_ok: None) -> None:
         _bind_group(dev, wgpu, progs["ssao_lut.default.wgsl"], shift=1)
 
 
-def test_webgl_active_uniforms_are_what_angle_reports() -> None:
+def test_webgl_active_uniforms_are_what_angle_reports(browser_ok: None) -> None:
     """The same check in Chromium's WebGL 1/2 (ANGLE over SwiftShader): what a web engine sees."""
     from harness.runners import browser
-    try:
-        browser.renderer_string("webgl2")
-    except Exception as e:
-        pytest.skip(f"headless Chromium unavailable: {e}")
     man = MANIFESTS["glsl_es"]
     progs = []
     for key, p in sorted(man["programs"].items()):

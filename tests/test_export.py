@@ -125,15 +125,6 @@ def test_unity_lut_import_settings_keep_the_sign_code(bundles: Path) -> None:
 SCENE, RES = "crease", (96, 96)
 
 
-@pytest.fixture(scope="module")
-def browser_ok() -> None:
-    from harness.runners import browser
-    try:
-        browser.renderer_string("webgl2")
-    except Exception as e:
-        pytest.skip(f"headless Chromium unavailable: {e}")
-
-
 def _render_bundle(folder: Path, engine: str, program: str, target: str) -> np.ndarray:
     from harness.runners import browser
     s = scenes.load(SCENE)

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -15,10 +15,10 @@ from harness import REPO_ROOT
 from harness.errors import LutaoError
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import read_records
-from harness.matrix.runner import run_matrix
+from harness.matrix.runner import Runner, run_matrix
 from harness.targets import TARGETS
 
-from .conftest import hang_size, planted, slow
+from .conftest import HANG_CAP, hang_size, planted, slow
 
 RES = (64, 64)
 
@@ -53,22 +53,70 @@ def test_planted_sign_bug_fails_its_cell(gl_ok: None, tmp_path: Path) -> None:
     assert broken["status"] == "fail" and "from every answer the highp model allows" in broken["explanation"]
 
 
+class _FakeRunner(Runner):
+    """The real runner driving tests/fake_worker.py: its deadlines, kills and replacements alone."""
+
+    def worker_command(self) -> list[str]:
+        return [sys.executable, "-m", "tests.fake_worker", str(self.out), str(self.root), str(os.getpid())]
+
+
+def _fake(scene: str) -> Cell:
+    return Cell("ssao_reflect", "default", "es300", None, None, None, False, scene, (96, 96))
+
+
+def _run_fake(tmp_path: Path, scenes: list[str], timeout: float, **kw) -> dict[str, dict]:
+    cells = [_fake(s) for s in scenes]
+    out = tmp_path / "m"
+    _FakeRunner(out, jobs=2, timeout=timeout, progress=False, **kw).run(cells)
+    return {r.cell.scene: r.to_json() for r in read_records(out / "results.jsonl")}
+
+
+def test_a_render_that_spins_times_out_by_cpu_while_other_cells_finish(tmp_path: Path) -> None:
+    recs = _run_fake(tmp_path, ["fake-hang-render", "fake-pass", "fake-pass2"], timeout=0.5)
+    assert recs["fake-hang-render"]["status"] == "timeout"
+    assert "render stage used" in recs["fake-hang-render"]["explanation"]
+    assert "CPU s" in recs["fake-hang-render"]["explanation"]
+    assert recs["fake-pass"]["status"] == recs["fake-pass2"]["status"] == "pass"
+
+
+def test_cpu_spent_outside_the_render_stage_is_not_a_hang(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # Six render deadlines of CPU in the oracle stage (the model, the floors, the ground truth): a
+    # slow cell, not a hung one.
+    monkeypatch.setenv("FAKE_WORKER_BUSY", "3")
+    recs = _run_fake(tmp_path, ["fake-busy-oracle"], timeout=0.5)
+    assert recs["fake-busy-oracle"]["status"] == "pass", recs["fake-busy-oracle"]["explanation"]
+
+
+def test_a_worker_that_hangs_idle_meets_the_wall_clock_cap(tmp_path: Path) -> None:
+    recs = _run_fake(tmp_path, ["fake-idle-render", "fake-pass"], timeout=60, wall_factor=0.0, wall_floor=1.0)
+    assert recs["fake-idle-render"]["status"] == "timeout"
+    assert "wall-clock" in recs["fake-idle-render"]["explanation"] and "render" in recs["fake-idle-render"]["explanation"]
+    assert recs["fake-pass"]["status"] == "pass"
+
+
+def test_a_worker_that_dies_mid_render_is_a_crash_and_is_replaced(tmp_path: Path) -> None:
+    recs = _run_fake(tmp_path, ["fake-crash", "fake-pass", "fake-pass2"], timeout=60)
+    assert recs["fake-crash"]["status"] == "crash" and "SIGSEGV" in recs["fake-crash"]["explanation"]
+    assert recs["fake-pass"]["status"] == recs["fake-pass2"]["status"] == "pass"
+
+
 def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: Path) -> None:
+    """The same with the real worker and llvmpipe: a shader that runs twenty render deadlines of CPU
+    (calibrated in CPU time) times out; healthy cells beside it pass, however busy the machine, since
+    neither their model, floors and ground truth nor the load count against the deadline."""
     root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", slow)
-    # A healthy 96x96 cell must finish within the deadline on a slow, busy 2-core machine too: one took
-    # over 2 s here (a 2.0 GHz VM, both cores shared with another test worker).
     timeout = 4.0
-    side = hang_size(root, timeout)            # twenty deadlines of work: it cannot finish in one
+    side = hang_size(root, timeout)
     out = tmp_path / "m"
     # The other cells (and the originals they are compared with) use programs the plant left alone.
     cells = [_cell(shader="ssao_reflect", res=(side, side)), _cell(target="es100"),
              _cell(shader="ssao_reflect", target="es100")]
-    t0 = time.monotonic()
     s = run_matrix(out, cells, resume=False, jobs=2, timeout=timeout, progress=False, root=root)
     recs = _by_id(out)
     assert recs[cells[0].id]["status"] == "timeout", (side, recs[cells[0].id]["status"])
+    assert "render stage used" in recs[cells[0].id]["explanation"]
     assert recs[cells[1].id]["status"] == "pass" and recs[cells[2].id]["status"] == "pass"
-    assert s.counts["timeout"] == 1 and time.monotonic() - t0 < 120
+    assert s.counts["timeout"] == 1
     junit = (out / "results.junit.xml").read_text()
     assert 'failures="1"' in junit and 'type="timeout"' in junit
 
@@ -169,7 +217,7 @@ def test_the_quick_matrix_is_clean_on_the_renderers_its_bars_were_measured_on(gl
     if "llvmpipe" not in render.renderer("gl"):
         pytest.skip(f"thresholds and expectations are measured for Mesa llvmpipe, not {render.renderer('gl')}")
     res = subprocess.run([sys.executable, "-m", "harness.cli", "matrix", "--quick", "--no-progress",
-                          "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True, text=True, timeout=900)
+                          "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True, text=True, timeout=HANG_CAP)
     assert res.returncode == 0, res.stdout + res.stderr
 
 

@@ -13,16 +13,13 @@ import pytest
 from harness.errors import CompileError
 from harness.phones import compilers, disasm, model
 
-from .conftest import lutao
+from .conftest import lutao, require
 
 
 @pytest.fixture(scope="module")
 def mesa_tools() -> None:
-    try:
-        compilers.executable("lima_compiler")
-        compilers.executable("ir3_compiler")
-    except Exception as e:
-        pytest.skip(f"Mesa's phone compilers are not built: {e}")
+    require(lambda: (compilers.executable("lima_compiler"), compilers.executable("ir3_compiler")),
+            "Mesa's phone compilers (scripts/mesa_tools/build.sh)")
 
 
 # ---- parsers on text written by hand ----------------------------------------------------------

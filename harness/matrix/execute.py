@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import functools
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .. import REPO_ROOT, programs, scenes, targets, tools
-from ..errors import LutaoError
+from ..errors import CompileError, LutaoError
 from ..runners.common import DrawInputs, TextureInput
 from ..stages import artifacts, compare, inputs, oracle, render, score, verdict
 from ..toolchain.variants import catalog
@@ -57,14 +58,26 @@ class Judged:
     original_blurred: np.ndarray
 
 
-def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
+# The stages a cell reports as it goes (`on_stage`); the runner's hang deadline covers "render" only.
+STAGES = ("inputs", "render", "oracle", "compare", "verdict", "artifacts")
+
+
+def _no_report(stage: str) -> None:
+    pass
+
+
+def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT, on_stage: Callable[[str], None] = _no_report
+             ) -> CellRecord:
     """Everything one cell records. Raises only on harness bugs; GPU failures become statuses.
 
-    `root` holds the generated programs: the repository, or a `lutao build --out` folder."""
+    `root` holds the generated programs: the repository, or a `lutao build --out` folder. `on_stage`
+    hears each stage of STAGES as it begins (a stage may recur: the original and a second translator
+    are drawn later)."""
     variant = cell.variant_info
     w, h = cell.resolution
     rec = CellRecord.of(cell, Status.PASS, **_provenance(cell, root))
     # 1. inputs
+    on_stage("inputs")
     try:
         rec.renderer = render.renderer(cell.runtime)
     except LutaoError as e:
@@ -76,23 +89,30 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
         return _ended(rec, Status.UNSUPPORTED, str(e))
     draw_in = inputs.draw_inputs(si, lut_tex)
     # 2. render
+    on_stage("render")
     try:
         img = render.draw_variant(cell.shader, cell.variant, cell.target, draw_in, root, cell.runtime)
     except inputs.Unsupported as e:
         return _ended(rec, Status.UNSUPPORTED, str(e))
-    except LutaoError as e:
+    except CompileError as e:
         return _ended(rec, Status.COMPILE_ERROR, str(e).splitlines()[0][:300], log=str(e))
+    except LutaoError as e:
+        return _ended(rec, Status.RENDER_ERROR, str(e).splitlines()[0][:300], log=str(e))
     # 3. oracle; the original algorithm on the same renderer and under other noise; ground truth
     rec.original_variant = original_for(cell)
-    j = _judged(cell, img, si, lut, rec.original_variant, root)
+    j = _judged(cell, img, si, lut, rec.original_variant, root, on_stage)
     # 4. compare
-    rec.metrics = _port_metrics(cell, img, j.ref, si, lut, draw_in, root) | _replacement_metrics(img, j, si) | \
-        {"vs_ground_truth": _accuracy(img, j.gt, si)}
+    on_stage("compare")
+    port = _port_metrics(cell, img, j.ref, si, lut, draw_in, root, on_stage)
+    on_stage("compare")
+    rec.metrics = port | _replacement_metrics(img, j, si) | {"vs_ground_truth": _accuracy(img, j.gt, si)}
     # 5. verdict
+    on_stage("verdict")
     gaps = inputs.quirks_for(rec.renderer, str(cell.lut_format), cell.runtime)
     v = verdict.judge(rec.metrics, img, j.ref.rule, gaps, cell.lut_filter, rec.renderer, cell.target, cell.shader)
     rec.status, rec.explanation, rec.verdict, rec.verdicts = Status(v.status), v.explanation, v.verdict, v.verdicts
     # 6. artifacts
+    on_stage("artifacts")
     rec.images = artifacts.save_cell_images(out, cell.id, {
         "gpu": img, "reference": j.ref.image, "diff": artifacts.heat(np.abs(img - j.ref.image)), "original": j.original,
         "original_twin": j.floor.images[1], "blurred": j.blurred, "original_blurred": j.original_blurred,
@@ -102,11 +122,13 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT) -> CellRecord:
 
 
 def _judged(cell: Cell, img: np.ndarray, si: inputs.SceneInputs, lut: inputs.LutData | None, original_variant: str,
-            root: Path) -> Judged:
+            root: Path, on_stage: Callable[[str], None]) -> Judged:
     to = verdict.thresholds()["vs_original"]
     w, h = cell.resolution
-    ref = oracle.reference(cell.variant_info, si.reference(), lut.returned if lut else None)
+    on_stage("render")
     original = _original(original_variant, cell.target, cell.scene, w, h, si.noise_size, root)
+    on_stage("oracle")
+    ref = oracle.reference(cell.variant_info, si.reference(), lut.returned if lut else None)
     floor = oracle.noise_floor(catalog()["ssao_reflect"].variants[original_variant], si, to["floor_seeds"],
                                to["blur_size"])
     g = si.gbuffer.encoded
@@ -120,7 +142,8 @@ def _ended(rec: CellRecord, status: Status, explanation: str, log: str = "") -> 
 
 
 def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs.SceneInputs,
-                  lut: inputs.LutData | None, draw_in: DrawInputs, root: Path) -> dict[str, object]:
+                  lut: inputs.LutData | None, draw_in: DrawInputs, root: Path,
+                  on_stage: Callable[[str], None]) -> dict[str, object]:
     """Is the port right: the GPU against the model, a second translator, what mediump changes."""
     th = verdict.thresholds()["vs_reference"]
     t = th[ref.rule] | {"warn": th["warn"]}
@@ -129,7 +152,9 @@ def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs
     twin = targets.get(cell.target).compare_with
     if twin is not None:
         # A second translator against the first, on the same renderer and inputs.
+        on_stage("render")
         other = render.draw_variant(cell.shader, cell.variant, twin, draw_in, root)
+        on_stage("compare")
         metrics[f"vs_{targets.get(twin).translator.replace('-', '_')}"] = compare.compare(img, other, t["fail"],
                                                                                          t["warn"])
     if oracle.needs_mediump_models(cell.variant_info):

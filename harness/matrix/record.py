@@ -21,8 +21,10 @@ SCHEMA = 2
 class Status(StrEnum):
     PASS = "pass"
     FAIL = "fail"
-    COMPILE_ERROR = "compile_error"
-    CRASH = "crash"
+    COMPILE_ERROR = "compile_error"   # the driver or translator rejected the program
+    RENDER_ERROR = "render_error"     # the program compiled but the runner could not draw it
+    ERROR = "error"                   # a bug in lutao itself (a traceback in the record's log); not retried
+    CRASH = "crash"                   # the worker died during the cell
     TIMEOUT = "timeout"
     UNSUPPORTED = "unsupported"
 

@@ -1,8 +1,14 @@
-"""Runs cells in isolated worker processes with per-cell timeouts; results appended and fsync'd.
+"""Runs cells in isolated worker processes with per-cell deadlines; results appended and fsync'd.
 
 Shaped after deqp-runner: each cell's record is final once written, `--resume` skips finished cells
 and retries crashed or timed-out ones, and a crash or hang is a status of that cell, not of the run.
 One run owns its output folder (a lock), and workers die with the run that started them.
+
+A hang is told from a slow machine by what the worker is doing: workers report each stage of a cell
+(execute.STAGES), and only the render stage -- the one a driver can hang in -- has the hang
+deadline, counted in the CPU seconds of the worker and everything it started (cputime.py), which
+a busy or slow machine does not inflate. The whole cell has a much larger wall-clock cap, for a
+worker that hangs without using CPU; the model, the noise floor and the ground truth run under it.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from pathlib import Path
 from .. import REPO_ROOT
 from ..errors import LutaoError, writing
 from .cells import Cell
+from .cputime import tree_cpu_seconds
 from .junit import write_junit
 from .profiles import profiles_for
 from .record import CellRecord, Status, append, dumps, latest, parse, read_records
@@ -31,6 +38,10 @@ RESULTS = "results.jsonl"
 LOCK = ".lutao-matrix.lock"
 START_FAILURES = 3     # consecutive workers that die before taking a cell: the run cannot go on
 BASE_COST = 96 * 96    # shards.cost of a 96x96 highp cell: what --timeout is meant for
+RENDER = "render"      # the stage the hang deadline applies to
+WALL_FACTOR = 10.0     # a cell's wall-clock cap: this many render deadlines, plus WALL_FLOOR seconds
+WALL_FLOOR = 600.0
+POLL = 0.25            # how often a rendering worker's CPU time is read
 
 
 @dataclass
@@ -38,7 +49,10 @@ class Worker:
     proc: subprocess.Popen
     buf: bytes = b""
     cell: Cell | None = None
-    deadline: float = 0.0
+    wall_deadline: float = 0.0     # time.monotonic() past which the cell is killed, whatever its stage
+    stage: str = ""                # the stage the worker last reported for its cell
+    stage_cpu0: float | None = None   # CPU seconds when the current render stage began
+    stage_wall0: float = 0.0
     ready: bool = False
     stderr_path: Path | None = None
 
@@ -66,8 +80,10 @@ def _exit_text(code: int | None) -> str:
 
 class Runner:
     def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True, root: Path = REPO_ROOT,
-                 earlier: dict[str, CellRecord] | None = None):
+                 earlier: dict[str, CellRecord] | None = None, wall_factor: float = WALL_FACTOR,
+                 wall_floor: float = WALL_FLOOR):
         self.out, self.jobs, self.timeout, self.progress, self.root = out, jobs, timeout, progress, root
+        self.wall_factor, self.wall_floor = wall_factor, wall_floor
         self.earlier = earlier or {}      # records being retried: their outcome goes into `attempts`
         self.sel = selectors.DefaultSelector()
         self.workers: list[Worker] = []
@@ -139,15 +155,39 @@ class Runner:
         for w in self.workers:
             if w.ready and w.cell is None and todo:
                 w.cell = todo.pop(0)
-                w.deadline = time.monotonic() + self.deadline(w.cell)
+                w.stage, w.stage_cpu0 = "", None
+                w.wall_deadline = time.monotonic() + self.wall_cap(w.cell)
                 assert w.proc.stdin is not None
                 w.proc.stdin.write((json.dumps(w.cell.to_json()) + "\n").encode())
                 w.proc.stdin.flush()
 
     def deadline(self, cell: Cell) -> float:
-        """--timeout is for a cell of up to 96x96 at highp; a bigger one gets it times the square
-        root of its relative cost (a 1920x1080 mediump cell: 26x), so a slow cell is not a hang."""
+        """The render stage's CPU seconds: --timeout for a cell of up to 96x96 at highp; a bigger one
+        gets it times the square root of its relative cost (a 1920x1080 mediump cell: 26x)."""
         return self.timeout * max(1.0, cost(cell) / BASE_COST) ** 0.5
+
+    def wall_cap(self, cell: Cell) -> float:
+        """The whole cell's wall-clock seconds, every stage together: for a worker that hangs idle."""
+        return self.wall_factor * self.deadline(cell) + self.wall_floor
+
+    def _stage(self, w: Worker, stage: str) -> None:
+        w.stage = stage
+        if stage == RENDER:
+            w.stage_cpu0, w.stage_wall0 = tree_cpu_seconds(w.proc.pid), time.monotonic()
+
+    def _render_overrun(self, w: Worker) -> str | None:
+        """Why a worker in its render stage is hung, or None while it is within its CPU deadline."""
+        if w.cell is None or w.stage != RENDER:
+            return None
+        limit = self.deadline(w.cell)
+        now = tree_cpu_seconds(w.proc.pid)
+        if now is None or w.stage_cpu0 is None:     # no /proc: the stage's wall time stands in for its CPU
+            used, clock = time.monotonic() - w.stage_wall0, "wall-clock"
+        else:
+            used, clock = now - w.stage_cpu0, "CPU"
+        if used <= limit:
+            return None
+        return f"the render stage used {used:.1f} {clock} s, past its {limit:.1f} s hang deadline; worker killed"
 
     def _closed(self, w: Worker, todo: list[Cell], bar) -> int:
         """A worker's output ended: it died during a cell, or before it could take one."""
@@ -180,12 +220,16 @@ class Runner:
             if not text.startswith(PREFIX):
                 continue
             body = text[len(PREFIX):]
-            if json.loads(body).get("ready"):
+            msg = json.loads(body)
+            if msg.get("ready"):
                 w.ready = True
                 self.start_failures = 0
                 continue
+            if "stage" in msg:
+                self._stage(w, str(msg["stage"]))
+                continue
             self._record(parse(body, "matrix worker"))
-            w.cell = None
+            w.cell, w.stage = None, ""
             done += 1
             if bar:
                 bar.update(1)
@@ -196,16 +240,22 @@ class Runner:
         while todo or any(w.cell for w in self.workers):
             self._assign(todo)
             now = time.monotonic()
-            wait = min([w.deadline - now for w in self.workers if w.cell] or [1.0])
+            busy = [w for w in self.workers if w.cell]
+            wait = min([w.wall_deadline - now for w in busy] + [POLL if any(w.stage == RENDER for w in busy)
+                                                                  else 1.0])
             for key, _ in self.sel.select(timeout=max(0.01, wait)):
                 w = key.data
                 chunk = os.read(w.proc.stdout.fileno(), 1 << 16)
                 done += self._received(w, chunk, bar) if chunk else self._closed(w, todo, bar)
             now = time.monotonic()
             for w in list(self.workers):
-                if w.cell is not None and now > w.deadline:
-                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.deadline(w.cell):.0f} s; worker "
-                                       "killed", bar)
+                if w.cell is None:
+                    continue
+                if now > w.wall_deadline:
+                    done += self._lost(w, Status.TIMEOUT, f"no result within {self.wall_cap(w.cell):.0f} s of "
+                                       f"wall-clock time (last stage: {w.stage or 'start'}); worker killed", bar)
+                elif (why := self._render_overrun(w)) is not None:
+                    done += self._lost(w, Status.TIMEOUT, why, bar)
         return done
 
     def run(self, cells: list[Cell]) -> int:

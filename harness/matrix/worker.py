@@ -40,16 +40,23 @@ def main() -> None:
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)   # anything a library prints goes to stderr, not into the protocol
     proto.write(PREFIX + json.dumps({"ready": True}) + "\n")
+
+    def stage(name: str) -> None:
+        # The parent applies the hang deadline to the render stage only (runner.py).
+        proto.write(PREFIX + json.dumps({"stage": name}) + "\n")
+        print(f"lutao-worker {os.getpid()}: {cell.id}: {name}", file=sys.stderr, flush=True)
+
     for line in sys.stdin:
         if not line.strip():
             continue
         cell = Cell.from_json(json.loads(line))
         t0 = time.perf_counter()
         try:
-            rec = run_cell(cell, out, root)
-        except Exception as e:   # a harness bug in one cell must not stop the others
-            rec = CellRecord.of(cell, Status.CRASH, profile=profiles_for(cell, root),
-                                explanation=f"harness error: {type(e).__name__}: {e}", log=traceback.format_exc())
+            rec = run_cell(cell, out, root, stage)
+        except Exception as e:   # a harness bug in one cell must not stop the others; it is not a crash
+            rec = CellRecord.of(cell, Status.ERROR, profile=profiles_for(cell, root),
+                                explanation=f"harness error (a bug in lutao, not the renderer): {type(e).__name__}: "
+                                f"{e}", log=traceback.format_exc())
         rec.duration_s = round(time.perf_counter() - t0, 3)
         proto.write(PREFIX + dumps(rec) + "\n")
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import REPO_ROOT
-from ..errors import LutaoError, ToolMissing
+from ..errors import LutaoError, RendererUnavailable, ToolMissing
 from .common import DrawInputs, Program, TextureInput
 
 RUNTIMES = ("webgl1", "webgl2", "webgpu", "threejs")
@@ -40,7 +40,7 @@ def chromium() -> str:
     path = os.environ.get("LUTAO_CHROMIUM") or next((p for p in CHROMIUM if Path(p).is_file()), None) \
         or shutil.which("chromium")
     if not path:
-        raise ToolMissing(f"Chromium not found. Install it with `{INSTALL}`.")
+        raise RendererUnavailable(f"Chromium not found. Install it with `{INSTALL}`.")
     return path
 
 
@@ -94,7 +94,8 @@ class _Session:
         self.console: list[str] = []
         self.page.on("console", lambda m: self.console.append(m.text))
         self.page.goto(f"http://127.0.0.1:{self.server.server_address[1]}/page/index.html")
-        self.page.wait_for_function("window.lutaoReady === true", timeout=30000)
+        # A cap against a page that never loads, not a margin: a healthy page is ready in seconds.
+        self.page.wait_for_function("window.lutaoReady === true", timeout=600_000)
 
     def mount(self, folder: Path) -> str:
         """Serve `folder` (an exported bundle) at /bundle/; returns that path."""

@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from ..errors import LutaoError
+from ..errors import CompileError, LutaoError, RendererUnavailable
 from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -20,7 +20,7 @@ def context():
         import moderngl
         return moderngl.create_standalone_context(backend="egl")
     except Exception as e:  # moderngl raises plain Exception when EGL cannot start
-        raise LutaoError(f"cannot create an EGL OpenGL context ({e}); install Mesa's EGL with "
+        raise RendererUnavailable(f"cannot create an EGL OpenGL context ({e}); install Mesa's EGL with "
                          "`apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri`") from None
 
 
@@ -57,7 +57,7 @@ class GLRun:
         try:
             self.prog = ctx.program(vertex_shader=program.vert_src, fragment_shader=program.frag_src)
         except moderngl.Error as e:
-            raise LutaoError(f"{program.frag.file}: the GL driver rejected the program: {e}") from None
+            raise CompileError(f"{program.frag.file}: the GL driver rejected the program: {e}") from None
         attr = program.vert.inputs[0].name
         self.vbo = ctx.buffer(QUAD.tobytes())
         self.vao = ctx.vertex_array(self.prog, [(self.vbo, "2f", attr)])

@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from ..errors import LutaoError
+from ..errors import CompileError, LutaoError, RendererUnavailable
 from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 FORMATS = {(np.dtype(np.uint8), False): "rgba8unorm", (np.dtype(np.uint8), True): "rgba8unorm-srgb",
@@ -25,8 +25,8 @@ def device():
         wgpu.logger.setLevel("ERROR")
         adapter = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
     except Exception as e:
-        raise LutaoError(f"no Vulkan adapter for wgpu ({type(e).__name__}: {e}); install lavapipe with "
-                         "`apt-get install mesa-vulkan-drivers libvulkan1`") from None
+        raise RendererUnavailable(f"no Vulkan adapter for wgpu ({type(e).__name__}: {e}); install lavapipe "
+                                  "with `apt-get install mesa-vulkan-drivers libvulkan1`") from None
     wanted = [f for f in ("float32-filterable", "shader-f16", "timestamp-query") if f in adapter.features]
     return adapter, adapter.request_device_sync(required_features=wanted)
 
@@ -55,7 +55,7 @@ class WgpuRun:
             vs = dev.create_shader_module(code=program.vert_src)
             fs = dev.create_shader_module(code=program.frag_src)
         except wgpu.GPUError as e:
-            raise LutaoError(f"{program.frag.file}: wgpu rejected the shader: {e}") from None
+            raise CompileError(f"{program.frag.file}: wgpu rejected the shader: {e}") from None
         self.size = (inputs.width, inputs.height)
         self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",
                                          usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)

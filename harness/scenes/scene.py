@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -332,9 +331,6 @@ class GroundTruth:
     weighting: str
 
 
-CACHE = Path(__file__).resolve().parents[2] / ".cache" / "ground_truth"
-
-
 def sample_grid(width: int, height: int, stride: int) -> np.ndarray:
     """The pixels a strided ground truth is cast at: one per stride x stride block, at its centre."""
     grid = np.zeros((height, width), bool)
@@ -348,25 +344,20 @@ def ground_truth(scene: Scene, width: int, height: int, rays: int = DEFAULT_RAYS
 
     With `stride` > 1 only one pixel per stride x stride block is cast (phone resolutions): `mask`
     says which; the others hold 1 and must not be compared."""
+    from .. import cache
     radius = scene.radius if radius is None else radius
     key = hashlib.sha256(json.dumps([scene.digest, width, height, rays, weighting, seed, radius, 2]
                                     + ([stride] if stride > 1 else [])).encode())
-    path = CACHE / f"{scene.name}-{width}x{height}-{key.hexdigest()[:16]}.npz"
     gb = gbuffer(scene, width, height)
     m = gb.mask & sample_grid(width, height, stride) if stride > 1 else gb.mask
-    if use_cache and path.is_file():
-        z = np.load(path)
-        return GroundTruth(z["ao"], z["stderr"], m, radius, rays, weighting)
-    ao = np.ones((height, width))
-    se = np.zeros((height, width))
-    a, e = ground_truth_at(scene, gb.position[m], gb.normal_world[m], radius, rays, weighting, seed)
-    ao[m], se[m] = a, e
-    if use_cache:
-        CACHE.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.stem + f".tmp{os.getpid()}.npz")
-        np.savez_compressed(tmp, ao=ao, stderr=se)
-        tmp.replace(path)
-    return GroundTruth(ao, se, m, radius, rays, weighting)
+
+    def compute() -> dict[str, np.ndarray]:
+        ao = np.ones((height, width))
+        se = np.zeros((height, width))
+        ao[m], se[m] = ground_truth_at(scene, gb.position[m], gb.normal_world[m], radius, rays, weighting, seed)
+        return {"ao": ao, "stderr": se}
+    z = cache.arrays("ground_truth", f"{scene.name}-{width}x{height}-{key.hexdigest()[:16]}", compute, use_cache)
+    return GroundTruth(z["ao"], z["stderr"], m, radius, rays, weighting)
 
 
 def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float = 0.02,

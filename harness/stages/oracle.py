@@ -12,13 +12,9 @@ Per pixel the model gives a range of allowed answers, judged by one of three rul
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import functools
 import hashlib
-import json
 import os
-from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +23,7 @@ import numpy as np
 
 import lutgen
 
-from .. import REPO_ROOT
+from .. import REPO_ROOT, cache
 from ..reference import LutInput, ReferenceInputs, render_reflect, render_variant
 from ..reference.ssao import STAGES, render_interval
 from ..toolchain.variants import Variant
@@ -54,19 +50,46 @@ def precision_of(variant: Variant) -> str:
     return "binary16" if variant.fp16emu else "float32"
 
 
+def _inputs_key(shader: str, rinp: ReferenceInputs, defines: dict, precision: object, lut: LutInput | None
+                ) -> tuple[object, ...]:
+    parts: list[object] = [shader, defines, precision, rinp.gbuffer, rinp.noise, rinp.params, rinp.width,
+                           rinp.height, rinp.gbuffer_sampler, _model_digest()]
+    if lut is not None:
+        parts += [lut.values, lut.sampler, *(lut.levels or [])]
+    return tuple(parts)
+
+
+def _interval(shader: str, rinp: ReferenceInputs, defines: dict, precision: str | dict[str, str],
+              lut: LutInput | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """render_interval, cached on disk: the model under its jitters is most of a large cell's time,
+    and the same answer serves every target and runtime that draws the same configuration."""
+    k = cache.key("interval", *_inputs_key(shader, rinp, defines, precision, lut))
+    z = cache.arrays("oracle", f"{shader}-{rinp.width}x{rinp.height}-{k}", lambda: dict(zip(
+        ("ao", "lo", "hi"), render_interval(shader, rinp, defines, precision, lut), strict=True)))
+    return z["ao"], z["lo"], z["hi"]
+
+
+def _variant(shader: str, rinp: ReferenceInputs, defines: dict, precision: str | dict[str, str],
+             lut: LutInput | None) -> np.ndarray:
+    """render_variant, cached on disk like _interval."""
+    k = cache.key("variant", *_inputs_key(shader, rinp, defines, precision, lut))
+    return cache.arrays("oracle", f"{shader}-{rinp.width}x{rinp.height}-{k}", lambda: {
+        "ao": render_variant(shader, rinp, defines, precision, lut)})["ao"]
+
+
 def reference(variant: Variant, rinp: ReferenceInputs, lut: LutInput | None) -> Reference:
     rule = RULES[variant.precision]
     prec = precision_of(variant)
-    img, lo, hi = render_interval(variant.shader, rinp, variant.defines, prec, lut)
+    img, lo, hi = _interval(variant.shader, rinp, variant.defines, prec, lut)
     ref = Reference(img, lo, hi, (hi - lo) > AMBIGUOUS, prec, rule)
     if rule == "highp":
         return ref
     other_prec = "float32" if prec == "binary16" else "binary16"
     if rule == "mediump":
-        other, lo2, hi2 = render_interval(variant.shader, rinp, variant.defines, other_prec, lut)
+        other, lo2, hi2 = _interval(variant.shader, rinp, variant.defines, other_prec, lut)
         ref.lo, ref.hi = np.fmin(lo, lo2), np.fmax(hi, hi2)
     else:
-        other = render_variant(variant.shader, rinp, variant.defines, other_prec, lut)
+        other = _variant(variant.shader, rinp, variant.defines, other_prec, lut)
     ref.other = other
     ref.gap_mean = float(np.abs(other - img).mean())
     return ref
@@ -90,14 +113,11 @@ def mediump_models(variant: Variant, rinp: ReferenceInputs, lut: LutInput | None
     r16, r32 = (ref.image, ref.other) if ref.precision == "binary16" else (ref.other, ref.image)
     # The LUT's alpha code is a stage only where there is a LUT.
     stages = [s for s in STAGES if s != "alpha" or variant.shader == "ssao_lut"]
-    by_stage = {s: render_variant(variant.shader, rinp, variant.defines, {s: "binary16"}, lut) for s in stages}
+    by_stage = {s: _variant(variant.shader, rinp, variant.defines, {s: "binary16"}, lut) for s in stages}
     return MediumpModels(r16, r32, by_stage)
 
 
 # --- the noise floor --------------------------------------------------------------------------------
-
-FLOOR_CACHE = REPO_ROOT / ".cache" / "noise_floor"
-
 
 @dataclass
 class Floor:
@@ -109,51 +129,24 @@ class Floor:
 
 @functools.cache
 def _model_digest() -> str:
-    """The reference model's own source: a cached floor is stale once the model changes."""
+    """The reference model's own source: a cached answer is stale once the model changes."""
     h = hashlib.sha256()
-    for p in [*sorted((REPO_ROOT / "harness" / "reference").glob("*.py")), Path(__file__).with_name("score.py")]:
+    for p in [*sorted((REPO_ROOT / "harness" / "reference").glob("*.py")), Path(__file__).with_name("score.py"),
+              Path(__file__)]:
         h.update(p.read_bytes())
     return h.hexdigest()[:16]
 
 
 def noise_floor(original: Variant, si: SceneInputs, seeds: int, blur_size: int) -> Floor:
     """The original `original` over the scene's inputs with noise seeds 0..seeds, cached on disk."""
-    key = hashlib.sha256(json.dumps([si.scene.digest, si.width, si.height, si.noise_size, original.defines, seeds,
-                                     blur_size, _model_digest()], sort_keys=True).encode()).hexdigest()[:16]
-    path = FLOOR_CACHE / f"{si.scene.name}-{si.width}x{si.height}-{key}.npz"
-    if path.is_file():
-        return _load_floor(path)
-    # Matrix workers that need the same floor take turns: the second waits and loads the first's
-    # file instead of computing it again, and the first renders its seeds on every core.
-    with _cache_lock(path):
-        if path.is_file():
-            return _load_floor(path)
-        floor = _render_floor(original, si, seeds, blur_size)
-        try:
-            tmp = path.with_name(path.stem + f".tmp{os.getpid()}.npz")
-            np.savez_compressed(tmp, images=floor.images, blurred=floor.blurred)
-            tmp.replace(path)
-        except OSError:
-            pass        # a cache that cannot be written costs time, not results
-    return floor
+    key = cache.key(si.scene.digest, si.width, si.height, si.noise_size, original.defines, seeds, blur_size,
+                    _model_digest())
 
-
-def _load_floor(path: Path) -> Floor:
-    z = np.load(path)
+    def compute() -> dict[str, np.ndarray]:
+        f = _render_floor(original, si, seeds, blur_size)
+        return {"images": f.images, "blurred": f.blurred}
+    z = cache.arrays("noise_floor", f"{si.scene.name}-{si.width}x{si.height}-{key}", compute)
     return Floor(z["images"], z["blurred"])
-
-
-@contextlib.contextmanager
-def _cache_lock(path: Path) -> Iterator[None]:
-    try:
-        FLOOR_CACHE.mkdir(parents=True, exist_ok=True)
-        fh = path.with_suffix(".lock").open("a")
-    except OSError:
-        yield           # no lock where the cache cannot be written: each worker computes its own
-        return
-    with fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        yield
 
 
 def _render_floor(original: Variant, si: SceneInputs, seeds: int, blur_size: int) -> Floor:

@@ -11,13 +11,13 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import REPO_ROOT, targets, tools
-from ..errors import CompileError, LutaoError, writing
+from .. import REPO_ROOT, cache, targets, tools
+from ..errors import CompileError, LutaoError, OutputError, writing
+from ..files import atomic_write
 from . import contract, front, kernels_src, validate
 from .back import backend_for
 from .variants import HLSL_DIR, Shader, Variant, load, select
 
-CACHE_DIR = REPO_ROOT / ".cache" / "build"
 TOOLCHAIN_DIR = Path(__file__).parent
 
 
@@ -46,9 +46,30 @@ def _digest_files(paths: list[Path]) -> str:
 
 
 def _sources_digest(src_dir: Path) -> str:
-    files = [p for p in src_dir.iterdir() if p.suffix in (".hlsl", ".hlsli", ".toml")]
+    """The declarations and the toolchain itself. The shader sources are not here: each cache entry
+    records the files glslang read for it (its depfile) and is a hit only while all are unchanged."""
+    files = [p for p in src_dir.iterdir() if p.suffix == ".toml"]
     files += [p for p in TOOLCHAIN_DIR.rglob("*") if p.suffix in (".py", ".conf")]
     return _digest_files(files)
+
+
+def _file_digest(p: Path) -> str | None:
+    try:
+        return hashlib.sha256(p.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _cached(entry: Path) -> Output | None:
+    """A cache entry whose every input file still has the content it was built from."""
+    try:
+        data = json.loads((entry / "output.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    deps = data.get("deps")
+    if not isinstance(deps, dict) or not deps or any(_file_digest(Path(p)) != d for p, d in deps.items()):
+        return None
+    return Output(data["rel"], data["text"], data["reflection"], data["checks"], True)
 
 
 def tools_for(target: targets.Target) -> tuple[str, ...]:
@@ -75,10 +96,9 @@ def _build_variant(shader: Shader, variant: Variant, target_names: list[str], sr
     outputs: list[Output] = []
     todo: list[str] = []
     for t in target_names:
-        entry = CACHE_DIR / cache_key(variant, t, src_digest, versions)
-        if use_cache and (entry / "output.json").is_file():
-            data = json.loads((entry / "output.json").read_text())
-            outputs.append(Output(data["rel"], data["text"], data["reflection"], data["checks"], True))
+        hit = _cached(cache.folder("build") / cache_key(variant, t, src_digest, versions)) if use_cache else None
+        if hit is not None:
+            outputs.append(hit)
         else:
             todo.append(t)
     if not todo:
@@ -86,7 +106,7 @@ def _build_variant(shader: Shader, variant: Variant, target_names: list[str], sr
     with tempfile.TemporaryDirectory(prefix="lutao-build-") as tmp:
         tmpd = Path(tmp)
         base = tmpd / "base.spv"
-        front.compile_hlsl(shader, variant, base)
+        deps = {str(p): _file_digest(p) for p in front.compile_hlsl(shader, variant, base)}
         for t in todo:
             target = targets.get(t)
             backend = backend_for(target)
@@ -106,12 +126,16 @@ def _build_variant(shader: Shader, variant: Variant, target_names: list[str], sr
             refl.sha256 = hashlib.sha256(text.encode()).hexdigest()
             out = Output(rel, text, refl.to_json(), [c.__dict__ for c in checks])
             outputs.append(out)
-            entry = CACHE_DIR / cache_key(variant, t, src_digest, versions)
-            entry.mkdir(parents=True, exist_ok=True)
-            tmpf = entry / "output.json.tmp"
-            tmpf.write_text(json.dumps(out.__dict__ | {"cached": False}))
-            os.replace(tmpf, entry / "output.json")
+            if use_cache:       # --no-cache neither reads nor writes it
+                _store(cache.folder("build") / cache_key(variant, t, src_digest, versions), out, deps)
     return outputs
+
+
+def _store(entry: Path, out: Output, deps: dict[str, str | None]) -> None:
+    try:
+        atomic_write(entry / "output.json", json.dumps(out.__dict__ | {"cached": False, "deps": deps}))
+    except OutputError:
+        pass            # a cache that cannot be written costs time, not results
 
 
 def build(out_dir: Path = REPO_ROOT, target_names: list[str] | None = None, variants: list[str] | None = None,

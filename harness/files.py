@@ -1,0 +1,52 @@
+"""Every output file lutao writes goes through here: to a temporary beside it, fsync'd, then renamed
+into place. A full disk or a kill costs the new file, never the old one, and leaves no temporary.
+
+`atomic_write` takes the bytes or text; `atomic_path` hands a temporary path to a library that
+writes files itself (OpenImageIO, NumPy, matplotlib) and renames it once the library is done.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from pathlib import Path
+
+from .errors import writing
+
+
+def _tmp_for(path: Path) -> Path:
+    # The suffix stays last: libraries choose the file format by it (.png, .npz, .svg).
+    return path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+
+
+@contextmanager
+def atomic_path(path: Path | str) -> Iterator[Path]:
+    """A temporary path beside `path`; renamed onto `path` when the block ends without an error,
+    removed when it raises. OSErrors become an OutputError naming `path`."""
+    path = Path(path)
+    tmp = _tmp_for(path)
+    with writing(path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        yield tmp
+        with writing(path):
+            if not tmp.exists():
+                raise FileNotFoundError(2, "the writer produced no file", str(tmp))
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())
+            tmp.replace(path)
+    finally:
+        with suppress(OSError):
+            tmp.unlink()
+
+
+def atomic_write(path: Path | str, data: str | bytes) -> Path:
+    """Write `data` (text as UTF-8) to `path` atomically."""
+    path = Path(path)
+    with atomic_path(path) as tmp, writing(path):
+        with open(tmp, "wb") as fh:
+            fh.write(data.encode() if isinstance(data, str) else data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return path
