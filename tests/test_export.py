@@ -19,7 +19,7 @@ from harness import REPO_ROOT, scenes
 from harness.stages import compare, inputs, oracle, verdict
 from harness.toolchain.variants import catalog
 
-from .conftest import lutao
+from .conftest import HANG_CAP, lutao
 
 PRELUDE = Path(__file__).with_name("unity_prelude")
 ENGINES = ["webgl", "webgpu", "threejs", "babylonjs", "unity"]
@@ -213,9 +213,14 @@ def _demo(folder: Path) -> tuple[dict, np.ndarray]:
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("console", lambda m: errors.append(m.text) if m.type in ("error", "warning")
             and not _performance_hint(m.text) else None)
+    page.add_init_script("for (const e of ['error', 'unhandledrejection']) "
+                         "window.addEventListener(e, () => { window.lutaoDemoFailed = true; });")
     try:
         page.goto(f"http://127.0.0.1:{s.server.server_address[1]}/bundle/demo.html")
-        page.wait_for_function("window.lutaoDemo !== undefined", timeout=60000)
+        # The demo posts its result (an event); a page error ends the wait at once instead of a timeout.
+        page.wait_for_function("window.lutaoDemo !== undefined || window.lutaoDemoFailed === true",
+                               timeout=HANG_CAP * 1000)
+        assert not errors, errors[:3]
         stats = page.evaluate("window.lutaoDemo")
         ao = np.array(page.evaluate("Array.from(window.lutaoDemoAO)"), dtype=np.float64) / 255.0
     finally:

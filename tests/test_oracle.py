@@ -133,11 +133,12 @@ def test_the_noise_floor_is_each_seed_rendered_alone_and_cached_once(tmp_path: P
     import numpy as np
 
     import lutgen
+    from harness import cache
     from harness.reference import ReferenceInputs, render_reflect
     from harness.stages import inputs
     from harness.stages.score import blur
     from harness.toolchain.variants import catalog
-    monkeypatch.setattr(oracle, "FLOOR_CACHE", tmp_path)
+    monkeypatch.setenv(cache.ENV, str(tmp_path))
     v = catalog()["ssao_reflect"].variants["default"]
     si = inputs.scene_inputs("steps", 48, 32)
     f = oracle.noise_floor(v, si, 3, 16)
@@ -147,6 +148,6 @@ def test_the_noise_floor_is_each_seed_rendered_alone_and_cached_once(tmp_path: P
         assert np.array_equal(f.images[k], alone.astype(np.float32))
         assert np.array_equal(f.blurred[k], blur(alone.astype(np.float32), si.gbuffer.encoded, 16).astype(np.float32))
     assert not np.array_equal(f.images[0], f.images[1])
-    assert len(list(tmp_path.glob("*.npz"))) == 1
+    assert len(list((tmp_path / "noise_floor").glob("*.npz"))) == 1
     again = oracle.noise_floor(v, si, 3, 16)
     assert np.array_equal(again.images, f.images)

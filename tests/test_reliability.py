@@ -27,7 +27,7 @@ from harness.stages.compare import compare
 from harness.toolchain import variants
 from harness.toolchain.build import build
 
-from .conftest import hang_size, planted, slow
+from .conftest import HANG_CAP, hang_size, planted, slow
 
 SMALL = """
 [defaults]
@@ -68,7 +68,8 @@ def _cli(*args: str, cmd: str = "matrix") -> list[str]:
     return [sys.executable, "-m", "harness.cli", cmd, *extra, *args]
 
 
-def _run(*args: str, cmd: str = "matrix", env: dict | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+def _run(*args: str, cmd: str = "matrix", env: dict | None = None, timeout: float = HANG_CAP
+         ) -> subprocess.CompletedProcess:
     return subprocess.run(_cli(*args, cmd=cmd), cwd=REPO_ROOT, capture_output=True, text=True, env=env,
                           timeout=timeout)
 
@@ -144,7 +145,7 @@ def test_a_missing_tool_exits_3_before_any_cell_runs(tmp_path: Path, monkeypatch
 @pytest.mark.parametrize("args", [["--jobs", "0"], ["--jobs", "-2"], ["--timeout", "0"], ["--timeout", "nan"],
                                   ["--timeout", "inf"], ["--retries", "-1"], ["--shard", "3/2"], ["--shard", "0/2"]])
 def test_bad_numbers_are_refused_at_once(args: list[str], tmp_path: Path) -> None:
-    res = _run("--quick", "--out", str(tmp_path), *args, timeout=30)
+    res = _run("--quick", "--out", str(tmp_path), *args)
     assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
     assert not (tmp_path / "results.jsonl").exists()
 
@@ -163,13 +164,20 @@ def test_a_nan_reference_is_a_failing_pixel() -> None:
 
 
 BAD_SCENES = {
-    "radius 0": ("radius = 0.5", "radius = 0.0", "radius must lie in"),
-    "radius negative": ("radius = 0.5", "radius = -1.0", "radius must lie in"),
+    "radius 0": ("radius = 0.5", "radius = 0.0", r"ssao\.radius: 0\.0 is less than or equal to the minimum of 0"),
+    "radius negative": ("radius = 0.5", "radius = -1.0", r"ssao\.radius: -1\.0 is less than"),
+    "radius past far": ("radius = 0.5", "radius = 20.0", "radius must lie in"),
     "camera inside the box": ("position = [1.6, 1.4, 2.4]", "position = [-0.6, 0.2, -0.6]", "inside this box"),
     "zero normal": ("normal = [0.0, 1.0, 0.0]", "normal = [0.0, 0.0, 0.0]", "zero vector"),
     "camera == target": ("target = [-0.4, 0.3, -0.4]", "target = [1.6, 1.4, 2.4]", "same point"),
     "far < near": ("far = 10.0", "far = 0.05", "0 < near < far"),
-    "fov 0": ("fov_y = 55.0", "fov_y = 0.0", "fov_y must lie in"),
+    "fov 0": ("fov_y = 55.0", "fov_y = 0.0", r"camera\.fov_y: 0\.0 is less than or equal"),
+    "fov 180": ("fov_y = 55.0", "fov_y = 180.0", r"camera\.fov_y: 180\.0 is greater than or equal"),
+    "primitives misspelt": ("[[primitive]]", "[[primitives]]", r"'primitives' was unexpected"),
+    "unknown camera key": ("near = 0.1", "near = 0.1\nfocus = 2.0", r"camera: Additional properties .*'focus'"),
+    "sphere centre misspelt": ("[[primitive]]\ntype = \"box\"", "[[primitive]]\ntype = \"sphere\"\ncentre = "
+                               "[0.0, 2.0, 0.0]\nradius = 0.2\n[[primitive]]\ntype = \"box\"", r"'centre' was unexpected"),
+    "no primitive at all": ("type = \"", "kind = \"", r"'type' is a required property"),
     "looking straight down": ("target = [-0.4, 0.3, -0.4]", "target = [1.6, -1.0, 2.4]", "straight up or down"),
     "camera on a plane": ("position = [1.6, 1.4, 2.4]", "position = [1.6, 0.0, 2.4]", "on this plane"),
     "camera inside a sphere": ("[[primitive]]\ntype = \"box\"", "[[primitive]]\ntype = \"sphere\"\ncenter = "
@@ -209,7 +217,7 @@ def test_a_bad_matrix_declaration_is_refused_naming_the_file(old: str, new: str,
     decl = _decl(tmp_path, SMALL.replace(old, new))
     with pytest.raises(LutaoError, match=message):
         expand(True, decl)
-    res = _run("--quick", "--matrix", str(decl), "--out", str(tmp_path / "m"), timeout=30)
+    res = _run("--quick", "--matrix", str(decl), "--out", str(tmp_path / "m"))
     assert res.returncode == 2 and "small.toml" in res.stderr and "Traceback" not in res.stderr
 
 
@@ -276,7 +284,7 @@ def test_bake_on_a_full_disk_fails_and_keeps_the_good_lut(tmp_path: Path) -> Non
 def test_a_second_run_into_a_busy_folder_is_refused(tmp_path: Path) -> None:
     tmp_path.mkdir(exist_ok=True)
     with OutLock(tmp_path):
-        res = _run("--quick", "--out", str(tmp_path), timeout=60)
+        res = _run("--quick", "--out", str(tmp_path))
     assert res.returncode == 2 and f"pid {os.getpid()}" in res.stderr and "another lutao matrix" in res.stderr
 
 
@@ -301,13 +309,31 @@ def _hanging(tmp_path: Path) -> tuple[Path, Path]:
     return _decl(tmp_path, HANG.replace("[[48, 48]]", f"[[{side}, {side}]]")), root
 
 
-def _wait_for(pred, seconds: float) -> bool:
+def _wait_for(pred, seconds: float = HANG_CAP) -> bool:
+    """Until `pred()` holds: an event, polled; `seconds` is a cap against a hung run, not a margin."""
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         if pred():
             return True
-        time.sleep(0.1)
+        time.sleep(0.01)
     return False
+
+
+def _stage_lines(out: Path, stage: str) -> int:
+    """How many times the workers of the run in `out` reported entering `stage` (worker.py logs
+    each stage to its log file as it begins)."""
+    n = 0
+    for log in (out / "logs").glob("worker-*.log"):
+        try:
+            n += sum(1 for line in log.read_text(errors="replace").splitlines()
+                     if line.startswith("lutao-worker ") and line.endswith(f": {stage}"))
+        except OSError:
+            pass
+    return n
+
+
+def _rendering(out: Path) -> bool:
+    return _stage_lines(out, "render") > 0
 
 
 def test_workers_die_when_their_run_is_killed(gl_ok: None, tmp_path: Path) -> None:
@@ -315,12 +341,11 @@ def test_workers_die_when_their_run_is_killed(gl_ok: None, tmp_path: Path) -> No
     out = tmp_path / "m"
     p = subprocess.Popen(_cli("--quick", "--matrix", str(decl), "--out", str(out), "--programs", str(root)),
                          cwd=REPO_ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    assert _wait_for(lambda: _workers_of(out), 60), "no worker started"
-    time.sleep(3)                                      # the worker is inside the minute-long draw now
+    assert _wait_for(lambda: _rendering(out)), "no worker began the draw"   # inside the minute-long draw now
     assert p.poll() is None
     p.kill()                                           # SIGKILL the run alone, not its process group
     p.wait()
-    assert _wait_for(lambda: not _workers_of(out), 10), f"workers outlived their run: {_workers_of(out)}"
+    assert _wait_for(lambda: not _workers_of(out)), f"workers outlived their run: {_workers_of(out)}"
 
 
 def test_ctrl_c_stops_workers_writes_junit_and_says_how_to_resume(gl_ok: None, tmp_path: Path) -> None:
@@ -328,56 +353,51 @@ def test_ctrl_c_stops_workers_writes_junit_and_says_how_to_resume(gl_ok: None, t
     out = tmp_path / "m"
     p = subprocess.Popen(_cli("--quick", "--matrix", str(decl), "--out", str(out), "--programs", str(root)),
                          cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert _wait_for(lambda: _workers_of(out), 60), "no worker started"
-    time.sleep(2)
+    assert _wait_for(lambda: _rendering(out)), "no worker began the draw"
     assert p.poll() is None
     p.send_signal(signal.SIGINT)
-    # Generous: once (under a loaded -n 2 suite) the run took over 60 s to exit. An ignored Ctrl-C
-    # still fails below, since the run would then end the cell and exit 1, not 130.
-    try:
-        _, err = p.communicate(timeout=180)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        _, err = p.communicate()
-        raise AssertionError(f"no exit 180 s after Ctrl-C; stderr: {err[-2000:]}") from None
+    # An ignored Ctrl-C fails below however long it takes: the run would end the cell and exit 1, not 130.
+    _, err = p.communicate(timeout=HANG_CAP)
     assert p.returncode == 130 and "lutao matrix --resume" in err and f"--out {out}" in err
     assert (out / "results.junit.xml").is_file()
-    assert _wait_for(lambda: not _workers_of(out), 10)
+    assert _wait_for(lambda: not _workers_of(out))
+
+
+# Where a kill lands, each an event of the run: while its worker starts (no cell begun yet), in the
+# middle of a cell (its inputs stage has begun), or just after a record is appended.
+KILL_POINTS = ("start", "mid-cell", "after-record")
 
 
 def test_ten_random_kills_and_resumes_lose_nothing(gl_ok: None, tmp_path: Path) -> None:
-    # 24 cells of about 0.2 s: each kill lands after 0-2 more cells, so ten kills fall inside one run.
+    # 48 cells. Each kill waits for an event of the run, then kills at once; one run consumes at most
+    # the cells finished before its event plus the one in flight, so ten kills use at most 30 cells
+    # and the run cannot finish before the tenth, however fast or slow this machine is.
     decl = _decl(tmp_path, SMALL.replace('scene = ["crease"]', 'scene = ["crease", "steps", "contact"]')
-                 .replace("[[48, 48]]", "[[96, 96]]"))
+                 .replace("[[48, 48]]", "[[48, 48], [96, 96]]"))
     whole = tmp_path / "whole"
     assert _run("--quick", "--matrix", str(decl), "--out", str(whole)).returncode == 0
     part, results = tmp_path / "part", tmp_path / "part" / "results.jsonl"
     rng = random.Random(11)
-    kills = 0
-    while kills < 10:
+    for kill in range(10):
         args = ["--quick", "--matrix", str(decl), "--out", str(part)] + (["--resume"] if part.exists() else [])
-        before = len(read_records(results))
+        before, begun = len(read_records(results)), _stage_lines(part, "inputs")
+        where = KILL_POINTS[kill % 3] if kill < 3 else rng.choice(KILL_POINTS)
+        event = {"start": lambda: bool(_workers_of(part)),
+                 "mid-cell": lambda b=begun: _stage_lines(part, "inputs") > b,
+                 "after-record": lambda n=before: len(read_records(results)) > n}[where]
         p = subprocess.Popen(_cli(*args), cwd=REPO_ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        # A random moment: after 0, 1 or 2 more cells are on file, and up to 0.3 s more -- during
-        # worker start-up, mid-cell, or mid-append.
-        more = rng.randint(0, 2)
-        target = before + more
-        _wait_for(lambda p=p, target=target: p.poll() is not None or len(read_records(results)) >= target, 60)
-        time.sleep(rng.uniform(0.0, 0.15))
-        if p.poll() is not None:
-            break
+        assert _wait_for(lambda p=p, event=event: event() or p.poll() is not None)
+        assert p.poll() is None, f"the run finished before kill {kill + 1} ({where})"
         p.kill()                                         # the run alone: its workers must follow it
         p.wait()
-        kills += 1
-        assert _wait_for(lambda: not _workers_of(part), 10), "workers outlived a killed run"
+        assert _wait_for(lambda: not _workers_of(part)), "workers outlived a killed run"
         # No JUnit from an earlier run sits beside results it no longer describes.
         assert not (part / "results.junit.xml").exists()
     res = _run("--quick", "--resume", "--matrix", str(decl), "--out", str(part))
     assert res.returncode == 0, res.stderr
-    assert kills == 10, f"the run finished after {kills} kills"
     assert _stable(part) == _stable(whole)
     junit = (part / "results.junit.xml").read_text()
-    assert junit.count("<testcase ") == len(_stable(whole)) == 24
+    assert junit.count("<testcase ") == len(_stable(whole)) == 48
 
 
 # --- shards ------------------------------------------------------------------------------------------

@@ -108,7 +108,8 @@ def test_torn_last_line_is_ignored_but_a_torn_middle_line_is_not(tmp_path: Path)
 
 
 def test_status_failures_are_what_ci_must_see() -> None:
-    assert {s for s in Status if s.is_failure} == {Status.FAIL, Status.COMPILE_ERROR, Status.CRASH, Status.TIMEOUT}
+    assert {s for s in Status if s.is_failure} == {Status.FAIL, Status.COMPILE_ERROR, Status.RENDER_ERROR,
+                                                   Status.ERROR, Status.CRASH, Status.TIMEOUT}
 
 
 def _variants_with(tmp_path: Path, old: str, new: str) -> Path:

@@ -13,12 +13,11 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, targets
+from .. import REPO_ROOT, targets, tomlfile
 from ..errors import LutaoError, writing
 from ..toolchain.build import build
 from ..toolchain.variants import catalog
@@ -33,10 +32,7 @@ SAME_IMAGE_ATOL = 1e-6
 
 def plan(path: Path = PLAN) -> dict:
     """ablation.toml, checked against bench.toml: every variant named there is a one-pass bench variant."""
-    try:
-        cfg = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise LutaoError(f"{path}: {e}; fix the file (see its header for the format)") from e
+    cfg = tomlfile.load(path, "ablation")
     known = {v["name"]: v for v in bench.config()["variant"]}
     for v in cfg.get("variant", []):
         bv = known.get(v.get("name"))

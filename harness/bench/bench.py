@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import json
 import statistics
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, programs, targets
+from .. import REPO_ROOT, programs, targets, tomlfile
 from ..errors import LutaoError, writing
 from ..phones import estimate
 from ..runners.common import DrawInputs, TextureInput
@@ -39,7 +38,7 @@ def trusted_clock(wall_ms: float, timer_ms: float | None) -> str:
 
 
 def config() -> dict:
-    return tomllib.loads((HERE / "bench.toml").read_text())
+    return tomlfile.load(HERE / "bench.toml", "bench")
 
 
 def _variant(p: dict) -> Variant:

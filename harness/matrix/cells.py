@@ -9,7 +9,7 @@ from pathlib import Path
 
 import lutgen
 
-from .. import targets
+from .. import targets, tomlfile
 from ..errors import LutaoError
 from ..stages.inputs import LUT_FILTERS, LutSpec
 from ..toolchain.variants import Variant, catalog
@@ -103,12 +103,12 @@ def original_for(cell: Cell) -> str:
 def _read(path: Path) -> dict:
     try:
         data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
+    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise LutaoError(f"{path}: cannot read the matrix declaration: {e}") from None
     for key, kind in (("defaults", dict), ("group", list)):
         if not isinstance(data.get(key), kind):
             raise LutaoError(f"{path}: needs a [{key}] table" if kind is dict else f"{path}: needs [[{key}]] entries")
-    return data
+    return tomlfile.check(data, "matrix", path)
 
 
 def _check(c: Cell, path: Path) -> None:

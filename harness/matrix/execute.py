@@ -148,7 +148,8 @@ def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs
     th = verdict.thresholds()["vs_reference"]
     t = th[ref.rule] | {"warn": th["warn"]}
     metrics: dict[str, object] = {
-        "vs_reference": compare.vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean) | {"rule": ref.rule}}
+        "vs_reference": compare.vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean,
+                                             cell.variant_info.samples) | {"rule": ref.rule}}
     twin = targets.get(cell.target).compare_with
     if twin is not None:
         # A second translator against the first, on the same renderer and inputs.
@@ -159,7 +160,8 @@ def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs
                                                                                          t["warn"])
     if oracle.needs_mediump_models(cell.variant_info):
         mm = oracle.mediump_models(cell.variant_info, si.reference(), lut.returned if lut else None, ref)
-        metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, si.gbuffer.mask)
+        metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, si.gbuffer.mask,
+                                           cell.variant_info.samples)
     return metrics
 
 

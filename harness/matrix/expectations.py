@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import fnmatch
 import functools
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import tomlfile
 from ..errors import LutaoError
 from .record import CellRecord, Status
 
@@ -34,10 +34,9 @@ class Expectation:
 
 @functools.cache
 def load(path: Path = EXPECTATIONS_FILE) -> tuple[Expectation, ...]:
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise LutaoError(f"{path}: {e}") from None
+    if not path.is_file():
+        raise LutaoError(f"{path}: no such expectations file; give an existing --expectations file")
+    data = tomlfile.load(path, "expectations")
     out = []
     for i, e in enumerate(data.get("expect", [])):
         where = f"{path}: [[expect]] {i + 1}"

@@ -13,7 +13,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import REPO_ROOT, programs, targets
+from .. import REPO_ROOT, programs, targets, tomlfile
 from ..errors import LutaoError
 from ..toolchain import validate
 from .cells import Cell
@@ -25,7 +25,7 @@ PROFILES_FILE = Path(__file__).with_name("profiles.toml")
 @functools.cache
 def profiles() -> dict[str, dict]:
     try:
-        return tomllib.loads(PROFILES_FILE.read_text())
+        return tomlfile.load(PROFILES_FILE, "profiles")
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise LutaoError(f"{PROFILES_FILE}: {e}") from None
 

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import functools
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+from .. import tomlfile
 
 HERE = Path(__file__).parent
 
@@ -40,7 +41,7 @@ class PaperFigures:
 
 @functools.cache
 def _data() -> dict:
-    return tomllib.loads((HERE / "phones.toml").read_text())
+    return tomlfile.load(HERE / "phones.toml", "phones")
 
 
 def phones() -> list[Phone]:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import tomlfile
 from ..errors import LutaoError
 
 SCENE_DIR = Path(__file__).parent
@@ -111,7 +112,7 @@ def load(name_or_path: str | Path) -> Scene:
         raise LutaoError(f"unknown scene {name_or_path!r}; scenes: {', '.join(list_scenes())}")
     text = p.read_text()
     try:
-        d = tomllib.loads(text)
+        d = tomlfile.check(tomllib.loads(text), "scene", p)
         c = d["camera"]
         cam = Camera(_vec(c, "position", str(p)), _vec(c, "target", str(p)), float(c["fov_y"]),
                      float(c["near"]), float(c["far"]))

@@ -43,17 +43,29 @@ def compare(a: np.ndarray, b: np.ndarray, fail: float, warn: float, mask: np.nda
 
 
 Metrics = dict[str, float | None]
-ONE_SAMPLE = 0.07      # just over 1/16: a pixel this far off has a sample of 16 wrong
+# What float rounding alone may move a pixel (the rules' own per-pixel `fail`): a pixel off by one
+# sample, less this, has a whole sample wrong.
+ROUNDING = 1e-3
+
+
+def one_sample(samples: int) -> float:
+    """The smallest distance that counts as a whole sample wrong, for an AO of `samples` samples:
+    one sample is worth 1/samples of AO (0.0625 of 16), less what rounding may take off it."""
+    if samples < 1:
+        raise ValueError(f"samples must be >= 1, got {samples}")
+    return 1.0 / samples - ROUNDING
 
 
 def vs_reference(img: np.ndarray, lo: np.ndarray, hi: np.ndarray, ambiguous: np.ndarray, t: dict,
-                 gap_mean: float | None = None) -> Metrics:
+                 gap_mean: float | None = None, samples: int = 16) -> Metrics:
     """The GPU against the answers the model allows, pixel by pixel: the distance of each GPU value
-    to the range [lo, hi] (zero inside it), over every pixel; the undetermined share is recorded."""
+    to the range [lo, hi] (zero inside it), over every pixel; the undetermined share is recorded,
+    and the share of pixels a whole sample of `samples` away (at every precision)."""
     allowed = np.clip(np.nan_to_num(img, nan=np.inf), lo, hi)
     m = compare(img, allowed, t["fail"], t["warn"])
     with np.errstate(invalid="ignore"):
-        m["one_sample_percent"] = 100.0 * float(np.mean(~(np.abs(img - allowed) <= ONE_SAMPLE)))
+        m["one_sample_percent"] = 100.0 * float(np.mean(~(np.abs(img - allowed) < one_sample(samples))))
+    m["one_sample"] = one_sample(samples)
     m["ambiguous_percent"] = 100.0 * float(ambiguous.mean())
     if gap_mean is not None:
         m["model_gap_mean"] = gap_mean
@@ -61,11 +73,12 @@ def vs_reference(img: np.ndarray, lo: np.ndarray, hi: np.ndarray, ambiguous: np.
 
 
 def mediump_metrics(binary16: np.ndarray, float32: np.ndarray, by_stage: dict[str, np.ndarray],
-                    mask: np.ndarray) -> dict[str, object]:
+                    mask: np.ndarray, samples: int = 16) -> dict[str, object]:
     """How far mediump moves the image, in all and per shader stage (models only, over geometry);
-    `fail_percent` counts pixels moved by a whole sample, `warn_percent` by more than 1e-3."""
-    return {"mediump_vs_highp_model": compare(binary16, float32, ONE_SAMPLE, 1e-3, mask),
-            "mediump_by_stage": {s: compare(img, float32, ONE_SAMPLE, 1e-3, mask) for s, img in by_stage.items()}}
+    `fail_percent` counts pixels moved by a whole sample, `warn_percent` by more than ROUNDING."""
+    whole = one_sample(samples)
+    return {"mediump_vs_highp_model": compare(binary16, float32, whole, ROUNDING, mask),
+            "mediump_by_stage": {s: compare(img, float32, whole, ROUNDING, mask) for s, img in by_stage.items()}}
 
 
 def with_bias(m: Metrics, a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> Metrics:

@@ -17,7 +17,7 @@ import numpy as np
 import lutgen
 from lutgen.kernels import shader_kernel
 
-from .. import scenes
+from .. import scenes, tomlfile
 from ..errors import LutaoError
 from ..reference import LutInput, ReferenceInputs, Sampler
 from ..runners.common import DrawInputs, TextureInput
@@ -80,7 +80,7 @@ def noise_bytes(size: int = 16) -> np.ndarray:
 @functools.cache
 def _quirks() -> tuple[dict, ...]:
     try:
-        return tuple(tomllib.loads(QUIRKS_FILE.read_text()).get("quirk", []))
+        return tuple(tomlfile.load(QUIRKS_FILE, "quirks").get("quirk", []))
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise LutaoError(f"{QUIRKS_FILE}: {e}") from None
 

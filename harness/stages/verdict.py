@@ -4,13 +4,12 @@ faithful replacement for the original algorithm (verdict)? Thresholds are data: 
 from __future__ import annotations
 
 import functools
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import LutaoError
+from .. import tomlfile
 from .compare import Metrics
 
 THRESHOLDS_FILE = Path(__file__).with_name("thresholds.toml")
@@ -18,10 +17,7 @@ THRESHOLDS_FILE = Path(__file__).with_name("thresholds.toml")
 
 @functools.cache
 def thresholds() -> dict:
-    try:
-        return tomllib.loads(THRESHOLDS_FILE.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise LutaoError(f"{THRESHOLDS_FILE}: {e}") from None
+    return tomlfile.load(THRESHOLDS_FILE, "thresholds")
 
 
 @dataclass(frozen=True)
@@ -66,9 +62,10 @@ def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dic
                                                                      t.get("mean_floor", 0.0)):
         why.append(f"mean distance to the binary16 model {m_ref['mean']:.2g} is over {t['mean_of_gap']} of its "
                    f"distance to the float32 model ({gap:.2g}): it does not compute at binary16")
-    if m_ref.get("one_sample_percent", 0.0) > base["fail_percent_of_one_sample"]:   # type: ignore[operator]
-        why.append(f"{m_ref['one_sample_percent']:.2f}% of pixels are a whole sample away (allowed "
-                   f"{base['fail_percent_of_one_sample']}%)")
+    whole = t.get("one_sample_percent", base["fail_percent_of_one_sample"])
+    if m_ref.get("one_sample_percent", 0.0) > whole:   # type: ignore[operator]
+        why.append(f"{m_ref['one_sample_percent']:.2f}% of pixels are a whole sample ({m_ref.get('one_sample', 0):.4f}) "
+                   f"from every answer the {rule} model allows (allowed {whole}%)")
     if not why:
         return "pass", ""
     text = "; ".join(why)

@@ -7,10 +7,9 @@ in, JSON-ready dicts out (schema/manifest.schema.json)."""
 from __future__ import annotations
 
 import functools
-import tomllib
 from pathlib import Path
 
-from .. import REPO_ROOT, targets
+from .. import REPO_ROOT, targets, tomlfile
 from ..errors import LutaoError
 from .variants import HLSL_DIR, catalog
 
@@ -22,7 +21,7 @@ APIS = {"es100": ["webgl1", "gles2"], "es300": ["webgl2", "gles3"], "wgsl": ["we
 
 @functools.cache
 def data(path: Path = CONTRACT_FILE) -> dict:
-    return tomllib.loads(path.read_text())
+    return tomlfile.load(path, "contract")
 
 
 def program_key(shader: str, variant: str, target: str) -> str:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import lutgen
 
-from .. import REPO_ROOT, targets
+from .. import REPO_ROOT, targets, tomlfile
 from ..errors import LutaoError
 
 HLSL_DIR = REPO_ROOT / "hlsl_src"
@@ -127,7 +127,7 @@ def output_name(shader: str, variant: str, target: str, stage: str) -> str:
 
 def load(path: Path = VARIANTS_FILE) -> dict[str, Shader]:
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomlfile.load(path, "variants")
         return _parse(data, path)
     except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError) as e:
         raise LutaoError(f"{path}: cannot read the variant table: {type(e).__name__}: {e}") from None
