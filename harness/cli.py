@@ -79,8 +79,8 @@ def _sigterm_is_interrupt() -> None:
 
 
 def cmd_matrix(a: argparse.Namespace) -> int:
-    from . import tools
-    from .matrix import shards
+    from . import programs, tools
+    from .matrix import expectations, shards
     from .matrix.cells import expand
     from .matrix.runner import run_matrix
     every = expand(a.quick, Path(a.matrix) if a.matrix else None)
@@ -90,6 +90,12 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     out = Path(a.out)
     t0 = time.perf_counter()
     root = Path(a.programs) if a.programs else REPO_ROOT
+    # What the run reads at its end or in every cell is checked before the first cell runs.
+    if a.programs and not root.is_dir():
+        raise LutaoError(f"--programs {root}: no such folder; give a `lutao build --out` folder")
+    programs.check_root(root)
+    if a.expectations:
+        expectations.load(Path(a.expectations))
     _sigterm_is_interrupt()
     try:
         s = run_matrix(out, cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress, root=root,
@@ -234,6 +240,24 @@ def _seconds(text: str) -> float:
     return v
 
 
+# Options that name files or folders: resolved against the folder the user ran lutao in, once, here,
+# since matrix workers run with the repository as their working folder.
+PATH_OPTIONS = ("out", "src", "matrix", "programs", "expectations", "root", "image", "folders", "output")
+
+
+def _resolve_paths(a: argparse.Namespace) -> None:
+    for name in PATH_OPTIONS:
+        v = getattr(a, name, None)
+        if v is None:
+            continue
+        for text in (v if isinstance(v, list) else [v]):
+            if not str(text).strip():
+                flag = name if name in ("image", "folders") else f"--{name}"
+                raise LutaoError(f"{flag} is empty: give a file or folder")
+        absolute = [str(Path(t).expanduser().absolute()) for t in (v if isinstance(v, list) else [v])]
+        setattr(a, name, absolute if isinstance(v, list) else absolute[0])
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="lutao", description=__doc__)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -244,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--out", help="output root (default: the repository; writes glsl_es/ and wgsl/ under it)")
     b.add_argument("--src", help="canonical sources (default: hlsl_src/)")
     b.add_argument("--no-cache", action="store_true", help="ignore the content-hash cache")
-    b.add_argument("--jobs", type=int, help="parallel builds (default: CPU count)")
+    b.add_argument("--jobs", type=_count(1), help="parallel builds (>= 1; default: CPU count)")
     b.set_defaults(fn=cmd_build)
 
     d = sub.add_parser("doctor", help="check every external tool and runtime")
@@ -332,6 +356,7 @@ def main(argv: list[str] | None = None) -> int:
 
     a = p.parse_args(argv)
     try:
+        _resolve_paths(a)
         return a.fn(a)
     except LutaoError as e:
         # Only domain errors become a message; anything else is a bug and keeps its traceback.

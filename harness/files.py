@@ -50,3 +50,18 @@ def atomic_write(path: Path | str, data: str | bytes) -> Path:
             fh.flush()
             os.fsync(fh.fileno())
     return path
+
+
+def read_json(path: Path | str, fix: str) -> object:
+    """A JSON file lutao wrote earlier; a missing, unreadable or corrupt one is a LutaoError that
+    names it and says what to do (`fix`, e.g. "run `lutao build` again")."""
+    import json
+
+    from .errors import LutaoError
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except OSError as e:
+        raise LutaoError(f"{path}: cannot read it ({e.strerror or e}); {fix}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise LutaoError(f"{path}: not valid JSON ({e}); {fix}") from None

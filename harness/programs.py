@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import functools
-import json
 from pathlib import Path
 
 from . import REPO_ROOT, targets
 from .errors import LutaoError
+from .files import read_json
 from .runners.common import Program
 from .toolchain.reflection import StageReflection, load_manifest
 
@@ -27,7 +27,19 @@ def stages(target: str, root: Path = REPO_ROOT) -> dict[str, StageReflection]:
 
 @functools.cache
 def _contracts(folder: Path) -> dict[str, dict]:
-    return json.loads((folder / "manifest.json").read_text()).get("programs", {})
+    data = read_json(folder / "manifest.json", "rebuild it with `lutao build`")
+    progs = data.get("programs", {}) if isinstance(data, dict) else None
+    if not isinstance(progs, dict):
+        raise LutaoError(f"{folder / 'manifest.json'}: its `programs` is not a table; rebuild it with `lutao build`")
+    return progs
+
+
+def check_root(root: Path) -> None:
+    """Every manifest under a programs root reads: a corrupt one is refused before any cell runs."""
+    for folder in sorted({t.folder for t in targets.TARGETS.values()}):
+        if (root / folder).is_dir():
+            _manifest(root / folder)
+            _contracts(root / folder)
 
 
 def stage_path(root: Path, shader: str, variant: str, target: str, stage: str) -> Path:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import html
-import json
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import LutaoError, writing
+from .errors import LutaoError
+from .files import atomic_write, read_json
 from .matrix.profiles import shippable
 from .matrix.record import CellRecord, read_records
 from .matrix.runner import RESULTS
@@ -67,6 +67,14 @@ def _sections_html(text: str) -> str:
     return "\n".join(h)
 
 
+def _rows(p: Path, cmd: str) -> list[dict]:
+    """bench.json or stability.json: a list of objects, or a message naming the file."""
+    rows = read_json(p, f"run `lutao {cmd} --out {p.parent}` again")
+    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+        raise LutaoError(f"{p}: not a `lutao {cmd}` result (a list of records); run `lutao {cmd} --out {p.parent}` again")
+    return rows
+
+
 def bench_table(out: Path) -> list[str]:
     p = out / "bench.json"
     if not p.is_file():
@@ -75,7 +83,7 @@ def bench_table(out: Path) -> list[str]:
             "x fetch floor | empty pass ms | static ALU / fetches (per iteration) | score vs GT | vs original (floor), raw; "
             "after blur |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in json.loads(p.read_text()):
+    for r in _rows(p, "bench"):
         if "ms_median" not in r:
             res = "x".join(map(str, r.get("resolution", []))) or "-"
             rows.append(f"| {r.get('runtime')} | {res} | {r.get('variant', '-')} | {r.get('status')}: "
@@ -98,7 +106,7 @@ def phones_table(out: Path) -> list[str]:
     if not p.is_file():
         return []
     seen: dict[str, dict] = {}
-    for r in json.loads(p.read_text()):
+    for r in _rows(p, "bench"):
         if r.get("phones"):
             seen.setdefault(r["variant"], r["phones"])
     if not seen:
@@ -132,7 +140,7 @@ def stability_table(out: Path) -> list[str]:
     if not p.is_file():
         return []
     rows = ["| sweep | parameter | metric > threshold | boundary (first failing value) per method |", "|---|---|---|---|"]
-    for sw in json.loads(p.read_text()):
+    for sw in _rows(p, "stability"):
         b = "; ".join(f"{m}: {'never' if v is None else v}" for m, v in sw["boundary"].items())
         rows.append(f"| {sw['name']} | {sw['parameter']} | {sw['metric']} > {sw['threshold']} | {b} |")
     return rows
@@ -311,7 +319,13 @@ def render(out: Path) -> tuple[Path, Path]:
     """report.html and summary.md in `out`, from out/matrix/results.jsonl (and bench, stability)."""
     run = load_run(out)
     page, summary = out / "report.html", out / "summary.md"
-    for path, text in ((page, html_page(run)), (summary, markdown(run))):
-        with writing(path):
-            path.write_text(text)
+    try:
+        texts = html_page(run), markdown(run)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as e:
+        # A result file that parses but does not hold what lutao writes (edited, or from another version).
+        raise LutaoError(f"{out}: a result file there (results.jsonl, bench.json, stability.json, cost.json) "
+                         f"does not hold what lutao writes ({type(e).__name__}: {e}); rerun the command that "
+                         "wrote it") from None
+    for path, text in zip((page, summary), texts, strict=True):
+        atomic_write(path, text)
     return page, summary

@@ -20,7 +20,11 @@ from .toolchain.variants import catalog
 
 def read_ao(path: Path) -> np.ndarray:
     """The first channel of an image file (top row first), as (H, W) float with row 0 = bottom."""
-    inp = oiio.ImageInput.open(str(path))
+    # OpenImageIO premultiplies a PNG with alpha unless told the alpha is unassociated: an AO image
+    # with alpha 0 would read as black. The AO is the first channel, as written.
+    cfg = oiio.ImageSpec()
+    cfg.attribute("oiio:UnassociatedAlpha", 1)
+    inp = oiio.ImageInput.open(str(path), cfg)
     if inp is None:
         raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
     try:
@@ -33,6 +37,9 @@ def read_ao(path: Path) -> np.ndarray:
     a = a[..., 0] if a.ndim == 3 else a
     if not np.all(np.isfinite(a)):
         raise LutaoError(f"{path}: holds NaN or infinity; an AO image is in [0, 1]")
+    if a.min() < 0.0 or a.max() > 1.0:
+        raise LutaoError(f"{path}: its first channel spans {a.min():.3g}..{a.max():.3g}; an AO image is in [0, 1] "
+                         "(1 = unoccluded): rescale it before scoring")
     return a[::-1]
 
 

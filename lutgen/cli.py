@@ -22,9 +22,22 @@ def add_bake_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", help="file (default: lut_<encoding>_<format>.<ext> in the current folder)")
     p.add_argument("--encoding", default="paper", help=", ".join(ENCODINGS) + " (default: paper)")
     p.add_argument("--format", default="rgba8", help=", ".join(FORMATS) + " (default: rgba8)")
-    p.add_argument("--seed", type=int, default=0, help="noise seed")
-    p.add_argument("--samples", type=int, default=16, help="kernel size (16: the paper's kernel)")
-    p.add_argument("--noise-size", type=int, default=16, help="noise texture side, texels")
+    p.add_argument("--seed", type=_whole(0), default=0, help="noise seed (>= 0)")
+    p.add_argument("--samples", type=_whole(1), default=16, help="kernel size (16: the paper's kernel)")
+    p.add_argument("--noise-size", type=_whole(1), default=16, help="noise texture side, texels")
+
+
+def _whole(least: int):
+    """An argparse type: a whole number >= least, refused by argparse (exit 2, no traceback) otherwise."""
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if v < least:
+            raise argparse.ArgumentTypeError(f"must be >= {least}, got {v}")
+        return v
+    return parse
 
 
 def default_name(encoding: str, fmt: str) -> str:

@@ -135,7 +135,11 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        _write_pixels(oiio, tmp, pixels, fmt, full)
+        try:
+            _write_pixels(oiio, tmp, pixels, fmt, full)
+        except LutgenError as e:
+            raise LutgenError(f"{path}: cannot write it ({str(e).split(': ', 1)[-1]}); check that the folder "
+                              "exists, is writable and has free space") from None
         back = _read_pixels(oiio, tmp, FILE_TYPE[fmt][1])[1]
         if back is None or back.shape != pixels.shape or not np.array_equal(back, pixels, equal_nan=True):
             raise LutgenError(f"{path}: the file did not read back as written (is the disk full?); nothing replaced")
@@ -145,7 +149,10 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
     except OSError as e:
         raise LutgenError(f"{path}: cannot write it ({e.strerror or e})") from None
     finally:
-        tmp.unlink(missing_ok=True)
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:         # a read-only folder refuses even the unlink of nothing
+            pass
     return path
 
 

@@ -52,6 +52,8 @@ def noise_texture(size: int = 16, seed: int = 0) -> np.ndarray:
     """An RGB8 random texture as a shader reads it: float64 (size, size, 3) of k/255, row 0 = bottom."""
     if size < 1:
         raise LutgenError(f"noise_texture: size must be >= 1, got {size}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise LutgenError(f"noise_texture: the seed must be a whole number >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
     return rng.integers(0, 256, size=(size, size, 3)).astype(np.float64) / 255.0
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import REPO_ROOT, targets, tomlfile
 from ..errors import LutaoError, writing
+from ..files import atomic_write
 from ..toolchain.build import build
 from ..toolchain.variants import catalog
 from . import bench
@@ -65,7 +66,7 @@ def _build_edited(tmp: Path, label: str, shader: str, variant: str, text: str, t
     replaced by `text`."""
     src = tmp / f"src-{label}"
     shutil.copytree(REPO_ROOT / "hlsl_src", src)
-    (src / catalog()[shader].source).write_text(text)
+    (src / catalog()[shader].source).write_text(text)   # staged: the edited copy in a temporary root
     root = tmp / f"root-{label}"
     build(out_dir=root, src_dir=src, target_names=target_names, variants=["fullscreen.default", f"{shader}.{variant}"],
           use_cache=False)
@@ -103,8 +104,8 @@ def run(out: Path, runs: int | None = None, res: tuple[int, int] | None = None,
                 records.append(_measure(v, bv, ptarget, rname, res, scene, runs, roots, bcfg, plan_path.name))
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
-        (out / "ablation.json").write_text(json.dumps(records, indent=1) + "\n")
-        (out / "ablation.md").write_text("\n".join(markdown(records)) + "\n")
+        atomic_write(out / "ablation.json", json.dumps(records, indent=1) + "\n")
+        atomic_write(out / "ablation.md", "\n".join(markdown(records)) + "\n")
     return records
 
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import REPO_ROOT, programs, targets, tomlfile
 from ..errors import LutaoError, writing
+from ..files import atomic_write
 from ..phones import estimate
 from ..runners.common import DrawInputs, TextureInput
 from ..stages import compare, inputs, oracle, render, score, verdict
@@ -288,7 +289,7 @@ def run(out: Path, quick: bool = False) -> list[dict]:
                 records.append(_record(v, ptargets[v["name"]], rname, res, t, floors, floor_key[v["name"]], runs,
                                        acc_cache.get(v["name"], {})))
     with writing(out):
-        (out / "bench.json").write_text(json.dumps(records, indent=1) + "\n")
+        atomic_write(out / "bench.json", json.dumps(records, indent=1) + "\n")
         from .chart import claims, pareto
         pareto(records, out)
         claims(records, out, cfg["score_tolerance"])

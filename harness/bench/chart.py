@@ -12,6 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 
+from ..files import atomic_path, atomic_write
+
 
 def pareto_front(points: list[tuple[float, float]]) -> list[int]:
     """Indices of the points no other point beats on both time and error."""
@@ -62,7 +64,8 @@ def pareto(records: list[dict], out: Path) -> list[Path]:
     fig.tight_layout()
     paths = [out / "pareto.png", out / "pareto.svg"]
     for p in paths:
-        fig.savefig(p, dpi=100)
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=100)
     plt.close(fig)
     return paths
 
@@ -308,6 +311,6 @@ def claims(records: list[dict], out: Path, score_tolerance: float = 0.0) -> Path
         lines += lines_
         data += d
     text = "\n".join(lines) + "\n"
-    (out / "claims.md").write_text(text)
-    (out / "claims.json").write_text(json.dumps(data, indent=1) + "\n")
+    atomic_write(out / "claims.md", text)
+    atomic_write(out / "claims.json", json.dumps(data, indent=1) + "\n")
     return out / "claims.md"

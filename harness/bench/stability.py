@@ -22,7 +22,7 @@ import lutgen
 from lutgen.kernels import shader_kernel
 
 from .. import scenes
-from ..errors import writing
+from ..files import atomic_path, atomic_write
 from ..reference import LutInput, ReferenceInputs, Sampler, render_lut, render_reflect
 from ..scenes.scene import Camera, Scene
 from ..toolchain.variants import SIGN_DECODE
@@ -231,10 +231,8 @@ def run(out: Path, quick: bool = False) -> list[dict]:
     sweeps = [sweep_depth(res, quick), sweep_normals(res, quick), sweep_mediump(res, quick), sweep_radius(res, quick),
               sweep_resolution(quick), sweep_edges(res, quick), sweep_storage(res, quick), sweep_noise(res, quick)]
     data = [s.to_json() for s in sweeps]
-    with writing(out):
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "stability.json").write_text(json.dumps(data, indent=1) + "\n")
-        plot(sweeps, out / "stability.png")
+    atomic_write(out / "stability.json", json.dumps(data, indent=1) + "\n")
+    plot(sweeps, out / "stability.png")
     return data
 
 
@@ -258,5 +256,6 @@ def plot(sweeps: list[Sweep], path: Path) -> None:
     for ax in axes.ravel()[len(sweeps):]:
         ax.axis("off")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100)
     plt.close(fig)

@@ -5,6 +5,7 @@ threejs.py, babylonjs.py, unity.py) picks targets and adds its own files on top.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass, field
@@ -125,23 +126,44 @@ def copy_web(b: Bundle, *names: str) -> None:
         b.add(n, (WEB / n).read_text())
 
 
+def _owned(out: Path) -> set[str]:
+    """The files an earlier export put in `out`, as its marker lists them (after its first line)."""
+    try:
+        lines = (out / MARKER).read_text().splitlines()
+    except OSError:
+        return set()
+    return {ln.strip() for ln in lines[1:] if ln.strip() and ".." not in Path(ln.strip()).parts}
+
+
 def write(b: Bundle, out: Path, force: bool = False) -> list[Path]:
-    """Every file under `out`, staged and renamed into place: a failed export leaves `out` as it was."""
+    """Every file of the bundle under `out`, each staged beside it and renamed into place; a file the
+    user added to the folder is never touched, and only files an earlier export of this folder owned
+    (its marker lists them) are removed when the new bundle no longer has them."""
+    if out.exists() and not out.is_dir():
+        raise LutaoError(f"--out {out} is a file, not a folder; give a folder for the bundle")
     if out.exists() and any(out.iterdir()) and not force and not (out / MARKER).is_file():
-        raise LutaoError(f"{out} is not empty and holds no lutao bundle; choose an empty folder or pass --force")
-    b.add(MARKER, f"lutao export --engine {b.engine} --variant {b.ssao}\n")
+        raise LutaoError(f"{out} is not empty and holds no lutao bundle; choose an empty folder, or pass --force "
+                         "to add the bundle's files beside what is there (nothing else is removed)")
+    old = _owned(out) if out.is_dir() else set()
+    names = [*sorted(b.files), MARKER]
+    b.add(MARKER, f"lutao export --engine {b.engine} --variant {b.ssao}\n" + "".join(f"{n}\n" for n in names))
     with writing(out):
-        out.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=".lutao-export-", dir=out.parent))
+        out.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=".lutao-export-", dir=out))
         try:
             for name, content in sorted(b.files.items()):
                 p = stage / name
                 p.parent.mkdir(parents=True, exist_ok=True)
-                p.write_bytes(content) if isinstance(content, bytes) else p.write_text(content)
-            if out.exists():
-                shutil.rmtree(out)
-            stage.rename(out)
+                with open(p, "wb") as fh:     # staged: renamed into place below
+                    fh.write(content if isinstance(content, bytes) else content.encode())
+                    fh.flush()
+                    os.fsync(fh.fileno())
+            # Every file is complete on disk before the first one replaces anything.
+            for name in sorted(b.files, key=lambda n: n == MARKER):     # the marker last
+                (out / name).parent.mkdir(parents=True, exist_ok=True)
+                os.replace(stage / name, out / name)
+            for name in sorted(old - set(b.files)):
+                (out / name).unlink(missing_ok=True)
         finally:
-            if stage.exists():
-                shutil.rmtree(stage)
+            shutil.rmtree(stage, ignore_errors=True)
     return [out / n for n in sorted(b.files)]

@@ -168,4 +168,18 @@ def expand(quick: bool, path: Path | None = None) -> list[Cell]:
             c = Cell(**kw)
             _check(c, path)
             cells.setdefault(c.id, c)
+    _check_scenes({c.scene for c in cells.values()}, path)
+    if not cells:
+        raise LutaoError(f"{path}: the {'quick ' if quick else ''}matrix has no cells"
+                         + ("; no [[group]] says quick = true" if quick else "") + ": nothing would be tested")
     return list(cells.values())
+
+
+def _check_scenes(names: set[str], path: Path) -> None:
+    """Every scene a cell names loads (a misspelt name, or a scene file that does not check)."""
+    from .. import scenes
+    for n in sorted(names):
+        try:
+            scenes.load(n)
+        except LutaoError as e:
+            raise LutaoError(f"{path}: scene {n!r}: {e}") from None

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
-from ..errors import writing
+from ..files import atomic_write
 from .record import CellRecord, Status
 
 
@@ -29,10 +28,4 @@ def junit_xml(records: list[CellRecord]) -> str:
 
 
 def write_junit(records: list[CellRecord], path: Path) -> None:
-    tmp = path.with_suffix(".tmp")
-    with writing(path):
-        with tmp.open("w") as fh:
-            fh.write(junit_xml(records))
-            fh.flush()
-            os.fsync(fh.fileno())
-        tmp.replace(path)
+    atomic_write(path, junit_xml(records))

@@ -26,6 +26,7 @@ from pathlib import Path
 
 from .. import REPO_ROOT
 from ..errors import LutaoError, writing
+from ..files import atomic_write
 from .cells import Cell
 from .cputime import tree_cpu_seconds
 from .junit import write_junit
@@ -101,7 +102,7 @@ class Runner:
         env = os.environ | {"PYTHONPATH": str(REPO_ROOT), "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
                             "PATH": f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"}
         with writing(err):
-            errf = err.open("w")
+            errf = err.open("w")    # staged: the log a worker streams its stderr into
         proc = subprocess.Popen(self.worker_command(), stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errf,
                                 env=env, cwd=REPO_ROOT, start_new_session=True)
         errf.close()
@@ -324,13 +325,7 @@ def _continue(results: Path) -> dict[str, CellRecord]:
     """The records a resumed run keeps, rewritten once per cell so appends start on a line of their own."""
     earlier = latest(read_records(results))
     if results.exists():
-        tmp = results.with_suffix(".tmp")
-        with writing(tmp):
-            with tmp.open("w") as fh:
-                fh.write("".join(dumps(r) + "\n" for r in earlier.values()))
-                fh.flush()
-                os.fsync(fh.fileno())
-            tmp.replace(results)
+        atomic_write(results, "".join(dumps(r) + "\n" for r in earlier.values()))
     return earlier
 
 

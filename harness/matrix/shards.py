@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import re
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import LutaoError, writing
+from ..files import atomic_write
 from .cells import Cell
 from .junit import write_junit
 from .record import CellRecord, dumps, latest, read_records
@@ -73,10 +73,7 @@ def record_run_info(out: Path, info: dict, resume: bool) -> None:
             raise LutaoError(f"{out}: --resume of another matrix or shard than the one this folder ran "
                              f"(shard {old.get('shard')}); resume with the same --quick/--matrix/--shard")
         return
-    with writing(path):
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(info, indent=1) + "\n")
-        tmp.replace(path)
+    atomic_write(path, json.dumps(info, indent=1) + "\n")
 
 
 @dataclass
@@ -137,15 +134,10 @@ def merge(folders: list[Path], out: Path) -> list[CellRecord]:
                 for rel in [*rec.images.values(), f"images/{rec.id}.gpu.npy"]:
                     if (r.folder / rel).is_file():
                         shutil.copy2(r.folder / rel, out / rel)
-        tmp = out / "results.jsonl.tmp"
-        with tmp.open("w") as fh:
-            fh.write("".join(dumps(rec) + "\n" for rec in sorted(records, key=lambda x: x.id)))
-            fh.flush()
-            os.fsync(fh.fileno())
-        tmp.replace(out / "results.jsonl")
+        atomic_write(out / "results.jsonl", "".join(dumps(rec) + "\n" for rec in sorted(records, key=lambda x: x.id)))
         info = {"matrix_cells": runs[0].info["matrix_cells"], "matrix_sha256": runs[0].info["matrix_sha256"],
                 "shard": [1, 1], "cells": sorted(c.id for c in records),
                 "merged_from": [str(r.folder) for r in runs]}
-        (out / RUN_FILE).write_text(json.dumps(info, indent=1) + "\n")
+        atomic_write(out / RUN_FILE, json.dumps(info, indent=1) + "\n")
     write_junit(records, out / "results.junit.xml")
     return records

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .. import REPO_ROOT, programs
 from ..errors import CompileError, LutaoError, writing
+from ..files import atomic_write
 from . import compilers
 from .model import Phone, phones
 
@@ -51,17 +52,14 @@ def run(out: Path, root: Path = REPO_ROOT, only: set[str] | None = None) -> list
                     continue
                 rel = Path("disasm") / f"{phone.compiler}{'-' + phone.gpu_id if phone.gpu_id else ''}" / \
                     f"{name}.{target}.txt"
-                with writing(out / rel):
-                    (out / rel).parent.mkdir(parents=True, exist_ok=True)
-                    cmdline = " ".join([Path(c.command[0]).name, *c.command[1:]])
-                    (out / rel).write_text(f"$ {cmdline}\n{c.stdout}\n--- stderr ---\n{c.stderr}")
+                cmdline = " ".join([Path(c.command[0]).name, *c.command[1:]])
+                atomic_write(out / rel, f"$ {cmdline}\n{c.stdout}\n--- stderr ---\n{c.stderr}")
                 rows.append(row | {**c.cost.row(), "disassembly": str(rel)})
     if not rows:
         raise LutaoError(f"no program matched {sorted(only or [])}; names are shader.variant as in "
                          "hlsl_src/variants.toml (ssao_lut, ssao_lut.s8, ...)")
-    with writing(out / FILE):
-        (out / FILE).write_text(json.dumps({"compilers": compilers.build_info(), "rows": rows}, indent=1) + "\n")
-        (out / "cost.md").write_text(table(rows) + "\n")
+    atomic_write(out / FILE, json.dumps({"compilers": compilers.build_info(), "rows": rows}, indent=1) + "\n")
+    atomic_write(out / "cost.md", table(rows) + "\n")
     return rows
 
 

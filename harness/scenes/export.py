@@ -14,12 +14,15 @@ import numpy as np
 import OpenImageIO as oiio
 
 from ..errors import LutaoError, writing
+from ..files import atomic_path, atomic_write
 from .scene import Scene, gbuffer, shader_params
 
 NOTES = {
     "row_order": "every file is stored top row first: texture row 0 (v = 0, Unity's GetPixel(x, 0)) is the last row",
     "depthnormals": "Unity's _CameraDepthNormalsTexture: RG = view normal, stereographic (EncodeViewNormalStereo, "
-                    "scale 1.7777); BA = linear depth 0..1 of far (EncodeFloatRG); alpha is data, never premultiply",
+                    "scale 1.7777); BA = linear depth 0..1 of far (EncodeFloatRG); alpha is data, never premultiply. OpenImageIO "
+                    "premultiplies a PNG with alpha when it reads it: open it with the hint oiio:UnassociatedAlpha = 1 "
+                    "(ImageSpec.attribute), or the depth in BA is corrupted (0.17 mean, 0.70 max)",
     "depth": "linear depth, 0..1 of the far plane; 1 where nothing is hit",
     "normals": "view-space unit normals, Unity convention (+z towards the camera, the camera looks down -z)",
     "shader_params": "the paper's uniforms for this scene: _SampleRange, _Area, _Falloff are 2048 x the screen "
@@ -34,9 +37,10 @@ def write_image(path: Path, pixels: np.ndarray, dtype: str) -> None:
     spec = oiio.ImageSpec(w, h, c, dtype)
     spec.attribute("oiio:UnassociatedAlpha", 1)
     spec.attribute("oiio:ColorSpace", "Raw" if dtype == "uint8" else "Linear")
-    out = oiio.ImageOutput.create(str(path))
-    if out is None or not out.open(str(path), spec) or not out.write_image(a) or not out.close():
-        raise LutaoError(f"{path}: OpenImageIO could not write it: {oiio.geterror() or 'unknown error'}")
+    with atomic_path(path) as tmp:
+        out = oiio.ImageOutput.create(str(tmp))
+        if out is None or not out.open(str(tmp), spec) or not out.write_image(a) or not out.close():
+            raise LutaoError(f"{path}: OpenImageIO could not write it: {oiio.geterror() or 'unknown error'}")
 
 
 def export(scene: Scene, width: int, height: int, out: Path) -> list[Path]:
@@ -56,5 +60,5 @@ def export(scene: Scene, width: int, height: int, out: Path) -> list[Path]:
         write_image(files[0], gb.encoded, "uint8")
         write_image(files[1], gb.depth.astype(np.float32)[..., None], "float")
         write_image(files[2], gb.normal_view.astype(np.float32), "float")
-        files[3].write_text(json.dumps(meta, indent=1) + "\n")
+        atomic_write(files[3], json.dumps(meta, indent=1) + "\n")
     return files

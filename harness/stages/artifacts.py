@@ -9,6 +9,7 @@ import numpy as np
 import OpenImageIO as oiio
 
 from ..errors import LutaoError
+from ..files import atomic_path
 
 HEAT_SCALE = 0.25   # |difference| mapped to the top of the colour map
 
@@ -23,8 +24,9 @@ def save_png(path: Path, img: np.ndarray) -> Path:
     except OSError as e:
         raise LutaoError(f"{path.parent}: cannot create the image folder: {e.strerror}") from None
     buf = oiio.ImageBuf(a)
-    if not buf.write(str(path), "uint8"):
-        raise LutaoError(f"{path}: OpenImageIO could not write it: {buf.geterror()}")
+    with atomic_path(path) as tmp:
+        if not buf.write(str(tmp), "uint8"):
+            raise LutaoError(f"{path}: OpenImageIO could not write it: {buf.geterror()}")
     return path
 
 

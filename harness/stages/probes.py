@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import atomic_write
+
 HERE = Path(__file__).parent
 SRGB8_FILE = HERE / "srgb8_mesa.json"
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -60,7 +62,7 @@ def load_table(name: str) -> np.ndarray:
 def main() -> int:
     from ..runners import gl
     table = srgb8_decode_gl()
-    SRGB8_FILE.write_text(json.dumps({"renderer": gl.renderer_string(), "probe": "texelFetch of sRGB8 codes 0..255",
+    atomic_write(SRGB8_FILE, json.dumps({"renderer": gl.renderer_string(), "probe": "texelFetch of sRGB8 codes 0..255",
                                       "table": [float(v).hex() for v in table]}, indent=1) + "\n")
     print(f"{SRGB8_FILE}: measured on {gl.renderer_string()}")
     return 0

@@ -117,7 +117,7 @@ def _build_variant(shader: Shader, variant: Variant, target_names: list[str], sr
             staged = tmpd / t / Path(rel).name
             staged.parent.mkdir()
             text = backend.translate(spv, shader, variant, staged, what)
-            staged.write_text(text)
+            staged.write_text(text)     # staged: a temporary folder, moved into place below
             checks = validate.validate(staged, target)
             if target.language == "es100" and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):
                 # A mediump ES 1.00 build is the one a Mali-400 or WebGL 1 profile ships.
@@ -210,7 +210,7 @@ def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, 
                 name = Path(o.rel).name
                 p = stage_root / folder / name
                 p.parent.mkdir(parents=True, exist_ok=True)
-                p.write_text(o.text)
+                p.write_text(o.text)     # staged: renamed into place once all are written
                 staged.append((p, dest_dir / name))
                 stages[name] = o.reflection
             # A partial build keeps the versions an earlier build recorded for tools it did not run.
@@ -220,7 +220,7 @@ def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, 
                         "tools": dict(sorted((old_tools | versions).items())), "stages": stages,
                         "programs": contract.programs(stages), "pipelines": contract.pipelines()}
             mp = stage_root / folder / "manifest.json"
-            mp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+            mp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")   # staged
             staged.append((mp, manifest_path))
         for src, dst in staged:
             dst.parent.mkdir(parents=True, exist_ok=True)

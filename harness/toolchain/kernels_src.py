@@ -14,6 +14,7 @@ from pathlib import Path
 from lutgen.kernels import shader_kernel
 
 from ..errors import LutaoError
+from ..files import atomic_write
 from .variants import HLSL_DIR
 
 KERNELS_FILE = HLSL_DIR / "kernels.hlsli"
@@ -48,9 +49,7 @@ def write(path: Path = KERNELS_FILE) -> bool:
     text = render()
     if path.is_file() and path.read_text() == text:
         return False
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    atomic_write(path, text)
     return True
 
 

@@ -85,5 +85,11 @@ def block_members(refl: dict) -> tuple[str | None, int | None, int | None, list[
 
 
 def load_manifest(path: Path) -> dict[str, StageReflection]:
-    data = json.loads(path.read_text())
-    return {k: StageReflection.from_json(v) for k, v in data["stages"].items()}
+    from ..errors import LutaoError
+    from ..files import read_json
+    fix = "rebuild it with `lutao build` (with --out for a build folder)"
+    data = read_json(path, fix)
+    try:
+        return {k: StageReflection.from_json(v) for k, v in data["stages"].items()}  # type: ignore[index]
+    except (KeyError, TypeError, AttributeError, ValueError) as e:
+        raise LutaoError(f"{path}: not a lutao manifest ({type(e).__name__}: {e}); {fix}") from None
