@@ -197,10 +197,10 @@ def test_report_names_a_corrupt_bench_file(gl_ok: None, tmp_path: Path, content:
 
 
 def test_a_full_disk_leaves_no_temporary_junit(tmp_path: Path) -> None:
+    from harness.errors import OutputError
     from harness.matrix.cells import Cell
     from harness.matrix.junit import write_junit
     from harness.matrix.record import CellRecord, Status
-    from harness.errors import OutputError
     recs = [CellRecord.of(Cell("ssao_reflect", "default", "es300", None, None, None, False, "crease", (8, 8)),
                           Status.FAIL, explanation="x" * 10000)]
     target = tmp_path / "results.junit.xml"
