@@ -14,11 +14,17 @@ float4 _AOTexelSize;       // (1/w, 1/h, w, h) of _AOTex, as Unity's _TexelSize
 #ifndef EXPLICIT_LOD
 #define EXPLICIT_LOD 1
 #endif
+#if EXPLICIT_LOD != 0 && EXPLICIT_LOD != 1
+#error EXPLICIT_LOD must be 0 or 1
+#endif
 
 // EDGE_AWARE 0: bilinear AO everywhere, no G-buffer fetch -- for renderers that run both sides of
 // a branch (llvmpipe and lavapipe mask lanes and never skip code, so the edge taps cost always).
 #ifndef EDGE_AWARE
 #define EDGE_AWARE 1
+#endif
+#if EDGE_AWARE != 0 && EDGE_AWARE != 1
+#error EDGE_AWARE must be 0 or 1
 #endif
 
 // Relative depth difference below which bilinear AO is trusted: the blur's BLUR_SIGMA (score.py).

@@ -10,6 +10,9 @@
 #ifndef FETCH_PATTERN
 #define FETCH_PATTERN 1
 #endif
+#if FETCH_PATTERN < 0 || FETCH_PATTERN > 3
+#error FETCH_PATTERN must be 0..3
+#endif
 
 sampler2D _NoiseTex;
 sampler2D _SampleTex;

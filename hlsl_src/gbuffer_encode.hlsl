@@ -9,6 +9,9 @@
 #ifndef NORMALS_FROM_DEPTH
 #define NORMALS_FROM_DEPTH 0
 #endif
+#if NORMALS_FROM_DEPTH != 0 && NORMALS_FROM_DEPTH != 1
+#error NORMALS_FROM_DEPTH must be 0 or 1
+#endif
 
 sampler2D _DepthTex;        // window depth 0..1 of a standard (not reversed) perspective projection
 #if !NORMALS_FROM_DEPTH

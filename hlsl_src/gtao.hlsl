@@ -9,8 +9,14 @@
 #ifndef SLICES
 #define SLICES 4
 #endif
+#if SLICES < 1 || SLICES > 32
+#error SLICES must be 1..32
+#endif
 #ifndef STEPS
 #define STEPS 4
+#endif
+#if STEPS < 1 || STEPS > 32
+#error STEPS must be 1..32
 #endif
 #define PI 3.14159265359
 #define HALF_PI 1.57079632679

@@ -9,18 +9,30 @@
 #ifndef DIRECTIONS
 #define DIRECTIONS 4
 #endif
+#if DIRECTIONS < 1 || DIRECTIONS > 32
+#error DIRECTIONS must be 1..32
+#endif
 #ifndef STEPS
 #define STEPS 4
+#endif
+#if STEPS < 1 || STEPS > 32
+#error STEPS must be 1..32
 #endif
 // DIRECTION_FROM_NOISE 1: the first direction is the noise texel's normalized RG (a random unit
 // vector), the next ones turned by a constant rotation -- no sin/cos per pixel.
 #ifndef DIRECTION_FROM_NOISE
 #define DIRECTION_FROM_NOISE 0
 #endif
+#if DIRECTION_FROM_NOISE != 0 && DIRECTION_FROM_NOISE != 1
+#error DIRECTION_FROM_NOISE must be 0 or 1
+#endif
 // OUTPUT_DEPTH 1: write (AO, linear depth) for a half-resolution pass, so that the upsample
 // (ao_upsample.hlsl) reads both with one bilinear fetch.
 #ifndef OUTPUT_DEPTH
 #define OUTPUT_DEPTH 0
+#endif
+#if OUTPUT_DEPTH != 0 && OUTPUT_DEPTH != 1
+#error OUTPUT_DEPTH must be 0 or 1
 #endif
 #define HORIZON_BIAS 0.1
 

@@ -7,6 +7,9 @@
 #ifndef BLUR_SIZE
 #define BLUR_SIZE 4
 #endif
+#if BLUR_SIZE < 1 || BLUR_SIZE > 32
+#error BLUR_SIZE must be 1..32
+#endif
 // A tap counts fully when its depth lies within a few percent of the centre's (a surface, even a
 // slanted one), and hardly at all across a depth edge: w = 1 / (1 + (dd / (BLUR_SIGMA * depth))^2).
 #define BLUR_SIGMA 0.02

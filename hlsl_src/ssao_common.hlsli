@@ -9,6 +9,9 @@
 #ifndef PRECISION_MEDIUMP
 #define PRECISION_MEDIUMP 0
 #endif
+#if PRECISION_MEDIUMP != 0 && PRECISION_MEDIUMP != 1
+#error PRECISION_MEDIUMP must be 0 or 1
+#endif
 #if PRECISION_MEDIUMP
 #define ssao_real min16float
 #define ssao_real2 min16float2

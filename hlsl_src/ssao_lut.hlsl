@@ -8,16 +8,25 @@
 #ifndef LUT_ADDRESSING
 #define LUT_ADDRESSING 0
 #endif
+#if LUT_ADDRESSING != 0 && LUT_ADDRESSING != 1
+#error LUT_ADDRESSING must be 0 (the paper: one tile over the screen) or 1 (tiled like the noise)
+#endif
 // SIGN_DECODE 0 (paper): |ray| in RGB and a sign code in alpha. 1: RGB = ray * 0.5 + 0.5 (any
 // UNORM format, alpha unused). 2: RGB = ray itself (signed: float or SNORM storage).
 #ifndef SIGN_DECODE
 #define SIGN_DECODE 0
+#endif
+#if SIGN_DECODE < 0 || SIGN_DECODE > 2
+#error SIGN_DECODE must be 0 (the paper: sign code in alpha), 1 (x * 0.5 + 0.5) or 2 (signed storage)
 #endif
 
 // The paper's tile is 16x16 (one tile per kernel vector, a 16x16 noise texture); NOISE_SIZE
 // generalises it, and the LUT is then NOISE_SIZE * SAMPLES texels wide, NOISE_SIZE high.
 #ifndef NOISE_SIZE
 #define NOISE_SIZE 16
+#endif
+#if NOISE_SIZE < 1 || NOISE_SIZE > 256
+#error NOISE_SIZE must be 1..256 texels
 #endif
 #define TILE ((float)NOISE_SIZE)
 #define LUT_WIDTH (TILE * SAMPLES)

@@ -7,6 +7,9 @@
 #ifndef NOISE_MODE
 #define NOISE_MODE 0
 #endif
+#if NOISE_MODE != 0 && NOISE_MODE != 1
+#error NOISE_MODE must be 0 (the paper: raw noise colour) or 1 (remapped to [-1,1])
+#endif
 
 sampler2D _NoiseTex;
 float _NoiseFactor;

@@ -291,3 +291,14 @@ def test_no_output_is_written_in_place() -> None:
             if PLAIN_WRITE.search(line) and "tmp" not in line and "# staged" not in line:
                 offenders.append(f"{p.relative_to(REPO_ROOT)}:{i}: {line.strip()}")
     assert not offenders, "\n".join(offenders)
+
+
+def test_a_define_out_of_its_range_does_not_build(tmp_path: Path) -> None:
+    """A variant's define is the source's to judge: each enumerated define has an #error guard beside
+    its #ifndef default, so NOISE_MODE = 7 is a compile error naming it, not a silent third mode."""
+    src = _src_copy(tmp_path)
+    vt = src / "variants.toml"
+    vt.write_text(vt.read_text().replace("remap = { defines = { NOISE_MODE = 1 }", "remap = { defines = { NOISE_MODE = 7 }", 1))
+    res = lutao("build", "--src", str(src), "--out", str(tmp_path / "out"), "--variant", "ssao_reflect.remap",
+                "--target", "es300")
+    assert res.returncode == 4 and "NOISE_MODE must be 0" in res.stderr and "Traceback" not in res.stderr, res.stderr
