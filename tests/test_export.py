@@ -245,6 +245,7 @@ def _export_demo(tmp: Path, engine: str, plant: str = "") -> Path:
 DEMO_AGREEMENT = 0.002
 
 
+@pytest.mark.timing
 def test_three_and_webgpu_demos_give_the_same_ao(browser_ok: None, tmp_path: Path) -> None:
     s3, a3 = _demo(_export_demo(tmp_path, "threejs"))
     sg, ag = _demo(_export_demo(tmp_path, "webgpu"))
@@ -253,6 +254,7 @@ def test_three_and_webgpu_demos_give_the_same_ao(browser_ok: None, tmp_path: Pat
     assert float(np.abs(a3 - ag).mean()) <= DEMO_AGREEMENT
 
 
+@pytest.mark.timing
 def test_webgpu_demo_with_webgpus_own_row_order_is_caught(browser_ok: None, tmp_path: Path) -> None:
     # WebGPU's framebuffer is top row first; lutao's passes read row 0 as the bottom.
     _, a3 = _demo(_export_demo(tmp_path, "threejs"))

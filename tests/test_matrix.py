@@ -71,6 +71,7 @@ def _run_fake(tmp_path: Path, scenes: list[str], timeout: float, **kw) -> dict[s
     return {r.cell.scene: r.to_json() for r in read_records(out / "results.jsonl")}
 
 
+@pytest.mark.timing
 def test_a_render_that_spins_times_out_by_cpu_while_other_cells_finish(tmp_path: Path) -> None:
     recs = _run_fake(tmp_path, ["fake-hang-render", "fake-pass", "fake-pass2"], timeout=0.5)
     assert recs["fake-hang-render"]["status"] == "timeout"
@@ -79,6 +80,7 @@ def test_a_render_that_spins_times_out_by_cpu_while_other_cells_finish(tmp_path:
     assert recs["fake-pass"]["status"] == recs["fake-pass2"]["status"] == "pass"
 
 
+@pytest.mark.timing
 def test_cpu_spent_outside_the_render_stage_is_not_a_hang(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # Six render deadlines of CPU in the oracle stage (the model, the floors, the ground truth): a
     # slow cell, not a hung one.
@@ -87,6 +89,7 @@ def test_cpu_spent_outside_the_render_stage_is_not_a_hang(tmp_path: Path, monkey
     assert recs["fake-busy-oracle"]["status"] == "pass", recs["fake-busy-oracle"]["explanation"]
 
 
+@pytest.mark.timing
 def test_a_worker_that_hangs_idle_meets_the_wall_clock_cap(tmp_path: Path) -> None:
     recs = _run_fake(tmp_path, ["fake-idle-render", "fake-pass"], timeout=60, wall_factor=0.0, wall_floor=1.0)
     assert recs["fake-idle-render"]["status"] == "timeout"
@@ -94,12 +97,14 @@ def test_a_worker_that_hangs_idle_meets_the_wall_clock_cap(tmp_path: Path) -> No
     assert recs["fake-pass"]["status"] == "pass"
 
 
+@pytest.mark.timing
 def test_a_worker_that_dies_mid_render_is_a_crash_and_is_replaced(tmp_path: Path) -> None:
     recs = _run_fake(tmp_path, ["fake-crash", "fake-pass", "fake-pass2"], timeout=60)
     assert recs["fake-crash"]["status"] == "crash" and "SIGSEGV" in recs["fake-crash"]["explanation"]
     assert recs["fake-pass"]["status"] == recs["fake-pass2"]["status"] == "pass"
 
 
+@pytest.mark.timing
 def test_planted_hang_times_out_while_other_cells_finish(gl_ok: None, tmp_path: Path) -> None:
     """The same with the real worker and llvmpipe: a shader that runs twenty render deadlines of CPU
     (calibrated in CPU time) times out; healthy cells beside it pass, however busy the machine, since

@@ -96,6 +96,56 @@ def test_a_planted_port_bug_fails_every_quick_cell_that_runs_it(plant: str, gl_o
     assert not missed, f"{plant} passed {missed}"
 
 
+# The smallest bugs where the plants above do not reach: the mediump programs of every translator,
+# the phones' 1280x720 cells and the premultiplied LUT. Each: the files it edits (glsl_es/ or wgsl/),
+# the edit, and which quick cells must fail.
+KERNEL_X099 = _once(r"0\.5381\d*", "0.532719")       # kernel[0].x x 0.99: a one-line port bug
+
+
+def _mediump(c: Cell) -> bool:
+    return c.precision != "highp"
+
+
+def _phone_size(c: Cell) -> bool:
+    return c.resolution == (1280, 720)
+
+
+MEDIUMP_ORIGINALS = ("glsl_es/ssao_reflect.mediump.es100.frag", "glsl_es/ssao_reflect.mediump.es300.frag",
+                     "glsl_es/ssao_reflect.mediump.es300-naga.frag", "wgsl/ssao_reflect.mediump.wgsl",
+                     "wgsl/ssao_reflect.mediump.wgsl-unroll.wgsl", "glsl_es/ssao_reflect.mediump_fp16emu.es300.frag",
+                     "wgsl/ssao_reflect.mediump_fp16emu.wgsl")
+WIDER_PLANTS = {
+    # The issue's own case: it moved 155 pixels of the mediump WGSL original by exactly one sample.
+    "kernel x0.99, mediump": (MEDIUMP_ORIGINALS, KERNEL_X099, _mediump),
+    "kernel x0.99, 1280x720": (("glsl_es/ssao_reflect.es300.frag",), KERNEL_X099, _phone_size),
+    "dropped sample, 1280x720": (("glsl_es/ssao_reflect.es300.frag", "glsl_es/ssao_lut.es300.frag"),
+                                 PLANTS["dropped sample"][1], _phone_size),
+    "wrong sign-code bit, 1280x720": (("glsl_es/ssao_lut.es300.frag",), PLANTS["wrong sign-code bit"][1], _phone_size),
+    # The premultiplied paper LUT's rays are all but zero, but the occluder fetch still moves.
+    "one-texel G-buffer offset, premultiplied": (("glsl_es/ssao_lut.es300.frag",),
+                                                 PLANTS["one-texel G-buffer offset"][1], lambda c: c.premultiplied),
+}
+
+
+@pytest.mark.parametrize("plant", sorted(WIDER_PLANTS))
+def test_a_planted_bug_fails_the_mediump_phone_and_premultiplied_cells(plant: str, gl_ok: None, wgpu_ok: None,
+                                                                       tmp_path: Path) -> None:
+    files, edit, which = WIDER_PLANTS[plant]
+    root = copy_programs(tmp_path)
+    for f in files:
+        plant_in(root, f, edit)
+    names = {Path(f).name for f in files}
+    cells = [c for c in expand(True) if which(c)
+             and programs.stage_path(REPO_ROOT, c.shader, c.variant, c.target, "frag").name in names]
+    assert cells, plant
+    out = tmp_path / "m"
+    run_matrix(out, cells, resume=False, jobs=2, progress=False, root=root)
+    recs = {r.id: r for r in read_records(out / "results.jsonl")}
+    missed = {c.id: recs[c.id].explanation or recs[c.id].status.value for c in cells
+              if recs[c.id].status is not Status.FAIL}
+    assert not missed, f"{plant} passed {missed}"
+
+
 def _ref(rule: str, lo: float, hi: float, gap: float | None = None) -> oracle.Reference:
     import numpy as np
     z = np.zeros((10, 10), np.float32)

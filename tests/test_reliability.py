@@ -281,6 +281,7 @@ def test_bake_on_a_full_disk_fails_and_keeps_the_good_lut(tmp_path: Path) -> Non
 
 # --- one run per folder, retries, interrupts ------------------------------------------------------------
 
+@pytest.mark.timing
 def test_a_second_run_into_a_busy_folder_is_refused(tmp_path: Path) -> None:
     tmp_path.mkdir(exist_ok=True)
     with OutLock(tmp_path):
@@ -336,6 +337,7 @@ def _rendering(out: Path) -> bool:
     return _stage_lines(out, "render") > 0
 
 
+@pytest.mark.timing
 def test_workers_die_when_their_run_is_killed(gl_ok: None, tmp_path: Path) -> None:
     decl, root = _hanging(tmp_path)
     out = tmp_path / "m"
@@ -348,6 +350,7 @@ def test_workers_die_when_their_run_is_killed(gl_ok: None, tmp_path: Path) -> No
     assert _wait_for(lambda: not _workers_of(out)), f"workers outlived their run: {_workers_of(out)}"
 
 
+@pytest.mark.timing
 def test_ctrl_c_stops_workers_writes_junit_and_says_how_to_resume(gl_ok: None, tmp_path: Path) -> None:
     decl, root = _hanging(tmp_path)
     out = tmp_path / "m"
@@ -368,6 +371,7 @@ def test_ctrl_c_stops_workers_writes_junit_and_says_how_to_resume(gl_ok: None, t
 KILL_POINTS = ("start", "mid-cell", "after-record")
 
 
+@pytest.mark.timing
 def test_ten_random_kills_and_resumes_lose_nothing(gl_ok: None, tmp_path: Path) -> None:
     # 48 cells. Each kill waits for an event of the run, then kills at once; one run consumes at most
     # the cells finished before its event plus the one in flight, so ten kills use at most 30 cells
@@ -467,6 +471,7 @@ def _small_cells(tmp_path: Path, n: int) -> list[Cell]:
     return expand(True, _decl(tmp_path))[:n]
 
 
+@pytest.mark.timing
 def test_workers_that_cannot_start_end_the_run_with_a_crash_per_cell(tmp_path: Path) -> None:
     cells = _small_cells(tmp_path, 3)
     r = _FlakyStart(tmp_path / "m", fails=10**6)
@@ -477,6 +482,7 @@ def test_workers_that_cannot_start_end_the_run_with_a_crash_per_cell(tmp_path: P
     assert all("failed to start (exit 3" in x.explanation and "no GPU here" in x.log for x in recs)
 
 
+@pytest.mark.timing
 def test_fewer_start_failures_than_the_limit_do_not_stop_the_run(gl_ok: None, tmp_path: Path) -> None:
     cells = _small_cells(tmp_path, 2)
     r = _FlakyStart(tmp_path / "m", fails=START_FAILURES - 1)
