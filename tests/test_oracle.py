@@ -115,8 +115,11 @@ MEDIUMP_ORIGINALS = ("glsl_es/ssao_reflect.mediump.es100.frag", "glsl_es/ssao_re
                      "wgsl/ssao_reflect.mediump.wgsl-unroll.wgsl", "glsl_es/ssao_reflect.mediump_fp16emu.es300.frag",
                      "wgsl/ssao_reflect.mediump_fp16emu.wgsl")
 WIDER_PLANTS = {
-    # The issue's own case: it moved 155 pixels of the mediump WGSL original by exactly one sample.
-    "kernel x0.99, mediump": (MEDIUMP_ORIGINALS, KERNEL_X099, _mediump),
+    # A one-line port bug that moves 0.1-0.3% of pixels by exactly one sample, on every mediump
+    # original whose rule can see it (thresholds.toml: the fp16-emulating builds' cannot).
+    "kernel x0.99, mediump": (MEDIUMP_ORIGINALS[:5], KERNEL_X099, _mediump),
+    # The emulating builds' loop counter starts at 1 (their loops are `for (;;)` / `loop`).
+    "dropped sample, fp16 emulation": (MEDIUMP_ORIGINALS[5:], _once(r"\b([A-Za-z_]\w*) = 0(i?);", r"\1 = 1\2;"), _mediump),
     "kernel x0.99, 1280x720": (("glsl_es/ssao_reflect.es300.frag",), KERNEL_X099, _phone_size),
     "dropped sample, 1280x720": (("glsl_es/ssao_reflect.es300.frag", "glsl_es/ssao_lut.es300.frag"),
                                  PLANTS["dropped sample"][1], _phone_size),

@@ -35,7 +35,7 @@ def rule_thresholds(rule: str, renderer: str = "", target: str = "", shader: str
     for o in base.get("override", []):
         if (o["rule"] == rule and o["renderer"].lower() in renderer.lower() and target in o.get("targets", [target])
                 and shader in o.get("shaders", [shader])):
-            t |= {k: v for k, v in o.items() if k not in ("rule", "renderer", "targets", "shaders", "why")}
+            t |= {k: v for k, v in o.items() if k not in ("rule", "renderer", "targets", "shaders", "why", "proven")}
     return t
 
 
