@@ -205,13 +205,28 @@ def test_unsupported_format_is_a_reason_not_a_pass(wgpu_ok: None, tmp_path: Path
     assert r["status"] == "unsupported" and "rgba4" in r["explanation"]
 
 
-def test_a_cell_that_errors_is_a_crash_and_the_run_goes_on(gl_ok: None, tmp_path: Path) -> None:
+def test_a_harness_bug_in_a_cell_is_an_error_not_retried_and_the_run_goes_on(gl_ok: None, tmp_path: Path) -> None:
     bad = Cell("ssao_reflect", "default", "es300", None, None, None, False, "no-such-scene", RES)
     good = _cell(shader="ssao_reflect")
     s = run_matrix(tmp_path, [bad, good], resume=False, jobs=1, progress=False)
     recs = _by_id(tmp_path)
-    assert recs[bad.id]["status"] == "crash" and "no-such-scene" in recs[bad.id]["explanation"]
-    assert recs[good.id]["status"] == "pass" and s.counts["crash"] == 1
+    assert recs[bad.id]["status"] == "error" and "no-such-scene" in recs[bad.id]["explanation"]
+    assert "a bug in lutao" in recs[bad.id]["explanation"] and "Traceback" in recs[bad.id]["log"]
+    assert recs[good.id]["status"] == "pass" and s.counts["error"] == 1
+    # --resume retries what the renderer may do differently next time (crash, timeout), not a bug.
+    assert run_matrix(tmp_path, [bad, good], resume=True, progress=False).ran == 0
+
+
+def test_a_program_that_cannot_be_drawn_is_a_render_error_and_one_the_driver_rejects_a_compile_error(
+        gl_ok: None, tmp_path: Path) -> None:
+    root = planted(tmp_path, "glsl_es/ssao_reflect.es300.frag", lambda src: src.replace("void main()", "void main(", 1))
+    (root / "glsl_es" / "ssao_lut.es300.frag").unlink()
+    broken, missing = _cell(shader="ssao_reflect"), _cell()
+    run_matrix(tmp_path / "m", [broken, missing], resume=False, jobs=1, progress=False, root=root)
+    recs = _by_id(tmp_path / "m")
+    assert recs[broken.id]["status"] == "compile_error", recs[broken.id]["explanation"]
+    assert "rejected the program" in recs[broken.id]["explanation"]
+    assert recs[missing.id]["status"] == "render_error" and "is missing" in recs[missing.id]["explanation"]
 
 
 def test_the_quick_matrix_is_clean_on_the_renderers_its_bars_were_measured_on(gl_ok: None, wgpu_ok: None,
