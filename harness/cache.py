@@ -1,6 +1,6 @@
 """Where lutao keeps what it can recompute: ground truth, noise floors, oracle answers, builds.
 
-One root for every kind, `.cache/` in the repository unless `LUTAO_CACHE` names another folder (the
+One root for every kind, `.cache/` in the repository unless `LUTAO_DATA_CACHE` names another folder (the
 tests give each session its own, so no test sees what a developer's run or another session left).
 Every entry is keyed by what it was computed from and written atomically, so a cache can only make
 a run faster, never change what it finds.
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from . import REPO_ROOT
 
-ENV = "LUTAO_CACHE"
+ENV = "LUTAO_DATA_CACHE"
 
 
 def root() -> Path:

@@ -39,11 +39,16 @@ def test_an_edit_whose_text_is_gone_or_repeated_is_refused() -> None:
 
 def test_a_plan_naming_an_unknown_or_multi_pass_variant_is_refused(tmp_path: Path) -> None:
     bad = tmp_path / "plan.toml"
-    bad.write_text('resolution = [8, 8]\nruns = 1\nscene = "crease"\n[[variant]]\nname = "nope"\n')
+    head = 'resolution = [8, 8]\nruns = 1\nscene = "crease"\n'
+    part = '[[variant.part]]\npart = "x"\nremoved = "y"\nedits = [{old = "a", new = "b"}]\n'
+    bad.write_text(head + '[[variant]]\nname = "nope"\n' + part)
     with pytest.raises(LutaoError, match=r"not a variant of bench\.toml"):
         ablation.plan(bad)
-    bad.write_text('[[variant]]\nname = "hbao-half"\n[[variant.part]]\npart = "x"\nedits = [{old = "a", new = "b"}]\n')
+    bad.write_text(head + '[[variant]]\nname = "hbao-half"\n' + part)
     with pytest.raises(LutaoError, match="only one-pass"):
+        ablation.plan(bad)
+    bad.write_text(head + '[[variant]]\nname = "original"\n' + part.replace("removed", "remove"))
+    with pytest.raises(LutaoError, match=r"'remove' was unexpected"):
         ablation.plan(bad)
     bad.write_text("[[variant\n")
     with pytest.raises(LutaoError, match=r"plan\.toml"):
