@@ -12,6 +12,15 @@
 #if NORMALS_FROM_DEPTH != 0 && NORMALS_FROM_DEPTH != 1
 #error NORMALS_FROM_DEPTH must be 0 or 1
 #endif
+// FLIP_Y 1: the engine's depth (and normals) are stored top row first -- WebGPU's own order, while
+// every lutao pass reads and writes row 0 as the bottom. The inputs are read mirrored, so the
+// encoded G-buffer is in lutao's order; ao_composite.flipped turns the result back.
+#ifndef FLIP_Y
+#define FLIP_Y 0
+#endif
+#if FLIP_Y != 0 && FLIP_Y != 1
+#error FLIP_Y must be 0 or 1
+#endif
 
 sampler2D _DepthTex;        // window depth 0..1 of a standard (not reversed) perspective projection
 #if !NORMALS_FROM_DEPTH
@@ -25,11 +34,21 @@ float Linear01(float d)
     return 1.0 / (_ZBufferParams.x * d + _ZBufferParams.y);
 }
 
+// Where the engine's texture holds the point `uv` of lutao's bottom-up screen.
+float2 EngineUV(float2 uv)
+{
+#if FLIP_Y
+    return float2(uv.x, 1.0 - uv.y);
+#else
+    return uv;
+#endif
+}
+
 #if NORMALS_FROM_DEPTH
 // View-space position in units of far; the camera looks down -z.
 float3 ViewPosition(float2 uv)
 {
-    float z = Linear01(tex2D(_DepthTex, uv).r);
+    float z = Linear01(tex2D(_DepthTex, EngineUV(uv)).r);
     return float3((uv * 2.0 - 1.0) * _CameraParams.xy * z, -z);
 }
 
@@ -43,7 +62,7 @@ float3 Closer(float3 p, float3 a, float3 b)
 float4 main(v2f pixel) : SV_Target
 {
     float2 uv = pixel.scrPos.xy;
-    float d = tex2D(_DepthTex, uv).r;
+    float d = tex2D(_DepthTex, EngineUV(uv)).r;
     float depth = Linear01(d);
 #if NORMALS_FROM_DEPTH
     float3 p = ViewPosition(uv);
@@ -53,7 +72,10 @@ float4 main(v2f pixel) : SV_Target
     float3 ty = Closer(p, ViewPosition(uv + dy) - p, p - ViewPosition(uv - dy));
     float3 n = normalize(cross(tx, ty));
 #else
-    float3 n = normalize(tex2D(_NormalTex, uv).xyz * 2.0 - 1.0);
+    float3 n = normalize(tex2D(_NormalTex, EngineUV(uv)).xyz * 2.0 - 1.0);
+#if FLIP_Y
+    n.y = -n.y;       // a view-space normal of the mirrored image
+#endif
 #endif
     // Nothing drawn there: Unity's clear colour of DepthNormals. A select, not an early return, so
     // that every texture fetch stays in uniform control flow (WGSL requires it).

@@ -21,9 +21,13 @@ from ..toolchain import contract
 from ..toolchain.variants import Variant, catalog
 
 WEB = Path(__file__).parent / "web"
+# What each AO variant a user may export costs, as measured (bench/choices.py writes it).
+CHOICES = Path(__file__).with_name("choices.json")
 # The passes a bundle ships beside the chosen SSAO program: the blur that follows it and the
 # G-buffer encoder that makes its input from an engine's depth and normals.
-COMPANIONS = ("ssao_blur", "gbuffer_encode", "gbuffer_encode.from_depth")
+COMPANIONS = ("ssao_blur", "gbuffer_encode", "gbuffer_encode.from_depth", "ssao_upsample", "ao_composite")
+# The same for engines whose textures are top row first (WebGPU).
+FLIPPED_COMPANIONS = ("gbuffer_encode.flipped", "gbuffer_encode.from_depth_flipped", "ao_composite.flipped")
 # Every bundle carries this file, so a re-export may replace a folder only lutao wrote (a Unity
 # bundle has no contract.json to tell it by).
 MARKER = ".lutao-bundle"
@@ -102,9 +106,12 @@ def add_noise(b: Bundle, noise_size: int, seed: int = 0) -> None:
 def contract_json(b: Bundle) -> str:
     names = {p["shader"] + ("" if p["variant"] == "default" else "." + p["variant"]) for p in b.programs.values()}
     pipes = [p for p in contract.pipelines() if all(x["program"] in names for x in p["passes"])]
+    shader, variant = split(b.ssao)
+    n = catalog()[shader].variants[variant].noise_size
     return json.dumps({"manifest_version": contract.MANIFEST_VERSION, "engine": b.engine, "ssao": b.ssao,
-                       "programs": b.programs, "pipelines": pipes, "lut": b.lut,
-                       "noise": {"file": "noise.bin", "width": 16, "height": 16, "format": "rgb8"}},
+                       "programs": b.programs, "pipelines": pipes, "lut": b.lut, "effect": contract.effect(),
+                       "noise": {"file": "noise.bin", "width": n, "height": n, "format": "rgb8",
+                                 "row_order": "bottom-up (row 0 = bottom)"}},
                       indent=1, sort_keys=True) + "\n"
 
 
@@ -113,12 +120,20 @@ def web(b: Bundle, v: Variant, targets_: tuple[str, ...], module: str, demo: str
     the shared loader and uniform formulas, the demo (if the engine has one) and contract.json. The
     contract is written last, once every program is in."""
     for t in targets_:
-        add_programs(b, t, [b.ssao, *COMPANIONS])
+        add_programs(b, t, [b.ssao, *COMPANIONS, *(FLIPPED_COMPANIONS if t == "wgsl" else ())])
     add_lut(b, v.samples, v.noise_size)
     add_noise(b, v.noise_size)
-    copy_web(b, module, "lutao-uniforms.js", "lutao-bundle.js")
+    copy_web(b, module, "lutao-uniforms.js", "lutao-bundle.js", "lutao-effect.js")
     if demo:
         b.add("demo.html", (WEB / demo).read_text())
+
+
+def variants_lines(b: Bundle) -> str:
+    """One README line per AO variant a user may pick: its accuracy and time, as measured (choices.json)."""
+    data = json.loads(CHOICES.read_text())
+    rows = [f"  `{c['variant']}`{' (this bundle)' if c['variant'] == b.ssao else ''}: {c['summary']}"
+            for c in data["choices"]]
+    return "- VARIANTS (" + data["measured"] + "):\n" + "\n".join(rows)
 
 
 def copy_web(b: Bundle, *names: str) -> None:

@@ -5,34 +5,39 @@ from __future__ import annotations
 from ..toolchain.variants import Variant
 from . import bundle
 
-README = """# lutao SSAO for WebGL 1 and WebGL 2 ({ssao})
+README = """# lutao AO for WebGL 2 and WebGL 1 ({ssao})
 
-Dependency-free ES modules. `contract.json` is the manifest contract of every program here
-(uniforms with formulas, texture slots with storage and sampler state, the draw, the pass graph).
+Copy this folder beside your page as `lutao/` (or `npm install` it: package.json). No dependencies.
 
 ```js
-import {{ loadBundle }} from './lutao-bundle.js';
-import {{ createPass, uniformsFromCamera }} from './lutao-webgl.js';
-const b = await loadBundle(new URL('./', import.meta.url));
-const p = b.program('{ssao}', gl instanceof WebGL2RenderingContext ? 'es300' : 'es100');
-const pass = createPass(gl, p.contract, p.sources);
-pass.upload('_SampleTex', b.lut);                    // or '_NoiseTex', b.noise for ssao_reflect
-pass.bind('_CameraDepthNormalsTexture', gbuffer);    // your WebGLTexture in the DepthNormals encoding
-pass.setUniforms(uniformsFromCamera({{ near, far, fovY, radius, width, height }}, p.contract));
-pass.draw({{ framebuffer: null, width, height }});   // AO in R, 1 = unoccluded
+import {{ createLutaoAO }} from './lutao/lutao-webgl.js';
+// Once, with your WebGL 2 (or WebGL 1) context; parameters in world units.
+const ao = await createLutaoAO(gl, {{ width: canvas.width, height: canvas.height, radius: 0.5 }});
 ```
 
-- The G-buffer is Unity's DepthNormals encoding; `gbuffer_encode` (depth + normals) or
-  `gbuffer_encode.from_depth` (depth only) makes it from your depth texture: see demo.html.
-- Row 0 of every upload is the bottom of the image. Never flip, premultiply, sRGB-tag, mipmap or
-  LINEAR-filter the LUT: its alpha sign code survives nothing else (each costs 0.09-0.25 mean AO).
-- `radius` is in world units; the uniforms are not (`contract.json`: each uniform's formula).
-- Follow the pass with `ssao_blur` (4x4 depth-aware): the raw result is noisy.
-- WebGL 1 needs power-of-two sizes for repeating textures (the LUT and noise are).
+```js
+// Each frame: draw your scene into a framebuffer with a depth texture (`depthTexture`) and a
+// colour texture (`colorTexture`); `camera` is {{ near, far, fovY }}, fovY in degrees.
+function frame() {{
+  drawScene();
+  ao.render(depthTexture, camera, {{ color: colorTexture }});   // AO composited onto the canvas
+  requestAnimationFrame(frame);
+}}
+requestAnimationFrame(frame);
+window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
+```
+
+- `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time; ranges in
+  contract.json `effect.parameters`. `output`: 'composited', 'ao' (AO alone) or 'split'.
+- `render(depth, camera, {{ color, normal, target }})`: `normal` (view normals x 0.5 + 0.5) sharpens
+  edges; `target` a framebuffer (null: the canvas). Every GL state it touches is restored.
+- The variant in this bundle and what the others cost: see VARIANTS below (`lutao export --variant`).
+{variants}
+- demo.html runs all of it on a small scene.
 """
 
 
 def build(b: bundle.Bundle, v: Variant) -> None:
-    bundle.web(b, v, ("es100", "es300"), "lutao-webgl.js")
+    bundle.web(b, v, ("es100", "es300"), "lutao-webgl.js", "demo-webgl.html")
     b.add("contract.json", bundle.contract_json(b))
-    b.add("README.md", README.format(ssao=b.ssao))
+    b.add("README.md", README.format(ssao=b.ssao, variants=bundle.variants_lines(b)))

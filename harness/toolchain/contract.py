@@ -94,7 +94,8 @@ def program(vert: dict, frag: dict, c: dict | None = None) -> dict:
         "draw": {**c["draw"], "attribute": {"name": attr["name"], "location": attr["location"]}},
         "uniforms": _uniforms(frag, t, c),
         "textures": _textures(frag, t, c),
-        "output": {"name": out["name"], "location": out["location"], **c["output"]},
+        "output": {"name": out["name"], "location": out["location"],
+                   **c.get("outputs", {}).get(frag["shader"], c["output"])},
     }
 
 
@@ -115,3 +116,8 @@ def programs(stages: dict[str, dict], c: dict | None = None) -> dict[str, dict]:
 
 def pipelines(c: dict | None = None) -> list[dict]:
     return (c or data())["pipelines"]
+
+
+def effect(c: dict | None = None) -> dict:
+    """The AO effect an engine runs (contract.toml [effect]): its companion passes and parameters."""
+    return (c or data())["effect"]

@@ -1,0 +1,117 @@
+// lutao-effect.js -- what an AO effect is, whatever the API: its passes, its parameters (world units,
+// with the ranges of contract.json's `effect`), and each pass's uniforms from the parameters and the
+// camera. No dependencies and no graphics calls: lutao-webgl.js, lutao-webgpu.js, lutao-three.js and
+// lutao-babylon.js draw what this module plans.
+//
+//   depth (the engine's) --encode--> G-buffer (DepthNormals) --ssao at scale--> AO
+//     [--upsample when scale < 1] [--blur when blur] --composite (intensity, output mode)--> frame
+
+import { uniformsFromCamera } from './lutao-uniforms.js';
+
+export { uniformsFromCamera };
+
+export const OUTPUTS = { ao: 0, composited: 1, split: 2 };
+
+// The parameters a user sets, their defaults and ranges (contract.json `effect.parameters` when the
+// bundle has it; these are the same values, for callers without a bundle).
+export const PARAMETERS = {
+  radius: { default: 0.5, min: 1e-6, unit: 'world units', doc: 'how far an occluder counts' },
+  intensity: { default: 1.0, min: 0.0, max: 4.0, unit: 'exponent on AO', doc: '0: no AO, 1: as computed, 2: darker' },
+  bias: { default: 0.02, min: 0.0, max: 0.5, unit: 'fraction of the radius',
+          doc: 'depth differences below bias * radius do not occlude (SSAO variants; the horizon variants fix theirs at compile time)' },
+  blur: { default: true, unit: 'on/off', doc: "the 4x4 depth-aware blur after the AO pass (the noise tile's pattern)" },
+  scale: { default: 1.0, values: [1.0, 0.5], unit: 'of the frame', doc: 'AO resolution; 0.5 is upsampled depth-aware' },
+  output: { default: 'composited', values: Object.keys(OUTPUTS), doc: 'ao: AO alone; composited: colour x AO; split: left colour, right composited' },
+  split: { default: 0.5, min: 0.0, max: 1.0, unit: 'of the width', doc: "where 'split' divides the frame" },
+};
+
+export function defaults(contract = null) {
+  const p = contract?.effect?.parameters ?? PARAMETERS;
+  return Object.fromEntries(Object.entries(p).map(([k, v]) => [k, v.default]));
+}
+
+// Refuse a value a user could not have meant, naming it: a silent clamp is how a radius gets ignored.
+export function checkParameters(values, contract = null) {
+  const spec = contract?.effect?.parameters ?? PARAMETERS;
+  for (const [k, v] of Object.entries(values)) {
+    const s = spec[k];
+    if (!s) throw new Error(`lutao: unknown parameter ${k}; parameters: ${Object.keys(spec).join(', ')}`);
+    if (s.values) {
+      if (!s.values.includes(v)) throw new Error(`lutao: ${k} = ${JSON.stringify(v)}; valid: ${s.values.map((x) => JSON.stringify(x)).join(', ')}`);
+    } else if (typeof s.default === 'boolean') {
+      if (typeof v !== 'boolean') throw new Error(`lutao: ${k} must be true or false, got ${JSON.stringify(v)}`);
+    } else if (typeof v !== 'number' || !Number.isFinite(v) || v < (s.min ?? -Infinity) || v > (s.max ?? Infinity)) {
+      throw new Error(`lutao: ${k} = ${JSON.stringify(v)}; it must be a number in [${s.min ?? '-inf'}, ${s.max ?? 'inf'}]` +
+                      `${s.unit ? ` (${s.unit})` : ''}`);
+    }
+  }
+  return values;
+}
+
+// A camera as lutao needs it: near, far, and the vertical field of view in DEGREES (three's
+// camera.fov) or radians (`fovYRadians`, Babylon's camera.fov). A value that reads like radians in
+// `fovY` is refused: that trap gives plausible-looking, wrong AO.
+export function checkCamera(camera) {
+  const { near, far } = camera;
+  let fovY = camera.fovY;
+  if (fovY === undefined && camera.fovYRadians !== undefined) fovY = (camera.fovYRadians * 180) / Math.PI;
+  if (!(near > 0 && far > near)) throw new Error(`lutao: camera near ${near}, far ${far}: need 0 < near < far`);
+  if (!(fovY > 0 && fovY < 180)) throw new Error(`lutao: camera fovY ${fovY}: give degrees in (0, 180), or fovYRadians`);
+  if (fovY < 3.2) {
+    throw new Error(`lutao: camera fovY = ${fovY} looks like radians; fovY is in degrees (three's camera.fov), ` +
+                    'pass fovYRadians for radians (Babylon\'s camera.fov)');
+  }
+  return { near, far, fovY, reversedZ: !!camera.reversedZ };
+}
+
+// The programs of the effect for `target` (es100 | es300 | wgsl): contract.json `effect`.
+export function programs(contract, { flipped = false } = {}) {
+  const e = contract.effect;
+  if (!e) throw new Error('lutao: this bundle has no `effect` in contract.json; export it again with lutao export');
+  const pick = (name) => (flipped && e.flipped?.[name]) || e[name];
+  return { encode: pick('encode'), encodeNormals: pick('encode_normals'), ssao: contract.ssao, upsample: e.upsample,
+           blur: e.blur, composite: pick('composite') };
+}
+
+// The passes to draw for these parameters, each with its inputs and output size: an API module makes
+// one draw of each, in order. `width`/`height` are the frame's.
+export function plan(params, width, height) {
+  const aoW = Math.max(1, Math.round(width * params.scale));
+  const aoH = Math.max(1, Math.round(height * params.scale));
+  const steps = [{ pass: 'encode', out: 'gbuffer', width, height, inputs: { _DepthTex: 'depth', _NormalTex: 'normal' } }];
+  steps.push({ pass: 'ssao', out: 'ao', width: aoW, height: aoH, inputs: { _CameraDepthNormalsTexture: 'gbuffer' } });
+  let ao = 'ao';
+  if (params.scale < 1) {
+    steps.push({ pass: 'upsample', out: 'ao_full', width, height, from: { width: aoW, height: aoH },
+                 inputs: { _CameraDepthNormalsTexture: 'gbuffer', _AOTex: 'ao' } });
+    ao = 'ao_full';
+  }
+  if (params.blur) {
+    steps.push({ pass: 'blur', out: 'ao_blurred', width, height, from: { width, height },
+                 inputs: { _CameraDepthNormalsTexture: 'gbuffer', _AOTex: ao } });
+    ao = 'ao_blurred';
+  }
+  steps.push({ pass: 'composite', out: 'frame', width, height, inputs: { _AOTex: ao, _ColorTex: 'color' } });
+  return steps;
+}
+
+// The uniforms of one step of the plan for one program's contract.
+export function uniforms(step, contract, params, camera) {
+  const cam = checkCamera(camera);
+  const u = uniformsFromCamera({ near: cam.near, far: cam.far, fovY: cam.fovY, radius: params.radius,
+                                 width: step.width, height: step.height, falloffFraction: params.bias,
+                                 aoWidth: step.from?.width ?? null, aoHeight: step.from?.height ?? null,
+                                 reversedZ: cam.reversedZ }, contract);
+  u._AOParams = [params.intensity, OUTPUTS[params.output], params.split, 0];
+  return u;
+}
+
+// Which texture slots of a program a plan step fills, and from which named image.
+export function bindings(step, contract) {
+  const out = {};
+  for (const t of contract.textures) {
+    const from = step.inputs[t.hlsl_name];
+    if (from) out[t.hlsl_name] = from;
+  }
+  return out;
+}
