@@ -185,9 +185,10 @@ def cmd_bench(a: argparse.Namespace) -> int:
 
 
 def cmd_export(a: argparse.Namespace) -> int:
-    from .export import export
-    files = export(a.engine, a.variant, Path(a.out), a.lut_encoding, a.force)
-    print(f"exported {a.engine} bundle of {a.variant}: {len(files)} files in {a.out} (README.md first)")
+    from .export import default_variant, export
+    variant = a.variant or default_variant()
+    files = export(a.engine, variant, Path(a.out), a.lut_encoding, a.force)
+    print(f"exported {a.engine} bundle of {variant}: {len(files)} files in {a.out} (README.md first)")
     return 0
 
 
@@ -326,8 +327,9 @@ def main(argv: list[str] | None = None) -> int:
 
     xp = sub.add_parser("export", help="a self-contained bundle for an engine: webgl, webgpu, threejs, babylonjs, unity")
     xp.add_argument("--engine", required=True, help="webgl | webgpu | threejs | babylonjs | unity")
-    xp.add_argument("--variant", default="ssao_lut", help="the SSAO program, shader[.variant] (default: ssao_lut, "
-                    "the paper's); ssao_lut.tiled, ssao_reflect, ...")
+    xp.add_argument("--variant", help="the AO program, shader[.variant] (default: the most accurate one measured not "
+                    "slower than the original in the browser, harness/export/choices.json); ssao_lut (the paper's), "
+                    "ssao_lut.tiled, ssao_reflect, hbao.fast, ...")
     xp.add_argument("--lut-encoding", help="the LUT bake (default: the variant's first, variants.toml)")
     xp.add_argument("--out", required=True)
     xp.add_argument("--force", action="store_true", help="replace a non-empty folder that holds no bundle")

@@ -14,6 +14,12 @@ from . import babylonjs, bundle, threejs, unity, webgl, webgpu
 ENGINES = {"webgl": webgl, "webgpu": webgpu, "threejs": threejs, "babylonjs": babylonjs, "unity": unity}
 
 
+def default_variant() -> str:
+    """The variant a bundle gets unless the user names one: the measured choice (choices.json)."""
+    import json
+    return str(json.loads(bundle.CHOICES.read_text())["default"])
+
+
 def export(engine: str, variant: str, out: Path, lut_encoding: str | None = None, force: bool = False) -> list[Path]:
     if engine not in ENGINES:
         raise LutaoError(f"unknown engine {engine!r}; valid engines: {', '.join(ENGINES)}")

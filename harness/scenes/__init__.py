@@ -9,6 +9,7 @@ from .scene import (
     GBuffer,
     GroundTruth,
     Scene,
+    camera_params,
     encode_depth_normals,
     gbuffer,
     ground_truth,
@@ -18,5 +19,17 @@ from .scene import (
     shader_params,
 )
 
-__all__ = ["Camera", "GBuffer", "GroundTruth", "Scene", "encode_depth_normals", "gbuffer", "ground_truth",
-           "ground_truth_at", "list_scenes", "load", "shader_params"]
+__all__ = [
+    "Camera",
+    "GBuffer",
+    "GroundTruth",
+    "Scene",
+    "camera_params",
+    "encode_depth_normals",
+    "gbuffer",
+    "ground_truth",
+    "ground_truth_at",
+    "list_scenes",
+    "load",
+    "shader_params",
+]

@@ -374,14 +374,21 @@ def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float
     depth-quantisation noise. _NoiseFactor tiles an N x N noise texture once per N x N pixels.
     """
     cam = scene.camera
-    r = scene.radius
+    return camera_params(cam.near, cam.far, cam.fov_y, scene.radius, width, height, falloff_fraction, noise_size)
+
+
+def camera_params(near: float, far: float, fov_y: float, radius: float, width: int, height: int,
+                  falloff_fraction: float = 0.02, noise_size: int = 16) -> dict[str, float]:
+    """shader_params for any camera (near, far, vertical fov in degrees) and radius: the formulas of
+    contract.toml, which the bundles' lutao-uniforms.js computes the same way."""
+    r = radius
+    t = float(np.tan(np.radians(fov_y) / 2.0))
     return {
-        "_SampleRange": 2048.0 * r / (2.0 * cam.far * np.tan(np.radians(cam.fov_y) / 2.0)),
-        "_Area": 2048.0 * r / cam.far,
-        "_Falloff": 2048.0 * falloff_fraction * r / cam.far,
+        "_SampleRange": 2048.0 * r / (2.0 * far * t),
+        "_Area": 2048.0 * r / far,
+        "_Falloff": 2048.0 * falloff_fraction * r / far,
         "_NoiseFactor": width / float(noise_size),
-        "_ProjectionParams": (1.0, cam.near, cam.far, 1.0 / cam.far),
+        "_ProjectionParams": (1.0, near, far, 1.0 / far),
         # The horizon-based pass rebuilds view-space positions: the frustum at unit depth, texel size.
-        "_CameraParams": (float(np.tan(np.radians(cam.fov_y) / 2.0) * width / height),
-                          float(np.tan(np.radians(cam.fov_y) / 2.0)), 1.0 / width, 1.0 / height),
+        "_CameraParams": (t * width / height, t, 1.0 / width, 1.0 / height),
     }

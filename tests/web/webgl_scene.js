@@ -113,8 +113,8 @@ function drawScene() {
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.useProgram(prog);
   gl.uniformMatrix4fv(gl.getUniformLocation(prog, 'vp'), false, viewProj(size[0] / size[1]));
-  if (vao) gl.bindVertexArray(vao);
-  else {
+  // WebGL 2: the VAO bound at set-up is relied on, never bound again -- as many pages do.
+  if (!vao) {
     gl.bindBuffer(gl.ARRAY_BUFFER, bufP); gl.enableVertexAttribArray(0); gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
     gl.bindBuffer(gl.ARRAY_BUFFER, bufN); gl.enableVertexAttribArray(1); gl.vertexAttribPointer(1, 3, gl.FLOAT, false, 0, 0);
   }
@@ -127,6 +127,12 @@ function drawScene() {
 const pending = [];
 window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length; };
 window.lutaoTest = {
+  camera: { ...camera, eye: EYE, at: AT },
+  pending: () => pending.length,
+  color() { const px = new Uint8Array(size[0] * size[1] * 4);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fbo); gl.readPixels(0, 0, size[0], size[1], gl.RGBA, gl.UNSIGNED_BYTE, px);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    return { width: size[0], height: size[1], data: Array.from(px) }; },
   step() { const cbs = pending.splice(0); for (const cb of cbs) cb(performance.now()); return cbs.length; },
   resize(w, h) { canvas.width = w; canvas.height = h; size = [w, h]; makeTargets(w, h); window.dispatchEvent(new Event('resize')); },
   pixels() { const px = new Uint8Array(canvas.width * canvas.height * 4);

@@ -1,0 +1,142 @@
+"""A new user's first hour, as a test: each bundle's README code, verbatim, in a scene of the user's
+own (not lutao's), in headless Chromium (SwiftShader), for two frames and after a resize. The AO
+must be 1 in the sky, darker in creases and contacts than on open floor, free of the paper's tile
+blocks, the same in frame 1 and frame 2, composited as the README says, and equal to lutao's
+reference model of the same program on the same G-buffer by the port thresholds. A planted bug in
+each glue fails it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from . import bundle_pages as bp
+from .conftest import HANG_CAP
+
+pytestmark = pytest.mark.timing
+
+# The user's scene (tests/web/webgl_scene.js): ground y = 0, wall z = -1.5, a box at x -1.35..-0.45
+# against the wall, a sphere of radius 0.5 at (0.7, 0.5, 0.2) on the ground.
+ON_GROUND = 0.03
+REGIONS = {
+    "crease": lambda x, y, z: (y < ON_GROUND) & (z > -1.5) & (z < -1.3) & (x > 1.0) & (x < 3.5),
+    "contact": lambda x, y, z: (y < ON_GROUND) & (np.hypot(x - 0.7, z - 0.2) > 0.05) & (np.hypot(x - 0.7, z - 0.2) < 0.35),
+    "open floor": lambda x, y, z: (y < ON_GROUND) & (z > 0.9) & (z < 3.0) & (np.hypot(x - 0.7, z - 0.2) > 1.3),
+}
+# Measured on SwiftShader, 320x240, hbao and the blur: ... (see the test's output); the blocks of the
+# paper's stretched tile give ...
+BLOCKINESS_MAX = 1.6
+DARKER_BY = 0.02
+
+
+def _judge(page: bp.Page, program: str, radius: float) -> dict:
+    """Everything the user must see in the current frame; returns the figures for the report."""
+    cam = page.js("lutaoTest.camera")
+    g = bp.gbuffer_bytes(page.image("gbuffer"))
+    ao = page.image("ao")[..., 0]
+    blurred = page.image("ao_blurred")[..., 0]
+    pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
+    assert (~mask).sum() > 100, "the scene shows no sky"
+    assert np.all(ao[~mask] == 1.0), f"AO in the sky: min {ao[~mask].min()}"
+    means = bp.region_means(blurred, pos, mask, REGIONS)
+    assert means["crease"] < means["open floor"] - DARKER_BY, means
+    assert means["contact"] < means["open floor"] - DARKER_BY, means
+    blocks = bp.blockiness(blurred, mask)
+    assert blocks < BLOCKINESS_MAX, f"tile blocks: {blocks:.2f}"
+    status, why, m = bp.model_check(g, ao, program, cam, radius)
+    assert status == "pass", why
+    return {"regions": means, "blockiness": blocks, "vs_model_mean": m["mean"], "size": ao.shape}
+
+
+def _composited(page: bp.Page) -> None:
+    """The canvas is the scene's colour times the blurred AO (the default output)."""
+    c = page.js("lutaoTest.color()")
+    colour = np.asarray(c["data"], np.float64).reshape(c["height"], c["width"], 4)
+    ao = page.image("ao_blurred")[..., :1].astype(np.float64)
+    want = colour[..., :3] * ao
+    got = page.canvas()[..., :3].astype(np.float64)
+    assert np.abs(got - want).max() <= 1.0, np.abs(got - want).max()
+
+
+def _run(tmp_path: Path, bundle: Path, query: str = "") -> dict:
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, "webgl_scene.js"), query)
+    try:
+        page.step()
+        frame1 = page.canvas()
+        first = _judge(page, page.js("lutaoDebug.instances[0].contract.ssao"), 0.5)
+        _composited(page)
+        page.step()
+        assert np.array_equal(page.canvas(), frame1), "frame 2 differs from frame 1"
+        assert page.js("lutaoTest.error()") == 0
+        page.js("lutaoTest.resize(256, 200)")
+        page.step()
+        second = _judge(page, page.js("lutaoDebug.instances[0].contract.ssao"), 0.5)
+        assert second["size"] == (200, 256)
+        # A parameter changed alone: the camera and the rest stay as they were.
+        page.js("lutaoDebug.instances[0].setParameters({ radius: 0.8 })")
+        page.step()
+        third = _judge(page, page.js("lutaoDebug.instances[0].contract.ssao"), 0.8)
+        return {"first": first, "resized": second, "radius 0.8": third}
+    finally:
+        page.close()
+
+
+@pytest.fixture(scope="module")
+def webgl_bundle(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return bp.export(tmp_path_factory.mktemp("webgl"), "webgl")
+
+
+@pytest.mark.parametrize("query", ["?w=320&h=240", "?w=320&h=240&gl=1"], ids=["webgl2", "webgl1"])
+def test_the_webgl_readme_works_as_written(browser_ok: None, webgl_bundle: Path, tmp_path: Path, query: str) -> None:
+    figures = _run(tmp_path, webgl_bundle, query)
+    print(figures)
+
+
+# Each a bug a glue could have, planted in the exported bundle: the test above must fail on it.
+WEBGL_PLANTS = {
+    "the engine's VAO left unrestored": ("lutao-webgl.js", "  if (gl2) gl.bindVertexArray(s.vao);\n", "\n"),
+    "the radius ignored": ("lutao-effect.js", "radius: params.radius,", "radius: 0.5,"),
+    "attribute 0 of the bound VAO rewritten": ("lutao-webgl.js", "  if (vao) bindVao(vao);\n  gl.bindBuffer(gl.ARRAY_BUFFER, vbo);",
+                                               "  gl.bindBuffer(gl.ARRAY_BUFFER, vbo);"),
+}
+
+
+@pytest.mark.parametrize("plant", sorted(WEBGL_PLANTS))
+def test_a_planted_webgl_glue_bug_fails_the_readme_test(browser_ok: None, webgl_bundle: Path, tmp_path: Path,
+                                                         plant: str) -> None:
+    import shutil
+    bundle = tmp_path / "planted"
+    shutil.copytree(webgl_bundle, bundle)
+    f, old, new = WEBGL_PLANTS[plant]
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    with pytest.raises(AssertionError):
+        _run(tmp_path, bundle, "?w=320&h=240")
+
+
+def test_the_papers_lut_shows_its_tile_blocks_and_the_test_sees_them(browser_ok: None, tmp_path: Path) -> None:
+    """The block check can fail: the paper's addressing (one tile over the screen) is refused."""
+    bundle = bp.export(tmp_path, "webgl", "--variant", "ssao_lut")
+    with pytest.raises(AssertionError, match="tile blocks"):
+        _run(tmp_path, bundle, "?w=320&h=240")
+
+
+def test_the_webgl_demo_runs(browser_ok: None, webgl_bundle: Path, tmp_path: Path) -> None:
+    from harness.runners import browser
+    s = browser.session()
+    s.mount(webgl_bundle)
+    for query in ("", "?gl=1"):
+        p = s.browser.new_page()
+        errors: list[str] = []
+        p.on("pageerror", lambda e, errors=errors: errors.append(str(e)))
+        try:
+            p.goto(f"http://127.0.0.1:{s.server.server_address[1]}/bundle/demo.html{query}")
+            p.wait_for_function("window.lutaoDemo !== undefined || window.lutaoDemoFailed", timeout=HANG_CAP * 1000)
+            stats = p.evaluate("window.lutaoDemo")
+        finally:
+            p.close()
+        assert not errors, errors
+        assert stats["max"] == 1.0 and stats["min"] < 0.8, stats
