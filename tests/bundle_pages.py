@@ -166,7 +166,7 @@ def blockiness(ao: np.ndarray, mask: np.ndarray, blocks: int = 16) -> float:
         both = mask[:, 1:] & mask[:, :-1] if axis == 1 else mask[1:] & mask[:-1]
         edges = np.zeros(n - 1, bool)
         for k in range(1, blocks):
-            edges[int(round(k * n / blocks)) - 1] = True
+            edges[round(k * n / blocks) - 1] = True
         sel = edges[None, :] if axis == 1 else edges[:, None]
         on = both & sel
         off = both & ~sel
