@@ -52,9 +52,11 @@ def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None, he
     shutil.copytree(bundle, page / "lutao")
     shutil.copy(WEB / scene, page / "scene.js")
     (page / "readme.js").write_text(code if code is not None else readme_code((bundle / "README.md").read_text()))
+    # The scene first, done (its set-up may await an adapter), then the README's code.
     (page / "index.html").write_text(f'<!doctype html><html><head><meta charset="utf-8">{head}</head>'
-                                     '<body style="margin:0"><script type="module" src="scene.js"></script>'
-                                     '<script type="module" src="readme.js"></script></body></html>')
+                                     '<body style="margin:0"><script type="module">'
+                                     "await import('./scene.js'); await import('./readme.js');"
+                                     '</script></body></html>')
     return page
 
 

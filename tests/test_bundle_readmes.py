@@ -60,8 +60,8 @@ def _composited(page: bp.Page) -> None:
     assert np.abs(got - want).max() <= 1.0, np.abs(got - want).max()
 
 
-def _run(tmp_path: Path, bundle: Path, query: str = "") -> dict:
-    page = bp.open_page(bp.page_folder(tmp_path, bundle, "webgl_scene.js"), query)
+def _run(tmp_path: Path, bundle: Path, query: str = "", scene: str = "webgl_scene.js") -> dict:
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, scene), query)
     try:
         page.step()
         frame1 = page.canvas()
@@ -140,3 +140,33 @@ def test_the_webgl_demo_runs(browser_ok: None, webgl_bundle: Path, tmp_path: Pat
             p.close()
         assert not errors, errors
         assert stats["max"] == 1.0 and stats["min"] < 0.8, stats
+
+
+@pytest.fixture(scope="module")
+def webgpu_bundle(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return bp.export(tmp_path_factory.mktemp("webgpu"), "webgpu")
+
+
+def test_the_webgpu_readme_works_as_written(browser_ok: None, webgpu_bundle: Path, tmp_path: Path) -> None:
+    figures = _run(tmp_path, webgpu_bundle, "?w=320&h=240", "webgpu_scene.js")
+    print(figures)
+
+
+WEBGPU_PLANTS = {
+    "WebGPU's row order not turned": ("lutao-webgpu.js", "{ flipped: true });", "{ flipped: false });"),
+    "the radius ignored": ("lutao-effect.js", "radius: params.radius,", "radius: 0.5,"),
+}
+
+
+@pytest.mark.parametrize("plant", sorted(WEBGPU_PLANTS))
+def test_a_planted_webgpu_glue_bug_fails_the_readme_test(browser_ok: None, webgpu_bundle: Path, tmp_path: Path,
+                                                          plant: str) -> None:
+    import shutil
+    bundle = tmp_path / "planted"
+    shutil.copytree(webgpu_bundle, bundle)
+    f, old, new = WEBGPU_PLANTS[plant]
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    with pytest.raises(AssertionError):
+        _run(tmp_path, bundle, "?w=320&h=240", "webgpu_scene.js")

@@ -5,33 +5,37 @@ from __future__ import annotations
 from ..toolchain.variants import Variant
 from . import bundle
 
-README = """# lutao SSAO for WebGPU ({ssao})
+README = """# lutao AO for WebGPU ({ssao})
 
-Dependency-free ES modules. `contract.json` is the manifest contract of every program here
-(uniform buffer layout, bind group and bindings, texture formats and sample types, the draw).
+Copy this folder beside your page as `lutao/` (or `npm install` it: package.json). No dependencies.
 
 ```js
-import {{ loadBundle }} from './lutao-bundle.js';
-import {{ createPass, uniformsFromCamera }} from './lutao-webgpu.js';
-const b = await loadBundle(new URL('./', import.meta.url));
-const p = b.program('{ssao}', 'wgsl');
-const pass = createPass(device, p.contract, p.sources, {{ format: 'rgba8unorm' }});
-pass.upload('_SampleTex', b.lut);                    // or '_NoiseTex', b.noise for ssao_reflect
-pass.bind('_CameraDepthNormalsTexture', gbufferView);
-pass.setUniforms(uniformsFromCamera({{ near, far, fovY, radius, width, height }}, p.contract));
-pass.encode(commandEncoder, targetView);             // AO in R, 1 = unoccluded
+import {{ createLutaoAO }} from './lutao/lutao-webgpu.js';
+// Once, with your device; `format` is your canvas's (navigator.gpu.getPreferredCanvasFormat()).
+const ao = await createLutaoAO(device, {{ width: canvas.width, height: canvas.height, format, radius: 0.5 }});
 ```
 
-- The G-buffer is Unity's DepthNormals encoding; `gbuffer_encode` / `gbuffer_encode.from_depth`
-  make it from your depth (and normal) texture: see demo.html.
-- Row 0 of every upload is the bottom of the image -- in WebGPU too: never flip it.
-- The LUT is data: rgba8unorm (never -srgb), no mipmaps, a nearest sampler.
-- All bindings are in @group(0); `contract.json` gives each texture, sampler and buffer binding.
-- `radius` is in world units; the uniforms are not (`contract.json`: each uniform's formula).
+```js
+// Each frame: draw your scene into a colour texture and a depth32float texture (both with
+// TEXTURE_BINDING usage), as WebGPU draws: `camera` is {{ near, far, fovY }}, fovY in degrees.
+function frame() {{
+  drawScene();
+  ao.render(depthTexture, camera, {{ color: colorTexture, target: context.getCurrentTexture() }});
+  requestAnimationFrame(frame);
+}}
+requestAnimationFrame(frame);
+window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
+```
+
+- Row order is handled: your textures and your frame stay in WebGPU's order (top row first).
+- `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time; ranges in
+  contract.json `effect.parameters`. `render(..., {{ encoder }})` records into your command encoder.
+{variants}
+- demo.html runs the passes one by one (`createPass`) on a small scene.
 """
 
 
 def build(b: bundle.Bundle, v: Variant) -> None:
     bundle.web(b, v, ("wgsl",), "lutao-webgpu.js", "demo-webgpu.html")
     b.add("contract.json", bundle.contract_json(b))
-    b.add("README.md", README.format(ssao=b.ssao))
+    b.add("README.md", README.format(ssao=b.ssao, variants=bundle.variants_lines(b)))

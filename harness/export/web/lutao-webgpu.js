@@ -1,5 +1,15 @@
-// lutao-webgpu.js -- run one lutao program in WebGPU (WGSL). No dependencies. `program` is its
-// entry of the manifest's `programs` section (wgsl/manifest.json, or contract.json in a bundle).
+// lutao-webgpu.js -- lutao's AO in WebGPU (WGSL). No dependencies.
+//
+// The effect, from your depth texture to your frame (lutao-effect.js plans the passes):
+//
+//   const ao = await createLutaoAO(device, { width, height, format: canvasFormat, radius: 0.5 });
+//   ao.render(depthTexture, { near, far, fovY }, { color: colorTexture, target: canvasTexture });
+//
+// Textures are taken in WebGPU's own row order (top row first) and the frame is written in it: the
+// flipped encode and composite passes turn lutao's bottom-up order around (contract.json `effect`).
+//
+// One program alone: `program` is its entry of the manifest's `programs` section (wgsl/manifest.json,
+// or contract.json in a bundle).
 //
 //   const pass = createPass(device, program, {vertex, fragment}, {format: 'rgba8unorm'});
 //   pass.upload('_SampleTex', {width, height, data});     // or pass.bind('_SampleTex', yourTextureView)
@@ -8,6 +18,9 @@
 //
 // Rows: row 0 of uploaded data is the bottom of the image, as in GL (the WGSL was translated so);
 // never flip it for WebGPU. Textures are data, not colour: no sRGB formats, no mipmaps.
+
+import { loadBundle } from './lutao-bundle.js';
+import * as effect from './lutao-effect.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
 
@@ -30,18 +43,20 @@ function rgbToRgba(data, n) {
   return out;
 }
 
-export function createPass(device, program, sources, { format = 'rgba8unorm' } = {}) {
+export function createPass(device, program, sources, { format = 'rgba8unorm', unfilterable = [] } = {}) {
   const vs = device.createShaderModule({ code: sources.vertex, label: program.stages.vertex.file });
   const fs = device.createShaderModule({ code: sources.fragment, label: program.stages.fragment.file });
   // The bind group layout from the contract, not 'auto': a slot the contract stores unfilterable
   // (r32float depth) needs a non-filtering sampler, which 'auto' never infers.
   const entries = [];
+  // `unfilterable` names slots the caller fills with 32-bit float (or depth) textures, always read NEAREST.
+  const isUnfilterable = (t) => t.storage.webgpu?.sample_type === 'unfilterable-float' || unfilterable.includes(t.hlsl_name);
   for (const t of program.textures) {
-    const unfilterable = t.storage.webgpu?.sample_type === 'unfilterable-float';
+    const u = isUnfilterable(t);
     entries.push({ binding: t.texture_binding, visibility: GPUShaderStage.FRAGMENT,
-                   texture: { sampleType: unfilterable ? 'unfilterable-float' : 'float' } },
+                   texture: { sampleType: u ? 'unfilterable-float' : 'float' } },
                  { binding: t.sampler_binding, visibility: GPUShaderStage.FRAGMENT,
-                   sampler: { type: unfilterable ? 'non-filtering' : 'filtering' } });
+                   sampler: { type: u ? 'non-filtering' : 'filtering' } });
   }
   if (program.uniforms.members.length) {
     entries.push({ binding: program.uniforms.binding, visibility: GPUShaderStage.FRAGMENT, buffer: { type: 'uniform' } });
@@ -101,7 +116,9 @@ export function createPass(device, program, sources, { format = 'rgba8unorm' } =
       return tex;
     },
     bind(name, view, over = null) {
-      views[name] = { view, sampler: sampler(slotOf(name), over) };
+      const old = views[name];
+      if (old && old.view === view && !over && !old.over) return;     // the same frame after frame
+      views[name] = { view, over, sampler: old && !over && !old.over ? old.sampler : sampler(slotOf(name), over) };
       bindGroup = null;
     },
     setUniforms(v) {
@@ -140,4 +157,126 @@ export function createPass(device, program, sources, { format = 'rgba8unorm' } =
       if (ubo) ubo.destroy();
     },
   };
+}
+
+
+// ---- the AO effect -----------------------------------------------------------------------------
+
+const viewOf = (t) => (t && typeof t.createView === 'function' ? t.createView() : t);
+
+// The AO effect in one object. `options`: width, height (the frame), `format` (the target's format:
+// the canvas's navigator.gpu.getPreferredCanvasFormat(); default rgba8unorm), the parameters of
+// lutao-effect.js, `bundle` (a loadBundle() result; default: the bundle this module is in) and
+// `program` (shader[.variant]; default: the bundle's own).
+export async function createLutaoAO(device, options = {}) {
+  const { width, height, format = 'rgba8unorm', bundle = null, program = null, ...rest } = options;
+  if (!(width >= 1 && height >= 1)) throw new Error(`lutao: createLutaoAO needs width and height >= 1, got ${width}x${height}`);
+  const b = bundle ?? await loadBundle(new URL('./', import.meta.url));
+  const params = { ...effect.defaults(b.contract), ...effect.checkParameters(rest, b.contract) };
+  // WebGPU's textures are top row first: the flipped encode and composite (lutao's passes between
+  // them keep row 0 at the bottom, as on every API).
+  const progs = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao }, { flipped: true });
+  const AO_FORMAT = 'rgba32float';          // exact, renderable; read NEAREST (unfilterable)
+  const passes = {};
+  const passFor = (name, outFormat) => {
+    const key = `${name}@${outFormat}`;
+    if (!passes[key]) {
+      const p = b.program(name, 'wgsl');
+      passes[key] = createPass(device, p.contract, p.sources, { format: outFormat, unfilterable: ['_AOTex', '_DepthTex'] });
+      if (p.contract.textures.some((t) => t.hlsl_name === '_SampleTex')) passes[key].upload('_SampleTex', b.lut);
+      if (p.contract.textures.some((t) => t.hlsl_name === '_NoiseTex')) passes[key].upload('_NoiseTex', b.noise);
+    }
+    return passes[key];
+  };
+  let size = { width, height };
+  let targets = {};
+  const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_SRC;
+  const targetFor = (name, w, h) => {
+    const t = targets[name];
+    if (t && t.width === w && t.height === h) return t;
+    if (t) t.texture.destroy();
+    const fmt = name === 'gbuffer' ? 'rgba8unorm' : AO_FORMAT;
+    const texture = device.createTexture({ size: [w, h], format: fmt, usage });
+    targets[name] = { texture, view: texture.createView(), width: w, height: h, format: fmt };
+    return targets[name];
+  };
+  const outFormatOf = (step) => (step.out === 'frame' ? format : step.out === 'gbuffer' ? 'rgba8unorm' : AO_FORMAT);
+  const passName = (step, hasNormals) => (step.pass === 'encode' ? (hasNormals ? progs.encodeNormals : progs.encode) : progs[step.pass]);
+
+  const api = {
+    get parameters() { return { ...params }; },
+    get size() { return { ...size }; },
+    contract: b.contract,
+    setParameters(values) {
+      Object.assign(params, effect.checkParameters(values, b.contract));
+    },
+    resize(w, h) {
+      if (!(w >= 1 && h >= 1)) throw new Error(`lutao: resize needs width and height >= 1, got ${w}x${h}`);
+      size = { width: w, height: h };
+    },
+    // `depth`: your depth texture (depth32float or r32float, TEXTURE_BINDING usage) in WebGPU's own
+    // row order; `camera`: {near, far, fovY (degrees)}; `color`: the scene's colour texture (unless
+    // output is 'ao'); `target`: the texture (or view) to write, e.g. context.getCurrentTexture();
+    // `encoder`: a command encoder to record into (default: one of its own, submitted here).
+    render(depth, camera, { color = null, normal = null, target, encoder = null } = {}) {
+      if (!depth) throw new Error('lutao: render(depth, camera, { target }) needs your depth texture');
+      if (!target) throw new Error('lutao: render needs { target }: the texture to write (context.getCurrentTexture())');
+      if (!color && params.output !== 'ao') {
+        throw new Error(`lutao: output '${params.output}' needs { color } (your scene's colour texture); or setParameters({ output: 'ao' })`);
+      }
+      const enc = encoder ?? device.createCommandEncoder();
+      const images = { depth: viewOf(depth), normal: viewOf(normal), color: viewOf(color) };
+      for (const step of effect.plan(params, size.width, size.height)) {
+        const name = passName(step, !!normal);
+        const pass = passFor(name, outFormatOf(step));
+        for (const [slot, from] of Object.entries(effect.bindings(step, pass.contract))) {
+          const img = images[from];
+          if (!img) {
+            if (slot === '_NormalTex') continue;
+            throw new Error(`lutao: ${name} needs ${from} for ${slot}`);
+          }
+          pass.bind(slot, img);
+        }
+        pass.setUniforms(effect.uniforms(step, pass.contract, params, camera));
+        if (step.out === 'frame') {
+          pass.encode(enc, viewOf(target));
+        } else {
+          const t = targetFor(step.out, step.width, step.height);
+          pass.encode(enc, t.view);
+          images[step.out] = t.view;
+        }
+      }
+      if (!encoder) device.queue.submit([enc.finish()]);
+    },
+    // What a pass wrote in the last frame (gbuffer, ao, ao_full, ao_blurred), RGBA floats in 0..1,
+    // row 0 = bottom (lutao's order): for tests and for looking at the AO alone.
+    async read(name) {
+      const t = targets[name];
+      if (!t) throw new Error(`lutao: nothing named ${name} was drawn; drawn: ${Object.keys(targets).join(', ')}`);
+      const bytes = t.format === 'rgba8unorm' ? 4 : 16;
+      const bpr = Math.ceil((t.width * bytes) / 256) * 256;
+      const buf = device.createBuffer({ size: bpr * t.height, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+      const enc = device.createCommandEncoder();
+      enc.copyTextureToBuffer({ texture: t.texture }, { buffer: buf, bytesPerRow: bpr }, [t.width, t.height]);
+      device.queue.submit([enc.finish()]);
+      await buf.mapAsync(GPUMapMode.READ);
+      const raw = buf.getMappedRange();
+      const out = new Float32Array(t.width * t.height * 4);
+      for (let y = 0; y < t.height; y++) {
+        const row = bytes === 4 ? Float32Array.from(new Uint8Array(raw, y * bpr, t.width * 4), (v) => v / 255)
+          : new Float32Array(raw, y * bpr, t.width * 4);
+        out.set(row, y * t.width * 4);
+      }
+      buf.unmap();
+      buf.destroy();
+      return { width: t.width, height: t.height, data: out };
+    },
+    dispose() {
+      for (const p of Object.values(passes)) p.dispose();
+      for (const t of Object.values(targets)) t.texture.destroy();
+      targets = {};
+    },
+  };
+  globalThis.lutaoDebug?.instances?.push(api);
+  return api;
 }
