@@ -27,9 +27,6 @@ from harness.toolchain.variants import catalog
 from .conftest import HANG_CAP, lutao
 
 WEB = Path(__file__).with_name("web")
-IMPORTMAP = ('<script type="importmap">{"imports": {"three": "/node_modules/three/build/three.module.js", '
-             '"three/addons/": "/node_modules/three/examples/jsm/", '
-             '"babylonjs": "/node_modules/babylonjs/babylon.js"}}</script>')
 
 
 def readme_code(readme: str) -> str:
@@ -46,12 +43,22 @@ def export(tmp: Path, engine: str, *args: str) -> Path:
     return out
 
 
-def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None, head: str = "") -> Path:
+def readme_html(readme: str) -> str:
+    """Every ```html block of a README (an import map, say): what the user puts in the page's head."""
+    return "\n".join(re.findall(r"```html\n(.*?)```", readme, re.S))
+
+
+def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None) -> Path:
+    """The user's page: the bundle copied in as `lutao/`, the engine's packages where npm puts them
+    (`node_modules/`, the versions the lock pins), the scene, and the README's blocks as written."""
     page = tmp / "page"
     shutil.rmtree(page, ignore_errors=True)
     shutil.copytree(bundle, page / "lutao")
+    (page / "node_modules").symlink_to(REPO_ROOT / "harness" / "export" / "node_modules")
     shutil.copy(WEB / scene, page / "scene.js")
-    (page / "readme.js").write_text(code if code is not None else readme_code((bundle / "README.md").read_text()))
+    readme = (bundle / "README.md").read_text()
+    head = readme_html(readme)
+    (page / "readme.js").write_text(code if code is not None else readme_code(readme))
     # The scene first, done (its set-up may await an adapter), then the README's code.
     (page / "index.html").write_text(f'<!doctype html><html><head><meta charset="utf-8">{head}</head>'
                                      '<body style="margin:0"><script type="module">'
@@ -104,11 +111,11 @@ class Page:
         self.page.close()
 
 
-def open_page(folder: Path, query: str = "") -> Page:
+def open_page(folder: Path, query: str = "", viewport: tuple[int, int] = (320, 240)) -> Page:
     from harness.runners import browser
     s = browser.session()
     s.mount(folder)
-    p = s.browser.new_page()
+    p = s.browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
     errors: list[str] = []
     p.on("pageerror", lambda e: errors.append(f"page error: {e}"))
     p.on("console", lambda m: errors.append(f"console {m.type}: {m.text}")

@@ -31,7 +31,22 @@ BLOCKINESS_MAX = 1.6
 DARKER_BY = 0.02
 
 
-def _judge(page: bp.Page, program: str, radius: float) -> dict:
+# The three.js user's scene (tests/web/three_scene.js): ground y = 0, walls z = -1.5 and x = -2.5, a
+# box at x -1.35..-0.45 against the wall, a small box at x 1.25..1.75, z 0.75..1.25, a torus knot
+# floating at (0.3, 0.75, 0.5).
+def _from_box2(x, z):
+    return np.hypot(np.maximum(0, np.maximum(1.25 - x, x - 1.75)), np.maximum(0, np.maximum(0.75 - z, z - 1.25)))
+
+
+THREE_REGIONS = {
+    "crease": lambda x, y, z: (y < ON_GROUND) & (z > -1.5) & (z < -1.3) & (x > 0.9) & (x < 2.5),
+    "contact": lambda x, y, z: (y < ON_GROUND) & (_from_box2(x, z) > 0.02) & (_from_box2(x, z) < 0.25),
+    "open floor": lambda x, y, z: (y < ON_GROUND) & (z > 1.6) & (z < 3.0) & (x > -1.5) & (x < 0.6)
+    & (np.hypot(x - 0.3, z - 0.5) > 1.2),
+}
+
+
+def _judge(page: bp.Page, program: str, radius: float, regions: dict = REGIONS) -> dict:
     """Everything the user must see in the current frame; returns the figures for the report."""
     cam = page.js("lutaoTest.camera")
     g = bp.gbuffer_bytes(page.image("gbuffer"))
@@ -40,7 +55,7 @@ def _judge(page: bp.Page, program: str, radius: float) -> dict:
     pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
     assert (~mask).sum() > 100, "the scene shows no sky"
     assert np.all(ao[~mask] == 1.0), f"AO in the sky: min {ao[~mask].min()}"
-    means = bp.region_means(blurred, pos, mask, REGIONS)
+    means = bp.region_means(blurred, pos, mask, regions)
     assert means["crease"] < means["open floor"] - DARKER_BY, means
     assert means["contact"] < means["open floor"] - DARKER_BY, means
     blocks = bp.blockiness(blurred, mask)
@@ -60,24 +75,35 @@ def _composited(page: bp.Page) -> None:
     assert np.abs(got - want).max() <= 1.0, np.abs(got - want).max()
 
 
-def _run(tmp_path: Path, bundle: Path, query: str = "", scene: str = "webgl_scene.js") -> dict:
+def _run(tmp_path: Path, bundle: Path, query: str = "", scene: str = "webgl_scene.js", regions: dict = REGIONS,
+         engine_resize: bool = False) -> dict:
+    """Two frames, a resize, a parameter changed alone: the README's code, judged at each step.
+    `engine_resize`: the window resizes (the engine's own handler in the README does the rest);
+    else the page's canvas and targets are resized as a raw-API page would."""
     page = bp.open_page(bp.page_folder(tmp_path, bundle, scene), query)
+    program = page.js("lutaoDebug.instances[0].contract.ssao")
     try:
         page.step()
         frame1 = page.canvas()
-        first = _judge(page, page.js("lutaoDebug.instances[0].contract.ssao"), 0.5)
-        _composited(page)
+        first = _judge(page, program, 0.5, regions)
+        if not engine_resize:
+            _composited(page)
         page.step()
         assert np.array_equal(page.canvas(), frame1), "frame 2 differs from frame 1"
         assert page.js("lutaoTest.error()") == 0
-        page.js("lutaoTest.resize(256, 200)")
+        if engine_resize:
+            page.page.set_viewport_size({"width": 256, "height": 200})
+        else:
+            page.js("lutaoTest.resize(256, 200)")
+        # The window's resize event reaches the README's handler in a task of its own: wait for it.
+        page.page.wait_for_function("lutaoDebug.instances[0].size.width === 256", timeout=HANG_CAP * 1000, polling=50)
         page.step()
-        second = _judge(page, page.js("lutaoDebug.instances[0].contract.ssao"), 0.5)
+        second = _judge(page, program, 0.5, regions)
         assert second["size"] == (200, 256)
         # A parameter changed alone: the camera and the rest stay as they were.
         page.js("lutaoDebug.instances[0].setParameters({ radius: 0.8 })")
         page.step()
-        third = _judge(page, page.js("lutaoDebug.instances[0].contract.ssao"), 0.8)
+        third = _judge(page, program, 0.8, regions)
         return {"first": first, "resized": second, "radius 0.8": third}
     finally:
         page.close()
@@ -170,3 +196,35 @@ def test_a_planted_webgpu_glue_bug_fails_the_readme_test(browser_ok: None, webgp
     (bundle / f).write_text(text.replace(old, new))
     with pytest.raises(AssertionError):
         _run(tmp_path, bundle, "?w=320&h=240", "webgpu_scene.js")
+
+
+@pytest.fixture(scope="module")
+def three_bundle(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return bp.export(tmp_path_factory.mktemp("three"), "threejs")
+
+
+def test_the_threejs_readme_works_as_written(browser_ok: None, three_bundle: Path, tmp_path: Path) -> None:
+    figures = _run(tmp_path, three_bundle, scene="three_scene.js", regions=THREE_REGIONS, engine_resize=True)
+    print(figures)
+
+
+THREE_PLANTS = {
+    "the scene's override material left set": ("lutao-three.js", "    this.scene.overrideMaterial = saved.override;\n", ""),
+    "the radius ignored": ("lutao-effect.js", "radius: params.radius,", "radius: 0.5,"),
+    "the resize's height ignored": ("lutao-three.js", "    this.width = width;\n    this.height = height;\n  }\n\n  targetFor",
+                                    "    this.width = width;\n  }\n\n  targetFor"),
+}
+
+
+@pytest.mark.parametrize("plant", sorted(THREE_PLANTS))
+def test_a_planted_threejs_glue_bug_fails_the_readme_test(browser_ok: None, three_bundle: Path, tmp_path: Path,
+                                                          plant: str) -> None:
+    import shutil
+    bundle = tmp_path / "planted"
+    shutil.copytree(three_bundle, bundle)
+    f, old, new = THREE_PLANTS[plant]
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    with pytest.raises(AssertionError):
+        _run(tmp_path, bundle, scene="three_scene.js", regions=THREE_REGIONS, engine_resize=True)

@@ -9,33 +9,44 @@ from . import bundle
 
 THREE_VERSION = json.loads((bundle.Path(__file__).parent / "package.json").read_text())["dependencies"]["three"]
 
-README = """# lutao SSAO for three.js {three} ({ssao})
+README = """# lutao AO for three.js {three} ({ssao})
 
-`npm install three@{three}` (the version this bundle is tested with). ES modules; `contract.json` is
-the manifest contract of every program here.
+`npm install three@{three}` (the version this bundle is tested with), copy this folder beside your
+page as `lutao/`, and map `three` for the browser as three's own docs do:
 
-```js
-import {{ loadBundle }} from './lutao-bundle.js';
-import {{ SSAOPass, GBufferPass, renderSSAO }} from './lutao-three.js';
-const b = await loadBundle(new URL('./', import.meta.url));
-const gbuf = new GBufferPass(b.program('gbuffer_encode.from_depth', 'es300'));   // three's depth -> DepthNormals
-gbuf.setDepth(renderTarget.depthTexture, camera);  // a WebGLRenderTarget with a DepthTexture
-const ssao = new SSAOPass(b.program('{ssao}', 'es300'), b);
-ssao.setGBuffer(gbuf.target.texture);
-ssao.setCamera({{ near: camera.near, far: camera.far, fovY: camera.fov, radius: 0.5, width, height }});
-composer.addPass(gbuf); composer.addPass(ssao);      // or renderSSAO(renderer, ssao, target)
+```html
+<script type="importmap">{{ "imports": {{ "three": "./node_modules/three/build/three.module.js",
+  "three/addons/": "./node_modules/three/examples/jsm/" }} }}</script>
 ```
 
-- AO is in R (1 = unoccluded); follow with `ssao_blur` (4x4 depth-aware) for a clean image.
-- The LUT must stay a DataTexture in the pass's own state (NEAREST, no mipmaps, no flip, no
-  premultiply, NoColorSpace): TextureLoader's defaults cost 0.088 mean AO.
-- `radius` is in world units; `contract.json` gives every uniform's formula. demo.html runs it all.
+```js
+import {{ EffectComposer }} from 'three/addons/postprocessing/EffectComposer.js';
+import {{ RenderPass }} from 'three/addons/postprocessing/RenderPass.js';
+import {{ OutputPass }} from 'three/addons/postprocessing/OutputPass.js';
+import {{ LutaoAOPass }} from './lutao/lutao-three.js';
+// Your renderer, scene and PerspectiveCamera, as for three's GTAOPass; radius in world units.
+const composer = new EffectComposer(renderer);
+composer.addPass(new RenderPass(scene, camera));
+const aoPass = new LutaoAOPass(scene, camera, window.innerWidth, window.innerHeight, {{ radius: 0.5 }});
+await aoPass.ready;
+composer.addPass(aoPass);
+composer.addPass(new OutputPass());
+renderer.setAnimationLoop(() => composer.render());
+window.addEventListener('resize', () => {{
+  renderer.setSize(window.innerWidth, window.innerHeight);
+  composer.setSize(window.innerWidth, window.innerHeight);
+}});
+```
+
+- It renders the scene's normals and depth itself; `aoPass.setParameters({{ radius, intensity, bias,
+  blur, scale, output, split }})` any time (`output`: 'composited', 'ao', 'split'; ranges in
+  contract.json `effect.parameters`). The camera is read every frame.
+{variants}
+- demo.html runs it on a small scene.
 """
 
 
 def build(b: bundle.Bundle, v: Variant) -> None:
     bundle.web(b, v, ("es300",), "lutao-three.js", "demo-three.html")
     b.add("contract.json", bundle.contract_json(b))
-    b.add("package.json", json.dumps({"name": "lutao-ssao-three", "private": True, "type": "module",
-                                      "dependencies": {"three": THREE_VERSION}}, indent=1) + "\n")
-    b.add("README.md", README.format(ssao=b.ssao, three=THREE_VERSION))
+    b.add("README.md", README.format(ssao=b.ssao, three=THREE_VERSION, variants=bundle.variants_lines(b)))

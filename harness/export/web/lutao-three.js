@@ -1,15 +1,20 @@
-// lutao-three.js -- a lutao program as a three.js pass (three 0.187.0, the version the bundle is tested
-// with). RawShaderMaterial with GLSL 3 (the GLSL ES 3.00 program), its own two-triangle geometry, and
-// every texture a DataTexture in the contract's state (NEAREST, no mipmaps, no flip, no premultiply,
-// no colour space): three's TextureLoader defaults cost 0.088 mean AO.
+// lutao-three.js -- lutao's AO as a three.js pass (three 0.187.0, the version the bundle is tested
+// with), the way three's own GTAOPass is used:
 //
-//   const pass = new SSAOPass(bundle.program('ssao_lut', 'es300'), {lut: bundle.lut});
-//   pass.setGBuffer(gbufferTexture);                 // DepthNormals (see encodeGBuffer below)
-//   pass.setCamera({near, far, fovY, radius, width, height});
-//   composer.addPass(pass);                          // or renderSSAO(renderer, pass, target)
+//   const aoPass = new LutaoAOPass(scene, camera, width, height, { radius: 0.5 });
+//   await aoPass.ready;
+//   composer.addPass(aoPass);            // after a RenderPass; composer.setSize() resizes it too
+//
+// It renders the scene's normals and depth itself, encodes them (gbuffer_encode), runs the AO program,
+// the blur and the composite onto the composer's read buffer (output 'composited', 'ao' or 'split').
+// Each program is a RawShaderMaterial with GLSL 3 (the GLSL ES 3.00 program), its own two-triangle
+// geometry, and every texture a DataTexture in the contract's state (NEAREST, no mipmaps, no flip, no
+// premultiply, no colour space): three's TextureLoader defaults cost 0.088 mean AO.
 
 import * as THREE from 'three';
 import { Pass } from 'three/addons/postprocessing/Pass.js';
+import { loadBundle } from './lutao-bundle.js';
+import * as effect from './lutao-effect.js';
 import { uniformsFromCamera } from './lutao-uniforms.js';
 
 export { uniformsFromCamera };
@@ -132,7 +137,9 @@ export class ProgramPass extends Pass {
   }
 }
 
-export class SSAOPass extends ProgramPass {
+// One lutao program with the bundle's LUT or noise uploaded (the low-level path; LutaoAOPass below
+// is the effect). Not called SSAOPass: three has its own.
+export class LutaoProgramPass extends ProgramPass {
   // `p` is bundle.program(name, 'es300'); `inputs` the bundle (its lut and noise).
   constructor(p, inputs = {}) {
     super(p);
@@ -154,7 +161,7 @@ export class SSAOPass extends ProgramPass {
 
 // gbuffer_encode: three's own depth texture (and view normals, for the default variant) to the
 // DepthNormals encoding, in a render target of its own (`target.texture` feeds SSAOPass).
-export class GBufferPass extends ProgramPass {
+export class LutaoGBufferPass extends ProgramPass {
   constructor(p, width = 1, height = 1) {
     super(p);
     this.target = new THREE.WebGLRenderTarget(width, height, { type: THREE.UnsignedByteType, format: THREE.RGBAFormat,
@@ -191,9 +198,147 @@ export class GBufferPass extends ProgramPass {
 }
 
 // The plain function: one draw of `pass` into a WebGLRenderTarget (or the canvas when null).
-export function renderSSAO(renderer, pass, target = null) {
+export function renderProgram(renderer, pass, target = null) {
   const prev = renderer.getRenderTarget();
   renderer.setRenderTarget(target);
   renderer.render(pass.scene, pass.camera);
   renderer.setRenderTarget(prev);
+}
+
+
+// ---- the AO effect as an EffectComposer pass ------------------------------------------------------
+
+function target(width, height, type = THREE.UnsignedByteType, depth = false) {
+  const t = new THREE.WebGLRenderTarget(width, height, { type, format: THREE.RGBAFormat, minFilter: THREE.NearestFilter,
+    magFilter: THREE.NearestFilter, depthBuffer: depth, generateMipmaps: false });
+  t.texture.colorSpace = THREE.NoColorSpace;
+  if (depth) {
+    t.depthTexture = new THREE.DepthTexture(width, height);
+    t.depthTexture.type = THREE.UnsignedIntType;
+  }
+  return t;
+}
+
+export class LutaoAOPass extends Pass {
+  // `scene`, `camera` (a PerspectiveCamera: near, far, fov in degrees), the frame's size, and the
+  // parameters of lutao-effect.js (radius in world units, intensity, bias, blur, scale, output, split)
+  // plus `normals` (true: render view normals for the G-buffer; false: rebuild them from depth),
+  // `bundle` (a loadBundle() result; default: this folder's) and `program` (shader[.variant]).
+  constructor(scene, camera, width, height, options = {}) {
+    super();
+    const { bundle = null, program = null, normals = true, ...params } = options;
+    this.scene = scene;
+    this.camera = camera;
+    this.width = width;
+    this.height = height;
+    this.normals = normals;
+    this.needsSwap = true;
+    this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
+    this.targets = {};
+    this.programs = {};
+    this.normalMaterial = new THREE.MeshNormalMaterial();
+    this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url))).then((b) => {
+      this.bundle = b;
+      this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
+      for (const n of [this.plan.encode, this.plan.encodeNormals, this.plan.ssao, this.plan.upsample, this.plan.blur,
+                       this.plan.composite]) this.programFor(n);
+      globalThis.lutaoDebug?.instances?.push(this);
+      return this;
+    });
+  }
+
+  get contract() { return this.bundle.contract; }
+
+  get size() { return { width: this.width, height: this.height }; }
+
+  get parameters() { return { ...this.params }; }
+
+  programFor(name) {
+    if (!this.programs[name]) this.programs[name] = new LutaoProgramPass(this.bundle.program(name, 'es300'), this.bundle);
+    return this.programs[name];
+  }
+
+  setParameters(values) {
+    Object.assign(this.params, effect.checkParameters(values, this.bundle?.contract));
+  }
+
+  setSize(width, height) {
+    this.width = width;
+    this.height = height;
+  }
+
+  targetFor(name, w, h) {
+    const t = this.targets[name];
+    if (t && t.width === w && t.height === h) return t;
+    t?.dispose();
+    this.targets[name] = name === 'normal' ? target(w, h, THREE.UnsignedByteType, true)
+      : target(w, h, name === 'gbuffer' ? THREE.UnsignedByteType : THREE.FloatType);
+    return this.targets[name];
+  }
+
+  // The scene's view normals (MeshNormalMaterial: normal * 0.5 + 0.5) and its depth, in one target.
+  renderNormals(renderer) {
+    const t = this.targetFor('normal', this.width, this.height);
+    const saved = { override: this.scene.overrideMaterial, background: this.scene.background,
+                    clear: renderer.getClearColor(new THREE.Color()), alpha: renderer.getClearAlpha(),
+                    autoClear: renderer.autoClear, target: renderer.getRenderTarget() };
+    this.scene.overrideMaterial = this.normalMaterial;
+    this.scene.background = null;
+    renderer.setClearColor(0x8080ff, 1);
+    renderer.autoClear = true;
+    renderer.setRenderTarget(t);
+    renderer.render(this.scene, this.camera);
+    this.scene.overrideMaterial = saved.override;
+    this.scene.background = saved.background;
+    renderer.setClearColor(saved.clear, saved.alpha);
+    renderer.autoClear = saved.autoClear;
+    renderer.setRenderTarget(saved.target);
+    return t;
+  }
+
+  // EffectComposer: the AO of what the scene shows, composited onto readBuffer, into writeBuffer.
+  render(renderer, writeBuffer, readBuffer) {
+    if (!this.bundle) throw new Error('lutao: LutaoAOPass is not ready: await aoPass.ready before the first frame');
+    this.lastRenderer = renderer;
+    const cam = this.camera;
+    const camera = { near: cam.near, far: cam.far, fovY: cam.fov };
+    const normal = this.renderNormals(renderer);
+    const images = { depth: normal.depthTexture, normal: this.normals ? normal.texture : null, color: readBuffer?.texture };
+    const prev = renderer.getRenderTarget();
+    for (const step of effect.plan(this.params, this.width, this.height)) {
+      const name = step.pass === 'encode' ? (this.normals ? this.plan.encodeNormals : this.plan.encode) : this.plan[step.pass];
+      const pass = this.programFor(name);
+      for (const [slot, from] of Object.entries(effect.bindings(step, pass.contract))) {
+        if (!images[from]) throw new Error(`lutao: ${name} needs ${from} for ${slot}`);
+        // The composer's own buffer is sampled as it is (same size: pixel centres), never changed.
+        if (from === 'color') pass.material.uniforms[pass.slot(slot).name].value = images[from];
+        else pass.setTexture(slot, images[from]);
+      }
+      pass.setUniforms(effect.uniforms(step, pass.contract, this.params, camera));
+      let out = null;
+      if (step.out !== 'frame') out = this.targetFor(step.out, step.width, step.height);
+      else if (!this.renderToScreen) out = writeBuffer;
+      renderer.setRenderTarget(out);
+      renderer.render(pass.scene, pass.camera);
+      if (step.out !== 'frame') images[step.out] = out.texture;
+    }
+    renderer.setRenderTarget(prev);
+  }
+
+  // What a pass wrote in the last frame (gbuffer, ao, ao_full, ao_blurred), RGBA floats in 0..1,
+  // row 0 = bottom: for tests and for looking at the AO alone. Needs the renderer.
+  read(name, renderer = this.lastRenderer) {
+    const t = this.targets[name];
+    if (!t) throw new Error(`lutao: nothing named ${name} was drawn; drawn: ${Object.keys(this.targets).join(', ')}`);
+    const float = t.texture.type === THREE.FloatType;
+    const px = float ? new Float32Array(t.width * t.height * 4) : new Uint8Array(t.width * t.height * 4);
+    renderer.readRenderTargetPixels(t, 0, 0, t.width, t.height, px);
+    return { width: t.width, height: t.height, data: float ? px : Float32Array.from(px, (v) => v / 255) };
+  }
+
+  dispose() {
+    for (const t of Object.values(this.targets)) t.dispose();
+    for (const p of Object.values(this.programs)) p.dispose();
+    this.normalMaterial.dispose();
+  }
 }
