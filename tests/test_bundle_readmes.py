@@ -228,3 +228,34 @@ def test_a_planted_threejs_glue_bug_fails_the_readme_test(browser_ok: None, thre
     (bundle / f).write_text(text.replace(old, new))
     with pytest.raises(AssertionError):
         _run(tmp_path, bundle, scene="three_scene.js", regions=THREE_REGIONS, engine_resize=True)
+
+
+@pytest.fixture(scope="module")
+def babylon_bundle(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return bp.export(tmp_path_factory.mktemp("babylon"), "babylonjs")
+
+
+def test_the_babylonjs_readme_works_as_written(browser_ok: None, babylon_bundle: Path, tmp_path: Path) -> None:
+    figures = _run(tmp_path, babylon_bundle, scene="babylon_scene.js", engine_resize=True)
+    print(figures)
+
+
+BABYLON_PLANTS = {
+    "Babylon's linear depth taken for window depth": ("lutao-babylon.js", "scene.enableDepthRenderer(camera, true, true,",
+                                                      "scene.enableDepthRenderer(camera, false, true,"),
+    "the fov's radians read as degrees": ("lutao-babylon.js", "fovYRadians: c.fov", "fovY: c.fov"),
+}
+
+
+@pytest.mark.parametrize("plant", sorted(BABYLON_PLANTS))
+def test_a_planted_babylonjs_glue_bug_fails_the_readme_test(browser_ok: None, babylon_bundle: Path, tmp_path: Path,
+                                                            plant: str) -> None:
+    import shutil
+    bundle = tmp_path / "planted"
+    shutil.copytree(babylon_bundle, bundle)
+    f, old, new = BABYLON_PLANTS[plant]
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    with pytest.raises(AssertionError):
+        _run(tmp_path, bundle, scene="babylon_scene.js", engine_resize=True)

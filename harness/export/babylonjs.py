@@ -9,28 +9,31 @@ from . import babylon_wgsl, bundle
 
 BABYLON_VERSION = json.loads((bundle.Path(__file__).parent / "package.json").read_text())["dependencies"]["babylonjs"]
 
-README = """# lutao SSAO for Babylon.js {babylon} ({ssao})
+README = """# lutao AO for Babylon.js {babylon} ({ssao})
 
-`npm install babylonjs@{babylon}` (or the script tag). ES module over the global `BABYLON`;
-`contract.json` is the manifest contract of every program here.
+`npm install babylonjs@{babylon}` (the version this bundle is tested with), copy this folder beside
+your page as `lutao/`, and load Babylon before it:
 
-```js
-import {{ loadBundle }} from './lutao-bundle.js';
-import {{ createPostProcess }} from './lutao-babylon.js';
-const b = await loadBundle(new URL('./', import.meta.url));
-const depth = scene.enableDepthRenderer(camera, false);          // Babylon's own depth (linear)
-const gbuf = createPostProcess(BABYLON, camera, b.program('gbuffer_encode.from_depth', 'es100'), b,
-                               {{ textures: {{ _DepthTex: depth.getDepthMap() }} }});
-const ssao = createPostProcess(BABYLON, camera, b.program('{ssao}', 'es100'), b,
-                               {{ gbufferFrom: gbuf, radius: 0.5 }});
+```html
+<script src="./node_modules/babylonjs/babylon.js"></script>
 ```
 
-- Babylon draws post-processes with its own quad (`position`); lutao's vertex stage is renamed to
-  read it, and `gl_FragData[0]` becomes Babylon's `gl_FragColor`.
-- The LUT is a RawTexture: NEAREST, no mipmaps, invertY false (the contract's state).
-- `radius` is in world units; `contract.json` gives every uniform's formula.
-- WebGPU: `b.program(name, 'wgsl')` is the WGSL program in Babylon's own dialect (no @group/@binding,
-  `uniform` members, `<texture>Sampler`); `createEffect` takes it on a `WebGPUEngine`.
+```js
+import {{ LutaoAORenderingPipeline }} from './lutao/lutao-babylon.js';
+// Your engine, scene and camera, as for Babylon's SSAO2RenderingPipeline; radius in world units.
+const ao = new LutaoAORenderingPipeline('lutaoAO', scene, camera, {{ radius: 0.5 }});
+await ao.ready;
+await scene.whenReadyAsync();          // every material compiled: the first frame is complete
+engine.runRenderLoop(() => scene.render());
+window.addEventListener('resize', () => engine.resize());
+```
+
+- It turns the scene's depth renderer on itself (window depth, 32-bit float: a half-float map bands
+  the AO), reads the camera's fov in radians, and composites onto the camera's frame.
+- `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time (`output`:
+  'composited', 'ao', 'split'; ranges in contract.json `effect.parameters`).
+{variants}
+- `createPostProcess` / `createEffect` run one program alone (the GLSL ES 1.00 or Babylon-dialect WGSL).
 """
 
 
@@ -48,4 +51,4 @@ def build(b: bundle.Bundle, v: Variant) -> None:
                         "samplers": "<texture>Sampler", "bindings": "assigned by Babylon"}
     b.add("shaders/fullscreen.babylon.wgsl", babylon_wgsl.VERTEX)
     b.add("contract.json", bundle.contract_json(b))
-    b.add("README.md", README.format(ssao=b.ssao, babylon=BABYLON_VERSION))
+    b.add("README.md", README.format(ssao=b.ssao, babylon=BABYLON_VERSION, variants=bundle.variants_lines(b)))

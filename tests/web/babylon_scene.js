@@ -1,0 +1,42 @@
+// A user's own Babylon.js scene for the README-as-test (tests/test_bundle_readmes.py): not a lutao
+// scene. A sphere resting on a ground, a box against it, a wall behind; lit standard materials. It
+// defines, as a user's page would, the globals the README's code uses: engine, scene, camera, canvas
+// (babylon.js itself is loaded by the page's script tag, as the README says).
+const canvas = document.createElement('canvas');
+canvas.width = window.innerWidth; canvas.height = window.innerHeight;
+canvas.style.cssText = 'display: block; width: 100vw; height: 100vh';
+document.body.appendChild(canvas);
+const engine = new BABYLON.Engine(canvas, false, { preserveDrawingBuffer: true, stencil: false, antialias: false });
+const scene = new BABYLON.Scene(engine);
+scene.useRightHandedSystem = true;     // as three and WebGL: the test reads world positions back
+scene.clearColor = new BABYLON.Color4(0.3, 0.45, 0.7, 1);
+const camera = new BABYLON.FreeCamera('cam', new BABYLON.Vector3(2.6, 1.7, 3.2), scene);
+camera.setTarget(new BABYLON.Vector3(0, 0.5, 0));
+camera.fov = 50 * Math.PI / 180;
+camera.minZ = 0.1; camera.maxZ = 20;
+new BABYLON.HemisphericLight('sky', new BABYLON.Vector3(0.3, 1, 0.2), scene);
+const mat = new BABYLON.StandardMaterial('m', scene);
+mat.diffuseColor = new BABYLON.Color3(0.85, 0.8, 0.7);
+const ground = BABYLON.MeshBuilder.CreateGround('ground', { width: 8, height: 8 }, scene);
+const wall = BABYLON.MeshBuilder.CreatePlane('wall', { width: 8, height: 1.6, sideOrientation: BABYLON.Mesh.DOUBLESIDE }, scene);
+wall.position.set(0, 0.8, -1.5);
+const box = BABYLON.MeshBuilder.CreateBox('box', { size: 0.9 }, scene);
+box.position.set(-0.9, 0.45, -1.05);
+const ball = BABYLON.MeshBuilder.CreateSphere('ball', { diameter: 1.0, segments: 32 }, scene);
+ball.position.set(0.7, 0.5, 0.2);
+for (const m of [ground, wall, box, ball]) m.material = mat;
+
+const pending = [];
+window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length; };
+const gl = engine._gl;
+window.lutaoTest = {
+  camera: { near: camera.minZ, far: camera.maxZ, fovY: 50, eye: [2.6, 1.7, 3.2], at: [0, 0.5, 0] },
+  pending: () => pending.length,
+  step() { const cbs = pending.splice(0); for (const cb of cbs) cb(performance.now()); return cbs.length; },
+  pixels() { const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight, px = new Uint8Array(w * h * 4);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null); gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    return { width: w, height: h, data: Array.from(px) }; },
+  error: () => gl.getError(),
+};
+window.lutaoDebug = { instances: [] };
+Object.assign(window, { engine, scene, camera, canvas });
