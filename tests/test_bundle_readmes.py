@@ -257,5 +257,7 @@ def test_a_planted_babylonjs_glue_bug_fails_the_readme_test(browser_ok: None, ba
     text = (bundle / f).read_text()
     assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
     (bundle / f).write_text(text.replace(old, new))
-    with pytest.raises(AssertionError):
+    from playwright.sync_api import Error as PageError
+    # An assertion of the test, or the page's own refusal (a fov that reads like radians is one).
+    with pytest.raises((AssertionError, PageError)):
         _run(tmp_path, bundle, scene="babylon_scene.js", engine_resize=True)
