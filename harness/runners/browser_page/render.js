@@ -123,10 +123,10 @@ async function renderGPU(a) {
   return out;
 }
 
-// three.js: the bundle's SSAOPass.
+// three.js: the bundle's LutaoProgramPass (one program).
 async function renderThree(a) {
   const THREE = await import('three');
-  const { SSAOPass, renderSSAO } = await import('/web/lutao-three.js');
+  const { LutaoProgramPass: SSAOPass, renderProgram: renderSSAO } = await import('/web/lutao-three.js');
   const pass = new SSAOPass({ contract: a.program, sources: a.sources });
   for (const t of a.textures) pass.upload(t.name, { width: t.width, height: t.height, data: decode(t.data, t.dtype) }, t.format, t.sampler);
   pass.setUniforms(a.uniforms);
@@ -148,7 +148,7 @@ window.lutaoBundleRender = async (a) => {
   const [w, h] = [a.gbuffer.width, a.gbuffer.height];
   if (a.engine === 'threejs') {
     const THREE = await import('three');
-    const { SSAOPass, renderSSAO } = await import(new URL('lutao-three.js', base));
+    const { LutaoProgramPass: SSAOPass, renderProgram: renderSSAO } = await import(new URL('lutao-three.js', base));
     const pass = new SSAOPass(p, b);
     pass.upload('_CameraDepthNormalsTexture', gbuffer);
     pass.setCamera(a.camera);
