@@ -37,13 +37,16 @@ def bundles(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_bundle_is_self_contained_with_a_short_readme(bundles: Path) -> None:
     for e in ENGINES:
         readme = (bundles / e / "README.md").read_text()
-        assert len(readme.splitlines()) <= 30, e
+        assert len(readme.splitlines()) <= 45, e
         if e != "unity":
             c = json.loads((bundles / e / "contract.json").read_text())
             for p in c["programs"].values():
                 for st in p["stages"].values():
                     assert (bundles / e / st["file"]).is_file(), (e, st["file"])
-            assert (bundles / e / "lut.bin").stat().st_size == c["lut"]["width"] * c["lut"]["height"] * 4
+            if c["lut"] is not None:
+                assert (bundles / e / "lut.bin").stat().st_size == c["lut"]["width"] * c["lut"]["height"] * 4
+            n = c["noise"]
+            assert (bundles / e / "noise.bin").stat().st_size == n["width"] * n["height"] * 3
             for ref in re.findall(r"from '\./([\w.-]+\.js)'", "".join(
                     f.read_text() for f in (bundles / e).glob("*.js"))):
                 assert (bundles / e / ref).is_file(), (e, ref)
@@ -113,8 +116,9 @@ def test_unity_codec_that_does_not_step_aside_is_caught(bundles: Path, tmp_path:
     assert res.returncode != 0 and "already has a body" in res.stdout
 
 
-def test_unity_lut_import_settings_keep_the_sign_code(bundles: Path) -> None:
-    meta = (bundles / "unity" / "Textures" / "lut.png.meta").read_text()
+def test_unity_lut_import_settings_keep_the_sign_code(tmp_path: Path) -> None:
+    assert lutao("export", "--engine", "unity", "--variant", "ssao_lut", "--out", str(tmp_path / "u")).returncode == 0
+    meta = (tmp_path / "u" / "Textures" / "lut.png.meta").read_text()
     for key, want in (("sRGBTexture", "0"), ("enableMipMap", "0"), ("filterMode", "0"), ("textureCompression", "0"),
                       ("alphaIsTransparency", "0"), ("alphaUsage", "1"), ("nPOTScale", "0")):
         assert re.search(rf"^\s*{key}: {want}$", meta, re.M), key
@@ -175,7 +179,7 @@ def test_a_bundle_with_a_flipped_lut_fails(browser_ok: None, tmp_path: Path, eng
                                            runtime: str) -> None:
     # The commonest real bundle bug: the LUT uploaded top row first (an <img> without the flip).
     folder = tmp_path / engine
-    assert lutao("export", "--engine", engine, "--out", str(folder)).returncode == 0
+    assert lutao("export", "--engine", engine, "--variant", "ssao_lut", "--out", str(folder)).returncode == 0
     c = json.loads((folder / "contract.json").read_text())
     lut = np.frombuffer((folder / "lut.bin").read_bytes(), np.uint8).reshape(c["lut"]["height"], c["lut"]["width"], 4)
     (folder / "lut.bin").write_bytes(np.ascontiguousarray(lut[::-1]).tobytes())

@@ -16,7 +16,7 @@ from ..toolchain.variants import HLSL_DIR, Variant
 from . import bundle, unity_text
 
 HLSL = ("depthnormals.hlsli", "fullscreen.hlsli", "kernels.hlsli", "ssao_common.hlsli", "ssao_lut.hlsl",
-        "ssao_reflect.hlsl", "ssao_blur.hlsl")
+        "ssao_reflect.hlsl", "ssao_blur.hlsl", "horizon.hlsli", "hbao.hlsl")
 
 
 def guid(name: str) -> str:

@@ -169,6 +169,8 @@ public class LutaoSSAO : MonoBehaviour
         ssao.SetFloat("_Area", 2048f * radius / far);
         ssao.SetFloat("_Falloff", 2048f * 0.02f * radius / far);
         ssao.SetFloat("_NoiseFactor", src.width / {noise}f);
+        // The horizon variants rebuild view positions: the frustum at unit depth and the texel size.
+        ssao.SetVector("_CameraParams", new Vector4(tanHalf * cam.aspect, tanHalf, 1f / src.width, 1f / src.height));
         ssao.SetTexture("{tex}", lookup);
         var ao = Temp(src);
         Graphics.Blit(src, ao, ssao);
