@@ -51,4 +51,5 @@ def build(b: bundle.Bundle, v: Variant) -> None:
                         "samplers": "<texture>Sampler", "bindings": "assigned by Babylon"}
     b.add("shaders/fullscreen.babylon.wgsl", babylon_wgsl.VERTEX)
     b.add("contract.json", bundle.contract_json(b))
+    b.add("package.json", bundle.package_json(b, "lutao-ao-babylon", "lutao-babylon.js", {"babylonjs": f"~{BABYLON_VERSION}"}))
     b.add("README.md", README.format(ssao=b.ssao, babylon=BABYLON_VERSION, variants=bundle.variants_lines(b)))

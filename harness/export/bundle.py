@@ -137,8 +137,31 @@ def variants_lines(b: Bundle) -> str:
 
 
 def copy_web(b: Bundle, *names: str) -> None:
+    """Each module, with its TypeScript declarations where it has them."""
     for n in names:
         b.add(n, (WEB / n).read_text())
+        d = WEB / n.replace(".js", ".d.ts")
+        if n.endswith(".js") and d.is_file():
+            b.add(d.name, d.read_text())
+
+
+def package_json(b: Bundle, name: str, module: str, peers: dict[str, str] | None = None) -> str:
+    """The bundle as an npm package: its modules as exports with their types, the engine it was tested
+    with as a peer dependency (that minor version only), every file it loads at run time."""
+    from importlib.metadata import version
+    types = module.replace(".js", ".d.ts")
+    exports = {".": {"types": f"./{types}", "default": f"./{module}"}}
+    for sub in ("lutao-bundle.js", "lutao-effect.js", "lutao-uniforms.js"):
+        exports[f"./{sub[6:-3]}"] = {"types": f"./{sub.replace('.js', '.d.ts')}", "default": f"./{sub}"}
+    exports["./contract.json"] = "./contract.json"
+    files = sorted({n.split("/")[0] + ("/" if "/" in n else "") for n in b.files if n != MARKER} | {"contract.json", "README.md"})
+    pkg = {"name": name, "version": version("lutao"), "description": f"lutao's AO ({b.ssao}) for {b.engine}, exported by "
+           "`lutao export`: the programs, their contract, the noise (and LUT) and the glue", "license": "MIT",
+           "type": "module", "main": f"./{module}", "types": f"./{types}", "exports": exports, "files": files,
+           "sideEffects": False}
+    if peers:
+        pkg["peerDependencies"] = peers
+    return json.dumps(pkg, indent=1) + "\n"
 
 
 def _owned(out: Path) -> set[str]:

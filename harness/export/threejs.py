@@ -49,4 +49,5 @@ window.addEventListener('resize', () => {{
 def build(b: bundle.Bundle, v: Variant) -> None:
     bundle.web(b, v, ("es300",), "lutao-three.js", "demo-three.html")
     b.add("contract.json", bundle.contract_json(b))
+    b.add("package.json", bundle.package_json(b, "lutao-ao-three", "lutao-three.js", {"three": f"~{THREE_VERSION}"}))
     b.add("README.md", README.format(ssao=b.ssao, three=THREE_VERSION, variants=bundle.variants_lines(b)))

@@ -40,4 +40,5 @@ window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 def build(b: bundle.Bundle, v: Variant) -> None:
     bundle.web(b, v, ("es100", "es300"), "lutao-webgl.js", "demo-webgl.html")
     b.add("contract.json", bundle.contract_json(b))
+    b.add("package.json", bundle.package_json(b, "lutao-ao-webgl", "lutao-webgl.js"))
     b.add("README.md", README.format(ssao=b.ssao, variants=bundle.variants_lines(b)))

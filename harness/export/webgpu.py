@@ -38,4 +38,5 @@ window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 def build(b: bundle.Bundle, v: Variant) -> None:
     bundle.web(b, v, ("wgsl",), "lutao-webgpu.js", "demo-webgpu.html")
     b.add("contract.json", bundle.contract_json(b))
+    b.add("package.json", bundle.package_json(b, "lutao-ao-webgpu", "lutao-webgpu.js"))
     b.add("README.md", README.format(ssao=b.ssao, variants=bundle.variants_lines(b)))

@@ -1,0 +1,37 @@
+// lutao-babylon.js: lutao's AO as a Babylon.js post-process render pipeline (the BABYLON global).
+/// <reference types="babylonjs" />
+import type { Bundle, BundleProgram, Image } from './lutao-bundle.js';
+import type { Parameters } from './lutao-effect.js';
+import type { UniformValue } from './lutao-uniforms.js';
+
+export { uniformsFromCamera } from './lutao-uniforms.js';
+
+export interface LutaoAOPipelineOptions extends Partial<Parameters> {
+  bundle?: Bundle | null;
+  program?: string | null;
+}
+export interface ReadImage { width: number; height: number; data: Float32Array }
+export class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline {
+  constructor(name: string, scene: BABYLON.Scene, cameras: BABYLON.Camera | BABYLON.Camera[], options?: LutaoAOPipelineOptions);
+  /** Resolves once the bundle is loaded, every effect compiled and the pipeline attached. */
+  readonly ready: Promise<LutaoAORenderingPipeline>;
+  readonly size: { width: number; height: number };
+  readonly parameters: Parameters;
+  setParameters(values: Partial<Parameters>): void;
+  read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): Promise<ReadImage>;
+  dispose(): void;
+}
+
+export interface ProgramState {
+  upload(name: string, image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: object | null): BABYLON.RawTexture;
+  setTexture(name: string, texture: BABYLON.ThinTexture): void;
+  setUniforms(values: Record<string, UniformValue>): void;
+  setCamera(camera: { near: number; far: number; fovY: number; radius: number; width: number; height: number }): void;
+  apply(effect: BABYLON.Effect): void;
+}
+export function createPostProcess(babylon: typeof BABYLON, camera: BABYLON.Camera, p: BundleProgram, inputs?: object,
+                                  options?: { ratio?: number }): ProgramState & { postProcess: BABYLON.PostProcess };
+export function createEffect(babylon: typeof BABYLON, engine: BABYLON.AbstractEngine, p: BundleProgram, inputs?: object):
+  ProgramState & { wrapper: BABYLON.EffectWrapper; render(target?: BABYLON.RenderTargetWrapper | null): Promise<void>; dispose(): void };
+export function rawTexture(babylon: typeof BABYLON, sceneOrEngine: BABYLON.Scene | BABYLON.AbstractEngine, slot: object,
+                           image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: object | null): BABYLON.RawTexture;

@@ -1,0 +1,41 @@
+// lutao-bundle.js: an exported bundle loaded over fetch (contract.json, shaders/, lut.bin, noise.bin).
+export interface Image {
+  width: number;
+  height: number;
+  format: string;
+  data: Uint8Array | Uint16Array;
+}
+/** One program's entry of contract.json `programs` (see schema/manifest.schema.json in lutao). */
+export interface ProgramContract {
+  shader: string;
+  variant: string;
+  target: 'es100' | 'es300' | 'wgsl';
+  language: string;
+  noise_size: number;
+  stages: { vertex: { file: string; entry_point: string }; fragment: { file: string; entry_point: string } };
+  textures: Array<{ name: string; hlsl_name: string; image: string; sampler: Record<string, unknown>; storage: Record<string, unknown> }>;
+  uniforms: { set_by: string; members: Array<{ name: string; member: string; default?: number | number[] }> };
+  [key: string]: unknown;
+}
+export interface Contract {
+  ssao: string;
+  programs: Record<string, ProgramContract>;
+  effect: { parameters: Record<string, unknown>; [key: string]: unknown };
+  lut: Record<string, unknown> | null;
+  noise: Record<string, unknown>;
+  [key: string]: unknown;
+}
+export interface BundleProgram {
+  key: string;
+  contract: ProgramContract;
+  sources: { vertex: string; fragment: string };
+}
+export interface Bundle {
+  contract: Contract;
+  sources: Record<string, { vertex: string; fragment: string }>;
+  lut: Image | null;
+  noise: Image | null;
+  /** `name` is shader or shader.variant; `target` es100 | es300 | wgsl. */
+  program(name: string, target: 'es100' | 'es300' | 'wgsl'): BundleProgram;
+}
+export function loadBundle(base: URL | string): Promise<Bundle>;

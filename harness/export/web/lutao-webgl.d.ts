@@ -1,0 +1,48 @@
+// lutao-webgl.js: lutao's AO in WebGL 1 / WebGL 2.
+import type { Bundle, Image, ProgramContract } from './lutao-bundle.js';
+import type { Camera, Parameters } from './lutao-effect.js';
+import type { UniformValue } from './lutao-uniforms.js';
+
+export { uniformsFromCamera } from './lutao-uniforms.js';
+
+type GL = WebGLRenderingContext | WebGL2RenderingContext;
+
+export interface LutaoAOOptions extends Partial<Parameters> {
+  width: number;
+  height: number;
+  /** A loadBundle() result; default: the bundle this module is in. */
+  bundle?: Bundle | null;
+  /** shader[.variant]; default: the bundle's own. */
+  program?: string | null;
+}
+export interface ReadImage {
+  width: number;
+  height: number;
+  /** RGBA floats in 0..1, row 0 = bottom. */
+  data: Float32Array;
+}
+export interface LutaoAO {
+  readonly parameters: Parameters;
+  readonly size: { width: number; height: number };
+  setParameters(values: Partial<Parameters>): void;
+  resize(width: number, height: number): void;
+  /** Saves and restores every piece of GL state it touches. */
+  render(depth: WebGLTexture, camera: Camera, options?: { color?: WebGLTexture | null; normal?: WebGLTexture | null; target?: WebGLFramebuffer | null }): void;
+  read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): ReadImage;
+  dispose(): void;
+}
+export function createLutaoAO(gl: GL, options: LutaoAOOptions): Promise<LutaoAO>;
+
+export interface Pass {
+  program: WebGLProgram;
+  contract: ProgramContract;
+  upload(name: string, image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: Record<string, unknown> | null): WebGLTexture;
+  bind(name: string, texture: WebGLTexture, sampler?: Record<string, unknown> | null): void;
+  setUniforms(values: Record<string, UniformValue>): void;
+  draw(target: { framebuffer?: WebGLFramebuffer | null; width: number; height: number }): void;
+  dispose(): void;
+}
+export function createPass(gl: GL, program: ProgramContract, sources: { vertex: string; fragment: string }): Pass;
+export type GLState = Record<string, unknown>;
+export function saveState(gl: GL, units: number[]): GLState;
+export function restoreState(gl: GL, state: GLState): void;

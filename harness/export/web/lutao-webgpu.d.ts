@@ -1,0 +1,46 @@
+// lutao-webgpu.js: lutao's AO in WebGPU.
+import type { Bundle, Image, ProgramContract } from './lutao-bundle.js';
+import type { Camera, Parameters } from './lutao-effect.js';
+import type { UniformValue } from './lutao-uniforms.js';
+
+export { uniformsFromCamera } from './lutao-uniforms.js';
+
+type TextureLike = GPUTexture | GPUTextureView;
+
+export interface LutaoAOOptions extends Partial<Parameters> {
+  width: number;
+  height: number;
+  /** The target's format (the canvas's navigator.gpu.getPreferredCanvasFormat()); default rgba8unorm. */
+  format?: GPUTextureFormat;
+  bundle?: Bundle | null;
+  program?: string | null;
+}
+export interface ReadImage {
+  width: number;
+  height: number;
+  /** RGBA floats in 0..1, row 0 = bottom (lutao's order). */
+  data: Float32Array;
+}
+export interface LutaoAO {
+  readonly parameters: Parameters;
+  readonly size: { width: number; height: number };
+  setParameters(values: Partial<Parameters>): void;
+  resize(width: number, height: number): void;
+  /** Textures and the frame in WebGPU's own row order (top row first). */
+  render(depth: TextureLike, camera: Camera, options: { target: TextureLike; color?: TextureLike | null; normal?: TextureLike | null; encoder?: GPUCommandEncoder | null }): void;
+  read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): Promise<ReadImage>;
+  dispose(): void;
+}
+export function createLutaoAO(device: GPUDevice, options: LutaoAOOptions): Promise<LutaoAO>;
+
+export interface Pass {
+  pipeline: GPURenderPipeline;
+  contract: ProgramContract;
+  upload(name: string, image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: Record<string, unknown> | null): GPUTexture;
+  bind(name: string, view: GPUTextureView, sampler?: Record<string, unknown> | null): void;
+  setUniforms(values: Record<string, UniformValue>): void;
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView): void;
+  dispose(): void;
+}
+export function createPass(device: GPUDevice, program: ProgramContract, sources: { vertex: string; fragment: string },
+                           options?: { format?: GPUTextureFormat; unfilterable?: string[] }): Pass;
