@@ -261,3 +261,43 @@ def test_a_planted_babylonjs_glue_bug_fails_the_readme_test(browser_ok: None, ba
     # An assertion of the test, or the page's own refusal (a fov that reads like radians is one).
     with pytest.raises((AssertionError, PageError)):
         _run(tmp_path, bundle, scene="babylon_scene.js", engine_resize=True)
+
+
+def test_output_modes_and_half_resolution_in_a_users_page(browser_ok: None, webgl_bundle: Path, tmp_path: Path) -> None:
+    """The parameters a user changes at run time: AO alone on the canvas, the split view, half
+    resolution (upsampled depth-aware), the blur off; each still AO a user can use."""
+    page = bp.open_page(bp.page_folder(tmp_path, webgl_bundle, "webgl_scene.js"), "?w=320&h=240")
+    try:
+        page.step()
+        page.js("lutaoDebug.instances[0].setParameters({ output: 'ao' })")
+        page.step()
+        ao = page.image("ao_blurred")[..., 0]
+        canvas = page.canvas()
+        assert np.abs(canvas[..., 0].astype(float) - np.round(ao * 255)).max() <= 1
+        assert np.array_equal(canvas[..., 0], canvas[..., 1]) and np.array_equal(canvas[..., 0], canvas[..., 2])
+        page.js("lutaoDebug.instances[0].setParameters({ output: 'split', split: 0.5 })")
+        page.step()
+        c = page.js("lutaoTest.color()")
+        colour = np.asarray(c["data"], np.uint8).reshape(c["height"], c["width"], 4)
+        split = page.canvas()
+        assert np.array_equal(split[:, :160, :3], colour[:, :160, :3])          # left: the scene alone
+        assert not np.array_equal(split[:, 160:, :3], colour[:, 160:, :3])      # right: composited
+        page.js("lutaoDebug.instances[0].setParameters({ output: 'ao', scale: 0.5 })")
+        page.step()
+        assert page.image("ao").shape[:2] == (120, 160) and page.image("ao_full").shape[:2] == (240, 320)
+        cam = page.js("lutaoTest.camera")
+        g = bp.gbuffer_bytes(page.image("gbuffer"))
+        pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
+        half = bp.region_means(page.image("ao_blurred")[..., 0], pos, mask, REGIONS)
+        assert half["crease"] < half["open floor"] - DARKER_BY and half["contact"] < half["open floor"] - DARKER_BY, half
+        page.js("lutaoDebug.instances[0].setParameters({ scale: 1, blur: false })")
+        page.step()
+        raw = page.image("ao")[..., 0]
+        canvas = page.canvas()
+        assert np.abs(canvas[..., 0].astype(float) - np.round(raw * 255)).max() <= 1      # the raw AO, unblurred
+        with pytest.raises(Exception, match="radius"):
+            page.js("lutaoDebug.instances[0].setParameters({ radius: -1 })")
+        with pytest.raises(Exception, match="unknown parameter"):
+            page.js("lutaoDebug.instances[0].setParameters({ radious: 1 })")
+    finally:
+        page.close()

@@ -277,3 +277,13 @@ def test_a_missing_browser_makes_its_cells_unsupported_with_the_reason(tmp_path:
     assert res.returncode == 0, res.stderr
     [rec] = [json.loads(ln) for ln in (tmp_path / "out" / "results.jsonl").read_text().splitlines()]
     assert rec["status"] == "unsupported" and "Chromium" in rec["explanation"]
+
+
+def test_the_contract_says_what_each_program_outputs_and_the_noise_its_size(tmp_path: Path) -> None:
+    assert lutao("export", "--engine", "webgl", "--variant", "ssao_lut.noise32", "--out", str(tmp_path / "b")).returncode == 0
+    c = json.loads((tmp_path / "b" / "contract.json").read_text())
+    assert c["noise"]["width"] == c["noise"]["height"] == 32
+    assert (tmp_path / "b" / "noise.bin").stat().st_size == 32 * 32 * 3
+    enc = c["programs"]["gbuffer_encode.default.es300"]["output"]
+    assert "DepthNormals" in enc["meaning"] and "ambient" not in enc["meaning"]
+    assert "ambient" in c["programs"]["ssao_lut.noise32.es300"]["output"]["meaning"]
