@@ -33,6 +33,7 @@ ARGS = ["--no-sandbox", "--headless=new", "--use-angle=vulkan", "--use-vulkan=sw
         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
         "--disable-quic", "--disable-default-apps"]
 ROOTS = {"/web/": REPO_ROOT / "harness" / "export" / "web", "/page/": Path(__file__).with_name("browser_page"),
+         "/peers/": REPO_ROOT / "harness" / "peers" / "web",
          "/node_modules/": REPO_ROOT / "harness" / "export" / "node_modules"}
 
 

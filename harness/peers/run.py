@@ -1,0 +1,191 @@
+"""The peers on lutao's scenes: each scene rebuilt in the peer's engine and checked against lutao's
+G-buffer, each peer's AO read back alone and scored by lutao's score, every entry timed in
+interleaved rounds against the engine drawing the scene alone. I/O edge: the browser and files."""
+
+from __future__ import annotations
+
+import ast
+import base64
+import functools
+import operator
+import statistics
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import REPO_ROOT, scenes, tomlfile
+from ..errors import LutaoError
+from ..reference.ssao import decode_depth_bytes
+from ..stages import score, verdict
+from .scene_spec import spec
+
+PEERS_FILE = Path(__file__).with_name("peers.toml")
+ENGINE_BUNDLE = {"three": "threejs", "babylon": "babylonjs"}
+
+
+@functools.cache
+def config() -> dict:
+    return tomlfile.load(PEERS_FILE, "peers")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One thing drawn: a peer in one setting, or one of lutao's variants through its bundle."""
+    name: str
+    engine: str
+    kind: str                    # the peer's name, or "lutao"
+    setting: str                 # defaults | matched | lutao
+    settings: tuple = ()         # the peer's parameter values, (name, value) pairs
+    variant: str | None = None
+
+    def js(self, base: str | None) -> dict:
+        return {"name": self.name, "kind": self.kind, "settings": dict(self.settings), "variant": self.variant,
+                "base": base}
+
+
+_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
+
+
+def evaluate(formula: str, names: dict[str, float]) -> float:
+    """A matched setting's formula: numbers, the names given (R, SampleRange, ...), + - * /."""
+    def ev(n: ast.AST) -> float:
+        if isinstance(n, ast.Expression):
+            return ev(n.body)
+        if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)):
+            return float(n.value)
+        if isinstance(n, ast.Name) and n.id in names:
+            return float(names[n.id])
+        if isinstance(n, ast.BinOp) and type(n.op) in _OPS:
+            return _OPS[type(n.op)](ev(n.left), ev(n.right))
+        raise LutaoError(f"{PEERS_FILE}: formula {formula!r}: only numbers, {', '.join(names)} and + - * / are allowed")
+    return ev(ast.parse(formula, mode="eval"))
+
+
+def scene_names(scene: scenes.Scene, width: int, height: int) -> dict[str, float]:
+    p = scenes.shader_params(scene, width, height)
+    return {"R": scene.radius, "SampleRange": p["_SampleRange"], "Area": p["_Area"], "Falloff": p["_Falloff"]}
+
+
+def entries(scene: scenes.Scene, width: int, height: int, engines: tuple[str, ...] = ("three", "babylon"),
+            quick: bool = False) -> list[Entry]:
+    cfg = config()
+    names = scene_names(scene, width, height)
+    out = []
+    for p in cfg["peer"]:
+        if p["engine"] not in engines:
+            continue
+        out.append(Entry(f"{p['name']} (defaults)", p["engine"], p["name"], "defaults"))
+        matched = tuple(sorted((k, evaluate(f, names)) for k, f in p["matched"].items()))
+        out.append(Entry(f"{p['name']} (matched)", p["engine"], p["name"], "matched", matched))
+    for lu in cfg["lutao"]:
+        if lu["engine"] not in engines:
+            continue
+        for v in lu["variants"][:2] if quick else lu["variants"]:
+            out.append(Entry(f"lutao {v} ({lu['engine']})", lu["engine"], "lutao", "lutao", (), v))
+    return out
+
+
+class Page:
+    """The peers' page in the shared headless Chromium, with lutao's three.js and Babylon.js bundles
+    exported beside it (the bundles a user would install)."""
+
+    def __init__(self) -> None:
+        from ..export import export
+        from ..runners import browser
+        self.tmp = tempfile.TemporaryDirectory(prefix="lutao-peers-")
+        root = Path(self.tmp.name)
+        for lu in config()["lutao"]:
+            for v in lu["variants"]:
+                export(ENGINE_BUNDLE[lu["engine"]], v, root / f"{lu['engine']}-{v}", None, True)
+        s = browser.session()
+        s.mount(root)
+        self.page = s.browser.new_page()
+        self.errors: list[str] = []
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.goto(f"http://127.0.0.1:{s.server.server_address[1]}/peers/peers.html")
+        self.page.wait_for_function("window.lutaoPeersReady === true", timeout=600_000)
+        self.renderer = self.page.evaluate("(() => { const c = document.createElement('canvas').getContext('webgl2');"
+                                           "const i = c.getExtension('WEBGL_debug_renderer_info');"
+                                           "return c.getParameter(i ? i.UNMASKED_RENDERER_WEBGL : c.RENDERER); })()")
+
+    def base(self, entry: Entry) -> str | None:
+        return f"/bundle/{entry.engine}-{entry.variant}/" if entry.kind == "lutao" else None
+
+    def call(self, fn: str, arg: dict) -> object:
+        from playwright.sync_api import Error
+        try:
+            return self.page.evaluate(f"(a) => window.{fn}(a)", arg)
+        except Error as e:
+            raise LutaoError(f"peers page: {str(e).splitlines()[0]}") from None
+
+    def close(self) -> None:
+        self.page.close()
+        self.tmp.cleanup()
+
+
+def _decode(b64: str, w: int, h: int) -> np.ndarray:
+    return np.frombuffer(base64.b64decode(b64), np.float32).reshape(h, w, 4).copy()
+
+
+def render(page: Page, scene: scenes.Scene, res: tuple[int, int], entry: Entry, fov_offset: float = 0.0
+           ) -> tuple[np.ndarray, np.ndarray | None]:
+    """An entry's AO (H, W) (row 0 = bottom) and, for lutao's entries, the G-buffer its engine made.
+    `fov_offset` plants a wrong camera in the engine's scene (the tests' check that the check can fail)."""
+    sp = spec(scene, *res)
+    sp["camera"]["fov_y"] += fov_offset
+    r = page.call("lutaoPeerRender", {"spec": sp, "entry": entry.js(page.base(entry)), "engine": entry.engine})
+    ao = _decode(r["ao"], *res)
+    g = _decode(r["gbuffer"], *res) if r.get("gbuffer") else None
+    return ao, g
+
+
+def geometry_error(engine_gbuffer: np.ndarray, scene: scenes.Scene, res: tuple[int, int]) -> dict[str, float]:
+    """How far the engine's rebuild of the scene is from lutao's ray-cast G-buffer: the share of pixels
+    where one has geometry and the other not, and over the rest the mean |depth| difference (in units
+    of far) and the mean angle between the normals (degrees), both decoded from the DepthNormals bytes."""
+    mine = np.round(np.clip(engine_gbuffer, 0, 1) * 255).astype(np.uint8)
+    ref = scenes.gbuffer(scene, *res)
+    sky = np.array([128, 128, 255, 255], np.uint8)
+    has_mine, has_ref = ~np.all(mine == sky, axis=-1), ref.mask
+    both = has_mine & has_ref
+    d = np.abs(decode_depth_bytes(mine) - decode_depth_bytes(ref.encoded))[both]
+
+    def normals(g: np.ndarray) -> np.ndarray:
+        enc = g[..., :2].astype(np.float64) / 255.0 * 3.5554 - 1.7777
+        s = 2.0 / (np.sum(enc * enc, axis=-1, keepdims=True) + 1.0)
+        return np.concatenate([enc * s, s - 1.0], axis=-1)
+    cos = np.clip(np.sum(normals(mine) * normals(ref.encoded), axis=-1), -1, 1)[both]
+    return {"coverage_mismatch_percent": 100.0 * float(np.mean(has_mine != has_ref)),
+            "depth_mean": float(d.mean()), "normal_mean_degrees": float(np.degrees(np.arccos(cos)).mean())}
+
+
+def ao_of(img: np.ndarray) -> np.ndarray:
+    """The AO an entry shows: its red channel, clamped to [0, 1] (every display mode used writes grey)."""
+    return np.clip(img[..., 0].astype(np.float64), 0.0, 1.0)
+
+
+def score_of(ao: np.ndarray, scene: scenes.Scene, res: tuple[int, int]) -> dict[str, float]:
+    g = scenes.gbuffer(scene, *res)
+    gt = score.ground_truth(scene, *res)
+    s = score.score(ao, gt.ao, gt.stderr, g.encoded, gt.mask, verdict.thresholds()["vs_original"]["blur_size"])
+    return {"score": s.score, "mean_abs": s.mean_abs, "bias": s.bias}
+
+
+def time_entries(page: Page, scene: scenes.Scene, res: tuple[int, int], engine: str, chosen: list[Entry],
+                 rounds: int, frames: int) -> dict[str, dict]:
+    """Each entry's frame time less the engine's scene alone, per interleaved round; medians."""
+    ms = page.call("lutaoPeerTime", {"spec": spec(scene, *res), "engine": engine, "rounds": rounds, "frames": frames,
+                                     "entries": [e.js(page.base(e)) for e in chosen]})
+    base = ms["scene"]
+    out = {"scene alone": {"ms_median": statistics.median(base), "ms": base}}
+    for e in chosen:
+        diff = [a - b for a, b in zip(ms[e.name], base, strict=True)]
+        out[e.name] = {"ms_median": statistics.median(diff), "frame_ms_median": statistics.median(ms[e.name]),
+                       "ms": diff}
+    return out
+
+
+def repo_path(p: Path) -> str:
+    return str(p.relative_to(REPO_ROOT)) if p.is_relative_to(REPO_ROOT) else str(p)

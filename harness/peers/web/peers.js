@@ -1,0 +1,238 @@
+// Other people's AO in their own engines, on lutao's scenes (harness/peers/). One generator per engine
+// builds the scene from its spec (scene_spec.py); each entry is a peer or one of lutao's bundles,
+// drawn with only its AO shown and read back as floats (row 0 = bottom), or timed.
+import * as THREE from 'three';
+import { EffectComposer } from 'three/addons/postprocessing/EffectComposer.js';
+import { RenderPass } from 'three/addons/postprocessing/RenderPass.js';
+import { GTAOPass } from 'three/addons/postprocessing/GTAOPass.js';
+import { SSAOPass } from 'three/addons/postprocessing/SSAOPass.js';
+import { N8AOPass } from 'n8ao';
+
+const B = window.BABYLON;
+
+function encode(f32) {
+  const u8 = new Uint8Array(f32.buffer, f32.byteOffset, f32.byteLength);
+  let s = '';
+  for (let i = 0; i < u8.length; i += 0x8000) s += String.fromCharCode.apply(null, u8.subarray(i, i + 0x8000));
+  return btoa(s);
+}
+
+// ---- three.js --------------------------------------------------------------------------------------
+
+export function threeScene(spec) {
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0, 0, 0);
+  const mat = new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 1 });
+  for (const p of spec.primitives) {
+    let mesh;
+    if (p.type === 'quad') {
+      const g = new THREE.BufferGeometry();
+      const c = p.centre, u = p.u, v = p.v;
+      const at = (a, b) => [c[0] + a * u[0] + b * v[0], c[1] + a * u[1] + b * v[1], c[2] + a * u[2] + b * v[2]];
+      g.setAttribute('position', new THREE.Float32BufferAttribute([...at(-1, -1), ...at(1, -1), ...at(1, 1), ...at(-1, -1), ...at(1, 1), ...at(-1, 1)], 3));
+      g.setAttribute('normal', new THREE.Float32BufferAttribute(Array(6).fill(p.normal).flat(), 3));
+      mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 1, side: THREE.DoubleSide }));
+    } else if (p.type === 'sphere') {
+      mesh = new THREE.Mesh(new THREE.SphereGeometry(p.radius, 192, 96), mat);
+      mesh.position.set(...p.centre);
+    } else {
+      mesh = new THREE.Mesh(new THREE.BoxGeometry(...p.size), mat);
+      mesh.position.set(...p.centre);
+    }
+    scene.add(mesh);
+  }
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x444444, 2));
+  const c = spec.camera;
+  const camera = new THREE.PerspectiveCamera(c.fov_y, spec.width / spec.height, c.near, c.far);
+  camera.position.set(...c.position);
+  camera.up.set(0, 1, 0);
+  camera.lookAt(...c.target);
+  camera.updateMatrixWorld();
+  return { scene, camera };
+}
+
+let threeRenderer = null;
+function renderer3(w, h) {
+  if (!threeRenderer) {
+    threeRenderer = new THREE.WebGLRenderer({ antialias: false });
+    threeRenderer.setPixelRatio(1);
+  }
+  threeRenderer.setSize(w, h, false);
+  return threeRenderer;
+}
+
+async function threeEntry(spec, entry) {
+  const { width: w, height: h } = spec;
+  const renderer = renderer3(w, h);
+  const { scene, camera } = threeScene(spec);
+  const rt = new THREE.WebGLRenderTarget(w, h, { type: THREE.FloatType, depthBuffer: true });
+  const composer = new EffectComposer(renderer, rt);
+  composer.renderToScreen = false;
+  composer.setSize(w, h);
+  const s = entry.settings || {};
+  let pass = null;
+  if (entry.kind !== 'n8ao') composer.addPass(new RenderPass(scene, camera));
+  if (entry.kind === 'three-gtao') {
+    pass = new GTAOPass(scene, camera, w, h);
+    pass.output = GTAOPass.OUTPUT.Denoise;
+    pass.updateGtaoMaterial(s);
+  } else if (entry.kind === 'three-ssao') {
+    pass = new SSAOPass(scene, camera, w, h);
+    pass.output = SSAOPass.OUTPUT.Blur;
+    Object.assign(pass, s);
+  } else if (entry.kind === 'n8ao') {
+    pass = new N8AOPass(scene, camera, w, h);
+    pass.setDisplayMode('AO');
+    Object.assign(pass.configuration, s);
+  } else if (entry.kind === 'lutao') {
+    const { LutaoAOPass } = await import(entry.base + 'lutao-three.js');
+    const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
+    pass = new LutaoAOPass(scene, camera, w, h, { output: 'ao', program: entry.variant, bundle: await loadBundle(new URL(entry.base, location.href)) });
+    await pass.ready;
+  }
+  if (pass) composer.addPass(pass);
+  return {
+    pass, renderer,
+    frame() { composer.render(); },
+    read() {
+      composer.render();
+      const px = new Float32Array(w * h * 4);
+      renderer.readRenderTargetPixels(composer.readBuffer, 0, 0, w, h, px);
+      return px;
+    },
+    finish() { const px = new Float32Array(4); renderer.readRenderTargetPixels(composer.readBuffer, 0, 0, 1, 1, px); },
+    dispose() { composer.dispose(); pass?.dispose?.(); },
+  };
+}
+
+// ---- Babylon.js ------------------------------------------------------------------------------------
+
+let babylonEngine = null;
+function engineB(w, h) {
+  if (!babylonEngine) {
+    const canvas = document.createElement('canvas');
+    canvas.width = w; canvas.height = h;
+    document.body.appendChild(canvas);
+    babylonEngine = new B.Engine(canvas, false, { preserveDrawingBuffer: true, antialias: false, stencil: true });
+  }
+  babylonEngine.setSize(w, h);
+  return babylonEngine;
+}
+
+export function babylonScene(engine, spec) {
+  const scene = new B.Scene(engine);
+  scene.useRightHandedSystem = true;              // lutao's scenes, like three's, are right-handed
+  scene.clearColor = new B.Color4(0, 0, 0, 1);
+  const mat = new B.StandardMaterial('m', scene);
+  mat.backFaceCulling = false;
+  for (const p of spec.primitives) {
+    let mesh;
+    if (p.type === 'quad') {
+      const c = p.centre, u = p.u, v = p.v;
+      const at = (a, b) => [c[0] + a * u[0] + b * v[0], c[1] + a * u[1] + b * v[1], c[2] + a * u[2] + b * v[2]];
+      mesh = new B.Mesh('quad', scene);
+      const vd = new B.VertexData();
+      vd.positions = [...at(-1, -1), ...at(1, -1), ...at(1, 1), ...at(-1, 1)];
+      vd.indices = [0, 1, 2, 0, 2, 3];
+      vd.normals = Array(4).fill(p.normal).flat();
+      vd.applyToMesh(mesh);
+    } else if (p.type === 'sphere') {
+      mesh = B.MeshBuilder.CreateSphere('s', { diameter: 2 * p.radius, segments: 96 }, scene);
+      mesh.position.set(...p.centre);
+    } else {
+      mesh = B.MeshBuilder.CreateBox('b', { width: p.size[0], height: p.size[1], depth: p.size[2] }, scene);
+      mesh.position.set(...p.centre);
+    }
+    mesh.material = mat;
+  }
+  new B.HemisphericLight('h', new B.Vector3(0, 1, 0), scene);
+  const c = spec.camera;
+  const camera = new B.FreeCamera('c', new B.Vector3(...c.position), scene);
+  camera.setTarget(new B.Vector3(...c.target));
+  camera.fov = (c.fov_y * Math.PI) / 180;
+  camera.minZ = c.near;
+  camera.maxZ = c.far;
+  return { scene, camera };
+}
+
+async function babylonEntry(spec, entry) {
+  const { width: w, height: h } = spec;
+  const engine = engineB(w, h);
+  const { scene, camera } = babylonScene(engine, spec);
+  const s = entry.settings || {};
+  let pipeline = null;
+  if (entry.kind === 'babylon-ssao2') {
+    pipeline = new B.SSAO2RenderingPipeline('ssao2', scene, { ssaoRatio: 1, blurRatio: 1 }, [camera]);
+    Object.assign(pipeline, s);
+    scene.postProcessRenderPipelineManager.disableEffectInPipeline('ssao2', pipeline.SSAOCombineRenderEffect, camera);
+  } else if (entry.kind === 'babylon-ssao') {
+    pipeline = new B.SSAORenderingPipeline('ssao', scene, { ssaoRatio: 1, combineRatio: 1 }, [camera]);
+    Object.assign(pipeline, s);
+    scene.postProcessRenderPipelineManager.disableEffectInPipeline('ssao', pipeline.SSAOCombineRenderEffect, camera);
+  } else if (entry.kind === 'lutao') {
+    const { LutaoAORenderingPipeline } = await import(entry.base + 'lutao-babylon.js');
+    const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
+    pipeline = new LutaoAORenderingPipeline('lutao', scene, camera, { output: 'ao', program: entry.variant,
+                                                                        bundle: await loadBundle(new URL(entry.base, location.href)) });
+    await pipeline.ready;
+  }
+  await scene.whenReadyAsync();
+  const gl = engine._gl;
+  return {
+    pass: pipeline, scene,
+    frame() { scene.render(); },
+    read() {
+      scene.render();
+      const px = new Uint8Array(w * h * 4);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      return Float32Array.from(px, (x) => x / 255);
+    },
+    finish() { const px = new Uint8Array(4); gl.bindFramebuffer(gl.FRAMEBUFFER, null); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); },
+    dispose() { pipeline?.dispose(); scene.dispose(); },
+  };
+}
+
+const ENTRY = { three: threeEntry, babylon: babylonEntry };
+
+// One entry on one scene: its AO (RGBA floats, row 0 = bottom) and, for lutao's, its G-buffer.
+window.lutaoPeerRender = async ({ spec, entry, engine }) => {
+  const e = await ENTRY[engine](spec, entry);
+  try {
+    e.read();                                     // a first frame: every program compiled, denoisers warm
+    const ao = e.read();
+    const out = { ao: encode(ao) };
+    if (entry.kind === 'lutao') {
+      const g = await e.pass.read('gbuffer', e.renderer);
+      out.gbuffer = encode(g.data);
+    }
+    return out;
+  } finally {
+    e.dispose();
+  }
+};
+
+// Every entry's frame time on one scene, interleaved rounds; `scene` is the engine drawing the scene
+// alone (its RenderPass, or its plain render), whose time each entry's is taken against.
+window.lutaoPeerTime = async ({ spec, entries, engine, rounds, frames }) => {
+  const all = [{ name: 'scene', kind: 'scene' }, ...entries];
+  const made = [];
+  for (const en of all) {
+    const e = await ENTRY[engine](spec, en);
+    e.frame(); e.finish();
+    made.push([en.name, e]);
+  }
+  const ms = Object.fromEntries(all.map((en) => [en.name, []]));
+  for (let r = 0; r < rounds; r++) {
+    const order = made.map((_, i) => made[(i + r) % made.length]);
+    for (const [name, e] of order) {
+      const t0 = performance.now();
+      for (let k = 0; k < frames; k++) e.frame();
+      e.finish();
+      ms[name].push((performance.now() - t0) / frames);
+    }
+  }
+  for (const [, e] of made) e.dispose();
+  return ms;
+};
+window.lutaoPeersReady = true;
