@@ -33,7 +33,8 @@ window.addEventListener('resize', () => engine.resize());
 - `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time (`output`:
   'composited', 'ao', 'split'; ranges in contract.json `effect.parameters`).
 {variants}
-- `createPostProcess` / `createEffect` run one program alone (the GLSL ES 1.00 or Babylon-dialect WGSL).
+- `await ao.read('ao_blurred')` gives the AO itself (floats, row 0 = bottom). One program alone:
+  `createPostProcess` / `createEffect` (lutao-babylon.d.ts).
 """
 
 

@@ -133,7 +133,7 @@ def variants_lines(b: Bundle) -> str:
     data = json.loads(CHOICES.read_text())
     rows = [f"  `{c['variant']}`{' (this bundle)' if c['variant'] == b.ssao else ''}: {c['summary']}"
             for c in data["choices"]]
-    return "- VARIANTS (" + data["measured"] + "):\n" + "\n".join(rows)
+    return "- VARIANTS (" + data["measured"] + "; the same programs in every engine):\n" + "\n".join(rows)
 
 
 def copy_web(b: Bundle, *names: str) -> None:

@@ -33,14 +33,18 @@ composer.addPass(aoPass);
 composer.addPass(new OutputPass());
 renderer.setAnimationLoop(() => composer.render());
 window.addEventListener('resize', () => {{
+  camera.aspect = window.innerWidth / window.innerHeight;
+  camera.updateProjectionMatrix();
   renderer.setSize(window.innerWidth, window.innerHeight);
-  composer.setSize(window.innerWidth, window.innerHeight);
+  composer.setSize(window.innerWidth, window.innerHeight);      // resizes the AO pass too
 }});
 ```
 
-- It renders the scene's normals and depth itself; `aoPass.setParameters({{ radius, intensity, bias,
-  blur, scale, output, split }})` any time (`output`: 'composited', 'ao', 'split'; ranges in
-  contract.json `effect.parameters`). The camera is read every frame.
+- It renders the scene's normals and depth itself (`normals: false`: from depth alone);
+  `aoPass.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time
+  (`output`: 'composited', 'ao', 'split'; ranges in contract.json `effect.parameters`). The camera is
+  read every frame. The composite is linear: OutputPass then encodes it, so the 'ao' view looks
+  lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
 {variants}
 - demo.html runs it on a small scene.
 """

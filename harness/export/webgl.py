@@ -27,10 +27,15 @@ requestAnimationFrame(frame);
 window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 ```
 
+- `depthTexture`: the hardware (window) depth of a standard perspective, any depth texture format
+  (DEPTH_COMPONENT16/24/32F; WebGL 1: WEBGL_depth_texture), as your scene's framebuffer writes it.
+  On resize, remake your framebuffer's textures at the new size too. `camera` may say
+  `fovYRadians` instead of `fovY`, and `reversedZ: true` for a reversed depth buffer.
 - `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time; ranges in
   contract.json `effect.parameters`. `output`: 'composited', 'ao' (AO alone) or 'split'.
 - `render(depth, camera, {{ color, normal, target }})`: `normal` (view normals x 0.5 + 0.5) sharpens
   edges; `target` a framebuffer (null: the canvas). Every GL state it touches is restored.
+  `ao.read('ao_blurred')` returns the AO itself (floats, row 0 = bottom).
 - The variant in this bundle and what the others cost: see VARIANTS below (`lutao export --variant`).
 {variants}
 - demo.html runs all of it on a small scene.
