@@ -192,6 +192,18 @@ def cmd_export(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_peers(a: argparse.Namespace) -> int:
+    from .peers import compare
+    out = Path(a.out)
+    data = compare.measure(a.quick, progress=lambda line: print(line, flush=True))
+    files = compare.write(data, out)
+    for c in compare.claim(data):
+        print(f"{c['engine']}: {c['lutao']} ahead of every peer? " + ("yes" if c["ahead_of_every_peer"] else
+                                                                     "no: " + "; ".join(c["reasons"])))
+    print("peers: " + ", ".join(str(f) for f in files))
+    return 1 if data["geometry_failed"] else 0
+
+
 def cmd_cost(a: argparse.Namespace) -> int:
     from .phones import compilers, cost
     out = Path(a.out)
@@ -334,6 +346,12 @@ def main(argv: list[str] | None = None) -> int:
     xp.add_argument("--out", required=True)
     xp.add_argument("--force", action="store_true", help="replace a non-empty folder that holds no bundle")
     xp.set_defaults(fn=cmd_export)
+
+    pe = sub.add_parser("peers", help="three.js GTAOPass/SSAOPass, N8AO, Babylon.js SSAO2/SSAO beside lutao's bundles: "
+                        "scored on every scene, timed in interleaved rounds, in headless Chromium")
+    pe.add_argument("--quick", action="store_true", help="two scenes, two lutao variants")
+    pe.add_argument("--out", default=str(REPO_ROOT / "out"))
+    pe.set_defaults(fn=cmd_peers)
 
     co = sub.add_parser("cost", help="compile every program a phone runs with Mesa's Mali-400 (lima) and "
                         "Adreno 330 (ir3) compilers: instructions, fetches, loops, registers, spills")

@@ -129,12 +129,15 @@ def _decode(b64: str, w: int, h: int) -> np.ndarray:
     return np.frombuffer(base64.b64decode(b64), np.float32).reshape(h, w, 4).copy()
 
 
-def render(page: Page, scene: scenes.Scene, res: tuple[int, int], entry: Entry, fov_offset: float = 0.0
-           ) -> tuple[np.ndarray, np.ndarray | None]:
-    """An entry's AO (H, W) (row 0 = bottom) and, for lutao's entries, the G-buffer its engine made.
-    `fov_offset` plants a wrong camera in the engine's scene (the tests' check that the check can fail)."""
+def render(page: Page, scene: scenes.Scene, res: tuple[int, int], entry: Entry, fov_offset: float = 0.0,
+           colour: tuple[float, float, float] | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+    """An entry's image (H, W, 4) (row 0 = bottom) and, for lutao's entries, the G-buffer its engine
+    made. `fov_offset` plants a wrong camera in the engine's scene, `colour` paints every surface (the
+    tests' checks that the geometry check can fail and that only the AO is read back)."""
     sp = spec(scene, *res)
     sp["camera"]["fov_y"] += fov_offset
+    if colour is not None:
+        sp["colour"] = list(colour)
     r = page.call("lutaoPeerRender", {"spec": sp, "entry": entry.js(page.base(entry)), "engine": entry.engine})
     ao = _decode(r["ao"], *res)
     g = _decode(r["gbuffer"], *res) if r.get("gbuffer") else None

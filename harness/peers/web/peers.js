@@ -22,7 +22,9 @@ function encode(f32) {
 export function threeScene(spec) {
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0, 0, 0);
-  const mat = new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 1 });
+  // The surfaces' colour: white, or the spec's (a test's check that only AO is read back).
+  const colour = new THREE.Color(...(spec.colour || [1, 1, 1]));
+  const mat = new THREE.MeshStandardMaterial({ color: colour, roughness: 1 });
   for (const p of spec.primitives) {
     let mesh;
     if (p.type === 'quad') {
@@ -31,7 +33,7 @@ export function threeScene(spec) {
       const at = (a, b) => [c[0] + a * u[0] + b * v[0], c[1] + a * u[1] + b * v[1], c[2] + a * u[2] + b * v[2]];
       g.setAttribute('position', new THREE.Float32BufferAttribute([...at(-1, -1), ...at(1, -1), ...at(1, 1), ...at(-1, -1), ...at(1, 1), ...at(-1, 1)], 3));
       g.setAttribute('normal', new THREE.Float32BufferAttribute(Array(6).fill(p.normal).flat(), 3));
-      mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 1, side: THREE.DoubleSide }));
+      mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: colour, roughness: 1, side: THREE.DoubleSide }));
     } else if (p.type === 'sphere') {
       mesh = new THREE.Mesh(new THREE.SphereGeometry(p.radius, 192, 96), mat);
       mesh.position.set(...p.centre);
@@ -51,14 +53,14 @@ export function threeScene(spec) {
   return { scene, camera };
 }
 
-let threeRenderer = null;
+// A renderer (a WebGL context) of its own for every entry: three's GTAOPass draws differently when
+// another one was made in the same context before it (measured: a quarter of the pixels, up to 0.35),
+// so no entry may inherit another's state.
 function renderer3(w, h) {
-  if (!threeRenderer) {
-    threeRenderer = new THREE.WebGLRenderer({ antialias: false });
-    threeRenderer.setPixelRatio(1);
-  }
-  threeRenderer.setSize(w, h, false);
-  return threeRenderer;
+  const r = new THREE.WebGLRenderer({ antialias: false });
+  r.setPixelRatio(1);
+  r.setSize(w, h, false);
+  return r;
 }
 
 async function threeEntry(spec, entry) {
@@ -101,22 +103,20 @@ async function threeEntry(spec, entry) {
       return px;
     },
     finish() { const px = new Float32Array(4); renderer.readRenderTargetPixels(composer.readBuffer, 0, 0, 1, 1, px); },
-    dispose() { composer.dispose(); pass?.dispose?.(); },
+    dispose() { composer.dispose(); pass?.dispose?.(); renderer.dispose(); renderer.forceContextLoss(); },
   };
 }
 
 // ---- Babylon.js ------------------------------------------------------------------------------------
 
-let babylonEngine = null;
+// An engine (a WebGL context) of its own for every entry, as for three: nothing inherited.
 function engineB(w, h) {
-  if (!babylonEngine) {
-    const canvas = document.createElement('canvas');
-    canvas.width = w; canvas.height = h;
-    document.body.appendChild(canvas);
-    babylonEngine = new B.Engine(canvas, false, { preserveDrawingBuffer: true, antialias: false, stencil: true });
-  }
-  babylonEngine.setSize(w, h);
-  return babylonEngine;
+  const canvas = document.createElement('canvas');
+  canvas.width = w; canvas.height = h;
+  document.body.appendChild(canvas);
+  const engine = new B.Engine(canvas, false, { preserveDrawingBuffer: true, antialias: false, stencil: true });
+  engine.setSize(w, h);
+  return engine;
 }
 
 export function babylonScene(engine, spec) {
@@ -124,6 +124,7 @@ export function babylonScene(engine, spec) {
   scene.useRightHandedSystem = true;              // lutao's scenes, like three's, are right-handed
   scene.clearColor = new B.Color4(0, 0, 0, 1);
   const mat = new B.StandardMaterial('m', scene);
+  mat.diffuseColor = new B.Color3(...(spec.colour || [1, 1, 1]));
   mat.backFaceCulling = false;
   for (const p of spec.primitives) {
     let mesh;
@@ -189,19 +190,46 @@ async function babylonEntry(spec, entry) {
       return Float32Array.from(px, (x) => x / 255);
     },
     finish() { const px = new Uint8Array(4); gl.bindFramebuffer(gl.FRAMEBUFFER, null); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); },
-    dispose() { pipeline?.dispose(); scene.dispose(); },
+    dispose() { pipeline?.dispose(); scene.dispose(); engine.dispose(); engine.getRenderingCanvas()?.remove(); },
   };
 }
 
-const ENTRY = { three: threeEntry, babylon: babylonEntry };
+const ENTRY_OF = { three: threeEntry, babylon: babylonEntry };
+
+// Peers draw their sample kernels and noise with Math.random when they are made: seeded here, so the
+// same run gives the same images (and two runs of one peer can be compared at all).
+function seeded(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6D2B79F5) >>> 0;
+    let t = Math.imul(a ^ (a >>> 15), 1 | a);
+    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+const ENTRY = ENTRY_OF;
+
+// Math.random seeded for the whole of a call: a peer may draw its kernel when made or at its first frame.
+async function withSeed(fn) {
+  const random = Math.random;
+  Math.random = seeded(1);
+  try {
+    return await fn();
+  } finally {
+    Math.random = random;
+  }
+}
 
 // One entry on one scene: its AO (RGBA floats, row 0 = bottom) and, for lutao's, its G-buffer.
-window.lutaoPeerRender = async ({ spec, entry, engine }) => {
+window.lutaoPeerRender = (a) => withSeed(() => peerRender(a));
+
+async function peerRender({ spec, entry, engine, again = false }) {
   const e = await ENTRY[engine](spec, entry);
   try {
     e.read();                                     // a first frame: every program compiled, denoisers warm
     const ao = e.read();
     const out = { ao: encode(ao) };
+    if (again) out.again = encode(e.read());      // a third frame: the same, for a method without history
     if (entry.kind === 'lutao') {
       const g = await e.pass.read('gbuffer', e.renderer);
       out.gbuffer = encode(g.data);
@@ -210,11 +238,13 @@ window.lutaoPeerRender = async ({ spec, entry, engine }) => {
   } finally {
     e.dispose();
   }
-};
+}
 
 // Every entry's frame time on one scene, interleaved rounds; `scene` is the engine drawing the scene
 // alone (its RenderPass, or its plain render), whose time each entry's is taken against.
-window.lutaoPeerTime = async ({ spec, entries, engine, rounds, frames }) => {
+window.lutaoPeerTime = (a) => withSeed(() => peerTime(a));
+
+async function peerTime({ spec, entries, engine, rounds, frames }) {
   const all = [{ name: 'scene', kind: 'scene' }, ...entries];
   const made = [];
   for (const en of all) {
@@ -234,5 +264,5 @@ window.lutaoPeerTime = async ({ spec, entries, engine, rounds, frames }) => {
   }
   for (const [, e] of made) e.dispose();
   return ms;
-};
+}
 window.lutaoPeersReady = true;

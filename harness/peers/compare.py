@@ -1,0 +1,160 @@
+"""`lutao peers`: every peer and lutao's bundles on every scene -- geometry checked, AO scored, frame
+time measured -- then the table, one chart per browser runtime and the claim "ahead of every peer?"
+answered scene by scene. Pure: the measuring is run.py's; files are written at the end."""
+
+from __future__ import annotations
+
+import json
+import statistics
+from pathlib import Path
+
+import numpy as np
+
+from .. import scenes
+from ..files import atomic_path, atomic_write
+from ..stages import inputs, oracle, verdict
+from ..toolchain.variants import catalog
+from . import run
+
+DEFAULT = "hbao.d8"
+
+
+def seed_spread(scene: scenes.Scene, res: tuple[int, int]) -> dict[str, float]:
+    """What randomness alone does to a score: the original under the noise floor's seeds, scored."""
+    to = verdict.thresholds()["vs_original"]
+    si = inputs.scene_inputs(scene.name, *res)
+    floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
+    s = [run.score_of(np.clip(img.astype(np.float64), 0, 1), scene, res)["score"] for img in floor.images]
+    return {"std": float(np.std(s)), "range": float(max(s) - min(s)), "seeds": len(s)}
+
+
+def measure(quick: bool = False, progress=print) -> dict:
+    cfg = run.config()
+    rc = cfg["run"]
+    res, tres = tuple(rc["resolution"]), tuple(rc["time_resolution"])
+    names = rc["quick_scenes"] if quick else scenes.list_scenes()
+    page = run.Page()
+    try:
+        rows: dict[str, dict] = {}
+        geometry: dict[str, dict] = {}
+        spread: dict[str, dict] = {}
+        for sn in names:
+            sc = scenes.load(sn)
+            spread[sn] = seed_spread(sc, res)
+            for e in run.entries(sc, *res, quick=quick):
+                ao, g = run.render(page, sc, res, e)
+                if g is not None and e.variant == DEFAULT:
+                    geometry[f"{e.engine}:{sn}"] = run.geometry_error(g, sc, res)
+                r = rows.setdefault(e.name, {"entry": e.name, "engine": e.engine, "kind": e.kind, "setting": e.setting,
+                                             "settings": dict(e.settings), "variant": e.variant, "scores": {}})
+                r["scores"][sn] = run.score_of(run.ao_of(ao), sc, res)["score"]
+                progress(f"{sn:8} {e.name:36} score {r['scores'][sn]:.3f}")
+        ts = scenes.load(rc["time_scene"])
+        times = {}
+        for engine in ("three", "babylon"):
+            chosen = [e for e in run.entries(ts, *tres, (engine,), quick=quick)]
+            times[engine] = run.time_entries(page, ts, tres, engine, chosen, rc["rounds"], rc["frames"])
+            for e in chosen:
+                progress(f"time {e.name:36} {times[engine][e.name]['ms_median']:7.1f} ms")
+        renderer = page.renderer
+        errors = list(page.errors)
+    finally:
+        page.close()
+    bound = cfg["geometry"]
+    bad = {k: g for k, g in geometry.items() if any(g[m] > bound[m] for m in bound)}
+    for r in rows.values():
+        r["score_mean"] = statistics.fmean(r["scores"].values())
+        t = times[r["engine"]][r["entry"]]
+        r["ms_median"], r["frame_ms_median"] = t["ms_median"], t["frame_ms_median"]
+    return {"resolution": list(res), "time_resolution": list(tres), "time_scene": rc["time_scene"],
+            "rounds": rc["rounds"], "renderer": renderer, "scenes": names, "seed_spread": spread,
+            "geometry": geometry, "geometry_bound": bound, "geometry_failed": bad, "page_errors": errors,
+            "scene_alone_ms": {en: times[en]["scene alone"]["ms_median"] for en in times},
+            "rows": sorted(rows.values(), key=lambda r: (r["engine"], r["kind"] == "lutao", r["score_mean"]))}
+
+
+def claim(data: dict) -> list[dict]:
+    """Per engine: is lutao's default export better than every peer on every scene at no more frame
+    time? Each peer's better setting is the one it is judged by; where not, the measured reason."""
+    out = []
+    for engine in ("three", "babylon"):
+        rows = [r for r in data["rows"] if r["engine"] == engine]
+        mine = next(r for r in rows if r["kind"] == "lutao" and r["variant"] == DEFAULT)
+        reasons = []
+        for peer in sorted({r["kind"] for r in rows if r["kind"] != "lutao"}):
+            best = min((r for r in rows if r["kind"] == peer), key=lambda r: r["score_mean"])
+            lost = [s for s in data["scenes"] if best["scores"][s] <= mine["scores"][s]]
+            slower = mine["ms_median"] > best["ms_median"]
+            if lost:
+                pairs = ", ".join(f"{best['scores'][s]:.3f} vs {mine['scores'][s]:.3f}" for s in lost)
+                reasons.append(f"{best['entry']} scores better on {', '.join(lost)} ({pairs})")
+            if slower:
+                reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
+        out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons})
+    return out
+
+
+def markdown(data: dict, claims: list[dict]) -> list[str]:
+    sc = data["scenes"]
+    lines = [f"## lutao beside the peers ({data['renderer']}; scored at {data['resolution'][0]}x{data['resolution'][1]}, "
+             f"timed at {data['time_resolution'][0]}x{data['time_resolution'][1]} on {data['time_scene']})", "",
+             "Score: lutao's structural error against ray-cast ground truth (lower is better), each method's AO "
+             "read back alone after its own denoise/blur (lutao's: its 4x4 blur). Time: the effect's frame time "
+             "less the engine drawing the scene alone, median of interleaved rounds (wall clock with a read-back).",
+             "", "| engine | entry | " + " | ".join(sc) + " | mean | ms |", "|---|---|" + "---|" * (len(sc) + 2)]
+    for r in data["rows"]:
+        lines.append(f"| {r['engine']} | {r['entry']} | " + " | ".join(f"{r['scores'][s]:.3f}" for s in sc)
+                     + f" | {r['score_mean']:.3f} | {r['ms_median']:.1f} |")
+    spread = ", ".join(f"{s} {v['std']:.3f}" for s, v in data["seed_spread"].items())
+    lines += ["", f"Seed spread (the original's score under {next(iter(data['seed_spread'].values()))['seeds']} "
+              f"noise seeds, standard deviation): {spread}.", ""]
+    for c in claims:
+        lines.append(f"- **{c['engine']}: {c['lutao']} ahead of every peer?** "
+                     + ("yes" if c["ahead_of_every_peer"] else "no: " + "; ".join(c["reasons"])))
+    if data["geometry_failed"]:
+        lines.append(f"- **geometry check failed** (bound {data['geometry_bound']}): {data['geometry_failed']}")
+    return lines
+
+
+def chart(data: dict, out: Path) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..bench.chart import pareto_front
+    paths = []
+    for engine in ("three", "babylon"):
+        rows = [r for r in data["rows"] if r["engine"] == engine]
+        pts = [(max(r["ms_median"], 0.1), r["score_mean"]) for r in rows]
+        fig, ax = plt.subplots(figsize=(7.5, 5.5))
+        for r, (t, e) in zip(rows, pts, strict=True):
+            ax.scatter(t, e, c="seagreen" if r["kind"] == "lutao" else "darkorange", marker="o" if r["kind"] == "lutao" else "s",
+                       s=45, zorder=3)
+            ax.annotate(r["entry"], (t, e), fontsize=6, xytext=(4, 3), textcoords="offset points")
+        front = pareto_front(pts)
+        front.sort(key=lambda i: pts[i][0])
+        ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
+        ax.scatter([], [], c="seagreen", label="lutao's bundles")
+        ax.scatter([], [], c="darkorange", marker="s", label="peers")
+        ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel(f"effect time at {data['time_resolution'][0]}x{data['time_resolution'][1]}, ms (median, less the scene alone; log)")
+        ax.set_ylabel(f"error vs ground truth, mean of {len(data['scenes'])} scenes (lower is better)")
+        ax.set_title(f"{engine}: {data['renderer']}", fontsize=8)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        p = out / f"peers-{engine}.png"
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=100)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def write(data: dict, out: Path) -> list[Path]:
+    claims = claim(data)
+    data = data | {"claims": claims}
+    files = [atomic_write(out / "peers.json", json.dumps(data, indent=1) + "\n"),
+             atomic_write(out / "peers.md", "\n".join(markdown(data, claims)) + "\n")]
+    return files + chart(data, out)
