@@ -193,6 +193,11 @@ def _html_head(run: Run) -> list[str]:
         h.append("<h2>The paper's claims</h2>" + md_table((out / "claims.md").read_text().splitlines()))
     if (out / "ablation.md").is_file():
         h.append(_sections_html((out / "ablation.md").read_text()))
+    if (out / "peers.md").is_file():
+        h.append(_sections_html((out / "peers.md").read_text()))
+        for engine in ("three", "babylon"):
+            if (out / f"peers-{engine}.png").is_file():
+                h.append(f'<img src="peers-{engine}.png" width="700">')
     h.append("<h2>Scenes and parameters</h2>" + md_table(scene_table()))
     return h
 
@@ -280,6 +285,8 @@ def markdown(run: Run) -> str:
         md += ["## Frame times", "", *bench_table(out), ""]
     if (out / "ablation.md").is_file():
         md += [(out / "ablation.md").read_text(), ""]
+    if (out / "peers.md").is_file():
+        md += [(out / "peers.md").read_text(), ""]
     if phones_table(out):
         md += ["## The paper's phones (Mesa's lima and ir3 compilers, cost model)", "",
                "Not measured on a phone: dynamic issue cycles per pixel from the compilers' disassembly "

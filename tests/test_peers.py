@@ -84,10 +84,25 @@ def test_the_claim_is_answered_scene_by_scene_with_the_reason() -> None:
                                            _row("p (defaults)", "p", {"a": 0.09, "b": 0.09}, 20.0),
                                            _row("p (matched)", "p", {"a": 0.06, "b": 0.04}, 20.0)]}
     [three, _] = compare.claim(base | {"rows": base["rows"] + [_row("lutao", "lutao", {"a": 1, "b": 1}, 1) | {"engine": "babylon"}]})
-    assert not three["ahead_of_every_peer"] and "on b (0.040 vs 0.050)" in three["reasons"][0]
+    assert not three["ahead_of_every_peer"] and "on b 0.040 vs 0.050" in three["reasons"][0]
     base["rows"][2]["scores"]["b"] = 0.06
     [three, _] = compare.claim(base | {"rows": base["rows"] + [_row("lutao", "lutao", {"a": 1, "b": 1}, 1) | {"engine": "babylon"}]})
     assert three["ahead_of_every_peer"], three
     base["rows"][0]["ms_median"] = 25.0            # as accurate everywhere, but slower
     [three, _] = compare.claim(base | {"rows": base["rows"] + [_row("lutao", "lutao", {"a": 1, "b": 1}, 1) | {"engine": "babylon"}]})
     assert not three["ahead_of_every_peer"] and "is faster" in three["reasons"][0]
+
+
+def test_lutao_peers_writes_its_rows_chart_and_claim(browser_ok: None, tmp_path) -> None:
+    from .conftest import lutao
+    res = lutao("peers", "--quick", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr[-3000:]
+    data = json.loads((tmp_path / "peers.json").read_text())
+    kinds = {r["kind"] for r in data["rows"]}
+    assert {p["name"] for p in run.config()["peer"]} | {"lutao"} == kinds
+    for r in data["rows"]:
+        assert set(r["scores"]) == set(data["scenes"]) and r["ms_median"] > 0, r["entry"]
+    assert not data["geometry_failed"] and len(data["claims"]) == 2
+    assert "ahead of every peer?" in (tmp_path / "peers.md").read_text()
+    assert (tmp_path / "peers-three.png").is_file() and (tmp_path / "peers-babylon.png").is_file()
+    assert "ahead of every peer" in res.stdout

@@ -297,4 +297,9 @@ def run(out: Path, quick: bool = False) -> list[dict]:
         # Where the time goes in the variants the plan names, one part removed at a time.
         from . import ablation
         ablation.run(out)
+        # The AO methods users pick today, beside lutao's bundles in the browser (`lutao peers`).
+        from ..peers import compare
+        peers = compare.measure()
+        compare.write(peers, out)
+        compare.add_to_claims(peers, out)
     return records

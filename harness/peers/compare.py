@@ -86,8 +86,14 @@ def claim(data: dict) -> list[dict]:
             lost = [s for s in data["scenes"] if best["scores"][s] <= mine["scores"][s]]
             slower = mine["ms_median"] > best["ms_median"]
             if lost:
-                pairs = ", ".join(f"{best['scores'][s]:.3f} vs {mine['scores'][s]:.3f}" for s in lost)
-                reasons.append(f"{best['entry']} scores better on {', '.join(lost)} ({pairs})")
+                spread = data.get("seed_spread", {})
+
+                def tie(s: str) -> str:
+                    sd = spread.get(s, {}).get("std")
+                    close = sd is not None and mine["scores"][s] - best["scores"][s] <= 2 * sd
+                    return " (within twice the seed spread)" if close else ""
+                pairs = ", ".join(f"{s} {best['scores'][s]:.3f} vs {mine['scores'][s]:.3f}{tie(s)}" for s in lost)
+                reasons.append(f"{best['entry']} scores better on {pairs}")
             if slower:
                 reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
         out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons})
@@ -158,3 +164,21 @@ def write(data: dict, out: Path) -> list[Path]:
     files = [atomic_write(out / "peers.json", json.dumps(data, indent=1) + "\n"),
              atomic_write(out / "peers.md", "\n".join(markdown(data, claims)) + "\n")]
     return files + chart(data, out)
+
+
+def add_to_claims(data: dict, out: Path) -> None:
+    """The claims table's row "ahead of every peer?" (the full bench's claims.md and claims.json)."""
+    claims = claim(data)
+    md, js = out / "claims.md", out / "claims.json"
+    if not md.is_file():
+        return
+    row = ("| lutao's default export ahead of every peer (better on every scene at no more frame time) | "
+           + "; ".join(f"{c['engine']}: {'yes' if c['ahead_of_every_peer'] else 'no: ' + '; '.join(c['reasons'])}"
+                       for c in claims)
+           + f" ({data['renderer']}, `lutao peers`) | "
+           + ("holds" if all(c["ahead_of_every_peer"] for c in claims) else "does not hold") + " |")
+    atomic_write(md, md.read_text().rstrip("\n") + "\n" + row + "\n")
+    if js.is_file():
+        rows = json.loads(js.read_text())
+        rows.append({"claim": "ahead of every peer", "measured": claims})
+        atomic_write(js, json.dumps(rows, indent=1) + "\n")
