@@ -207,6 +207,3 @@ def model_check(gbuf_bytes: np.ndarray, ao: np.ndarray, program: str, camera: di
     status, why = verdict.port_status(m, ao, ref.rule, [], None, "SwiftShader", "es300", shader)
     return status, why, m
 
-
-def repo_file(rel: str) -> Path:
-    return REPO_ROOT / rel

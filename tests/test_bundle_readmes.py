@@ -129,20 +129,6 @@ WEBGL_PLANTS = {
 }
 
 
-@pytest.mark.parametrize("plant", sorted(WEBGL_PLANTS))
-def test_a_planted_webgl_glue_bug_fails_the_readme_test(browser_ok: None, webgl_bundle: Path, tmp_path: Path,
-                                                         plant: str) -> None:
-    import shutil
-    bundle = tmp_path / "planted"
-    shutil.copytree(webgl_bundle, bundle)
-    f, old, new = WEBGL_PLANTS[plant]
-    text = (bundle / f).read_text()
-    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
-    (bundle / f).write_text(text.replace(old, new))
-    with pytest.raises(AssertionError):
-        _run(tmp_path, bundle, "?w=320&h=240")
-
-
 def test_the_papers_lut_shows_its_tile_blocks_and_the_test_sees_them(browser_ok: None, tmp_path: Path) -> None:
     """The block check can fail: the paper's addressing (one tile over the screen) is refused."""
     bundle = bp.export(tmp_path, "webgl", "--variant", "ssao_lut")
@@ -184,20 +170,6 @@ WEBGPU_PLANTS = {
 }
 
 
-@pytest.mark.parametrize("plant", sorted(WEBGPU_PLANTS))
-def test_a_planted_webgpu_glue_bug_fails_the_readme_test(browser_ok: None, webgpu_bundle: Path, tmp_path: Path,
-                                                          plant: str) -> None:
-    import shutil
-    bundle = tmp_path / "planted"
-    shutil.copytree(webgpu_bundle, bundle)
-    f, old, new = WEBGPU_PLANTS[plant]
-    text = (bundle / f).read_text()
-    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
-    (bundle / f).write_text(text.replace(old, new))
-    with pytest.raises(AssertionError):
-        _run(tmp_path, bundle, "?w=320&h=240", "webgpu_scene.js")
-
-
 @pytest.fixture(scope="module")
 def three_bundle(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return bp.export(tmp_path_factory.mktemp("three"), "threejs")
@@ -216,20 +188,6 @@ THREE_PLANTS = {
 }
 
 
-@pytest.mark.parametrize("plant", sorted(THREE_PLANTS))
-def test_a_planted_threejs_glue_bug_fails_the_readme_test(browser_ok: None, three_bundle: Path, tmp_path: Path,
-                                                          plant: str) -> None:
-    import shutil
-    bundle = tmp_path / "planted"
-    shutil.copytree(three_bundle, bundle)
-    f, old, new = THREE_PLANTS[plant]
-    text = (bundle / f).read_text()
-    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
-    (bundle / f).write_text(text.replace(old, new))
-    with pytest.raises(AssertionError):
-        _run(tmp_path, bundle, scene="three_scene.js", regions=THREE_REGIONS, engine_resize=True)
-
-
 @pytest.fixture(scope="module")
 def babylon_bundle(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return bp.export(tmp_path_factory.mktemp("babylon"), "babylonjs")
@@ -245,22 +203,6 @@ BABYLON_PLANTS = {
                                                       "scene.enableDepthRenderer(camera, false, true,"),
     "the fov's radians read as degrees": ("lutao-babylon.js", "fovYRadians: c.fov", "fovY: c.fov"),
 }
-
-
-@pytest.mark.parametrize("plant", sorted(BABYLON_PLANTS))
-def test_a_planted_babylonjs_glue_bug_fails_the_readme_test(browser_ok: None, babylon_bundle: Path, tmp_path: Path,
-                                                            plant: str) -> None:
-    import shutil
-    bundle = tmp_path / "planted"
-    shutil.copytree(babylon_bundle, bundle)
-    f, old, new = BABYLON_PLANTS[plant]
-    text = (bundle / f).read_text()
-    assert text.count(old) == 1, (plant, "the plant's text is not in the glue")
-    (bundle / f).write_text(text.replace(old, new))
-    from playwright.sync_api import Error as PageError
-    # An assertion of the test, or the page's own refusal (a fov that reads like radians is one).
-    with pytest.raises((AssertionError, PageError)):
-        _run(tmp_path, bundle, scene="babylon_scene.js", engine_resize=True)
 
 
 def test_output_modes_and_half_resolution_in_a_users_page(browser_ok: None, webgl_bundle: Path, tmp_path: Path) -> None:
@@ -301,3 +243,30 @@ def test_output_modes_and_half_resolution_in_a_users_page(browser_ok: None, webg
             page.js("lutaoDebug.instances[0].setParameters({ radious: 1 })")
     finally:
         page.close()
+
+
+# How each engine's README test is run, for the planted bugs below.
+RUNS = {"webgl": {"query": "?w=320&h=240"}, "webgpu": {"query": "?w=320&h=240", "scene": "webgpu_scene.js"},
+        "threejs": {"scene": "three_scene.js", "regions": THREE_REGIONS, "engine_resize": True},
+        "babylonjs": {"scene": "babylon_scene.js", "engine_resize": True}}
+PLANTS = [(engine, name, plant) for engine, plants in (("webgl", WEBGL_PLANTS), ("webgpu", WEBGPU_PLANTS),
+                                                       ("threejs", THREE_PLANTS), ("babylonjs", BABYLON_PLANTS))
+          for name, plant in sorted(plants.items())]
+
+
+@pytest.mark.parametrize(("engine", "name", "plant"), PLANTS, ids=[f"{e}: {n}" for e, n, _ in PLANTS])
+def test_a_planted_glue_bug_fails_the_readme_test(browser_ok: None, request: pytest.FixtureRequest, tmp_path: Path,
+                                                  engine: str, name: str, plant: tuple[str, str, str]) -> None:
+    import shutil
+
+    from playwright.sync_api import Error as PageError
+    bundle = tmp_path / "planted"
+    shutil.copytree(request.getfixturevalue({"webgl": "webgl_bundle", "webgpu": "webgpu_bundle", "threejs": "three_bundle",
+                                             "babylonjs": "babylon_bundle"}[engine]), bundle)
+    f, old, new = plant
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (name, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    # An assertion of the test, or the page's own refusal (a fov that reads like radians is one).
+    with pytest.raises((AssertionError, PageError)):
+        _run(tmp_path, bundle, **RUNS[engine])

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, scenes, tomlfile
+from .. import scenes, tomlfile
 from ..errors import LutaoError
 from ..reference.ssao import decode_depth_bytes
 from ..stages import score, verdict
@@ -189,6 +189,3 @@ def time_entries(page: Page, scene: scenes.Scene, res: tuple[int, int], engine: 
                        "ms": diff}
     return out
 
-
-def repo_path(p: Path) -> str:
-    return str(p.relative_to(REPO_ROOT)) if p.is_relative_to(REPO_ROOT) else str(p)
