@@ -73,6 +73,12 @@ def measure(quick: bool = False, progress=print) -> dict:
             "rows": sorted(rows.values(), key=lambda r: (r["engine"], r["kind"] == "lutao", r["score_mean"]))}
 
 
+def _tie(data: dict, scene: str, margin: float) -> str:
+    """Said of a scene a peer wins by no more than twice the seed spread of the score."""
+    sd = data.get("seed_spread", {}).get(scene, {}).get("std")
+    return " (within twice the seed spread)" if sd is not None and margin <= 2 * sd else ""
+
+
 def claim(data: dict) -> list[dict]:
     """Per engine: is lutao's default export better than every peer on every scene at no more frame
     time? Each peer's better setting is the one it is judged by; where not, the measured reason."""
@@ -86,13 +92,8 @@ def claim(data: dict) -> list[dict]:
             lost = [s for s in data["scenes"] if best["scores"][s] <= mine["scores"][s]]
             slower = mine["ms_median"] > best["ms_median"]
             if lost:
-                spread = data.get("seed_spread", {})
-
-                def tie(s: str) -> str:
-                    sd = spread.get(s, {}).get("std")
-                    close = sd is not None and mine["scores"][s] - best["scores"][s] <= 2 * sd
-                    return " (within twice the seed spread)" if close else ""
-                pairs = ", ".join(f"{s} {best['scores'][s]:.3f} vs {mine['scores'][s]:.3f}{tie(s)}" for s in lost)
+                pairs = ", ".join(f"{s} {best['scores'][s]:.3f} vs {mine['scores'][s]:.3f}"
+                                  f"{_tie(data, s, mine['scores'][s] - best['scores'][s])}" for s in lost)
                 reasons.append(f"{best['entry']} scores better on {pairs}")
             if slower:
                 reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
