@@ -294,12 +294,16 @@ def run(out: Path, quick: bool = False) -> list[dict]:
         pareto(records, out)
         claims(records, out, cfg["score_tolerance"])
     if not quick:
-        # Where the time goes in the variants the plan names, one part removed at a time.
-        from . import ablation
-        ablation.run(out)
-        # The AO methods users pick today, beside lutao's bundles in the browser (`lutao peers`).
-        from ..peers import compare
-        peers = compare.measure()
-        compare.write(peers, out)
-        compare.add_to_claims(peers, out)
+        _beyond(out)
     return records
+
+
+def _beyond(out: Path) -> None:
+    """What the full bench adds: where the time goes (one part removed at a time) and the AO methods
+    users pick today beside lutao's bundles in the browser (`lutao peers`), with its claims row."""
+    from ..peers import compare
+    from . import ablation
+    ablation.run(out)
+    peers = compare.measure()
+    compare.write(peers, out)
+    compare.add_to_claims(peers, out)
