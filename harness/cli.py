@@ -11,12 +11,47 @@ from pathlib import Path
 from lutgen import cli as lutgen_cli
 
 from . import REPO_ROOT
-from .errors import LutaoError, writing
+from .errors import CompileError, LutaoError, writing
 from .targets import TARGETS
+
+
+def cmd_build_single(a: argparse.Namespace) -> int:
+    from .toolchain import single, variants
+    if not a.out:
+        raise LutaoError("--shader needs --out DIR: the outputs of a shader of your own go to a folder of your own")
+    out = Path(a.out)
+    single.check_out(out)
+    defines = dict(variants.parse_define(d) for d in a.define or [])
+    shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target)
+    res = single.build_single(shaders, out, a.keep_going)
+    built = sorted(r["target"] for r in res.stages.values())
+    print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")
+    from .errors import RendererUnavailable
+    from .toolchain import driver_check
+    notes: list[str] = []
+    try:
+        problems = driver_check.check_folder(out, notes)
+        for n in notes:
+            print(n)
+    except RendererUnavailable as e:
+        print(f"manifests not checked against a driver here: {e}")
+        problems = []
+    else:
+        print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
+    if problems:
+        raise CompileError("the manifest disagrees with the drivers:\n" + "\n".join(problems))
+    for t, msg in res.failures.items():
+        print(f"lutao build: {t} failed: {single.summary(msg)}", file=sys.stderr)
+    return 4 if res.failures else 0
 
 
 def cmd_build(a: argparse.Namespace) -> int:
     from .toolchain.build import build
+    if a.shader:
+        return cmd_build_single(a)
+    for flag in ("entry", "define", "keep_going"):
+        if getattr(a, flag) not in (None, False, []):
+            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl")
     t0 = time.perf_counter()
     src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
     if not (src / "variants.toml").is_file():
@@ -255,7 +290,7 @@ def _seconds(text: str) -> float:
 
 # Options that name files or folders: resolved against the folder the user ran lutao in, once, here,
 # since matrix workers run with the repository as their working folder.
-PATH_OPTIONS = ("out", "src", "matrix", "programs", "expectations", "root", "image", "folders", "output")
+PATH_OPTIONS = ("out", "src", "matrix", "programs", "expectations", "root", "image", "folders", "output", "shader")
 
 
 def _resolve_paths(a: argparse.Namespace) -> None:
@@ -282,6 +317,12 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--src", help="canonical sources (default: hlsl_src/)")
     b.add_argument("--no-cache", action="store_true", help="ignore the content-hash cache")
     b.add_argument("--jobs", type=_count(1), help="parallel builds (>= 1; default: CPU count)")
+    b.add_argument("--shader", help="one HLSL file of your own, no TOML: every target's output and a manifest in --out")
+    b.add_argument("--entry", help="with --shader: the HLSL entry function (default: main)")
+    b.add_argument("--stage", default="frag", help="with --shader: frag or vert (default: frag)")
+    b.add_argument("--define", action="append", help="with --shader: NAME=VALUE (int, float, true/false; repeatable)")
+    b.add_argument("--keep-going", action="store_true",
+                   help="with --shader: write what builds, keep each failing target's source and error beside it, exit 4")
     b.set_defaults(fn=cmd_build)
 
     d = sub.add_parser("doctor", help="check every external tool and runtime")

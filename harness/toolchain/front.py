@@ -9,20 +9,31 @@ from ..errors import CompileError
 from .proc import run
 from .variants import Shader, Variant
 
-GLSLANG_ARGS = ["-D", "-V", "--hlsl-dx9-compatible", "--auto-map-bindings", "--auto-map-locations",
-                "-e", "main"]
+GLSLANG_ARGS = ["-D", "-V", "--hlsl-dx9-compatible", "--auto-map-bindings", "--auto-map-locations"]
+
+
+def define_arg(k: str, v: object) -> str:
+    """A define for glslang's preprocessor: bools as 1/0, numbers as written."""
+    if isinstance(v, bool):
+        v = int(v)
+    return f"-D{k}={v}"
 
 
 def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> list[Path]:
     """Compile to `out`; the files glslang read (the source and every include, nested ones too)."""
-    defines = [f"-D{k}={v}" for k, v in sorted(variant.defines.items())]
+    defines = [define_arg(k, v) for k, v in sorted(variant.defines.items())]
     depfile = out.with_suffix(".d")
     try:
         run("glslangValidator",
-            [*GLSLANG_ARGS, "-S", shader.stage, f"-I{shader.root}", *defines, shader.source, "-o", str(out),
+            [*GLSLANG_ARGS, "-e", shader.entry, "-S", shader.stage, f"-I{shader.root}", *defines, shader.source,
+             "-o", str(out),
              "--depfile", str(depfile)],
             what=f"{shader.path} ({variant.shader}.{variant.name})", cwd=shader.root)
     except CompileError as e:
+        # Only when nothing else failed: a failed compile also reports no entry point.
+        if "Entry point not found" in str(e) and not re.search(r"ERROR: .*:\d+:", str(e)):
+            raise CompileError(f"{shader.path}: no entry point {shader.entry!r} for the {shader.stage} stage; name "
+                               "the HLSL function with --entry NAME") from None
         # glslang prints the file name first, then ERROR lines; keep only what names file and line.
         msg = str(e).splitlines()
         lines = [ln for ln in msg if re.search(r"ERROR|error", ln)] or msg

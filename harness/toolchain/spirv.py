@@ -66,6 +66,26 @@ def name_globals(text: str, name: str = "_Globals") -> str:
     return text.replace(f'OpName {block} "$Global"', f'OpName {block} "$Global"\nOpName {v} "{name}"', 1)
 
 
+def name_blocks(text: str) -> str:
+    """Every cbuffer instance glslang leaves unnamed gets its block's name with a leading underscore
+    (`cbuffer Params` -> `_Params.member`), so a user's GL uniforms have names that do not change
+    with the shader's code (SPIRV-Cross would call it `_62`). The `$Global` one is `_Globals`."""
+    text = name_globals(text)
+    names = _names(text)
+    for ptr, block in re.findall(r"^\s*(%[\w.\-]+) = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M):
+        if not re.search(rf"OpDecorate {re.escape(block)} Block\b", text):
+            continue
+        for var in re.findall(rf"^\s*(%[\w.\-]+) = OpVariable {re.escape(ptr)} Uniform", text, re.M):
+            if names.get(var, "") == "" and names.get(block):
+                wanted = "_" + re.sub(r"\W", "_", names[block])
+                if var in names:
+                    text = re.sub(rf'OpName {re.escape(var)} "[^"]*"', f'OpName {var} "{wanted}"', text)
+                else:
+                    text = text.replace(f'OpName {block} "{names[block]}"',
+                                        f'OpName {block} "{names[block]}"\nOpName {var} "{wanted}"', 1)
+    return text
+
+
 def mark_unroll(text: str) -> str:
     return re.sub(r"(OpLoopMerge %[\w.\-]+ %[\w.\-]+) \w+[^\n]*$", r"\1 Unroll", text, flags=re.M)
 

@@ -114,6 +114,10 @@ class Shader:
     textures: dict[str, SamplerState]
     variants: dict[str, Variant]
     root: Path = HLSL_DIR
+    entry: str = "main"          # the HLSL function glslang compiles (`-e`)
+    # A shader of the user's own (`lutao build --shader`): its interface keeps its own names, and its
+    # reflection is read from the generated code, not from lutao's conventions (one varying, scrPos).
+    foreign: bool = False
 
     @property
     def path(self) -> Path:
@@ -209,3 +213,42 @@ def select(shaders: dict[str, Shader], variant_names: list[str] | None, target_n
     else:
         chosen = list(every.values())
     return [(v, t) for v in chosen for t in v.targets if not target_names or t in target_names]
+
+
+DEFINE_RE = re.compile(r"^([A-Za-z_]\w*)=(.+)$")
+
+
+def parse_define(text: str) -> tuple[str, int | float | bool | str]:
+    """`K=V` of --define: V an int, a float, true/false, or a token glslang takes as it is."""
+    m = DEFINE_RE.match(text.strip())
+    if not m:
+        raise LutaoError(f"--define {text!r}: give NAME=VALUE, e.g. --define SAMPLES=8 or --define EXPOSURE=1.5")
+    k, v = m.group(1), m.group(2).strip()
+    if v.lower() in ("true", "false"):
+        return k, v.lower() == "true"
+    for cast in (int, float):
+        try:
+            return k, cast(v)
+        except ValueError:
+            pass
+    if not re.fullmatch(r"[\w.+\-]+", v):
+        raise LutaoError(f"--define {text!r}: the value must be a number, true/false or one token")
+    return k, v
+
+
+def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
+                target_names: list[str] | None) -> dict[str, Shader]:
+    """One HLSL file as a package of one shader with one variant: `lutao build --shader`."""
+    if not path.is_file():
+        raise LutaoError(f"--shader {path}: no such file")
+    if stage not in ("frag", "vert"):
+        raise LutaoError(f"--stage {stage!r}: give frag or vert")
+    if not re.fullmatch(r"[A-Za-z_]\w*", entry):
+        raise LutaoError(f"--entry {entry!r}: not an HLSL function name")
+    names = tuple(target_names or targets.TARGETS)
+    for t in names:
+        targets.get(t)
+    name = re.sub(r"\W", "_", path.stem)
+    v = Variant(name, "default", dict(defines), names, doc=f"{path.name}, entry {entry}",  # type: ignore[arg-type]
+                meta={"foreign": True, "entry": entry}, root=path.parent)
+    return {name: Shader(name, path.name, stage, {}, {"default": v}, path.parent, entry, True)}

@@ -28,7 +28,7 @@ class Backend(ABC):
         self.target = target
 
     def spirv_text_passes(self, variant: Variant) -> list:
-        passes = [spirv.name_globals]
+        passes = [spirv.name_blocks if variant.meta.get("foreign") else spirv.name_globals]
         if variant.fp16emu:
             passes.append(spirv.quantize_relaxed)
         if self.target.unroll:

@@ -84,7 +84,7 @@ class NagaGlslBackend(_Naga):
 
     def naga_args(self, shader: Shader) -> list[str]:
         # The source is HLSL: D3D clip space already matches GL's orientation, so no y flip.
-        return ["--profile", "es300", "--entry-point", "main", "--shader-stage", shader.stage,
+        return ["--profile", "es300", "--entry-point", shader.entry, "--shader-stage", shader.stage,
                 "--keep-coordinate-space"]
 
     def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,

@@ -55,10 +55,12 @@ class SpirvCrossBackend(Backend):
 
     def translate(self, spv: Path, shader: Shader, variant: Variant, out: Path, what: str) -> str:
         io = "out" if shader.stage == "vert" else "in"
-        args = [str(spv), "--es", "--version", str(self.version), "--glsl-emit-ubo-as-plain-uniforms",
-                "--rename-interface-variable", io, "0", VARYING]
-        if shader.stage == "frag" and self.version >= 300:
-            args += ["--rename-interface-variable", "out", "0", FRAG_OUT]
+        args = [str(spv), "--es", "--version", str(self.version), "--glsl-emit-ubo-as-plain-uniforms"]
+        if not shader.foreign:
+            # lutao's own stages link by one varying name in both stages (ES 1.00 links by name).
+            args += ["--rename-interface-variable", io, "0", VARYING]
+            if shader.stage == "frag" and self.version >= 300:
+                args += ["--rename-interface-variable", "out", "0", FRAG_OUT]
         text = run("spirv-cross", args, what=what).stdout.decode()
         first, rest = text.split("\n", 1)
         if self.legalise_es100 and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):

@@ -1,0 +1,124 @@
+"""A manifest checked against the drivers: each GL program linked on the machine's GL (llvmpipe here)
+and its active uniforms and samplers compared with the manifest's names; each WGSL program's bind
+group layout made from the manifest and a render pipeline built with it on wgpu (lavapipe here). A
+name the driver reports that the manifest lacks, or a binding the pipeline refuses, is a mismatch."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import LutaoError
+
+
+class NotRunnable(Exception):
+    """A program this machine's driver cannot run for a reason the manifest states."""
+
+
+_ZERO = {"float": "0.0", "vec2": "vec2(0.0)", "vec3": "vec3(0.0)", "vec4": "vec4(0.0)", "int": "0",
+         "ivec2": "ivec2(0)", "ivec3": "ivec3(0)", "ivec4": "ivec4(0)"}
+
+
+def _vertex_glsl(refl: dict, language: str) -> str:
+    """A vertex stage that feeds the fragment stage's inputs, by name (they link by name)."""
+    ins = refl["inputs"]
+    if language == "es100":
+        decl = "".join(f"varying highp {i['type']} {i['name']};\n" for i in ins)
+        body = "".join(f"  {i['name']} = {_ZERO.get(i['type'], '0.0')};\n" for i in ins)
+        return f"#version 100\nattribute vec2 lutao_pos;\n{decl}void main() {{\n{body}  gl_Position = vec4(lutao_pos, 0.0, 1.0);\n}}\n"
+    def one(i: dict) -> str:
+        loc = f"layout(location = {i['location']}) " if i["location"] is not None else ""
+        flat = "flat " if i["type"].startswith(("int", "ivec", "uint", "uvec")) else ""
+        return f"{loc}{flat}out highp {i['type']} {i['name']};\n"
+    decl = "".join(one(i) for i in ins)
+    body = "".join(f"  {i['name']} = {_ZERO.get(i['type'], '0.0')};\n" for i in ins)
+    return f"#version 300 es\nin vec2 lutao_pos;\n{decl}void main() {{\n{body}  gl_Position = vec4(lutao_pos, 0.0, 1.0);\n}}\n"
+
+
+def check_gl(frag_text: str, refl: dict, where: str) -> list[str]:
+    """Mismatches between the driver's active uniforms of the linked program and the manifest."""
+    import moderngl
+
+    from ..runners import gl
+    ctx = gl.context()
+    lacking = [e["name"] for e in refl.get("extensions", []) if e["behaviour"] == "require" and e["name"] not in ctx.extensions]
+    if lacking:
+        # Not a mismatch: the program needs what this GL lacks, as the manifest's incompatibilities say.
+        raise NotRunnable(f"{where}: not linked here: it requires {', '.join(lacking)}, which this GL lacks")
+    try:
+        prog = ctx.program(vertex_shader=_vertex_glsl(refl, refl["language"]), fragment_shader=frag_text)
+    except moderngl.Error as e:
+        return [f"{where}: the GL driver does not link it: {str(e).splitlines()[0]}"]
+    declared = {u["name"] for u in refl["uniforms"]} | {s["name"] for s in refl["samplers"]}
+    for b in refl.get("uniform_blocks", []):
+        declared |= {m["name"] for m in b["members"]} | {b["block"]}
+    active = {name for name in prog if not isinstance(prog[name], moderngl.Attribute)}
+    missing = sorted(n for n in active if n not in declared and n.split("[")[0] not in declared)
+    prog.release()
+    return [f"{where}: the driver reports {n}, which the manifest does not name" for n in missing]
+
+
+_VS_WGSL = "struct O {{ @builtin(position) p: vec4<f32>, {outs} }};\n@vertex fn vs(@builtin(vertex_index) i: u32) -> O {{\n  var o: O;\n  o.p = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n  return o;\n}}\n"
+
+
+def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
+    """The manifest's bindings as a bind group layout; a pipeline wgpu accepts with it, or why not."""
+    import wgpu
+
+    from ..runners import wgpu_runner
+    _, dev = wgpu_runner.device()
+    stage = wgpu.ShaderStage.FRAGMENT
+    entries = []
+    for b in refl["bindings"]:
+        if b["group"] != 0:
+            return [f"{where}: binding group {b['group']}: only group 0 is checked"]
+        e: dict = {"binding": b["binding"], "visibility": stage}
+        if b["kind"] == "texture":
+            e["texture"] = {"sample_type": wgpu.TextureSampleType.float, "view_dimension": "2d"}
+        elif b["kind"] == "sampler":
+            e["sampler"] = {"type": wgpu.SamplerBindingType.filtering}
+        elif b["kind"] == "uniform_buffer":
+            e["buffer"] = {"type": wgpu.BufferBindingType.uniform}
+        else:
+            return [f"{where}: binding {b['name']} ({b['kind']}) is not checked here"]
+        entries.append(e)
+    outs = ", ".join(f"@location({i['location']}) v{i['location']}: {i['type']}" for i in refl["inputs"])
+    try:
+        layout = dev.create_pipeline_layout(bind_group_layouts=[dev.create_bind_group_layout(entries=entries)])
+        fs = dev.create_shader_module(code=text)
+        vs = dev.create_shader_module(code=_VS_WGSL.format(outs=outs + ("," if outs else "")))
+        dev.create_render_pipeline(layout=layout, vertex={"module": vs, "entry_point": "vs"},
+                                   fragment={"module": fs, "entry_point": refl["entry_point"],
+                                             "targets": [{"format": wgpu.TextureFormat.rgba8unorm}]},
+                                   primitive={"topology": wgpu.PrimitiveTopology.triangle_list})
+    except Exception as e:
+        return [f"{where}: wgpu refuses the manifest's bind group layout: {str(e).splitlines()[0][:300]}"]
+    return []
+
+
+def check_folder(out: Path, notes: list[str] | None = None) -> list[str]:
+    """Every stage of a `lutao build --shader` output folder against the drivers here; programs the
+    driver cannot run for a reason the manifest lists go to `notes`."""
+    import json
+    problems = []
+    notes = [] if notes is None else notes
+    for folder in ("glsl_es", "wgsl"):
+        mp = out / folder / "manifest.json"
+        if not mp.is_file():
+            continue
+        man = json.loads(mp.read_text())
+        for name, refl in man["stages"].items():
+            text = (out / folder / name).read_text()
+            if refl["stage"] != "frag":
+                continue
+            where = f"{out / folder / name}"
+            try:
+                problems += check_wgsl(text, refl, where) if refl["language"] == "wgsl" else check_gl(text, refl, where)
+            except NotRunnable as e:
+                notes.append(str(e))
+    return problems
+
+
+def require_clean(out: Path) -> None:
+    problems = check_folder(out)
+    if problems:
+        raise LutaoError("the manifest disagrees with the drivers:\n" + "\n".join(problems))

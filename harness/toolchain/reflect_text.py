@@ -1,0 +1,122 @@
+"""Reflection of a generated program read from the program itself -- the GLSL ES or WGSL that
+SPIRV-Cross or naga wrote -- so that it names what a driver will report: every uniform under its
+real name (struct instance and member), each sampler, texture and sampler binding, the interface
+variables with their locations, and the extensions the code requires. Used for shaders of the
+user's own (`lutao build --shader`), where lutao's naming conventions do not hold; checked against
+the drivers by driver_check.py."""
+
+from __future__ import annotations
+
+import re
+
+SCALARS = {"float", "int", "uint", "bool"}
+_PREC = r"(?:(?:lowp|mediump|highp)\s+)?"
+
+
+def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str]]]:
+    """struct name -> [(member, type)] in declaration order."""
+    out = {}
+    for name, body in re.findall(r"struct\s+(\w+)\s*\{(.*?)\}", text, re.S):
+        members = []
+        for line in body.split(";" if not wgsl else ","):
+            line = line.strip()
+            if not line:
+                continue
+            if wgsl:
+                m = re.match(r"(?:@\w+\([^)]*\)\s*)*(\w+)\s*:\s*(.+)$", line)
+                if m:
+                    members.append((m.group(1), m.group(2).strip()))
+            else:
+                m = re.match(rf"{_PREC}(\w+)\s+(\w+)(\[\d+\])?$", line)
+                if m:
+                    members.append((m.group(2) + (m.group(3) or ""), m.group(1)))
+        out[name] = members
+    return out
+
+
+def glsl(text: str) -> dict:
+    """GLSL ES 1.00/3.00 as SPIRV-Cross or naga writes it."""
+    structs = _structs(text, wgsl=False)
+    uniforms, samplers = [], []
+    for typ, name, arr in re.findall(rf"^\s*(?:layout\([^)]*\)\s*)?uniform\s+{_PREC}(\w+)\s+(\w+)(\[\d+\])?\s*;", text, re.M):
+        if typ.startswith(("sampler", "isampler", "usampler")):
+            samplers.append({"name": name, "type": typ})
+        elif typ in structs:
+            uniforms += [{"name": f"{name}.{m}", "member": m, "type": t, "struct": typ, "instance": name}
+                         for m, t in structs[typ]]
+        else:
+            uniforms.append({"name": name + arr, "member": name, "type": typ})
+    blocks = []
+    for block, body, inst in re.findall(r"uniform\s+(\w+)\s*\{(.*?)\}\s*(\w*)\s*;", text, re.S):
+        members = []
+        for t, n in re.findall(rf"{_PREC}(\w+)\s+(\w+)\s*;", body):
+            prefix = f"{inst}.{n}" if inst else n
+            # A struct member of a block is reported member by member (block.struct.member).
+            members += ([{"name": f"{prefix}.{m}", "type": mt} for m, mt in structs[t]] if t in structs
+                        else [{"name": prefix, "type": t}])
+        blocks.append({"block": block, "instance": inst or None, "members": members})
+    inputs, outputs = [], []
+    interp = r"(?:(?:smooth|flat|noperspective|centroid)\s+)*"
+    for loc, q, typ, name in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}(in|varying|attribute|out)\s+"
+                                        rf"{_PREC}(\w+)\s+(\w+)\s*;", text, re.M):
+        entry = {"name": name, "type": typ, "location": int(loc) if loc else None}
+        (outputs if q == "out" else inputs).append(entry)
+    if "gl_FragData[0]" in text or "gl_FragColor" in text:
+        outputs.append({"name": "gl_FragData[0]" if "gl_FragData[0]" in text else "gl_FragColor", "type": "vec4",
+                        "location": 0})
+    exts = [{"name": n, "behaviour": b} for n, b in re.findall(r"^\s*#extension\s+(\w+)\s*:\s*(\w+)", text, re.M)]
+    return {"uniforms": uniforms, "uniform_blocks": blocks, "samplers": samplers, "inputs": inputs,
+            "outputs": outputs, "extensions": exts}
+
+
+def wgsl(text: str, stage: str) -> dict:
+    """WGSL as naga writes it."""
+    structs = _structs(text, wgsl=True)
+    bindings = []
+    for g, b, space, name, typ in re.findall(
+            r"@group\((\d+)\)\s*@binding\((\d+)\)\s*var(<[\w, ]+>)?\s+(\w+)\s*:\s*([^;]+);", text):
+        typ = typ.strip()
+        kind = ("uniform_buffer" if space and "uniform" in space else "storage_buffer" if space and "storage" in space
+                else "sampler" if typ.startswith("sampler") else "storage_texture" if typ.startswith("texture_storage")
+                else "texture")
+        entry = {"group": int(g), "binding": int(b), "name": name, "type": typ, "kind": kind}
+        if kind == "uniform_buffer" and typ in structs:
+            entry["members"] = [{"name": m, "type": t} for m, t in structs[typ]]
+        bindings.append(entry)
+    attr = "fragment" if stage == "frag" else "vertex"
+    m = re.search(rf"@{attr}\s*\n?\s*fn\s+(\w+)\s*\((.*?)\)\s*(->\s*([^{{]*))?\{{", text, re.S)
+    entry_point, ins, outs = None, [], []
+    if m:
+        entry_point = m.group(1)
+        ins = [{"name": n, "location": int(loc), "type": t}
+               for loc, n, t in re.findall(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)", m.group(2))]
+        for sname, body in re.findall(r"struct\s+(\w+)\s*\{(.*?)\}", text, re.S):
+            if sname in m.group(2):
+                ins += [{"name": n, "location": int(loc), "type": t}
+                        for loc, n, t in re.findall(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)", body)]
+        ret = (m.group(4) or "").strip()
+        rm = re.match(r"@location\((\d+)\)\s+([\w<>]+)", ret)
+        if rm:
+            outs.append({"name": "return", "location": int(rm.group(1)), "type": rm.group(2)})
+        elif ret in structs:
+            body = re.search(rf"struct\s+{re.escape(ret)}\s*\{{(.*?)\}}", text, re.S).group(1)  # type: ignore[union-attr]
+            outs = [{"name": n, "location": int(loc), "type": t}
+                    for loc, n, t in re.findall(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)", body)]
+    return {"entry_point": entry_point, "bindings": bindings, "inputs": ins, "outputs": outs}
+
+
+# Which API levels can run what a GLSL ES program requires: WebGL 1 without an extension a program
+# requires cannot run it (a listed incompatibility, not a build failure).
+EXTENSION_APIS = {"GL_EXT_shader_texture_lod": "webgl1 with EXT_shader_texture_lod; gles2 with GL_EXT_shader_texture_lod",
+                  "GL_OES_standard_derivatives": "webgl1 with OES_standard_derivatives; gles2 with it",
+                  "GL_EXT_draw_buffers": "webgl1 with WEBGL_draw_buffers"}
+
+
+def incompatibilities(language: str, refl: dict) -> list[str]:
+    out = []
+    if language == "es100":
+        for e in refl.get("extensions", []):
+            if e["behaviour"] == "require":
+                out.append(f"{e['name']} is required: WebGL 1 and GLES 2 only where the device has it "
+                           f"({EXTENSION_APIS.get(e['name'], 'an extension')})")
+    return out

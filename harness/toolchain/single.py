@@ -1,0 +1,123 @@
+"""`lutao build --shader FILE.hlsl --entry NAME`: any HLSL file through the same toolchain, no TOML.
+
+Every target the shader can legally reach is written under --out with a manifest whose reflection is
+read from the generated programs themselves (reflect_text.py): the names a driver reports. With
+--keep-going a target that fails leaves its error, and its generated source where there is one,
+beside the outputs, and the others are still written; without it one failure writes nothing."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import targets, tools
+from ..errors import CompileError, LutaoError
+from ..files import atomic_write
+from . import front, reflect_text, validate
+from .back import backend_for
+from .build import tools_for
+from .variants import Shader
+
+MANIFEST_VERSION = 1
+
+
+@dataclass
+class Result:
+    written: list[Path] = field(default_factory=list)
+    failures: dict[str, str] = field(default_factory=dict)      # target -> the error
+    stages: dict[str, dict] = field(default_factory=dict)       # file -> reflection
+
+
+def _reflect(text: str, target: targets.Target, shader: Shader) -> dict:
+    if target.language == "wgsl":
+        r = reflect_text.wgsl(text, shader.stage)
+    else:
+        r = reflect_text.glsl(text)
+        r["entry_point"] = "main"     # GLSL's entry point is always main; HLSL's name is `hlsl_entry`
+        r["incompatibilities"] = reflect_text.incompatibilities(target.language, r)
+    return r
+
+
+def _one(shader: Shader, t: str, base: Path, tmp: Path) -> tuple[str, str, dict]:
+    """(file name, text, reflection) of one target; raises CompileError with what failed."""
+    v = shader.variants["default"]
+    target = targets.get(t)
+    what = f"{shader.path} ({shader.entry}, {t})"
+    backend = backend_for(target)
+    spv = tmp / f"{t}.spv"
+    backend.prepare(base, spv, v, what)
+    name = Path(target.output_name(shader.name, "default", shader.stage)).name
+    staged = tmp / t / name
+    staged.parent.mkdir(exist_ok=True)
+    text = backend.translate(spv, shader, v, staged, what)
+    staged.write_text(text)     # staged: the validators read it here
+    try:
+        checks = validate.validate(staged, target)
+    except CompileError as e:
+        raise _Failed(str(e), name, text) from None
+    refl = _reflect(text, target, shader) | {
+        "file": name, "target": t, "language": target.language, "stage": shader.stage, "hlsl_entry": shader.entry,
+        "defines": v.defines, "sha256": hashlib.sha256(text.encode()).hexdigest(),
+        "validated_by": sorted({c.validator for c in checks if not getattr(c, "skipped", None)})}
+    return name, text, refl
+
+
+class _Failed(Exception):
+    def __init__(self, message: str, name: str | None = None, text: str | None = None):
+        super().__init__(message)
+        self.name, self.text = name, text
+
+
+def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False) -> Result:
+    [shader] = shaders.values()
+    v = shader.variants["default"]
+    versions = tools.versions(tuple(dict.fromkeys(n for t in v.targets for n in tools_for(targets.get(t)))))
+    res = Result()
+    files: dict[str, str] = {}
+    with tempfile.TemporaryDirectory(prefix="lutao-single-") as tmp:
+        tmpd = Path(tmp)
+        base = tmpd / "base.spv"
+        front.compile_hlsl(shader, v, base)          # the front end failing fails every target
+        for t in v.targets:
+            folder = targets.get(t).folder
+            try:
+                name, text, refl = _one(shader, t, base, tmpd)
+            except (_Failed, CompileError) as e:
+                # The error names the staged file; the user has it under --out, where it is kept.
+                res.failures[t] = str(e).replace(str(tmpd / t), str(out / folder)).replace(str(tmpd), str(out))
+                if not keep_going:
+                    continue
+                stem = Path(targets.get(t).output_name(shader.name, "default", shader.stage)).name
+                files[f"{folder}/{stem}.error.txt"] = res.failures[t] + "\n"
+                if isinstance(e, _Failed) and e.text is not None:
+                    files[f"{folder}/{stem}.failed"] = e.text
+                continue
+            files[f"{folder}/{name}"] = text
+            res.stages[f"{folder}/{name}"] = refl
+    if res.failures and not keep_going:
+        raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" +
+                           "\n".join(f"{t}: {msg}" for t, msg in res.failures.items()))
+    for folder in sorted({f.split("/")[0] for f in files} | {targets.get(t).folder for t in v.targets}):
+        mine = {k.split("/", 1)[1]: r for k, r in res.stages.items() if k.startswith(folder + "/")}
+        files[f"{folder}/manifest.json"] = json.dumps(
+            {"manifest_version": MANIFEST_VERSION, "generator": "lutao build --shader", "source": str(shader.path),
+             "entry": shader.entry, "stage": shader.stage, "tools": versions, "stages": mine,
+             "failed": {t: summary(m) for t, m in res.failures.items() if targets.get(t).folder == folder}},
+            indent=1, sort_keys=True) + "\n"
+    for rel, text in sorted(files.items()):
+        res.written.append(atomic_write(out / rel, text))
+    return res
+
+
+def summary(message: str) -> str:
+    """The line of a tool's error that says what is wrong (glslang's first ERROR), else the first."""
+    lines = message.splitlines()
+    return next((ln.strip() for ln in lines if "ERROR" in ln or "error:" in ln), lines[0] if lines else "")[:300]
+
+
+def check_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise LutaoError(f"--out {out} is a file; give a folder")
