@@ -26,8 +26,33 @@ def cmd_build_single(a: argparse.Namespace) -> int:
     res = single.build_single(shaders, out, a.keep_going)
     built = sorted(r["target"] for r in res.stages.values())
     print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")
+    return _checked(res, out)
+
+
+def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
+    from .toolchain import package, single
+    for flag in ("entry", "define"):
+        if getattr(a, flag) not in (None, False, []):
+            raise LutaoError(f"--{flag} goes with --shader FILE.hlsl; in a package they are in {src / package.FILE}")
+    if not a.out:
+        raise LutaoError(f"--src {src} is a shader package: give --out DIR for its outputs")
+    out = Path(a.out)
+    single.check_out(out)
+    shaders, data = package.load(src)
+    if a.target:
+        shaders = package.only_targets(shaders, a.target)
+    if a.variant:
+        shaders = package.only_variants(shaders, a.variant, src / package.FILE)
+    res = single.build_single(shaders, out, a.keep_going, package=data["package"]["name"])
+    n = sum(len(s.variants) for s in shaders.values())
+    print(f"built {len(res.stages)} programs ({len(shaders)} shaders, {n} variants) of {src / package.FILE} into {out}")
+    return _checked(res, out)
+
+
+def _checked(res, out: Path) -> int:
+    """The written manifests against this machine's drivers; exit 4 when a target failed (--keep-going)."""
     from .errors import RendererUnavailable
-    from .toolchain import driver_check
+    from .toolchain import driver_check, single
     notes: list[str] = []
     try:
         problems = driver_check.check_folder(out, notes)
@@ -49,13 +74,17 @@ def cmd_build(a: argparse.Namespace) -> int:
     from .toolchain.build import build
     if a.shader:
         return cmd_build_single(a)
+    from .toolchain import package
+    src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
+    if (src / package.FILE).is_file():
+        return cmd_build_package(a, src)
     for flag in ("entry", "define", "keep_going"):
         if getattr(a, flag) not in (None, False, []):
-            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl")
+            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl or a package (--src DIR with {package.FILE})")
     t0 = time.perf_counter()
-    src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
     if not (src / "variants.toml").is_file():
-        raise LutaoError(f"{src / 'variants.toml'} not found: --src must be a folder like hlsl_src/")
+        raise LutaoError(f"{src / 'variants.toml'} not found: --src must be a folder like hlsl_src/, or a shader "
+                         f"package of your own (`lutao init {src}` writes its {package.FILE})")
     res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
                 src_dir=src)
     dt = time.perf_counter() - t0
@@ -64,6 +93,16 @@ def cmd_build(a: argparse.Namespace) -> int:
     print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
           f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}"
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
+    return 0
+
+
+def cmd_init(a: argparse.Namespace) -> int:
+    from .toolchain import package
+    folder = Path(a.dir)
+    with writing(folder):
+        written = package.init(folder)
+    print("wrote " + ", ".join(str(p) for p in written) +
+          f"; edit {folder / package.FILE}, then: lutao build --src {folder} --out BUILD")
     return 0
 
 
@@ -314,7 +353,8 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--target", action="append", help=", ".join(TARGETS) + " (repeatable)")
     b.add_argument("--variant", action="append", help="variant name or shader.variant (repeatable)")
     b.add_argument("--out", help="output root (default: the repository; writes glsl_es/ and wgsl/ under it)")
-    b.add_argument("--src", help="canonical sources (default: hlsl_src/)")
+    b.add_argument("--src", help="canonical sources (default: hlsl_src/), or a shader package of your own: a folder "
+                   "with a lutao.toml (`lutao init DIR`), built into --out")
     b.add_argument("--no-cache", action="store_true", help="ignore the content-hash cache")
     b.add_argument("--jobs", type=_count(1), help="parallel builds (>= 1; default: CPU count)")
     b.add_argument("--shader", help="one HLSL file of your own, no TOML: every target's output and a manifest in --out")
@@ -322,8 +362,14 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--stage", default="frag", help="with --shader: frag or vert (default: frag)")
     b.add_argument("--define", action="append", help="with --shader: NAME=VALUE (int, float, true/false; repeatable)")
     b.add_argument("--keep-going", action="store_true",
-                   help="with --shader: write what builds, keep each failing target's source and error beside it, exit 4")
+                   help="with --shader or a package: write what builds, keep each failing target's source and error "
+                   "beside it, exit 4")
     b.set_defaults(fn=cmd_build)
+
+    ini = sub.add_parser("init", help="write a documented shader package file (lutao.toml) and an example shader "
+                         "into a folder, for `lutao build --src DIR --out BUILD`")
+    ini.add_argument("dir", help="the package folder (created if missing)")
+    ini.set_defaults(fn=cmd_init)
 
     d = sub.add_parser("doctor", help="check every external tool and runtime")
     d.set_defaults(fn=cmd_doctor)

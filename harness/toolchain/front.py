@@ -32,8 +32,10 @@ def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> list[Path]:
     except CompileError as e:
         # Only when nothing else failed: a failed compile also reports no entry point.
         if "Entry point not found" in str(e) and not re.search(r"ERROR: .*:\d+:", str(e)):
+            how = (f"`entry` of shader {shader.name} in {shader.root / 'lutao.toml'}"
+                   if (shader.root / "lutao.toml").is_file() else "--entry NAME")
             raise CompileError(f"{shader.path}: no entry point {shader.entry!r} for the {shader.stage} stage; name "
-                               "the HLSL function with --entry NAME") from None
+                               f"the HLSL function with {how}") from None
         # glslang prints the file name first, then ERROR lines; keep only what names file and line.
         msg = str(e).splitlines()
         lines = [ln for ln in msg if re.search(r"ERROR|error", ln)] or msg

@@ -41,15 +41,15 @@ def _reflect(text: str, target: targets.Target, shader: Shader) -> dict:
     return r
 
 
-def _one(shader: Shader, t: str, base: Path, tmp: Path) -> tuple[str, str, dict]:
+def _one(shader: Shader, vname: str, t: str, base: Path, tmp: Path) -> tuple[str, str, dict]:
     """(file name, text, reflection) of one target; raises CompileError with what failed."""
-    v = shader.variants["default"]
+    v = shader.variants[vname]
     target = targets.get(t)
-    what = f"{shader.path} ({shader.entry}, {t})"
+    what = f"{shader.path} ({shader.entry}, {vname}, {t})"
     backend = backend_for(target)
     spv = tmp / f"{t}.spv"
     backend.prepare(base, spv, v, what)
-    name = Path(target.output_name(shader.name, "default", shader.stage)).name
+    name = Path(target.output_name(shader.name, vname, shader.stage)).name
     staged = tmp / t / name
     staged.parent.mkdir(exist_ok=True)
     text = backend.translate(spv, shader, v, staged, what)
@@ -60,7 +60,8 @@ def _one(shader: Shader, t: str, base: Path, tmp: Path) -> tuple[str, str, dict]
         raise _Failed(str(e), name, text) from None
     refl = _reflect(text, target, shader) | {
         "file": name, "target": t, "language": target.language, "stage": shader.stage, "hlsl_entry": shader.entry,
-        "defines": v.defines, "sha256": hashlib.sha256(text.encode()).hexdigest(),
+        "source": shader.source, "shader": shader.name, "variant": vname, "defines": v.defines,
+        "precision_policy": v.meta.get("precision", "highp"), "sha256": hashlib.sha256(text.encode()).hexdigest(),
         "validated_by": sorted({c.validator for c in checks if not getattr(c, "skipped", None)})}
     return name, text, refl
 
@@ -71,41 +72,54 @@ class _Failed(Exception):
         self.name, self.text = name, text
 
 
-def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False) -> Result:
-    [shader] = shaders.values()
-    v = shader.variants["default"]
-    versions = tools.versions(tuple(dict.fromkeys(n for t in v.targets for n in tools_for(targets.get(t)))))
+def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False,
+                 package: str | None = None) -> Result:
+    """Every variant of every shader for each of its targets, into `out`, with one manifest per
+    output folder. `package`: the lutao.toml the shaders came from (None: `--shader`)."""
+    jobs = [(s, vn) for s in shaders.values() for vn in s.variants]
+    tool_names = {n for s, vn in jobs for t in s.variants[vn].targets for n in tools_for(targets.get(t))}
+    versions = tools.versions(tuple(sorted(tool_names)))
     res = Result()
     files: dict[str, str] = {}
+    folders: set[str] = set()
     with tempfile.TemporaryDirectory(prefix="lutao-single-") as tmp:
-        tmpd = Path(tmp)
-        base = tmpd / "base.spv"
-        front.compile_hlsl(shader, v, base)          # the front end failing fails every target
-        for t in v.targets:
-            folder = targets.get(t).folder
-            try:
-                name, text, refl = _one(shader, t, base, tmpd)
-            except (_Failed, CompileError) as e:
-                # The error names the staged file; the user has it under --out, where it is kept.
-                res.failures[t] = str(e).replace(str(tmpd / t), str(out / folder)).replace(str(tmpd), str(out))
-                if not keep_going:
+        for shader, vname in jobs:
+            v = shader.variants[vname]
+            tmpd = Path(tmp) / f"{shader.name}.{vname}"
+            tmpd.mkdir()
+            base = tmpd / "base.spv"
+            front.compile_hlsl(shader, v, base)          # the front end failing fails every target
+            for t in v.targets:
+                folder = targets.get(t).folder
+                folders.add(folder)
+                key = t if package is None else f"{shader.name}.{vname}.{t}"
+                try:
+                    name, text, refl = _one(shader, vname, t, base, tmpd)
+                except (_Failed, CompileError) as e:
+                    # The error names the staged file; the user has it under --out, where it is kept.
+                    res.failures[key] = str(e).replace(str(tmpd / t), str(out / folder)).replace(str(tmpd), str(out))
+                    if not keep_going:
+                        continue
+                    stem = Path(targets.get(t).output_name(shader.name, vname, shader.stage)).name
+                    files[f"{folder}/{stem}.error.txt"] = res.failures[key] + "\n"
+                    if isinstance(e, _Failed) and e.text is not None:
+                        files[f"{folder}/{stem}.failed"] = e.text
                     continue
-                stem = Path(targets.get(t).output_name(shader.name, "default", shader.stage)).name
-                files[f"{folder}/{stem}.error.txt"] = res.failures[t] + "\n"
-                if isinstance(e, _Failed) and e.text is not None:
-                    files[f"{folder}/{stem}.failed"] = e.text
-                continue
-            files[f"{folder}/{name}"] = text
-            res.stages[f"{folder}/{name}"] = refl
+                if f"{folder}/{name}" in files:
+                    raise LutaoError(f"{shader.path}: two outputs would be {out / folder / name}; rename a shader or variant")
+                files[f"{folder}/{name}"] = text
+                res.stages[f"{folder}/{name}"] = refl
     if res.failures and not keep_going:
         raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" +
                            "\n".join(f"{t}: {msg}" for t, msg in res.failures.items()))
-    for folder in sorted({f.split("/")[0] for f in files} | {targets.get(t).folder for t in v.targets}):
+    for folder in sorted(folders):
         mine = {k.split("/", 1)[1]: r for k, r in res.stages.items() if k.startswith(folder + "/")}
+        failed = {k: summary(m) for k, m in res.failures.items() if targets.get(k.rsplit(".", 1)[-1]).folder == folder}
+        head: dict = ({"generator": "lutao build --shader", "source": str(jobs[0][0].path), "entry": jobs[0][0].entry,
+                       "stage": jobs[0][0].stage} if package is None else
+                      {"generator": "lutao build --src", "package": package})
         files[f"{folder}/manifest.json"] = json.dumps(
-            {"manifest_version": MANIFEST_VERSION, "generator": "lutao build --shader", "source": str(shader.path),
-             "entry": shader.entry, "stage": shader.stage, "tools": versions, "stages": mine,
-             "failed": {t: summary(m) for t, m in res.failures.items() if targets.get(t).folder == folder}},
+            {"manifest_version": MANIFEST_VERSION, **head, "tools": versions, "stages": mine, "failed": failed},
             indent=1, sort_keys=True) + "\n"
     for rel, text in sorted(files.items()):
         res.written.append(atomic_write(out / rel, text))

@@ -18,7 +18,8 @@ def relax_passes(variant: Variant) -> list[str]:
     glslang leaves some temporaries it creates highp; SPIRV-Cross (2021) then emits `hp_copy_*`
     temporaries out of scope. Relaxing every float op gives the device's semantics and legal code.
     """
-    return ["--relax-float-ops"] if variant.defines.get("PRECISION_MEDIUMP") else []
+    mediump = variant.defines.get("PRECISION_MEDIUMP") or variant.meta.get("precision") == "mediump"
+    return ["--relax-float-ops"] if mediump else []
 
 
 class Backend(ABC):

@@ -1,0 +1,118 @@
+"""A shader package: several HLSL files of the user's own, each with its entry point, stage and
+variants (defines of any value), a precision policy, and optionally pipelines and a contract, in one
+schema-checked file `lutao.toml` (`lutao init DIR` writes a documented one). `lutao build --src DIR`
+reads that file and nothing of lutao's own catalog or contract."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from .. import targets, tomlfile
+from ..errors import LutaoError
+from .variants import Shader, Variant
+
+FILE = "lutao.toml"
+
+TEMPLATE = '''# A lutao shader package (`lutao build --src {dir} --out BUILD` builds it; schema:
+# schema/package.schema.json in lutao). Every key below is one the schema knows; others are refused.
+
+[package]
+name = "{name}"
+doc = "what these shaders are"
+# highp: the shaders as written. mediump: every float operation marked RelaxedPrecision (glslang
+# --relax-float-ops), as a GLES2 / Mali-400 device computes: SPIRV-Cross (es100, es300) then writes
+# the temporaries it makes as mediump, but an expression it inlines keeps its operands' highp, and
+# naga (es300-naga, WGSL) ignores the mark. Declare min16float in the HLSL for mediump storage.
+precision = "highp"
+# Which of lutao's targets to build (default: all): es100 (GLES2/WebGL 1), es300 (GLES3/WebGL 2, by
+# SPIRV-Cross), es300-naga (the same by naga), wgsl (WebGPU), wgsl-unroll (loops unrolled).
+# targets = ["es300", "wgsl"]
+
+# One [[shader]] per entry point. `source` is relative to this folder; includes are searched here.
+[[shader]]
+name = "example"
+source = "example.hlsl"
+entry = "PSMain"          # the HLSL function
+stage = "frag"            # frag or vert
+# Variants: the same source under other defines (int, float or bool values). `default` is built
+# when no variant is given.
+[shader.variants]
+default = {{ defines = {{}} }}
+# bright = {{ defines = {{ EXPOSURE = 1.5, HIGH_QUALITY = true }}, doc = "brighter" }}
+'''
+
+EXAMPLE = '''// The package's example shader: replace it with yours.
+Texture2D Source;
+SamplerState LinearClamp;
+cbuffer Params { float Exposure; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return float4(Source.Sample(LinearClamp, uv).rgb * exp2(Exposure), 1.0);
+}
+'''
+
+
+def init(folder: Path) -> list[Path]:
+    """A documented package file (and an example shader when the folder has none) in `folder`."""
+    from ..files import atomic_write
+    if (folder / FILE).exists():
+        raise LutaoError(f"{folder / FILE} already exists; edit it, or init another folder")
+    if folder.exists() and not folder.is_dir():
+        raise LutaoError(f"{folder} is a file; give a folder")
+    written = [atomic_write(folder / FILE, TEMPLATE.format(dir=folder, name=folder.name or "shaders"))]
+    if not list(folder.glob("*.hlsl")):
+        written.append(atomic_write(folder / "example.hlsl", EXAMPLE))
+    return written
+
+
+def load(folder: Path) -> tuple[dict[str, Shader], dict]:
+    """The package's shaders (foreign: their own names and entry points) and its whole table."""
+    path = folder / FILE
+    data = tomlfile.load(path, "package")
+    pkg = data["package"]
+    default_targets = tuple(pkg.get("targets", targets.TARGETS))
+    shaders: dict[str, Shader] = {}
+    for s in data["shader"]:
+        if s["name"] in shaders:
+            raise LutaoError(f"{path}: two [[shader]] entries are called {s['name']!r}")
+        if not (folder / s["source"]).is_file():
+            raise LutaoError(f"{path}: shader {s['name']}'s source {s['source']} is not in {folder}")
+        names = tuple(s.get("targets", default_targets))
+        variants = {}
+        for vname, v in (s.get("variants") or {"default": {}}).items():
+            variants[vname] = Variant(s["name"], vname, dict(v.get("defines", {})), names, doc=v.get("doc", ""),
+                                      meta={"foreign": True, "entry": s["entry"],
+                                            "precision": pkg.get("precision", "highp")}, root=folder)
+        if "default" not in variants:
+            raise LutaoError(f"{path}: shader {s['name']} has no `default` variant")
+        shaders[s["name"]] = Shader(s["name"], s["source"], s["stage"], {}, variants, folder, s["entry"], True)
+    return shaders, data
+
+
+def only_targets(shaders: dict[str, Shader], names: list[str]) -> dict[str, Shader]:
+    """The package restricted to `--target`s (each a known target; shaders that list none of them drop)."""
+    for t in names:
+        targets.get(t)
+    out = {}
+    for s in shaders.values():
+        vs = {n: dataclasses.replace(v, targets=tuple(t for t in v.targets if t in names)) for n, v in s.variants.items()}
+        if any(v.targets for v in vs.values()):
+            out[s.name] = dataclasses.replace(s, variants=vs)
+    if not out:
+        raise LutaoError(f"no shader of the package is built for {', '.join(names)}")
+    return out
+
+
+def only_variants(shaders: dict[str, Shader], names: list[str], path: Path) -> dict[str, Shader]:
+    """The package restricted to `--variant`s: a shader name, or shader.variant."""
+    out: dict[str, Shader] = {}
+    for n in names:
+        sname, _, vname = n.partition(".")
+        if sname not in shaders or (vname and vname not in shaders[sname].variants):
+            known = ", ".join(f"{s.name}.{v}" for s in shaders.values() for v in s.variants)
+            raise LutaoError(f"--variant {n}: {path} has no such shader or variant (it has {known})")
+        s = out.get(sname, dataclasses.replace(shaders[sname], variants={}))
+        s.variants.update({vname: shaders[sname].variants[vname]} if vname else shaders[sname].variants)
+        out[sname] = s
+    return out

@@ -1,0 +1,185 @@
+"""Shader packages (issue 22, its second part): `lutao init DIR` writes a documented lutao.toml that
+builds as written; a package of other people's shaders (two files, an include, variants of float and
+bool defines, per-shader targets, a precision policy) builds with `lutao build --src DIR --out OUT`
+into programs and manifests the drivers here confirm, and nothing of lutao's own catalog leaks in;
+a malformed package is refused by file and key, writing nothing."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from harness.toolchain import driver_check
+
+from .conftest import lutao
+
+SHADERS = Path(__file__).with_name("shaders")
+
+PACKAGE = '''[package]
+name = "post"
+precision = "{precision}"
+
+[[shader]]
+name = "tonemap"
+source = "tonemap.hlsl"
+entry = "PSMain"
+stage = "frag"
+targets = ["es300", "wgsl"]
+[shader.variants]
+default = {{ defines = {{ EXPOSURE_BIAS = 0.5 }} }}
+
+[[shader]]
+name = "bloom"
+source = "bloom.hlsl"
+entry = "FragUpsample"
+stage = "frag"
+[shader.variants]
+default = {{}}
+hq = {{ defines = {{ HIGH_QUALITY = true }}, doc = "three taps" }}
+'''
+
+
+def _package(root: Path, precision: str = "highp", text: str | None = None) -> Path:
+    root.mkdir(parents=True)
+    for f in ("tonemap.hlsl", "tonemap_common.h", "bloom.hlsl"):
+        shutil.copy(SHADERS / f, root / f)
+    (root / "lutao.toml").write_text(text if text is not None else PACKAGE.format(precision=precision))
+    return root
+
+
+def _files(out: Path) -> set[str]:
+    return {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
+
+
+def test_init_writes_a_package_that_builds_as_written(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    pkg, out = tmp_path / "mine", tmp_path / "build"
+    res = lutao("init", str(pkg))
+    assert res.returncode == 0, res.stderr
+    assert (pkg / "lutao.toml").is_file() and (pkg / "example.hlsl").is_file()
+    res = lutao("build", "--src", str(pkg), "--out", str(out))
+    assert res.returncode == 0, res.stdout + res.stderr
+    names = {"example.es100.frag", "example.es300.frag", "example.es300-naga.frag", "example.wgsl",
+             "example.wgsl-unroll.wgsl", "manifest.json"}
+    assert {Path(f).name for f in _files(out)} == names        # nothing of lutao's own catalog
+    assert driver_check.check_folder(out) == []
+    again = lutao("init", str(pkg))
+    assert again.returncode != 0 and "already exists" in again.stderr and "Traceback" not in again.stderr
+
+
+def test_a_package_of_other_peoples_shaders_builds_every_variant(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    out = tmp_path / "build"
+    res = lutao("build", "--src", str(_package(tmp_path / "post")), "--out", str(out))
+    assert res.returncode == 0, res.stdout + res.stderr
+    files = _files(out)
+    # Per-shader targets: tonemap asked for es300 and wgsl only (its loop is not GLSL ES 1.00).
+    assert {f for f in files if "tonemap" in f} == {"glsl_es/tonemap.es300.frag", "wgsl/tonemap.wgsl"}
+    assert {"glsl_es/bloom.hq.es100.frag", "wgsl/bloom.hq.wgsl", "glsl_es/bloom.es300-naga.frag"} <= files
+    man = {f: json.loads((out / f / "manifest.json").read_text()) for f in ("glsl_es", "wgsl")}
+    assert man["wgsl"]["package"] == "post" and man["wgsl"]["failed"] == {}
+    hq, plain = man["wgsl"]["stages"]["bloom.hq.wgsl"], man["wgsl"]["stages"]["bloom.wgsl"]
+    assert hq["defines"] == {"HIGH_QUALITY": True} and hq["entry_point"] == "FragUpsample"
+    # The variant's define reached the code: three taps of BloomLow against one.
+    taps = [(out / "wgsl" / f).read_text().count("textureSample(BloomLow") for f in ("bloom.hq.wgsl", "bloom.wgsl")]
+    assert taps == [3, 1] and plain["defines"] == {}
+    assert driver_check.check_folder(out) == []
+
+
+def test_the_precision_policy_reaches_spirv_cross_and_not_naga(tmp_path: Path) -> None:
+    outs = {}
+    for p in ("highp", "mediump"):
+        outs[p] = tmp_path / f"build-{p}"
+        res = lutao("build", "--src", str(_package(tmp_path / p, p)), "--out", str(outs[p]), "--target", "es300",
+                    "--target", "es300-naga")
+        assert res.returncode == 0, res.stdout + res.stderr
+    text = {p: (o / "glsl_es" / "tonemap.es300.frag").read_text() for p, o in outs.items()}
+    assert "mediump int" not in text["highp"] and "mediump" in text["mediump"].split("precision mediump float;")[1]
+    man = json.loads((outs["mediump"] / "glsl_es" / "manifest.json").read_text())
+    assert man["stages"]["tonemap.es300.frag"]["precision_policy"] == "mediump"
+    # naga drops RelaxedPrecision, as the template says: its program is the same under both policies.
+    naga = [(o / "glsl_es" / "bloom.es300-naga.frag").read_text() for o in outs.values()]
+    assert naga[0].split("\n", 2)[2] == naga[1].split("\n", 2)[2]
+
+
+def test_keep_going_in_a_package_keeps_the_failing_targets_error(tmp_path: Path) -> None:
+    text = PACKAGE.format(precision="highp").replace('targets = ["es300", "wgsl"]', 'targets = ["es100", "es300"]')
+    out = tmp_path / "build"
+    res = lutao("build", "--src", str(_package(tmp_path / "post", text=text)), "--out", str(out), "--keep-going")
+    assert res.returncode == 4 and "tonemap.default.es100 failed" in res.stderr, res.stdout + res.stderr
+    assert "inductive-loop" in (out / "glsl_es" / "tonemap.es100.frag.error.txt").read_text()
+    assert (out / "glsl_es" / "tonemap.es300.frag").is_file()
+    man = json.loads((out / "glsl_es" / "manifest.json").read_text())
+    assert "tonemap.default.es100" in man["failed"]
+    bare = lutao("build", "--src", str(tmp_path / "post"), "--out", str(tmp_path / "none"))
+    assert bare.returncode != 0 and not (tmp_path / "none").exists()
+
+
+BAD = {
+    "unknown key": (lambda t: t.replace('precision = "highp"', 'precision = "highp"\nprecison = 1'), "precison"),
+    "missing entry": (lambda t: t.replace('entry = "FragUpsample"\n', ""), "'entry' is a required property"),
+    "string define": (lambda t: t.replace("HIGH_QUALITY = true", 'HIGH_QUALITY = "yes"'), "HIGH_QUALITY"),
+    "bad stage": (lambda t: t.replace('stage = "frag"', 'stage = "pixel"', 1), "pixel"),
+    "unknown target": (lambda t: t.replace('"es300", "wgsl"', '"es300", "metal"'), "metal"),
+    "missing source": (lambda t: t.replace('source = "bloom.hlsl"', 'source = "glow.hlsl"'), "glow.hlsl is not in"),
+    "two names": (lambda t: t.replace('name = "bloom"', 'name = "tonemap"'), "two [[shader]] entries"),
+    "no default": (lambda t: t.replace("default = {}\n", ""), "no `default` variant"),
+    "wrong entry": (lambda t: t.replace('entry = "FragUpsample"', 'entry = "FragUp"'), "`entry` of shader bloom"),
+    "not toml": (lambda t: t.replace("[package]", "[package"), "lutao.toml"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_a_malformed_package_is_refused_by_file_and_key(tmp_path: Path, case: str) -> None:
+    edit, needle = BAD[case]
+    pkg = _package(tmp_path / "post", text=edit(PACKAGE.format(precision="highp")))
+    out = tmp_path / "build"
+    res = lutao("build", "--src", str(pkg), "--out", str(out))
+    assert res.returncode != 0 and "Traceback" not in res.stderr, res.stderr
+    assert needle in res.stderr and "lutao" in res.stderr.splitlines()[0], res.stderr
+    assert not out.exists()                                  # nothing half-written
+
+
+def test_package_options_are_checked(tmp_path: Path) -> None:
+    pkg = _package(tmp_path / "post")
+    no_out = lutao("build", "--src", str(pkg))
+    assert no_out.returncode != 0 and "--out" in no_out.stderr
+    define = lutao("build", "--src", str(pkg), "--out", str(tmp_path / "b"), "--define", "X=1")
+    assert define.returncode != 0 and "lutao.toml" in define.stderr
+    variant = lutao("build", "--src", str(pkg), "--out", str(tmp_path / "b"), "--variant", "bloom.nope")
+    assert variant.returncode != 0 and "bloom.hq" in variant.stderr and not (tmp_path / "b").exists()
+    only = lutao("build", "--src", str(pkg), "--out", str(tmp_path / "c"), "--variant", "bloom.hq", "--target", "wgsl")
+    assert only.returncode == 0, only.stderr
+    assert _files(tmp_path / "c") == {"wgsl/bloom.hq.wgsl", "wgsl/manifest.json"}
+    plain = lutao("build", "--src", str(tmp_path), "--out", str(tmp_path / "d"))
+    assert plain.returncode != 0 and "lutao init" in plain.stderr
+
+
+def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    """README's worked package, its files taken from the README's blocks as written, builds with the
+    README's command; the names it promises are in the manifests; without its `targets` line the
+    vertex shader fails ES 1.00 as the README says."""
+    import re
+    import shlex
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    sec = readme.split("## Your own shaders: a package", 1)[1].split("\n## ", 1)[0]
+    (tmp_path / "myfx").mkdir()
+    toml = re.search(r"```toml\n(.*?)```", sec, re.S).group(1)
+    (tmp_path / "myfx" / "lutao.toml").write_text(toml)
+    for block in re.findall(r"```hlsl\n(.*?)```", sec, re.S):
+        (tmp_path / block.splitlines()[0].removeprefix("// ")).write_text(block)
+    cmd = shlex.split(re.search(r"```sh\n\.venv/bin/lutao (.*?)\n```", sec, re.S).group(1))
+    r = lutao(*cmd, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    es = json.loads((tmp_path / "build/myfx/glsl_es/manifest.json").read_text())["stages"]
+    assert set(es) == {"grade.es100.frag", "grade.es300.frag", "grade.warm.es100.frag", "grade.warm.es300.frag",
+                       "quad.es300.vert"}
+    assert "_Grade.Lift" in {u["name"] for u in es["grade.es300.frag"]["uniforms"]}
+    assert es["grade.warm.es300.frag"]["defines"] == {"GAIN": 1.25, "WARM": True}
+    assert {s["precision_policy"] for s in es.values()} == {"mediump"}
+    (tmp_path / "myfx" / "lutao.toml").write_text(re.sub(r'targets = \["es300", "wgsl"\].*\n', "", toml))
+    r = lutao(*[("build/other" if a == "build/myfx" else a) for a in cmd], cwd=tmp_path)
+    assert r.returncode == 4 and "quad.default.es100" in r.stderr and "Unsigned integers" in r.stderr, r.stderr
+    assert not (tmp_path / "build/other").exists()
