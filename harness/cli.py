@@ -11,7 +11,7 @@ from pathlib import Path
 from lutgen import cli as lutgen_cli
 
 from . import REPO_ROOT
-from .errors import CompileError, LutaoError, writing
+from .errors import CompileError, LutaoError, ToolMissing, writing
 from .targets import TARGETS
 
 
@@ -137,7 +137,7 @@ def _verdict(records: list, what: str, exp_file: str | None) -> int:
 
 
 def _resume_hint(a: argparse.Namespace) -> str:
-    args = ["lutao matrix --resume", f"--out {a.out}"]
+    args = ["lutao matrix --resume", f"--out {a.out or REPO_ROOT / 'out' / 'matrix'}"]
     args += ["--quick"] if a.quick else []
     args += [f"--matrix {a.matrix}"] if a.matrix else []
     args += [f"--shard {a.shard}"] if a.shard else []
@@ -152,8 +152,62 @@ def _sigterm_is_interrupt() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
+def cmd_conformance(a: argparse.Namespace) -> int:
+    """`lutao matrix --shader/--src/--programs BUILD` for shaders of the user's own."""
+    import tempfile
+
+    from .conformance import inputs, run
+    from .toolchain import package, single, variants
+    given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size)
+    expect = {}
+    for e in a.expect or []:
+        k, sep, v = e.rpartition("=")
+        expect[k if sep else ""] = Path(v)
+    out = Path(a.out or REPO_ROOT / "out" / "conformance")
+    single.check_out(out)
+    with tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
+        fp16 = None
+        if a.programs:
+            build = Path(a.programs)
+        else:
+            if a.shader:
+                defines = dict(variants.parse_define(d) for d in a.define or [])
+                shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target,
+                                               precision=a.precision)
+            else:
+                shaders, _ = package.load(Path(a.src))
+                if a.target:
+                    shaders = package.only_targets(shaders, a.target)
+            build = out / "build"
+            res = single.build_single(shaders, build, keep_going=True)
+            for t, msg in res.failures.items():
+                print(f"not built for {t}: {single.summary(msg)}")
+            mediump = package.mediump_twins(shaders)
+            if mediump:
+                fp16 = Path(tmp) / "fp16emu"
+                fres = single.build_single(mediump, fp16, keep_going=True)
+                for t, msg in fres.failures.items():
+                    print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
+        o = run.conformance(build, out, given, expect, a.model,
+                            {k: getattr(a, k) for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent")},
+                            fp16)
+    for r in o.records:
+        line = f"{r['status']:>12}  {r['key']}"
+        print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))
+    print(f"results: {o.results}")
+    bad = [r for r in o.records if r["status"] in ("fail", "render_error", "unjudged")]
+    if all(r["status"] == "skipped" for r in o.records):
+        raise ToolMissing("no runtime could draw the programs here: " + o.records[0].get("reason", ""))
+    return 1 if bad else 0
+
+
 def cmd_matrix(a: argparse.Namespace) -> int:
     from . import programs, tools
+    if a.shader or a.src or _foreign_build(a.programs):
+        return cmd_conformance(a)
+    for flag in ("input", "uniform", "sampler", "expect", "model", "entry", "define", "target", "size"):
+        if getattr(a, flag):
+            raise LutaoError(f"--{flag} goes with a shader of your own: --shader FILE.hlsl, --src DIR or --programs BUILD")
     from .matrix import expectations, shards
     from .matrix.cells import expand
     from .matrix.runner import run_matrix
@@ -161,7 +215,7 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     which = shards.parse_shard(a.shard) if a.shard else (1, 1)
     cells = shards.shard(every, *which)
     tools.versions()        # every record names the tools; a missing one stops the run before it starts
-    out = Path(a.out)
+    out = Path(a.out or REPO_ROOT / "out" / "matrix")
     t0 = time.perf_counter()
     root = Path(a.programs) if a.programs else REPO_ROOT
     # What the run reads at its end or in every cell is checked before the first cell runs.
@@ -183,6 +237,21 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     print(f"matrix: {len(cells)} cells{part} ({s.skipped} already done, {s.ran} run) in "
           f"{time.perf_counter() - t0:.1f} s: {counts}\nresults: {s.results}\njunit: {s.junit}")
     return _verdict(s.records, "matrix", a.expectations)
+
+
+def _foreign_build(programs: str | None) -> bool:
+    """Whether --programs is a build of the user's own shaders (its manifests say so)."""
+    import json
+    if not programs:
+        return False
+    for f in ("glsl_es", "wgsl"):
+        p = Path(programs) / f / "manifest.json"
+        try:
+            if json.loads(p.read_text()).get("generator", "").startswith(("lutao build --shader", "lutao build --src")):
+                return True
+        except (OSError, ValueError, AttributeError):
+            continue
+    return False
 
 
 def cmd_merge(a: argparse.Namespace) -> int:
@@ -386,7 +455,7 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--retries", type=_count(0), default=1, help="reruns of a crash or timeout on --resume (default 1)")
     m.add_argument("--force", action="store_true", help="replace a finished run in --out (it moves to .prev)")
     m.add_argument("--shard", help="I/N: run the I-th of N balanced shares of the cells (merge with `lutao merge`)")
-    m.add_argument("--out", default=str(REPO_ROOT / "out" / "matrix"))
+    m.add_argument("--out", help="the run's folder (default out/matrix; out/conformance for a shader of your own)")
     m.add_argument("--matrix", help="another matrix declaration (default: harness/matrix/matrix.toml)")
     m.add_argument("--jobs", type=_count(1), default=2, help="worker processes (>= 1)")
     m.add_argument("--timeout", type=_seconds, default=60.0, help="seconds per cell (> 0)")
@@ -394,6 +463,24 @@ def main(argv: list[str] | None = None) -> int:
                    "repository's committed glsl_es/ and wgsl/)")
     m.add_argument("--expectations", help="known outcomes (default: harness/matrix/expectations.toml)")
     m.add_argument("--no-progress", action="store_true")
+    own = m.add_argument_group("a shader of your own (conformance/: every target drawn here and judged)")
+    own.add_argument("--shader", help="an HLSL file: built for every target it can reach, then drawn")
+    own.add_argument("--entry", help="its entry point (default main)")
+    own.add_argument("--stage", choices=("frag",), default="frag", help="only fragment shaders are drawn")
+    own.add_argument("--define", action="append", metavar="K=V")
+    own.add_argument("--target", action="append", metavar="T")
+    own.add_argument("--precision", choices=("highp", "mediump"), default="highp",
+                     help="mediump: also draw binary16-rounded builds and judge them with the mediump bars")
+    own.add_argument("--src", help="a shader package (a folder with lutao.toml): every fragment shader x variant")
+    own.add_argument("--input", action="append", metavar="NAME=IMAGE", help="the image for texture NAME")
+    own.add_argument("--uniform", action="append", metavar="K=V[,V...]", help="a constant's value")
+    own.add_argument("--sampler", action="append", metavar="NAME=FILTER[,WRAP]",
+                     help="a sampler's state: linear|nearest, clamp|repeat (default linear,clamp)")
+    own.add_argument("--size", metavar="WxH", help="the output's size (default: the first input image's)")
+    own.add_argument("--expect", action="append", metavar="[SHADER.VARIANT=]IMAGE", help="a golden image")
+    own.add_argument("--model", help="a NumPy model: a name registered under lutao.models, or module:function")
+    for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent"):
+        own.add_argument(f"--{k}", type=float, help=f"idiff's {k} for --expect and --model (default: thresholds.toml)")
     m.set_defaults(fn=cmd_matrix)
 
     mg = sub.add_parser("merge", help="merge `lutao matrix --shard` folders into one run and report")

@@ -32,6 +32,9 @@ class DrawInputs:
     height: int
     textures: dict[str, TextureInput]
     uniforms: dict[str, float | tuple[float, ...]] = field(default_factory=dict)
+    # Separate samplers by name, (filter, wrap), for programs that declare their own (WGSL of a
+    # user's shader); lutao's programs sample with each texture's own state.
+    samplers: dict[str, tuple[str, str]] = field(default_factory=dict)
 
 
 @dataclass
@@ -48,11 +51,21 @@ class Program:
 
 def uniform_block(refl: StageReflection, values: dict[str, float | tuple[float, ...]]) -> bytes:
     """The uniform block's bytes at the offsets the reflection gives (std140 / WGSL uniform layout)."""
-    size = refl.uniform_block_size or 0
+    # Rounded up to 16 bytes: a WGSL uniform struct's size is a multiple of its alignment (at most
+    # 16), which can exceed the SPIR-V block's size (vec4 + f32 is 20 bytes there, 32 in WGSL).
+    size = -(-(refl.uniform_block_size or 0) // 16) * 16
     buf = np.zeros(max(size, 16) // 4, dtype=np.float32)
     for u in refl.uniforms:
         if u.member not in values:
             continue
-        v = np.atleast_1d(np.asarray(values[u.member], dtype=np.float32))
+        if u.type.startswith(INT_TYPES):
+            v = np.atleast_1d(np.asarray(values[u.member], dtype=np.int32)).view(np.float32)
+        else:
+            v = np.atleast_1d(np.asarray(values[u.member], dtype=np.float32))
         buf[u.offset // 4: u.offset // 4 + len(v)] = v
     return buf.tobytes()
+
+
+# Uniform types whose buffer bytes are 32-bit integers (GLSL and WGSL spellings).
+INT_TYPES = ("int", "uint", "ivec", "uvec", "i32", "u32", "vec2<i32>", "vec3<i32>", "vec4<i32>", "vec2<u32>",
+             "vec3<u32>", "vec4<u32>", "vec2i", "vec3i", "vec4i", "vec2u", "vec3u", "vec4u", "bool")

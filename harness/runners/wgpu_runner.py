@@ -61,10 +61,11 @@ class WgpuRun:
                                          usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
         self.pipeline = dev.create_render_pipeline(
             layout="auto",
-            vertex={"module": vs, "entry_point": "main",
+            vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"),
                     "buffers": [{"array_stride": 8, "attributes": [
                         {"format": "float32x2", "offset": 0, "shader_location": program.vert.inputs[0].location}]}]},
-            fragment={"module": fs, "entry_point": "main", "targets": [{"format": "rgba32float"}]},
+            fragment={"module": fs, "entry_point": program.frag.meta.get("entry", "main"),
+                      "targets": [{"format": "rgba32float"}]},
             primitive={"topology": "triangle-list"})
         self.vbo = dev.create_buffer_with_data(data=QUAD.tobytes(), usage=wgpu.BufferUsage.VERTEX)
         entries = []
@@ -78,7 +79,15 @@ class WgpuRun:
             sampler = dev.create_sampler(mag_filter=mip, min_filter=mip, mipmap_filter=mip,
                                          address_mode_u=addr, address_mode_v=addr,
                                          lod_max_clamp=32.0 if ti.mips else 0.0)
-            entries += [{"binding": t.unit, "resource": view}, {"binding": t.sampler_binding, "resource": sampler}]
+            entries.append({"binding": t.unit, "resource": view})
+            if t.sampler_binding is not None:
+                entries.append({"binding": t.sampler_binding, "resource": sampler})
+        # A program's own separate samplers (a user's WGSL), each with the state the run gives it.
+        for name, binding in dict(program.frag.meta.get("samplers", {})).items():
+            filt, wrap = inputs.samplers.get(name, ("linear", "clamp"))
+            addr = "repeat" if wrap == "repeat" else "clamp-to-edge"
+            entries.append({"binding": binding, "resource": dev.create_sampler(
+                mag_filter=filt, min_filter=filt, mipmap_filter=filt, address_mode_u=addr, address_mode_v=addr)})
         if program.frag.uniform_block is not None:
             ubo = dev.create_buffer_with_data(data=uniform_block(program.frag, inputs.uniforms),
                                               usage=wgpu.BufferUsage.UNIFORM)

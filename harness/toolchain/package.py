@@ -116,3 +116,19 @@ def only_variants(shaders: dict[str, Shader], names: list[str], path: Path) -> d
         s.variants.update({vname: shaders[sname].variants[vname]} if vname else shaders[sname].variants)
         out[sname] = s
     return out
+
+
+def mediump_twins(shaders: dict[str, Shader]) -> dict[str, Shader]:
+    """For each fragment variant under the mediump policy, the same variant rounded to binary16 at
+    every relaxed operation (spirv.quantize_relaxed): what a fp16 GPU computes, drawn on a desktop
+    driver that ignores mediump. Only on the targets that carry the emulation (not unrolled ones)."""
+    out = {}
+    for s in shaders.values():
+        if s.stage != "frag":
+            continue
+        vs = {n: dataclasses.replace(v, fp16emu=True, targets=tuple(t for t in v.targets if not targets.get(t).unroll))
+              for n, v in s.variants.items() if v.meta.get("precision") == "mediump"}
+        vs = {n: v for n, v in vs.items() if v.targets}
+        if vs:
+            out[s.name] = dataclasses.replace(s, variants=vs)
+    return out

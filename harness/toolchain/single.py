@@ -19,6 +19,7 @@ from ..files import atomic_write
 from . import front, reflect_text, validate
 from .back import backend_for
 from .build import tools_for
+from .reflection import spirv_reflect
 from .variants import Shader
 
 MANIFEST_VERSION = 1
@@ -31,14 +32,54 @@ class Result:
     stages: dict[str, dict] = field(default_factory=dict)       # file -> reflection
 
 
-def _reflect(text: str, target: targets.Target, shader: Shader) -> dict:
+def _reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what: str) -> dict:
     if target.language == "wgsl":
         r = reflect_text.wgsl(text, shader.stage)
     else:
         r = reflect_text.glsl(text)
         r["entry_point"] = "main"     # GLSL's entry point is always main; HLSL's name is `hlsl_entry`
         r["incompatibilities"] = reflect_text.incompatibilities(target.language, r)
+        _combined_origins(r["samplers"], module := spirv_reflect(spv, what))
+        for b in r["uniform_blocks"]:
+            _block_layout(b, module)
+        return r
+    module = spirv_reflect(spv, what)
+    for b in r["bindings"]:
+        if b["kind"] == "uniform_buffer" and "members" in b:
+            _block_layout(b, module)
     return r
+
+
+def _block_layout(block: dict, module: dict) -> None:
+    """Each member's byte offset and the block's size, from the emitted module's own layout (what
+    the runtime's buffer must hold): the module's block whose members are these."""
+    mine = {m["name"].rsplit(".", 1)[-1] for m in block["members"]}
+    for ubo in module.get("ubos", []):
+        members = {m["name"]: m["offset"] for m in module["types"][ubo["type"]].get("members", [])}
+        if mine <= set(members):
+            block["size"] = ubo["block_size"]
+            for m in block["members"]:
+                m["offset"] = members[m["name"].rsplit(".", 1)[-1]]
+            return
+
+
+def _combined_origins(samplers: list[dict], module: dict) -> None:
+    """Which HLSL texture and sampler each GLSL sampler is: SPIRV-Cross names a combined pair
+    `SPIRV_Cross_Combined<texture><sampler>`, from the module's separate images and samplers; naga
+    names one by its texture's binding, `_group_<set>_binding_<binding>_<stage>` (its sampler is not
+    in the name); a sampler2D declared as such keeps its own name for both."""
+    images, smps = module.get("separate_images", []), module.get("separate_samplers", [])
+    pairs: dict[str, tuple[str, str | None]] = {
+        f"SPIRV_Cross_Combined{i['name']}{s['name']}": (i["name"], s["name"]) for i in images for s in smps}
+    names = {s["name"] for s in smps}
+    for i in images:
+        # lutao's naga path splits an HLSL `sampler2D X` into X_image and X_sampler: the texture is X.
+        base = i["name"].removesuffix("_image")
+        tex = base if base != i["name"] and f"{base}_sampler" in names else i["name"]
+        for st in ("fs", "vs"):
+            pairs[f"_group_{i.get('set', 0)}_binding_{i.get('binding', 0)}_{st}"] = (tex, None)
+    for smp in samplers:
+        smp["texture"], smp["sampler"] = pairs.get(smp["name"], (smp["name"], smp["name"]))
 
 
 def _one(shader: Shader, vname: str, t: str, base: Path, tmp: Path) -> tuple[str, str, dict]:
@@ -58,7 +99,7 @@ def _one(shader: Shader, vname: str, t: str, base: Path, tmp: Path) -> tuple[str
         checks = validate.validate(staged, target)
     except CompileError as e:
         raise _Failed(str(e), name, text) from None
-    refl = _reflect(text, target, shader) | {
+    refl = _reflect(text, target, shader, spv, what) | {
         "file": name, "target": t, "language": target.language, "stage": shader.stage, "hlsl_entry": shader.entry,
         "source": shader.source, "shader": shader.name, "variant": vname, "defines": v.defines,
         "precision_policy": v.meta.get("precision", "highp"), "sha256": hashlib.sha256(text.encode()).hexdigest(),

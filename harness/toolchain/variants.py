@@ -237,7 +237,7 @@ def parse_define(text: str) -> tuple[str, int | float | bool | str]:
 
 
 def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
-                target_names: list[str] | None) -> dict[str, Shader]:
+                target_names: list[str] | None, precision: str = "highp") -> dict[str, Shader]:
     """One HLSL file as a package of one shader with one variant: `lutao build --shader`."""
     if not path.is_file():
         raise LutaoError(f"--shader {path}: no such file")
@@ -250,5 +250,5 @@ def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
         targets.get(t)
     name = re.sub(r"\W", "_", path.stem)
     v = Variant(name, "default", dict(defines), names, doc=f"{path.name}, entry {entry}",  # type: ignore[arg-type]
-                meta={"foreign": True, "entry": entry}, root=path.parent)
+                meta={"foreign": True, "entry": entry, "precision": precision}, root=path.parent)
     return {name: Shader(name, path.name, stage, {}, {"default": v}, path.parent, entry, True)}

@@ -1,0 +1,141 @@
+"""What a user's program is drawn with: `--input NAME=IMAGE` (read by OpenImageIO), `--uniform
+K=V[,V...]`, `--sampler NAME=FILTER[,WRAP]`, `--size WxH`; each checked against what the programs
+read, so a typo is refused by name instead of drawing zeros."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from ..errors import LutaoError
+from ..runners.common import INT_TYPES, DrawInputs, TextureInput
+from .programs import Drawable
+
+FILTERS, WRAPS = ("linear", "nearest"), ("clamp", "repeat")
+DEFAULT_SAMPLER = ("linear", "clamp")
+
+
+@dataclass
+class Given:
+    images: dict[str, Path]
+    uniforms: dict[str, tuple[float, ...]]
+    samplers: dict[str, tuple[str, str]]
+    size: tuple[int, int] | None
+
+
+def _split(spec: str, flag: str, example: str) -> tuple[str, str]:
+    name, sep, value = spec.partition("=")
+    if not sep or not name.strip() or not value.strip():
+        raise LutaoError(f"{flag} {spec!r}: write {flag} {example}")
+    return name.strip(), value.strip()
+
+
+def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str | None) -> Given:
+    images = {}
+    for s in inputs:
+        n, v = _split(s, "--input", "NAME=IMAGE (the HLSL texture's name)")
+        images[n] = Path(v)
+    values = {}
+    for s in uniforms:
+        n, v = _split(s, "--uniform", "NAME=V[,V...] (a member of the shader's constants)")
+        try:
+            values[n.rsplit(".", 1)[-1]] = tuple(float(x) for x in v.split(","))
+        except ValueError:
+            raise LutaoError(f"--uniform {s!r}: {v!r} is not a number or a comma-separated vector") from None
+    states = {}
+    for s in samplers:
+        n, v = _split(s, "--sampler", "NAME=linear|nearest[,clamp|repeat]")
+        f, _, w = v.partition(",")
+        w = w or "clamp"
+        if f not in FILTERS or w not in WRAPS:
+            raise LutaoError(f"--sampler {s!r}: the filter is one of {', '.join(FILTERS)}, the wrap one of {', '.join(WRAPS)}")
+        states[n] = (f, w)
+    wh = None
+    if size:
+        try:
+            w_, h_ = (int(x) for x in size.lower().split("x"))
+        except ValueError:
+            raise LutaoError(f"--size {size!r}: write WIDTHxHEIGHT, e.g. 320x180") from None
+        if not (1 <= w_ <= 8192 and 1 <= h_ <= 8192):
+            raise LutaoError(f"--size {size}: each side is 1..8192")
+        wh = (w_, h_)
+    return Given(images, values, states, wh)
+
+
+def read_image(path: Path) -> np.ndarray:
+    """(H, W, 4) with row 0 = bottom, as a texture is uploaded: uint8 for 8-bit files (UNORM), float32
+    float16 otherwise; a missing alpha is 1. The alpha is read unassociated (a PNG is not premultiplied)."""
+    if not path.is_file():
+        raise LutaoError(f"{path}: no such image file")
+    cfg = oiio.ImageSpec()
+    cfg.attribute("oiio:UnassociatedAlpha", 1)
+    inp = oiio.ImageInput.open(str(path), cfg)
+    if inp is None:
+        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
+    try:
+        eight = inp.spec().format == oiio.UINT8
+        pixels = inp.read_image("uint8" if eight else "float")
+    finally:
+        inp.close()
+    if pixels is None:
+        raise LutaoError(f"{path}: its pixels could not be read")
+    a = np.asarray(pixels)
+    a = a[..., None] if a.ndim == 2 else a
+    if a.shape[2] > 4:
+        a = a[..., :4]
+    if not eight and not np.all(np.isfinite(a)):
+        raise LutaoError(f"{path}: holds NaN or infinity")
+    c = a.shape[2]
+    if c < 4:
+        one = 255 if eight else 1.0
+        grey = np.repeat(a[..., :1], 3, axis=2) if c in (1, 2) else a[..., :3]
+        alpha = a[..., 1:2] if c == 2 else np.full((*a.shape[:2], 1), one, dtype=a.dtype)
+        a = np.concatenate([grey, alpha], axis=2)
+    # Float images go up as RGBA16F: the float format every runtime here filters (WebGPU cannot
+    # filter rgba32float), so every target samples the same texels.
+    return np.ascontiguousarray(a[::-1].astype(np.uint8 if eight else np.float16))
+
+
+def check_against(given: Given, drawables: list[Drawable]) -> None:
+    """Every texture a program samples has an image; every --input, --uniform and --sampler is read
+    by some program (a typo is not silently ignored)."""
+    textures = {t for d in drawables for t, _ in d.pairs}
+    members = {u.member for d in drawables for u in d.program.frag.uniforms}
+    samplers = {s for d in drawables for s in d.samplers} | {s for d in drawables for _, s in d.pairs if s}
+    missing = sorted(textures - set(given.images))
+    if missing:
+        raise LutaoError(f"the programs sample {', '.join(missing)}: give " +
+                         " ".join(f"--input {m}=IMAGE" for m in missing))
+    for flag, names, known in (("--input", given.images, textures), ("--uniform", given.uniforms, members),
+                               ("--sampler", given.samplers, samplers)):
+        extra = sorted(set(names) - known)
+        if extra:
+            raise LutaoError(f"{flag} {', '.join(extra)}: no program reads it (they read: {', '.join(sorted(known)) or 'none'})")
+    unset = sorted(members - set(given.uniforms))
+    if unset:
+        raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
+                         " ".join(f"--uniform {u}=V" for u in unset))
+
+
+def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired: dict[str, str]) -> DrawInputs:
+    """One program's inputs. `paired`: texture -> the one sampler the other targets sample it with,
+    for programs whose sampler is not named (naga's GLSL combines them by the texture's binding)."""
+    if given.size:
+        w, h = given.size
+    else:
+        first = images[sorted(images)[0]]
+        h, w = first.shape[:2]
+    textures = {}
+    for tex, named in d.pairs:
+        smp = named or paired.get(tex)
+        f, wrap = given.samplers.get(smp, DEFAULT_SAMPLER) if smp else DEFAULT_SAMPLER
+        textures[f"{tex}|{named}" if d.runtime == "gl" else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
+    values: dict[str, float | tuple[float, ...]] = {}
+    for u in d.program.frag.uniforms:
+        v = given.uniforms[u.member]
+        cast = [int(x) for x in v] if u.type.startswith(INT_TYPES) else list(v)
+        values[u.member] = cast[0] if len(cast) == 1 else tuple(cast)
+    return DrawInputs(w, h, textures, values, dict(given.samplers))

@@ -1,0 +1,80 @@
+"""The verdicts of a user's programs, pure NumPy: the differential oracle (each target against the
+median of the others' images), golden images and NumPy models, each by idiff's rule -- a program
+fails when any pixel differs by more than `hardfail`, or more than `failpercent` percent of pixels
+by more than `fail`; it warns likewise with `warn`/`warnpercent`. A pixel's difference is its
+largest over the four channels, as idiff counts it. The bars are data (thresholds.toml)."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import tomlfile
+
+THRESHOLDS = Path(__file__).with_name("thresholds.toml")
+KEYS = ("fail", "failpercent", "hardfail", "warn", "warnpercent")
+
+
+@dataclass(frozen=True)
+class Bars:
+    fail: float
+    failpercent: float
+    hardfail: float
+    warn: float
+    warnpercent: float
+
+    def with_overrides(self, **kw: float | None) -> Bars:
+        return Bars(**{k: (kw[k] if kw.get(k) is not None else getattr(self, k)) for k in KEYS})  # type: ignore[arg-type]
+
+
+@functools.cache
+def bars(kind: str) -> Bars:
+    """The bars of `differential`, `mediump`, `expect` or `model` from thresholds.toml."""
+    t = tomlfile.load(THRESHOLDS, "conformance_thresholds")[kind]
+    return Bars(**{k: float(t[k]) for k in KEYS})
+
+
+def idiff(img: np.ndarray, ref: np.ndarray, b: Bars) -> dict[str, object]:
+    """img against ref, both (H, W, 4): the metrics and `pass`, `warn` or `fail`."""
+    if img.shape != ref.shape:
+        return {"verdict": "fail", "reason": f"size {img.shape[1]}x{img.shape[0]} against {ref.shape[1]}x{ref.shape[0]}"}
+    d = np.abs(img.astype(np.float64) - ref.astype(np.float64))
+    # A NaN or infinity where the reference is finite (or the reverse) is a failing pixel.
+    d = np.where(np.isfinite(img) & np.isfinite(ref), d, np.where(np.isnan(img) & np.isnan(ref), 0.0, np.inf))
+    px = d.max(axis=2)
+    fail_pct = 100.0 * float((px > b.fail).mean())
+    warn_pct = 100.0 * float((px > b.warn).mean())
+    worst = float(px.max())
+    if worst > b.hardfail or fail_pct > b.failpercent:
+        v = "fail"
+    elif worst > b.warn and warn_pct > b.warnpercent:
+        v = "warn"
+    else:
+        v = "pass"
+    iy, ix = np.unravel_index(int(np.argmax(px)), px.shape)
+    return {"verdict": v, "max": worst, "mean": float(px.mean()), "fail_percent": fail_pct, "warn_percent": warn_pct,
+            # The worst pixel, top row first as the image files show it.
+            "worst_pixel": [int(ix), int(px.shape[0] - 1 - iy)], "bars": b.__dict__}
+
+
+def consensus(images: list[np.ndarray]) -> np.ndarray:
+    """The per-value median of the targets' images: one target's bug cannot move it when three or
+    more agree."""
+    return np.median(np.stack([i.astype(np.float64) for i in images]), axis=0)
+
+
+def differential(images: dict[str, np.ndarray], b: Bars) -> dict[str, dict[str, object]]:
+    """Each target against the median of the OTHER targets (leave-one-out): with two targets each is
+    judged against the other, and a disagreement fails both (which one is wrong needs a third
+    target, --expect or --model)."""
+    out = {}
+    for k, img in images.items():
+        others = [v for j, v in images.items() if j != k]
+        if not others:
+            out[k] = {"verdict": "unjudged", "reason": "the only target drawn: nothing to compare it with"}
+            continue
+        out[k] = idiff(img, consensus(others), b) | {"against": sorted(j for j in images if j != k)}
+    return out

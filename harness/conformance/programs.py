@@ -1,0 +1,174 @@
+"""A build folder of the user's own (`lutao build --shader` or `--src`) as drawable programs: each
+fragment stage of its manifests, with lutao's full-screen vertex stage written for its interface.
+
+Every varying the fragment stage reads gets the quad's uv (0, 0 at the bottom-left corner, 1, 1 at
+the top-right) in its first two components (z = 0, w = 1): a post-processing pass's TEXCOORD0. The
+vertex stage is lutao's, in each target's language, so the only program under test is the user's."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import targets
+from ..errors import LutaoError
+from ..files import read_json
+from ..runners.common import Program
+from ..toolchain.reflection import Interface, StageReflection, Texture, Uniform
+
+GENERATORS = ("lutao build --shader", "lutao build --src")
+POSITION = "lutao_pos"
+
+
+@dataclass
+class Drawable:
+    key: str                 # shader.variant.target: how results name it
+    shader: str
+    variant: str
+    target: str
+    runtime: str             # gl | wgpu (targets.py)
+    program: Program
+    # (texture, sampler) pairs the program samples: each gets the input image of its texture with
+    # the state of its sampler (None: the runtime's sampler is not named in the program, naga's GLSL).
+    pairs: list[tuple[str, str | None]]
+    samplers: list[str]      # the program's separate sampler names (WGSL bindings)
+    precision_policy: str
+    file: Path
+    incompatibilities: list[str]   # what the manifest says some devices lack (a driver may refuse it)
+
+
+_FILL = {1: "t.x", 2: "t", 3: "{v}3(t, 0.0)", 4: "{v}4(t, 0.0, 1.0)"}
+_GL_WIDTH = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
+_WGSL_WIDTH = {"f32": 1, "vec2<f32>": 2, "vec3<f32>": 3, "vec4<f32>": 4, "vec2f": 2, "vec3f": 3, "vec4f": 4}
+
+
+def _width(table: dict[str, int], inp: dict, file: Path) -> int:
+    if inp["type"] not in table:
+        raise LutaoError(f"{file}: input {inp['name']} is a {inp['type']}; lutao's vertex stage fills float "
+                         "varyings only (a post-processing pass's uv): draw it with a vertex stage of your own")
+    return table[inp["type"]]
+
+
+def gl_vertex(language: str, inputs: list[dict], file: Path) -> str:
+    es100 = language == "es100"
+    lines = ["#version 100" if es100 else "#version 300 es", "precision highp float;",
+             f"{'attribute' if es100 else 'in'} vec2 {POSITION};"]
+    body = []
+    for i in inputs:
+        n = _width(_GL_WIDTH, i, file)
+        lines.append(f"{'varying' if es100 else 'out'} highp {i['type']} {i['name']};")
+        body.append(f"    {i['name']} = {_FILL[n].format(v='vec')};")
+    return "\n".join([*lines, "void main()", "{", f"    vec2 t = {POSITION} * 0.5 + 0.5;", *body,
+                      f"    gl_Position = vec4({POSITION}, 0.0, 1.0);", "}", ""])
+
+
+def wgsl_vertex(inputs: list[dict], file: Path) -> str:
+    fields, body = ["    @builtin(position) position: vec4<f32>,"], []
+    for i in inputs:
+        n = _width(_WGSL_WIDTH, i, file)
+        fields.append(f"    @location({i['location']}) v{i['location']}: {i['type']},")
+        body.append(f"    o.v{i['location']} = {_FILL[n].format(v='vec').replace('vec3(', 'vec3<f32>(').replace('vec4(', 'vec4<f32>(')};")
+    # y is negated: WebGPU's framebuffer row 0 is the top, GL's the bottom; with it both read back
+    # bottom row first, as the input textures are uploaded, so one image compares with the other.
+    return "\n".join(["struct LutaoVOut {", *fields, "}", "@vertex",
+                      f"fn main(@location(0) {POSITION}: vec2<f32>) -> LutaoVOut {{", "    var o: LutaoVOut;",
+                      f"    let t = {POSITION} * 0.5 + 0.5;", *body,
+                      f"    o.position = vec4<f32>({POSITION}.x, -{POSITION}.y, 0.0, 1.0);", "    return o;", "}", ""])
+
+
+def _member(name: str) -> str:
+    return name.rsplit(".", 1)[-1]
+
+
+def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]]]:
+    pairs = [(s["texture"], s.get("sampler")) for s in st["samplers"]]
+    textures = [Texture(s["name"], f"{t}|{smp}", unit, None, None, {}) for unit, (s, (t, smp)) in
+                enumerate(zip(st["samplers"], pairs, strict=True))]
+    blocks = st.get("uniform_blocks", [])
+    if len(blocks) > 1:
+        raise LutaoError(f"{file}: {len(blocks)} uniform blocks; lutao draws programs with one")
+    if blocks:
+        b = blocks[0]
+        uniforms = [Uniform(m["name"], _member(m["name"]), m["type"], m["offset"]) for m in b["members"]]
+        block, size, mode = b["block"], b["size"], "block"
+    else:
+        uniforms = [Uniform(u["name"], u["member"], u["type"], None) for u in st["uniforms"]]
+        block, size, mode = None, None, "struct"
+    frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
+                           block, 0 if block else None, size, None, uniforms, textures,
+                           [Interface(i["name"], i["location"] or 0, i["type"]) for i in st["inputs"]], [])
+    vert = StageReflection("lutao-vertex", st["shader"], st["variant"], st["target"], "vert", {}, False,
+                           None, None, None, inputs=[Interface(POSITION, 0, "vec2")])
+    return (Program(dataclasses.replace(target, uniforms=mode), vert, frag,
+                    gl_vertex(target.language, st["inputs"], file), file.read_text()), pairs)
+
+
+def _hlsl_names(bindings: list[dict]) -> dict[str, str]:
+    """binding name -> the HLSL name a user gives: naga splits an HLSL `sampler2D X` (a combined
+    image-sampler in SPIR-V) into `X_image` and `X_sampler`; both are X."""
+    names = {b["name"] for b in bindings}
+    out = {}
+    for n in names:
+        for a, b in (("_image", "_sampler"), ("_sampler", "_image")):
+            if n.endswith(a) and n[: -len(a)] + b in names:
+                out[n] = n[: -len(a)]
+    return out
+
+
+def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]], list[str]]:
+    hl = _hlsl_names(st["bindings"])
+    tex = [b | {"hlsl": hl.get(b["name"], b["name"])} for b in st["bindings"] if b["kind"] == "texture"]
+    smp = [b | {"hlsl": hl.get(b["name"], b["name"])} for b in st["bindings"] if b["kind"] == "sampler"]
+    ubo = [b for b in st["bindings"] if b["kind"] == "uniform_buffer"]
+    other = [b for b in st["bindings"] if b["kind"] not in ("texture", "sampler", "uniform_buffer")]
+    if other or len(ubo) > 1 or any(b["group"] != 0 for b in st["bindings"]):
+        raise LutaoError(f"{file}: lutao draws group 0's textures, samplers and one uniform buffer; this program "
+                         f"also binds {', '.join(b['name'] for b in other) or 'more'}")
+    textures = [Texture(b["name"], b["hlsl"], b["binding"], None, 0, {}) for b in tex]
+    uniforms, block, binding, size = [], None, None, None
+    if ubo:
+        b = ubo[0]
+        uniforms = [Uniform(m["name"], m["name"], m["type"], m["offset"]) for m in b["members"]]
+        block, binding, size = b["name"], b["binding"], b["size"]
+    frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
+                           block, binding, size, None, uniforms, textures,
+                           [Interface(i["name"], i["location"], i["type"]) for i in st["inputs"]], [],
+                           meta={"entry": st["entry_point"], "samplers": {b["hlsl"]: b["binding"] for b in smp}})
+    vert = StageReflection("lutao-vertex", st["shader"], st["variant"], st["target"], "vert", {}, False,
+                           None, None, None, inputs=[Interface(POSITION, 0, "vec2")], meta={"entry": "main"})
+    # Which sampler a WGSL texture is sampled through is not in its bindings: every texture is
+    # paired with every sampler's state by name at draw time (inputs.py).
+    pairs = [(b["hlsl"], None) for b in tex]
+    return Program(target, vert, frag, wgsl_vertex(st["inputs"], file), file.read_text()), pairs, [b["hlsl"] for b in smp]
+
+
+def load(build: Path) -> list[Drawable]:
+    """Every fragment program of a build folder of the user's own, in a stable order."""
+    found = []
+    for folder in sorted({t.folder for t in targets.TARGETS.values()}):
+        path = build / folder / "manifest.json"
+        if not path.is_file():
+            continue
+        m = read_json(path, "rebuild it with `lutao build --shader FILE --out DIR`")
+        if not isinstance(m, dict) or m.get("generator") not in GENERATORS:
+            raise LutaoError(f"{path}: not the manifest of a shader of your own (`lutao build --shader` or "
+                             "`--src DIR` with a lutao.toml writes one); lutao's own programs run with `lutao matrix`")
+        for fname, st in sorted(m["stages"].items()):
+            if st["stage"] != "frag":
+                continue
+            target = targets.get(st["target"])
+            file = build / folder / fname
+            if not file.is_file():
+                raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
+            if target.runtime == "gl":
+                prog, pairs = _gl(st, target, file)
+                samplers = sorted({s for _, s in pairs if s})
+            else:
+                prog, pairs, samplers = _wgsl(st, target, file)
+            found.append(Drawable(f"{st['shader']}.{st['variant']}.{st['target']}", st["shader"], st["variant"],
+                                  st["target"], target.runtime, prog, pairs, samplers,
+                                  st.get("precision_policy", "highp"), file, list(st.get("incompatibilities", []))))
+    if not found:
+        raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
+    return found
