@@ -183,3 +183,33 @@ def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, 
     r = lutao(*[("build/other" if a == "build/myfx" else a) for a in cmd], cwd=tmp_path)
     assert r.returncode == 4 and "quad.default.es100" in r.stderr and "Unsigned integers" in r.stderr, r.stderr
     assert not (tmp_path / "build/other").exists()
+
+
+def test_the_readme_conformance_run_works_verbatim(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    """README's `lutao matrix --src myfx` command, as written, on the README's package and a photo of
+    the user's own (here: seeded noise over a gradient)."""
+    import re
+    import shlex
+
+    import numpy as np
+    import OpenImageIO as oiio
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    pkg = readme.split("## Your own shaders: a package", 1)[1].split("\n## ", 1)[0]
+    (tmp_path / "myfx").mkdir()
+    (tmp_path / "myfx" / "lutao.toml").write_text(re.search(r"```toml\n(.*?)```", pkg, re.S).group(1))
+    for block in re.findall(r"```hlsl\n(.*?)```", pkg, re.S):
+        (tmp_path / block.splitlines()[0].removeprefix("// ")).write_text(block)
+    rng = np.random.default_rng(5)
+    y, x = np.mgrid[0:40, 0:56]
+    photo = np.stack([x / 56, y / 40, 0.5 + 0.0 * x, 1.0 + 0.0 * x], -1) * 0.8 + rng.uniform(0, 0.2, (40, 56, 4))
+    assert oiio.ImageBuf(photo.astype(np.float32)).write(str(tmp_path / "photo.png"), "uint8")
+    sec = readme.split("## Your own shaders: the conformance run", 1)[1].split("\n## ", 1)[0]
+    cmd = shlex.split(re.search(r"```sh\n\.venv/bin/lutao (.*?)\n```", sec, re.S).group(1))
+    r = lutao(*cmd, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    recs = json.loads((tmp_path / "out/myfx/results.json").read_text())["records"]
+    # Every fragment variant on every target the package lists, and its mediump twins.
+    assert {(x["variant"], x["target"], x["precision"]) for x in recs} >= {
+        ("default", "es100", "mediump"), ("warm", "wgsl", "highp"), ("warm", "wgsl", "mediump-fp16emu")}
+    assert all(x["status"] in ("pass", "warn") for x in recs) and any(x["status"] == "pass" for x in recs)

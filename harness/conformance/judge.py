@@ -37,16 +37,27 @@ def bars(kind: str) -> Bars:
     return Bars(**{k: float(t[k]) for k in KEYS})
 
 
-def idiff(img: np.ndarray, ref: np.ndarray, b: Bars) -> dict[str, object]:
-    """img against ref, both (H, W, 4): the metrics and `pass`, `warn` or `fail`."""
+def ambiguity() -> tuple[float, float]:
+    """(jump, percent): a pixel whose spread exceeds `jump` is on an edge where no answer can be
+    told right; more than `percent` of them and the run cannot judge the program."""
+    d = tomlfile.load(THRESHOLDS, "conformance_thresholds")["differential"]
+    return float(d["ambiguous_jump"]), float(d["ambiguous_max_percent"])
+
+
+def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = None) -> dict[str, object]:
+    """img against ref, both (H, W, C): the metrics and `pass`, `warn` or `fail`. `slack` (H, W):
+    what each pixel may differ beyond the bars (the renderers' spread), taken off before counting."""
     if img.shape != ref.shape:
         return {"verdict": "fail", "reason": f"size {img.shape[1]}x{img.shape[0]} against {ref.shape[1]}x{ref.shape[0]}"}
     d = np.abs(img.astype(np.float64) - ref.astype(np.float64))
     # A NaN or infinity where the reference is finite (or the reverse) is a failing pixel.
     d = np.where(np.isfinite(img) & np.isfinite(ref), d, np.where(np.isnan(img) & np.isnan(ref), 0.0, np.inf))
     px = d.max(axis=2)
-    fail_pct = 100.0 * float((px > b.fail).mean())
-    warn_pct = 100.0 * float((px > b.warn).mean())
+    if slack is not None:
+        px = np.maximum(px - slack, 0.0)
+    n = px.size
+    fail_pct = 100.0 * float((px > b.fail).sum()) / n
+    warn_pct = 100.0 * float((px > b.warn).sum()) / n
     worst = float(px.max())
     if worst > b.hardfail or fail_pct > b.failpercent:
         v = "fail"
@@ -55,7 +66,7 @@ def idiff(img: np.ndarray, ref: np.ndarray, b: Bars) -> dict[str, object]:
     else:
         v = "pass"
     iy, ix = np.unravel_index(int(np.argmax(px)), px.shape)
-    return {"verdict": v, "max": worst, "mean": float(px.mean()), "fail_percent": fail_pct, "warn_percent": warn_pct,
+    return {"verdict": v, "max": worst, "mean": float(px.sum()) / n, "fail_percent": fail_pct, "warn_percent": warn_pct,
             # The worst pixel, top row first as the image files show it.
             "worst_pixel": [int(ix), int(px.shape[0] - 1 - iy)], "bars": b.__dict__}
 
@@ -66,15 +77,31 @@ def consensus(images: list[np.ndarray]) -> np.ndarray:
     return np.median(np.stack([i.astype(np.float64) for i in images]), axis=0)
 
 
-def differential(images: dict[str, np.ndarray], b: Bars) -> dict[str, dict[str, object]]:
-    """Each target against the median of the OTHER targets (leave-one-out): with two targets each is
-    judged against the other, and a disagreement fails both (which one is wrong needs a third
-    target, --expect or --model)."""
-    out = {}
+def spread(base: np.ndarray, shifted: list[np.ndarray]) -> np.ndarray:
+    """(H, W): how far the image moves when every sample position moves by a renderer's coordinate
+    precision (1/256 pixel, the GPUs' 8-bit sub-texel step) one way or the other -- how far two
+    conforming renderers that round a coordinate differently may be apart at each pixel. Small
+    where LINEAR filtering blends (a weight step times the texels' contrast); a jump at a texel
+    edge under NEAREST, a depth edge or a comparison on a knife edge."""
+    b = base.astype(np.float64)
+    out = np.zeros(base.shape[:2])
+    for s in shifted:
+        out = np.maximum(out, np.nan_to_num(np.abs(s.astype(np.float64) - b), nan=np.inf).max(axis=2))
+    return out
+
+
+def differential(images: dict[str, np.ndarray], b: Bars, slack: np.ndarray | None = None,
+                 ) -> dict[str, dict[str, object]]:
+    """Each target against the median of all the targets' images: with three or more, one
+    target's bug cannot move the median where the others agree. With two, each is judged against
+    the other, and a disagreement fails both (which one is wrong needs a third target, --expect or
+    --model); one alone is unjudged."""
+    out: dict[str, dict[str, object]] = {}
+    if len(images) == 1:
+        return {k: {"verdict": "unjudged", "reason": "the only target drawn: nothing to compare it with"} for k in images}
+    med = consensus(list(images.values())) if len(images) >= 3 else None
     for k, img in images.items():
-        others = [v for j, v in images.items() if j != k]
-        if not others:
-            out[k] = {"verdict": "unjudged", "reason": "the only target drawn: nothing to compare it with"}
-            continue
-        out[k] = idiff(img, consensus(others), b) | {"against": sorted(j for j in images if j != k)}
+        others = sorted(j for j in images if j != k)
+        ref = med if med is not None else images[others[0]]
+        out[k] = idiff(img, ref, b, slack) | {"against": others}
     return out

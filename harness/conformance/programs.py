@@ -50,7 +50,7 @@ def _width(table: dict[str, int], inp: dict, file: Path) -> int:
     return table[inp["type"]]
 
 
-def gl_vertex(language: str, inputs: list[dict], file: Path) -> str:
+def gl_vertex(language: str, inputs: list[dict], file: Path, jitter: tuple[float, float] = (0.0, 0.0)) -> str:
     es100 = language == "es100"
     lines = ["#version 100" if es100 else "#version 300 es", "precision highp float;",
              f"{'attribute' if es100 else 'in'} vec2 {POSITION};"]
@@ -59,11 +59,15 @@ def gl_vertex(language: str, inputs: list[dict], file: Path) -> str:
         n = _width(_GL_WIDTH, i, file)
         lines.append(f"{'varying' if es100 else 'out'} highp {i['type']} {i['name']};")
         body.append(f"    {i['name']} = {_FILL[n].format(v='vec')};")
-    return "\n".join([*lines, "void main()", "{", f"    vec2 t = {POSITION} * 0.5 + 0.5;", *body,
+    return "\n".join([*lines, "void main()", "{", f"    vec2 t = {POSITION} * 0.5 + 0.5{_offset(jitter, 'vec2')};", *body,
                       f"    gl_Position = vec4({POSITION}, 0.0, 1.0);", "}", ""])
 
 
-def wgsl_vertex(inputs: list[dict], file: Path) -> str:
+def _offset(jitter: tuple[float, float], vec2: str) -> str:
+    return "" if jitter == (0.0, 0.0) else f" + {vec2}({jitter[0]!r}, {jitter[1]!r})"
+
+
+def wgsl_vertex(inputs: list[dict], file: Path, jitter: tuple[float, float] = (0.0, 0.0)) -> str:
     fields, body = ["    @builtin(position) position: vec4<f32>,"], []
     for i in inputs:
         n = _width(_WGSL_WIDTH, i, file)
@@ -73,7 +77,7 @@ def wgsl_vertex(inputs: list[dict], file: Path) -> str:
     # bottom row first, as the input textures are uploaded, so one image compares with the other.
     return "\n".join(["struct LutaoVOut {", *fields, "}", "@vertex",
                       f"fn main(@location(0) {POSITION}: vec2<f32>) -> LutaoVOut {{", "    var o: LutaoVOut;",
-                      f"    let t = {POSITION} * 0.5 + 0.5;", *body,
+                      f"    let t = {POSITION} * 0.5 + 0.5{_offset(jitter, 'vec2<f32>')};", *body,
                       f"    o.position = vec4<f32>({POSITION}.x, -{POSITION}.y, 0.0, 1.0);", "    return o;", "}", ""])
 
 
@@ -172,3 +176,11 @@ def load(build: Path) -> list[Drawable]:
     if not found:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
+
+
+def jittered(d: Drawable, jitter: tuple[float, float]) -> Program:
+    """d's program with every varying's uv moved by `jitter` (in uv units): the same fragment stage."""
+    st = [{"name": i.name, "type": i.type, "location": i.location} for i in d.program.frag.inputs]
+    src = (gl_vertex(d.program.target.language, st, d.file, jitter) if d.runtime == "gl"
+           else wgsl_vertex(st, d.file, jitter))
+    return dataclasses.replace(d.program, vert_src=src)
