@@ -302,7 +302,7 @@ def test_a_malformed_thresholds_file_is_refused(tmp_path: Path, monkeypatch: pyt
     monkeypatch.setattr(judge, "THRESHOLDS", bad)
     judge.bars.cache_clear()
     try:
-        with pytest.raises(LutaoError, match="failpercnt|failpercent"):
+        with pytest.raises(LutaoError, match=r"failpercnt|failpercent"):
             judge.bars("differential")
     finally:
         judge.bars.cache_clear()
