@@ -76,24 +76,46 @@ def cmd_build(a: argparse.Namespace) -> int:
         return cmd_build_single(a)
     from .toolchain import package
     src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
-    if (src / package.FILE).is_file():
+    if not (src / package.FILE).is_file():
+        hint = (f"; a folder in lutao's own form (a variants.toml) becomes one with a {package.FILE} of "
+                f"`[package]` name, catalog = \"variants.toml\" (as hlsl_src/{package.FILE})"
+                if (src / "variants.toml").is_file() else "")
+        raise LutaoError(f"--src {src}: no {package.FILE} in it: `lutao init {src}` writes a documented one" + hint)
+    files = package.catalog_files(src)
+    if files is None:
         return cmd_build_package(a, src)
     for flag in ("entry", "define", "keep_going"):
         if getattr(a, flag) not in (None, False, []):
-            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl or a package (--src DIR with {package.FILE})")
+            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl or a [[shader]] package")
     t0 = time.perf_counter()
-    if not (src / "variants.toml").is_file():
-        raise LutaoError(f"{src / 'variants.toml'} not found: --src must be a folder like hlsl_src/, or a shader "
-                         f"package of your own (`lutao init {src}` writes its {package.FILE})")
     res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
-                src_dir=src)
+                src_dir=src, catalog_file=files[0], contract_file=files[1])
     dt = time.perf_counter() - t0
+    _checked_own(Path(a.out) if a.out else REPO_ROOT, {o.rel for o in res.outputs})
     validators = sorted({c["validator"] for o in res.outputs for c in o.checks if not c.get("skipped")})
     skipped = sorted({f"{c['validator']} ({c['skipped']})" for o in res.outputs for c in o.checks if c.get("skipped")})
     print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
-          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}"
+          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}; manifests "
+          "checked against the programs' text, llvmpipe's active uniforms and wgpu's bind groups"
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
     return 0
+
+
+def _checked_own(root: Path, rels: set[str]) -> None:
+    """lutao's own manifests (written by its conventions) against each program's text and the
+    drivers here, as a user's are; a mismatch fails the build (exit 4)."""
+    from .errors import RendererUnavailable
+    from .toolchain import driver_check
+    notes: list[str] = []
+    try:
+        problems = driver_check.check_lutao_root(root, notes, rels)
+    except RendererUnavailable as e:
+        print(f"manifests not checked against a driver here: {e}")
+        return
+    for n in notes:
+        print(n)
+    if problems:
+        raise CompileError("the manifest disagrees with the programs or the drivers:\n" + "\n".join(problems))
 
 
 def cmd_init(a: argparse.Namespace) -> int:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from harness import REPO_ROOT
 from harness.toolchain import driver_check
 
 from .conftest import lutao
@@ -213,3 +214,97 @@ def test_the_readme_conformance_run_works_verbatim(gl_ok: None, wgpu_ok: None, t
     assert {(x["variant"], x["target"], x["precision"]) for x in recs} >= {
         ("default", "es100", "mediump"), ("warm", "wgsl", "highp"), ("warm", "wgsl", "mediump-fp16emu")}
     assert all(x["status"] in ("pass", "warn") for x in recs) and any(x["status"] == "pass" for x in recs)
+
+
+def _own_copy(tmp_path: Path) -> Path:
+    # Named as the repository's folder: each program's header names its source as folder/file.
+    src = tmp_path / "hlsl_src"
+    shutil.copytree(REPO_ROOT / "hlsl_src", src)
+    return src
+
+
+def test_lutaos_own_shaders_are_one_package_built_byte_identical(tmp_path: Path) -> None:
+    """hlsl_src/lutao.toml is what `lutao build` reads; a copy of the folder builds through it into
+    exactly the committed programs and manifests."""
+    src, out = _own_copy(tmp_path), tmp_path / "out"
+    r = lutao("build", "--src", str(src), "--out", str(out), "--no-cache")
+    assert r.returncode == 0, r.stderr
+    assert "checked against the programs' text" in r.stdout
+    for folder in ("glsl_es", "wgsl"):
+        mine = sorted(p.name for p in (out / folder).iterdir())
+        assert mine == sorted(p.name for p in (REPO_ROOT / folder).iterdir())
+        for name in mine:
+            assert (out / folder / name).read_bytes() == (REPO_ROOT / folder / name).read_bytes(), name
+
+
+def test_a_catalog_package_reads_its_own_catalog_and_contract(tmp_path: Path) -> None:
+    src = _own_copy(tmp_path)
+    # A variant the repository does not have (a KeyError traceback before packages) builds, and the
+    # package's own contract describes it.
+    vt = (src / "variants.toml").read_text()
+    (src / "variants.toml").unlink()
+    (src / "mine.toml").write_text(vt.replace("[shaders.ao_composite.variants]",
+                                              "[shaders.ao_composite.variants]\nsecond = { defines = {} }", 1))
+    (src / "lutao.toml").write_text((src / "lutao.toml").read_text().replace('"variants.toml"', '"mine.toml"'))
+    out = tmp_path / "out"
+    r = lutao("build", "--src", str(src), "--out", str(out), "--variant", "ao_composite.second", "--variant",
+              "fullscreen.default", "--target", "es300")
+    assert r.returncode == 0, r.stderr
+    man = json.loads((out / "glsl_es" / "manifest.json").read_text())
+    assert "ao_composite.second.es300" in man["programs"] and man["pipelines"]
+    # Without a contract (it is optional) the manifests carry the stages only.
+    (src / "lutao.toml").write_text("\n".join(ln for ln in (src / "lutao.toml").read_text().splitlines()
+                                              if not ln.startswith("contract")) + "\n")
+    r = lutao("build", "--src", str(src), "--out", str(tmp_path / "bare"), "--variant", "ao_composite.second",
+              "--variant", "fullscreen.default", "--target", "es300")
+    assert r.returncode == 0, r.stderr
+    bare = json.loads((tmp_path / "bare" / "glsl_es" / "manifest.json").read_text())
+    assert "programs" not in bare and "ao_composite.second.es300.frag" in bare["stages"]
+
+
+@pytest.mark.parametrize("case", ["no_package_file", "missing_catalog", "both_forms"])
+def test_a_wrong_catalog_package_is_refused_by_name(tmp_path: Path, case: str) -> None:
+    src = _own_copy(tmp_path)
+    if case == "no_package_file":
+        (src / "lutao.toml").unlink()
+        want = "catalog = \\\"variants.toml\\\""
+    elif case == "missing_catalog":
+        (src / "variants.toml").unlink()
+        want = "its catalog variants.toml is not in"
+    else:
+        (src / "lutao.toml").write_text((src / "lutao.toml").read_text() + '\n[[shader]]\nname = "x"\nsource = "x.hlsl"\n'
+                                        'entry = "main"\nstage = "frag"\n')
+        want = "lutao.toml"
+    r = lutao("build", "--src", str(src), "--out", str(tmp_path / "out"))
+    assert r.returncode == 2 and want.replace("\\", "") in r.stderr.replace("\\", "") and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("plant", ["uniform_name", "sampler_name", "wgsl_binding", "input_name"])
+def test_lutaos_own_manifest_is_checked_against_its_programs(gl_ok: None, wgpu_ok: None, tmp_path: Path,
+                                                             plant: str) -> None:
+    """The manifest lutao writes by its conventions, with one entry planted wrong, is caught by the
+    check every `lutao build` runs (the program's own text, then the drivers)."""
+    root = tmp_path / "root"
+    for d in ("glsl_es", "wgsl"):
+        shutil.copytree(REPO_ROOT / d, root / d)
+    folder = "wgsl" if plant == "wgsl_binding" else "glsl_es"
+    mp = root / folder / "manifest.json"
+    man = json.loads(mp.read_text())
+    name = "ssao_lut.wgsl" if folder == "wgsl" else "ssao_lut.es300.frag"
+    st = man["stages"][name]
+    if plant == "uniform_name":
+        st["uniforms"][1]["name"] = "_Globals._SampleRang"
+    elif plant == "sampler_name":
+        st["textures"][0]["name"] = "_CameraDepthNormals"
+    elif plant == "wgsl_binding":
+        st["textures"][1]["unit"] += 1
+    else:
+        st["inputs"][0]["name"] = "uv"
+    mp.write_text(json.dumps(man))
+    problems = driver_check.check_lutao_root(root)
+    assert problems and all(name in p for p in problems), problems
+    clean = tmp_path / "clean"
+    for d in ("glsl_es", "wgsl"):
+        shutil.copytree(REPO_ROOT / d, clean / d)
+    assert driver_check.check_lutao_root(clean) == []

@@ -139,14 +139,22 @@ def _store(entry: Path, out: Output, deps: dict[str, str | None]) -> None:
 
 
 def build(out_dir: Path = REPO_ROOT, target_names: list[str] | None = None, variants: list[str] | None = None,
-          use_cache: bool = True, jobs: int | None = None, src_dir: Path = HLSL_DIR) -> BuildResult:
+          use_cache: bool = True, jobs: int | None = None, src_dir: Path = HLSL_DIR,
+          catalog_file: Path | None = None, contract_file: Path | None = None) -> BuildResult:
+    """A package in lutao's catalog form (hlsl_src/lutao.toml: `catalog`, `contract`): its variant
+    table's every selected variant x target, with the contract's programs and pipelines joined into
+    each manifest where the package has a contract."""
     if src_dir.resolve() == HLSL_DIR.resolve():
         kernels_src.check()
-    shaders = load(src_dir / "variants.toml")
+    if catalog_file is None:
+        from . import package
+        files = package.catalog_files(src_dir) if (src_dir / package.FILE).is_file() else None
+        catalog_file, contract_file = files or (src_dir / "variants.toml", contract_file)
+    shaders = load(catalog_file)
     jobs_list = select(shaders, variants, target_names)
     if not jobs_list:
         raise LutaoError(f"the build selects nothing: no variant {variants or ''} is declared for target "
-                         f"{target_names or ''} in {src_dir / 'variants.toml'}")
+                         f"{target_names or ''} in {catalog_file}")
     # Only the tools the selected targets need: an ES 1.00 build does not require naga.
     versions = tools.versions(tuple(dict.fromkeys(n for _, t in jobs_list for n in tools_for(targets.get(t)))))
     src_digest = _sources_digest(src_dir)
@@ -169,7 +177,8 @@ def build(out_dir: Path = REPO_ROOT, target_names: list[str] | None = None, vari
     if errors:
         raise CompileError("build failed; nothing was written:\n" + "\n\n".join(errors))
     with writing(out_dir):
-        written = _write_atomically(out_dir, outputs, versions, _declared(shaders))
+        c = contract.data(contract_file) if contract_file else None
+        written = _write_atomically(out_dir, outputs, versions, _declared(shaders), c, shaders)
     return BuildResult(sorted(outputs, key=lambda o: o.rel), written, sum(o.cached for o in outputs))
 
 
@@ -184,7 +193,7 @@ def _declared(shaders: dict[str, Shader]):
 
 
 def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, str],
-                      declared=lambda st: True) -> list[Path]:
+                      declared=lambda st: True, c: dict | None = None, shaders: dict | None = None) -> list[Path]:
     """Stage every file next to its destination, then rename each into place."""
     folders = targets.folders()
     staged: list[tuple[Path, Path]] = []
@@ -217,8 +226,10 @@ def _write_atomically(out_dir: Path, outputs: list[Output], versions: dict[str, 
             stages = dict(sorted(stages.items()))
             manifest = {"manifest_version": contract.MANIFEST_VERSION, "generator": "lutao build",
                         "schema": "schema/manifest.schema.json",
-                        "tools": dict(sorted((old_tools | versions).items())), "stages": stages,
-                        "programs": contract.programs(stages), "pipelines": contract.pipelines()}
+                        "tools": dict(sorted((old_tools | versions).items())), "stages": stages}
+            # A package without a contract (fine: it is optional) has no programs or pipelines.
+            if c is not None:
+                manifest |= {"programs": contract.programs(stages, c, shaders), "pipelines": contract.pipelines(c)}
             mp = stage_root / folder / "manifest.json"
             mp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")   # staged
             staged.append((mp, manifest_path))

@@ -77,11 +77,12 @@ def _textures(frag: dict, target: targets.Target, c: dict) -> list[dict]:
     return out
 
 
-def program(vert: dict, frag: dict, c: dict | None = None) -> dict:
-    """One program's contract from its two stage reflections (manifest `stages` entries)."""
+def program(vert: dict, frag: dict, c: dict | None = None, shaders: dict | None = None) -> dict:
+    """One program's contract from its two stage reflections (manifest `stages` entries); `shaders`:
+    the catalog the stages were built from (default: the repository's)."""
     c = c or data()
     t = targets.get(frag["target"])
-    v = catalog()[frag["shader"]].variants[frag["variant"]]
+    v = (shaders or catalog())[frag["shader"]].variants[frag["variant"]]
     attr = vert["inputs"][0]
     entry = "main"
     out = frag["outputs"][0]
@@ -99,7 +100,7 @@ def program(vert: dict, frag: dict, c: dict | None = None) -> dict:
     }
 
 
-def programs(stages: dict[str, dict], c: dict | None = None) -> dict[str, dict]:
+def programs(stages: dict[str, dict], c: dict | None = None, shaders: dict | None = None) -> dict[str, dict]:
     """Every fragment stage with its target's full-screen vertex stage, keyed shader.variant.target."""
     c = c or data()
     out = {}
@@ -110,7 +111,7 @@ def programs(stages: dict[str, dict], c: dict | None = None) -> dict[str, dict]:
         vname = Path(t.output_name("fullscreen", "default", "vert")).name
         if vname not in stages:
             continue
-        out[program_key(frag["shader"], frag["variant"], t.name)] = program(stages[vname], frag, c)
+        out[program_key(frag["shader"], frag["variant"], t.name)] = program(stages[vname], frag, c, shaders)
     return dict(sorted(out.items()))
 
 

@@ -122,3 +122,88 @@ def require_clean(out: Path) -> None:
     problems = check_folder(out)
     if problems:
         raise LutaoError("the manifest disagrees with the drivers:\n" + "\n".join(problems))
+
+
+def _as_text_reflection(st: dict, text: str) -> dict:
+    """A stage of lutao's own manifest (its conventions: StageReflection) in the form the program's
+    own text gives (reflect_text.py), for the same driver checks as a user's program."""
+    from . import reflect_text
+    if st["target"].startswith("wgsl"):
+        b = [{"group": t["group"] or 0, "binding": t["unit"], "name": t["name"], "kind": "texture"} for t in st["textures"]]
+        b += [{"group": t["group"] or 0, "binding": t["sampler_binding"], "name": t["name"] + ":sampler", "kind": "sampler"}
+              for t in st["textures"] if t["sampler_binding"] is not None]
+        if st["uniform_block"] is not None:
+            b.append({"group": 0, "binding": st["uniform_block_binding"], "name": st["uniform_block"], "kind": "uniform_buffer"})
+        return {"language": "wgsl", "bindings": b, "inputs": st["inputs"], "entry_point": "main"}
+    own = reflect_text.glsl(text)
+    blocks = ([{"block": st["uniform_block"], "members": [{"name": u["name"]} for u in st["uniforms"]]}]
+              if st["uniform_block"] else [])
+    return {"language": targets_language(st["target"]), "uniforms": [] if blocks else [{"name": u["name"]} for u in st["uniforms"]],
+            "uniform_blocks": blocks, "samplers": [{"name": t["name"]} for t in st["textures"]],
+            "inputs": [{"name": i["name"], "type": i["type"], "location": None}   # GL links by name
+                       for i in st["inputs"]], "extensions": own["extensions"]}
+
+
+def targets_language(target: str) -> str:
+    from .. import targets
+    return targets.get(target).language
+
+
+def convention_vs_text(st: dict, text: str, where: str) -> list[str]:
+    """lutao's manifest names (written by its conventions) against what the generated program
+    itself declares: every uniform, sampler or texture binding and interface variable."""
+    from . import reflect_text
+    out = []
+    if st["target"].startswith("wgsl"):
+        own = reflect_text.wgsl(text, "frag")
+        said = {(t["name"], t["unit"]) for t in st["textures"]}
+        has = {(b["name"], b["binding"]) for b in own["bindings"] if b["kind"] == "texture"}
+        smp = {t["sampler_binding"] for t in st["textures"]} - {None}
+        has_smp = {b["binding"] for b in own["bindings"] if b["kind"] == "sampler"}
+        ubo = {st["uniform_block_binding"]} - {None}
+        has_ubo = {b["binding"] for b in own["bindings"] if b["kind"] == "uniform_buffer"}
+        for what, a, b in (("textures", said, has), ("sampler bindings", smp, has_smp), ("uniform buffer", ubo, has_ubo)):
+            if a != b:
+                out.append(f"{where}: the manifest's {what} {sorted(a)} are not the program's {sorted(b)}")
+        ins = {(i["name"], i["location"]) for i in st["inputs"]}
+        has_in = {(i["name"], i["location"]) for i in own["inputs"]}
+    else:
+        own = reflect_text.glsl(text)
+        names = {u["name"] for u in own["uniforms"]} | {m["name"] for b in own["uniform_blocks"] for m in b["members"]}
+        said = {u["name"] for u in st["uniforms"]}
+        if said != names:
+            out.append(f"{where}: the manifest's uniforms {sorted(said ^ names)} differ from the program's")
+        smp = {t["name"] for t in st["textures"]}
+        has = {s["name"] for s in own["samplers"]}
+        if smp != has:
+            out.append(f"{where}: the manifest's samplers {sorted(smp)} are not the program's {sorted(has)}")
+        ins = {i["name"] for i in st["inputs"]}
+        has_in = {i["name"] for i in own["inputs"]}
+    if ins != has_in:
+        out.append(f"{where}: the manifest's inputs {sorted(ins)} are not the program's {sorted(has_in)}")
+    return out
+
+
+def check_lutao_root(root: Path, notes: list[str] | None = None, only: set[str] | None = None) -> list[str]:
+    """Every fragment stage of a build of lutao's own package (`lutao build`; `only`: those files,
+    as folder/name): its manifest entry against the program's text, then against the drivers, as
+    a user's program is."""
+    import json
+    problems = []
+    notes = [] if notes is None else notes
+    for folder in ("glsl_es", "wgsl"):
+        mp = root / folder / "manifest.json"
+        if not mp.is_file():
+            continue
+        for name, st in json.loads(mp.read_text())["stages"].items():
+            if st["stage"] != "frag" or (only is not None and f"{folder}/{name}" not in only):
+                continue
+            text = (root / folder / name).read_text()
+            where = str(root / folder / name)
+            problems += convention_vs_text(st, text, where)
+            refl = _as_text_reflection(st, text)
+            try:
+                problems += check_wgsl(text, refl, where) if refl["language"] == "wgsl" else check_gl(text, refl, where)
+            except NotRunnable as e:
+                notes.append(str(e))
+    return problems

@@ -66,11 +66,28 @@ def init(folder: Path) -> list[Path]:
     return written
 
 
+def catalog_files(folder: Path) -> tuple[Path, Path | None] | None:
+    """(variant table, contract or None) of a package in lutao's catalog form (hlsl_src's), else None."""
+    path = folder / FILE
+    pkg = tomlfile.load(path, "package")["package"]
+    if "catalog" not in pkg:
+        return None
+    files = [folder / pkg["catalog"], folder / pkg["contract"] if "contract" in pkg else None]
+    for key, f in zip(("catalog", "contract"), files, strict=True):
+        if f is not None and not f.is_file():
+            raise LutaoError(f"{path}: its {key} {f.name} is not in {folder}")
+    return files[0], files[1]  # type: ignore[return-value]
+
+
 def load(folder: Path) -> tuple[dict[str, Shader], dict]:
     """The package's shaders (foreign: their own names and entry points) and its whole table."""
     path = folder / FILE
     data = tomlfile.load(path, "package")
     pkg = data["package"]
+    if "catalog" in pkg:
+        raise LutaoError(f"{path}: a package in lutao's catalog form ({pkg['catalog']}) is built by `lutao build "
+                         f"--src {folder}`; `lutao matrix --src` takes [[shader]] packages (lutao's own programs run "
+                         "with `lutao matrix`)")
     default_targets = tuple(pkg.get("targets", targets.TARGETS))
     shaders: dict[str, Shader] = {}
     for s in data["shader"]:

@@ -10,7 +10,8 @@ from __future__ import annotations
 import re
 
 SCALARS = {"float", "int", "uint", "bool"}
-_PREC = r"(?:(?:lowp|mediump|highp)\s+)?"
+# A precision qualifier, or lutao's own GLES2 guard macro that stands for one (LUTAO_HIGHP).
+_PREC = r"(?:(?:lowp|mediump|highp|LUTAO_HIGHP)\s+)?"
 
 
 def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str]]]:
