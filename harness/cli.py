@@ -212,7 +212,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
                     print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
         o = run.conformance(build, out, given, expect, a.model,
                             {k: getattr(a, k) for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent")},
-                            fp16)
+                            fp16, a.runtime)
     for r in o.records:
         line = f"{r['status']:>12}  {r['key']}"
         print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))
@@ -227,7 +227,7 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     from . import programs, tools
     if a.shader or a.src or _foreign_build(a.programs):
         return cmd_conformance(a)
-    for flag in ("input", "uniform", "sampler", "expect", "model", "entry", "define", "target", "size"):
+    for flag in ("input", "uniform", "sampler", "expect", "model", "entry", "define", "target", "size", "runtime"):
         if getattr(a, flag):
             raise LutaoError(f"--{flag} goes with a shader of your own: --shader FILE.hlsl, --src DIR or --programs BUILD")
     from .matrix import expectations, shards
@@ -501,6 +501,8 @@ def main(argv: list[str] | None = None) -> int:
     own.add_argument("--size", metavar="WxH", help="the output's size (default: the first input image's)")
     own.add_argument("--expect", action="append", metavar="[SHADER.VARIANT=]IMAGE", help="a golden image")
     own.add_argument("--model", help="a NumPy model: a name registered under lutao.models, or module:function")
+    own.add_argument("--runtime", action="append", metavar="R",
+                     help="only these runtimes (gl, wgpu, webgl1, webgl2, webgpu; default: every one that runs a target)")
     for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent"):
         own.add_argument(f"--{k}", type=float, help=f"idiff's {k} for --expect and --model (default: thresholds.toml)")
     m.set_defaults(fn=cmd_matrix)

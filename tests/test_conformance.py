@@ -110,7 +110,10 @@ def test_a_planted_one_line_change_fails_its_target_only(gl_ok: None, wgpu_ok: N
     r = _run("--programs", str(build), *args, "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "run"))
     assert r.returncode == 1, r.stdout + r.stderr
     recs = _records(tmp_path / "run")
-    assert {k for k, v in recs.items() if v["status"] == "fail"} == {key}, {k: v["status"] for k, v in recs.items()}
+    # The planted file fails on every runtime that draws it (llvmpipe or lavapipe, and the browser's).
+    assert {k for k, v in recs.items() if v["status"] == "fail"} == {k for k in recs if k.split("@")[0] == key}, \
+        {k: v["status"] for k, v in recs.items()}
+    assert sum(1 for k in recs if k.split("@")[0] == key) == 2
     assert key in r.stdout and Path(recs[key]["images"]["diff"]).is_file()
 
 
@@ -133,7 +136,7 @@ def test_one_sample_of_sixteen_dropped_fails_lutaos_own_ssao(gl_ok: None, wgpu_o
     r = _run("--programs", str(build), *args, "--out", str(tmp_path / "run"))
     assert r.returncode == 1
     recs = _records(tmp_path / "run")
-    assert {k for k, v in recs.items() if v["status"] == "fail"} == {"ssao_lut.default.wgsl"}
+    assert {k for k, v in recs.items() if v["status"] == "fail"} == {"ssao_lut.default.wgsl", "ssao_lut.default.wgsl@webgpu"}
 
 
 def test_golden_images_by_idiffs_rule(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
@@ -199,7 +202,9 @@ def test_mediump_policy_draws_binary16_and_catches_a_fragile_shader(gl_ok: None,
     assert safe.returncode == 0, safe.stdout + safe.stderr
     recs = _records(tmp_path / "safe")
     fp16 = {k for k, r in recs.items() if r["precision"] == "mediump-fp16emu"}
-    assert fp16 == {"tonemap.default.es300.fp16emu", "tonemap.default.es300-naga.fp16emu", "tonemap.default.wgsl.fp16emu"}
+    native = {"tonemap.default.es300.fp16emu", "tonemap.default.es300-naga.fp16emu", "tonemap.default.wgsl.fp16emu"}
+    assert fp16 == native | {"tonemap.default.es300.fp16emu@webgl2", "tonemap.default.es300-naga.fp16emu@webgl2",
+                             "tonemap.default.wgsl.fp16emu@webgpu"}
     assert all(recs[k]["checks"]["mediump"]["verdict"] == "pass" and recs[k]["checks"]["mediump"]["max"] > 0 for k in fp16)
     (tmp_path / "fragile.hlsl").write_text(FRAGILE)
     bad = _run("--shader", str(tmp_path / "fragile.hlsl"), "--precision", "mediump", "--input", f"Src={img['smooth']}",
@@ -207,10 +212,14 @@ def test_mediump_policy_draws_binary16_and_catches_a_fragile_shader(gl_ok: None,
     assert bad.returncode == 1, bad.stdout
     recs = _records(tmp_path / "fragile")
     # binary16 and llvmpipe's own mediump (SPIRV-Cross writes it; llvmpipe computes it at 16 bits,
-    # measured) both fail the mediump bars; naga's programs ignore the policy and pass at highp.
+    # measured) both fail the mediump bars; naga's programs ignore the policy and pass at highp, and
+    # so does SwiftShader's WebGL, which computes mediump at 32 bits.
     prec = {r["precision"] for r in recs.values()}
     assert prec == {"highp", "mediump", "mediump-fp16emu"}
-    assert all(r["status"] == ("pass" if r["precision"] == "highp" else "fail") for r in recs.values()), recs
+    want = {"highp": "pass", "mediump-fp16emu": "fail"}
+    for r in recs.values():
+        expected = want.get(r["precision"], "fail" if r["runtime"] == "gl" else "pass")
+        assert r["status"] == expected, (r["key"], r["status"], r.get("reason"))
 
 
 def test_a_package_runs_every_fragment_variant(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:

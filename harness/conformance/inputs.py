@@ -132,7 +132,7 @@ def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired
     for tex, named in d.pairs:
         smp = named or paired.get(tex)
         f, wrap = given.samplers.get(smp, DEFAULT_SAMPLER) if smp else DEFAULT_SAMPLER
-        textures[f"{tex}|{named}" if d.runtime == "gl" else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
+        textures[f"{tex}|{named}" if d.glsl else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
     values: dict[str, float | tuple[float, ...]] = {}
     for u in d.program.frag.uniforms:
         v = given.uniforms[u.member]

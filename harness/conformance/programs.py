@@ -14,7 +14,7 @@ from pathlib import Path
 from .. import targets
 from ..errors import LutaoError
 from ..files import read_json
-from ..runners.common import Program
+from ..runners.common import QUAD, Program
 from ..toolchain.reflection import Interface, StageReflection, Texture, Uniform
 
 GENERATORS = ("lutao build --shader", "lutao build --src")
@@ -23,11 +23,11 @@ POSITION = "lutao_pos"
 
 @dataclass
 class Drawable:
-    key: str                 # shader.variant.target: how results name it
+    key: str                 # shader.variant.target, @runtime where it is not the target's own
     shader: str
     variant: str
     target: str
-    runtime: str             # gl | wgpu (targets.py)
+    runtime: str             # harness/runtimes.py: gl, wgpu, webgl1, webgl2, webgpu
     program: Program
     # (texture, sampler) pairs the program samples: each gets the input image of its texture with
     # the state of its sampler (None: the runtime's sampler is not named in the program, naga's GLSL).
@@ -36,6 +36,10 @@ class Drawable:
     precision_policy: str
     file: Path
     incompatibilities: list[str]   # what the manifest says some devices lack (a driver may refuse it)
+
+    @property
+    def glsl(self) -> bool:
+        return self.program.target.language != "wgsl"
 
 
 _FILL = {1: "t.x", 2: "t", 3: "{v}3(t, 0.0)", 4: "{v}4(t, 0.0, 1.0)"}
@@ -147,8 +151,12 @@ def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[t
     return Program(target, vert, frag, wgsl_vertex(st["inputs"], file), file.read_text()), pairs, [b["hlsl"] for b in smp]
 
 
-def load(build: Path) -> list[Drawable]:
-    """Every fragment program of a build folder of the user's own, in a stable order."""
+def load(build: Path, only_runtimes: list[str] | None = None) -> list[Drawable]:
+    """Every fragment program of a build folder of the user's own on every runtime that runs its
+    language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order."""
+    from .. import runtimes
+    for r in only_runtimes or []:
+        runtimes.get(r)
     found = []
     for folder in sorted({t.folder for t in targets.TARGETS.values()}):
         path = build / folder / "manifest.json"
@@ -165,14 +173,19 @@ def load(build: Path) -> list[Drawable]:
             file = build / folder / fname
             if not file.is_file():
                 raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
-            if target.runtime == "gl":
+            if target.language != "wgsl":
                 prog, pairs = _gl(st, target, file)
                 samplers = sorted({s for _, s in pairs if s})
             else:
                 prog, pairs, samplers = _wgsl(st, target, file)
-            found.append(Drawable(f"{st['shader']}.{st['variant']}.{st['target']}", st["shader"], st["variant"],
-                                  st["target"], target.runtime, prog, pairs, samplers,
-                                  st.get("precision_policy", "highp"), file, list(st.get("incompatibilities", []))))
+            prog = dataclasses.replace(prog, contract=browser_contract(st, prog, samplers))
+            base = f"{st['shader']}.{st['variant']}.{st['target']}"
+            for r in runtimes.for_language(target.language):
+                if only_runtimes and r not in only_runtimes:
+                    continue
+                found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
+                                      st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
+                                      list(st.get("incompatibilities", []))))
     if not found:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
@@ -181,6 +194,37 @@ def load(build: Path) -> list[Drawable]:
 def jittered(d: Drawable, jitter: tuple[float, float]) -> Program:
     """d's program with every varying's uv moved by `jitter` (in uv units): the same fragment stage."""
     st = [{"name": i.name, "type": i.type, "location": i.location} for i in d.program.frag.inputs]
-    src = (gl_vertex(d.program.target.language, st, d.file, jitter) if d.runtime == "gl"
-           else wgsl_vertex(st, d.file, jitter))
+    src = gl_vertex(d.program.target.language, st, d.file, jitter) if d.glsl else wgsl_vertex(st, d.file, jitter)
     return dataclasses.replace(d.program, vert_src=src)
+
+
+def browser_contract(st: dict, prog: Program, samplers: list[str]) -> dict:
+    """The program's contract as the bundles' modules take it (harness/export/web: createPass), so
+    the browser runtimes draw a user's program through the code a bundle ships."""
+    f = prog.frag
+    block = f.uniform_block is not None
+    mode = ("buffer" if st["language"] == "wgsl" else "block") if block else "struct"
+    return {"shader": st["shader"], "variant": st["variant"], "target": st["target"], "language": st["language"],
+            "stages": {"vertex": {"file": "lutao-vertex", "entry_point": "main"},
+                       "fragment": {"file": st["file"], "entry_point": st["entry_point"]}},
+            "draw": {"primitive": "triangle-list", "vertex_count": 6, "vertices": [float(x) for x in QUAD],
+                     "attribute_format": "float32x2", "attribute": {"name": POSITION, "location": 0}},
+            "uniforms": {"set_by": mode, "block": f.uniform_block, "binding": f.uniform_block_binding,
+                         "size": f.uniform_block_size or 0,
+                         "members": [{"name": u.name, "member": u.member, "type": u.type, "offset": u.offset}
+                                     for u in f.uniforms]},
+            "textures": [{"name": t.name, "hlsl_name": t.hlsl_name, "image": t.hlsl_name, "unit": t.unit,
+                          "texture_binding": t.unit, "sampler_binding": t.sampler_binding,
+                          # No storage of its own: each upload names its format (8-bit or half float).
+                          "storage": {}, "sampler": {}} for t in f.textures],
+            # Separate samplers (WGSL): their state is the run's (--sampler), set by with_samplers.
+            "samplers": [{"name": n, "binding": f.meta["samplers"][n]} for n in samplers]
+            if st["language"] == "wgsl" else []}
+
+
+def with_samplers(d: Drawable, states: dict[str, tuple[str, str]], default: tuple[str, str]) -> Program:
+    """d's program whose contract gives each separate sampler the state of the run."""
+    c = dict(d.program.contract or {})
+    c["samplers"] = [s | dict(zip(("filter", "wrap"), states.get(s["name"], default), strict=True))
+                     for s in c.get("samplers", [])]
+    return dataclasses.replace(d.program, contract=c)

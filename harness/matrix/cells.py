@@ -9,14 +9,14 @@ from pathlib import Path
 
 import lutgen
 
-from .. import targets, tomlfile
+from .. import runtimes, targets, tomlfile
 from ..errors import LutaoError
 from ..stages.inputs import LUT_FILTERS, LutSpec
 from ..toolchain.variants import Variant, catalog
 
 MATRIX_FILE = Path(__file__).with_name("matrix.toml")
-# The browser runtimes and the shading language each one takes.
-BROWSERS = {"webgl1": "es100", "webgl2": "es300", "webgpu": "wgsl", "threejs": "es300"}
+# The browser runtimes and the shading language each one takes (harness/runtimes.py).
+BROWSERS = {n: runtimes.RUNTIMES[n].languages[0] for n in runtimes.BROWSER}
 AXES = ("shader", "variant", "target", "lut_encoding", "lut_format", "lut_filter", "premultiplied", "scene",
         "resolution", "browser")
 # Axes added after records were first written, with the value an older record means by leaving

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT
+from .. import REPO_ROOT, runtimes
 from ..errors import LutaoError, RendererUnavailable, ToolMissing
 from .common import DrawInputs, Program, TextureInput
 
-RUNTIMES = ("webgl1", "webgl2", "webgpu", "threejs")
+RUNTIMES = runtimes.BROWSER      # harness/runtimes.py
 CHROMIUM = ("/usr/bin/chromium", "/usr/bin/chromium-browser")
 INSTALL = "apt-get install chromium; for three.js also npm ci in harness/export (scripts/setup.sh does both)"
 # Headless, software rendering by SwiftShader where there is no GPU, WebGPU on, and none of the

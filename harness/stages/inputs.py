@@ -164,7 +164,8 @@ def _levels(data: np.ndarray, runtime: str, mips: bool) -> list[np.ndarray] | No
 
 def webgpu(runtime: str) -> bool:
     """wgpu-py and the browser's WebGPU share the API's limits (formats, no mipmap generator)."""
-    return runtime in ("wgpu", "webgpu")
+    from .. import runtimes
+    return runtimes.get(runtime).webgpu_api
 
 
 def draw_inputs(si: SceneInputs, lut_tex: TextureInput | None = None) -> DrawInputs:

@@ -8,22 +8,13 @@ from types import ModuleType
 import numpy as np
 
 from .. import REPO_ROOT, programs, targets
-from ..errors import LutaoError
 from ..runners.common import DrawInputs, Program
 
 
 def runner(runtime: str) -> ModuleType | object:
-    """The runner of a runtime; imported on demand, so a missing runtime costs only its cells."""
-    if runtime == "gl":
-        from ..runners import gl
-        return gl
-    if runtime == "wgpu":
-        from ..runners import wgpu_runner
-        return wgpu_runner
-    from ..runners import browser
-    if runtime not in browser.RUNTIMES:
-        raise LutaoError(f"unknown runtime {runtime!r}; valid: gl, wgpu, {', '.join(browser.RUNTIMES)}")
-    return browser.BrowserRunner(runtime)
+    """The runner of a runtime (harness/runtimes.py, the one registry of them)."""
+    from .. import runtimes
+    return runtimes.runner(runtime)
 
 
 def renderer(runtime: str) -> str:

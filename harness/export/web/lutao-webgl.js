@@ -151,6 +151,9 @@ export function restoreState(gl, s) {
   for (const [p, v] of Object.entries(s.unpack)) gl.pixelStorei(gl[p], v);
 }
 
+// Integer uniforms (a user's `int` constant) are set as integers: uniform1f on an int is an error.
+const isInt = (type) => /^(int|uint|ivec|uvec)/.test(type ?? '');
+
 export function createPass(gl, program, sources) {
   if (program.language === 'es300' && !isWebGL2(gl)) {
     throw new Error(`lutao: ${program.stages.fragment.file} is GLSL ES 3.00 and needs a WebGL 2 context`);
@@ -200,6 +203,13 @@ export function createPass(gl, program, sources) {
       const smp = { ...slot.sampler, ...(sampler || {}) };
       if (!isWebGL2(gl) && smp.wrap === 'repeat' && !(isPow2(image.width) && isPow2(image.height))) {
         throw new Error(`lutao: ${name} is ${image.width}x${image.height}: WebGL 1 cannot repeat a non-power-of-two texture`);
+      }
+      // LINEAR on a float texture needs its own extension enabled (WebGL 1 half and full float,
+      // WebGL 2 full float); without it the texture is incomplete and samples as black.
+      const linearExt = smp.filter === 'linear' &&
+        ({ rgba16f: isWebGL2(gl) ? null : 'OES_texture_half_float_linear', rgba32f: 'OES_texture_float_linear' })[fmt];
+      if (linearExt && !gl.getExtension(linearExt)) {
+        throw new Error(`lutao: ${name} as ${fmt} with LINEAR filtering needs ${linearExt}, which this context lacks`);
       }
       const saved = saveState(gl, [0]);
       const tex = gl.createTexture();
@@ -281,11 +291,12 @@ export function createPass(gl, program, sources) {
     }
     const u = program.uniforms;
     if (u.set_by === 'block') {
-      const buf = new Float32Array(Math.max(16, u.size) / 4);
+      const buf = new Float32Array(Math.ceil(Math.max(16, u.size) / 16) * 4);
+      const ints = new Int32Array(buf.buffer);
       for (const m of u.members) {
         const v = values[m.member] ?? m.default;
         if (v === undefined) continue;
-        buf.set([].concat(v), m.offset / 4);
+        (isInt(m.type) ? ints : buf).set([].concat(v), m.offset / 4);
       }
       gl.bindBuffer(gl.UNIFORM_BUFFER, ubo);
       gl.bufferData(gl.UNIFORM_BUFFER, buf, gl.DYNAMIC_DRAW);
@@ -296,8 +307,13 @@ export function createPass(gl, program, sources) {
         const v = values[m.member] ?? m.default;
         if (loc === null || v === undefined) continue;
         const a = [].concat(v);
-        ({ 1: () => gl.uniform1f(loc, a[0]), 2: () => gl.uniform2fv(loc, a), 3: () => gl.uniform3fv(loc, a),
-           4: () => gl.uniform4fv(loc, a) })[a.length]();
+        if (isInt(m.type)) {
+          ({ 1: () => gl.uniform1i(loc, a[0]), 2: () => gl.uniform2iv(loc, a), 3: () => gl.uniform3iv(loc, a),
+             4: () => gl.uniform4iv(loc, a) })[a.length]();
+        } else {
+          ({ 1: () => gl.uniform1f(loc, a[0]), 2: () => gl.uniform2fv(loc, a), 3: () => gl.uniform3fv(loc, a),
+             4: () => gl.uniform4fv(loc, a) })[a.length]();
+        }
       }
     }
     if (vao) {

@@ -43,6 +43,9 @@ function rgbToRgba(data, n) {
   return out;
 }
 
+// Integer uniforms (a user's `int` constant) are written as 32-bit integers, not floats.
+const isInt = (type) => /^(int|uint|ivec|uvec|i32|u32|vec[234]<[iu]32>|vec[234][iu]$)/.test(type ?? '');
+
 export function createPass(device, program, sources, { format = 'rgba8unorm', unfilterable = [] } = {}) {
   const vs = device.createShaderModule({ code: sources.vertex, label: program.stages.vertex.file });
   const fs = device.createShaderModule({ code: sources.fragment, label: program.stages.fragment.file });
@@ -54,9 +57,17 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
   for (const t of program.textures) {
     const u = isUnfilterable(t);
     entries.push({ binding: t.texture_binding, visibility: GPUShaderStage.FRAGMENT,
-                   texture: { sampleType: u ? 'unfilterable-float' : 'float' } },
-                 { binding: t.sampler_binding, visibility: GPUShaderStage.FRAGMENT,
-                   sampler: { type: u ? 'non-filtering' : 'filtering' } });
+                   texture: { sampleType: u ? 'unfilterable-float' : 'float' } });
+    if (t.sampler_binding != null) {
+      entries.push({ binding: t.sampler_binding, visibility: GPUShaderStage.FRAGMENT,
+                     sampler: { type: u ? 'non-filtering' : 'filtering' } });
+    }
+  }
+  // Samplers a program declares on their own (a user's HLSL SamplerState, shared by textures):
+  // each at its binding with the state the contract gives it.
+  const ownSamplers = program.samplers ?? [];
+  for (const s of ownSamplers) {
+    entries.push({ binding: s.binding, visibility: GPUShaderStage.FRAGMENT, sampler: { type: 'filtering' } });
   }
   if (program.uniforms.members.length) {
     entries.push({ binding: program.uniforms.binding, visibility: GPUShaderStage.FRAGMENT, buffer: { type: 'uniform' } });
@@ -127,9 +138,10 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
     encode(encoder, targetView) {
       if (ubo) {
         const buf = new Float32Array(ubo.size / 4);
+        const ints = new Int32Array(buf.buffer);
         for (const m of u.members) {
           const v = values[m.member] ?? m.default;
-          if (v !== undefined) buf.set([].concat(v), m.offset / 4);
+          if (v !== undefined) (isInt(m.type) ? ints : buf).set([].concat(v), m.offset / 4);
         }
         device.queue.writeBuffer(ubo, 0, buf);
       }
@@ -138,8 +150,10 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
         for (const t of program.textures) {
           const b = views[t.hlsl_name];
           if (!b) throw new Error(`lutao: no texture given for ${t.hlsl_name} (${t.image})`);
-          entries.push({ binding: t.texture_binding, resource: b.view }, { binding: t.sampler_binding, resource: b.sampler });
+          entries.push({ binding: t.texture_binding, resource: b.view });
+          if (t.sampler_binding != null) entries.push({ binding: t.sampler_binding, resource: b.sampler });
         }
+        for (const s of ownSamplers) entries.push({ binding: s.binding, resource: sampler({ sampler: s }, null) });
         if (ubo) entries.push({ binding: u.binding, resource: { buffer: ubo } });
         bindGroup = device.createBindGroup({ layout: pipeline.getBindGroupLayout(0), entries });
       }
