@@ -187,6 +187,8 @@ def cmd_conformance(a: argparse.Namespace) -> int:
         expect[k if sep else ""] = Path(v)
     out = Path(a.out or REPO_ROOT / "out" / "conformance")
     single.check_out(out)
+    if (out / "results.json").exists() and not a.force:
+        raise LutaoError(f"{out} already holds a conformance run; give another --out, or --force to replace it")
     with tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
         fp16 = None
         if a.programs:
@@ -216,6 +218,10 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     for r in o.records:
         line = f"{r['status']:>12}  {r['key']}"
         print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))
+    counts: dict[str, int] = {}
+    for r in o.records:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    print(f"conformance: {len(o.records)} programs: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     print(f"results: {o.results}")
     bad = [r for r in o.records if r["status"] in ("fail", "render_error", "unjudged")]
     if all(r["status"] == "skipped" for r in o.records):

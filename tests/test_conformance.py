@@ -254,7 +254,7 @@ def test_sampling_on_texel_edges_everywhere_is_not_judged(gl_ok: None, wgpu_ok: 
 
 
 @pytest.mark.parametrize("case", ["no_input", "unknown_uniform", "bad_image", "not_a_number", "own_flags_alone",
-                                  "lutao_programs"])
+                                  "lutao_programs", "wrong_arity", "yes_define", "wrong_entry"])
 def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
     img = _images(tmp_path / "in")
     (tmp_path / "junk.png").write_bytes(b"not a png")
@@ -263,11 +263,15 @@ def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
             "bad_image": [*TONEMAP, "--input", f"SceneColor={tmp_path / 'junk.png'}"],
             "not_a_number": [*TONEMAP[:4], "--uniform", "Exposure=bright", "--input", f"SceneColor={img['hdr']}"],
             "own_flags_alone": ["--quick", "--input", f"SceneColor={img['hdr']}"],
-            "lutao_programs": ["--programs", str(REPO_ROOT), "--input", f"SceneColor={img['hdr']}"]}[case]
+            "lutao_programs": ["--programs", str(REPO_ROOT), "--input", f"SceneColor={img['hdr']}"],
+            "wrong_arity": [*TONEMAP[:-2], "--uniform", "TexelSize=0.1", "--input", f"SceneColor={img['hdr']}"],
+            "yes_define": [*TONEMAP, "--define", "EXPOSURE_BIAS=yes", "--input", f"SceneColor={img['hdr']}"],
+            "wrong_entry": [*TONEMAP[:2], "--entry", "PS_Main", *TONEMAP[4:], "--input", f"SceneColor={img['hdr']}"]}[case]
     r = _run(*args, "--out", str(tmp_path / "run"))
     want = {"no_input": "--input SceneColor=IMAGE", "unknown_uniform": "Exposur", "bad_image": "junk.png",
-            "not_a_number": "bright", "own_flags_alone": "--input goes with", "lutao_programs": "--input goes with"}[case]
-    assert r.returncode == 2 and want in r.stderr, r.stderr
+            "not_a_number": "bright", "own_flags_alone": "--input goes with", "lutao_programs": "--input goes with",
+            "wrong_arity": "TexelSize=V,V", "yes_define": "EXPOSURE_BIAS=true", "wrong_entry": "the file has: PSMain"}[case]
+    assert r.returncode == (4 if case == "wrong_entry" else 2) and want in r.stderr, r.stderr
     assert not (tmp_path / "run" / "results.json").exists()
 
 
@@ -315,3 +319,14 @@ def test_a_malformed_thresholds_file_is_refused(tmp_path: Path, monkeypatch: pyt
             judge.bars("differential")
     finally:
         judge.bars.cache_clear()
+
+
+def test_a_second_run_into_the_same_folder_is_refused_and_sums_up(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    img = _images(tmp_path / "in")
+    args = [*TONEMAP, "--input", f"SceneColor={img['hdr']}", "--runtime", "gl", "--runtime", "wgpu",
+            "--out", str(tmp_path / "run")]
+    first = _run(*args)
+    assert first.returncode == 0 and "conformance: 4 programs: pass 4" in first.stdout, first.stdout
+    again = _run(*args)
+    assert again.returncode == 2 and "--force" in again.stderr
+    assert _run(*args, "--force").returncode == 0

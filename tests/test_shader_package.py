@@ -308,3 +308,16 @@ def test_lutaos_own_manifest_is_checked_against_its_programs(gl_ok: None, wgpu_o
     for d in ("glsl_es", "wgsl"):
         shutil.copytree(REPO_ROOT / d, clean / d)
     assert driver_check.check_lutao_root(clean) == []
+
+
+def test_init_in_a_folder_of_shaders_lists_them_with_their_entry_points(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    pkg = tmp_path / "fx"
+    pkg.mkdir()
+    shutil.copy(SHADERS / "bloom.hlsl", pkg)
+    shutil.copy(SHADERS / "lod_fetch.hlsl", pkg)
+    assert lutao("init", str(pkg)).returncode == 0
+    text = (pkg / "lutao.toml").read_text()
+    assert 'entry = "FragUpsample"' in text and 'entry = "Main"' in text and not (pkg / "example.hlsl").exists()
+    r = lutao("build", "--src", str(pkg), "--out", str(tmp_path / "out"))
+    # lod_fetch's ES 1.00 build needs an extension: listed, and the build still succeeds.
+    assert r.returncode == 0, r.stdout + r.stderr

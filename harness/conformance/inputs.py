@@ -4,6 +4,7 @@ read, so a typo is refused by name instead of drawing zeros."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,6 +115,12 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
         extra = sorted(set(names) - known)
         if extra:
             raise LutaoError(f"{flag} {', '.join(extra)}: no program reads it (they read: {', '.join(sorted(known)) or 'none'})")
+    for d in drawables:
+        for u in d.program.frag.uniforms:
+            n = components(u.type)
+            if n is not None and u.member in given.uniforms and len(given.uniforms[u.member]) != n:
+                raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
+                                 f"{u.member} is a {u.type} of {n}: give {u.member}=" + ",".join(["V"] * n))
     unset = sorted(members - set(given.uniforms))
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
@@ -139,3 +146,11 @@ def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired
         cast = [int(x) for x in v] if u.type.startswith(INT_TYPES) else list(v)
         values[u.member] = cast[0] if len(cast) == 1 else tuple(cast)
     return DrawInputs(w, h, textures, values, dict(given.samplers))
+
+
+def components(type_: str) -> int | None:
+    """How many values a uniform of this GLSL or WGSL type takes (None: not a scalar or vector)."""
+    m = re.fullmatch(r"(?:float|int|uint|bool|f32|i32|u32)|(?:[iub]?vec([234]))|vec([234])(?:<\w+>|[fiu])", type_)
+    if not m:
+        return None
+    return int(m.group(1) or m.group(2) or 1)

@@ -231,8 +231,12 @@ def status(rec: dict) -> None:
         rec.update(status="fail", reason="; ".join(
             f"{n}: max {c['max']:.4g}, {c['fail_percent']:.3g}% over {c['bars']['fail']:g}" if "max" in c
             else f"{n}: {c.get('reason')}" for n, c in rec["checks"].items() if c["verdict"] == "fail"))
+    elif "warn" in verdicts:
+        rec.update(status="warn", reason="; ".join(
+            f"{n}: {c['warn_percent']:.3g}% of pixels over {c['bars']['warn']:g} (max {c['max']:.3g}, under the fail bar "
+            f"{c['bars']['fail']:g})" for n, c in rec["checks"].items() if c["verdict"] == "warn"))
     else:
-        rec["status"] = "warn" if "warn" in verdicts else "pass"
+        rec["status"] = "pass"
 
 
 def write(out: Path, build: Path, s: Setup, d: Drawn) -> Outcome:

@@ -33,9 +33,11 @@ def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> list[Path]:
         # Only when nothing else failed: a failed compile also reports no entry point.
         if "Entry point not found" in str(e) and not re.search(r"ERROR: .*:\d+:", str(e)):
             how = (f"`entry` of shader {shader.name} in {shader.root / 'lutao.toml'}"
-                   if (shader.root / "lutao.toml").is_file() else "--entry NAME")
-            raise CompileError(f"{shader.path}: no entry point {shader.entry!r} for the {shader.stage} stage; name "
-                               f"the HLSL function with {how}") from None
+                   if variant.meta.get("package") else "--entry NAME (default main)")
+            found = entry_candidates(shader.path.read_text(errors="replace"))
+            has = f" (the file has: {', '.join(found)})" if found else ""
+            raise CompileError(f"{shader.path}: no entry point {shader.entry!r} for the {shader.stage} stage{has}; "
+                               f"name the HLSL function with {how}") from None
         # glslang prints the file name first, then ERROR lines; keep only what names file and line.
         msg = str(e).splitlines()
         lines = [ln for ln in msg if re.search(r"ERROR|error", ln)] or msg
@@ -48,3 +50,10 @@ def read_depfile(path: Path, cwd: Path) -> list[Path]:
     text = path.read_text().replace("\\\n", " ")
     _, _, deps = text.partition(": ")
     return sorted({(cwd / d).resolve() for d in deps.split()})
+
+
+def entry_candidates(text: str) -> list[str]:
+    """Functions of an HLSL file that look like entry points: a semantic after their parameters
+    (`float4 PSMain(...) : SV_Target`) or a struct returned from a parameter list of semantics."""
+    sig = re.findall(r"^\s*[\w<>]+\s+(\w+)\s*\(([^)]*)\)\s*(:\s*\w+)?\s*\{?", text, re.M)
+    return [name for name, params, sem in sig if sem or re.search(r":\s*(SV_\w+|TEXCOORD\d*|POSITION)", params)]

@@ -6,6 +6,7 @@ reads that file and nothing of lutao's own catalog or contract."""
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 from .. import targets, tomlfile
@@ -60,10 +61,29 @@ def init(folder: Path) -> list[Path]:
         raise LutaoError(f"{folder / FILE} already exists; edit it, or init another folder")
     if folder.exists() and not folder.is_dir():
         raise LutaoError(f"{folder} is a file; give a folder")
-    written = [atomic_write(folder / FILE, TEMPLATE.format(dir=folder, name=folder.name or "shaders"))]
-    if not list(folder.glob("*.hlsl")):
+    own = sorted(folder.glob("*.hlsl"))
+    text = TEMPLATE.format(dir=folder, name=folder.name or "shaders")
+    if own:
+        # The folder's own shaders instead of the example, each with the entry point it seems to have.
+        text = text[:text.index("\n[[shader]]\n") + 1] + "".join(_entry_for(p) for p in own)
+    written = [atomic_write(folder / FILE, text)]
+    if not own:
         written.append(atomic_write(folder / "example.hlsl", EXAMPLE))
     return written
+
+
+def _entry_for(path: Path) -> str:
+    from .front import entry_candidates
+    text = path.read_text(errors="replace")
+    found = entry_candidates(text)
+    name = re.sub(r"\W", "_", path.stem)
+    stage = "vert" if found and re.search(rf"{found[0]}\s*\([^)]*\)\s*:\s*SV_Position|VS", text) and \
+        not re.search(rf"{found[0]}\s*\([^)]*\)\s*:\s*SV_Target", text) else "frag"
+    entry = found[0] if found else "main"
+    note = f"  # also in the file: {', '.join(found[1:])}" if len(found) > 1 else ("" if found else
+                                                                                    "  # no entry point found: name it")
+    return (f'[[shader]]\nname = "{name}"\nsource = "{path.name}"\nentry = "{entry}"{note}\nstage = "{stage}"\n'
+            f'[shader.variants]\ndefault = {{ defines = {{}} }}\n\n')
 
 
 def catalog_files(folder: Path) -> tuple[Path, Path | None] | None:
@@ -99,7 +119,7 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
         variants = {}
         for vname, v in (s.get("variants") or {"default": {}}).items():
             variants[vname] = Variant(s["name"], vname, dict(v.get("defines", {})), names, doc=v.get("doc", ""),
-                                      meta={"foreign": True, "entry": s["entry"],
+                                      meta={"foreign": True, "package": True, "entry": s["entry"],
                                             "precision": pkg.get("precision", "highp")}, root=folder)
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {s['name']} has no `default` variant")

@@ -226,6 +226,10 @@ def parse_define(text: str) -> tuple[str, int | float | bool | str]:
     k, v = m.group(1), m.group(2).strip()
     if v.lower() in ("true", "false"):
         return k, v.lower() == "true"
+    if v.lower() in ("yes", "no", "on", "off"):
+        # A token glslang would take as an undefined name, 0 in an #if: the shader built silently
+        # without what was asked for.
+        raise LutaoError(f"--define {text!r}: write {k}=true or {k}=false (or 1/0); {v!r} reads as 0 in an #if")
     for cast in (int, float):
         try:
             return k, cast(v)
