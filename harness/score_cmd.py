@@ -49,10 +49,8 @@ def _vs_original(img: np.ndarray, floor: oracle.Floor, si: inputs.SceneInputs) -
     fs = compare.floor_stats(floor.images, floor.blurred, m)
     # Seed 0 of the floor is the original under the matrix's noise texture, already blurred.
     orig, bo = floor.images[0].astype(np.float64), floor.blurred[0].astype(np.float64)
-    bi = score.blur(img, si.gbuffer.encoded, to["blur_size"])
-    raw = compare.with_bias({"mean": float(np.abs(img - orig)[m].mean())}, img, orig, m)
-    blurred = compare.with_bias({"mean": float(np.abs(bi - bo)[m].mean())}, bi, bo, m)
-    v = verdict.replacement_verdicts(raw, blurred, fs)
+    v = verdict.vs_original(img, orig, score.blur(img, si.gbuffer.encoded, to["blur_size"]), bo, m, fs)
+    raw, blurred, v = v["raw"], v["blurred"], v["verdicts"]
     return {"raw": raw, "blurred": blurred, "floor_bound_raw": fs["bound_raw"],
             "floor_bound_blurred": fs["bound_blurred"], "verdict": v["verdict"], "verdicts": {k: v[k] for k in ("raw", "blurred")}}
 

@@ -166,10 +166,8 @@ def _scene_accuracy(img: np.ndarray, ref: np.ndarray, si: inputs.SceneInputs) ->
     s = score.score(img, gt.ao, gt.stderr, g, gt.mask, to["blur_size"])
     floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
     fs = compare.floor_stats(floor.images, floor.blurred, mask)
-    raw = compare.with_bias(compare.compare(img, ref, 0.1, 0.05, mask), img, ref, mask)
-    bi, br = score.blur(img, g, to["blur_size"]), score.blur(ref, g, to["blur_size"])
-    blurred = compare.with_bias(compare.compare(bi, br, 0.1, 0.05, mask), bi, br, mask)
-    v = verdict.replacement_verdicts(raw, blurred, fs)
+    v = verdict.vs_original(img, ref, score.blur(img, g, to["blur_size"]), score.blur(ref, g, to["blur_size"]), mask, fs)
+    raw, blurred, v = v["raw"], v["blurred"], v["verdicts"]
     return {"scene": si.scene.name, "score": s.score, "mean_abs_vs_gt": s.mean_abs, "bias_vs_gt": s.bias,
             "vs_original": raw["mean"], "vs_original_blurred": blurred["mean"], "bias_vs_original": raw["bias"],
             "floor_raw": fs["bound_raw"], "floor_blurred": fs["bound_blurred"], "verdict_raw": v["raw"],

@@ -167,14 +167,10 @@ def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs
 
 def _replacement_metrics(img: np.ndarray, j: Judged, si: inputs.SceneInputs) -> dict[str, object]:
     """Is it a replacement for the original: raw, after the blur, and what noise alone does."""
-    to = verdict.thresholds()["vs_original"]
     geo = si.gbuffer.mask
-    return {"vs_original": compare.with_bias(compare.compare(img, j.original, to["fail"], to["fail"] / 2, geo),
-                                             img, j.original, geo),
-            "vs_original_blurred": compare.with_bias(compare.compare(j.blurred, j.original_blurred, to["fail"],
-                                                                     to["fail"] / 2, geo),
-                                                     j.blurred, j.original_blurred, geo),
-            "vs_original_floor": compare.floor_stats(j.floor.images, j.floor.blurred, geo)}
+    fs = compare.floor_stats(j.floor.images, j.floor.blurred, geo)
+    v = verdict.vs_original(img, j.original, j.blurred, j.original_blurred, geo, fs)
+    return {"vs_original": v["raw"], "vs_original_blurred": v["blurred"], "vs_original_floor": fs}
 
 
 def _accuracy(img: np.ndarray, gt: scenes.GroundTruth, si: inputs.SceneInputs) -> dict[str, object]:

@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..toolchain.variants import resolve
-from .hbao import _view_position, noise_direction
+from .common import decode_depth, decode_normal, dot, gbuf, screen_uv, view_position
+from .hbao import noise_direction
 from .precision import PRECISIONS
-from .ssao import ReferenceInputs, _decode_depth, _decode_normal, _dot, _gbuf, _screen_uv
+from .ssao import ReferenceInputs
 
 PI = 3.14159265359
 HALF_PI = 1.57079632679
@@ -16,7 +17,7 @@ HALF_PI = 1.57079632679
 
 def _normalize(P, v: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
-        return P.q(v / P.q(np.sqrt(_dot(P, v, v)))[..., None])
+        return P.q(v / P.q(np.sqrt(dot(P, v, v)))[..., None])
 
 
 def _cross(P, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -27,10 +28,10 @@ def _cross(P, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _horizon_cos(P, inp, suv, p, view, low, inv_reach2, cam):
     suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
-    sd = _decode_depth(P, _gbuf(P, inp, suv))
-    delta = P.q(_view_position(P, suv, sd, cam) - p)
-    len2 = _dot(P, delta, delta)
-    shc = P.q(_dot(P, delta, view) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
+    sd = decode_depth(P, gbuf(P, inp, suv))
+    delta = P.q(view_position(P, suv, sd, cam) - p)
+    len2 = dot(P, delta, delta)
+    shc = P.q(dot(P, delta, view) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
     weight = P.q(np.clip(P.q(P.c(1.0) - P.q(len2 * inv_reach2)), 0.0, 1.0))
     return P.q(low + P.q(weight * P.q(shc - low)))
 
@@ -43,11 +44,11 @@ def render_gtao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
     slices, steps = d["SLICES"], d["STEPS"]
     pr = inp.params
     cam = P.q(np.asarray(pr["_CameraParams"], dtype=np.float64))
-    uv = _screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1]))
-    enc = _gbuf(P, inp, uv)
-    depth = _decode_depth(P, enc)
-    normal = _decode_normal(P, enc)
-    p = _view_position(P, uv, depth, cam)
+    uv = screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1]))
+    enc = gbuf(P, inp, uv)
+    depth = decode_depth(P, enc)
+    normal = decode_normal(P, enc)
+    p = view_position(P, uv, depth, cam)
     view = _normalize(P, P.q(-p))
     _, unit = noise_direction(P, inp, uv)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -61,12 +62,12 @@ def render_gtao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
     with np.errstate(invalid="ignore", divide="ignore"):
         for _ in range(slices):
             direction = np.concatenate([unit, np.zeros_like(unit[..., :1])], axis=-1)
-            ortho = P.q(direction - P.q(_dot(P, direction, view)[..., None] * view))
+            ortho = P.q(direction - P.q(dot(P, direction, view)[..., None] * view))
             axis = _normalize(P, _cross(P, ortho, view))
-            projected = P.q(normal - P.q(axis * _dot(P, normal, axis)[..., None]))
-            projected_len = P.q(np.sqrt(_dot(P, projected, projected)))
-            sign_n = np.where(_dot(P, ortho, projected) >= 0.0, 1.0, -1.0).astype(uv.dtype)
-            cos_n = P.q(np.clip(P.q(_dot(P, projected, view) / projected_len), 0.0, 1.0))
+            projected = P.q(normal - P.q(axis * dot(P, normal, axis)[..., None]))
+            projected_len = P.q(np.sqrt(dot(P, projected, projected)))
+            sign_n = np.where(dot(P, ortho, projected) >= 0.0, 1.0, -1.0).astype(uv.dtype)
+            cos_n = P.q(np.clip(P.q(dot(P, projected, view) / projected_len), 0.0, 1.0))
             n = P.q(sign_n * P.q(np.arccos(cos_n)))
             low0, low1 = P.q(np.cos(P.q(n + P.c(HALF_PI)))), P.q(np.cos(P.q(n - P.c(HALF_PI))))
             hc0, hc1 = low0, low1

@@ -6,18 +6,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..toolchain.variants import resolve
+from .common import decode_depth, decode_normal, dot, gbuf, screen_uv, view_position
 from .precision import PRECISIONS
-from .ssao import NOISE, ReferenceInputs, _decode_depth, _decode_normal, _dot, _gbuf, _screen_uv
+from .ssao import NOISE, ReferenceInputs
 from .textures import sample
 
 HORIZON_BIAS = 0.1
 TWO_PI = 6.28318530718
-
-
-def _view_position(P, uv: np.ndarray, depth: np.ndarray, cam: np.ndarray) -> np.ndarray:
-    xy = P.q(P.q(P.q(uv * P.c(2.0)) - P.c(1.0)) * cam[:2])
-    xy = P.q(xy * depth[..., None])
-    return np.concatenate([xy, P.q(-depth)[..., None]], axis=-1)
 
 
 def noise_direction(P, inp: ReferenceInputs, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -38,11 +33,11 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
     dirs, steps = d["DIRECTIONS"], d["STEPS"]
     pr = inp.params
     cam = P.q(np.asarray(pr["_CameraParams"], dtype=np.float64))
-    uv = _screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1]))
-    enc = _gbuf(P, inp, uv)
-    depth = _decode_depth(P, enc)
-    normal = _decode_normal(P, enc)
-    p = _view_position(P, uv, depth, cam)
+    uv = screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1]))
+    enc = gbuf(P, inp, uv)
+    depth = decode_depth(P, enc)
+    normal = decode_normal(P, enc)
+    p = view_position(P, uv, depth, cam)
     noise, unit = noise_direction(P, inp, uv)
     from_noise = d["DIRECTION_FROM_NOISE"] == 1
     if from_noise:
@@ -68,11 +63,11 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
         for s in range(1, steps + 1):
             suv = P.q(uv + P.q(direction * P.c(float(s) / steps)))
             suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
-            sd = _decode_depth(P, _gbuf(P, inp, suv))
-            v = P.q(_view_position(P, suv, sd, cam) - p)
-            len2 = _dot(P, v, v)
+            sd = decode_depth(P, gbuf(P, inp, suv))
+            v = P.q(view_position(P, suv, sd, cam) - p)
+            len2 = dot(P, v, v)
             falloff = P.q(np.clip(P.q(P.c(1.0) - P.q(len2 * inv_reach2)), 0.0, 1.0))
-            cosine = P.q(_dot(P, normal, v) * P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12))))))
+            cosine = P.q(dot(P, normal, v) * P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12))))))
             h = P.q(P.q(cosine - P.c(bias)) * falloff)
             horizon = np.fmax(horizon, h)
         occlusion = P.q(occlusion + horizon)

@@ -15,6 +15,7 @@ from lutgen import CODE_SCALE, code_signs
 from lutgen.kernels import shader_kernel
 
 from ..toolchain.variants import resolve
+from .common import decode_depth, decode_normal, dot, gbuf, screen_uv
 from .precision import PRECISIONS, Precision
 from .textures import Sampler, quad_lod, sample
 
@@ -67,44 +68,16 @@ def _smoothstep(P: Precision, e0, e1, x):
     return P.q(P.q(t * t) * P.q(P.c(3.0) - P.q(P.c(2.0) * t)))
 
 
-def _screen_uv(w: int, h: int, P: Precision, jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
-    x = (np.arange(w) + 0.5 + jitter[0]) / w
-    y = (np.arange(h) + 0.5 + jitter[1]) / h
-    xx, yy = np.meshgrid(x, y)
-    return P.q(np.stack([xx, yy], axis=-1))
-
-
-def _decode_depth(P: Precision, enc):
-    return P.q(P.q(enc[..., 2]) + P.q(enc[..., 3] * P.c(1.0 / 255.0)))
-
-
 def decode_depth_bytes(gbuffer: np.ndarray) -> np.ndarray:
     """The linear 0..1 depth of an RGBA8 DepthNormals texture, as DecodeFloatRG reads it, float32 (H, W)."""
-    return _decode_depth(PRECISIONS["float32"], gbuffer.astype(np.float64) / 255.0)
-
-
-def _decode_normal(P: Precision, enc):
-    k = P.c(1.7777)
-    nx = P.q(P.q(enc[..., 0] * P.c(2.0 * 1.7777)) - k)
-    ny = P.q(P.q(enc[..., 1] * P.c(2.0 * 1.7777)) - k)
-    nz = np.ones_like(nx)
-    g = P.q(P.c(2.0) / P.q(P.q(nx * nx) + P.q(ny * ny) + nz))
-    return np.stack([P.q(g * nx), P.q(g * ny), P.q(g - 1.0)], axis=-1)
-
-
-def _gbuf(P: Precision, inp: ReferenceInputs, uv: np.ndarray) -> np.ndarray:
-    return P.q(sample(inp.gbuffer.astype(np.float64) / 255.0, uv, inp.gbuffer_sampler))
-
-
-def _dot(P: Precision, a, b):
-    return P.q(P.q(P.q(a[..., 0] * b[..., 0]) + P.q(a[..., 1] * b[..., 1])) + P.q(a[..., 2] * b[..., 2]))
+    return decode_depth(PRECISIONS["float32"], gbuffer.astype(np.float64) / 255.0)
 
 
 def _common(inp: ReferenceInputs, S: Stages, jitter: tuple[float, ...]):
-    uv = _screen_uv(inp.width, inp.height, S.rest, (jitter[0], jitter[1]))
-    enc = _gbuf(S.decode, inp, uv)
-    depth = _decode_depth(S.decode, enc)
-    normal = _decode_normal(S.decode, enc)
+    uv = screen_uv(inp.width, inp.height, S.rest, (jitter[0], jitter[1]))
+    enc = gbuf(S.decode, inp, uv)
+    depth = decode_depth(S.decode, enc)
+    normal = decode_normal(S.decode, enc)
     pr = inp.params
     R, C = S.radius, S.constants
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -138,17 +111,17 @@ def _dot_bias(jitter: tuple[float, ...]) -> float:
 def _score(S: Stages, inp: ReferenceInputs, uv, depth, ray, normal, radius_depth, falloff, area,
            trace: dict[str, np.ndarray] | None = None, dot_bias: float = 0.0):
     P = S.rest
-    s = np.sign(_dot(P, ray, normal) + dot_bias)
+    s = np.sign(dot(P, ray, normal) + dot_bias)
     with np.errstate(invalid="ignore"):
         off = P.q(P.q(s[..., None] * ray[..., :2]) * radius_depth[..., None])
     hemi = P.q(uv + off)
     # A NaN coordinate (a black noise texel normalized) reads texel 0, as llvmpipe does.
     hemi = np.nan_to_num(hemi, nan=0.0, posinf=1e9, neginf=-1e9)
-    near = _decode_depth(S.decode, _gbuf(S.decode, inp, hemi))
+    near = decode_depth(S.decode, gbuf(S.decode, inp, hemi))
     diff = S.decode.q(depth - near)
     _track(trace, "texel", lambda: _edge_margin(hemi, inp.gbuffer.shape[:2]))
     _track(trace, "step", lambda: np.abs(diff - falloff))
-    _track(trace, "sign", lambda: np.abs(_dot(P, ray, normal)))
+    _track(trace, "sign", lambda: np.abs(dot(P, ray, normal)))
     step = (diff >= falloff + dot_bias).astype(uv.dtype)     # the same last-bit doubt at the step threshold
     return P.q(step * P.q(P.c(1.0) - _smoothstep(P, falloff, area, diff)))
 
@@ -172,11 +145,11 @@ def render_reflect(inp: ReferenceInputs, defines: dict[str, int], precision: str
     if d["NOISE_MODE"] == 1:
         noise = P.q(P.q(noise * P.c(2.0)) - P.c(1.0))
     with np.errstate(invalid="ignore", divide="ignore"):
-        rv = P.q(noise / P.q(np.sqrt(_dot(P, noise, noise)))[..., None])
+        rv = P.q(noise / P.q(np.sqrt(dot(P, noise, noise)))[..., None])
     occ = np.zeros(depth.shape, dtype=uv.dtype)
     for i in range(n):
         k = np.broadcast_to(kernel[i], rv.shape)
-        ray = P.q(k - P.q(P.q(P.c(2.0) * _dot(P, rv, k))[..., None] * rv))
+        ray = P.q(k - P.q(P.q(P.c(2.0) * dot(P, rv, k))[..., None] * rv))
         occ = P.q(occ + _score(S, inp, uv, depth, ray, normal, radius_depth, falloff, area, trace,
                                _dot_bias(jitter)))
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
@@ -233,23 +206,6 @@ def render_lut(inp: ReferenceInputs, lut: LutInput, defines: dict[str, int], pre
     return P.q(P.c(1.0) - P.q(occ / P.c(float(n))))
 
 
-def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
-                   lut: LutInput | None = None, jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
-    if shader == "ssao_reflect":
-        return render_reflect(inp, defines, precision, jitter)
-    if shader == "ssao_lut":
-        if lut is None:
-            raise ValueError("ssao_lut needs a LUT")
-        return render_lut(inp, lut, defines, precision, jitter)
-    if shader == "hbao":
-        from .hbao import render_hbao
-        return render_hbao(inp, defines, precision if isinstance(precision, str) else "float32", jitter)
-    if shader == "gtao":
-        from .gtao import render_gtao
-        return render_gtao(inp, defines, precision if isinstance(precision, str) else "float32", jitter)
-    raise ValueError(f"no reference model for shader {shader!r}")
-
-
 # A GPU interpolates scrPos with its own rounding; where a pixel's result changes under a shift of a
 # thousandth of a pixel, either answer is correct (the interval idea of dEQP's precision tests). The
 # last two stand for the GPU's own arithmetic rounding (a contracted decode or reflect, say): the
@@ -264,6 +220,7 @@ def render_interval(shader: str, inp: ReferenceInputs, defines: dict[str, int], 
                     lut: LutInput | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The reference image and, per pixel, the lowest and highest answer over the JITTERS: the set
     of values a GPU that interpolates scrPos a thousandth of a pixel differently may give."""
+    from .models import render_variant
     ao = render_variant(shader, inp, defines, precision, lut)
     lo, hi = ao.copy(), ao.copy()
     for j in JITTERS:

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .common import screen_uv
 from .precision import PRECISIONS
-from .ssao import _screen_uv, decode_depth_bytes
+from .ssao import decode_depth_bytes
 from .textures import Sampler, sample
 
 UPSAMPLE_TOLERANCE = 0.02      # the shader's #define
@@ -19,7 +20,7 @@ LINEAR = Sampler("linear", "clamp", False)
 
 def pixel_centres(width: int, height: int) -> np.ndarray:
     """(H, W, 2) screen UV of each pixel's centre, as the full-screen pass interpolates scrPos."""
-    return _screen_uv(width, height, PRECISIONS["float32"]).astype(np.float64)
+    return screen_uv(width, height, PRECISIONS["float32"]).astype(np.float64)
 
 
 def render_upsample(ao_depth: np.ndarray, gbuffer: np.ndarray, edge_aware: bool = True,

@@ -81,25 +81,40 @@ def floor_bound(values: list[float]) -> float:
     return float(max(v.max(), v.mean() + 3.0 * v.std()))
 
 
-def relative_verdict(mean: float, bias: float, floor_means: list[float], floor_biases: list[float]) -> tuple[str, float]:
-    """faithful / degraded / broken by how far outside the noise floor, and that ratio (1 = its edge)."""
+def relative_verdict(mean: float, bias: float, mean_bound: float, bias_bound: float) -> tuple[str, float]:
+    """faithful / degraded / broken by how far outside the noise floor's bounds (compare.floor_stats,
+    the one place they are computed), and that ratio (1 = the floor's edge)."""
     to = thresholds()["vs_original"]
-    ratio = max(mean / max(floor_bound(floor_means), to["mean_negligible"]),
-                abs(bias) / max(floor_bound(floor_biases), to["bias_negligible"]))
+    ratio = max(mean / max(mean_bound, to["mean_negligible"]), abs(bias) / max(bias_bound, to["bias_negligible"]))
     if ratio <= 1.0:
         return "faithful", ratio
     return ("degraded" if ratio <= to["degraded_ratio"] else "broken"), ratio
 
 
 RANK = {"faithful": 0, "degraded": 1, "broken": 2}
+# Which of floor_stats's bounds judges which view of the difference: (mean bound, bias bound).
+FLOOR_BOUNDS = {"raw": ("bound_raw", "bound_bias"), "blurred": ("bound_blurred", "bound_bias_blurred")}
 
 
 def replacement_verdicts(raw: Metrics, blurred: Metrics, floor: dict) -> dict[str, str]:
     """The verdict raw and after the blur, and the cell's verdict: the worse of the two."""
-    v_raw, _ = relative_verdict(float(raw["mean"]), float(raw["bias"]), floor["raw"], floor["bias"])  # type: ignore[arg-type]
-    v_blur, _ = relative_verdict(float(blurred["mean"]), float(blurred["bias"]), floor["blurred"],  # type: ignore[arg-type]
-                                 floor["bias_blurred"])
-    return {"raw": v_raw, "blurred": v_blur, "verdict": max(v_raw, v_blur, key=RANK.__getitem__)}
+    out = {}
+    for view, m in (("raw", raw), ("blurred", blurred)):
+        mb, bb = FLOOR_BOUNDS[view]
+        out[view], _ = relative_verdict(float(m["mean"]), float(m["bias"]), float(floor[mb]), float(floor[bb]))  # type: ignore[arg-type]
+    return out | {"verdict": max(out["raw"], out["blurred"], key=RANK.__getitem__)}
+
+
+def vs_original(img: np.ndarray, original: np.ndarray, blurred: np.ndarray, original_blurred: np.ndarray,
+                mask: np.ndarray, floor: dict) -> dict:
+    """A replacement against the original, raw and after the pipeline's blur, by [vs_original]'s
+    bars, with its verdicts: what the matrix, the bench and `lutao score` each judge, written once."""
+    from . import compare
+    to = thresholds()["vs_original"]
+    raw = compare.with_bias(compare.compare(img, original, to["fail"], to["fail"] / 2, mask), img, original, mask)
+    blur = compare.with_bias(compare.compare(blurred, original_blurred, to["fail"], to["fail"] / 2, mask),
+                             blurred, original_blurred, mask)
+    return {"raw": raw, "blurred": blur, "verdicts": replacement_verdicts(raw, blur, floor)}
 
 
 def judge(metrics: dict[str, Metrics], img: np.ndarray, rule: str, model_gaps: list[dict], lut_filter: str | None,

@@ -1,0 +1,44 @@
+"""The one registry of reference models: each shader's NumPy model under the shader's name, as
+targets.py is for targets and runtimes.py for runtimes. Adding a model is adding an entry here."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .gtao import render_gtao
+from .hbao import render_hbao
+from .ssao import LutInput, ReferenceInputs, render_lut, render_reflect
+
+# (inputs, defines, precision -- one name, or one per stage for the paper's two --, LUT, jitter) -> AO
+Model = Callable[[ReferenceInputs, dict[str, int], "str | dict[str, str]", "LutInput | None", tuple[float, ...]],
+                 np.ndarray]
+
+
+def _one_precision(precision: str | dict[str, str]) -> str:
+    # The horizon models have one precision for every stage; a per-stage table means float32.
+    return precision if isinstance(precision, str) else "float32"
+
+
+def _lut(inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str], lut: LutInput | None,
+         jitter: tuple[float, ...]) -> np.ndarray:
+    if lut is None:
+        raise ValueError("ssao_lut needs a LUT")
+    return render_lut(inp, lut, defines, precision, jitter)
+
+
+MODELS: dict[str, Model] = {
+    "ssao_reflect": lambda inp, d, p, lut, j: render_reflect(inp, d, p, j),
+    "ssao_lut": _lut,
+    "hbao": lambda inp, d, p, lut, j: render_hbao(inp, d, _one_precision(p), j),
+    "gtao": lambda inp, d, p, lut, j: render_gtao(inp, d, _one_precision(p), j),
+}
+
+
+def render_variant(shader: str, inp: ReferenceInputs, defines: dict[str, int], precision: str | dict[str, str],
+                   lut: LutInput | None = None, jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
+    """The model of `shader` (MODELS) on these inputs."""
+    if shader not in MODELS:
+        raise ValueError(f"no reference model for shader {shader!r}; the models: {', '.join(MODELS)}")
+    return MODELS[shader](inp, defines, precision, lut, jitter)
