@@ -29,8 +29,6 @@ class Target:
     frag_ext: str
     # Whether the target's name is part of the file name: GLSL targets share glsl_es/, WGSL is alone in wgsl/.
     name_in_file: bool = True
-    # A target written by a second translator: the matrix compares its image with this target's.
-    compare_with: str | None = None
     # Loops fully unrolled in SPIR-V before translation: what GLSL ES 1.00 (Appendix A) requires,
     # and elsewhere a choice a compiler's own unroll heuristics may not make.
     unroll: bool = False
@@ -53,11 +51,11 @@ TARGETS: dict[str, Target] = {t.name: t for t in (
            doc="GLSL ES 1.00 (GLES2, WebGL 1), Appendix A legal"),
     Target("es300", "glsl_es", "es300", "spirv-cross", "gl", "struct", "vert", "frag",
            doc="GLSL ES 3.00 (GLES3, WebGL 2)"),
-    Target("es300-naga", "glsl_es", "es300", "naga", "gl", "block", "vert", "frag", compare_with="es300",
-           doc="GLSL ES 3.00 by a second translator, compared with SPIRV-Cross's output"),
+    Target("es300-naga", "glsl_es", "es300", "naga", "gl", "block", "vert", "frag",
+           doc="GLSL ES 3.00 by a second translator (naga), judged like SPIRV-Cross's against the model"),
     Target("wgsl", "wgsl", "wgsl", "naga", "wgpu", "buffer", "wgsl", "wgsl", name_in_file=False,
            doc="WGSL (WebGPU)"),
-    Target("wgsl-unroll", "wgsl", "wgsl", "naga", "wgpu", "buffer", "wgsl", "wgsl", compare_with="wgsl",
+    Target("wgsl-unroll", "wgsl", "wgsl", "naga", "wgpu", "buffer", "wgsl", "wgsl",
            unroll=True, doc="WGSL with every loop unrolled in SPIR-V, the kernel folded into constants"),
 )}
 

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, programs, scenes, targets, tools
+from .. import REPO_ROOT, programs, scenes, tools
 from ..errors import CompileError, LutaoError
-from ..runners.common import DrawInputs, TextureInput
+from ..runners.common import TextureInput
 from ..stages import artifacts, compare, inputs, oracle, render, score, verdict
 from ..toolchain.variants import catalog
 from .cells import Cell, original_for
@@ -25,10 +25,10 @@ from .record import CellRecord, Status
 
 
 @functools.cache
-def _original(variant: str, target: str, scene: str, w: int, h: int, noise_size: int, root: Path) -> np.ndarray:
-    """The original algorithm on the same renderer, over the same noise texture."""
-    si = inputs.scene_inputs(scene, w, h, noise_size)
-    return render.draw_variant("ssao_reflect", variant, target, inputs.draw_inputs(si), root)
+def _original(variant: str, cell: Cell, noise_size: int, root: Path) -> np.ndarray:
+    """The original algorithm on the same renderer (the cell's runtime), over the same noise texture."""
+    si = inputs.scene_inputs(cell.scene, *cell.resolution, noise_size)
+    return render.draw_variant("ssao_reflect", variant, cell.target, inputs.draw_inputs(si), root, cell.runtime)
 
 
 def _provenance(cell: Cell, root: Path) -> dict[str, object]:
@@ -71,8 +71,8 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT, on_stage: Callable[[
     """Everything one cell records. Raises only on harness bugs; GPU failures become statuses.
 
     `root` holds the generated programs: the repository, or a `lutao build --out` folder. `on_stage`
-    hears each stage of STAGES as it begins (a stage may recur: the original and a second translator
-    are drawn later)."""
+    hears each stage of STAGES as it begins, each once: the render stage draws the cell's program
+    and the original it is judged against, the inputs of every later stage."""
     variant = cell.variant_info
     w, h = cell.resolution
     rec = CellRecord.of(cell, Status.PASS, **_provenance(cell, root))
@@ -90,21 +90,22 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT, on_stage: Callable[[
     draw_in = inputs.draw_inputs(si, lut_tex)
     # 2. render
     on_stage("render")
+    rec.original_variant = original_for(cell)
     try:
         img = render.draw_variant(cell.shader, cell.variant, cell.target, draw_in, root, cell.runtime)
+        original = _original(rec.original_variant, cell, si.noise_size, root)
     except inputs.Unsupported as e:
         return _ended(rec, Status.UNSUPPORTED, str(e))
     except CompileError as e:
         return _ended(rec, Status.COMPILE_ERROR, str(e).splitlines()[0][:300], log=str(e))
     except LutaoError as e:
         return _ended(rec, Status.RENDER_ERROR, str(e).splitlines()[0][:300], log=str(e))
-    # 3. oracle; the original algorithm on the same renderer and under other noise; ground truth
-    rec.original_variant = original_for(cell)
-    j = _judged(cell, img, si, lut, rec.original_variant, root, on_stage)
+    # 3. oracle: the model's allowed answers, the original under other noise, ground truth
+    on_stage("oracle")
+    j = _judged(cell, img, original, si, lut, rec.original_variant)
     # 4. compare
     on_stage("compare")
-    port = _port_metrics(cell, img, j.ref, si, lut, draw_in, root, on_stage)
-    on_stage("compare")
+    port = _port_metrics(cell, img, j.ref, si, lut)
     rec.metrics = port | _replacement_metrics(img, j, si) | {"vs_ground_truth": _accuracy(img, j.gt, si)}
     # 5. verdict
     on_stage("verdict")
@@ -121,13 +122,10 @@ def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT, on_stage: Callable[[
     return rec
 
 
-def _judged(cell: Cell, img: np.ndarray, si: inputs.SceneInputs, lut: inputs.LutData | None, original_variant: str,
-            root: Path, on_stage: Callable[[str], None]) -> Judged:
+def _judged(cell: Cell, img: np.ndarray, original: np.ndarray, si: inputs.SceneInputs, lut: inputs.LutData | None,
+            original_variant: str) -> Judged:
     to = verdict.thresholds()["vs_original"]
     w, h = cell.resolution
-    on_stage("render")
-    original = _original(original_variant, cell.target, cell.scene, w, h, si.noise_size, root)
-    on_stage("oracle")
     ref = oracle.reference(cell.variant_info, si.reference(), lut.returned if lut else None)
     floor = oracle.noise_floor(catalog()["ssao_reflect"].variants[original_variant], si, to["floor_seeds"],
                                to["blur_size"])
@@ -142,22 +140,15 @@ def _ended(rec: CellRecord, status: Status, explanation: str, log: str = "") -> 
 
 
 def _port_metrics(cell: Cell, img: np.ndarray, ref: oracle.Reference, si: inputs.SceneInputs,
-                  lut: inputs.LutData | None, draw_in: DrawInputs, root: Path,
-                  on_stage: Callable[[str], None]) -> dict[str, object]:
-    """Is the port right: the GPU against the model, a second translator, what mediump changes."""
+                  lut: inputs.LutData | None) -> dict[str, object]:
+    """Is the port right: the GPU against the model, and what mediump changes. (A second
+    translator's target is a cell of its own, judged against the model like the first; how two
+    translators agree on any shader is the conformance run's judgement, beyond the renderers' spread.)"""
     th = verdict.thresholds()["vs_reference"]
     t = th[ref.rule] | {"warn": th["warn"]}
     metrics: dict[str, object] = {
         "vs_reference": compare.vs_reference(img, ref.lo, ref.hi, ref.ambiguous, t, ref.gap_mean,
                                              cell.variant_info.samples) | {"rule": ref.rule}}
-    twin = targets.get(cell.target).compare_with
-    if twin is not None:
-        # A second translator against the first, on the same renderer and inputs.
-        on_stage("render")
-        other = render.draw_variant(cell.shader, cell.variant, twin, draw_in, root)
-        on_stage("compare")
-        metrics[f"vs_{targets.get(twin).translator.replace('-', '_')}"] = compare.compare(img, other, t["fail"],
-                                                                                         t["warn"])
     if oracle.needs_mediump_models(cell.variant_info):
         mm = oracle.mediump_models(cell.variant_info, si.reference(), lut.returned if lut else None, ref)
         metrics |= compare.mediump_metrics(mm.binary16, mm.float32, mm.by_stage, si.gbuffer.mask,
