@@ -27,7 +27,7 @@ import numpy as np
 
 from harness import REPO_ROOT, programs
 from harness.bench.bench import trusted_clock
-from harness.cli import parse_resolution
+from harness.commands.scenes import parse_resolution
 from harness.errors import LutaoError
 from harness.stages import inputs, render
 

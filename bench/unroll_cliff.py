@@ -14,7 +14,7 @@ import sys
 
 from harness import programs
 from harness.bench.bench import trusted_clock
-from harness.cli import parse_resolution
+from harness.commands.scenes import parse_resolution
 from harness.errors import LutaoError
 from harness.stages import inputs, render
 

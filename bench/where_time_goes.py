@@ -14,7 +14,7 @@ from pathlib import Path
 
 from harness import REPO_ROOT
 from harness.bench import ablation
-from harness.cli import parse_resolution
+from harness.commands.scenes import parse_resolution
 from harness.errors import LutaoError
 
 

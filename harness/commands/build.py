@@ -1,0 +1,125 @@
+"""`lutao build` (lutao's catalog package, a [[shader]] package, one --shader file) and `lutao init`: the command's body over the library; cli.py only parses its options."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .. import REPO_ROOT
+from ..errors import CompileError, LutaoError, writing
+
+
+def cmd_build_single(a: argparse.Namespace) -> int:
+    from ..toolchain import single, variants
+    if not a.out:
+        raise LutaoError("--shader needs --out DIR: the outputs of a shader of your own go to a folder of your own")
+    out = Path(a.out)
+    single.check_out(out)
+    defines = dict(variants.parse_define(d) for d in a.define or [])
+    shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target)
+    res = single.build_single(shaders, out, a.keep_going)
+    built = sorted(r["target"] for r in res.stages.values())
+    print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")
+    return _checked(res, out)
+
+
+def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
+    from ..toolchain import package, single
+    for flag in ("entry", "define"):
+        if getattr(a, flag) not in (None, False, []):
+            raise LutaoError(f"--{flag} goes with --shader FILE.hlsl; in a package they are in {src / package.FILE}")
+    if not a.out:
+        raise LutaoError(f"--src {src} is a shader package: give --out DIR for its outputs")
+    out = Path(a.out)
+    single.check_out(out)
+    shaders, data = package.load(src)
+    if a.target:
+        shaders = package.only_targets(shaders, a.target)
+    if a.variant:
+        shaders = package.only_variants(shaders, a.variant, src / package.FILE)
+    res = single.build_single(shaders, out, a.keep_going, package=data["package"]["name"])
+    n = sum(len(s.variants) for s in shaders.values())
+    print(f"built {len(res.stages)} programs ({len(shaders)} shaders, {n} variants) of {src / package.FILE} into {out}")
+    return _checked(res, out)
+
+
+def _checked(res, out: Path) -> int:
+    """The written manifests against this machine's drivers; exit 4 when a target failed (--keep-going)."""
+    from ..errors import RendererUnavailable
+    from ..toolchain import driver_check, single
+    notes: list[str] = []
+    try:
+        problems = driver_check.check_folder(out, notes)
+        for n in notes:
+            print(n)
+    except RendererUnavailable as e:
+        print(f"manifests not checked against a driver here: {e}")
+        problems = []
+    else:
+        print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
+    if problems:
+        raise CompileError("the manifest disagrees with the drivers:\n" + "\n".join(problems))
+    for t, msg in res.failures.items():
+        print(f"lutao build: {t} failed: {single.summary(msg)}", file=sys.stderr)
+    return 4 if res.failures else 0
+
+
+def cmd_build(a: argparse.Namespace) -> int:
+    from ..toolchain.build import build
+    if a.shader:
+        return cmd_build_single(a)
+    from ..toolchain import package
+    src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
+    if not (src / package.FILE).is_file():
+        hint = (f"; a folder in lutao's own form (a variants.toml) becomes one with a {package.FILE} of "
+                f"`[package]` name, catalog = \"variants.toml\" (as hlsl_src/{package.FILE})"
+                if (src / "variants.toml").is_file() else "")
+        raise LutaoError(f"--src {src}: no {package.FILE} in it: `lutao init {src}` writes a documented one" + hint)
+    files = package.catalog_files(src)
+    if files is None:
+        return cmd_build_package(a, src)
+    for flag in ("entry", "define", "keep_going"):
+        if getattr(a, flag) not in (None, False, []):
+            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl or a [[shader]] package")
+    t0 = time.perf_counter()
+    res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
+                src_dir=src, catalog_file=files[0], contract_file=files[1])
+    dt = time.perf_counter() - t0
+    _checked_own(Path(a.out) if a.out else REPO_ROOT, {o.rel for o in res.outputs})
+    validators = sorted({c["validator"] for o in res.outputs for c in o.checks if not c.get("skipped")})
+    skipped = sorted({f"{c['validator']} ({c['skipped']})" for o in res.outputs for c in o.checks if c.get("skipped")})
+    print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
+          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}; manifests "
+          "checked against the programs' text, llvmpipe's active uniforms and wgpu's bind groups"
+          + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
+    return 0
+
+
+def _checked_own(root: Path, rels: set[str]) -> None:
+    """lutao's own manifests (written by its conventions) against each program's text and the
+    drivers here, as a user's are; a mismatch fails the build (exit 4)."""
+    from ..errors import RendererUnavailable
+    from ..toolchain import driver_check
+    notes: list[str] = []
+    try:
+        problems = driver_check.check_lutao_root(root, notes, rels)
+    except RendererUnavailable as e:
+        print(f"manifests not checked against a driver here: {e}")
+        return
+    for n in notes:
+        print(n)
+    if problems:
+        raise CompileError("the manifest disagrees with the programs or the drivers:\n" + "\n".join(problems))
+
+
+def cmd_init(a: argparse.Namespace) -> int:
+    from ..toolchain import package
+    folder = Path(a.dir)
+    with writing(folder):
+        written = package.init(folder)
+    print("wrote " + ", ".join(str(p) for p in written) +
+          f"; edit {folder / package.FILE}, then: lutao build --src {folder} --out BUILD")
+    return 0
+

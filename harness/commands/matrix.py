@@ -1,0 +1,164 @@
+"""`lutao matrix` (lutao's conformance matrix, or a user's shader: conformance/) and `lutao merge`: the command's body over the library; cli.py only parses its options."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from pathlib import Path
+
+from .. import REPO_ROOT
+from ..errors import LutaoError, ToolMissing, writing
+
+
+def _verdict(records: list, what: str, exp_file: str | None) -> int:
+    """Exit 0 when every cell passed or is expected (expectations.toml), else 1 with the reasons."""
+    from ..matrix import expectations
+    outcome = expectations.judge(records, expectations.load(Path(exp_file)) if exp_file else None)
+    for line in outcome.lines():
+        print(line, file=sys.stderr)
+    if outcome.expected:
+        print(f"{what}: {len(outcome.expected)} cells ended as expectations.toml says")
+    return 0 if outcome.clean else 1
+
+
+def _resume_hint(a: argparse.Namespace) -> str:
+    args = ["lutao matrix --resume", f"--out {a.out or REPO_ROOT / 'out' / 'matrix'}"]
+    args += ["--quick"] if a.quick else []
+    args += [f"--matrix {a.matrix}"] if a.matrix else []
+    args += [f"--shard {a.shard}"] if a.shard else []
+    args += [f"--programs {a.programs}"] if a.programs else []
+    return " ".join(args)
+
+
+def _sigterm_is_interrupt() -> None:
+    # CI systems cancel a job with SIGTERM: stop as cleanly as on Ctrl-C.
+    def handler(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, handler)
+
+
+def cmd_conformance(a: argparse.Namespace) -> int:
+    """`lutao matrix --shader/--src/--programs BUILD` for shaders of the user's own."""
+    import tempfile
+
+    from ..conformance import inputs, run
+    from ..toolchain import package, single, variants
+    given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size)
+    expect = {}
+    for e in a.expect or []:
+        k, sep, v = e.rpartition("=")
+        expect[k if sep else ""] = Path(v)
+    out = Path(a.out or REPO_ROOT / "out" / "conformance")
+    single.check_out(out)
+    if (out / "results.json").exists() and not a.force:
+        raise LutaoError(f"{out} already holds a conformance run; give another --out, or --force to replace it")
+    with tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
+        fp16 = None
+        if a.programs:
+            build = Path(a.programs)
+        else:
+            if a.shader:
+                defines = dict(variants.parse_define(d) for d in a.define or [])
+                shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target,
+                                               precision=a.precision)
+            else:
+                shaders, _ = package.load(Path(a.src))
+                if a.target:
+                    shaders = package.only_targets(shaders, a.target)
+            build = out / "build"
+            res = single.build_single(shaders, build, keep_going=True)
+            for t, msg in res.failures.items():
+                print(f"not built for {t}: {single.summary(msg)}")
+            mediump = package.mediump_twins(shaders)
+            if mediump:
+                fp16 = Path(tmp) / "fp16emu"
+                fres = single.build_single(mediump, fp16, keep_going=True)
+                for t, msg in fres.failures.items():
+                    print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
+        o = run.conformance(build, out, given, expect, a.model,
+                            {k: getattr(a, k) for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent")},
+                            fp16, a.runtime)
+    for r in o.records:
+        line = f"{r['status']:>12}  {r['key']}"
+        print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))
+    counts: dict[str, int] = {}
+    for r in o.records:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    print(f"conformance: {len(o.records)} programs: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    print(f"results: {o.results}")
+    bad = [r for r in o.records if r["status"] in ("fail", "render_error", "unjudged")]
+    if all(r["status"] == "skipped" for r in o.records):
+        raise ToolMissing("no runtime could draw the programs here: " + o.records[0].get("reason", ""))
+    return 1 if bad else 0
+
+
+def cmd_matrix(a: argparse.Namespace) -> int:
+    from .. import programs, tools
+    if a.shader or a.src or _foreign_build(a.programs):
+        return cmd_conformance(a)
+    for flag in ("input", "uniform", "sampler", "expect", "model", "entry", "define", "target", "size", "runtime"):
+        if getattr(a, flag):
+            raise LutaoError(f"--{flag} goes with a shader of your own: --shader FILE.hlsl, --src DIR or --programs BUILD")
+    from ..matrix import expectations, shards
+    from ..matrix.cells import expand
+    from ..matrix.runner import run_matrix
+    every = expand(a.quick, Path(a.matrix) if a.matrix else None)
+    which = shards.parse_shard(a.shard) if a.shard else (1, 1)
+    cells = shards.shard(every, *which)
+    tools.versions()        # every record names the tools; a missing one stops the run before it starts
+    out = Path(a.out or REPO_ROOT / "out" / "matrix")
+    t0 = time.perf_counter()
+    root = Path(a.programs) if a.programs else REPO_ROOT
+    # What the run reads at its end or in every cell is checked before the first cell runs.
+    if a.programs and not root.is_dir():
+        raise LutaoError(f"--programs {root}: no such folder; give a `lutao build --out` folder")
+    programs.check_root(root)
+    if a.expectations:
+        expectations.load(Path(a.expectations))
+    _sigterm_is_interrupt()
+    try:
+        s = run_matrix(out, cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress, root=root,
+                       force=a.force, retries=a.retries, run_info=shards.run_info(every, cells, which))
+    except KeyboardInterrupt:
+        print(f"lutao matrix: interrupted; what finished is in {out / 'results.jsonl'}. Continue with:\n  "
+              f"{_resume_hint(a)}", file=sys.stderr)
+        return 130
+    counts = ", ".join(f"{k} {v}" for k, v in s.counts.items() if v)
+    part = f" (shard {which[0]}/{which[1]} of {len(every)})" if which[1] > 1 else ""
+    print(f"matrix: {len(cells)} cells{part} ({s.skipped} already done, {s.ran} run) in "
+          f"{time.perf_counter() - t0:.1f} s: {counts}\nresults: {s.results}\njunit: {s.junit}")
+    return _verdict(s.records, "matrix", a.expectations)
+
+
+def _foreign_build(programs: str | None) -> bool:
+    """Whether --programs is a build of the user's own shaders (its manifests say so)."""
+    import json
+    if not programs:
+        return False
+    for f in ("glsl_es", "wgsl"):
+        p = Path(programs) / f / "manifest.json"
+        try:
+            if json.loads(p.read_text()).get("generator", "").startswith(("lutao build --shader", "lutao build --src")):
+                return True
+        except (OSError, ValueError, AttributeError):
+            continue
+    return False
+
+
+def cmd_merge(a: argparse.Namespace) -> int:
+    from ..matrix.runner import OutLock
+    from ..matrix.shards import merge
+    from ..report import render
+    out = Path(a.out)
+    if (out / "results.jsonl").exists() and not a.force:
+        raise LutaoError(f"{out} already holds results; merge into another --out, or pass --force")
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
+    with OutLock(out):
+        records = merge([Path(d) for d in a.folders], out)
+    page, _ = render(out)
+    print(f"merged {len(a.folders)} shards: {len(records)} cells into {out / 'results.jsonl'}; report: {page}")
+    return _verdict(records, "merge", a.expectations)
+

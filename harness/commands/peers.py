@@ -1,0 +1,19 @@
+"""`lutao peers`: the command's body over the library; cli.py only parses its options."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def cmd_peers(a: argparse.Namespace) -> int:
+    from ..peers import compare
+    out = Path(a.out)
+    data = compare.measure(a.quick, progress=lambda line: print(line, flush=True))
+    files = compare.write(data, out)
+    for c in compare.claim(data):
+        print(f"{c['engine']}: {c['lutao']} ahead of every peer? " + ("yes" if c["ahead_of_every_peer"] else
+                                                                     "no: " + "; ".join(c["reasons"])))
+    print("peers: " + ", ".join(str(f) for f in files))
+    return 1 if data["geometry_failed"] else 0
+
