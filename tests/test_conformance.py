@@ -95,19 +95,23 @@ def _plant(path: Path, old: str, new: str) -> None:
     path.write_text(text.replace(old, new, 1))
 
 
+BLOOM = ["--uniform", "TexelSize=0.013,0.017,64,48", "--uniform", "Intensity=0.7"]
+
+
 @pytest.mark.parametrize("plant", ["constant_wgsl", "texel_es300"])
 def test_a_planted_one_line_change_fails_its_target_only(gl_ok: None, wgpu_ok: None, tmp_path: Path, plant: str) -> None:
     img = _images(tmp_path / "in")
-    build = _build(tmp_path, "--shader", str(SHADERS / "tonemap.hlsl"), "--entry", "PSMain")
     if plant == "constant_wgsl":       # one of ACES's constants 1% off, in one target
+        build = _build(tmp_path, "--shader", str(SHADERS / "tonemap.hlsl"), "--entry", "PSMain")
         _plant(build / "wgsl" / "tonemap.wgsl", "2.51f", "2.5351f")
-        key = "tonemap.default.wgsl"
-    else:                              # every tap one texel to the right, in one target
-        _plant(build / "glsl_es" / "tonemap.es300.frag", "_TonemapParams.TexelSize + i_uv)",
-               "_TonemapParams.TexelSize + i_uv + vec2(_TonemapParams.TexelSize.x, 0.0))")
-        key = "tonemap.default.es300"
-    args = TONEMAP[4:]
-    r = _run("--programs", str(build), *args, "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "run"))
+        key, args = "tonemap.default.wgsl", [*TONEMAP[4:], "--input", f"SceneColor={img['hdr']}"]
+    else:                              # the bloom read one texel to the right, in one target
+        build = _build(tmp_path, "--shader", str(SHADERS / "bloom.hlsl"), "--entry", "FragUpsample")
+        _plant(build / "glsl_es" / "bloom.es300.frag", "SPIRV_Cross_CombinedBloomLowBilinearClamp, i_uv)",
+               "SPIRV_Cross_CombinedBloomLowBilinearClamp, i_uv + vec2(1.0 / 64.0, 0.0))")
+        key = "bloom.default.es300"
+        args = [*BLOOM, "--input", f"SceneColor={img['ldr']}", "--input", f"BloomLow={img['hdr']}"]
+    r = _run("--programs", str(build), *args, "--out", str(tmp_path / "run"))
     assert r.returncode == 1, r.stdout + r.stderr
     recs = _records(tmp_path / "run")
     # The planted file fails on every runtime that draws it (llvmpipe or lavapipe, and the browser's).
@@ -115,6 +119,28 @@ def test_a_planted_one_line_change_fails_its_target_only(gl_ok: None, wgpu_ok: N
         {k: v["status"] for k, v in recs.items()}
     assert sum(1 for k in recs if k.split("@")[0] == key) == 2
     assert key in r.stdout and Path(recs[key]["images"]["diff"]).is_file()
+
+
+@pytest.mark.parametrize("plant", ["naga_everywhere", "only_spirv_cross_target"])
+def test_a_translator_wide_disagreement_fails_both_translators(gl_ok: None, wgpu_ok: None, tmp_path: Path,
+                                                               plant: str) -> None:
+    """The median favours the translator with more targets (naga writes three, SPIRV-Cross two): when
+    every program of one translator disagrees with every program of the other, no vote says which is
+    right, and both fail."""
+    img = _images(tmp_path / "in")
+    build = _build(tmp_path, "--shader", str(SHADERS / "tonemap.hlsl"), "--entry", "PSMain")
+    if plant == "naga_everywhere":     # a naga front-end bug: every naga output has it
+        _plant(build / "glsl_es" / "tonemap.es300-naga.frag", "_e49 * 2.51)", "_e49 * 2.5351)")
+        for f in ("tonemap.wgsl", "tonemap.wgsl-unroll.wgsl"):
+            _plant(build / "wgsl" / f, "2.51f", "2.5351f")
+    else:                              # tonemap reaches one SPIRV-Cross target (no ES 1.00): its bug
+        _plant(build / "glsl_es" / "tonemap.es300.frag", "_TonemapParams.TexelSize + i_uv)",
+               "_TonemapParams.TexelSize + i_uv + vec2(_TonemapParams.TexelSize.x, 0.0))")
+    r = _run("--programs", str(build), *TONEMAP[4:], "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "run"))
+    assert r.returncode == 1
+    recs = _records(tmp_path / "run")
+    assert all(v["status"] == "fail" for v in recs.values()), {k: v["status"] for k, v in recs.items()}
+    assert any("disagrees with every" in v["checks"]["differential"].get("reason", "") for v in recs.values())
 
 
 def test_one_sample_of_sixteen_dropped_fails_lutaos_own_ssao(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
@@ -254,7 +280,8 @@ def test_sampling_on_texel_edges_everywhere_is_not_judged(gl_ok: None, wgpu_ok: 
 
 
 @pytest.mark.parametrize("case", ["no_input", "unknown_uniform", "bad_image", "not_a_number", "own_flags_alone",
-                                  "lutao_programs", "wrong_arity", "yes_define", "wrong_entry"])
+                                  "lutao_programs", "wrong_arity", "yes_define", "wrong_entry", "no_size",
+                                  "matrix_uniform"])
 def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
     img = _images(tmp_path / "in")
     (tmp_path / "junk.png").write_bytes(b"not a png")
@@ -266,13 +293,46 @@ def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
             "lutao_programs": ["--programs", str(REPO_ROOT), "--input", f"SceneColor={img['hdr']}"],
             "wrong_arity": [*TONEMAP[:-2], "--uniform", "TexelSize=0.1", "--input", f"SceneColor={img['hdr']}"],
             "yes_define": [*TONEMAP, "--define", "EXPOSURE_BIAS=yes", "--input", f"SceneColor={img['hdr']}"],
-            "wrong_entry": [*TONEMAP[:2], "--entry", "PS_Main", *TONEMAP[4:], "--input", f"SceneColor={img['hdr']}"]}[case]
+            "wrong_entry": [*TONEMAP[:2], "--entry", "PS_Main", *TONEMAP[4:], "--input", f"SceneColor={img['hdr']}"],
+            "no_size": ["--shader", str(_write(tmp_path / "flat.hlsl", FLAT))],
+            "matrix_uniform": ["--shader", str(_write(tmp_path / "grade.hlsl", MATRIX)), "--input", f"Src={img['ldr']}",
+                               "--uniform", "M=1,0,0,0,1,0,0,0,1"]}[case]
     r = _run(*args, "--out", str(tmp_path / "run"))
     want = {"no_input": "--input SceneColor=IMAGE", "unknown_uniform": "Exposur", "bad_image": "junk.png",
             "not_a_number": "bright", "own_flags_alone": "--input goes with", "lutao_programs": "--input goes with",
-            "wrong_arity": "TexelSize=V,V", "yes_define": "EXPOSURE_BIAS=true", "wrong_entry": "the file has: PSMain"}[case]
+            "wrong_arity": "TexelSize=V,V", "yes_define": "EXPOSURE_BIAS=true", "wrong_entry": "the file has: PSMain",
+            "no_size": "--size WxH", "matrix_uniform": "not matrices"}[case]
     assert r.returncode == (4 if case == "wrong_entry" else 2) and want in r.stderr, r.stderr
     assert not (tmp_path / "run" / "results.json").exists()
+
+
+FLAT = "float4 main(float4 pos : SV_Position) : SV_Target { return float4(0.25, 0.5, 0.75, 1.0); }\n"
+MATRIX = """Texture2D Src; SamplerState S; cbuffer C { float3x3 M; };
+float4 main(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target { return float4(mul(M, Src.Sample(S, uv).rgb), 1.0); }
+"""
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def test_texel_loads_by_pixel_position_agree_everywhere(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    """Texture2D.Load at SV_Position: no sampler (SPIRV-Cross's dummy is not asked for as an
+    input), and the pixel rows line up on GL and WebGPU alike."""
+    img = _images(tmp_path / "in")
+    r = _run("--shader", str(SHADERS / "texel_load.hlsl"), "--entry", "CopyPS", "--input", f"Src={img['ldr']}",
+             "--out", str(tmp_path / "run"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    recs = _records(tmp_path / "run")
+    assert {v["runtime"] for v in recs.values()} >= {"gl", "wgpu", "webgl2", "webgpu"}
+    px = oiio.ImageBuf(recs["texel_load.default.wgsl"]["images"]["exr"]).get_pixels()
+    src = oiio.ImageBuf(str(img["ldr"])).get_pixels()
+    # Pixel (x, y) from the top is the mean of the input's (x, y) and its neighbour one texel up-left
+    # in the rows as uploaded (bottom first): the shader reads the file's rows in the file's order.
+    bottom = src[::-1]
+    want = (bottom[5, 5] + bottom[4, 4]) / 2
+    assert np.allclose(px[::-1][5, 5], want, atol=1 / 255)
 
 
 def test_idiff_rule_and_spread_on_known_images() -> None:
@@ -305,6 +365,9 @@ def test_idiff_rule_and_spread_on_known_images() -> None:
     d2 = judge.differential({"a": ref, "c": two}, b)
     assert d2["a"]["verdict"] == d2["c"]["verdict"] == "fail"
     assert judge.differential({"a": ref}, b)["a"]["verdict"] == "unjudged"
+    # A NaN in one of three: that one fails, the median stays finite, and no slack excuses it.
+    d3 = judge.differential({"a": ref, "b": ref, "c": nan}, b, judge.spread(nan, [ref, nan]))
+    assert [d3[k]["verdict"] for k in "abc"] == ["pass", "pass", "fail"]
 
 
 def test_a_malformed_thresholds_file_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -280,7 +280,7 @@ def test_a_wrong_catalog_package_is_refused_by_name(tmp_path: Path, case: str) -
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("plant", ["uniform_name", "sampler_name", "wgsl_binding", "input_name"])
+@pytest.mark.parametrize("plant", ["uniform_name", "sampler_name", "wgsl_binding", "input_name", "wgsl_member"])
 def test_lutaos_own_manifest_is_checked_against_its_programs(gl_ok: None, wgpu_ok: None, tmp_path: Path,
                                                              plant: str) -> None:
     """The manifest lutao writes by its conventions, with one entry planted wrong, is caught by the
@@ -288,7 +288,7 @@ def test_lutaos_own_manifest_is_checked_against_its_programs(gl_ok: None, wgpu_o
     root = tmp_path / "root"
     for d in ("glsl_es", "wgsl"):
         shutil.copytree(REPO_ROOT / d, root / d)
-    folder = "wgsl" if plant == "wgsl_binding" else "glsl_es"
+    folder = "wgsl" if plant.startswith("wgsl") else "glsl_es"
     mp = root / folder / "manifest.json"
     man = json.loads(mp.read_text())
     name = "ssao_lut.wgsl" if folder == "wgsl" else "ssao_lut.es300.frag"
@@ -299,6 +299,8 @@ def test_lutaos_own_manifest_is_checked_against_its_programs(gl_ok: None, wgpu_o
         st["textures"][0]["name"] = "_CameraDepthNormals"
     elif plant == "wgsl_binding":
         st["textures"][1]["unit"] += 1
+    elif plant == "wgsl_member":
+        st["uniforms"][0]["member"] = "_ProjectionParam"
     else:
         st["inputs"][0]["name"] = "uv"
     mp.write_text(json.dumps(man))

@@ -87,8 +87,9 @@ def read_image(path: Path) -> np.ndarray:
     a = a[..., None] if a.ndim == 2 else a
     if a.shape[2] > 4:
         a = a[..., :4]
-    if not eight and not np.all(np.isfinite(a)):
-        raise LutaoError(f"{path}: holds NaN or infinity")
+    if not eight and not np.all(np.isfinite(a.astype(np.float16))):
+        raise LutaoError(f"{path}: holds NaN, infinity or values beyond half float's 65504 (float images go up as "
+                         "RGBA16F)")
     c = a.shape[2]
     if c < 4:
         one = 255 if eight else 1.0
@@ -118,7 +119,10 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
     for d in drawables:
         for u in d.program.frag.uniforms:
             n = components(u.type)
-            if n is not None and u.member in given.uniforms and len(given.uniforms[u.member]) != n:
+            if n is None:
+                raise LutaoError(f"{d.file}: uniform {u.name} is a {u.type}; lutao matrix sets scalar and vector "
+                                 "uniforms (float, int, uint, bool and their vectors), not matrices or structs yet")
+            if u.member in given.uniforms and len(given.uniforms[u.member]) != n:
                 raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
                                  f"{u.member} is a {u.type} of {n}: give {u.member}=" + ",".join(["V"] * n))
     unset = sorted(members - set(given.uniforms))
@@ -132,12 +136,13 @@ def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired
     for programs whose sampler is not named (naga's GLSL combines them by the texture's binding)."""
     if given.size:
         w, h = given.size
+    elif images:
+        h, w = images[sorted(images)[0]].shape[:2]
     else:
-        first = images[sorted(images)[0]]
-        h, w = first.shape[:2]
+        raise LutaoError("the programs sample no texture, so no image gives the output's size: give --size WxH")
     textures = {}
     for tex, named in d.pairs:
-        smp = named or paired.get(tex)
+        smp = named or paired.get(tex) or paired.get("")
         f, wrap = given.samplers.get(smp, DEFAULT_SAMPLER) if smp else DEFAULT_SAMPLER
         textures[f"{tex}|{named}" if d.glsl else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
     values: dict[str, float | tuple[float, ...]] = {}
@@ -154,3 +159,15 @@ def components(type_: str) -> int | None:
     if not m:
         return None
     return int(m.group(1) or m.group(2) or 1)
+
+
+def channels(path: Path) -> int:
+    """How many of RGBA an image file holds (1 and 2: grey and grey + alpha, compared as RGB(A))."""
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
+    try:
+        n = inp.spec().nchannels
+    finally:
+        inp.close()
+    return {1: 3, 2: 4, 3: 3}.get(n, 4)

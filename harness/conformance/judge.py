@@ -55,6 +55,9 @@ def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = 
     px = d.max(axis=2)
     if slack is not None:
         px = np.maximum(px - slack, 0.0)
+    # A pixel finite in one image and not in the other fails whatever the slack.
+    odd = np.isfinite(img).all(axis=2) != np.isfinite(ref).all(axis=2)
+    px = np.where(odd | np.isnan(px), np.inf, px)
     n = px.size
     fail_pct = 100.0 * float((px > b.fail).sum()) / n
     warn_pct = 100.0 * float((px > b.warn).sum()) / n
@@ -74,7 +77,13 @@ def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = 
 def consensus(images: list[np.ndarray]) -> np.ndarray:
     """The per-value median of the targets' images: one target's bug cannot move it when three or
     more agree."""
-    return np.median(np.stack([i.astype(np.float64) for i in images]), axis=0)
+    stack = np.stack([i.astype(np.float64) for i in images])
+    # A NaN in one image does not make the median NaN (which every other image would then fail).
+    with np.errstate(all="ignore"):
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nanmedian(stack, axis=0)
 
 
 def spread(base: np.ndarray, shifted: list[np.ndarray]) -> np.ndarray:
@@ -86,7 +95,11 @@ def spread(base: np.ndarray, shifted: list[np.ndarray]) -> np.ndarray:
     b = base.astype(np.float64)
     out = np.zeros(base.shape[:2])
     for s in shifted:
-        out = np.maximum(out, np.nan_to_num(np.abs(s.astype(np.float64) - b), nan=np.inf).max(axis=2))
+        d = np.abs(s.astype(np.float64) - b)
+        # NaN under both positions is no movement; a NaN that comes and goes is not slack either
+        # (idiff fails a non-finite pixel against a finite one whatever the slack).
+        d = np.where(np.isnan(d), 0.0, d)
+        out = np.maximum(out, np.where(np.isfinite(d), d, 0.0).max(axis=2))
     return out
 
 
@@ -105,3 +118,15 @@ def differential(images: dict[str, np.ndarray], b: Bars, slack: np.ndarray | Non
         ref = med if med is not None else images[others[0]]
         out[k] = idiff(img, ref, b, slack) | {"against": others}
     return out
+
+
+def translator_split(verdicts: dict[str, str], translator_of: dict[str, str]) -> tuple[str, str] | None:
+    """(failing, passing) translators when every image of one translator fails the differential and
+    every image of another passes: the median then only says which translator has more votes
+    (naga writes three targets, SPIRV-Cross two), not which one is right."""
+    by: dict[str, set[str]] = {}
+    for k, v in verdicts.items():
+        by.setdefault(translator_of[k], set()).add(v)
+    failing = [t for t, vs in by.items() if vs == {"fail"}]
+    passing = [t for t, vs in by.items() if "fail" not in vs]
+    return (failing[0], passing[0]) if failing and passing else None

@@ -63,7 +63,12 @@ def _pairs_by_texture(drawables: list[programs.Drawable]) -> dict[str, str]:
         for t, s in d.pairs:
             if s:
                 seen.setdefault(t, set()).add(s)
-    return {t: next(iter(s)) for t, s in seen.items() if len(s) == 1}
+    out = {t: next(iter(s)) for t, s in seen.items() if len(s) == 1}
+    # naga's GLSL names no sampler; where the programs declare one sampler only, it is that one.
+    every = {s for d in drawables for s in d.samplers} | {s for ss in seen.values() for s in ss}
+    if len(every) == 1:
+        out[""] = next(iter(every))
+    return out
 
 
 def check_expect(expect: dict[str, Path], groups: list[str]) -> None:
@@ -174,22 +179,42 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     high = {k: v for k, v in mine.items() if recs[k]["precision"] == "highp"} or \
         {k: v for k, v in mine.items() if recs[k]["precision"] == "mediump"}
     low = [k for k in mine if k not in high]
-    slack = np.zeros(next(iter(mine.values())).shape[:2])
-    for k in mine:
-        if mine[k].shape[:2] == slack.shape:
-            slack = np.maximum(slack, judge.spread(mine[k], d.shifted[k]))
+    shape = next(iter(mine.values())).shape[:2]
+    spreads = {k: judge.spread(mine[k], d.shifted[k]) for k in high if mine[k].shape[:2] == shape}
+
+    def slack_for(k: str) -> np.ndarray:
+        # The spread of every highp image, k's own included: measured, a knife edge moves with each
+        # renderer's rounding, and without k's own spread lutao's correct ssao_reflect failed on
+        # crease (0.03 at 2 pixels of 14400, where only it jumped). The binary16 images' spread
+        # is not slack for anyone.
+        return np.max(np.stack(list(spreads.values()) or [np.zeros(shape)]), axis=0)
+
+    slack = slack_for("")
     jump, _ = judge.ambiguity()
     for k in mine:
         recs[k]["ambiguous_percent"] = 100.0 * float((slack > jump).mean())
     b = s.bars
     mediump = [k for k in low if recs[k]["precision"] == "mediump"]
-    for k, r in judge.differential(high, b["differential"], slack).items():
+    for k in high:
+        recs[k]["checks"]["differential"] = judge.differential(high, b["differential"], slack_for(k))[k]
+    for k in list(high):
+        r = recs[k]["checks"]["differential"]
         if r["verdict"] == "unjudged" and mediump:
             # The one highp target, against the targets that write mediump (which are judged
             # against it): by the mediump bars, the only agreement they promise.
             r = judge.idiff(mine[k], judge.consensus([mine[j] for j in mediump]), b["mediump"], slack) | {
                 "against": sorted(mediump), "note": "the only highp target: judged against the mediump ones"}
         recs[k]["checks"]["differential"] = r
+    split = judge.translator_split({k: recs[k]["checks"]["differential"]["verdict"] for k in high},
+                                   {k: targets.get(recs[k]["target"]).translator for k in high})
+    if split:
+        for k in high:
+            if targets.get(recs[k]["target"]).translator == split[1]:
+                recs[k]["checks"]["differential"] |= {
+                    "verdict": "fail", "reason": f"every {split[0]} program disagrees with every {split[1]} one: the "
+                    "median is the translator with more targets, not the right one; --expect or --model decides"}
+    if not high:
+        return
     med = judge.consensus(list(high.values()))
     for k in low:
         recs[k]["checks"]["mediump"] = judge.idiff(mine[k], med, b["mediump"], slack) | {"against": sorted(high)}
@@ -197,8 +222,9 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     if golden is not None:
         gi = s.goldens["" if "" in s.expect else g]
         gf = gi.astype(np.float64) / 255.0 if gi.dtype == np.uint8 else gi.astype(np.float64)
+        c = inputs.channels(golden)     # an RGB file (the run's own PNGs) is judged on RGB
         for k, img in mine.items():
-            recs[k]["checks"]["expect"] = judge.idiff(img, gf, b["expect"], slack) | {"image": str(golden)}
+            recs[k]["checks"]["expect"] = judge.idiff(img[..., :c], gf[..., :c], b["expect"], slack) | {"image": str(golden)}
     if s.model:
         want = _model_image(s, g, recs[next(iter(mine))]["size"])
         for k, img in mine.items():   # a model of RGB only is judged on RGB

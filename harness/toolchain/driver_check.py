@@ -60,6 +60,16 @@ def check_gl(frag_text: str, refl: dict, where: str) -> list[str]:
 _VS_WGSL = "struct O {{ @builtin(position) p: vec4<f32>, {outs} }};\n@vertex fn vs(@builtin(vertex_index) i: u32) -> O {{\n  var o: O;\n  o.p = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n  return o;\n}}\n"
 
 
+def texture_layout(typ: str) -> dict:
+    """A bind group layout's texture entry from the WGSL type: its sample type and dimension."""
+    dim = next((d for d in ("2d_array", "cube_array", "cube", "3d", "1d") if f"_{d}" in typ), "2d")
+    if "depth" in typ:
+        sample = "depth"
+    else:
+        sample = "sint" if "<i32>" in typ else "uint" if "<u32>" in typ else "float"
+    return {"sample_type": sample, "view_dimension": dim.replace("_", "-"), "multisampled": "multisampled" in typ}
+
+
 def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
     """The manifest's bindings as a bind group layout; a pipeline wgpu accepts with it, or why not."""
     import wgpu
@@ -72,10 +82,11 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
         if b["group"] != 0:
             return [f"{where}: binding group {b['group']}: only group 0 is checked"]
         e: dict = {"binding": b["binding"], "visibility": stage}
+        typ = b.get("type", "")
         if b["kind"] == "texture":
-            e["texture"] = {"sample_type": wgpu.TextureSampleType.float, "view_dimension": "2d"}
+            e["texture"] = texture_layout(typ)
         elif b["kind"] == "sampler":
-            e["sampler"] = {"type": wgpu.SamplerBindingType.filtering}
+            e["sampler"] = {"type": "comparison" if typ == "sampler_comparison" else "filtering"}
         elif b["kind"] == "uniform_buffer":
             e["buffer"] = {"type": wgpu.BufferBindingType.uniform}
         else:
@@ -162,7 +173,11 @@ def convention_vs_text(st: dict, text: str, where: str) -> list[str]:
         has_smp = {b["binding"] for b in own["bindings"] if b["kind"] == "sampler"}
         ubo = {st["uniform_block_binding"]} - {None}
         has_ubo = {b["binding"] for b in own["bindings"] if b["kind"] == "uniform_buffer"}
-        for what, a, b in (("textures", said, has), ("sampler bindings", smp, has_smp), ("uniform buffer", ubo, has_ubo)):
+        # The uniform buffer's members by the names the program's struct gives them.
+        said_m = {u["member"] for u in st["uniforms"]}
+        has_m = {m["name"] for b in own["bindings"] if b["kind"] == "uniform_buffer" for m in b.get("members", [])}
+        for what, a, b in (("textures", said, has), ("sampler bindings", smp, has_smp), ("uniform buffer", ubo, has_ubo),
+                           ("uniform members", said_m, has_m)):
             if a != b:
                 out.append(f"{where}: the manifest's {what} {sorted(a)} are not the program's {sorted(b)}")
         ins = {(i["name"], i["location"]) for i in st["inputs"]}

@@ -71,6 +71,8 @@ def _combined_origins(samplers: list[dict], module: dict) -> None:
     images, smps = module.get("separate_images", []), module.get("separate_samplers", [])
     pairs: dict[str, tuple[str, str | None]] = {
         f"SPIRV_Cross_Combined{i['name']}{s['name']}": (i["name"], s["name"]) for i in images for s in smps}
+    # Texture2D.Load has no sampler: SPIRV-Cross pairs the image with a dummy of its own.
+    pairs.update({f"SPIRV_Cross_Combined{i['name']}SPIRV_Cross_DummySampler": (i["name"], None) for i in images})
     names = {s["name"] for s in smps}
     for i in images:
         # lutao's naga path splits an HLSL `sampler2D X` into X_image and X_sampler: the texture is X.

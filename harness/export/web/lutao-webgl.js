@@ -307,7 +307,10 @@ export function createPass(gl, program, sources) {
         const v = values[m.member] ?? m.default;
         if (loc === null || v === undefined) continue;
         const a = [].concat(v);
-        if (isInt(m.type)) {
+        if (/^(uint|uvec)/.test(m.type ?? '')) {
+          ({ 1: () => gl.uniform1ui(loc, a[0]), 2: () => gl.uniform2uiv(loc, a), 3: () => gl.uniform3uiv(loc, a),
+             4: () => gl.uniform4uiv(loc, a) })[a.length]();
+        } else if (isInt(m.type)) {
           ({ 1: () => gl.uniform1i(loc, a[0]), 2: () => gl.uniform2iv(loc, a), 3: () => gl.uniform3iv(loc, a),
              4: () => gl.uniform4iv(loc, a) })[a.length]();
         } else {
