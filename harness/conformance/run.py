@@ -218,6 +218,12 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     med = judge.consensus(list(high.values()))
     for k in low:
         recs[k]["checks"]["mediump"] = judge.idiff(mine[k], med, b["mediump"], slack) | {"against": sorted(high)}
+    _against_given(s, recs, mine, g, slack)
+
+
+def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray], g: str, slack: np.ndarray) -> None:
+    """The checks against what the user gave: a golden image (--expect), a NumPy model (--model)."""
+    b = s.bars
     golden = s.expect.get("", s.expect.get(g))
     if golden is not None:
         gi = s.goldens["" if "" in s.expect else g]
