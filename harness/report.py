@@ -195,7 +195,8 @@ def _html_head(run: Run) -> list[str]:
         h.append(_sections_html((out / "ablation.md").read_text()))
     if (out / "peers.md").is_file():
         h.append(_sections_html((out / "peers.md").read_text()))
-        for engine in ("three", "babylon"):
+        from .peers.run import engines
+        for engine in engines():
             if (out / f"peers-{engine}.png").is_file():
                 h.append(f'<img src="peers-{engine}.png" width="700">')
     h.append("<h2>Scenes and parameters</h2>" + md_table(scene_table()))

@@ -51,7 +51,7 @@ def measure(quick: bool = False, progress=print) -> dict:
                 progress(f"{sn:8} {e.name:36} score {r['scores'][sn]:.3f}")
         ts = scenes.load(rc["time_scene"])
         times = {}
-        for engine in ("three", "babylon"):
+        for engine in run.engines():
             chosen = [e for e in run.entries(ts, *tres, (engine,), quick=quick)]
             times[engine] = run.time_entries(page, ts, tres, engine, chosen, rc["rounds"], rc["frames"])
             for e in chosen:
@@ -83,7 +83,7 @@ def claim(data: dict) -> list[dict]:
     """Per engine: is lutao's default export better than every peer on every scene at no more frame
     time? Each peer's better setting is the one it is judged by; where not, the measured reason."""
     out = []
-    for engine in ("three", "babylon"):
+    for engine in run.engines():
         rows = [r for r in data["rows"] if r["engine"] == engine]
         mine = next(r for r in rows if r["kind"] == "lutao" and r["variant"] == DEFAULT)
         reasons = []
@@ -130,7 +130,7 @@ def chart(data: dict, out: Path) -> list[Path]:
 
     from ..bench.chart import pareto_front
     paths = []
-    for engine in ("three", "babylon"):
+    for engine in run.engines():
         rows = [r for r in data["rows"] if r["engine"] == engine]
         pts = [(max(r["ms_median"], 0.1), r["score_mean"]) for r in rows]
         fig, ax = plt.subplots(figsize=(7.5, 5.5))

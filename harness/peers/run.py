@@ -30,6 +30,11 @@ def config() -> dict:
     return tomlfile.load(PEERS_FILE, "peers")
 
 
+def engines() -> tuple[str, ...]:
+    """The engines lutao is measured in beside its peers: peers.toml's [[lutao]] entries, in order."""
+    return tuple(dict.fromkeys(e["engine"] for e in config()["lutao"]))
+
+
 @dataclass(frozen=True)
 class Entry:
     """One thing drawn: a peer in one setting, or one of lutao's variants through its bundle."""
