@@ -8,7 +8,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-import OpenImageIO as oiio
 
 import lutgen
 
@@ -20,20 +19,8 @@ from .toolchain.variants import catalog
 
 def read_ao(path: Path) -> np.ndarray:
     """The first channel of an image file (top row first), as (H, W) float with row 0 = bottom."""
-    # OpenImageIO premultiplies a PNG with alpha unless told the alpha is unassociated: an AO image
-    # with alpha 0 would read as black. The AO is the first channel, as written.
-    cfg = oiio.ImageSpec()
-    cfg.attribute("oiio:UnassociatedAlpha", 1)
-    inp = oiio.ImageInput.open(str(path), cfg)
-    if inp is None:
-        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
-    try:
-        pixels = inp.read_image("float")
-    finally:
-        inp.close()
-    if pixels is None:
-        raise LutaoError(f"{path}: its pixels could not be read")
-    a = np.asarray(pixels, dtype=np.float64)
+    from .stages.artifacts import read_pixels
+    a = read_pixels(path)[0].astype(np.float64)   # the AO is the first channel, as written
     a = a[..., 0] if a.ndim == 3 else a
     if not np.all(np.isfinite(a)):
         raise LutaoError(f"{path}: holds NaN or infinity; an AO image is in [0, 1]")

@@ -9,7 +9,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import OpenImageIO as oiio
 
 from ..errors import LutaoError
 from ..runners.common import INT_TYPES, DrawInputs, TextureInput
@@ -66,24 +65,15 @@ def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str
     return Given(images, values, states, wh)
 
 
-def read_image(path: Path) -> np.ndarray:
-    """(H, W, 4) with row 0 = bottom, as a texture is uploaded: uint8 for 8-bit files (UNORM), float32
-    float16 otherwise; a missing alpha is 1. The alpha is read unassociated (a PNG is not premultiplied)."""
+def read_image(path: Path) -> tuple[np.ndarray, int]:
+    """(H, W, 4) with row 0 = bottom, as a texture is uploaded: uint8 for 8-bit files (UNORM),
+    float16 otherwise; a missing alpha is 1. With the file's channel count (a golden image of RGB
+    only is judged on RGB)."""
+    from ..stages.artifacts import read_pixels
     if not path.is_file():
         raise LutaoError(f"{path}: no such image file")
-    cfg = oiio.ImageSpec()
-    cfg.attribute("oiio:UnassociatedAlpha", 1)
-    inp = oiio.ImageInput.open(str(path), cfg)
-    if inp is None:
-        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
-    try:
-        eight = inp.spec().format == oiio.UINT8
-        pixels = inp.read_image("uint8" if eight else "float")
-    finally:
-        inp.close()
-    if pixels is None:
-        raise LutaoError(f"{path}: its pixels could not be read")
-    a = np.asarray(pixels)
+    a, nchannels = read_pixels(path, keep_uint8=True)
+    eight = a.dtype == np.uint8
     a = a[..., None] if a.ndim == 2 else a
     if a.shape[2] > 4:
         a = a[..., :4]
@@ -98,7 +88,7 @@ def read_image(path: Path) -> np.ndarray:
         a = np.concatenate([grey, alpha], axis=2)
     # Float images go up as RGBA16F: the float format every runtime here filters (WebGPU cannot
     # filter rgba32float), so every target samples the same texels.
-    return np.ascontiguousarray(a[::-1].astype(np.uint8 if eight else np.float16))
+    return np.ascontiguousarray(a[::-1].astype(np.uint8 if eight else np.float16)), {1: 3, 2: 4, 3: 3}.get(nchannels, 4)
 
 
 def check_against(given: Given, drawables: list[Drawable]) -> None:
@@ -160,14 +150,3 @@ def components(type_: str) -> int | None:
         return None
     return int(m.group(1) or m.group(2) or 1)
 
-
-def channels(path: Path) -> int:
-    """How many of RGBA an image file holds (1 and 2: grey and grey + alpha, compared as RGB(A))."""
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
-    try:
-        n = inp.spec().nchannels
-    finally:
-        inp.close()
-    return {1: 3, 2: 4, 3: 3}.get(n, 4)

@@ -88,7 +88,7 @@ class Setup:
     given: inputs.Given
     groups: list[str]
     images: dict[str, np.ndarray]
-    goldens: dict[str, np.ndarray]
+    goldens: dict[str, tuple[np.ndarray, int]]   # pixels, and the channels the file holds
     expect: dict[str, Path]
     model: str | None
     bars: dict[str, judge.Bars]
@@ -124,7 +124,7 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
         models.get(model)
     bars = {"differential": judge.bars("differential"), "mediump": judge.bars("mediump"),
             "expect": judge.bars("expect").with_overrides(**over), "model": judge.bars("model").with_overrides(**over)}
-    return Setup(drawables, fp16, given, groups, {n: inputs.read_image(p) for n, p in given.images.items()},
+    return Setup(drawables, fp16, given, groups, {n: inputs.read_image(p)[0] for n, p in given.images.items()},
                  {g: inputs.read_image(p) for g, p in expect.items()}, expect, model, bars)
 
 
@@ -226,9 +226,8 @@ def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray],
     b = s.bars
     golden = s.expect.get("", s.expect.get(g))
     if golden is not None:
-        gi = s.goldens["" if "" in s.expect else g]
+        gi, c = s.goldens["" if "" in s.expect else g]     # an RGB file (the run's own PNGs) is judged on RGB
         gf = gi.astype(np.float64) / 255.0 if gi.dtype == np.uint8 else gi.astype(np.float64)
-        c = inputs.channels(golden)     # an RGB file (the run's own PNGs) is judged on RGB
         for k, img in mine.items():
             recs[k]["checks"]["expect"] = judge.idiff(img[..., :c], gf[..., :c], b["expect"], slack) | {"image": str(golden)}
     if s.model:

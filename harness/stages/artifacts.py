@@ -30,6 +30,26 @@ def save_png(path: Path, img: np.ndarray) -> Path:
     return path
 
 
+def read_pixels(path: Path, keep_uint8: bool = False) -> tuple[np.ndarray, int]:
+    """An image file's pixels as written (top row first) and its channel count: float, or uint8
+    where the file is 8-bit and `keep_uint8`. OpenImageIO premultiplies a PNG with alpha unless
+    told the alpha is unassociated (an image with alpha 0 would read as black): it is read as is."""
+    cfg = oiio.ImageSpec()
+    cfg.attribute("oiio:UnassociatedAlpha", 1)
+    inp = oiio.ImageInput.open(str(path), cfg)
+    if inp is None:
+        raise LutaoError(f"{path}: not a readable image ({oiio.geterror() or 'unknown error'})")
+    try:
+        spec = inp.spec()
+        eight = keep_uint8 and spec.format == oiio.UINT8
+        pixels = inp.read_image("uint8" if eight else "float")
+    finally:
+        inp.close()
+    if pixels is None:
+        raise LutaoError(f"{path}: its pixels could not be read")
+    return np.asarray(pixels), int(spec.nchannels)
+
+
 def heat(diff: np.ndarray, scale: float = HEAT_SCALE) -> np.ndarray:
     """|difference| (H, W) as an inferno colour map, NaN at the top."""
     from matplotlib import colormaps
