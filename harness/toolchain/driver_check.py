@@ -106,27 +106,34 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
     return []
 
 
+def _fragment_stages(root: Path, only: set[str] | None = None):
+    """(manifest entry, program text, its path) of every fragment stage of a build folder's
+    manifests (`only`: those files, as folder/name)."""
+    import json
+    for folder in ("glsl_es", "wgsl"):
+        mp = root / folder / "manifest.json"
+        if not mp.is_file():
+            continue
+        for name, st in json.loads(mp.read_text())["stages"].items():
+            if st["stage"] == "frag" and (only is None or f"{folder}/{name}" in only):
+                yield st, (root / folder / name).read_text(), str(root / folder / name)
+
+
+def _on_driver(text: str, refl: dict, where: str, notes: list[str]) -> list[str]:
+    """One program against its driver; a program the driver cannot run for a reason the manifest
+    lists goes to `notes`, not to the mismatches."""
+    try:
+        return check_wgsl(text, refl, where) if refl["language"] == "wgsl" else check_gl(text, refl, where)
+    except NotRunnable as e:
+        notes.append(str(e))
+        return []
+
+
 def check_folder(out: Path, notes: list[str] | None = None) -> list[str]:
     """Every stage of a `lutao build --shader` output folder against the drivers here; programs the
     driver cannot run for a reason the manifest lists go to `notes`."""
-    import json
-    problems = []
     notes = [] if notes is None else notes
-    for folder in ("glsl_es", "wgsl"):
-        mp = out / folder / "manifest.json"
-        if not mp.is_file():
-            continue
-        man = json.loads(mp.read_text())
-        for name, refl in man["stages"].items():
-            text = (out / folder / name).read_text()
-            if refl["stage"] != "frag":
-                continue
-            where = f"{out / folder / name}"
-            try:
-                problems += check_wgsl(text, refl, where) if refl["language"] == "wgsl" else check_gl(text, refl, where)
-            except NotRunnable as e:
-                notes.append(str(e))
-    return problems
+    return [p for st, text, where in _fragment_stages(out) for p in _on_driver(text, st, where, notes)]
 
 
 def require_clean(out: Path) -> None:
@@ -203,22 +210,9 @@ def check_lutao_root(root: Path, notes: list[str] | None = None, only: set[str] 
     """Every fragment stage of a build of lutao's own package (`lutao build`; `only`: those files,
     as folder/name): its manifest entry against the program's text, then against the drivers, as
     a user's program is."""
-    import json
-    problems = []
     notes = [] if notes is None else notes
-    for folder in ("glsl_es", "wgsl"):
-        mp = root / folder / "manifest.json"
-        if not mp.is_file():
-            continue
-        for name, st in json.loads(mp.read_text())["stages"].items():
-            if st["stage"] != "frag" or (only is not None and f"{folder}/{name}" not in only):
-                continue
-            text = (root / folder / name).read_text()
-            where = str(root / folder / name)
-            problems += convention_vs_text(st, text, where)
-            refl = _as_text_reflection(st, text)
-            try:
-                problems += check_wgsl(text, refl, where) if refl["language"] == "wgsl" else check_gl(text, refl, where)
-            except NotRunnable as e:
-                notes.append(str(e))
+    problems = []
+    for st, text, where in _fragment_stages(root, only):
+        problems += convention_vs_text(st, text, where)
+        problems += _on_driver(text, _as_text_reflection(st, text), where, notes)
     return problems
