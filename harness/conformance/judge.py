@@ -7,6 +7,7 @@ largest over the four channels, as idiff counts it. The bars are data (threshold
 from __future__ import annotations
 
 import functools
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,12 +79,11 @@ def consensus(images: list[np.ndarray]) -> np.ndarray:
     """The per-value median of the targets' images: one target's bug cannot move it when three or
     more agree."""
     stack = np.stack([i.astype(np.float64) for i in images])
-    # A NaN in one image does not make the median NaN (which every other image would then fail).
-    with np.errstate(all="ignore"):
-        import warnings
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            return np.nanmedian(stack, axis=0)
+    # A NaN in one image does not make the median NaN (which every other image would then fail);
+    # where all are NaN it stays NaN, without numpy's warning about it.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmedian(stack, axis=0)
 
 
 def spread(base: np.ndarray, shifted: list[np.ndarray]) -> np.ndarray:

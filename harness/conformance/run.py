@@ -180,25 +180,18 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
         {k: v for k, v in mine.items() if recs[k]["precision"] == "mediump"}
     low = [k for k in mine if k not in high]
     shape = next(iter(mine.values())).shape[:2]
-    spreads = {k: judge.spread(mine[k], d.shifted[k]) for k in high if mine[k].shape[:2] == shape}
-
-    def slack_for(k: str) -> np.ndarray:
-        # The spread of every highp image, k's own included: measured, a knife edge moves with each
-        # renderer's rounding, and without k's own spread lutao's correct ssao_reflect failed on
-        # crease (0.03 at 2 pixels of 14400, where only it jumped). The binary16 images' spread
-        # is not slack for anyone.
-        return np.max(np.stack(list(spreads.values()) or [np.zeros(shape)]), axis=0)
-
-    slack = slack_for("")
+    # The slack: the spread of every highp image, each one's own included (measured: a knife edge
+    # moves with each renderer's rounding; without its own spread lutao's correct ssao_reflect
+    # failed on crease, 0.03 at 2 pixels of 14400 where only it jumped). The binary16 images'
+    # spread is not slack for anyone.
+    slack = np.max(np.stack([judge.spread(mine[k], d.shifted[k]) for k in high if mine[k].shape[:2] == shape]
+                            or [np.zeros(shape)]), axis=0)
     jump, _ = judge.ambiguity()
     for k in mine:
         recs[k]["ambiguous_percent"] = 100.0 * float((slack > jump).mean())
     b = s.bars
     mediump = [k for k in low if recs[k]["precision"] == "mediump"]
-    for k in high:
-        recs[k]["checks"]["differential"] = judge.differential(high, b["differential"], slack_for(k))[k]
-    for k in list(high):
-        r = recs[k]["checks"]["differential"]
+    for k, r in judge.differential(high, b["differential"], slack).items():
         if r["verdict"] == "unjudged" and mediump:
             # The one highp target, against the targets that write mediump (which are judged
             # against it): by the mediump bars, the only agreement they promise.
