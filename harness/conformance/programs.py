@@ -112,22 +112,10 @@ def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tup
                     gl_vertex(target.language, st["inputs"], file), file.read_text()), pairs)
 
 
-def _hlsl_names(bindings: list[dict]) -> dict[str, str]:
-    """binding name -> the HLSL name a user gives: naga splits an HLSL `sampler2D X` (a combined
-    image-sampler in SPIR-V) into `X_image` and `X_sampler`; both are X."""
-    names = {b["name"] for b in bindings}
-    out = {}
-    for n in names:
-        for a, b in (("_image", "_sampler"), ("_sampler", "_image")):
-            if n.endswith(a) and n[: -len(a)] + b in names:
-                out[n] = n[: -len(a)]
-    return out
-
-
 def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]], list[str]]:
-    hl = _hlsl_names(st["bindings"])
-    tex = [b | {"hlsl": hl.get(b["name"], b["name"])} for b in st["bindings"] if b["kind"] == "texture"]
-    smp = [b | {"hlsl": hl.get(b["name"], b["name"])} for b in st["bindings"] if b["kind"] == "sampler"]
+    # Each binding's HLSL name is the manifest's (single.hlsl_name); a build without it, its own.
+    tex = [{"hlsl": b["name"]} | b for b in st["bindings"] if b["kind"] == "texture"]
+    smp = [{"hlsl": b["name"]} | b for b in st["bindings"] if b["kind"] == "sampler"]
     ubo = [b for b in st["bindings"] if b["kind"] == "uniform_buffer"]
     other = [b for b in st["bindings"] if b["kind"] not in ("texture", "sampler", "uniform_buffer")]
     if other or len(ubo) > 1 or any(b["group"] != 0 for b in st["bindings"]):

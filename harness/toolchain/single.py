@@ -44,9 +44,12 @@ def _reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what:
             _block_layout(b, module)
         return r
     module = spirv_reflect(spv, what)
+    names = {b["name"] for b in r["bindings"]}
     for b in r["bindings"]:
         if b["kind"] == "uniform_buffer" and "members" in b:
             _block_layout(b, module)
+        if b["kind"] in ("texture", "sampler"):
+            b["hlsl"] = hlsl_name(b["name"], names)
     return r
 
 
@@ -63,6 +66,15 @@ def _block_layout(block: dict, module: dict) -> None:
             return
 
 
+def hlsl_name(name: str, names: set[str]) -> str:
+    """The HLSL name of a texture or sampler: lutao's naga path splits an HLSL `sampler2D X` (one
+    combined image-sampler in SPIR-V) into X_image and X_sampler, and both are X."""
+    for own, other in (("_image", "_sampler"), ("_sampler", "_image")):
+        if name.endswith(own) and name[: -len(own)] + other in names:
+            return name[: -len(own)]
+    return name
+
+
 def _combined_origins(samplers: list[dict], module: dict) -> None:
     """Which HLSL texture and sampler each GLSL sampler is: SPIRV-Cross names a combined pair
     `SPIRV_Cross_Combined<texture><sampler>`, from the module's separate images and samplers; naga
@@ -73,13 +85,10 @@ def _combined_origins(samplers: list[dict], module: dict) -> None:
         f"SPIRV_Cross_Combined{i['name']}{s['name']}": (i["name"], s["name"]) for i in images for s in smps}
     # Texture2D.Load has no sampler: SPIRV-Cross pairs the image with a dummy of its own.
     pairs.update({f"SPIRV_Cross_Combined{i['name']}SPIRV_Cross_DummySampler": (i["name"], None) for i in images})
-    names = {s["name"] for s in smps}
+    names = {i["name"] for i in images} | {s["name"] for s in smps}
     for i in images:
-        # lutao's naga path splits an HLSL `sampler2D X` into X_image and X_sampler: the texture is X.
-        base = i["name"].removesuffix("_image")
-        tex = base if base != i["name"] and f"{base}_sampler" in names else i["name"]
         for st in ("fs", "vs"):
-            pairs[f"_group_{i.get('set', 0)}_binding_{i.get('binding', 0)}_{st}"] = (tex, None)
+            pairs[f"_group_{i.get('set', 0)}_binding_{i.get('binding', 0)}_{st}"] = (hlsl_name(i["name"], names), None)
     for smp in samplers:
         smp["texture"], smp["sampler"] = pairs.get(smp["name"], (smp["name"], smp["name"]))
 
