@@ -10,12 +10,16 @@ from __future__ import annotations
 import re
 
 SCALARS = {"float", "int", "uint", "bool"}
-# A precision qualifier, or lutao's own GLES2 guard macro that stands for one (LUTAO_HIGHP).
-_PREC = r"(?:(?:lowp|mediump|highp|LUTAO_HIGHP)\s+)?"
+def _precision(text: str) -> str:
+    """A precision qualifier, or a macro the program itself defines as one (lutao's GLES2 guard
+    `#define LUTAO_HIGHP highp`, any other program's own)."""
+    macros = re.findall(r"^\s*#define\s+(\w+)\s+(?:lowp|mediump|highp)\s*$", text, re.M)
+    return rf"(?:(?:{'|'.join(['lowp', 'mediump', 'highp', *dict.fromkeys(macros)])})\s+)?"
 
 
 def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str]]]:
     """struct name -> [(member, type)] in declaration order."""
+    prec = _precision(text)
     out = {}
     for name, body in re.findall(r"struct\s+(\w+)\s*\{(.*?)\}", text, re.S):
         members = []
@@ -28,7 +32,7 @@ def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str]]]:
                 if m:
                     members.append((m.group(1), m.group(2).strip()))
             else:
-                m = re.match(rf"{_PREC}(\w+)\s+(\w+)(\[\d+\])?$", line)
+                m = re.match(rf"{prec}(\w+)\s+(\w+)(\[\d+\])?$", line)
                 if m:
                     members.append((m.group(2) + (m.group(3) or ""), m.group(1)))
         out[name] = members
@@ -38,8 +42,9 @@ def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str]]]:
 def glsl(text: str) -> dict:
     """GLSL ES 1.00/3.00 as SPIRV-Cross or naga writes it."""
     structs = _structs(text, wgsl=False)
+    prec = _precision(text)
     uniforms, samplers = [], []
-    for typ, name, arr in re.findall(rf"^\s*(?:layout\([^)]*\)\s*)?uniform\s+{_PREC}(\w+)\s+(\w+)(\[\d+\])?\s*;", text, re.M):
+    for typ, name, arr in re.findall(rf"^\s*(?:layout\([^)]*\)\s*)?uniform\s+{prec}(\w+)\s+(\w+)(\[\d+\])?\s*;", text, re.M):
         if typ.startswith(("sampler", "isampler", "usampler")):
             samplers.append({"name": name, "type": typ})
         elif typ in structs:
@@ -50,7 +55,7 @@ def glsl(text: str) -> dict:
     blocks = []
     for block, body, inst in re.findall(r"uniform\s+(\w+)\s*\{(.*?)\}\s*(\w*)\s*;", text, re.S):
         members = []
-        for t, n in re.findall(rf"{_PREC}(\w+)\s+(\w+)\s*;", body):
+        for t, n in re.findall(rf"{prec}(\w+)\s+(\w+)\s*;", body):
             prefix = f"{inst}.{n}" if inst else n
             # A struct member of a block is reported member by member (block.struct.member).
             members += ([{"name": f"{prefix}.{m}", "type": mt} for m, mt in structs[t]] if t in structs
@@ -59,7 +64,7 @@ def glsl(text: str) -> dict:
     inputs, outputs = [], []
     interp = r"(?:(?:smooth|flat|noperspective|centroid)\s+)*"
     for loc, q, typ, name in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}(in|varying|attribute|out)\s+"
-                                        rf"{_PREC}(\w+)\s+(\w+)\s*;", text, re.M):
+                                        rf"{prec}(\w+)\s+(\w+)\s*;", text, re.M):
         entry = {"name": name, "type": typ, "location": int(loc) if loc else None}
         (outputs if q == "out" else inputs).append(entry)
     if "gl_FragData[0]" in text or "gl_FragColor" in text:
