@@ -132,7 +132,7 @@ def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired
         raise LutaoError("the programs sample no texture, so no image gives the output's size: give --size WxH")
     textures = {}
     for tex, named in d.pairs:
-        smp = named or paired.get(tex) or paired.get("")
+        smp = named or paired.get(tex)
         f, wrap = given.samplers.get(smp, DEFAULT_SAMPLER) if smp else DEFAULT_SAMPLER
         textures[f"{tex}|{named}" if d.glsl else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
     values: dict[str, float | tuple[float, ...]] = {}

@@ -67,7 +67,7 @@ def _pairs_by_texture(drawables: list[programs.Drawable]) -> dict[str, str]:
     # naga's GLSL names no sampler; where the programs declare one sampler only, it is that one.
     every = {s for d in drawables for s in d.samplers} | {s for ss in seen.values() for s in ss}
     if len(every) == 1:
-        out[""] = next(iter(every))
+        out |= {t: next(iter(every)) for d in drawables for t, _ in d.pairs if t not in out}
     return out
 
 
