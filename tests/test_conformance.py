@@ -393,3 +393,14 @@ def test_a_second_run_into_the_same_folder_is_refused_and_sums_up(gl_ok: None, w
     again = _run(*args)
     assert again.returncode == 2 and "--force" in again.stderr
     assert _run(*args, "--force").returncode == 0
+
+
+def test_nagas_unnamed_sampler_takes_the_one_declared(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    """Without a SPIRV-Cross target nothing names the sampler of naga's GLSL; the shader declares
+    one, so --sampler reaches it: NEAREST on both, where LINEAR on one would differ (noise input)."""
+    img = _images(tmp_path / "in")
+    r = _run("--shader", str(SHADERS / "lod_fetch.hlsl"), "--entry", "Main", "--target", "es300-naga", "--target", "wgsl",
+             "--input", f"Source={img['ldr']}", "--uniform", "Offset=0.013,0.021", "--uniform", "Lod=0",
+             "--sampler", "PointClamp=nearest", "--runtime", "gl", "--runtime", "wgpu", "--out", str(tmp_path / "run"))
+    assert r.returncode == 0, r.stdout
+    assert {v["status"] for v in _records(tmp_path / "run").values()} == {"pass"}
