@@ -87,12 +87,15 @@ def cmd_build(a: argparse.Namespace) -> int:
     res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
                 src_dir=src, catalog_file=files[0], contract_file=files[1])
     dt = time.perf_counter() - t0
-    _checked_own(Path(a.out) if a.out else REPO_ROOT, {o.rel for o in res.outputs})
+    # What came from the build cache was checked when it was built (the cache is this machine's).
+    fresh = {o.rel for o in res.outputs if not o.cached}
+    _checked_own(Path(a.out) if a.out else REPO_ROOT, fresh)
     validators = sorted({c["validator"] for o in res.outputs for c in o.checks if not c.get("skipped")})
     skipped = sorted({f"{c['validator']} ({c['skipped']})" for o in res.outputs for c in o.checks if c.get("skipped")})
     print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
-          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}; manifests "
-          "checked against the programs' text, llvmpipe's active uniforms and wgpu's bind groups"
+          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}"
+          + (f"; the {len(fresh)} built now checked against their text, llvmpipe's active uniforms and wgpu's "
+             "bind groups" if fresh else "")
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
     return 0
 
