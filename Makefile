@@ -1,7 +1,7 @@
 # The two commands of the README. Both set up first (idempotent, seconds when done).
 .PHONY: setup run test lint build bench
 PY := .venv/bin/python
-export PATH := $(CURDIR)/.tools/bin:$(CURDIR)/.venv/bin:$(PATH)
+export PATH := $(CURDIR)/.venv/bin:$(PATH)
 
 setup:
 	@bash scripts/setup.sh

@@ -18,11 +18,13 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from harness import assets, cache  # noqa: E402
 
 
 def one(out: Path, cold: bool, env: dict[str, str]) -> tuple[float, float]:
     if cold:
-        shutil.rmtree(ROOT / ".cache" / "build", ignore_errors=True)
+        shutil.rmtree(cache.folder("build"), ignore_errors=True)
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "harness.cli", "build", "--out", str(out)], check=True, cwd=ROOT,
@@ -33,7 +35,7 @@ def one(out: Path, cold: bool, env: dict[str, str]) -> tuple[float, float]:
 
 
 def main(runs: int = 5) -> None:
-    env = os.environ | {"PATH": f"{ROOT / '.tools' / 'bin'}:{os.environ['PATH']}"}
+    env = os.environ | {"PATH": f"{assets.tools_bin()}:{os.environ['PATH']}"}
     res = {}
     with tempfile.TemporaryDirectory() as tmp:
         for mode in ("cold", "warm"):

@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from harness import REPO_ROOT, programs
+from harness import programs
+from harness.assets import ROOT as REPO_ROOT
 from harness.bench.bench import trusted_clock
 from harness.commands.scenes import parse_resolution
 from harness.errors import LutaoError

@@ -12,7 +12,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from harness import REPO_ROOT
 from harness.bench import ablation
 from harness.commands.scenes import parse_resolution
 from harness.errors import LutaoError
@@ -20,7 +19,7 @@ from harness.errors import LutaoError
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", default=str(REPO_ROOT / "out"))
+    p.add_argument("--out", default="out")
     p.add_argument("--runs", type=int, default=None, help="default: the plan's")
     p.add_argument("--resolution", default=None, help="WxH; default: the plan's")
     p.add_argument("--variant", action="append", help="a bench variant the plan ablates (repeatable)")

@@ -1,5 +1,3 @@
-"""lutao harness: toolchain driver, runners, reference model, scenes, matrix, bench and report."""
+"""lutao harness: toolchain driver, runners, reference model, scenes, matrix, bench and report.
 
-from pathlib import Path
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
+Where lutao's own data is (packaged in a wheel, or a source checkout) is `harness.assets`' to say."""

@@ -1,6 +1,7 @@
 """Where lutao keeps what it can recompute: ground truth, noise floors, oracle answers, builds.
 
-One root for every kind, `.cache/` in the repository unless `LUTAO_DATA_CACHE` names another folder (the
+One root for every kind, `lutao/data` in the user's cache folder (XDG_CACHE_HOME, else ~/.cache) unless
+`LUTAO_DATA_CACHE` names another folder (the
 tests give each session its own, so no test sees what a developer's run or another session left).
 Every entry is keyed by what it was computed from and written atomically, so a cache can only make
 a run faster, never change what it finds.
@@ -11,13 +12,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from . import REPO_ROOT
+from . import assets
 
 ENV = "LUTAO_DATA_CACHE"
 
 
 def root() -> Path:
-    return Path(os.environ[ENV]).resolve() if os.environ.get(ENV) else REPO_ROOT / ".cache"
+    return Path(os.environ[ENV]).resolve() if os.environ.get(ENV) else assets.user_cache() / "data"
 
 
 def folder(kind: str) -> Path:

@@ -8,7 +8,6 @@ from pathlib import Path
 
 from lutgen import cli as lutgen_cli
 
-from . import REPO_ROOT
 from .commands.bake import cmd_bake
 from .commands.bench import cmd_bench, cmd_stability
 from .commands.build import cmd_build, cmd_init
@@ -47,7 +46,7 @@ def _seconds(text: str) -> float:
 
 
 # Options that name files or folders: resolved against the folder the user ran lutao in, once, here,
-# since matrix workers run with the repository as their working folder.
+# so every stage and worker process is given absolute paths.
 PATH_OPTIONS = ("out", "src", "matrix", "programs", "expectations", "root", "image", "folders", "output", "shader")
 
 
@@ -94,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     d.set_defaults(fn=cmd_doctor)
 
     k = sub.add_parser("bake", help="bake the reflection LUT to an image file (the options of `lutgen bake`)",
-                       description="Without -o the file goes to out/ under the repository.")
+                       description="Without -o the file goes to the current folder.")
     lutgen_cli.add_bake_arguments(k)
     k.set_defaults(fn=cmd_bake)
 
@@ -160,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
 
     bn = sub.add_parser("bench", help="frame time of each variant on each renderer against its accuracy")
     bn.add_argument("--quick", action="store_true", help="the main variants at 1920x1080 only")
-    bn.add_argument("--out", default=str(REPO_ROOT / "out"))
+    bn.add_argument("--out", default="out")
     bn.set_defaults(fn=cmd_bench)
 
     xp = sub.add_parser("export", help="a self-contained bundle for an engine: webgl, webgpu, threejs, babylonjs, unity")
@@ -176,12 +175,12 @@ def main(argv: list[str] | None = None) -> int:
     pe = sub.add_parser("peers", help="three.js GTAOPass/SSAOPass, N8AO, Babylon.js SSAO2/SSAO beside lutao's bundles: "
                         "scored on every scene, timed in interleaved rounds, in headless Chromium")
     pe.add_argument("--quick", action="store_true", help="two scenes, two lutao variants")
-    pe.add_argument("--out", default=str(REPO_ROOT / "out"))
+    pe.add_argument("--out", default="out")
     pe.set_defaults(fn=cmd_peers)
 
     co = sub.add_parser("cost", help="compile every program a phone runs with Mesa's Mali-400 (lima) and "
                         "Adreno 330 (ir3) compilers: instructions, fetches, loops, registers, spills")
-    co.add_argument("--out", default=str(REPO_ROOT / "out" / "cost"))
+    co.add_argument("--out", default="out/cost")
     co.add_argument("--program", action="append", metavar="SHADER[.VARIANT]",
                     help="only these programs (repeatable), e.g. ssao_reflect, ssao_lut.s8")
     co.add_argument("--root", help="a `lutao build --out` folder instead of the committed outputs")
@@ -189,15 +188,15 @@ def main(argv: list[str] | None = None) -> int:
 
     st = sub.add_parser("stability", help="sweep the conditions under which methods break")
     st.add_argument("--quick", action="store_true")
-    st.add_argument("--out", default=str(REPO_ROOT / "out"))
+    st.add_argument("--out", default="out")
     st.set_defaults(fn=cmd_stability)
 
     rp = sub.add_parser("report", help="HTML + Markdown report from the matrix (and bench, stability) results")
-    rp.add_argument("--out", default=str(REPO_ROOT / "out"), help="the run folder (holds matrix/results.jsonl)")
+    rp.add_argument("--out", default="out", help="the run folder (holds matrix/results.jsonl)")
     rp.set_defaults(fn=cmd_report)
 
     r = sub.add_parser("run", help="the main job: build, bake, quick matrix, report")
-    r.add_argument("--out", default=str(REPO_ROOT / "out"))
+    r.add_argument("--out", default="out")
     r.set_defaults(fn=cmd_run)
 
     a = p.parse_args(argv)

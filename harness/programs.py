@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 from pathlib import Path
 
-from . import REPO_ROOT, targets
+from . import assets, targets
 from .errors import LutaoError
 from .files import read_json
 from .runners.common import Program
@@ -20,9 +20,9 @@ def _manifest(folder: Path) -> dict[str, StageReflection]:
     return load_manifest(path)
 
 
-def stages(target: str, root: Path = REPO_ROOT) -> dict[str, StageReflection]:
+def stages(target: str, root: Path | None = None) -> dict[str, StageReflection]:
     """Every stage the manifest of `target`'s folder under `root` lists (all targets sharing it)."""
-    return _manifest(root / targets.get(target).folder)
+    return _manifest((root or assets.root()) / targets.get(target).folder)
 
 
 @functools.cache
@@ -46,12 +46,13 @@ def stage_path(root: Path, shader: str, variant: str, target: str, stage: str) -
     return root / targets.get(target).output_name(shader, variant, stage)
 
 
-def load(shader: str, variant: str, target: str, root: Path = REPO_ROOT) -> Program:
+def load(shader: str, variant: str, target: str, root: Path | None = None) -> Program:
     """fullscreen (vertex) + shader.variant (fragment) for one target, as built under `root`.
 
-    `root` is the repository (the committed outputs) or any `lutao build --out` folder, such as a
-    copy in which a test has planted a bug.
+    `root` is lutao's own programs (the default: the packaged or committed outputs) or any
+    `lutao build --out` folder, such as a copy in which a test has planted a bug.
     """
+    root = root or assets.root()
     t = targets.get(target)
     folder = root / t.folder
     man = _manifest(folder)

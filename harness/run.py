@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from . import assets
 from .bake_cmd import bake
 from .matrix import expectations
 from .matrix.cells import expand
@@ -16,8 +17,12 @@ from .toolchain.build import build
 
 def run(out: Path, with_bench: bool = True) -> int:
     t0 = time.perf_counter()
-    res = build()
-    print(f"[1/5] build: {len(res.outputs)} shaders ({res.cached} cached), every one validated")
+    if assets.REPO_ROOT is not None:
+        res = build(assets.REPO_ROOT)
+        print(f"[1/5] build: {len(res.outputs)} shaders ({res.cached} cached), every one validated")
+    else:
+        # An installed lutao runs the programs its wheel carries (built and checked when it was made).
+        print(f"[1/5] build: lutao's packaged programs in {assets.ROOT} (`lutao build --out DIR` rebuilds them)")
     for enc, fmt in (("paper", "rgba8"), ("normalized", "rgba8"), ("biased", "rgba8"), ("signed", "rgba16f")):
         p = bake(str(out / "luts" / f"lut_{enc}_{fmt}{'.exr' if fmt == 'rgba16f' else '.png'}"), enc, fmt, 0, 16, 16)
     print(f"[2/5] bake: LUTs in {p.parent}")

@@ -9,10 +9,10 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from . import REPO_ROOT
+from . import assets
 from .errors import LutaoError
 
-SCHEMA_DIR = REPO_ROOT / "schema"
+SCHEMA_DIR = assets.path("schema")
 
 
 @functools.cache

@@ -19,9 +19,11 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-if ! { [ -x .tools/bin/naga ] && [ "$(.tools/bin/naga --version 2>/dev/null)" = "$NAGA_VERSION" ]; }; then
-  echo "setup: cargo install naga-cli $NAGA_VERSION (about a minute)"
-  cargo install naga-cli --version "$NAGA_VERSION" --locked --root .tools --quiet
+# naga-cli goes into lutao's folder of the user's cache, where an installed lutao looks too (harness/assets.py).
+TOOLS_ROOT="${XDG_CACHE_HOME:-$HOME/.cache}/lutao/tools"
+if ! { [ -x "$TOOLS_ROOT/bin/naga" ] && [ "$("$TOOLS_ROOT/bin/naga" --version 2>/dev/null)" = "$NAGA_VERSION" ]; }; then
+  echo "setup: cargo install naga-cli $NAGA_VERSION into $TOOLS_ROOT (about a minute)"
+  cargo install naga-cli --version "$NAGA_VERSION" --locked --root "$TOOLS_ROOT" --quiet
 fi
 
 if [ ! -x .venv/bin/python ]; then
@@ -42,10 +44,9 @@ if ! command -v npm >/dev/null; then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
 fi
-if [ ! -d harness/export/node_modules/three ] || [ harness/export/package-lock.json -nt harness/export/node_modules/.package-lock.json ]; then
-  echo "setup: npm ci in harness/export (three, babylonjs)"
-  (cd harness/export && npm ci --no-audit --no-fund --ignore-scripts --silent)
-fi
+# Installed into lutao's cache from the lock the wheel ships (harness/npm.py), as on a user's first use.
+.venv/bin/python -c "from harness import npm; print('setup: npm packages in', npm.node_modules())" | grep -v "^$" || {
+  echo "setup: npm ci of harness/export/package-lock.json failed"; exit 1; }
 
 # Mesa's compilers for the paper's two GPUs (`lutao cost`): built once per machine into a cache outside
 # the clone. Without them everything else works; `lutao cost` and its tests say what is missing.

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness import REPO_ROOT, scenes
+from harness import npm, scenes
 from harness.reference import ReferenceInputs
 from harness.stages import compare, oracle, verdict
 from harness.toolchain.variants import catalog
@@ -54,7 +54,7 @@ def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None) ->
     page = tmp / "page"
     shutil.rmtree(page, ignore_errors=True)
     shutil.copytree(bundle, page / "lutao")
-    (page / "node_modules").symlink_to(REPO_ROOT / "harness" / "export" / "node_modules")
+    (page / "node_modules").symlink_to(npm.node_modules())
     shutil.copy(WEB / scene, page / "scene.js")
     readme = (bundle / "README.md").read_text()
     head = readme_html(readme)

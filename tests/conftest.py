@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT, cache
+from harness import cache
 from harness.errors import RendererUnavailable, ToolMissing
 
+from .checkout import REPO_ROOT
+
 os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
-os.environ["PATH"] = f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"
 # A cap against a hung subprocess, not a margin: no healthy command in the suite comes within 10x.
 HANG_CAP = 1800
 
@@ -119,3 +120,75 @@ def hang_size(root: Path, timeout: float, margin: float = 20.0) -> int:
     per_pixel = (time.process_time() - t0) / (32 * 32)
     side = int(margin * timeout / (96 * per_pixel)) + 1
     return min(2048, max(96, side + (-side) % 16))
+
+
+class Installed:
+    """lutao as a user has it: the lutgen and lutao wheels built from this checkout's files, installed
+    into a fresh virtual environment outside it, run from an empty folder. The third-party
+    dependencies come from the checkout's .venv through a .pth (no download per test session); an
+    audit hook in the new environment's sitecustomize fails any process of it (matrix workers
+    included) that opens a file of the checkout other than those dependencies."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.venv = root / "venv"
+        self.home = root / "user"
+        self.python = self.venv / "bin" / "python"
+
+    def lutao(self, *args: str, cwd: Path | None = None, env: dict[str, str] | None = None,
+              input: str | None = None) -> subprocess.CompletedProcess[str]:
+        e = (env or os.environ.copy()) | {"PYTHONPATH": "", "PYTHONNOUSERSITE": "1"}
+        e["PATH"] = f"{self.venv / 'bin'}{os.pathsep}{e.get('PATH', '')}"
+        return subprocess.run([str(self.venv / "bin" / "lutao"), *args], capture_output=True, text=True, env=e,
+                              cwd=cwd or self.home, timeout=HANG_CAP, input=input)
+
+
+AUDIT_HOOK = '''
+import sys
+_CHECKOUT, _DEPS = {checkout!r}, {deps!r}
+
+
+def _guard(event, args):
+    if event == "open" and args and isinstance(args[0], (str, bytes)):
+        p = args[0].decode() if isinstance(args[0], bytes) else args[0]
+        if p.startswith(_CHECKOUT + "/") and not p.startswith(_DEPS):
+            raise RuntimeError("installed lutao opened a file of the checkout: " + p)
+
+
+sys.addaudithook(_guard)
+'''
+
+
+def _sources(dst: Path) -> Path:
+    """This checkout's files as a clean clone has them (tracked, plus new ones git does not ignore)."""
+    res = subprocess.run(["git", "-C", str(REPO_ROOT), "ls-files", "-z", "-co", "--exclude-standard"],
+                         capture_output=True, check=True)
+    for rel in filter(None, res.stdout.decode().split("\0")):
+        src = REPO_ROOT / rel
+        if src.is_file():
+            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dst / rel)
+    return dst
+
+
+@pytest.fixture(scope="session")
+def installed(tmp_path_factory: pytest.TempPathFactory) -> Installed:
+    import site
+    if shutil.which("git") is None:
+        pytest.fail("git is needed to build the wheels from the checkout's files")
+    inst = Installed(tmp_path_factory.mktemp("installed"))
+    src = _sources(inst.root / "src")
+    dist = inst.root / "dist"
+    for project in (src / "lutgen", src):
+        subprocess.run([sys.executable, "-m", "build", "--wheel", "--no-isolation", "-o", str(dist), str(project)],
+                       check=True, capture_output=True, timeout=HANG_CAP)
+    subprocess.run([sys.executable, "-m", "venv", str(inst.venv)], check=True, timeout=HANG_CAP)
+    subprocess.run([str(inst.python), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
+                    *map(str, sorted(dist.glob("*.whl")))], check=True, capture_output=True, timeout=HANG_CAP)
+    purelib = subprocess.run([str(inst.python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             capture_output=True, text=True, check=True).stdout.strip()
+    deps = site.getsitepackages()[0]
+    (Path(purelib) / "lutao_test_deps.pth").write_text(deps + "\n")
+    (Path(purelib) / "sitecustomize.py").write_text(AUDIT_HOOK.format(checkout=str(REPO_ROOT), deps=deps))
+    inst.home.mkdir()
+    return inst

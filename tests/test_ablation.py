@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import REPO_ROOT
 from harness.bench import ablation, bench
 from harness.errors import LutaoError
 from harness.toolchain.variants import catalog
+
+from .checkout import REPO_ROOT
 
 
 def _source(bench_variant: str) -> str:

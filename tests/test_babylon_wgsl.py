@@ -8,9 +8,10 @@ import re
 
 import pytest
 
-from harness import REPO_ROOT
 from harness.errors import LutaoError
 from harness.export import babylon_wgsl
+
+from .checkout import REPO_ROOT
 
 WGSL = sorted((REPO_ROOT / "wgsl").glob("*.wgsl"))
 

@@ -12,9 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT
-
 from . import bundle_pages as bp
+from .checkout import REPO_ROOT
 from .conftest import HANG_CAP
 
 NODE_MODULES = REPO_ROOT / "harness" / "export" / "node_modules"

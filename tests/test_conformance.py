@@ -14,8 +14,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from harness import REPO_ROOT
-
+from .checkout import REPO_ROOT
 from .conftest import lutao
 
 SHADERS = Path(__file__).with_name("shaders")

@@ -9,9 +9,10 @@ import json
 import jsonschema
 import pytest
 
-from harness import REPO_ROOT
 from harness.errors import LutaoError
 from harness.toolchain import contract
+
+from .checkout import REPO_ROOT
 
 SCHEMA = json.loads(contract.SCHEMA_FILE.read_text())
 MANIFESTS = {f: json.loads((REPO_ROOT / f / "manifest.json").read_text()) for f in ("glsl_es", "wgsl")}

@@ -15,10 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import REPO_ROOT, scenes
+from harness import scenes
 from harness.stages import compare, inputs, oracle, verdict
 from harness.toolchain.variants import catalog
 
+from .checkout import REPO_ROOT
 from .conftest import HANG_CAP, lutao
 
 PRELUDE = Path(__file__).with_name("unity_prelude")

@@ -16,9 +16,9 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from harness import REPO_ROOT
 from harness.toolchain import build as build_mod
 
+from .checkout import REPO_ROOT
 from .conftest import HANG_CAP, lutao
 
 SMALL = """

@@ -14,8 +14,8 @@ import OpenImageIO as oiio
 import pytest
 
 import lutgen
-from harness import REPO_ROOT
 
+from .checkout import REPO_ROOT
 from .conftest import lutao
 
 SCRIPT = """

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT
 from harness.errors import LutaoError
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import read_records
 from harness.matrix.runner import Runner, run_matrix
 from harness.targets import TARGETS
 
+from .checkout import REPO_ROOT
 from .conftest import HANG_CAP, hang_size, planted, slow
 
 RES = (64, 64)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT, programs
+from harness import programs
 from harness.matrix.cells import Cell, expand
 from harness.matrix.record import Status, read_records
 from harness.matrix.runner import run_matrix
@@ -17,6 +17,7 @@ from harness.stages import oracle
 from harness.stages.compare import vs_reference
 from harness.stages.verdict import port_status, thresholds
 
+from .checkout import REPO_ROOT
 from .conftest import copy_programs
 from .conftest import plant as plant_in
 

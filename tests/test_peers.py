@@ -9,9 +9,11 @@ import json
 import numpy as np
 import pytest
 
-from harness import REPO_ROOT, scenes
+from harness import scenes
 from harness.errors import LutaoError
 from harness.peers import compare, run
+
+from .checkout import REPO_ROOT
 
 pytestmark = pytest.mark.timing
 RES = (160, 90)
@@ -93,16 +95,4 @@ def test_the_claim_is_answered_scene_by_scene_with_the_reason() -> None:
     assert not three["ahead_of_every_peer"] and "is faster" in three["reasons"][0]
 
 
-def test_lutao_peers_writes_its_rows_chart_and_claim(browser_ok: None, tmp_path) -> None:
-    from .conftest import lutao
-    res = lutao("peers", "--quick", "--out", str(tmp_path))
-    assert res.returncode == 0, res.stderr[-3000:]
-    data = json.loads((tmp_path / "peers.json").read_text())
-    kinds = {r["kind"] for r in data["rows"]}
-    assert {p["name"] for p in run.config()["peer"]} | {"lutao"} == kinds
-    for r in data["rows"]:
-        assert set(r["scores"]) == set(data["scenes"]) and r["ms_median"] > 0, r["entry"]
-    assert not data["geometry_failed"] and len(data["claims"]) == 2
-    assert "ahead of every peer?" in (tmp_path / "peers.md").read_text()
-    assert (tmp_path / "peers-three.png").is_file() and (tmp_path / "peers-babylon.png").is_file()
-    assert "ahead of every peer" in res.stdout
+# `lutao peers --quick` itself runs from the installed wheel: tests/test_install.py.

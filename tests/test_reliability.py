@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import lutgen
-from harness import REPO_ROOT, scenes, tools
+from harness import scenes, tools
 from harness.errors import LutaoError
 from harness.matrix import expectations, shards
 from harness.matrix.cells import Cell, expand
@@ -27,6 +27,7 @@ from harness.stages.compare import compare
 from harness.toolchain import variants
 from harness.toolchain.build import build
 
+from .checkout import REPO_ROOT
 from .conftest import HANG_CAP, hang_size, planted, slow
 
 SMALL = """

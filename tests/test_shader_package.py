@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT
 from harness.toolchain import driver_check
 
+from .checkout import REPO_ROOT
 from .conftest import lutao
 
 SHADERS = Path(__file__).with_name("shaders")

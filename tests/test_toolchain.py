@@ -10,7 +10,6 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT
 from harness.errors import CompileError
 from harness.targets import TARGETS
 from harness.targets import get as get_target
@@ -19,6 +18,7 @@ from harness.toolchain.build import build
 from harness.toolchain.reflection import load_manifest
 from harness.toolchain.variants import load, output_name
 
+from .checkout import REPO_ROOT
 from .conftest import lutao
 
 GENERATED = ("glsl_es", "wgsl")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import REPO_ROOT, targets
+from harness import targets
 from harness.errors import LutaoError
 from harness.matrix import execute
 from harness.matrix.cells import Cell, expand
@@ -19,6 +19,8 @@ from harness.matrix.profiles import profiles_for, shippable
 from harness.matrix.record import SCHEMA, CellRecord, Status, dumps, parse, read_records
 from harness.toolchain import kernels_src, variants
 from harness.toolchain.build import build
+
+from .checkout import REPO_ROOT
 
 COPY = targets.Target("es300-copy", "glsl_copy", "es300", "spirv-cross", "gl", "struct", "vert", "frag",
                       doc="a test's second GLSL ES 3.00 target")

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, targets, tomlfile
+from .. import assets, targets, tomlfile
 from ..errors import LutaoError, writing
 from ..files import atomic_write
 from ..toolchain.build import build
@@ -65,7 +65,7 @@ def _build_edited(tmp: Path, label: str, shader: str, variant: str, text: str, t
     """A build root holding fullscreen + shader.variant, from hlsl_src/ with the shader's source
     replaced by `text`."""
     src = tmp / f"src-{label}"
-    shutil.copytree(REPO_ROOT / "hlsl_src", src)
+    shutil.copytree(assets.path("hlsl_src"), src)
     (src / catalog()[shader].source).write_text(text)   # staged: the edited copy in a temporary root
     root = tmp / f"root-{label}"
     build(out_dir=root, src_dir=src, target_names=target_names, variants=["fullscreen.default", f"{shader}.{variant}"],
@@ -93,9 +93,9 @@ def run(out: Path, runs: int | None = None, res: tuple[int, int] | None = None,
             bv = bvs[v["name"]]
             p = bv["passes"][0]
             tnames = [bv.get("target_for", {}).get(x, x) for x in renderers]
-            source = (REPO_ROOT / "hlsl_src" / catalog()[p["shader"]].source).read_text()
+            source = (assets.path("hlsl_src") / catalog()[p["shader"]].source).read_text()
             # The unedited program is the committed one (the drift test keeps it what the build gives).
-            roots = {"": REPO_ROOT}
+            roots = {"": assets.ROOT}
             for k, part in enumerate(v["part"]):
                 text = edited(source, part["edits"], f"{plan_path.name}: {v['name']} / {part['part']}")
                 roots[part["part"]] = _build_edited(tmp, f"{v['name']}-{k}", p["shader"], p["variant"], text, tnames)

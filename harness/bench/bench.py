@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, programs, targets, tomlfile
+from .. import assets, programs, targets, tomlfile
 from ..errors import LutaoError, writing
 from ..files import atomic_write
 from ..phones import estimate
@@ -81,7 +81,7 @@ def _pass_res(p: dict, res: tuple[int, int]) -> tuple[int, int]:
 
 
 def render_passes(passes: list[dict], target: str, scene: str, res: tuple[int, int], renderer_name: str,
-                  root: Path = REPO_ROOT) -> np.ndarray:
+                  root: Path = assets.ROOT) -> np.ndarray:
     """The chain's last image; `root` is the build root its programs are loaded from."""
     prev = None
     for p in passes:
@@ -116,7 +116,7 @@ def _open_chain(passes: list[dict], target: str, scene: str, res: tuple[int, int
 
 
 def time_chains(chains: dict[str, tuple], scene: str, res: tuple[int, int], runs: int,
-                renderer_name: str, root: Path = REPO_ROOT) -> dict[str, dict | inputs.Unsupported]:
+                renderer_name: str, root: Path = assets.ROOT) -> dict[str, dict | inputs.Unsupported]:
     """name -> timing of each chain of passes (on its target), timed in interleaved rounds: each round
     draws every chain once in turn, so that a drift of the machine's speed over the minutes a bench
     takes falls on all of them alike rather than on whichever was timed then. Per chain: the median,

@@ -26,7 +26,7 @@ def _chain(passes: list[dict], scene: str, res: tuple[int, int], renderer_name: 
     for p in passes:
         if p.get("timing_only"):
             continue
-        prog = programs.load(p["shader"], p["variant"], TARGET, programs.REPO_ROOT)
+        prog = programs.load(p["shader"], p["variant"], TARGET)
         d = bench.pass_inputs(p, TARGET, scene, res, prev, renderer_name)
         used = {t.hlsl_name for t in prog.frag.textures}
         tex = []

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from .. import REPO_ROOT
+from .. import assets
 from ..errors import CompileError, LutaoError, writing
 
 
@@ -71,7 +71,7 @@ def cmd_build(a: argparse.Namespace) -> int:
     if a.shader:
         return cmd_build_single(a)
     from ..toolchain import package
-    src = Path(a.src) if a.src else REPO_ROOT / "hlsl_src"
+    src = Path(a.src) if a.src else assets.path("hlsl_src")
     if not (src / package.FILE).is_file():
         hint = (f"; a folder in lutao's own form (a variants.toml) becomes one with a {package.FILE} of "
                 f"`[package]` name, catalog = \"variants.toml\" (as hlsl_src/{package.FILE})"
@@ -83,21 +83,31 @@ def cmd_build(a: argparse.Namespace) -> int:
     for flag in ("entry", "define", "keep_going"):
         if getattr(a, flag) not in (None, False, []):
             raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl or a [[shader]] package")
+    out = Path(a.out) if a.out else _checkout_for(src)
     t0 = time.perf_counter()
-    res = build(Path(a.out) if a.out else REPO_ROOT, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
+    res = build(out, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
                 src_dir=src, catalog_file=files[0], contract_file=files[1])
     dt = time.perf_counter() - t0
     # What came from the build cache was checked when it was built (the cache is this machine's).
     fresh = {o.rel for o in res.outputs if not o.cached}
-    _checked_own(Path(a.out) if a.out else REPO_ROOT, fresh)
+    _checked_own(out, fresh)
     validators = sorted({c["validator"] for o in res.outputs for c in o.checks if not c.get("skipped")})
     skipped = sorted({f"{c['validator']} ({c['skipped']})" for o in res.outputs for c in o.checks if c.get("skipped")})
     print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
-          f"{Path(a.out) if a.out else REPO_ROOT} in {dt:.2f} s; validated by {', '.join(validators)}"
+          f"{out} in {dt:.2f} s; validated by {', '.join(validators)}"
           + (f"; the {len(fresh)} built now checked against their text, llvmpipe's active uniforms and wgpu's "
              "bind groups" if fresh else "")
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
     return 0
+
+
+def _checkout_for(src: Path) -> Path:
+    """Where `lutao build` with no --out writes: lutao's own catalog into the checkout it is
+    committed in; anything else, and any installed lutao, needs --out."""
+    if assets.REPO_ROOT is not None and src.resolve() == (assets.REPO_ROOT / "hlsl_src").resolve():
+        return assets.REPO_ROOT
+    raise LutaoError(f"give --out DIR: `lutao build` writes into a checkout only for lutao's own catalog there; "
+                     f"{src} is built into a folder you name")
 
 
 def _checked_own(root: Path, rels: set[str]) -> None:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .. import REPO_ROOT
+from .. import assets
 
 
 def cmd_cost(a: argparse.Namespace) -> int:
     from ..phones import compilers, cost
     out = Path(a.out)
-    rows = cost.run(out, Path(a.root) if a.root else REPO_ROOT, set(a.program) if a.program else None)
+    rows = cost.run(out, Path(a.root) if a.root else assets.ROOT, set(a.program) if a.program else None)
     for r in rows:
         if "error" in r:
             print(f"{r['compiler']:4} {r['gpu']:12} {r['target']:5} {r['variant']:28} does not compile: "

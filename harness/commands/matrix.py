@@ -8,7 +8,6 @@ import sys
 import time
 from pathlib import Path
 
-from .. import REPO_ROOT
 from ..errors import LutaoError, ToolMissing, writing
 
 
@@ -24,7 +23,7 @@ def _verdict(records: list, what: str, exp_file: str | None) -> int:
 
 
 def _resume_hint(a: argparse.Namespace) -> str:
-    args = ["lutao matrix --resume", f"--out {a.out or REPO_ROOT / 'out' / 'matrix'}"]
+    args = ["lutao matrix --resume", f"--out {a.out or Path('out', 'matrix').absolute()}"]
     args += ["--quick"] if a.quick else []
     args += [f"--matrix {a.matrix}"] if a.matrix else []
     args += [f"--shard {a.shard}"] if a.shard else []
@@ -50,7 +49,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     for e in a.expect or []:
         k, sep, v = e.rpartition("=")
         expect[k if sep else ""] = Path(v)
-    out = Path(a.out or REPO_ROOT / "out" / "conformance")
+    out = Path(a.out or Path("out", "conformance").absolute())
     single.check_out(out)
     if (out / "results.json").exists() and not a.force:
         raise LutaoError(f"{out} already holds a conformance run; give another --out, or --force to replace it")
@@ -95,7 +94,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
 
 
 def cmd_matrix(a: argparse.Namespace) -> int:
-    from .. import programs, tools
+    from .. import assets, programs, tools
     if a.shader or a.src or _foreign_build(a.programs):
         return cmd_conformance(a)
     for flag in ("input", "uniform", "sampler", "expect", "model", "entry", "define", "target", "size", "runtime"):
@@ -108,9 +107,9 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     which = shards.parse_shard(a.shard) if a.shard else (1, 1)
     cells = shards.shard(every, *which)
     tools.versions()        # every record names the tools; a missing one stops the run before it starts
-    out = Path(a.out or REPO_ROOT / "out" / "matrix")
+    out = Path(a.out or Path("out", "matrix").absolute())
     t0 = time.perf_counter()
-    root = Path(a.programs) if a.programs else REPO_ROOT
+    root = Path(a.programs) if a.programs else assets.ROOT
     # What the run reads at its end or in every cell is checked before the first cell runs.
     if a.programs and not root.is_dir():
         raise LutaoError(f"--programs {root}: no such folder; give a `lutao build --out` folder")

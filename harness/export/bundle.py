@@ -15,7 +15,7 @@ import numpy as np
 
 import lutgen
 
-from .. import REPO_ROOT, targets
+from .. import assets, targets
 from ..errors import LutaoError, writing
 from ..toolchain import contract
 from ..toolchain.variants import Variant, catalog
@@ -64,7 +64,7 @@ def check_program(name: str) -> tuple[str, str]:
 def add_programs(b: Bundle, target: str, names: list[str], folder: str = "shaders") -> None:
     """Each program's two stages and its contract entry, for `target`, from the committed manifests."""
     t = targets.get(target)
-    man = json.loads((REPO_ROOT / t.folder / "manifest.json").read_text())
+    man = json.loads((assets.ROOT / t.folder / "manifest.json").read_text())
     for name in names:
         shader, variant = split(name)
         key = contract.program_key(shader, variant, target)
@@ -73,7 +73,7 @@ def add_programs(b: Bundle, target: str, names: list[str], folder: str = "shader
         p = json.loads(json.dumps(man["programs"][key]))
         for stage in ("vertex", "fragment"):
             f = p["stages"][stage]["file"]
-            b.add(f"{folder}/{f}", (REPO_ROOT / t.folder / f).read_text())
+            b.add(f"{folder}/{f}", (assets.ROOT / t.folder / f).read_text())
             p["stages"][stage]["file"] = f"{folder}/{f}"
         b.programs[key] = p
 

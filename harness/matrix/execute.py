@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, programs, scenes, tools
+from .. import assets, programs, scenes, tools
 from ..errors import CompileError, LutaoError
 from ..runners.common import TextureInput
 from ..stages import artifacts, compare, inputs, oracle, render, score, verdict
@@ -34,7 +34,7 @@ def _original(variant: str, cell: Cell, noise_size: int, root: Path) -> np.ndarr
 def _provenance(cell: Cell, root: Path) -> dict[str, object]:
     fpath = programs.stage_path(root, cell.shader, cell.variant, cell.target, "frag")
     return {"profile": profiles_for(cell, root), "defines": cell.variant_info.defines, "tool_versions": tools.versions(),
-            "shader_file": str(fpath.relative_to(REPO_ROOT)) if fpath.is_relative_to(REPO_ROOT) else str(fpath),
+            "shader_file": str(fpath.relative_to(assets.ROOT)) if fpath.is_relative_to(assets.ROOT) else str(fpath),
             "shader_sha256": hashlib.sha256(fpath.read_bytes()).hexdigest() if fpath.is_file() else None}
 
 
@@ -66,7 +66,7 @@ def _no_report(stage: str) -> None:
     pass
 
 
-def run_cell(cell: Cell, out: Path, root: Path = REPO_ROOT, on_stage: Callable[[str], None] = _no_report
+def run_cell(cell: Cell, out: Path, root: Path = assets.ROOT, on_stage: Callable[[str], None] = _no_report
              ) -> CellRecord:
     """Everything one cell records. Raises only on harness bugs; GPU failures become statuses.
 

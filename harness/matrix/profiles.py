@@ -13,7 +13,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import REPO_ROOT, programs, targets, tomlfile
+from .. import assets, programs, targets, tomlfile
 from ..errors import LutaoError
 from ..toolchain import validate
 from .cells import Cell
@@ -37,7 +37,7 @@ def _passes_static_check(check: str, path: Path) -> bool:
     return path.is_file() and not validate.unguarded_highp(path.read_text())
 
 
-def accepts(p: dict, cell: Cell, root: Path = REPO_ROOT) -> bool:
+def accepts(p: dict, cell: Cell, root: Path = assets.ROOT) -> bool:
     if p["language"] != targets.get(cell.target).language:
         return False
     frag = programs.stage_path(root, cell.shader, cell.variant, cell.target, "frag")
@@ -52,7 +52,7 @@ def accepts(p: dict, cell: Cell, root: Path = REPO_ROOT) -> bool:
     return not (p["fragment_precision"] == "mediump" and cell.precision == "highp")
 
 
-def profiles_for(cell: Cell, root: Path = REPO_ROOT) -> list[str]:
+def profiles_for(cell: Cell, root: Path = assets.ROOT) -> list[str]:
     """The device profiles whose constraints this cell meets (language, format, filter, precision,
     and the profile's static checks of the fragment source under `root`)."""
     return [name for name, p in profiles().items() if accepts(p, cell, root)]

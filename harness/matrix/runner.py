@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import REPO_ROOT
+from .. import assets
 from ..errors import LutaoError, writing
 from ..files import atomic_write
 from .cells import Cell
@@ -80,7 +80,7 @@ def _exit_text(code: int | None) -> str:
 
 
 class Runner:
-    def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True, root: Path = REPO_ROOT,
+    def __init__(self, out: Path, jobs: int, timeout: float, progress: bool = True, root: Path = assets.ROOT,
                  earlier: dict[str, CellRecord] | None = None, wall_factor: float = WALL_FACTOR,
                  wall_floor: float = WALL_FLOOR):
         self.out, self.jobs, self.timeout, self.progress, self.root = out, jobs, timeout, progress, root
@@ -99,12 +99,15 @@ class Runner:
 
     def _spawn(self) -> Worker:
         err = self.out / "logs" / f"worker-{os.getpid()}-{time.monotonic_ns()}.log"
-        env = os.environ | {"PYTHONPATH": str(REPO_ROOT), "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
-                            "PATH": f"{REPO_ROOT / '.tools' / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"}
+        # The worker imports the same harness as this process (a checkout or an installed wheel) and
+        # finds the same tools; it runs in the run's folder, given absolute paths only.
+        env = os.environ | {"PYTHONPATH": os.pathsep.join([str(assets.HARNESS.parent), os.environ.get("PYTHONPATH", "")]),
+                            "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
+                            "PATH": f"{assets.tools_bin()}{os.pathsep}{os.environ.get('PATH', '')}"}
         with writing(err):
             errf = err.open("w")    # staged: the log a worker streams its stderr into
         proc = subprocess.Popen(self.worker_command(), stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errf,
-                                env=env, cwd=REPO_ROOT, start_new_session=True)
+                                env=env, cwd=self.out, start_new_session=True)
         errf.close()
         w = Worker(proc, stderr_path=err)
         self.sel.register(proc.stdout, selectors.EVENT_READ, w)
@@ -330,7 +333,7 @@ def _continue(results: Path) -> dict[str, CellRecord]:
 
 
 def run_matrix(out: Path, cells: list[Cell], resume: bool, jobs: int = 2, timeout: float = 60.0,
-               progress: bool = True, root: Path = REPO_ROOT, force: bool = False, retries: int = 1,
+               progress: bool = True, root: Path = assets.ROOT, force: bool = False, retries: int = 1,
                run_info: dict | None = None) -> Summary:
     """Run `cells` into `out`; `root` holds the generated programs (the repository by default).
 

@@ -10,11 +10,11 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import REPO_ROOT
+from .. import assets
 from ..errors import CompileError, ToolMissing
 from .disasm import Cost, DisasmError, parse_ir3, parse_lima
 
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "mesa_tools" / "build.sh"
+BUILD_SCRIPT = assets.path("scripts", "mesa_tools", "build.sh")
 INSTALL = "bash scripts/mesa_tools/build.sh"
 TIMEOUT_S = 120
 
@@ -91,4 +91,4 @@ def _parsed(parse, frag: Path, *text: str) -> Cost:
         return parse(*text)
     except DisasmError as e:
         raise CompileError(f"{frag}: the compiler's output is not what lutao reads ({e}); is {tools_dir()} "
-                           f"built by {BUILD_SCRIPT.relative_to(REPO_ROOT)}?") from None
+                           f"built by {BUILD_SCRIPT}?") from None

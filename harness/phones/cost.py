@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .. import REPO_ROOT, programs
+from .. import assets, programs
 from ..errors import CompileError, LutaoError, writing
 from ..files import atomic_write
 from . import compilers
@@ -16,14 +16,14 @@ from .model import Phone, phones
 FILE = "cost.json"
 
 
-def phone_programs(target: str, root: Path = REPO_ROOT) -> list[tuple[str, str]]:
+def phone_programs(target: str, root: Path = assets.ROOT) -> list[tuple[str, str]]:
     """(shader, variant) of every fragment program built for `target`, without the harness's fp16
     emulation (a stand-in for a mediump GPU, not work a phone does)."""
     return sorted((s.shader, s.variant) for s in programs.stages(target, root).values()
                   if s.target == target and s.stage == "frag" and not s.fp16emu)
 
 
-def compile_one(phone: Phone, target: str, shader: str, variant: str, root: Path = REPO_ROOT) -> compilers.Compiled:
+def compile_one(phone: Phone, target: str, shader: str, variant: str, root: Path = assets.ROOT) -> compilers.Compiled:
     frag = programs.stage_path(root, shader, variant, target, "frag")
     if phone.compiler == "lima":
         return compilers.lima(frag)
@@ -31,7 +31,7 @@ def compile_one(phone: Phone, target: str, shader: str, variant: str, root: Path
     return compilers.ir3(vert, frag, phone.gpu_id)
 
 
-def run(out: Path, root: Path = REPO_ROOT, only: set[str] | None = None) -> list[dict]:
+def run(out: Path, root: Path = assets.ROOT, only: set[str] | None = None) -> list[dict]:
     """Rows for every phone, target and program; `only` limits it to these `shader.variant` names."""
     rows: list[dict] = []
     with writing(out):

@@ -11,18 +11,20 @@ import functools
 import http.server
 import os
 import shutil
+import sys
 import threading
 from pathlib import Path
 
 import numpy as np
 
-from .. import REPO_ROOT, runtimes
+from .. import npm, runtimes
 from ..errors import LutaoError, RendererUnavailable, ToolMissing
 from .common import DrawInputs, Program, TextureInput
 
 RUNTIMES = runtimes.BROWSER      # harness/runtimes.py
 CHROMIUM = ("/usr/bin/chromium", "/usr/bin/chromium-browser")
-INSTALL = "apt-get install chromium; for three.js also npm ci in harness/export (scripts/setup.sh does both)"
+INSTALL = ("apt-get install chromium; the engines' npm packages (three.js, Babylon.js, N8AO) need npm "
+           "(apt-get install nodejs npm) and are installed on first use into lutao's cache")
 # Headless, software rendering by SwiftShader where there is no GPU, WebGPU on, and none of the
 # background networking a closed network refuses. ANGLE on Vulkan (SwiftShader's): with ANGLE's GL
 # path, configuring a WebGPU canvas context destroys the device ("A valid external Instance
@@ -32,9 +34,10 @@ ARGS = ["--no-sandbox", "--headless=new", "--use-angle=vulkan", "--use-vulkan=sw
         "--use-webgpu-adapter=swiftshader",
         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
         "--disable-quic", "--disable-default-apps"]
-ROOTS = {"/web/": REPO_ROOT / "harness" / "export" / "web", "/page/": Path(__file__).with_name("browser_page"),
-         "/peers/": REPO_ROOT / "harness" / "peers" / "web",
-         "/node_modules/": REPO_ROOT / "harness" / "export" / "node_modules"}
+HARNESS = Path(__file__).resolve().parents[1]
+# /node_modules/ is set when a session starts: the shipped lock's packages in the user's cache (npm.py).
+ROOTS = {"/web/": HARNESS / "export" / "web", "/page/": Path(__file__).with_name("browser_page"),
+         "/peers/": HARNESS / "peers" / "web"}
 
 
 def chromium() -> str:
@@ -82,6 +85,12 @@ class _Session:
         except ImportError as e:
             raise ToolMissing(f"Playwright for Python is missing ({e}); run `bash scripts/setup.sh`") from None
         self.error = Error
+        try:
+            ROOTS["/node_modules/"] = npm.node_modules()
+        except ToolMissing as e:
+            # WebGL and WebGPU pages need no npm package; a three.js page then fails to load its modules.
+            print(f"lutao: the engines' npm packages are not available: {e}", file=sys.stderr)
+            ROOTS["/node_modules/"] = npm.folder() / "node_modules"
         self.server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), _Handler)
         threading.Thread(target=self.server.serve_forever, daemon=True).start()
         self.pw = sync_playwright().start()

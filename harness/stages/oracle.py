@@ -23,7 +23,7 @@ import numpy as np
 
 import lutgen
 
-from .. import REPO_ROOT, cache
+from .. import cache
 from ..reference import LutInput, ReferenceInputs, render_reflect, render_variant
 from ..reference.ssao import STAGES, render_interval
 from ..toolchain.variants import Variant
@@ -131,7 +131,7 @@ class Floor:
 def _model_digest() -> str:
     """The reference model's own source: a cached answer is stale once the model changes."""
     h = hashlib.sha256()
-    for p in [*sorted((REPO_ROOT / "harness" / "reference").glob("*.py")), Path(__file__).with_name("score.py"),
+    for p in [*sorted((Path(__file__).parents[1] / "reference").glob("*.py")), Path(__file__).with_name("score.py"),
               Path(__file__)]:
         h.update(p.read_bytes())
     return h.hexdigest()[:16]

@@ -7,7 +7,7 @@ from types import ModuleType
 
 import numpy as np
 
-from .. import REPO_ROOT, programs, targets
+from .. import assets, programs, targets
 from ..runners.common import DrawInputs, Program
 
 
@@ -32,7 +32,7 @@ def draw(program: Program, inputs: DrawInputs, runtime: str | None = None) -> np
     return runner(runtime or program.target.runtime).render(program, inputs)[..., 0]
 
 
-def draw_variant(shader: str, variant: str, target: str, inputs: DrawInputs, root: Path = REPO_ROOT,
+def draw_variant(shader: str, variant: str, target: str, inputs: DrawInputs, root: Path = assets.ROOT,
                  runtime: str | None = None) -> np.ndarray:
     """A shader variant as generated for `target` under `root` (the repository or a build folder)."""
     targets.get(target)

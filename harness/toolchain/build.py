@@ -11,7 +11,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import REPO_ROOT, cache, targets, tools
+from .. import cache, targets, tools
 from ..errors import CompileError, LutaoError, OutputError, writing
 from ..files import atomic_write
 from . import contract, front, kernels_src, validate
@@ -138,7 +138,7 @@ def _store(entry: Path, out: Output, deps: dict[str, str | None]) -> None:
         pass            # a cache that cannot be written costs time, not results
 
 
-def build(out_dir: Path = REPO_ROOT, target_names: list[str] | None = None, variants: list[str] | None = None,
+def build(out_dir: Path, target_names: list[str] | None = None, variants: list[str] | None = None,
           use_cache: bool = True, jobs: int | None = None, src_dir: Path = HLSL_DIR,
           catalog_file: Path | None = None, contract_file: Path | None = None) -> BuildResult:
     """A package in lutao's catalog form (hlsl_src/lutao.toml: `catalog`, `contract`): its variant

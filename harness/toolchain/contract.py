@@ -9,12 +9,12 @@ from __future__ import annotations
 import functools
 from pathlib import Path
 
-from .. import REPO_ROOT, targets, tomlfile
+from .. import assets, targets, tomlfile
 from ..errors import LutaoError
 from .variants import HLSL_DIR, catalog
 
 CONTRACT_FILE = HLSL_DIR / "contract.toml"
-SCHEMA_FILE = REPO_ROOT / "schema" / "manifest.schema.json"
+SCHEMA_FILE = assets.path("schema", "manifest.schema.json")
 MANIFEST_VERSION = 2
 APIS = {"es100": ["webgl1", "gles2"], "es300": ["webgl2", "gles3"], "wgsl": ["webgpu"]}
 

@@ -15,10 +15,10 @@ from pathlib import Path
 
 import lutgen
 
-from .. import REPO_ROOT, targets, tomlfile
+from .. import assets, targets, tomlfile
 from ..errors import LutaoError
 
-HLSL_DIR = REPO_ROOT / "hlsl_src"
+HLSL_DIR = assets.path("hlsl_src")
 VARIANTS_FILE = HLSL_DIR / "variants.toml"
 
 # The ssao_lut SIGN_DECODE define, by the decode name lutgen's encodings and variants.toml use.

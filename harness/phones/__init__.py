@@ -1,0 +1,1 @@
+"""The paper's two phones: their GPUs' compilers (Mesa lima, ir3), the programs they run, a cost model."""
