@@ -45,6 +45,18 @@ def _seconds(text: str) -> float:
     return v
 
 
+def _bar(text: str) -> float:
+    """An idiff bar (--fail, --warnpercent, ...): a finite number >= 0; NaN compares false with every
+    difference, so a NaN bar would pass any image."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (0 <= v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return v
+
+
 # Options that name files or folders: resolved against the folder the user ran lutao in, once, here,
 # so every stage and worker process is given absolute paths.
 PATH_OPTIONS = ("out", "src", "matrix", "programs", "expectations", "root", "image", "folders", "output", "shader")
@@ -131,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     own.add_argument("--runtime", action="append", metavar="R",
                      help="only these runtimes (gl, wgpu, webgl1, webgl2, webgpu; default: every one that runs a target)")
     for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent"):
-        own.add_argument(f"--{k}", type=float, help=f"idiff's {k} for --expect and --model (default: thresholds.toml)")
+        own.add_argument(f"--{k}", type=_bar, help=f"idiff's {k} for --expect and --model (default: thresholds.toml)")
     m.set_defaults(fn=cmd_matrix)
 
     mg = sub.add_parser("merge", help="merge `lutao matrix --shard` folders into one run and report")

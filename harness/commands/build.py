@@ -17,7 +17,7 @@ def cmd_build_single(a: argparse.Namespace) -> int:
         raise LutaoError("--shader needs --out DIR: the outputs of a shader of your own go to a folder of your own")
     out = Path(a.out)
     single.check_out(out)
-    defines = dict(variants.parse_define(d) for d in a.define or [])
+    defines = variants.parse_defines(a.define or [])
     shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target)
     res = single.build_single(shaders, out, a.keep_going)
     built = sorted(r["target"] for r in res.stages.values())
@@ -68,6 +68,8 @@ def _checked(res, out: Path) -> int:
 
 def cmd_build(a: argparse.Namespace) -> int:
     from ..toolchain.build import build
+    if a.shader and a.src:
+        raise LutaoError("--shader FILE.hlsl and --src DIR are two ways to name what to build: give one of them")
     if a.shader:
         return cmd_build_single(a)
     from ..toolchain import package
@@ -129,6 +131,9 @@ def _checked_own(root: Path, rels: set[str]) -> None:
 
 def cmd_init(a: argparse.Namespace) -> int:
     from ..toolchain import package
+    if not a.dir.strip():
+        # Path("") is the current folder: an empty argument (an unset shell variable) is refused.
+        raise LutaoError("the package folder is empty: give a folder, e.g. `lutao init shaders` (`.` for this one)")
     folder = Path(a.dir)
     with writing(folder):
         written = package.init(folder)

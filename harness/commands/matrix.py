@@ -59,7 +59,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
             build = Path(a.programs)
         else:
             if a.shader:
-                defines = dict(variants.parse_define(d) for d in a.define or [])
+                defines = variants.parse_defines(a.define or [])
                 shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target,
                                                precision=a.precision)
             else:
@@ -95,6 +95,8 @@ def cmd_conformance(a: argparse.Namespace) -> int:
 
 def cmd_matrix(a: argparse.Namespace) -> int:
     from .. import assets, programs, tools
+    if sum(bool(x) for x in (a.shader, a.src, a.programs)) > 1:
+        raise LutaoError("--shader FILE.hlsl, --src DIR and --programs BUILD each name what to draw: give one of them")
     if a.shader or a.src or _foreign_build(a.programs):
         return cmd_conformance(a)
     for flag in ("input", "uniform", "sampler", "expect", "model", "entry", "define", "target", "size", "runtime"):

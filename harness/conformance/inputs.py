@@ -33,21 +33,34 @@ def _split(spec: str, flag: str, example: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
+def _once(flag: str, name: str, seen: dict) -> str:
+    """A name given twice would silently take the last value: refuse it instead."""
+    if name in seen:
+        raise LutaoError(f"{flag} {name} is given twice; give each name once")
+    return name
+
+
 def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str | None) -> Given:
     images = {}
     for s in inputs:
         n, v = _split(s, "--input", "NAME=IMAGE (the HLSL texture's name)")
-        images[n] = Path(v)
+        images[_once("--input", n, images)] = Path(v)
     values = {}
     for s in uniforms:
         n, v = _split(s, "--uniform", "NAME=V[,V...] (a member of the shader's constants)")
         try:
-            values[n.rsplit(".", 1)[-1]] = tuple(float(x) for x in v.split(","))
+            vec = tuple(float(x) for x in v.split(","))
         except ValueError:
             raise LutaoError(f"--uniform {s!r}: {v!r} is not a number or a comma-separated vector") from None
+        if not all(np.isfinite(vec)):
+            # A NaN or infinite constant makes every image NaN, which no check can judge.
+            raise LutaoError(f"--uniform {s!r}: NaN and infinity are not values a shader can be judged at; give "
+                             "finite numbers")
+        values[_once("--uniform", n.rsplit(".", 1)[-1], values)] = vec
     states = {}
     for s in samplers:
         n, v = _split(s, "--sampler", "NAME=linear|nearest[,clamp|repeat]")
+        _once("--sampler", n, states)
         f, _, w = v.partition(",")
         w = w or "clamp"
         if f not in FILTERS or w not in WRAPS:

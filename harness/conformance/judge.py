@@ -75,6 +75,32 @@ def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = 
             "worst_pixel": [int(ix), int(px.shape[0] - 1 - iy)], "bars": b.__dict__}
 
 
+def finite(img: np.ndarray) -> dict[str, object] | None:
+    """The one rule for a non-finite output, written once: a program that draws NaN or infinity
+    anywhere fails, whatever it is judged against -- NaN against NaN is no difference, so a shader
+    returning 0/0 on every target would otherwise pass every comparison. None when all is finite."""
+    bad = ~np.isfinite(img)
+    if not bad.any():
+        return None
+    px = bad.any(axis=2)
+    return {"verdict": "fail", "nan_pixels": int(np.isnan(img).any(axis=2).sum()),
+            "inf_pixels": int(np.isinf(img).any(axis=2).sum()),
+            "reason": f"{100.0 * float(px.mean()):.3g}% of pixels are NaN or infinite; a shader's output must be "
+                      "finite (look for 0/0, sqrt or log of a negative, normalize of a zero vector, an overflow)"}
+
+
+def strict(obj: object) -> object:
+    """`obj` with every NaN or infinite float as None: results files are strict JSON (json.dumps
+    would write a bare NaN or Infinity, which JSON readers other than Python's refuse)."""
+    if isinstance(obj, float):
+        return obj if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [strict(v) for v in obj]
+    return obj
+
+
 def consensus(images: list[np.ndarray]) -> np.ndarray:
     """The per-value median of the targets' images: one target's bug cannot move it when three or
     more agree."""

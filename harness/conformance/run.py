@@ -165,6 +165,8 @@ def draw_all(s: Setup) -> Drawn:
             continue
         out.images[key] = img.astype(np.float32)
         rec["size"] = [di.width, di.height]
+        if (bad := judge.finite(out.images[key])) is not None:
+            rec["checks"]["finite"] = bad
     return out
 
 
@@ -233,10 +235,12 @@ def _model_image(s: Setup, g: str, size: list[int]) -> np.ndarray:
     w, h = size
     d0 = next(d for d in s.drawables if f"{d.shader}.{d.variant}" == g)
     tex = {n: (a.astype(np.float64) / 255.0 if a.dtype == np.uint8 else a.astype(np.float64)) for n, a in s.images.items()}
-    want = np.asarray(models.get(str(s.model))(tex, dict(s.given.uniforms), w, h, dict(d0.program.frag.defines)),
-                      dtype=np.float64)
+    want = models.call(str(s.model), tex, dict(s.given.uniforms), w, h, dict(d0.program.frag.defines))
     if want.ndim != 3 or want.shape[:2] != (h, w) or want.shape[2] not in (3, 4):
         raise LutaoError(f"--model {s.model}: returned an array of shape {want.shape}; it must be ({h}, {w}, 3 or 4)")
+    if not np.isfinite(want).all():
+        raise LutaoError(f"--model {s.model}: returned NaN or infinity at {int((~np.isfinite(want)).any(axis=2).sum())} "
+                         "pixels; a model's image must be finite")
     return want
 
 
@@ -288,5 +292,5 @@ def write(out: Path, build: Path, s: Setup, d: Drawn) -> Outcome:
     result = {"results_version": RESULTS_VERSION, "build": str(build), "renderers": d.renderers,
               "inputs": {n: str(p) for n, p in s.given.images.items()}, "uniforms": s.given.uniforms,
               "samplers": s.given.samplers, "records": list(d.records.values())}
-    path = atomic_write(out / "results.json", json.dumps(result, indent=1, sort_keys=True, default=list) + "\n")
+    path = atomic_write(out / "results.json", json.dumps(judge.strict(result), indent=1, sort_keys=True, default=list, allow_nan=False) + "\n")
     return Outcome(list(d.records.values()), path)

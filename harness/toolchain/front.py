@@ -21,6 +21,7 @@ def define_arg(k: str, v: object) -> str:
 
 def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> list[Path]:
     """Compile to `out`; the files glslang read (the source and every include, nested ones too)."""
+    check_includes(shader.path, Path(shader.root))
     defines = [define_arg(k, v) for k, v in sorted(variant.defines.items())]
     depfile = out.with_suffix(".d")
     try:
@@ -43,6 +44,40 @@ def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> list[Path]:
         lines = [ln for ln in msg if re.search(r"ERROR|error", ln)] or msg
         raise CompileError(msg[0] + "\n" + "\n".join(lines[:20])) from None
     return read_depfile(depfile, Path(shader.root))
+
+
+_INCLUDE_RE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*[<"]([^">\n]+)[">]', re.M)
+_COMMENT_RE = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
+_GUARD_RE = re.compile(r"\A\s*#[ \t]*ifndef[ \t]+(\w+)[ \t]*\n\s*#[ \t]*define[ \t]+\1\b")
+
+
+def check_includes(source: Path, root: Path) -> None:
+    """Refuse an #include cycle that no file on it guards (`#ifndef X` / `#define X` first): glslang
+    recurses into one without end, growing without a limit (it has no `#pragma once` either). A cheap
+    scan of the directives (bytes as latin-1, as glslang takes any bytes in comments); the tool
+    timeout in proc.run stays the backstop for what this cannot see (an #if around an #include)."""
+    def text(p: Path) -> str:
+        return _COMMENT_RE.sub("", p.read_bytes().decode("latin-1"))
+
+    def visit(p: Path, chain: tuple[Path, ...]) -> None:
+        body = text(p)
+        for name in _INCLUDE_RE.findall(body):
+            inc = next((c.resolve() for c in (p.parent / name, root / name) if c.is_file()), None)
+            if inc is None:
+                continue        # glslang names the missing header itself
+            if inc in chain:
+                cycle = (*chain[chain.index(inc):], inc)
+                if not any(_GUARD_RE.match(text(c)) for c in cycle[:-1]):
+                    raise CompileError(f"{source}: an #include cycle with no include guard ("
+                                       + " -> ".join(c.name for c in cycle) + "); glslang would recurse without "
+                                       "end: remove the #include, or guard the file with #ifndef NAME / #define "
+                                       "NAME ... #endif (glslang has no #pragma once)")
+                continue
+            if len(chain) < 64:
+                visit(inc, (*chain, inc))
+
+    if source.is_file():
+        visit(source.resolve(), (source.resolve(),))
 
 
 def read_depfile(path: Path, cwd: Path) -> list[Path]:

@@ -11,12 +11,19 @@ from ..errors import CompileError
 
 # naga warns about every RelaxedPrecision decoration it ignores; keep only its errors.
 _ENV = os.environ | {"RUST_LOG": "error"}
+# Every tool call ends: glslang recurses without limit on an unguarded self-#include (and a tool can
+# loop on a hostile input). No healthy compile of lutao's largest shader comes within 30x of this.
+TIMEOUT_S = 120.0
 
 
 def run(tool: str, args: list[str], *, what: str, cwd: Path | None = None, stdin: bytes | None = None,
         ) -> subprocess.CompletedProcess[bytes]:
     exe = tools.require(tool)
-    res = subprocess.run([exe, *args], capture_output=True, cwd=cwd, input=stdin, env=_ENV)
+    try:
+        res = subprocess.run([exe, *args], capture_output=True, cwd=cwd, input=stdin, env=_ENV, timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        raise CompileError(f"{what}: {tool} ran past {TIMEOUT_S:.0f} s and was stopped; the input makes it loop "
+                           "(an #include cycle, a huge unrolled loop): simplify it") from None
     if res.returncode != 0:
         log = "\n".join(ln for ln in (res.stdout + res.stderr).decode(errors="replace").splitlines()
                         if "[WARN" not in ln).strip()

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..errors import CompileError
 from ..targets import Target
-from .proc import run
+from .proc import TIMEOUT_S, run
 
 APPENDIX_A_CONF = Path(__file__).with_name("gles2_appendix_a.conf")
 
@@ -76,8 +76,11 @@ def wgsl(path: Path) -> list[Check]:
         checks.append(Check("tint", True, skipped="no `tint` executable on PATH (Dawn's WGSL compiler); "
                                                   "wgpudawn cannot open an adapter on this Mesa"))
     else:
-        res = subprocess.run([tint, str(path), "--format", "wgsl", "-o", "/dev/null"],
-                             capture_output=True, text=True)
+        try:
+            res = subprocess.run([tint, str(path), "--format", "wgsl", "-o", "/dev/null"],
+                                 capture_output=True, text=True, timeout=TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            raise CompileError(f"{path} (tint validator): ran past {TIMEOUT_S:.0f} s and was stopped") from None
         if res.returncode != 0:
             raise CompileError(f"{path} (tint validator): {(res.stdout + res.stderr).strip()}")
         checks.append(Check("tint", True))

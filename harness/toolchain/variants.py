@@ -31,19 +31,26 @@ def declared_defines(source: Path, seen: frozenset[Path] = frozenset()) -> set[s
     """The defines a source and the files it includes read, as they declare them with a default."""
     if source in seen or not source.is_file():
         return set()
-    text = source.read_text()
+    text = _scan_text(source)
     out = {name for name, _ in _DEFAULT_RE.findall(text)}
     for inc in _INCLUDE_RE.findall(text):
         out |= declared_defines(source.parent / inc, seen | {source})
     return out
 
 
+def _scan_text(path: Path) -> str:
+    """A source as text for scanning its defines and includes only: glslang takes any bytes in
+    comments (a Latin-1 author's name, a stray non-UTF-8 file beside the shader), and so must this;
+    latin-1 maps every byte, and the ASCII directives read the same either way."""
+    return path.read_bytes().decode("latin-1")
+
+
 @functools.cache
 def source_defaults(src_dir: Path = HLSL_DIR) -> dict[str, int]:
     """Every define the sources read, with the value they give it when a variant does not."""
     out: dict[str, int] = {}
-    for p in sorted(src_dir.glob("*.hlsl*")):
-        for name, value in _DEFAULT_RE.findall(p.read_text()):
+    for p in sorted(q for q in src_dir.glob("*.hlsl*") if q.is_file()):
+        for name, value in _DEFAULT_RE.findall(_scan_text(p)):
             out[name] = int(value)
     return out
 
@@ -238,6 +245,17 @@ def parse_define(text: str) -> tuple[str, int | float | bool | str]:
     if not re.fullmatch(r"[\w.+\-]+", v):
         raise LutaoError(f"--define {text!r}: the value must be a number, true/false or one token")
     return k, v
+
+
+def parse_defines(texts: list[str]) -> dict[str, int | float | bool | str]:
+    """Every --define, each name once: a name given twice would silently take the last value."""
+    out: dict[str, int | float | bool | str] = {}
+    for text in texts:
+        k, v = parse_define(text)
+        if k in out:
+            raise LutaoError(f"--define {k} is given twice ({k}={out[k]} and {text}); give each name once")
+        out[k] = v
+    return out
 
 
 def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
