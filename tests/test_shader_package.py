@@ -15,7 +15,7 @@ import pytest
 from harness.toolchain import driver_check
 
 from .checkout import REPO_ROOT
-from .conftest import lutao
+from .conftest import Installed, lutao
 
 SHADERS = Path(__file__).with_name("shaders")
 
@@ -157,10 +157,11 @@ def test_package_options_are_checked(tmp_path: Path) -> None:
     assert plain.returncode != 0 and "lutao init" in plain.stderr
 
 
-def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, installed: Installed,
+                                                    tmp_path: Path) -> None:
     """README's worked package, its files taken from the README's blocks as written, builds with the
-    README's command; the names it promises are in the manifests; without its `targets` line the
-    vertex shader fails ES 1.00 as the README says."""
+    README's command run by the installed wheel's `lutao`, as a user runs it; the names it promises
+    are in the manifests; without its `targets` line the vertex shader fails ES 1.00 as the README says."""
     import re
     import shlex
 
@@ -171,8 +172,8 @@ def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, 
     (tmp_path / "myfx" / "lutao.toml").write_text(toml)
     for block in re.findall(r"```hlsl\n(.*?)```", sec, re.S):
         (tmp_path / block.splitlines()[0].removeprefix("// ")).write_text(block)
-    cmd = shlex.split(re.search(r"```sh\n\.venv/bin/lutao (.*?)\n```", sec, re.S).group(1))
-    r = lutao(*cmd, cwd=tmp_path)
+    cmd = shlex.split(re.search(r"```sh\nlutao (.*?)\n```", sec, re.S).group(1))
+    r = installed.lutao(*cmd, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     es = json.loads((tmp_path / "build/myfx/glsl_es/manifest.json").read_text())["stages"]
     assert set(es) == {"grade.es100.frag", "grade.es300.frag", "grade.warm.es100.frag", "grade.warm.es300.frag",
@@ -181,14 +182,15 @@ def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, 
     assert es["grade.warm.es300.frag"]["defines"] == {"GAIN": 1.25, "WARM": True}
     assert {s["precision_policy"] for s in es.values()} == {"mediump"}
     (tmp_path / "myfx" / "lutao.toml").write_text(re.sub(r'targets = \["es300", "wgsl"\].*\n', "", toml))
-    r = lutao(*[("build/other" if a == "build/myfx" else a) for a in cmd], cwd=tmp_path)
+    r = installed.lutao(*[("build/other" if a == "build/myfx" else a) for a in cmd], cwd=tmp_path)
     assert r.returncode == 4 and "quad.default.es100" in r.stderr and "Unsigned integers" in r.stderr, r.stderr
     assert not (tmp_path / "build/other").exists()
 
 
-def test_the_readme_conformance_run_works_verbatim(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
-    """README's `lutao matrix --src myfx` command, as written, on the README's package and a photo of
-    the user's own (here: seeded noise over a gradient)."""
+def test_the_readme_conformance_run_works_verbatim(gl_ok: None, wgpu_ok: None, installed: Installed,
+                                                   tmp_path: Path) -> None:
+    """README's `lutao matrix --src myfx` command, as written and run by the installed wheel's
+    `lutao`, on the README's package and a photo of the user's own (here: seeded noise over a gradient)."""
     import re
     import shlex
 
@@ -206,8 +208,8 @@ def test_the_readme_conformance_run_works_verbatim(gl_ok: None, wgpu_ok: None, t
     photo = np.stack([x / 56, y / 40, 0.5 + 0.0 * x, 1.0 + 0.0 * x], -1) * 0.8 + rng.uniform(0, 0.2, (40, 56, 4))
     assert oiio.ImageBuf(photo.astype(np.float32)).write(str(tmp_path / "photo.png"), "uint8")
     sec = readme.split("## Your own shaders: the conformance run", 1)[1].split("\n## ", 1)[0]
-    cmd = shlex.split(re.search(r"```sh\n\.venv/bin/lutao (.*?)\n```", sec, re.S).group(1))
-    r = lutao(*cmd, cwd=tmp_path)
+    cmd = shlex.split(re.search(r"```sh\nlutao (.*?)\n```", sec, re.S).group(1))
+    r = installed.lutao(*cmd, cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     recs = json.loads((tmp_path / "out/myfx/results.json").read_text())["records"]
     # Every fragment variant on every target the package lists, and its mediump twins.
