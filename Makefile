@@ -1,5 +1,5 @@
 # The two commands of the README. Both set up first (idempotent, seconds when done).
-.PHONY: setup run test lint build bench
+.PHONY: setup run test lint build bench wheels
 PY := .venv/bin/python
 export PATH := $(CURDIR)/.venv/bin:$(PATH)
 
@@ -18,3 +18,9 @@ build: setup
 
 bench: setup
 	$(PY) -m harness.cli bench
+
+# The two wheels a user installs into their own environment (README: "lutao in your own project").
+wheels: setup
+	rm -rf dist
+	$(PY) -m build --wheel --no-isolation -o dist lutgen
+	$(PY) -m build --wheel --no-isolation -o dist .

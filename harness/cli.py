@@ -94,6 +94,9 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--keep-going", action="store_true",
                    help="with --shader or a package: write what builds, keep each failing target's source and error "
                    "beside it, exit 4")
+    b.add_argument("--check", action="store_true",
+                   help="build into a temporary folder and compare with what --out holds (committed outputs): "
+                   "exit 1 naming every file that differs, is missing or is stale; --out is not touched")
     b.set_defaults(fn=cmd_build)
 
     ini = sub.add_parser("init", help="write a documented shader package file (lutao.toml) and an example shader "
@@ -115,7 +118,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="keep the cells already in results.jsonl; rerun crashed and timed-out ones (--retries)")
     m.add_argument("--retries", type=_count(0), default=1, help="reruns of a crash or timeout on --resume (default 1)")
     m.add_argument("--force", action="store_true", help="replace a finished run in --out (it moves to .prev)")
-    m.add_argument("--shard", help="I/N: run the I-th of N balanced shares of the cells (merge with `lutao merge`)")
+    m.add_argument("--shard", help="I/N: run the I-th of N balanced shares of the cells, or with --src/--shader/--programs of "
+                   "the shader variants (merge the --out folders with `lutao merge`)")
     m.add_argument("--out", help="the run's folder (default out/matrix; out/conformance for a shader of your own)")
     m.add_argument("--matrix", help="another matrix declaration (default: harness/matrix/matrix.toml)")
     m.add_argument("--jobs", type=_count(1), default=2, help="worker processes (>= 1)")

@@ -18,6 +18,7 @@ class Finding:
     ok: bool
     detail: str      # version or renderer string when ok, install command otherwise
     required: bool = True
+    untested: str = ""   # the version lutao is tested with, when the one found is another
 
 
 def _split_sampler_pass() -> Finding:
@@ -66,17 +67,33 @@ def _browser() -> list[Finding]:
     return out
 
 
+def _npm() -> Finding:
+    """The engines' npm packages (the browser paths): installed on first use, so only npm is needed."""
+    import shutil
+
+    from . import npm
+    where = npm.folder() / "node_modules"
+    if (npm.folder() / ".lutao-installed").is_file():
+        return Finding("npm packages (three, babylonjs, n8ao)", True, str(where), required=False)
+    if shutil.which("npm"):
+        return Finding("npm packages (three, babylonjs, n8ao)", True, f"installed into {where} on first use",
+                       required=False)
+    return Finding("npm packages (three, babylonjs, n8ao)", False, f"optional, for the browser paths: {npm.INSTALL}",
+                   required=False)
+
+
 def check() -> list[Finding]:
     out = []
     for name in ("glslangValidator", "spirv-cross", "naga", "spirv-as", "spirv-dis", "spirv-val"):
         path = tools.find(name)
-        out.append(Finding(name, path is not None,
-                           tools.version(name) if path else tools.TOOLS[name].install))
+        out.append(Finding(name, path is not None, f"{tools.version(name)} ({path})" if path else tools.TOOLS[name].install,
+                           untested="" if not path or tools.tested(name) else tools.TOOLS[name].tested))
     out.insert(1, _split_sampler_pass())
     tint = validate.tint_path()
     out.append(Finding("tint (second WGSL validator)", tint is not None,
                        tint or "optional: not on PyPI/apt; WGSL is then validated by naga only", required=False))
     out += _phone_compilers()
+    out.append(_npm())
     out += _browser()
     for name, fn, hint in (("EGL (moderngl)", egl_renderer, "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"),
                            ("Vulkan adapter (wgpu)", vulkan_adapter, "apt-get install mesa-vulkan-drivers libvulkan1")):
@@ -91,8 +108,9 @@ def report(findings: list[Finding]) -> tuple[str, bool]:
     width = max(len(f.name) for f in findings)
     lines = []
     for f in findings:
-        mark = "ok  " if f.ok else ("MISS" if f.required else "skip")
-        lines.append(f"{mark} {f.name:<{width}}  {f.detail}")
+        mark = ("ok  " if not f.untested else "warn") if f.ok else ("MISS" if f.required else "skip")
+        lines.append(f"{mark} {f.name:<{width}}  {f.detail}"
+                     + (f"  -- lutao is tested with {f.untested}: outputs may differ from the committed ones" if f.untested else ""))
     ok = all(f.ok or not f.required for f in findings)
     if not ok:
         lines.append("\nInstall what is missing with the commands above, or run `bash scripts/setup.sh`.")

@@ -116,3 +116,17 @@ def test_peers_quick_from_the_installed_lutao(installed: Installed, browser_ok: 
     assert "ahead of every peer?" in (out / "peers.md").read_text()
     assert (out / "peers-three.png").is_file() and (out / "peers-babylon.png").is_file()
     assert "ahead of every peer" in res.stdout
+
+
+def test_doctor_warns_of_a_tool_version_lutao_is_not_tested_with(tmp_path: Path) -> None:
+    """A naga of another version in lutao's tools folder is found first and flagged with the tested one."""
+    import os
+
+    from .conftest import lutao
+    fake = tmp_path / "cache" / "lutao" / "tools" / "bin" / "naga"
+    fake.parent.mkdir(parents=True)
+    fake.write_text("#!/bin/sh\necho 29.0.0\n")
+    fake.chmod(0o755)
+    res = lutao("doctor", env=os.environ | {"XDG_CACHE_HOME": str(tmp_path / "cache")})
+    line = next(ln for ln in res.stdout.splitlines() if " naga " in f" {ln} ")
+    assert line.startswith("warn") and "29.0.0" in line and "tested with 30.0.1" in line, res.stdout

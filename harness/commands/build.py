@@ -70,6 +70,8 @@ def cmd_build(a: argparse.Namespace) -> int:
     from ..toolchain.build import build
     if a.shader and a.src:
         raise LutaoError("--shader FILE.hlsl and --src DIR are two ways to name what to build: give one of them")
+    if getattr(a, "check", False):
+        return cmd_build_check(a)
     if a.shader:
         return cmd_build_single(a)
     from ..toolchain import package
@@ -100,6 +102,36 @@ def cmd_build(a: argparse.Namespace) -> int:
           + (f"; the {len(fresh)} built now checked against their text, llvmpipe's active uniforms and wgpu's "
              "bind groups" if fresh else "")
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
+    return 0
+
+
+def cmd_build_check(a: argparse.Namespace) -> int:
+    """`lutao build --check`: the build as it would be written, compared file by file with --out
+    (the committed outputs; a pre-commit hook's or CI's drift check). Nothing in --out changes."""
+    import tempfile
+
+    from ..toolchain import drift
+    if a.out:
+        committed = Path(a.out)
+    elif a.shader or a.src:
+        raise LutaoError("--check compares a build with the outputs in --out: give --out DIR (your committed outputs)")
+    else:
+        committed = _checkout_for(assets.path("hlsl_src"))
+    if not committed.is_dir():
+        raise LutaoError(f"--out {committed}: no such folder to check; build it first with the same command without --check")
+    with tempfile.TemporaryDirectory(prefix="lutao-check-") as tmp:
+        fresh = Path(tmp) / "build"
+        code = cmd_build(argparse.Namespace(**(vars(a) | {"check": False, "out": str(fresh)})))
+        if code != 0:
+            return code
+        found = drift.compare(fresh, committed)
+    for line in found:
+        print(line, file=sys.stderr)
+    if found:
+        print(f"lutao build --check: {len(found)} generated files in {committed} differ from what the build gives; "
+              "rebuild with the same command without --check and commit the result", file=sys.stderr)
+        return 1
+    print(f"lutao build --check: {committed} is what the build gives, byte for byte")
     return 0
 
 

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from ..errors import LutaoError, ToolMissing, writing
+from ..files import atomic_write
 
 
 def _verdict(records: list, what: str, exp_file: str | None) -> int:
@@ -42,8 +43,10 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     """`lutao matrix --shader/--src/--programs BUILD` for shaders of the user's own."""
     import tempfile
 
-    from ..conformance import inputs, run
+    from ..conformance import inputs, run, shards
+    from ..matrix.shards import parse_shard
     from ..toolchain import package, single, variants
+    which = parse_shard(a.shard) if a.shard else None
     given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size)
     expect = {}
     for e in a.expect or []:
@@ -53,7 +56,12 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     single.check_out(out)
     if (out / "results.json").exists() and not a.force:
         raise LutaoError(f"{out} already holds a conformance run; give another --out, or --force to replace it")
-    with tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
+    from ..matrix.runner import OutLock
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
+    # One run per --out, as lutao matrix's: a second run at once would replace the first's results.
+    with OutLock(out, "lutao matrix (a conformance run)"), \
+            tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
         fp16 = None
         if a.programs:
             build = Path(a.programs)
@@ -78,17 +86,19 @@ def cmd_conformance(a: argparse.Namespace) -> int:
                     print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
         o = run.conformance(build, out, given, expect, a.model,
                             {k: getattr(a, k) for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent")},
-                            fp16, a.runtime)
+                            fp16, a.runtime, which)
+        atomic_write(out / shards.JUNIT, shards.junit_xml(o.records))
     for r in o.records:
         line = f"{r['status']:>12}  {r['key']}"
         print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))
     counts: dict[str, int] = {}
     for r in o.records:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
-    print(f"conformance: {len(o.records)} programs: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    part = f" (shard {which[0]}/{which[1]})" if which else ""
+    print(f"conformance{part}: {len(o.records)} programs: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     print(f"results: {o.results}")
-    bad = [r for r in o.records if r["status"] in ("fail", "render_error", "unjudged")]
-    if all(r["status"] == "skipped" for r in o.records):
+    bad = shards.failing(o.records)
+    if o.records and all(r["status"] == "skipped" for r in o.records):
         raise ToolMissing("no runtime could draw the programs here: " + o.records[0].get("reason", ""))
     return 1 if bad else 0
 
@@ -148,15 +158,38 @@ def _foreign_build(programs: str | None) -> bool:
     return False
 
 
+def _merge_conformance(a: argparse.Namespace, out: Path) -> int:
+    """The shards of one conformance run (`lutao matrix --src DIR --shard I/N`) as one run."""
+    from ..conformance import shards
+    if a.expectations:
+        raise LutaoError("--expectations goes with lutao's own matrix; a conformance run's policy is in its package")
+    merged = shards.merge([Path(d) for d in a.folders], out)
+    bad = shards.failing(merged["records"])
+    for r in bad:
+        print(f"{r['status']:>12}  {r['key']}: {r.get('reason', '')}", file=sys.stderr)
+    print(f"merged {len(a.folders)} conformance shards: {len(merged['records'])} programs into {out / shards.RESULTS}; "
+          f"junit: {out / shards.JUNIT}")
+    return 1 if bad else 0
+
+
 def cmd_merge(a: argparse.Namespace) -> int:
+    from ..conformance import shards as cshards
     from ..matrix.runner import OutLock
     from ..matrix.shards import merge
     from ..report import render
     out = Path(a.out)
-    if (out / "results.jsonl").exists() and not a.force:
+    conformance = [(Path(d) / cshards.RESULTS).is_file() for d in a.folders]
+    if any(conformance) and not all(conformance):
+        raise LutaoError("give either conformance shards (results.json: `lutao matrix --src/--shader --shard`) or "
+                         "matrix shards (results.jsonl: `lutao matrix --shard`), not both")
+    done = out / (cshards.RESULTS if all(conformance) else "results.jsonl")
+    if done.exists() and not a.force:
         raise LutaoError(f"{out} already holds results; merge into another --out, or pass --force")
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
+    if all(conformance):
+        with OutLock(out), writing(out):
+            return _merge_conformance(a, out)
     with OutLock(out):
         records = merge([Path(d) for d in a.folders], out)
     page, _ = render(out)

@@ -16,7 +16,7 @@ from .. import runtimes, targets
 from ..errors import CompileError, LutaoError, RendererUnavailable
 from ..files import atomic_write
 from ..runners.common import DrawInputs, Program
-from . import inputs, judge, models, programs
+from . import inputs, judge, models, programs, shards
 
 RESULTS_VERSION = 1
 
@@ -92,6 +92,7 @@ class Setup:
     expect: dict[str, Path]
     model: str | None
     bars: dict[str, judge.Bars]
+    shard: dict | None = None        # shards.info when this run is one shard of a CI matrix
 
 
 @dataclass
@@ -104,28 +105,40 @@ class Drawn:
 
 def conformance(build: Path, out: Path, given: inputs.Given, expect: dict[str, Path] | None = None,
                 model: str | None = None, overrides: dict[str, float | None] | None = None,
-                fp16_build: Path | None = None, only_runtimes: list[str] | None = None) -> Outcome:
-    """The stages in order, each once: set up -> draw -> judge -> write."""
-    s = setup(build, given, expect or {}, model, overrides or {}, fp16_build, only_runtimes)
+                fp16_build: Path | None = None, only_runtimes: list[str] | None = None,
+                which: tuple[int, int] | None = None) -> Outcome:
+    """The stages in order, each once: set up -> draw -> judge -> write. With `which` = (I, N), only
+    shard I of N of the shader variants is drawn and judged (shards.py), and results.json says so."""
+    s = setup(build, given, expect or {}, model, overrides or {}, fp16_build, only_runtimes, which)
     d = draw_all(s)
     for g in s.groups:
         judge_group(s, d, g)
-    return write(out, build, s, d)
+    return write(out, build, s, d, {"shard": s.shard} if s.shard else {})
 
 
 def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str | None,
-          over: dict[str, float | None], fp16_build: Path | None, only_runtimes: list[str] | None) -> Setup:
-    drawables = programs.load(build, only_runtimes)
-    fp16 = programs.load(fp16_build, only_runtimes) if fp16_build else []
-    inputs.check_against(given, drawables)
+          over: dict[str, float | None], fp16_build: Path | None, only_runtimes: list[str] | None,
+          which: tuple[int, int] | None = None) -> Setup:
+    every = programs.load(build, only_runtimes)
+    # The inputs are checked against every program, a shard's or not: each shard of a CI matrix
+    # refuses what the unsharded run refuses.
+    inputs.check_against(given, every)
+    all_groups = sorted({f"{d.shader}.{d.variant}" for d in every})
+    check_expect(expect, all_groups)
+    chosen = set(shards.select(all_groups, *which) if which else all_groups)
+
+    def mine(ds: list[programs.Drawable]) -> list[programs.Drawable]:
+        return [d for d in ds if f"{d.shader}.{d.variant}" in chosen]
+    drawables = mine(every)
+    fp16 = mine(programs.load(fp16_build, only_runtimes)) if fp16_build else []
     groups = sorted({f"{d.shader}.{d.variant}" for d in drawables})
-    check_expect(expect, groups)
     if model:
         models.get(model)
     bars = {"differential": judge.bars("differential"), "mediump": judge.bars("mediump"),
             "expect": judge.bars("expect").with_overrides(**over), "model": judge.bars("model").with_overrides(**over)}
     return Setup(drawables, fp16, given, groups, {n: inputs.read_image(p)[0] for n, p in given.images.items()},
-                 {g: inputs.read_image(p) for g, p in expect.items()}, expect, model, bars)
+                 {g: inputs.read_image(p) for g, p in expect.items()}, expect, model, bars,
+                 shards.info(all_groups, sorted(chosen), which) if which else None)
 
 
 def _key(d: programs.Drawable, fp16emu: bool) -> str:
@@ -267,7 +280,7 @@ def status(rec: dict) -> None:
         rec["status"] = "pass"
 
 
-def write(out: Path, build: Path, s: Setup, d: Drawn) -> Outcome:
+def write(out: Path, build: Path, s: Setup, d: Drawn, extra: dict | None = None) -> Outcome:
     """Images (EXR exact, PNG to look at, a heat map beside each failing one) and results.json."""
     from ..scenes.export import write_image
     from ..stages.artifacts import heat, save_png
@@ -291,6 +304,6 @@ def write(out: Path, build: Path, s: Setup, d: Drawn) -> Outcome:
         rec["sha256"] = hashlib.sha256(img.tobytes()).hexdigest()
     result = {"results_version": RESULTS_VERSION, "build": str(build), "renderers": d.renderers,
               "inputs": {n: str(p) for n, p in s.given.images.items()}, "uniforms": s.given.uniforms,
-              "samplers": s.given.samplers, "records": list(d.records.values())}
+              "samplers": s.given.samplers, "records": list(d.records.values())} | (extra or {})
     path = atomic_write(out / "results.json", json.dumps(judge.strict(result), indent=1, sort_keys=True, default=list, allow_nan=False) + "\n")
     return Outcome(list(d.records.values()), path)
