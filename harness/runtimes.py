@@ -17,11 +17,15 @@ class Runtime:
     browser: bool                # drawn in headless Chromium through the bundles' modules
     webgpu_api: bool             # WebGPU's limits: its formats, no mipmap generator
     doc: str
+    # A native runtime's runner module, relative to this package (render(program, inputs),
+    # renderer_string()); every browser runtime draws through runners/browser.py.
+    module: str = ""
 
 
 RUNTIMES: dict[str, Runtime] = {r.name: r for r in (
-    Runtime("gl", ("es100", "es300"), False, False, "moderngl over EGL: Mesa llvmpipe here, any EGL GPU elsewhere"),
-    Runtime("wgpu", ("wgsl",), False, True, "wgpu-py over Vulkan: Mesa lavapipe here"),
+    Runtime("gl", ("es100", "es300"), False, False, "moderngl over EGL: Mesa llvmpipe here, any EGL GPU elsewhere",
+            ".runners.gl"),
+    Runtime("wgpu", ("wgsl",), False, True, "wgpu-py over Vulkan: Mesa lavapipe here", ".runners.wgpu_runner"),
     Runtime("webgl1", ("es100",), True, False, "WebGL 1 in headless Chromium (SwiftShader here)"),
     Runtime("webgl2", ("es300",), True, False, "WebGL 2 in headless Chromium (SwiftShader here)"),
     Runtime("webgpu", ("wgsl",), True, True, "WebGPU in headless Chromium (SwiftShader here)"),
@@ -44,7 +48,9 @@ def runner(name: str) -> object:
     if r.browser:
         from .runners import browser
         return browser.BrowserRunner(name)
-    return importlib.import_module({"gl": ".runners.gl", "wgpu": ".runners.wgpu_runner"}[name], __package__)
+    if not r.module:
+        raise LutaoError(f"runtime {name!r} names no runner module (harness/runtimes.py: Runtime.module)")
+    return importlib.import_module(r.module, __package__)
 
 
 def for_language(language: str, browsers: bool = True) -> list[str]:
