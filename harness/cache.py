@@ -68,7 +68,8 @@ def arrays(kind: str, name: str, compute, use: bool = True) -> dict:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         lock = path.with_suffix(".lock").open("a")
-    except OSError:
+    except OSError as e:
+        _unwritable(e)
         return compute()
     with lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
@@ -79,6 +80,23 @@ def arrays(kind: str, name: str, compute, use: bool = True) -> dict:
         try:
             with atomic_path(path) as tmp:
                 np.savez_compressed(tmp, **value)
-        except Exception:
-            pass
+        except Exception as e:
+            _unwritable(e)
         return value
+
+
+_warned: set[str] = set()
+
+
+def _unwritable(e: Exception) -> None:
+    """A cache that cannot be written costs time only, but says so, once per process: a
+    LUTAO_DATA_CACHE naming a file or a read-only folder is a setting to fix, not to ignore."""
+    where = str(root())
+    if where in _warned:
+        return
+    _warned.add(where)
+    import sys
+    why = getattr(e, "strerror", None) or str(e)
+    named = f"{ENV}={os.environ[ENV]}" if os.environ.get(ENV) else f"the cache folder {where}"
+    print(f"lutao: warning: {named} cannot be written ({why}); caching is off, so this run recomputes what it "
+          f"could reuse: point {ENV} at a writable folder", file=sys.stderr)

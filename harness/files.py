@@ -41,6 +41,28 @@ def atomic_path(path: Path | str) -> Iterator[Path]:
             tmp.unlink()
 
 
+PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
+
+
+def check_png_complete(tmp: Path, path: Path) -> None:
+    """A PNG a library wrote to `tmp` ends with its IEND chunk, else the write was cut short:
+    OpenImageIO's PNG writer reports success on a full disk (ENOSPC at its buffered write, measured
+    on /dev/full), and the truncated file must not be renamed onto `path`."""
+    from .errors import OutputError
+    size = 0
+    try:
+        with open(tmp, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            size = fh.tell()
+            fh.seek(max(0, size - len(PNG_END)))
+            ok = fh.read(len(PNG_END)) == PNG_END
+    except OSError:
+        ok = False
+    if not ok:
+        raise OutputError(f"{path}: cannot write it (the image came out incomplete: {size} bytes)"
+                          "; check free space and permissions")
+
+
 def atomic_write(path: Path | str, data: str | bytes) -> Path:
     """Write `data` (text as UTF-8) to `path` atomically."""
     path = Path(path)

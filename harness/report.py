@@ -10,7 +10,7 @@ from pathlib import Path
 from .errors import LutaoError
 from .files import atomic_write, read_json
 from .matrix.profiles import shippable
-from .matrix.record import CellRecord, read_records
+from .matrix.record import CellRecord, latest, read_records
 from .matrix.runner import RESULTS
 
 COLOURS = {"pass": "#cfe8cf", "fail": "#f4c7c3", "compile_error": "#f4b183", "crash": "#e06666",
@@ -317,7 +317,9 @@ def markdown(run: Run) -> str:
 
 def load_run(out: Path) -> Run:
     results = out / "matrix" / RESULTS if (out / "matrix" / RESULTS).is_file() else out / RESULTS
-    records = read_records(results)
+    # The last record of each cell, as the matrix keeps it: a record duplicated (a copy, a merge by
+    # hand) or a retry is one cell, not two.
+    records = list(latest(read_records(results)).values())
     if not records:
         raise LutaoError(f"{results} has no results; run `lutao matrix` first")
     return Run(out, records, results.parent)

@@ -16,10 +16,24 @@ from .errors import LutaoError
 from .stages import compare, inputs, oracle, score, verdict
 from .toolchain.variants import catalog
 
+# The sides an image may have. Above: the ground truth and the eight-seed noise floor grow with the
+# pixel count (a 4100x4100 image was still computing after 300 s); below: too few pixels for the
+# blur and the structural score to mean anything (a 1x1 image "beat" the original).
+MIN_SIDE, MAX_SIDE = 16, 4096
+
 
 def read_ao(path: Path) -> np.ndarray:
     """The first channel of an image file (top row first), as (H, W) float with row 0 = bottom."""
+    import OpenImageIO as oiio
+
     from .stages.artifacts import read_pixels
+    inp = oiio.ImageInput.open(str(path)) if path.is_file() else None
+    if inp is not None:         # the size from the header, before any pixel is read
+        w, h = inp.spec().width, inp.spec().height
+        inp.close()
+        if not (MIN_SIDE <= w <= MAX_SIDE and MIN_SIDE <= h <= MAX_SIDE):
+            raise LutaoError(f"{path}: is {w}x{h}; lutao score takes images of {MIN_SIDE} to {MAX_SIDE} pixels a "
+                             "side: scale it into that range (or export the scene at such a --resolution)")
     a = read_pixels(path)[0].astype(np.float64)   # the AO is the first channel, as written
     a = a[..., 0] if a.ndim == 3 else a
     if not np.all(np.isfinite(a)):

@@ -232,3 +232,215 @@ def test_strict_json_has_no_nan() -> None:
     from harness.conformance import judge
     assert judge.strict({"a": [math.nan, 1.0, (math.inf,)], "b": {"c": -math.inf}}) == {"a": [None, 1.0, [None]],
                                                                                        "b": {"c": None}}
+
+
+# --- results files: damaged, duplicated, NaN; a full disk at the lock -----------------------------
+
+def _record_line(variant: str = "default") -> str:
+    from harness.matrix.cells import Cell
+    from harness.matrix.record import CellRecord, Status, dumps
+    cell = Cell("ssao_lut", variant, "es300", "paper", "rgba8", "nearest", False, "crease", (96, 96))
+    return dumps(CellRecord.of(cell, Status.PASS, verdict="faithful", metrics={"raw": {"mean": 0.01}}))
+
+
+BINARY = b"\xff\xfe\x00 not text \x81\x82\n" + b"\x00" * 40 + b"\n"
+
+
+def test_a_binary_results_file_is_named_by_merge_resume_and_report(tmp_path: Path, capsys) -> None:
+    """NM10, NQ03, NR02."""
+    shard = tmp_path / "shard"
+    shard.mkdir()
+    (shard / "results.jsonl").write_bytes(BINARY)
+    (shard / "run.json").write_text(json.dumps({"matrix_sha256": "x", "matrix_cells": 1, "shard": [1, 1], "cells": []}))
+    for d in ("r/matrix", "q"):
+        (tmp_path / d).mkdir(parents=True)
+        (tmp_path / d / "results.jsonl").write_bytes(BINARY)
+    for cmd, args, where in (("merge", [shard, "--out", tmp_path / "m"], shard),
+                             ("matrix", ["--quick", "--resume", "--no-progress", "--out", tmp_path / "q"], tmp_path / "q"),
+                             ("report", ["--out", tmp_path / "r"], tmp_path / "r" / "matrix")):
+        before = snapshot(where)
+        code, _, err = run(capsys, cmd, *args)
+        assert code == 2, (cmd, err)
+        one_message(err, cmd, f"{where / 'results.jsonl'}:1", "damaged")
+        assert (where / "results.jsonl").read_bytes() == BINARY
+        assert {k: v for k, v in snapshot(where).items() if k in before} == before
+
+
+def test_a_bom_and_crlf_results_file_reads(tmp_path: Path) -> None:
+    """NQ04: an editor's BOM and line ends are not damage."""
+    from harness.matrix.record import read_records
+    p = tmp_path / "results.jsonl"
+    p.write_bytes(b"\xef\xbb\xbf" + (_record_line() + "\r\n" + _record_line("s4") + "\r\n").encode())
+    assert [r.cell.variant for r in read_records(p)] == ["default", "s4"]
+
+
+def test_report_counts_a_duplicated_record_once_and_refuses_a_bare_nan(tmp_path: Path, capsys) -> None:
+    """NR06, NR03."""
+    (tmp_path / "matrix").mkdir()
+    line = _record_line()
+    (tmp_path / "matrix" / "results.jsonl").write_text(line + "\n" + line + "\n" + _record_line("s4") + "\n")
+    code, _, err = run(capsys, "report", "--out", tmp_path)
+    assert code == 0, err
+    summary = (tmp_path / "summary.md").read_text()
+    assert "2 cells" in summary and "3 cells" not in summary
+    (tmp_path / "matrix" / "results.jsonl").write_text(line.replace('"mean": 0.01', '"mean": NaN') + "\n")
+    before = snapshot(tmp_path)
+    code, _, err = run(capsys, "report", "--out", tmp_path)
+    assert code == 2
+    one_message(err, "report", "results.jsonl:1", "bare NaN")
+    assert snapshot(tmp_path) == before
+
+
+class _FullLockFile:
+    """The lock file on a full disk: opening works, the pid's write reaches ENOSPC at the flush."""
+
+    def __init__(self, fh) -> None:
+        self.fh = fh
+
+    def __getattr__(self, name: str):
+        return getattr(self.fh, name)
+
+    def flush(self) -> None:
+        import errno
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+
+@pytest.mark.parametrize("cmd", ["merge", "matrix"])
+def test_a_full_disk_at_the_out_lock_is_one_message(tmp_path: Path, capsys, monkeypatch, cmd: str) -> None:
+    """NM09, NQ01."""
+    from harness.matrix import runner
+    real_open = Path.open
+
+    def full_open(self: Path, *a, **kw):
+        fh = real_open(self, *a, **kw)
+        return _FullLockFile(fh) if self.name == runner.LOCK else fh
+    monkeypatch.setattr(Path, "open", full_open)
+    shard = tmp_path / "shard"
+    shard.mkdir()
+    args = [shard, "--out", tmp_path / "o"] if cmd == "merge" else ["--quick", "--no-progress", "--out", tmp_path / "o"]
+    code, _, err = run(capsys, cmd, *args)
+    assert code == 2
+    one_message(err, cmd, str(tmp_path / "o" / runner.LOCK), "No space left on device", "free space")
+    assert not (tmp_path / "o" / "results.jsonl").exists()
+
+
+def test_a_png_cut_short_by_a_full_disk_is_not_left_under_its_name(tmp_path: Path, monkeypatch) -> None:
+    """NQ02: OpenImageIO's PNG writer reports success on ENOSPC; the staged file is checked before
+    it is renamed into place. The full disk is /dev/full, where every write fails with ENOSPC."""
+    import numpy as np
+
+    from harness import files
+    from harness.errors import OutputError
+    from harness.stages.artifacts import save_png
+    target = tmp_path / "images" / "cell.gpu.png"
+    save_png(target, np.full((32, 32), 0.5))
+    good = target.read_bytes()
+
+    def to_dev_full(path: Path) -> Path:
+        tmp = path.with_name(f".{path.stem}.full{path.suffix}")
+        tmp.unlink(missing_ok=True)
+        tmp.symlink_to("/dev/full")
+        return tmp
+    monkeypatch.setattr(files, "_tmp_for", to_dev_full)
+    with pytest.raises(OutputError, match=r"cell\.gpu\.png: cannot write it .*free space"):
+        save_png(target, np.full((32, 32), 0.25))
+    assert target.read_bytes() == good and sorted(p.name for p in target.parent.iterdir()) == ["cell.gpu.png"]
+
+
+# --- export: the marker, the user's files, one export at a time ------------------------------------
+
+def test_a_marker_naming_a_path_outside_the_bundle_is_refused(tmp_path: Path, capsys) -> None:
+    """NX05: a re-export removes what the marker lists; it lists only the bundle's own files."""
+    b = tmp_path / "b"
+    assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0
+    victim = tmp_path / "victim.txt"
+    victim.write_text("mine")
+    for line in (str(victim), "../victim.txt"):
+        marker = b / ".lutao-bundle"
+        marker.write_text(marker.read_text().splitlines()[0] + "\n" + line + "\n")
+        before = snapshot(b)
+        code, _, err = run(capsys, "export", "--engine", "webgl", "--out", b)
+        assert code == 2
+        one_message(err, "export", f"{marker}:2", line, "not a file inside the bundle")
+        assert victim.read_text() == "mine" and snapshot(b) == before
+
+
+def test_force_never_replaces_the_users_own_files(tmp_path: Path, capsys) -> None:
+    """NX06: --force adds the bundle beside what is there; a file of the user's under a name the
+    bundle writes is refused by name."""
+    b = tmp_path / "b"
+    b.mkdir()
+    for name in ("package.json", "README.md", "demo.html"):
+        (b / name).write_text(f"my own {name}")
+    before = snapshot(b)
+    code, _, err = run(capsys, "export", "--engine", "threejs", "--out", b, "--force")
+    assert code == 2
+    one_message(err, "export", "README.md", "demo.html", "package.json", "did not write")
+    assert snapshot(b) == before
+
+
+def test_export_trailing_dot_variant_is_refused(tmp_path: Path, capsys) -> None:
+    """NX03, NX02: "hbao." is not hbao's default; the valid list names every AO shader's variants."""
+    code, _, err = run(capsys, "export", "--engine", "webgl", "--variant", "hbao.", "--out", tmp_path / "b")
+    assert code == 2
+    one_message(err, "export", "unknown variant 'hbao.'", "hbao.d8", "gtao", "ssao_lut.tiled")
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_second_export_into_a_busy_folder_is_refused(tmp_path: Path, capsys) -> None:
+    """NX14: the test holds the folder's lock as a first export would."""
+    import fcntl
+    import os
+    b = tmp_path / "b"
+    b.mkdir()
+    fd = os.open(b, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        code, _, err = run(capsys, "export", "--engine", "webgl", "--out", b)
+    finally:
+        os.close(fd)
+    assert code == 2
+    one_message(err, "export", str(b), "another lutao export")
+    assert list(b.iterdir()) == []
+
+
+def test_a_second_conformance_run_into_a_busy_out_is_refused(tmp_path: Path, capsys) -> None:
+    """NK3: the test holds the --out lock as a first run would."""
+    from harness.matrix.runner import OutLock
+    (tmp_path / "g.hlsl").write_text(GRADE)
+    out = tmp_path / "o"
+    out.mkdir()
+    with OutLock(out, "lutao matrix (a conformance run)"):
+        code, _, err = run(capsys, "matrix", "--shader", tmp_path / "g.hlsl", "--uniform", "Gain=1", "--size", "16x16",
+                           "--out", out)
+    assert code == 2
+    one_message(err, "matrix", str(out), "another lutao matrix (a conformance run)", "another --out")
+    assert not (out / "results.json").exists() and not (out / "build").exists()
+
+
+# --- score ----------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("side", [1, 15, 4097])
+def test_score_refuses_an_image_too_small_or_too_large_before_any_work(tmp_path: Path, capsys, side: int) -> None:
+    """NS02, NS03: the size is read from the header; the limits are named."""
+    import numpy as np
+
+    from harness.scenes.export import write_image
+    img = tmp_path / "ao.png"
+    write_image(img, np.full((side, 16 if side > 16 else side, 1), 200, dtype=np.uint8), "uint8")
+    code, _, err = run(capsys, "score", img, "--scene", "crease")
+    assert code == 2
+    one_message(err, "score", str(img), "16 to 4096 pixels a side")
+
+
+def test_an_unwritable_data_cache_says_so_once(tmp_path: Path, capsys, monkeypatch) -> None:
+    """NS12, ND01: LUTAO_DATA_CACHE naming a file turns caching off with one warning line."""
+    from harness import cache
+    bad = tmp_path / "a-file"
+    bad.write_text("")
+    monkeypatch.setenv(cache.ENV, str(bad))
+    monkeypatch.setattr(cache, "_warned", set())
+    for _ in range(2):
+        assert cache.arrays("oracle", "k", lambda: {"x": __import__("numpy").zeros(2)})["x"].shape == (2,)
+    err = capsys.readouterr().err
+    assert err.count("warning") == 1 and f"{cache.ENV}={bad}" in err and "writable folder" in err

@@ -4,10 +4,13 @@ threejs.py, babylonjs.py, unity.py) picks targets and adds its own files on top.
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import shutil
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,11 +54,16 @@ def split(name: str) -> tuple[str, str]:
     return shader, variant or "default"
 
 
+# The AO programs a bundle may ship (the companions are not an AO pass).
+AO_SHADERS = ("ssao_lut", "ssao_reflect", "hbao", "gtao")
+
+
 def check_program(name: str) -> tuple[str, str]:
     shader, variant = split(name)
     sh = catalog().get(shader)
-    if sh is None or variant not in sh.variants:
-        valid = ", ".join(f"{s}.{v}" if v != "default" else s for s in ("ssao_lut", "ssao_reflect")
+    # "hbao." would export hbao.default under a name that is not its own.
+    if sh is None or variant not in sh.variants or name.endswith("."):
+        valid = ", ".join(f"{s}.{v}" if v != "default" else s for s in AO_SHADERS if s in catalog()
                           for v in catalog()[s].variants)
         raise LutaoError(f"unknown variant {name!r}; valid: {valid}")
     return shader, variant
@@ -165,12 +173,44 @@ def package_json(b: Bundle, name: str, module: str, peers: dict[str, str] | None
 
 
 def _owned(out: Path) -> set[str]:
-    """The files an earlier export put in `out`, as its marker lists them (after its first line)."""
+    """The files an earlier export put in `out`, as its marker lists them (after its first line):
+    paths inside the bundle only. A re-export removes what the marker lists, so a line that names
+    anything else (absolute, `..`, through a link out of the folder) refuses the export, as pip's
+    RECORD and npm's rules do: a tool removes only what it created, recorded relative to its folder."""
+    marker = out / MARKER
     try:
-        lines = (out / MARKER).read_text().splitlines()
+        lines = marker.read_bytes().decode("utf-8", errors="replace").splitlines()
     except OSError:
         return set()
-    return {ln.strip() for ln in lines[1:] if ln.strip() and ".." not in Path(ln.strip()).parts}
+    inside = out.resolve()
+    owned = set()
+    for n, ln in enumerate(lines[1:], 2):
+        rel = ln.strip()
+        if not rel:
+            continue
+        p = Path(rel)
+        if p.is_absolute() or ".." in p.parts or not (out / p).parent.resolve().is_relative_to(inside):
+            raise LutaoError(f"{marker}:{n}: {rel!r} is not a file inside the bundle; the marker lists only the "
+                             "bundle's own files (a re-export removes them): delete that line, or export into an "
+                             "empty folder")
+        owned.add(p.as_posix())
+    return owned
+
+
+@contextmanager
+def _locked(out: Path) -> Iterator[None]:
+    """One export per folder at once: an exclusive flock on the folder itself (released by the kernel
+    when its holder dies, as lutao matrix's OutLock; no lock file is left in a bundle that ships)."""
+    fd = os.open(out, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise LutaoError(f"{out}: another lutao export is writing this folder; wait for it to finish, or use "
+                             "another --out") from None
+        yield
+    finally:
+        os.close(fd)
 
 
 def write(b: Bundle, out: Path, force: bool = False) -> list[Path]:
@@ -179,29 +219,41 @@ def write(b: Bundle, out: Path, force: bool = False) -> list[Path]:
     (its marker lists them) are removed when the new bundle no longer has them."""
     if out.exists() and not out.is_dir():
         raise LutaoError(f"--out {out} is a file, not a folder; give a folder for the bundle")
-    if out.exists() and any(out.iterdir()) and not force and not (out / MARKER).is_file():
-        raise LutaoError(f"{out} is not empty and holds no lutao bundle; choose an empty folder, or pass --force "
-                         "to add the bundle's files beside what is there (nothing else is removed)")
-    old = _owned(out) if out.is_dir() else set()
-    names = [*sorted(b.files), MARKER]
-    b.add(MARKER, f"lutao export --engine {b.engine} --variant {b.ssao}\n" + "".join(f"{n}\n" for n in names))
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=".lutao-export-", dir=out))
-        try:
-            for name, content in sorted(b.files.items()):
-                p = stage / name
-                p.parent.mkdir(parents=True, exist_ok=True)
-                with open(p, "wb") as fh:     # staged: renamed into place below
-                    fh.write(content if isinstance(content, bytes) else content.encode())
-                    fh.flush()
-                    os.fsync(fh.fileno())
-            # Every file is complete on disk before the first one replaces anything.
-            for name in sorted(b.files, key=lambda n: n == MARKER):     # the marker last
-                (out / name).parent.mkdir(parents=True, exist_ok=True)
-                os.replace(stage / name, out / name)
-            for name in sorted(old - set(b.files)):
-                (out / name).unlink(missing_ok=True)
-        finally:
-            shutil.rmtree(stage, ignore_errors=True)
+    with _locked(out), writing(out):
+        _write_locked(b, out, force)
     return [out / n for n in sorted(b.files)]
+
+
+def _write_locked(b: Bundle, out: Path, force: bool) -> None:
+    if any(out.iterdir()) and not force and not (out / MARKER).is_file():
+        raise LutaoError(f"{out} is not empty and holds no lutao bundle; choose an empty folder, or pass --force "
+                         "to add the bundle's files beside what is there (a file of yours it would replace is "
+                         "refused, nothing else is touched)")
+    old = _owned(out)
+    names = [*sorted(b.files), MARKER]
+    # A file of the user's own (not listed by an earlier export's marker) under a name the bundle
+    # writes is never replaced, --force or not.
+    theirs = sorted(n for n in names if n not in old and n != MARKER and (out / n).exists())
+    if theirs:
+        raise LutaoError(f"{out}: the bundle would replace {', '.join(theirs)}, which lutao did not write there; "
+                         "move them away, or export into another folder")
+    b.add(MARKER, f"lutao export --engine {b.engine} --variant {b.ssao}\n" + "".join(f"{n}\n" for n in names))
+    stage = Path(tempfile.mkdtemp(prefix=".lutao-export-", dir=out))
+    try:
+        for name, content in sorted(b.files.items()):
+            p = stage / name
+            p.parent.mkdir(parents=True, exist_ok=True)
+            with open(p, "wb") as fh:     # staged: renamed into place below
+                fh.write(content if isinstance(content, bytes) else content.encode())
+                fh.flush()
+                os.fsync(fh.fileno())
+        # Every file is complete on disk before the first one replaces anything.
+        for name in sorted(b.files, key=lambda n: n == MARKER):     # the marker last
+            (out / name).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(stage / name, out / name)
+        for name in sorted(old - set(b.files)):
+            (out / name).unlink(missing_ok=True)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)

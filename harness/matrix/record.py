@@ -112,9 +112,16 @@ def append(fh: IO[str], rec: CellRecord) -> None:
     os.fsync(fh.fileno())
 
 
+def _bare(constant: str, where: str) -> float:
+    # lutao writes a non-finite number as null (dumps); a bare NaN or Infinity was put there by hand
+    # and would be summed and printed as "nan".
+    raise LutaoError(f"{where}: holds a bare {constant}, which is not JSON (lutao writes null there); the file was "
+                     "edited -- restore it, or rerun into a new --out")
+
+
 def parse(line: str, where: str) -> CellRecord:
     """One line as a record; a line of another schema, or not a record at all, is a clear error."""
-    d = json.loads(line)
+    d = json.loads(line, parse_constant=lambda c: _bare(c, where))
     if not isinstance(d, dict):
         raise LutaoError(f"{where}: not a cell record (a JSON {type(d).__name__})")
     if d.get("schema") != SCHEMA:
@@ -145,15 +152,22 @@ def read_records(path: Path) -> list[CellRecord]:
     """Every record of a results file; a last line cut short by a kill is ignored (and rerun on --resume)."""
     if not path.is_file():
         return []
-    lines = path.read_text().splitlines()
+    # Bytes, line by line: a damaged file (binary, another encoding) is named by its line, as a
+    # line that is not JSON is; a BOM an editor added is not damage.
+    try:
+        lines = path.read_bytes().removeprefix(b"\xef\xbb\xbf").splitlines()
+    except OSError as e:
+        raise LutaoError(f"{path}: cannot read it ({e.strerror}); check its permissions") from None
     out = []
-    for n, line in enumerate(lines, 1):
-        if not line.strip():
-            continue
+    for n, raw in enumerate(lines, 1):
         try:
+            line = raw.decode("utf-8")
+            if not line.strip():
+                continue
             out.append(parse(line, f"{path}:{n}"))
-        except json.JSONDecodeError:
+        except (UnicodeDecodeError, json.JSONDecodeError):
             if n == len(lines):
                 continue
-            raise LutaoError(f"{path}:{n}: not a JSON line; the file is damaged -- rerun into a new --out") from None
+            raise LutaoError(f"{path}:{n}: not a JSON line of UTF-8 text; the file is damaged -- rerun into a new "
+                             "--out") from None
     return out

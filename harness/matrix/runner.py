@@ -287,8 +287,9 @@ class Runner:
 class OutLock:
     """One run per output folder: an exclusive flock, released by the kernel when its holder dies."""
 
-    def __init__(self, out: Path):
+    def __init__(self, out: Path, what: str = "lutao matrix"):
         self.path = out / LOCK
+        self.what = what          # the command holding it, for the refusal of another
         self.fh = None
 
     def __enter__(self) -> OutLock:
@@ -298,14 +299,20 @@ class OutLock:
             fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             self.fh.seek(0)
-            owner = self.fh.read().strip() or "unknown"
+            pid, _, what = (self.fh.read().strip() or "unknown").partition(" ")
             self.fh.close()
-            raise LutaoError(f"{self.path.parent}: another lutao matrix (pid {owner}) is writing this folder; "
-                             "wait for it to finish, or use another --out") from None
-        self.fh.seek(0)
-        self.fh.truncate()
-        self.fh.write(str(os.getpid()))
-        self.fh.flush()
+            raise LutaoError(f"{self.path.parent}: another {what or 'lutao matrix'} (pid {pid}) is writing this "
+                             "folder; wait for it to finish, or use another --out") from None
+        try:
+            with writing(self.path):
+                self.fh.seek(0)
+                self.fh.truncate()
+                self.fh.write(f"{os.getpid()} {self.what}")
+                self.fh.flush()
+        except BaseException:
+            # A full disk here (ENOSPC at the flush) refuses the run by name; the lock goes with the file.
+            self.fh.close()
+            raise
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -89,7 +89,7 @@ def _load(folder: Path) -> ShardRun:
         info = json.loads(p.read_text())
         if not {"matrix_sha256", "matrix_cells", "shard", "cells"} <= set(info):
             raise KeyError("keys")
-    except (OSError, json.JSONDecodeError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError):     # ValueError: not JSON, or not UTF-8
         raise LutaoError(f"{p}: missing or malformed; is {folder} a `lutao matrix --shard` output folder?") from None
     return ShardRun(folder, info, latest(read_records(folder / "results.jsonl")))
 

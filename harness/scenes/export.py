@@ -14,7 +14,7 @@ import numpy as np
 import OpenImageIO as oiio
 
 from ..errors import LutaoError, writing
-from ..files import atomic_path, atomic_write
+from ..files import atomic_path, atomic_write, check_png_complete
 from .scene import Scene, gbuffer, shader_params
 
 NOTES = {
@@ -41,6 +41,8 @@ def write_image(path: Path, pixels: np.ndarray, dtype: str) -> None:
         out = oiio.ImageOutput.create(str(tmp))
         if out is None or not out.open(str(tmp), spec) or not out.write_image(a) or not out.close():
             raise LutaoError(f"{path}: OpenImageIO could not write it: {oiio.geterror() or 'unknown error'}")
+        if path.suffix.lower() == ".png":
+            check_png_complete(tmp, path)
 
 
 def export(scene: Scene, width: int, height: int, out: Path) -> list[Path]:

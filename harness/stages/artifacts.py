@@ -9,7 +9,7 @@ import numpy as np
 import OpenImageIO as oiio
 
 from ..errors import LutaoError
-from ..files import atomic_path
+from ..files import atomic_path, check_png_complete
 
 HEAT_SCALE = 0.25   # |difference| mapped to the top of the colour map
 
@@ -27,6 +27,7 @@ def save_png(path: Path, img: np.ndarray) -> Path:
     with atomic_path(path) as tmp:
         if not buf.write(str(tmp), "uint8"):
             raise LutaoError(f"{path}: OpenImageIO could not write it: {buf.geterror()}")
+        check_png_complete(tmp, path)
     return path
 
 
