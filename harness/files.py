@@ -87,3 +87,28 @@ def read_json(path: Path | str, fix: str) -> object:
         raise LutaoError(f"{path}: cannot read it ({e.strerror or e}); {fix}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise LutaoError(f"{path}: not valid JSON ({e}); {fix}") from None
+
+
+def ready_out(path: Path | str, flag: str = "--out") -> Path:
+    """An output folder checked before any work starts (a command that runs for minutes must not find
+    at its end that it cannot write): created if missing, refused by name when it is a file, a
+    symbolic link loop or a link to nothing, or not writable (a probe file is made and removed)."""
+    import errno
+    import tempfile
+
+    from .errors import OutputError
+    path = Path(path)
+    if path.is_symlink() and not path.exists():
+        try:
+            os.stat(path)
+        except OSError as e:
+            what = "a symbolic link loop" if e.errno == errno.ELOOP else "a symbolic link to nothing"
+            raise OutputError(f"{flag} {path} is {what}; remove the link or give another folder") from None
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{flag} {path} is a file, not a folder; give a folder")
+    with writing(path):
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".lutao-probe-", dir=path)
+        os.close(fd)
+        os.unlink(probe)
+    return path

@@ -444,3 +444,39 @@ def test_an_unwritable_data_cache_says_so_once(tmp_path: Path, capsys, monkeypat
         assert cache.arrays("oracle", "k", lambda: {"x": __import__("numpy").zeros(2)})["x"].shape == (2,)
     err = capsys.readouterr().err
     assert err.count("warning") == 1 and f"{cache.ENV}={bad}" in err and "writable folder" in err
+
+
+# --- outputs refused before any work --------------------------------------------------------------
+
+@pytest.mark.parametrize("cmd", ["peers", "run", "stability"])
+@pytest.mark.parametrize("bad", ["file", "loop", "read-only"])
+def test_a_bad_out_is_refused_before_any_work(tmp_path: Path, capsys, cmd: str, bad: str) -> None:
+    """NE01, NE02, U01, U02, N04: refused at the start (each of these runs for minutes first)."""
+    import os
+    out = tmp_path / "out"
+    if bad == "file":
+        out.write_text("mine")
+    elif bad == "loop":
+        out.symlink_to(out)
+    else:
+        if os.geteuid() == 0:
+            pytest.skip("root writes into a read-only folder")
+        out.mkdir()
+        out.chmod(0o500)
+    code, _, err = run(capsys, cmd, "--quick", "--out", out) if cmd != "run" else run(capsys, cmd, "--out", out)
+    assert code == 2
+    one_message(err, cmd, f"--out {out}", {"file": "is a file", "loop": "symbolic link loop",
+                                           "read-only": "cannot write"}[bad])
+    if bad == "file":
+        assert out.read_text() == "mine"
+
+
+@pytest.mark.parametrize("cmd", ["init", "export"])
+def test_a_symlink_loop_is_named_as_such(tmp_path: Path, capsys, cmd: str) -> None:
+    """NI07, NX10: not "File exists"."""
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    args = [loop] if cmd == "init" else ["--engine", "webgl", "--out", loop]
+    code, _, err = run(capsys, cmd, *args)
+    assert code == 2
+    one_message(err, cmd, str(loop), "symbolic link loop")

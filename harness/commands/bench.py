@@ -32,7 +32,8 @@ def cmd_bench(a: argparse.Namespace) -> int:
 
 def cmd_stability(a: argparse.Namespace) -> int:
     from ..bench import stability
-    data = stability.run(Path(a.out), quick=a.quick)
+    from ..files import ready_out
+    data = stability.run(ready_out(Path(a.out)), quick=a.quick)     # refused before the sweep (N04), not after
     for s in data:
         print(f"{s['name']:10} boundary ({s['metric']} > {s['threshold']}): {s['boundary']}")
     print(f"stability: {Path(a.out) / 'stability.json'}, {Path(a.out) / 'stability.png'}")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .. import assets
 from ..errors import CompileError, LutaoError, writing
+from ..files import ready_out
 
 
 def cmd_build_single(a: argparse.Namespace) -> int:
@@ -167,6 +168,8 @@ def cmd_init(a: argparse.Namespace) -> int:
         # Path("") is the current folder: an empty argument (an unset shell variable) is refused.
         raise LutaoError("the package folder is empty: give a folder, e.g. `lutao init shaders` (`.` for this one)")
     folder = Path(a.dir)
+    if folder.is_symlink() and not folder.exists():
+        ready_out(folder, "the package folder")     # names a link loop or a link to nothing
     with writing(folder):
         written = package.init(folder)
     print("wrote " + ", ".join(str(p) for p in written) +

@@ -7,8 +7,9 @@ from pathlib import Path
 
 
 def cmd_peers(a: argparse.Namespace) -> int:
+    from ..files import ready_out
     from ..peers import compare
-    out = Path(a.out)
+    out = ready_out(Path(a.out))       # before minutes of measuring, not after
     data = compare.measure(a.quick, progress=lambda line: print(line, flush=True))
     files = compare.write(data, out)
     for c in compare.claim(data):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 
 def cmd_run(a: argparse.Namespace) -> int:
+    from ..files import ready_out
     from ..run import run
-    return run(Path(a.out))
+    return run(ready_out(Path(a.out)))     # before the build, the bake and the matrix, not after
 

@@ -20,6 +20,7 @@ import lutgen
 
 from .. import assets, targets
 from ..errors import LutaoError, writing
+from ..files import ready_out
 from ..toolchain import contract
 from ..toolchain.variants import Variant, catalog
 
@@ -217,10 +218,7 @@ def write(b: Bundle, out: Path, force: bool = False) -> list[Path]:
     """Every file of the bundle under `out`, each staged beside it and renamed into place; a file the
     user added to the folder is never touched, and only files an earlier export of this folder owned
     (its marker lists them) are removed when the new bundle no longer has them."""
-    if out.exists() and not out.is_dir():
-        raise LutaoError(f"--out {out} is a file, not a folder; give a folder for the bundle")
-    with writing(out):
-        out.mkdir(parents=True, exist_ok=True)
+    ready_out(out)      # a file, a link loop, a read-only folder: named before anything is staged
     with _locked(out), writing(out):
         _write_locked(b, out, force)
     return [out / n for n in sorted(b.files)]
