@@ -480,3 +480,23 @@ def test_a_symlink_loop_is_named_as_such(tmp_path: Path, capsys, cmd: str) -> No
     code, _, err = run(capsys, cmd, *args)
     assert code == 2
     one_message(err, cmd, str(loop), "symbolic link loop")
+
+
+def test_a_killed_writers_staged_images_are_swept_at_the_next_run(tmp_path: Path) -> None:
+    """K2tmp: SIGKILL leaves images/.*.tmpPID.png; the next run into the folder removes it (the
+    writer's process is gone), and nothing else."""
+    import os
+    import subprocess
+    import sys
+
+    from harness.matrix import runner
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
+                          check=True)
+    images = tmp_path / "images"
+    images.mkdir()
+    stale = images / f".ssao_lut.default.gpu.tmp{int(dead.stdout)}.png"
+    live = images / f".ssao_lut.s4.gpu.tmp{os.getpid()}.png"
+    for p in (stale, live, images / "ssao_lut.default.gpu.png", images / "my.tmp.notes"):
+        p.write_bytes(b"x")
+    runner._sweep_temporaries(images)
+    assert sorted(p.name for p in images.iterdir()) == sorted([live.name, "ssao_lut.default.gpu.png", "my.tmp.notes"])

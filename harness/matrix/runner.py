@@ -16,6 +16,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import re
 import selectors
 import signal
 import subprocess
@@ -320,6 +321,27 @@ class OutLock:
         self.fh.close()
 
 
+_TMP_RE = re.compile(r"^\..+\.tmp(\d+)(\.[^.]+)?$")     # files._tmp_for's names: .STEM.tmpPID.SUFFIX
+
+
+def _sweep_temporaries(images: Path) -> None:
+    """Remove the staged images of a writer that died (SIGKILL leaves its .*.tmpPID.png): under the
+    lock no other run writes here and this run's workers have not started, so a temporary whose
+    process is gone is stale, and --resume would otherwise keep it for ever."""
+    if not images.is_dir():
+        return
+    for p in images.iterdir():
+        m = _TMP_RE.match(p.name)
+        if not m or not p.is_file():
+            continue
+        try:
+            os.kill(int(m.group(1)), 0)
+        except ProcessLookupError:
+            p.unlink(missing_ok=True)
+        except (PermissionError, OverflowError):
+            continue        # alive under another user (or not a pid): not ours to remove
+
+
 def _start_fresh(out: Path, results: Path, force: bool) -> None:
     """A fresh run never silently replaces a run: it refuses, or with --force moves it aside."""
     if not results.exists():
@@ -353,6 +375,7 @@ def run_matrix(out: Path, cells: list[Cell], resume: bool, jobs: int = 2, timeou
     results, junit = out / RESULTS, out / "results.junit.xml"
     with OutLock(out):
         junit.unlink(missing_ok=True)   # it described results that are about to change
+        _sweep_temporaries(out / "images")
         if not resume:
             _start_fresh(out, results, force)
         if run_info is not None:
