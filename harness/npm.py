@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import assets
 from .errors import ToolMissing
+from .files import atomic_write
 
 LOCK_DIR = assets.HARNESS / "export"
 FILES = ("package.json", "package-lock.json")
@@ -60,5 +61,5 @@ def node_modules(install: bool = True) -> Path:
             tail = (res.stderr or res.stdout).strip().splitlines()[-3:]
             raise ToolMissing(f"npm ci in {where} failed ({'; '.join(tail)}); the browser paths need the packages "
                               f"its lock pins. Check that the npm registry is reachable, then run lutao again")
-        done.write_text(_digest())
+        atomic_write(done, _digest())
     return where / "node_modules"

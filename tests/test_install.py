@@ -130,3 +130,22 @@ def test_doctor_warns_of_a_tool_version_lutao_is_not_tested_with(tmp_path: Path)
     res = lutao("doctor", env=os.environ | {"XDG_CACHE_HOME": str(tmp_path / "cache")})
     line = next(ln for ln in res.stdout.splitlines() if " naga " in f" {ln} ")
     assert line.startswith("warn") and "29.0.0" in line and "tested with 30.0.1" in line, res.stdout
+
+
+def test_lutaos_own_matrix_and_report_from_the_installed_lutao(installed: Installed, gl_ok: None, wgpu_ok: None,
+                                                               tmp_path: Path) -> None:
+    """Two cells of lutao's own matrix on its packaged programs (worker processes of the installed
+    environment, under the same audit hook), then the report, all under --out."""
+    (tmp_path / "tiny.toml").write_text('[defaults]\nscene = ["crease"]\nresolution = [[32, 32]]\nlut_format = ["rgba8"]\n'
+                                        'lut_filter = ["nearest"]\npremultiplied = [false]\n\n[full]\nscene = ["crease"]\n'
+                                        'resolution = [[32, 32]]\n\n[[group]]\nquick = true\nshader = ["ssao_lut"]\n'
+                                        'variant = ["default"]\nlut_encoding = ["paper"]\ntarget = ["es300", "wgsl"]\n')
+    res = installed.lutao("matrix", "--matrix", "tiny.toml", "--out", "run/matrix", "--no-progress", cwd=tmp_path)
+    _ok(res, "matrix --matrix")
+    recs = [json.loads(ln) for ln in (tmp_path / "run" / "matrix" / "results.jsonl").read_text().splitlines()]
+    cells = [r for r in recs if "status" in r]
+    assert len(cells) == 2 and all(r["status"] == "pass" for r in cells), cells
+    assert all(r["shader_file"].startswith(("glsl_es/", "wgsl/")) for r in cells)
+    _ok(installed.lutao("report", "--out", "run", cwd=tmp_path), "report")
+    assert (tmp_path / "run" / "report.html").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "tiny.toml"]

@@ -45,7 +45,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
 
     from ..conformance import inputs, run, shards
     from ..matrix.shards import parse_shard
-    from ..toolchain import package, single, variants
+    from ..toolchain import single
     which = parse_shard(a.shard) if a.shard else None
     given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size)
     expect = {}
@@ -62,32 +62,41 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     # One run per --out, as lutao matrix's: a second run at once would replace the first's results.
     with OutLock(out, "lutao matrix (a conformance run)"), \
             tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
-        fp16 = None
-        if a.programs:
-            build = Path(a.programs)
-        else:
-            if a.shader:
-                defines = variants.parse_defines(a.define or [])
-                shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target,
-                                               precision=a.precision)
-            else:
-                shaders, _ = package.load(Path(a.src))
-                if a.target:
-                    shaders = package.only_targets(shaders, a.target)
-            build = out / "build"
-            res = single.build_single(shaders, build, keep_going=True)
-            for t, msg in res.failures.items():
-                print(f"not built for {t}: {single.summary(msg)}")
-            mediump = package.mediump_twins(shaders)
-            if mediump:
-                fp16 = Path(tmp) / "fp16emu"
-                fres = single.build_single(mediump, fp16, keep_going=True)
-                for t, msg in fres.failures.items():
-                    print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
+        build, fp16 = (Path(a.programs), None) if a.programs else _conformance_build(a, out, Path(tmp))
         o = run.conformance(build, out, given, expect, a.model,
                             {k: getattr(a, k) for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent")},
                             fp16, a.runtime, which)
         atomic_write(out / shards.JUNIT, shards.junit_xml(o.records))
+    return _conformance_report(o, which)
+
+
+def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Path, Path | None]:
+    """The user's shaders built for every target into out/build, and their binary16-emulating
+    twins into `tmp` where the package's policy is mediump."""
+    from ..toolchain import package, single, variants
+    if a.shader:
+        defines = variants.parse_defines(a.define or [])
+        shaders = variants.single_file(Path(a.shader), a.entry or "main", a.stage, defines, a.target,
+                                       precision=a.precision)
+    else:
+        shaders, _ = package.load(Path(a.src))
+        if a.target:
+            shaders = package.only_targets(shaders, a.target)
+    build = out / "build"
+    res = single.build_single(shaders, build, keep_going=True)
+    for t, msg in res.failures.items():
+        print(f"not built for {t}: {single.summary(msg)}")
+    mediump = package.mediump_twins(shaders)
+    if not mediump:
+        return build, None
+    fres = single.build_single(mediump, tmp / "fp16emu", keep_going=True)
+    for t, msg in fres.failures.items():
+        print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
+    return build, tmp / "fp16emu"
+
+
+def _conformance_report(o, which: tuple[int, int] | None) -> int:
+    from ..conformance import shards
     for r in o.records:
         line = f"{r['status']:>12}  {r['key']}"
         print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))

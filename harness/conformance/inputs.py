@@ -4,7 +4,6 @@ read, so a typo is refused by name instead of drawing zeros."""
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -12,6 +11,7 @@ import numpy as np
 
 from ..errors import LutaoError
 from ..runners.common import INT_TYPES, DrawInputs, TextureInput
+from ..toolchain.reflection import components as reflection_components
 from .programs import Drawable
 
 FILTERS, WRAPS = ("linear", "nearest"), ("clamp", "repeat")
@@ -121,13 +121,16 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
             raise LutaoError(f"{flag} {', '.join(extra)}: no program reads it (they read: {', '.join(sorted(known)) or 'none'})")
     for d in drawables:
         for u in d.program.frag.uniforms:
-            n = components(u.type)
+            n = u.values
             if n is None:
                 raise LutaoError(f"{d.file}: uniform {u.name} is a {u.type}; lutao matrix sets scalar and vector "
-                                 "uniforms (float, int, uint, bool and their vectors), not matrices or structs yet")
+                                 "uniforms (float, int, uint, bool, their vectors and arrays of them), not matrices "
+                                 "or structs yet")
+            what = f"{u.type}[{u.count}]" if u.count else u.type
             if u.member in given.uniforms and len(given.uniforms[u.member]) != n:
                 raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
-                                 f"{u.member} is a {u.type} of {n}: give {u.member}=" + ",".join(["V"] * n))
+                                 f"{u.member} is a {what} of {n}: give {u.member}=" + ",".join(["V"] * n)
+                                 + (" (element by element)" if u.count else ""))
     unset = sorted(members - set(given.uniforms))
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
@@ -156,10 +159,5 @@ def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired
     return DrawInputs(w, h, textures, values, dict(given.samplers))
 
 
-def components(type_: str) -> int | None:
-    """How many values a uniform of this GLSL or WGSL type takes (None: not a scalar or vector)."""
-    m = re.fullmatch(r"(?:float|int|uint|bool|f32|i32|u32)|(?:[iub]?vec([234]))|vec([234])(?:<\w+>|[fiu])", type_)
-    if not m:
-        return None
-    return int(m.group(1) or m.group(2) or 1)
+components = reflection_components   # one rule for a type's value count: toolchain/reflection.py
 

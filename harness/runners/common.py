@@ -62,6 +62,13 @@ def uniform_block(refl: StageReflection, values: dict[str, float | tuple[float, 
             v = np.atleast_1d(np.asarray(values[u.member], dtype=np.int32)).view(np.float32)
         else:
             v = np.atleast_1d(np.asarray(values[u.member], dtype=np.float32))
+        if u.count:
+            # An array: element i at offset + i * stride (16 in every HLSL cbuffer and in WGSL).
+            per = len(v) // u.count
+            for i in range(u.count):
+                at = (u.offset + i * (u.stride or 16)) // 4
+                buf[at: at + per] = v[i * per:(i + 1) * per]
+            continue
         buf[u.offset // 4: u.offset // 4 + len(v)] = v
     return buf.tobytes()
 

@@ -8,7 +8,7 @@ import os
 import numpy as np
 
 from ..errors import CompileError, LutaoError, RendererUnavailable
-from .common import QUAD, DrawInputs, Program, TextureInput, uniform_block
+from .common import INT_TYPES, QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -80,7 +80,15 @@ class GLRun:
         else:
             for u in program.frag.uniforms:
                 if u.member in inputs.uniforms and u.name in self.prog:
-                    self.prog[u.name].value = inputs.uniforms[u.member]
+                    gu = self.prog[u.name]
+                    if u.count:
+                        # An array, element after element; the driver may keep fewer than declared
+                        # (those past the last one the program reads are not active).
+                        dt = "i4" if u.type.startswith(INT_TYPES) else "f4"
+                        data = np.asarray(inputs.uniforms[u.member], dtype=dt)
+                        gu.write(data[: gu.array_length * gu.dimension].tobytes())
+                    else:
+                        gu.value = inputs.uniforms[u.member]
         self.fbo = ctx.framebuffer(color_attachments=[ctx.texture((inputs.width, inputs.height), 4, dtype="f4")])
         self.size = (inputs.width, inputs.height)
 

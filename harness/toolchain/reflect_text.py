@@ -17,26 +17,46 @@ def _precision(text: str) -> str:
     return rf"(?:(?:{'|'.join(['lowp', 'mediump', 'highp', *dict.fromkeys(macros)])})\s+)?"
 
 
-def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str]]]:
-    """struct name -> [(member, type)] in declaration order."""
+def _top_level(body: str, sep: str) -> list[str]:
+    """`body` split at `sep` outside <...> (a WGSL `array<vec4<f32>, 3>` is one member)."""
+    parts, depth, cur = [], 0, ""
+    for ch in body:
+        depth += (ch == "<") - (ch == ">")
+        if ch == sep and depth == 0:
+            parts.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    return [*parts, cur]
+
+
+def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str, int | None]]]:
+    """struct name -> [(member, element type, array count or None)] in declaration order."""
     prec = _precision(text)
     out = {}
     for name, body in re.findall(r"struct\s+(\w+)\s*\{(.*?)\}", text, re.S):
         members = []
-        for line in body.split(";" if not wgsl else ","):
+        for line in _top_level(body, ";" if not wgsl else ","):
             line = line.strip()
             if not line:
                 continue
             if wgsl:
                 m = re.match(r"(?:@\w+\([^)]*\)\s*)*(\w+)\s*:\s*(.+)$", line)
                 if m:
-                    members.append((m.group(1), m.group(2).strip()))
+                    a = re.fullmatch(r"array<(.+),\s*(\d+)>", m.group(2).strip())
+                    members.append((m.group(1), a.group(1).strip(), int(a.group(2))) if a
+                                   else (m.group(1), m.group(2).strip(), None))
             else:
-                m = re.match(rf"{prec}(\w+)\s+(\w+)(\[\d+\])?$", line)
+                m = re.match(rf"{prec}(\w+)\s+(\w+)(?:\[(\d+)\])?$", line)
                 if m:
-                    members.append((m.group(2) + (m.group(3) or ""), m.group(1)))
+                    members.append((m.group(2), m.group(1), int(m.group(3)) if m.group(3) else None))
         out[name] = members
     return out
+
+
+def _counted(entry: dict, count: int | None) -> dict:
+    """An array member carries its element count; a GL driver names it without `[...]`."""
+    return entry | {"count": count} if count else entry
 
 
 def glsl(text: str) -> dict:
@@ -44,22 +64,22 @@ def glsl(text: str) -> dict:
     structs = _structs(text, wgsl=False)
     prec = _precision(text)
     uniforms, samplers = [], []
-    for typ, name, arr in re.findall(rf"^\s*(?:layout\([^)]*\)\s*)?uniform\s+{prec}(\w+)\s+(\w+)(\[\d+\])?\s*;", text, re.M):
+    for typ, name, arr in re.findall(rf"^\s*(?:layout\([^)]*\)\s*)?uniform\s+{prec}(\w+)\s+(\w+)(?:\[(\d+)\])?\s*;", text, re.M):
         if typ.startswith(("sampler", "isampler", "usampler")):
             samplers.append({"name": name, "type": typ})
         elif typ in structs:
-            uniforms += [{"name": f"{name}.{m}", "member": m, "type": t, "struct": typ, "instance": name}
-                         for m, t in structs[typ]]
+            uniforms += [_counted({"name": f"{name}.{m}", "member": m, "type": t, "struct": typ, "instance": name}, c)
+                         for m, t, c in structs[typ]]
         else:
-            uniforms.append({"name": name + arr, "member": name, "type": typ})
+            uniforms.append(_counted({"name": name, "member": name, "type": typ}, int(arr) if arr else None))
     blocks = []
     for block, body, inst in re.findall(r"uniform\s+(\w+)\s*\{(.*?)\}\s*(\w*)\s*;", text, re.S):
         members = []
-        for t, n in re.findall(rf"{prec}(\w+)\s+(\w+)\s*;", body):
+        for t, n, c in re.findall(rf"{prec}(\w+)\s+(\w+)(?:\[(\d+)\])?\s*;", body):
             prefix = f"{inst}.{n}" if inst else n
             # A struct member of a block is reported member by member (block.struct.member).
-            members += ([{"name": f"{prefix}.{m}", "type": mt} for m, mt in structs[t]] if t in structs
-                        else [{"name": prefix, "type": t}])
+            members += ([_counted({"name": f"{prefix}.{m}", "type": mt}, mc) for m, mt, mc in structs[t]]
+                        if t in structs else [_counted({"name": prefix, "type": t}, int(c) if c else None)])
         blocks.append({"block": block, "instance": inst or None, "members": members})
     inputs, outputs = [], []
     interp = r"(?:(?:smooth|flat|noperspective|centroid)\s+)*"
@@ -87,7 +107,7 @@ def wgsl(text: str, stage: str) -> dict:
                 else "texture")
         entry = {"group": int(g), "binding": int(b), "name": name, "type": typ, "kind": kind}
         if kind == "uniform_buffer" and typ in structs:
-            entry["members"] = [{"name": m, "type": t} for m, t in structs[typ]]
+            entry["members"] = [_counted({"name": m, "type": t}, c) for m, t, c in structs[typ]]
         bindings.append(entry)
     attr = "fragment" if stage == "frag" else "vertex"
     m = re.search(rf"@{attr}\s*\n?\s*fn\s+(\w+)\s*\((.*?)\)\s*(->\s*([^{{]*))?\{{", text, re.S)

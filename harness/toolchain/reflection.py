@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -15,6 +16,22 @@ class Uniform:
     member: str          # the HLSL name
     type: str
     offset: int | None   # byte offset in the std140/uniform block (WGSL, UBO targets); None in a struct
+    count: int | None = None     # an array's element count (`float4 _Offsets[4]`: 4, of type vec4)
+    stride: int | None = None    # an array's element stride in the block (16 for every HLSL cbuffer array)
+
+    @property
+    def values(self) -> int | None:
+        """How many numbers set it: components x elements (None for a type lutao does not set)."""
+        n = components(self.type)
+        return None if n is None else n * (self.count or 1)
+
+
+def components(type_: str) -> int | None:
+    """How many values a uniform of this GLSL or WGSL type takes (None: not a scalar or vector)."""
+    m = re.fullmatch(r"(?:float|int|uint|bool|f32|i32|u32)|(?:[iub]?vec([234]))|vec([234])(?:<\w+>|[fiu])", type_)
+    if not m:
+        return None
+    return int(m.group(1) or m.group(2) or 1)
 
 
 @dataclass
@@ -57,8 +74,12 @@ class StageReflection:
 
     def to_json(self) -> dict[str, object]:
         # Which validators ran depends on the machine (tint is optional), so it is not part of the
-        # committed manifest; `lutao build` reports it.
-        return asdict(self)
+        # committed manifest; `lutao build` reports it. A uniform's array fields appear only on
+        # arrays, so that a manifest without arrays is what it was before they were reflected.
+        d = asdict(self)
+        d["uniforms"] = [{k: v for k, v in u.items() if v is not None or k not in ("count", "stride")}
+                         for u in d["uniforms"]]
+        return d
 
     @classmethod
     def from_json(cls, d: dict[str, object]) -> StageReflection:

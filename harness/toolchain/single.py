@@ -54,15 +54,21 @@ def _reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what:
 
 
 def _block_layout(block: dict, module: dict) -> None:
-    """Each member's byte offset and the block's size, from the emitted module's own layout (what
-    the runtime's buffer must hold): the module's block whose members are these."""
+    """Each member's byte offset (and an array's stride) and the block's size, from the emitted
+    module's own layout (what the runtime's buffer must hold): the module's block whose members are
+    these. The size is rounded up to 16: a WGSL uniform struct's size is a multiple of its alignment
+    and GL's block data size a multiple of a vec4, which the SPIR-V block's end (28 for
+    `float3 + float`) is not; wgpu refuses a binding smaller than the struct."""
     mine = {m["name"].rsplit(".", 1)[-1] for m in block["members"]}
     for ubo in module.get("ubos", []):
-        members = {m["name"]: m["offset"] for m in module["types"][ubo["type"]].get("members", [])}
+        members = {m["name"]: m for m in module["types"][ubo["type"]].get("members", [])}
         if mine <= set(members):
-            block["size"] = ubo["block_size"]
+            block["size"] = -(-ubo["block_size"] // 16) * 16
             for m in block["members"]:
-                m["offset"] = members[m["name"].rsplit(".", 1)[-1]]
+                src = members[m["name"].rsplit(".", 1)[-1]]
+                m["offset"] = src["offset"]
+                if "array_stride" in src:
+                    m["stride"] = src["array_stride"]
             return
 
 

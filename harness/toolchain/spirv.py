@@ -257,3 +257,112 @@ def quantize_relaxed(text: str) -> str:
 
 # naga's SPIR-V reader rejects combined image-samplers ("invalid id"); SPIRV-Tools 2025.x splits them.
 WGSL_PASSES = ["--split-combined-image-sampler", "--resolve-binding-conflicts"]
+
+
+# --- HLSL cbuffer packing -> WGSL's uniform layout --------------------------------------------
+# HLSL packs a cbuffer member right after the one before unless it would cross a 16-byte register
+# (`float a; float3 b;` puts b at 4). WGSL's uniform address space (and std140) align a vec3 or
+# vec4 to 16 and a vec2 to 8, so naga refuses such a module outright. The block is re-laid out here,
+# before naga reads it, by WGSL's rules; the manifest then reflects the new offsets from the emitted
+# module, and every uploader writes by the manifest. A block that is already legal is left alone.
+
+def _round(x: int, a: int) -> int:
+    return -(-x // a) * a
+
+
+class _Layout:
+    def __init__(self, text: str) -> None:
+        self.types = _type_ids(text)
+        self.consts = {m.group(1): int(m.group(2)) for m in re.finditer(
+            r"^\s*(%[\w.\-]+) = OpConstant %[\w.\-]+ (\d+)$", text, re.M)}
+        self.offsets = {(s, int(i)): int(o) for s, i, o in re.findall(
+            r"OpMemberDecorate (%[\w.\-]+) (\d+) Offset (\d+)", text)}
+        self.strides = {a: int(s) for a, s in re.findall(r"OpDecorate (%[\w.\-]+) ArrayStride (\d+)", text)}
+
+    def members(self, struct: str) -> list[str]:
+        return self.types[struct].split()[1:]
+
+    def align_size(self, tid: str) -> tuple[int, int]:
+        """WGSL uniform-address-space alignment and size of a type."""
+        op, *args = self.types[tid].split()
+        if op in ("OpTypeFloat", "OpTypeInt"):
+            if int(args[0]) != 32:
+                raise _Unsupported(f"a {args[0]}-bit scalar")
+            return 4, 4
+        if op == "OpTypeVector":
+            n = int(args[1])
+            return {2: (8, 8), 3: (16, 12), 4: (16, 16)}[n]
+        if op == "OpTypeMatrix":
+            a, s = self.align_size(args[0])
+            return a, int(args[1]) * _round(s, a)
+        if op == "OpTypeArray":
+            a, s = self.align_size(args[0])
+            return _round(a, 16), int(self.consts[args[1]]) * self.stride(tid)
+        if op == "OpTypeStruct":
+            offs = self.layout(tid)
+            a = _round(max(self.align_size(m)[0] for m in args), 16)
+            return a, _round(offs[-1] + self.align_size(args[-1])[1], a)
+        raise _Unsupported(op)
+
+    def stride(self, array: str) -> int:
+        elem = self.types[array].split()[1]
+        a, s = self.align_size(elem)
+        return _round(_round(s, a), 16)
+
+    def layout(self, struct: str) -> list[int]:
+        """Each member's WGSL offset: the next multiple of its alignment."""
+        offs, end = [], 0
+        for m in self.members(struct):
+            a, s = self.align_size(m)
+            offs.append(_round(end, a))
+            end = offs[-1] + s
+        return offs
+
+    def legal(self, struct: str) -> bool:
+        end = 0
+        for i, m in enumerate(self.members(struct)):
+            a, s = self.align_size(m)
+            off = self.offsets.get((struct, i))
+            if off is None or off % a or off < end:
+                return False
+            if self.types[m].startswith("OpTypeArray") and self.strides.get(m, 0) % 16:
+                return False
+            if self.types[m].startswith("OpTypeStruct") and not self.legal(m):
+                return False
+            end = off + s
+        return True
+
+
+class _Unsupported(Exception):
+    pass
+
+
+def relayout_uniform_blocks(text: str) -> str:
+    """Every Uniform block whose HLSL offsets WGSL cannot express, with its members at WGSL's offsets
+    (nested structs and array strides too)."""
+    lay = _Layout(text)
+    uniform_types = set(re.findall(r"= OpTypePointer Uniform (%[\w.\-]+)$", text, re.M))
+    blocks = [b for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M) if b in uniform_types]
+    todo: list[str] = []
+    for b in blocks:
+        try:
+            if not lay.legal(b):
+                todo.append(b)
+        except _Unsupported:
+            continue        # naga says what it cannot take; lutao does not guess a layout for it
+    done: set[str] = set()
+
+    def visit(struct: str) -> None:
+        nonlocal text
+        if struct in done:
+            return
+        done.add(struct)
+        for i, (m, off) in enumerate(zip(lay.members(struct), lay.layout(struct), strict=True)):
+            text = re.sub(rf"(OpMemberDecorate {re.escape(struct)} {i} Offset )\d+\b", rf"\g<1>{off}", text)
+            if lay.types[m].startswith("OpTypeArray"):
+                text = re.sub(rf"(OpDecorate {re.escape(m)} ArrayStride )\d+\b", rf"\g<1>{lay.stride(m)}", text)
+            if lay.types[m].startswith("OpTypeStruct"):
+                visit(m)
+    for b in todo:
+        visit(b)
+    return text

@@ -39,3 +39,16 @@ export interface Bundle {
   program(name: string, target: 'es100' | 'es300' | 'wgsl'): BundleProgram;
 }
 export function loadBundle(base: URL | string): Promise<Bundle>;
+/** One member of a program's uniform block, as the manifest describes it. */
+export interface UniformMember {
+  name: string;
+  member: string;
+  type?: string;
+  offset: number;
+  count?: number;
+  stride?: number;
+  default?: number | number[];
+}
+/** The block's bytes from named values (arrays flattened element after element), by the layout above. */
+export function packUniformBlock(members: UniformMember[], values: Record<string, number | number[]>,
+                                 size: number): Float32Array;

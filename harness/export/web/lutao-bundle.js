@@ -38,3 +38,24 @@ export async function loadBundle(base) {
     },
   };
 }
+
+// The bytes of a uniform block (a WebGL 2 UBO, a WebGPU uniform buffer) from named values, by the
+// manifest's layout: each member at its byte `offset`; an array (`count`) element after element
+// `stride` bytes apart (16 in every HLSL cbuffer and in WGSL); integers written as integers.
+export function packUniformBlock(members, values, size) {
+  const buf = new Float32Array(Math.ceil(Math.max(16, size) / 16) * 4);
+  const ints = new Int32Array(buf.buffer);
+  for (const m of members) {
+    const v = values[m.member] ?? m.default;
+    if (v === undefined) continue;
+    const a = [].concat(v);
+    const dst = /^(int|uint|ivec|uvec|i32|u32|vec[234]<[iu]32>|vec[234][iu]$|bool)/.test(m.type ?? '') ? ints : buf;
+    if (!m.count) {
+      dst.set(a, m.offset / 4);
+      continue;
+    }
+    const per = a.length / m.count;
+    for (let i = 0; i < m.count; i++) dst.set(a.slice(i * per, (i + 1) * per), (m.offset + i * (m.stride ?? 16)) / 4);
+  }
+  return buf;
+}

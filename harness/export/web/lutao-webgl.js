@@ -20,7 +20,7 @@
 // Every texture is data, not colour: uploads never flip, premultiply or colour-convert, and the
 // sampler state is the contract's (NEAREST, no mipmaps): the LUT's alpha sign code survives nothing else.
 
-import { loadBundle } from './lutao-bundle.js';
+import { loadBundle, packUniformBlock } from './lutao-bundle.js';
 import * as effect from './lutao-effect.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
@@ -291,13 +291,7 @@ export function createPass(gl, program, sources) {
     }
     const u = program.uniforms;
     if (u.set_by === 'block') {
-      const buf = new Float32Array(Math.ceil(Math.max(16, u.size) / 16) * 4);
-      const ints = new Int32Array(buf.buffer);
-      for (const m of u.members) {
-        const v = values[m.member] ?? m.default;
-        if (v === undefined) continue;
-        (isInt(m.type) ? ints : buf).set([].concat(v), m.offset / 4);
-      }
+      const buf = packUniformBlock(u.members, values, u.size);
       gl.bindBuffer(gl.UNIFORM_BUFFER, ubo);
       gl.bufferData(gl.UNIFORM_BUFFER, buf, gl.DYNAMIC_DRAW);
       gl.bindBufferBase(gl.UNIFORM_BUFFER, 0, ubo);
@@ -307,15 +301,18 @@ export function createPass(gl, program, sources) {
         const v = values[m.member] ?? m.default;
         if (loc === null || v === undefined) continue;
         const a = [].concat(v);
+        // By the type's component count, not the values': an array (`count`) takes all its elements
+        // in one *v call (a float4[3] is 12 numbers to uniform4fv).
+        const n = Number((/vec([234])/.exec(m.type ?? '') ?? [0, 1])[1]);
         if (/^(uint|uvec)/.test(m.type ?? '')) {
-          ({ 1: () => gl.uniform1ui(loc, a[0]), 2: () => gl.uniform2uiv(loc, a), 3: () => gl.uniform3uiv(loc, a),
-             4: () => gl.uniform4uiv(loc, a) })[a.length]();
+          ({ 1: () => gl.uniform1uiv(loc, a), 2: () => gl.uniform2uiv(loc, a), 3: () => gl.uniform3uiv(loc, a),
+             4: () => gl.uniform4uiv(loc, a) })[n]();
         } else if (isInt(m.type)) {
-          ({ 1: () => gl.uniform1i(loc, a[0]), 2: () => gl.uniform2iv(loc, a), 3: () => gl.uniform3iv(loc, a),
-             4: () => gl.uniform4iv(loc, a) })[a.length]();
+          ({ 1: () => gl.uniform1iv(loc, a), 2: () => gl.uniform2iv(loc, a), 3: () => gl.uniform3iv(loc, a),
+             4: () => gl.uniform4iv(loc, a) })[n]();
         } else {
-          ({ 1: () => gl.uniform1f(loc, a[0]), 2: () => gl.uniform2fv(loc, a), 3: () => gl.uniform3fv(loc, a),
-             4: () => gl.uniform4fv(loc, a) })[a.length]();
+          ({ 1: () => gl.uniform1fv(loc, a), 2: () => gl.uniform2fv(loc, a), 3: () => gl.uniform3fv(loc, a),
+             4: () => gl.uniform4fv(loc, a) })[n]();
         }
       }
     }

@@ -19,7 +19,7 @@
 // Rows: row 0 of uploaded data is the bottom of the image, as in GL (the WGSL was translated so);
 // never flip it for WebGPU. Textures are data, not colour: no sRGB formats, no mipmaps.
 
-import { loadBundle } from './lutao-bundle.js';
+import { loadBundle, packUniformBlock } from './lutao-bundle.js';
 import * as effect from './lutao-effect.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
@@ -44,7 +44,6 @@ function rgbToRgba(data, n) {
 }
 
 // Integer uniforms (a user's `int` constant) are written as 32-bit integers, not floats.
-const isInt = (type) => /^(int|uint|ivec|uvec|i32|u32|vec[234]<[iu]32>|vec[234][iu]$)/.test(type ?? '');
 
 export function createPass(device, program, sources, { format = 'rgba8unorm', unfilterable = [] } = {}) {
   const vs = device.createShaderModule({ code: sources.vertex, label: program.stages.vertex.file });
@@ -137,13 +136,7 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
     },
     encode(encoder, targetView) {
       if (ubo) {
-        const buf = new Float32Array(ubo.size / 4);
-        const ints = new Int32Array(buf.buffer);
-        for (const m of u.members) {
-          const v = values[m.member] ?? m.default;
-          if (v !== undefined) (isInt(m.type) ? ints : buf).set([].concat(v), m.offset / 4);
-        }
-        device.queue.writeBuffer(ubo, 0, buf);
+        device.queue.writeBuffer(ubo, 0, packUniformBlock(u.members, values, ubo.size));
       }
       if (!bindGroup) {
         const entries = [];

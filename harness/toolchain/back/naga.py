@@ -20,6 +20,10 @@ class _Naga(Backend):
         # splits them (Debian's SPIRV-Tools is too old for the pass).
         return [*relax_passes(variant), *spirv.WGSL_PASSES]
 
+    def spirv_text_passes(self, variant: Variant) -> list:
+        # naga takes only WGSL's uniform layout; HLSL's cbuffer packing is re-laid out to it first.
+        return [*super().spirv_text_passes(variant), spirv.relayout_uniform_blocks]
+
     def naga_args(self, shader: Shader) -> list[str]:
         return []
 

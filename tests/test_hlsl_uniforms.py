@@ -1,0 +1,110 @@
+"""HLSL cbuffers as engines write them (issue 30): HLSL's packing (`float; float3` puts the float3 at
+4), arrays of vectors, every target built, the manifest giving each target's offsets, strides and
+padded size, and the same named values giving the same image on every runtime, equal to a NumPy
+golden."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from harness.toolchain import spirv
+
+from .conftest import lutao
+
+SHADER = """// An engine-style grade: HLSL packing puts Tint at 4, Shift at 16, Gain at 24, Weights at 32.
+Texture2D Source;
+SamplerState PointClamp;
+cbuffer Grade { float Exposure; float3 Tint; float2 Shift; float Gain; float4 Weights[3]; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float3 c = Source.Sample(PointClamp, uv + Shift * 0.01).rgb * exp2(Exposure) * Tint * Gain;
+    c += Weights[0].rgb * 0.1 + Weights[2].xyz * 0.05;
+    return float4(c, 1.0);
+}
+"""
+VALUES = {"Exposure": [0.25], "Tint": [0.9, 0.7, 0.5], "Shift": [2.5, -2.5], "Gain": [1.2],
+          "Weights": [0.1, 0.2, 0.3, 0.0, 0.4, 0.5, 0.6, 0.0, 0.7, 0.8, 0.9, 0.0]}
+COLOUR = np.array([51, 102, 204], np.uint8)      # a constant image: sampling position cannot matter
+
+
+def golden(values: dict[str, list[float]]) -> np.ndarray:
+    src = COLOUR.astype(np.float64) / 255.0
+    w = np.asarray(values["Weights"]).reshape(3, 4)
+    return src * 2.0 ** values["Exposure"][0] * np.asarray(values["Tint"]) * values["Gain"][0] + w[0, :3] * 0.1 + w[2, :3] * 0.05
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    tmp = tmp_path_factory.mktemp("grade")
+    (tmp / "grade.hlsl").write_text(SHADER)
+    img = np.broadcast_to(COLOUR, (40, 40, 3)).copy()
+    out = oiio.ImageOutput.create(str(tmp / "flat.png"))
+    out.open(str(tmp / "flat.png"), oiio.ImageSpec(40, 40, 3, "uint8"))
+    out.write_image(img)
+    out.close()
+    args = [a for k, v in VALUES.items() for a in ("--uniform", f"{k}={','.join(map(str, v))}")]
+    res = lutao("matrix", "--shader", str(tmp / "grade.hlsl"), "--entry", "PSMain", "--out", str(tmp / "conf"),
+                "--input", f"Source={tmp / 'flat.png'}", *args)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return tmp / "conf"
+
+
+def test_every_target_builds_and_the_manifest_gives_its_layout(run: Path, gl_ok: None, wgpu_ok: None) -> None:
+    wgsl = json.loads((run / "build" / "wgsl" / "manifest.json").read_text())["stages"]
+    for stage in wgsl.values():
+        [ubo] = [b for b in stage["bindings"] if b["kind"] == "uniform_buffer"]
+        # WGSL's uniform layout, not HLSL's: naga refused HLSL's offsets outright.
+        assert [(m["name"], m["offset"]) for m in ubo["members"]] == [
+            ("Exposure", 0), ("Tint", 16), ("Shift", 32), ("Gain", 40), ("Weights", 48)]
+        assert ubo["members"][-1]["count"] == 3 and ubo["members"][-1]["stride"] == 16 and ubo["size"] == 96
+    gl = json.loads((run / "build" / "glsl_es" / "manifest.json").read_text())["stages"]
+    naga = gl["grade.es300-naga.frag"]["uniform_blocks"][0]
+    assert [m["offset"] for m in naga["members"]] == [0, 16, 32, 40, 48] and naga["size"] == 96
+    for f in ("grade.es100.frag", "grade.es300.frag"):
+        weights = next(u for u in gl[f]["uniforms"] if u["member"] == "Weights")
+        assert weights["name"] == "_Grade.Weights" and weights["count"] == 3 and weights["type"] == "vec4"
+
+
+def test_the_same_named_values_give_the_golden_image_on_every_runtime(run: Path, gl_ok: None, wgpu_ok: None) -> None:
+    from harness.conformance.inputs import read_image
+    results = json.loads((run / "results.json").read_text())
+    drawn = [r for r in results["records"] if r["status"] == "pass"]
+    runtimes = {r["runtime"] for r in drawn}
+    assert {"gl", "wgpu"} <= runtimes and len(drawn) >= 5, [(r["key"], r["status"]) for r in results["records"]]
+    want = golden(VALUES)
+    wrong = golden(VALUES | {"Weights": VALUES["Weights"][:8] + [0.0] * 4})   # element 2 never uploaded
+    assert np.abs(want - wrong).max() > 0.03
+    for r in drawn:
+        img, _ = read_image(Path(r["images"]["exr"]))
+        got = img[..., :3].reshape(-1, 3).astype(np.float64)
+        # The run's EXR holds binary16: within half a step of it (2.5e-4 at 0.5-1; 1% of Tint is 3e-3).
+        assert np.abs(got - np.float16(want).astype(np.float64)).max() <= 2.5e-4, (r["key"], got[0], want)
+
+
+def test_a_legal_block_is_left_as_it_is_and_an_illegal_one_moves_to_wgsl_offsets() -> None:
+    head = """OpDecorate %arr ArrayStride 16
+OpMemberDecorate %B 0 Offset 0
+OpMemberDecorate %B 1 Offset {tint}
+OpMemberDecorate %B 2 Offset {arr}
+OpDecorate %B Block
+%float = OpTypeFloat 32
+%v3float = OpTypeVector %float 3
+%v4float = OpTypeVector %float 4
+%uint = OpTypeInt 32 0
+%uint_2 = OpConstant %uint 2
+%arr = OpTypeArray %v4float %uint_2
+%B = OpTypeStruct %float %v3float %arr
+%ptr = OpTypePointer Uniform %B
+"""
+    legal = head.format(tint=16, arr=32)
+    assert spirv.relayout_uniform_blocks(legal) == legal
+    moved = spirv.relayout_uniform_blocks(head.format(tint=4, arr=16))
+    assert "OpMemberDecorate %B 1 Offset 16" in moved and "OpMemberDecorate %B 2 Offset 32" in moved
+    # A 16-bit member: no layout is guessed; naga's own refusal then names it.
+    half = head.format(tint=4, arr=16).replace("%float = OpTypeFloat 32", "%float = OpTypeFloat 16")
+    assert spirv.relayout_uniform_blocks(half) == half
