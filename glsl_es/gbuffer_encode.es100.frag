@@ -18,13 +18,14 @@ varying highp vec2 scrPos;
 
 void main()
 {
-    highp vec4 _43 = texture2D(_DepthTex, scrPos);
-    highp float _44 = _43.x;
-    highp vec3 _56 = normalize((texture2D(_NormalTex, scrPos).xyz * 2.0) - vec3(1.0));
-    highp vec2 _67 = fract(vec2(1.0, 255.0) * (1.0 / (_Globals._ZBufferParams.x * _44 + _Globals._ZBufferParams.y)));
-    highp float _68 = _67.y;
-    highp vec4 _74 = vec4((((_56.xy / vec2(_56.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_68) * 0.0039215688593685626983642578125 + _67.x, _68);
-    bvec4 _75 = bvec4(_44 >= 1.0);
-    gl_FragData[0] = vec4(_75.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _74.x, _75.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _74.y, _75.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _74.z, _75.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _74.w);
+    highp vec4 _47 = texture2D(_DepthTex, scrPos);
+    highp float _48 = _47.x;
+    highp float _63 = (_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21));
+    highp vec3 _78 = normalize((texture2D(_NormalTex, scrPos).xyz * 2.0) - vec3(1.0));
+    highp vec2 _88 = fract(vec2(1.0, 255.0) * min(_63, 1.0));
+    highp float _89 = _88.y;
+    highp vec4 _95 = vec4((((_78.xy / vec2(_78.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_89) * 0.0039215688593685626983642578125 + _88.x, _89);
+    bvec4 _96 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_48 <= 0.0) : (_48 >= 1.0)) || (_63 >= 1.0));
+    gl_FragData[0] = vec4(_96.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _95.x, _96.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _95.y, _96.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _95.z, _96.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _95.w);
 }
 

@@ -22,15 +22,24 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 _e21 = pixel_u002e_scrPos_1;
-    vec4 _e22 = texture(_group_0_binding_0_fs, vec2(_e21));
-    float _e26 = _group_0_binding_4_fs._ZBufferParams[0u];
-    float _e29 = _group_0_binding_4_fs._ZBufferParams[1u];
-    vec4 _e32 = texture(_group_0_binding_2_fs, vec2(_e21));
-    vec3 _e36 = normalize(((_e32.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
-    vec2 _e45 = ((((_e36.xy / vec2((_e36.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
-    vec2 _e47 = fract((vec2(1.0, 255.0) * (1.0 / (_e26 * _e22.x + _e29))));
-    u0040_entryPointOutput = mix(vec4(_e45.x, _e45.y, (-(_e47.y) * 0.003921569 + _e47.x), _e47.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((_e22.x >= 1.0)));
+    vec2 _e25 = pixel_u002e_scrPos_1;
+    vec4 _e26 = texture(_group_0_binding_0_fs, vec2(_e25));
+    float _e30 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e33 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e39 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e45 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e49 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e55 = _group_0_binding_4_fs._ZBufferParams[3u];
+    float _e62 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e65 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e71 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e77 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e81 = _group_0_binding_4_fs._ZBufferParams[2u];
+    vec4 _e86 = texture(_group_0_binding_2_fs, vec2(_e25));
+    vec3 _e90 = normalize(((_e86.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
+    vec2 _e98 = ((((_e90.xy / vec2((_e90.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
+    vec2 _e100 = fract((vec2(1.0, 255.0) * min(((_e49 > 0.0) ? ((exp2((_e26.x * _e39)) - 1.0) * _e45) : (1.0 / max((_e30 * _e26.x + _e33), 1e-20))), 1.0)));
+    u0040_entryPointOutput = mix(vec4(_e98.x, _e98.y, (-(_e100.y) * 0.003921569 + _e100.x), _e100.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((((_e55 > 0.5) ? (_e26.x <= 0.0) : (_e26.x >= 1.0)) || (((_e81 > 0.0) ? ((exp2((_e26.x * _e71)) - 1.0) * _e77) : (1.0 / max((_e62 * _e26.x + _e65), 1e-20))) >= 1.0))));
     return;
 }
 

@@ -18,16 +18,17 @@ varying highp vec2 scrPos;
 
 void main()
 {
-    highp vec2 _46 = vec2(scrPos.x, 1.0 - scrPos.y);
-    highp vec4 _47 = texture2D(_DepthTex, _46);
-    highp float _48 = _47.x;
-    highp vec3 _60 = normalize((texture2D(_NormalTex, _46).xyz * 2.0) - vec3(1.0));
-    highp vec3 _63 = _60;
-    _63.y = -_60.y;
-    highp vec2 _74 = fract(vec2(1.0, 255.0) * (1.0 / (_Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y)));
-    highp float _75 = _74.y;
-    highp vec4 _81 = vec4((((_63.xy / vec2(_60.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_75) * 0.0039215688593685626983642578125 + _74.x, _75);
-    bvec4 _82 = bvec4(_48 >= 1.0);
-    gl_FragData[0] = vec4(_82.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _81.x, _82.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _81.y, _82.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _81.z, _82.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _81.w);
+    highp vec2 _50 = vec2(scrPos.x, 1.0 - scrPos.y);
+    highp vec4 _51 = texture2D(_DepthTex, _50);
+    highp float _52 = _51.x;
+    highp float _67 = (_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21));
+    highp vec3 _82 = normalize((texture2D(_NormalTex, _50).xyz * 2.0) - vec3(1.0));
+    highp vec3 _85 = _82;
+    _85.y = -_82.y;
+    highp vec2 _95 = fract(vec2(1.0, 255.0) * min(_67, 1.0));
+    highp float _96 = _95.y;
+    highp vec4 _102 = vec4((((_85.xy / vec2(_82.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_96) * 0.0039215688593685626983642578125 + _95.x, _96);
+    bvec4 _103 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_52 <= 0.0) : (_52 >= 1.0)) || (_67 >= 1.0));
+    gl_FragData[0] = vec4(_103.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _102.x, _103.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _102.y, _103.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _102.z, _103.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _102.w);
 }
 

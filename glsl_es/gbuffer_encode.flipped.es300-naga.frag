@@ -22,15 +22,24 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 _e21 = pixel_u002e_scrPos_1;
-    vec4 _e26 = texture(_group_0_binding_0_fs, vec2(vec2(_e21.x, (1.0 - _e21.y))));
-    float _e30 = _group_0_binding_4_fs._ZBufferParams[0u];
-    float _e33 = _group_0_binding_4_fs._ZBufferParams[1u];
-    vec4 _e40 = texture(_group_0_binding_2_fs, vec2(vec2(_e21.x, (1.0 - _e21.y))));
-    vec3 _e44 = normalize(((_e40.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
-    vec2 _e59 = ((((vec3(_e44.x, -(_e44.y), _e44.z).xy / vec2((_e44.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
-    vec2 _e61 = fract((vec2(1.0, 255.0) * (1.0 / (_e30 * _e26.x + _e33))));
-    u0040_entryPointOutput = mix(vec4(_e59.x, _e59.y, (-(_e61.y) * 0.003921569 + _e61.x), _e61.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((_e26.x >= 1.0)));
+    vec2 _e25 = pixel_u002e_scrPos_1;
+    vec4 _e30 = texture(_group_0_binding_0_fs, vec2(vec2(_e25.x, (1.0 - _e25.y))));
+    float _e34 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e37 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e43 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e49 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e53 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e59 = _group_0_binding_4_fs._ZBufferParams[3u];
+    float _e66 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e69 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e75 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e81 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e85 = _group_0_binding_4_fs._ZBufferParams[2u];
+    vec4 _e94 = texture(_group_0_binding_2_fs, vec2(vec2(_e25.x, (1.0 - _e25.y))));
+    vec3 _e98 = normalize(((_e94.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
+    vec2 _e112 = ((((vec3(_e98.x, -(_e98.y), _e98.z).xy / vec2((_e98.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
+    vec2 _e114 = fract((vec2(1.0, 255.0) * min(((_e53 > 0.0) ? ((exp2((_e30.x * _e43)) - 1.0) * _e49) : (1.0 / max((_e34 * _e30.x + _e37), 1e-20))), 1.0)));
+    u0040_entryPointOutput = mix(vec4(_e112.x, _e112.y, (-(_e114.y) * 0.003921569 + _e114.x), _e114.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((((_e59 > 0.5) ? (_e30.x <= 0.0) : (_e30.x >= 1.0)) || (((_e85 > 0.0) ? ((exp2((_e30.x * _e75)) - 1.0) * _e81) : (1.0 / max((_e66 * _e30.x + _e69), 1e-20))) >= 1.0))));
     return;
 }
 

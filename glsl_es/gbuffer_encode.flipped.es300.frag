@@ -19,14 +19,14 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _47 = texture(_DepthTex, vec2(scrPos.x, 1.0 - scrPos.y));
-    highp float _48 = _47.x;
-    highp vec3 _64 = normalize((texture(_NormalTex, vec2(scrPos.x, 1.0 - scrPos.y)).xyz * 2.0) - vec3(1.0));
-    highp vec3 _67 = _64;
-    _67.y = -_64.y;
-    highp vec2 _78 = fract(vec2(1.0, 255.0) * (1.0 / (_Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y)));
-    highp vec4 _86 = vec4((((_67.xy / vec2(_64.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_78.y) * 0.0039215688593685626983642578125 + _78.x, _78.y);
-    bvec4 _87 = bvec4(_48 >= 1.0);
-    fragColor = vec4(_87.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _86.x, _87.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _86.y, _87.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _86.z, _87.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _86.w);
+    highp vec4 _51 = texture(_DepthTex, vec2(scrPos.x, 1.0 - scrPos.y));
+    highp float _52 = _51.x;
+    highp vec3 _109 = normalize((texture(_NormalTex, vec2(scrPos.x, 1.0 - scrPos.y)).xyz * 2.0) - vec3(1.0));
+    highp vec3 _112 = _109;
+    _112.y = -_109.y;
+    highp vec2 _122 = fract(vec2(1.0, 255.0) * min((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21)), 1.0));
+    highp vec4 _130 = vec4((((_112.xy / vec2(_109.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_122.y) * 0.0039215688593685626983642578125 + _122.x, _122.y);
+    bvec4 _131 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_52 <= 0.0) : (_52 >= 1.0)) || (((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21))) >= 1.0));
+    fragColor = vec4(_131.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _130.x, _131.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _130.y, _131.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _130.z, _131.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _130.w);
 }
 

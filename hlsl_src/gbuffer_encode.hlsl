@@ -22,16 +22,39 @@
 #error FLIP_Y must be 0 or 1
 #endif
 
-sampler2D _DepthTex;        // window depth 0..1 of a standard (not reversed) perspective projection
+sampler2D _DepthTex;        // window depth 0..1 of a perspective projection (see _ZBufferParams)
 #if !NORMALS_FROM_DEPTH
 sampler2D _NormalTex;       // view-space normal * 0.5 + 0.5, +z towards the camera
 #endif
-float4 _ZBufferParams;      // (1 - far/near, far/near, 0, 0): linear 0..1 depth = 1 / (x d + y)
+// Window depth d to linear 0..1 depth (view distance / far, far being the AO's depth unit):
+//   z = 0: 1 / (x d + y), every hyperbolic depth buffer -- standard (1 - far/near, far/near), reversed
+//          (far/near - 1, 1), an infinite far plane (-far/near, far/near), reversed infinite (far/near, 0);
+//   z > 0: (exp2(d z) - 1) x, a logarithmic depth buffer (three.js: z = log2(far + 1), x = 1 / far).
+// w: where the cleared depth is -- 0: d = 1 (standard), 1: d = 0 (reversed). The clip-space
+// convention ([-1, 1] in WebGL, [0, 1] in WebGPU) does not change window depth.
+float4 _ZBufferParams;
 float4 _CameraParams;       // (tan(fov_y/2) * width/height, tan(fov_y/2), 1/width, 1/height)
 
+// Unclamped: beyond the AO's far (an infinite far plane) it exceeds 1, at the cleared depth of an
+// infinite projection it is huge (the denominator's floor keeps it finite, never inf or NaN).
+float LinearRaw(float d)
+{
+    float hyperbolic = 1.0 / max(_ZBufferParams.x * d + _ZBufferParams.y, 1e-20);
+    float logarithmic = (exp2(d * _ZBufferParams.z) - 1.0) * _ZBufferParams.x;
+    return _ZBufferParams.z > 0.0 ? logarithmic : hyperbolic;
+}
+
+// Clamped to far: a neighbour in the sky stands at far, as a finite projection's sky does.
 float Linear01(float d)
 {
-    return 1.0 / (_ZBufferParams.x * d + _ZBufferParams.y);
+    return min(LinearRaw(d), 1.0);
+}
+
+// The cleared depth (nothing drawn), or a point past the AO's far: no AO there.
+bool IsSky(float d)
+{
+    bool cleared = _ZBufferParams.w > 0.5 ? d <= 0.0 : d >= 1.0;
+    return cleared || LinearRaw(d) >= 1.0;
 }
 
 // Where the engine's texture holds the point `uv` of lutao's bottom-up screen.
@@ -64,6 +87,7 @@ float4 main(v2f pixel) : SV_Target
     float2 uv = pixel.scrPos.xy;
     float d = tex2D(_DepthTex, EngineUV(uv)).r;
     float depth = Linear01(d);
+    bool sky = IsSky(d);
 #if NORMALS_FROM_DEPTH
     float3 p = ViewPosition(uv);
     float2 dx = float2(_CameraParams.z, 0.0);
@@ -79,5 +103,7 @@ float4 main(v2f pixel) : SV_Target
 #endif
     // Nothing drawn there: Unity's clear colour of DepthNormals. A select, not an early return, so
     // that every texture fetch stays in uniform control flow (WGSL requires it).
-    return d >= 1.0 ? float4(0.5, 0.5, 1.0, 1.0) : EncodeDepthNormal(depth, n);
+    // In a float target (the engine path keeps full precision) the same encoding decodes to depth
+    // within float32 rounding: DecodeFloatRG(EncodeFloatRG(v)) = frac(v) exactly in real arithmetic.
+    return sky ? float4(0.5, 0.5, 1.0, 1.0) : EncodeDepthNormal(depth, n);
 }

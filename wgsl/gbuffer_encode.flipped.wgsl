@@ -18,15 +18,24 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    let _e21 = pixel_u002e_scrPos_1;
-    let _e26 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e21.x, (1f - _e21.y)));
-    let _e30 = _Globals._ZBufferParams[0u];
-    let _e33 = _Globals._ZBufferParams[1u];
-    let _e40 = textureSample(_NormalTex_image, _NormalTex_sampler, vec2<f32>(_e21.x, (1f - _e21.y)));
-    let _e44 = normalize(((_e40.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e59 = ((((vec3<f32>(_e44.x, -(_e44.y), _e44.z).xy / vec2((_e44.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e61 = fract((vec2<f32>(1f, 255f) * (1f / fma(_e30, _e26.x, _e33))));
-    u0040_entryPointOutput = select(vec4<f32>(_e59.x, _e59.y, fma(-(_e61.y), 0.003921569f, _e61.x), _e61.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((_e26.x >= 1f)));
+    let _e25 = pixel_u002e_scrPos_1;
+    let _e30 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e25.x, (1f - _e25.y)));
+    let _e34 = _Globals._ZBufferParams[0u];
+    let _e37 = _Globals._ZBufferParams[1u];
+    let _e43 = _Globals._ZBufferParams[2u];
+    let _e49 = _Globals._ZBufferParams[0u];
+    let _e53 = _Globals._ZBufferParams[2u];
+    let _e59 = _Globals._ZBufferParams[3u];
+    let _e66 = _Globals._ZBufferParams[0u];
+    let _e69 = _Globals._ZBufferParams[1u];
+    let _e75 = _Globals._ZBufferParams[2u];
+    let _e81 = _Globals._ZBufferParams[0u];
+    let _e85 = _Globals._ZBufferParams[2u];
+    let _e94 = textureSample(_NormalTex_image, _NormalTex_sampler, vec2<f32>(_e25.x, (1f - _e25.y)));
+    let _e98 = normalize(((_e94.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e112 = ((((vec3<f32>(_e98.x, -(_e98.y), _e98.z).xy / vec2((_e98.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e114 = fract((vec2<f32>(1f, 255f) * min(select((1f / max(fma(_e34, _e30.x, _e37), 0.00000000000000000001f)), ((exp2((_e30.x * _e43)) - 1f) * _e49), (_e53 > 0f)), 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e112.x, _e112.y, fma(-(_e114.y), 0.003921569f, _e114.x), _e114.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e59 > 0.5f)) || (select((1f / max(fma(_e66, _e30.x, _e69), 0.00000000000000000001f)), ((exp2((_e30.x * _e75)) - 1f) * _e81), (_e85 > 0f)) >= 1f))));
     return;
 }
 

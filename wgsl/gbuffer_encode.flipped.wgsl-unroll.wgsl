@@ -18,16 +18,19 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    let _e21 = pixel_u002e_scrPos_1;
-    let _e25 = vec2<f32>(_e21.x, (1f - _e21.y));
-    let _e26 = textureSample(_DepthTex_image, _DepthTex_sampler, _e25);
-    let _e30 = _Globals._ZBufferParams[0u];
-    let _e33 = _Globals._ZBufferParams[1u];
-    let _e36 = textureSample(_NormalTex_image, _NormalTex_sampler, _e25);
-    let _e40 = normalize(((_e36.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e55 = ((((vec3<f32>(_e40.x, -(_e40.y), _e40.z).xy / vec2((_e40.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e57 = fract((vec2<f32>(1f, 255f) * (1f / fma(_e30, _e26.x, _e33))));
-    u0040_entryPointOutput = select(vec4<f32>(_e55.x, _e55.y, fma(-(_e57.y), 0.003921569f, _e57.x), _e57.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((_e26.x >= 1f)));
+    let _e25 = pixel_u002e_scrPos_1;
+    let _e29 = vec2<f32>(_e25.x, (1f - _e25.y));
+    let _e30 = textureSample(_DepthTex_image, _DepthTex_sampler, _e29);
+    let _e34 = _Globals._ZBufferParams[0u];
+    let _e37 = _Globals._ZBufferParams[1u];
+    let _e43 = _Globals._ZBufferParams[2u];
+    let _e49 = select((1f / max(fma(_e34, _e30.x, _e37), 0.00000000000000000001f)), ((exp2((_e30.x * _e43)) - 1f) * _e34), (_e43 > 0f));
+    let _e53 = _Globals._ZBufferParams[3u];
+    let _e60 = textureSample(_NormalTex_image, _NormalTex_sampler, _e29);
+    let _e64 = normalize(((_e60.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e78 = ((((vec3<f32>(_e64.x, -(_e64.y), _e64.z).xy / vec2((_e64.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e80 = fract((vec2<f32>(1f, 255f) * min(_e49, 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e78.x, _e78.y, fma(-(_e80.y), 0.003921569f, _e80.x), _e80.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e53 > 0.5f)) || (_e49 >= 1f))));
     return;
 }
 

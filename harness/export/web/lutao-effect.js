@@ -48,20 +48,64 @@ export function checkParameters(values, contract = null) {
   return values;
 }
 
+// The depth conventions an effect is made for, taken out of its options (or read from the engine):
+// `reversedZ` (a reversed depth buffer: cleared to 0, near at 1), `logarithmic` (three.js's
+// logarithmicDepthBuffer), `orthographic` (refused: see below). A convention lutao cannot handle is
+// refused here, at construction, by name -- never drawn as black or no AO.
+export const CONVENTIONS = ['reversedZ', 'logarithmic', 'orthographic'];
+
+export function conventions(options = {}, { api = '' } = {}) {
+  const out = {};
+  const rest = {};
+  for (const [k, v] of Object.entries(options)) {
+    if (CONVENTIONS.includes(k)) {
+      if (typeof v !== 'boolean') throw new Error(`lutao: ${k} must be true or false, got ${JSON.stringify(v)}`);
+      out[k] = v;
+    } else rest[k] = v;
+  }
+  const c = { reversedZ: !!out.reversedZ, logarithmic: !!out.logarithmic, orthographic: !!out.orthographic };
+  refuse(c, api);
+  return { conventions: c, rest };
+}
+
+function refuse(c, api) {
+  if (c.orthographic) {
+    throw new Error('lutao: orthographic cameras are not supported: the AO programs project the radius and rebuild ' +
+                    'positions through a perspective (1 / depth), so an orthographic view would get wrong AO; use a ' +
+                    'perspective camera');
+  }
+  if (c.logarithmic && c.reversedZ) {
+    throw new Error('lutao: a logarithmic depth buffer with reversed Z is not a convention any engine writes ' +
+                    '(three.js ignores logarithmicDepthBuffer when reversedDepthBuffer is on); give one of them');
+  }
+  if (c.reversedZ && api === 'webgl1') {
+    throw new Error('lutao: reversed Z on WebGL 1 is refused: WebGL 1 has no EXT_clip_control and no float depth ' +
+                    'buffer, so a reversed depth buffer there only loses precision; use a standard depth buffer or WebGL 2');
+  }
+}
+
 // A camera as lutao needs it: near, far, and the vertical field of view in DEGREES (three's
 // camera.fov) or radians (`fovYRadians`, Babylon's camera.fov). A value that reads like radians in
-// `fovY` is refused: that trap gives plausible-looking, wrong AO.
-export function checkCamera(camera) {
+// `fovY` is refused: that trap gives plausible-looking, wrong AO. `far` may be Infinity (an infinite
+// far plane: the AO reaches `aoFar`, default 10^4 x near). `defaults`: the effect's conventions,
+// which the camera's own reversedZ / logarithmic / orthographic (when given) replace.
+export function checkCamera(camera, defaults = {}) {
   const { near, far } = camera;
   let fovY = camera.fovY;
   if (fovY === undefined && camera.fovYRadians !== undefined) fovY = (camera.fovYRadians * 180) / Math.PI;
-  if (!(near > 0 && far > near)) throw new Error(`lutao: camera near ${near}, far ${far}: need 0 < near < far`);
+  const c = { reversedZ: !!(camera.reversedZ ?? defaults.reversedZ), logarithmic: !!(camera.logarithmic ?? defaults.logarithmic),
+              orthographic: !!(camera.orthographic ?? defaults.orthographic) };
+  refuse(c, defaults.api ?? '');
+  if (!(near > 0 && far > near)) throw new Error(`lutao: camera near ${near}, far ${far}: need 0 < near < far (far may be Infinity)`);
+  if (c.logarithmic && !Number.isFinite(far)) throw new Error('lutao: a logarithmic depth buffer needs a finite far');
+  const aoFar = camera.aoFar ?? null;
+  if (aoFar !== null && !(aoFar > near)) throw new Error(`lutao: camera aoFar ${aoFar}: need aoFar > near`);
   if (!(fovY > 0 && fovY < 180)) throw new Error(`lutao: camera fovY ${fovY}: give degrees in (0, 180), or fovYRadians`);
   if (fovY < 3.2) {
     throw new Error(`lutao: camera fovY = ${fovY} looks like radians; fovY is in degrees (three's camera.fov), ` +
                     'pass fovYRadians for radians (Babylon\'s camera.fov)');
   }
-  return { near, far, fovY, reversedZ: !!camera.reversedZ };
+  return { near, far, fovY, reversedZ: c.reversedZ, logarithmic: c.logarithmic, aoFar };
 }
 
 // The programs of the effect for `target` (es100 | es300 | wgsl): contract.json `effect`.
@@ -96,12 +140,12 @@ export function plan(params, width, height) {
 }
 
 // The uniforms of one step of the plan for one program's contract.
-export function uniforms(step, contract, params, camera) {
-  const cam = checkCamera(camera);
+export function uniforms(step, contract, params, camera, conventionDefaults = {}) {
+  const cam = checkCamera(camera, conventionDefaults);
   const u = uniformsFromCamera({ near: cam.near, far: cam.far, fovY: cam.fovY, radius: params.radius,
                                  width: step.width, height: step.height, falloffFraction: params.bias,
                                  aoWidth: step.from?.width ?? null, aoHeight: step.from?.height ?? null,
-                                 reversedZ: cam.reversedZ }, contract);
+                                 reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, aoFar: cam.aoFar }, contract);
   u._AOParams = [params.intensity, OUTPUTS[params.output], params.split, 0];
   return u;
 }
