@@ -18,15 +18,24 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    let _e21 = pixel_u002e_scrPos_1;
-    let _e22 = textureSample(_DepthTex_image, _DepthTex_sampler, _e21);
-    let _e26 = _Globals._ZBufferParams[0u];
-    let _e29 = _Globals._ZBufferParams[1u];
-    let _e32 = textureSample(_NormalTex_image, _NormalTex_sampler, _e21);
-    let _e36 = normalize(((_e32.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e45 = ((((_e36.xy / vec2((_e36.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e47 = fract((vec2<f32>(1f, 255f) * (1f / fma(_e26, _e22.x, _e29))));
-    u0040_entryPointOutput = select(vec4<f32>(_e45.x, _e45.y, fma(-(_e47.y), 0.003921569f, _e47.x), _e47.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((_e22.x >= 1f)));
+    let _e25 = pixel_u002e_scrPos_1;
+    let _e26 = textureSample(_DepthTex_image, _DepthTex_sampler, _e25);
+    let _e30 = _Globals._ZBufferParams[0u];
+    let _e33 = _Globals._ZBufferParams[1u];
+    let _e39 = _Globals._ZBufferParams[2u];
+    let _e45 = _Globals._ZBufferParams[0u];
+    let _e49 = _Globals._ZBufferParams[2u];
+    let _e55 = _Globals._ZBufferParams[3u];
+    let _e62 = _Globals._ZBufferParams[0u];
+    let _e65 = _Globals._ZBufferParams[1u];
+    let _e71 = _Globals._ZBufferParams[2u];
+    let _e77 = _Globals._ZBufferParams[0u];
+    let _e81 = _Globals._ZBufferParams[2u];
+    let _e86 = textureSample(_NormalTex_image, _NormalTex_sampler, _e25);
+    let _e90 = normalize(((_e86.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e98 = ((((_e90.xy / vec2((_e90.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e100 = fract((vec2<f32>(1f, 255f) * min(select((1f / max(fma(_e30, _e26.x, _e33), 0.00000000000000000001f)), ((exp2((_e26.x * _e39)) - 1f) * _e45), (_e49 > 0f)), 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e98.x, _e98.y, fma(-(_e100.y), 0.003921569f, _e100.x), _e100.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e26.x >= 1f), (_e26.x <= 0f), (_e55 > 0.5f)) || (select((1f / max(fma(_e62, _e26.x, _e65), 0.00000000000000000001f)), ((exp2((_e26.x * _e71)) - 1f) * _e77), (_e81 > 0f)) >= 1f))));
     return;
 }
 
