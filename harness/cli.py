@@ -73,6 +73,24 @@ def _resolve_paths(a: argparse.Namespace) -> None:
                 raise LutaoError(f"{flag} is empty: give a file or folder")
         absolute = [str(Path(t).expanduser().absolute()) for t in (v if isinstance(v, list) else [v])]
         setattr(a, name, absolute if isinstance(v, list) else absolute[0])
+    _check_folders(a)
+
+
+# The folder options: --out is always a folder lutao writes; --root and --programs one it reads.
+FOLDER_OPTIONS = {"out": "give a folder (created if missing)",
+                  "root": "give the folder a `lutao build --out` wrote",
+                  "programs": "give the folder a `lutao build --out` wrote"}
+
+
+def _check_folders(a: argparse.Namespace) -> None:
+    """A folder option that names a file or a broken link is refused by name before any work (not as
+    "cannot write it (File exists)" or "manifest.json is missing" once the work is done)."""
+    from .files import folder_problem
+    for name, fix in FOLDER_OPTIONS.items():
+        v = getattr(a, name, None)
+        problem = folder_problem(v, f"--{name}", fix) if isinstance(v, str) else None
+        if problem:
+            raise LutaoError(problem)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -167,7 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     ex.set_defaults(fn=cmd_scenes_export)
 
     so = sub.add_parser("score", help="score an AO image against ground truth and the original on a scene")
-    so.add_argument("image", help="AO in the first channel, 1 = unoccluded, top row first (as `scenes export` writes)")
+    so.add_argument("image", help="AO in the first channel, 1 = unoccluded, top row first (as `scenes export` writes); "
+                    "16 to 4096 pixels a side (score_cmd.MIN_SIDE, MAX_SIDE), else refused before any work")
     so.add_argument("--scene", required=True)
     so.add_argument("--resolution", help="WxH the image must have (default: the image's own)")
     so.add_argument("--json", action="store_true", help="one JSON object; `score` is the headline, lower is better")

@@ -89,6 +89,33 @@ def read_json(path: Path | str, fix: str) -> object:
         raise LutaoError(f"{path}: not valid JSON ({e}); {fix}") from None
 
 
+def link_problem(path: Path | str) -> str | None:
+    """"a symbolic link loop" or "a symbolic link to nothing" when `path` is such a link, else None:
+    what "no such file" or "File exists" would otherwise say of it."""
+    import errno
+    path = Path(path)
+    if not path.is_symlink() or path.exists():
+        return None
+    try:
+        os.stat(path)
+    except OSError as e:
+        return "a symbolic link loop" if e.errno == errno.ELOOP else "a symbolic link to nothing"
+    return None
+
+
+def folder_problem(path: Path | str, flag: str, fix: str = "give a folder") -> str | None:
+    """Why `flag path` cannot be the folder it must be (a file, a link loop, a link to nothing), else
+    None; a missing path is no problem here (an output folder is created, an input one is named by
+    whoever reads it)."""
+    path = Path(path)
+    link = link_problem(path)
+    if link:
+        return f"{flag} {path} is {link}; remove the link or {fix}"
+    if path.exists() and not path.is_dir():
+        return f"{flag} {path} is a file, not a folder; {fix}"
+    return None
+
+
 def ready_out(path: Path | str, flag: str = "--out") -> Path:
     """An output folder checked before any work starts (a command that runs for minutes must not find
     at its end that it cannot write): created if missing, refused by name when it is a file, a

@@ -26,7 +26,15 @@ def read_ao(path: Path) -> np.ndarray:
     """The first channel of an image file (top row first), as (H, W) float with row 0 = bottom."""
     import OpenImageIO as oiio
 
+    from .files import link_problem
     from .stages.artifacts import read_pixels
+    link = link_problem(path)
+    if link:
+        raise LutaoError(f"{path}: is {link}; give the image file itself")
+    if path.is_dir():
+        raise LutaoError(f"{path}: is a folder; give one image file (an AO image, e.g. a PNG or EXR)")
+    if not path.exists():
+        raise LutaoError(f"{path}: no such file; give an AO image file")
     inp = oiio.ImageInput.open(str(path)) if path.is_file() else None
     if inp is not None:         # the size from the header, before any pixel is read
         w, h = inp.spec().width, inp.spec().height
@@ -94,6 +102,8 @@ def table(r: dict) -> str:
 
 
 def run(image: str, scene: str, resolution: tuple[int, int] | None, as_json: bool) -> str:
+    if not scene.strip():
+        raise LutaoError(f"--scene is empty: give one of {', '.join(scenes.list_scenes())}")
     scenes.load(scene)      # an unknown scene is named before the image is read
     r = score_image(Path(image), scene, resolution)
     return json.dumps(r, indent=1) if as_json else table(r)

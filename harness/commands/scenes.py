@@ -12,6 +12,9 @@ def cmd_scenes_export(a: argparse.Namespace) -> int:
     from .. import scenes
     from ..scenes.export import export
     names = a.scene or scenes.list_scenes()
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise LutaoError(f"--scene {', '.join(twice)} is given twice; give each scene once")
     w, h = parse_resolution(a.resolution)
     files = [f for n in names for f in export(scenes.load(n), w, h, Path(a.out))]
     print(f"exported {len(names)} scenes at {w}x{h}: {len(files)} files in {a.out}")

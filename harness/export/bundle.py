@@ -5,8 +5,10 @@ threejs.py, babylonjs.py, unity.py) picks targets and adds its own files on top.
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import json
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -173,29 +175,58 @@ def package_json(b: Bundle, name: str, module: str, peers: dict[str, str] | None
     return json.dumps(pkg, indent=1) + "\n"
 
 
-def _owned(out: Path) -> set[str]:
-    """The files an earlier export put in `out`, as its marker lists them (after its first line):
-    paths inside the bundle only. A re-export removes what the marker lists, so a line that names
-    anything else (absolute, `..`, through a link out of the folder) refuses the export, as pip's
-    RECORD and npm's rules do: a tool removes only what it created, recorded relative to its folder."""
+def _sha256(content: str | bytes) -> str:
+    return hashlib.sha256(content if isinstance(content, bytes) else content.encode()).hexdigest()
+
+
+# A marker line after the first: `SHA256  PATH` (sha256sum's form: what lutao wrote there), or a
+# bare PATH (the marker itself, and markers written before the hashes).
+_HASHED = re.compile(r"^([0-9a-f]{64})  (.+)$")
+
+
+def _owned(out: Path) -> dict[str, str | None]:
+    """The files an earlier export put in `out`, as its marker lists them (after its first line),
+    each with the sha256 of what lutao wrote (None where the marker has none): paths inside the
+    bundle only. A re-export removes what the marker lists, so a line that names anything else
+    (absolute, `..`, through a link out of the folder) refuses the export, as pip's RECORD and npm's
+    rules do: a tool removes only what it created, recorded relative to its folder."""
     marker = out / MARKER
     try:
         lines = marker.read_bytes().decode("utf-8", errors="replace").splitlines()
     except OSError:
-        return set()
+        return {}
     inside = out.resolve()
-    owned = set()
+    owned: dict[str, str | None] = {}
     for n, ln in enumerate(lines[1:], 2):
-        rel = ln.strip()
+        rel, digest = ln.strip(), None
         if not rel:
             continue
+        if m := _HASHED.match(rel):
+            digest, rel = m.group(1), m.group(2).strip()
         p = Path(rel)
         if p.is_absolute() or ".." in p.parts or not (out / p).parent.resolve().is_relative_to(inside):
             raise LutaoError(f"{marker}:{n}: {rel!r} is not a file inside the bundle; the marker lists only the "
                              "bundle's own files (a re-export removes them): delete that line, or export into an "
                              "empty folder")
-        owned.add(p.as_posix())
+        owned[p.as_posix()] = digest
     return owned
+
+
+def _edited(out: Path, owned: dict[str, str | None]) -> list[str]:
+    """The files lutao wrote into `out` whose content changed since (a hand edit a re-export would
+    replace or remove): each file the marker records a sha256 for that differs now."""
+    changed = []
+    for rel, digest in sorted(owned.items()):
+        p = out / rel
+        if digest is None or not p.is_file() or p.is_symlink():
+            continue
+        try:
+            now = hashlib.sha256(p.read_bytes()).hexdigest()
+        except OSError:
+            continue
+        if now != digest:
+            changed.append(rel)
+    return changed
 
 
 @contextmanager
@@ -237,7 +268,16 @@ def _write_locked(b: Bundle, out: Path, force: bool) -> None:
     if theirs:
         raise LutaoError(f"{out}: the bundle would replace {', '.join(theirs)}, which lutao did not write there; "
                          "move them away, or export into another folder")
-    b.add(MARKER, f"lutao export --engine {b.engine} --variant {b.ssao}\n" + "".join(f"{n}\n" for n in names))
+    # A file lutao wrote and the user edited since is theirs now: a re-export would replace or remove
+    # the edit, so it is refused by name, --force or not (--force only lets a bundle in beside files).
+    edited = _edited(out, old)
+    if edited:
+        raise LutaoError(f"{out}: {', '.join(edited)} changed since lutao exported it (its sha256 in {MARKER} "
+                         "differs); a re-export would replace your edit: copy it elsewhere and delete the file "
+                         "(lutao then writes it anew), or export into another folder; --force does not replace "
+                         "an edited file either")
+    b.add(MARKER, f"lutao export --engine {b.engine} --variant {b.ssao}\n"
+          + "".join(f"{_sha256(b.files[n])}  {n}\n" for n in names if n != MARKER) + f"{MARKER}\n")
     stage = Path(tempfile.mkdtemp(prefix=".lutao-export-", dir=out))
     try:
         for name, content in sorted(b.files.items()):
@@ -251,7 +291,7 @@ def _write_locked(b: Bundle, out: Path, force: bool) -> None:
         for name in sorted(b.files, key=lambda n: n == MARKER):     # the marker last
             (out / name).parent.mkdir(parents=True, exist_ok=True)
             os.replace(stage / name, out / name)
-        for name in sorted(old - set(b.files)):
+        for name in sorted(set(old) - set(b.files)):
             (out / name).unlink(missing_ok=True)
     finally:
         shutil.rmtree(stage, ignore_errors=True)

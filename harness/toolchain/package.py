@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .. import targets, tomlfile
 from ..errors import LutaoError
-from .variants import Shader, Variant
+from .variants import Shader, Variant, check_define_values
 
 FILE = "lutao.toml"
 
@@ -121,6 +121,7 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
             variants[vname] = Variant(s["name"], vname, dict(v.get("defines", {})), names, doc=v.get("doc", ""),
                                       meta={"foreign": True, "package": True, "entry": s["entry"],
                                             "precision": pkg.get("precision", "highp")}, root=folder)
+            check_define_values(variants[vname].defines, f"{path}: variant {s['name']}.{vname}")
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {s['name']} has no `default` variant")
         shaders[s["name"]] = Shader(s["name"], s["source"], s["stage"], {}, variants, folder, s["entry"], True)

@@ -7,6 +7,7 @@ declared once, in the sources (`#ifndef X` / `#define X value`), and read from t
 from __future__ import annotations
 
 import functools
+import math
 import re
 import tomllib
 from collections.abc import Mapping
@@ -193,6 +194,7 @@ def _parse(data: dict, path: Path) -> dict[str, Shader]:
             variants[vname] = Variant(sname, vname, dict(v.get("defines", {})), names,
                                       bool(v.get("fp16emu", False)), v.get("doc", ""),
                                       dict(v.get("meta", {})), path.parent)
+            check_define_values(variants[vname].defines, f"{path}: variant {sname}.{vname}")
             _check_lut_meta(variants[vname], path)
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {sname} has no `default` variant")
@@ -224,6 +226,38 @@ def select(shaders: dict[str, Shader], variant_names: list[str] | None, target_n
 
 DEFINE_RE = re.compile(r"^([A-Za-z_]\w*)=(.+)$")
 
+# What a shader literal holds: glslang takes a decimal int of 32 bits (signed, or unsigned up to
+# 2^32-1) and a float is binary32. Anything else passes lutao and fails in glslang ("'nan' : unknown
+# variable", "numeric literal too big") or turns into inf in the program.
+INT_RANGE = (-(2**31), 2**32 - 1)
+FLOAT_MAX = 3.4028234663852886e38
+
+
+def define_value_problem(v: object) -> str | None:
+    """Why a define's value cannot be a shader literal (NaN, infinite, too big), else None."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    if isinstance(v, int):
+        if not INT_RANGE[0] <= v <= INT_RANGE[1]:
+            return (f"{v} does not fit a shader's 32-bit int ({INT_RANGE[0]} to {INT_RANGE[1]}); "
+                    "give a smaller value, or a float such as 1.5e9")
+        return None
+    if math.isnan(v):
+        return "NaN is not a number a shader literal can hold; give a finite value"
+    if math.isinf(v) or abs(v) > FLOAT_MAX:
+        what = "the value is infinite," if math.isinf(v) else f"{v!r} is"
+        return (f"{what} beyond a shader's float (at most {FLOAT_MAX:.7g} in magnitude); "
+                "give a finite value within that")
+    return None
+
+
+def check_define_values(defines: dict[str, object], where: str) -> None:
+    """Every define value a shader literal can hold, else a LutaoError naming `where` and the define."""
+    for k, v in defines.items():
+        problem = define_value_problem(v)
+        if problem:
+            raise LutaoError(f"{where} sets {k} = {v!r}: {problem}")
+
 
 def parse_define(text: str) -> tuple[str, int | float | bool | str]:
     """`K=V` of --define: V an int, a float, true/false, or a token glslang takes as it is."""
@@ -239,9 +273,13 @@ def parse_define(text: str) -> tuple[str, int | float | bool | str]:
         raise LutaoError(f"--define {text!r}: write {k}=true or {k}=false (or 1/0); {v!r} reads as 0 in an #if")
     for cast in (int, float):
         try:
-            return k, cast(v)
+            value = cast(v)
         except ValueError:
-            pass
+            continue
+        problem = define_value_problem(value)
+        if problem:
+            raise LutaoError(f"--define {text!r}: {problem}")
+        return k, value
     if not re.fullmatch(r"[\w.+\-]+", v):
         raise LutaoError(f"--define {text!r}: the value must be a number, true/false or one token")
     return k, v

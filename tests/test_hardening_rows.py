@@ -1,0 +1,151 @@
+"""The rows of the 2026-12-19 campaign (../shared/bad-inputs-2026-12-19.md, issue 26) that the first
+pass left `partial`, each fed as the campaign fed it: one `lutao <cmd>:` message that names the
+input and what to do, the documented exit code, no traceback, and the scratch folder as it was.
+Real compilers and renderers; a full disk is an ENOSPC raised at the write."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from .test_hardening import GRADE, one_message, run, snapshot
+
+
+def _file(t: Path, name: str = "afile", text: str = "mine") -> Path:
+    (t / name).write_text(text)
+    return t / name
+
+
+def _loop(t: Path) -> Path:
+    (t / "loop1").symlink_to(t / "loop2")
+    (t / "loop2").symlink_to(t / "loop1")
+    return t / "loop1"
+
+
+def _shader(t: Path, text: str = GRADE) -> Path:
+    (t / "g.hlsl").write_text(text)
+    return t / "g.hlsl"
+
+
+def _package(t: Path, defines: str) -> Path:
+    src = t / "pk"
+    src.mkdir()
+    (src / "grade.hlsl").write_text(GRADE.replace("Gain", "GAIN").replace("cbuffer Params { float GAIN; };\n", ""))
+    (src / "lutao.toml").write_text('[package]\nname = "p"\n[[shader]]\nname = "grade"\nsource = "grade.hlsl"\n'
+                                    f'entry = "main"\nstage = "frag"\n[shader.variants]\ndefault = {{ defines = '
+                                    f'{{ {defines} }} }}\n')
+    return src
+
+
+# (row ids, the arguments made in a scratch folder, exit code, words of the message: "{t}" is the folder)
+Row = tuple[str, Callable[[Path], list[object]], int, tuple[str, ...]]
+ROWS: list[Row] = [
+    # NaN, infinite and too-big defines: refused by lutao, by name, before glslang.
+    ("NB11", lambda t: ["build", "--shader", _shader(t), "--define", "GAIN=1e999", "--out", t / "o"], 2,
+     ("--define 'GAIN=1e999'", "infinite", "finite value")),
+    ("NB12", lambda t: ["build", "--shader", _shader(t), "--define", "GAIN=nan", "--out", t / "o"], 2,
+     ("--define 'GAIN=nan'", "NaN", "finite value")),
+    ("NB14", lambda t: ["build", "--shader", _shader(t), "--define", "GAIN=99999999999999999999999", "--out", t / "o"],
+     2, ("GAIN=99999999999999999999999", "32-bit int", "smaller value")),
+    ("NP11", lambda t: ["build", "--src", _package(t, "GAIN = nan"), "--out", t / "o"], 2,
+     ("lutao.toml: variant grade.default sets GAIN = nan", "finite value")),
+    ("NP12", lambda t: ["build", "--src", _package(t, "GAIN = inf"), "--out", t / "o"], 2,
+     ("lutao.toml: variant grade.default sets GAIN = inf", "infinite", "finite value")),
+    ("NP13", lambda t: ["build", "--src", _package(t, "GAIN = 9223372036854775807"), "--out", t / "o"], 2,
+     ("sets GAIN = 9223372036854775807", "32-bit int")),
+    # --out a file or a link loop: named as such before any work, whatever the command.
+    ("B08", lambda t: ["build", "--shader", _shader(t), "--out", _file(t)], 2,
+     ("--out {t}/afile is a file, not a folder", "give a folder")),
+    ("M14", lambda t: ["matrix", "--quick", "--out", _file(t)], 2, ("--out {t}/afile is a file", "give a folder")),
+    ("MG10", lambda t: ["merge", t, "--out", _file(t)], 2, ("--out {t}/afile is a file", "give a folder")),
+    ("O04", lambda t: ["cost", "--out", _file(t)], 2, ("--out {t}/afile is a file", "give a folder")),
+    ("R08", lambda t: ["scenes", "export", "--out", _file(t)], 2, ("--out {t}/afile is a file", "give a folder")),
+    ("NX10", lambda t: ["export", "--engine", "webgl", "--out", _loop(t)], 2,
+     ("--out {t}/loop1 is a symbolic link loop", "remove the link")),
+    ("NO02", lambda t: ["cost", "--root", _loop(t), "--out", t / "o"], 2,
+     ("--root {t}/loop1 is a symbolic link loop", "lutao build --out")),
+    # score: the image named for what it is; an empty --scene.
+    ("C18", lambda t: ["score", t, "--scene", "crease"], 2, ("{t}: is a folder", "one image file")),
+    ("NS10", lambda t: ["score", _loop(t), "--scene", "crease"], 2, ("loop1: is a symbolic link loop",)),
+    ("NS07", lambda t: ["score", _file(t), "--scene", ""], 2, ("--scene is empty", "crease")),
+    # scenes export: a scene given twice is refused, not counted twice.
+    ("E01", lambda t: ["scenes", "export", "--scene", "crease", "--scene", "crease", "--out", t / "o"], 2,
+     ("--scene crease is given twice", "once")),
+]
+
+
+@pytest.mark.parametrize("row, args, code, needles", ROWS, ids=[r[0] for r in ROWS])
+def test_a_partial_row_is_one_clear_message(tmp_path: Path, capsys, row: str, args, code: int,
+                                            needles: tuple[str, ...]) -> None:
+    argv = args(tmp_path)
+    before = snapshot(tmp_path)
+    links = sorted(p.name for p in tmp_path.iterdir() if p.is_symlink())
+    got, out, err = run(capsys, *argv)
+    assert got == code, (row, out, err)
+    cmd = str(argv[0])
+    one_message(err, cmd, *(n.replace("{t}", str(tmp_path)) for n in needles))
+    assert snapshot(tmp_path) == before, row
+    assert sorted(p.name for p in tmp_path.iterdir() if p.is_symlink()) == links
+    assert not (tmp_path / "o").exists(), row
+
+
+def test_define_limits_are_what_glslang_takes() -> None:
+    """The largest values a shader literal holds still pass (glslang takes them: measured)."""
+    from harness.toolchain import variants
+    for text in ("GAIN=4294967295", "GAIN=-2147483648", "GAIN=3.4e38", "GAIN=-3.4e38", "GAIN=1e-50"):
+        assert variants.parse_define(text)[0] == "GAIN"
+    for text in ("GAIN=4294967296", "GAIN=-2147483649", "GAIN=3.5e38", "GAIN=-inf", "GAIN=NaN"):
+        with pytest.raises(variants.LutaoError):
+            variants.parse_define(text)
+
+
+def test_score_help_and_readme_give_the_size_limit(capsys) -> None:
+    from harness import score_cmd
+    from harness.assets import REPO_ROOT
+    with pytest.raises(SystemExit):
+        from harness import cli
+        cli.main(["score", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    limit = f"{score_cmd.MIN_SIDE} to {score_cmd.MAX_SIDE} pixels a side"
+    assert limit in text
+    row = next(ln for ln in (REPO_ROOT / "README.md").read_text().splitlines() if ln.startswith("| `score IMAGE"))
+    assert limit in row
+
+
+# --- X10b: a file lutao wrote into a bundle and the user edited since ------------------------------
+
+def test_an_edited_bundle_file_is_not_overwritten_by_a_re_export(tmp_path: Path, capsys) -> None:
+    """X10b: the marker records each written file's sha256; a re-export (--force or not, the same
+    engine or another that would remove the file) refuses to replace an edit, by name."""
+    b = tmp_path / "b"
+    assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0
+    marker = (b / ".lutao-bundle").read_text().splitlines()
+    assert any(ln.endswith("  README.md") and len(ln.split()[0]) == 64 for ln in marker)
+    assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0      # untouched: re-exported
+    with open(b / "README.md", "a") as fh:
+        fh.write("my note\n")
+    before = snapshot(b)
+    for extra in ([], ["--force"]):
+        for engine in ("webgl", "webgpu"):
+            code, _, err = run(capsys, "export", "--engine", engine, "--out", b, *extra)
+            assert code == 2
+            one_message(err, "export", "README.md changed since lutao exported it", "copy it elsewhere",
+                        "--force does not replace")
+            assert snapshot(b) == before
+    (b / "README.md").unlink()          # the fix the message gives: lutao writes it anew
+    assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0
+    assert "my note" not in (b / "README.md").read_text()
+
+
+def test_a_marker_without_hashes_still_re_exports(tmp_path: Path, capsys) -> None:
+    """A bundle exported before the hashes (bare paths in its marker) is re-exported as before."""
+    b = tmp_path / "b"
+    assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0
+    m = b / ".lutao-bundle"
+    lines = m.read_text().splitlines()
+    m.write_text("\n".join([lines[0], *(ln.split("  ", 1)[-1] for ln in lines[1:])]) + "\n")
+    assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0
+    assert os.path.getsize(m) > 0 and "  README.md" in m.read_text()
