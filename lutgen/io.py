@@ -114,6 +114,20 @@ def _write_pixels(oiio: ModuleType, path: Path, pixels: np.ndarray, fmt: str, me
         raise LutgenError(f"{path}: OpenImageIO could not write it: {why}")
 
 
+def _probe(tmp: Path) -> None:
+    """A plain write and fsync of a few KiB to `tmp`: raises the OSError (ENOSPC, EIO) that made a
+    library's write fail, where the library only says that it failed."""
+    with open(tmp, "wb") as fh:
+        fh.write(bytes(65536))
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def _tmp_for(path: Path) -> Path:
+    """Where `write` stages `path` (beside it; the suffix last: OpenImageIO picks the format by it)."""
+    return path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+
+
 def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] | None = None) -> Path:
     """Store `lut` (float (H, W*n, 4), row 0 = bottom) in format `fmt` at `path`, atomically.
 
@@ -124,6 +138,14 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
     """
     path = Path(path)
     ext = suffix_for(fmt)[1:]
+    if path.is_dir():
+        raise LutgenError(f"{path} is a folder; give a file name in it, e.g. {path / ('lut' + suffix_for(fmt))}")
+    if path.is_symlink() and not path.exists():
+        raise LutgenError(f"{path} is a symbolic link loop or a link to nothing; remove the link or give another "
+                          "file name")
+    parent = next((p for p in path.parents if p.exists()), None)
+    if parent is not None and not parent.is_dir():
+        raise LutgenError(f"{path}: {parent} is a file, not a folder; give a path in a folder")
     if path.suffix.lower().lstrip(".") not in (ext, "tiff" if ext == "tif" else ext):
         raise LutgenError(f"{path}: format {fmt} is written as .{ext}, not {path.suffix or '(no suffix)'}")
     oiio = _oiio()
@@ -132,22 +154,35 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
         raise LutgenError(f"{path}: the LUT overflows {fmt} (a value beyond the format's range)")
     pixels = np.ascontiguousarray(_expand(stored, fmt)[::-1])
     full = _full_meta(meta, fmt, pixels.shape, path)
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    tmp = _tmp_for(path)
+    kept = f"the old {path.name} is kept" if path.exists() else "nothing was written"
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
+        # Opened here first, so a read-only or full folder is named with its reason (OpenImageIO says
+        # only "Could not open file" of the temporary).
+        with open(tmp, "wb"):
+            pass
         try:
             _write_pixels(oiio, tmp, pixels, fmt, full)
         except LutgenError as e:
-            raise LutgenError(f"{path}: cannot write it ({str(e).split(': ', 1)[-1]}); check that the folder "
-                              "exists, is writable and has free space") from None
-        back = _read_pixels(oiio, tmp, FILE_TYPE[fmt][1])[1]
+            _probe(tmp)         # the reason OpenImageIO does not give ("File output failed"): ENOSPC, EIO
+            why = str(e).split(": ", 1)[-1].replace(str(tmp), str(path))
+            raise LutgenError(f"{path}: cannot write it ({why}); check that the folder is writable and has free "
+                              f"space; {kept}") from None
+        try:
+            back = _read_pixels(oiio, tmp, FILE_TYPE[fmt][1])[1]
+        except LutgenError:     # OpenImageIO's writers report success on a full disk: the file is cut short
+            back = None
         if back is None or back.shape != pixels.shape or not np.array_equal(back, pixels, equal_nan=True):
-            raise LutgenError(f"{path}: the file did not read back as written (is the disk full?); nothing replaced")
+            _probe(tmp)
+            raise LutgenError(f"{path}: cannot write it (the image came out incomplete: is the disk full?); "
+                              f"check free space and bake again; {kept}")
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         tmp.replace(path)
     except OSError as e:
-        raise LutgenError(f"{path}: cannot write it ({e.strerror or e})") from None
+        raise LutgenError(f"{path}: cannot write it ({e.strerror or e}); check that the folder is writable and "
+                          f"has free space; {kept}") from None
     finally:
         try:
             tmp.unlink(missing_ok=True)

@@ -71,6 +71,10 @@ ROWS: list[Row] = [
     ("C18", lambda t: ["score", t, "--scene", "crease"], 2, ("{t}: is a folder", "one image file")),
     ("NS10", lambda t: ["score", _loop(t), "--scene", "crease"], 2, ("loop1: is a symbolic link loop",)),
     ("NS07", lambda t: ["score", _file(t), "--scene", ""], 2, ("--scene is empty", "crease")),
+    # bake -o: a folder, a link loop, a path under a file.
+    ("K13", lambda t: ["bake", "-o", t], 2, ("{t} is a folder", "give a file name in it")),
+    ("K13-loop", lambda t: ["bake", "-o", _loop(t)], 2, ("{t}/loop1 is a symbolic link loop",)),
+    ("K13-file", lambda t: ["bake", "-o", _file(t) / "x.png"], 2, ("{t}/afile is a file, not a folder",)),
     # scenes export: a scene given twice is refused, not counted twice.
     ("E01", lambda t: ["scenes", "export", "--scene", "crease", "--scene", "crease", "--out", t / "o"], 2,
      ("--scene crease is given twice", "once")),
@@ -149,3 +153,68 @@ def test_a_marker_without_hashes_still_re_exports(tmp_path: Path, capsys) -> Non
     m.write_text("\n".join([lines[0], *(ln.split("  ", 1)[-1] for ln in lines[1:])]) + "\n")
     assert run(capsys, "export", "--engine", "webgl", "--out", b)[0] == 0
     assert os.path.getsize(m) > 0 and "  README.md" in m.read_text()
+
+
+# --- bake: a read-only folder and a full disk name the real output and the reason ---------------
+
+@pytest.mark.parametrize("cli_name", ["lutao", "lutgen"])
+def test_a_read_only_folder_names_the_output_and_the_reason(tmp_path: Path, capsys, monkeypatch,
+                                                            cli_name: str) -> None:
+    """K01, G03: the staged temporary cannot be opened (EROFS raised at the open, as a read-only
+    mount gives even root): the message names -o's file and the reason, not the temporary."""
+    import builtins
+    import errno
+
+    from lutgen import io
+    real_open = builtins.open
+
+    def read_only(file, mode="r", *a, **k):
+        if "w" in mode and str(file).startswith(str(tmp_path)):
+            raise OSError(errno.EROFS, "Read-only file system", str(file))
+        return real_open(file, mode, *a, **k)
+    monkeypatch.setattr(io, "open", read_only, raising=False)
+    out = tmp_path / "lut.png"
+    code, err = _bake(capsys, cli_name, out)
+    assert code == 2
+    one_message(err, "bake", f"{out}: cannot write it (Read-only file system)", "nothing was written")
+    assert ".tmp" not in err and list(tmp_path.iterdir()) == []
+
+
+def _bake(capsys, cli_name: str, out: Path, *args: str) -> tuple[int, str]:
+    if cli_name == "lutao":
+        code, _, err = run(capsys, "bake", "-o", out, *args)
+        return code, err
+    from lutgen import cli as lutgen_cli
+    code = lutgen_cli.main(["bake", "-o", str(out), *args])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err.replace("lutgen bake:", "lutao bake:")
+
+
+@pytest.mark.parametrize("row, cli_name, fmt, old", [("F01", "lutao", "rgba32f", True), ("F02", "lutao", "rgba8", True),
+                                                     ("F03", "lutgen", "rgba8", True), ("F04", "lutao", "rgba8", False)])
+def test_a_full_disk_while_baking_says_so_and_keeps_the_old_lut(tmp_path: Path, capsys, monkeypatch, row: str,
+                                                                 cli_name: str, fmt: str, old: bool) -> None:
+    """F01-F04: the staged file is /dev/full, where every write fails with ENOSPC (OpenImageIO's
+    writers report success there): "the image came out incomplete: is the disk full?", the old LUT
+    byte for byte, no temporary left."""
+    from lutgen import io
+    out = tmp_path / f"lut{io.suffix_for(fmt)}"
+    if old:
+        out.write_bytes(b"the old LUT")
+
+    def to_dev_full(path: Path) -> Path:
+        tmp = path.with_name(f".{path.stem}.full{path.suffix}")
+        tmp.unlink(missing_ok=True)
+        tmp.symlink_to("/dev/full")
+        return tmp
+    monkeypatch.setattr(io, "_tmp_for", to_dev_full)
+    code, err = _bake(capsys, cli_name, out, "--format", fmt)
+    assert code == 2, err
+    one_message(err, "bake", f"{out}: cannot write it", "free space", f"the old {out.name} is kept" if old
+                else "nothing was written")
+    assert "No space left on device" in err or "is the disk full?" in err
+    assert ".full" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ([out.name] if old else [])
+    if old:
+        assert out.read_bytes() == b"the old LUT"
