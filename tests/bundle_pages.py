@@ -141,15 +141,28 @@ def gbuffer_bytes(g: np.ndarray) -> np.ndarray:
     return np.round(np.clip(g, 0, 1) * 255).astype(np.uint8)
 
 
+def gbuffer_of(g: np.ndarray, fmt: str = "byte") -> np.ndarray:
+    """The glue's G-buffer as the reference model reads it: bytes from an RGBA8 one, the float32
+    values themselves from a float one (`fmt`: the effect's gbufferFormat)."""
+    return gbuffer_bytes(g) if fmt == "byte" else g.astype(np.float32)
+
+
 def world_positions(gbuf: np.ndarray, eye, at, fov_y: float, near: float, far: float) -> tuple[np.ndarray, np.ndarray]:
     """World position and world normal of each pixel, rebuilt from the DepthNormals G-buffer and the
-    camera, and the mask of pixels where something was drawn."""
-    from harness.reference.ssao import decode_depth_bytes
+    camera, and the mask of pixels where something was drawn. `far`: the G-buffer's depth unit (the
+    AO's far). A G-buffer of bytes or of floats (gbuffer_of)."""
+    from harness.reference.common import decode_depth
+    from harness.reference.precision import PRECISIONS
     h, w = gbuf.shape[:2]
     cam = scenes.Camera(np.asarray(eye, float), np.asarray(at, float), fov_y, near, far)
     dirs, zscale = scenes.scene.camera_rays(cam, w, h)
-    mask = ~np.all(gbuf == SKY, axis=-1)
-    depth = decode_depth_bytes(gbuf)
+    if gbuf.dtype == np.uint8:
+        mask = ~np.all(gbuf == SKY, axis=-1)
+        enc = gbuf.astype(np.float64) / 255.0
+    else:
+        mask = ~np.all(gbuf == np.array([0.5, 0.5, 1.0, 1.0], np.float32), axis=-1)
+        enc = gbuf.astype(np.float64)
+    depth = decode_depth(PRECISIONS["float32"], enc)
     t = depth * far / zscale
     return cam.position + dirs * t[..., None], mask
 

@@ -49,7 +49,7 @@ THREE_REGIONS = {
 def _judge(page: bp.Page, program: str, radius: float, regions: dict = REGIONS) -> dict:
     """Everything the user must see in the current frame; returns the figures for the report."""
     cam = page.js("lutaoTest.camera")
-    g = bp.gbuffer_bytes(page.image("gbuffer"))
+    g = bp.gbuffer_of(page.image("gbuffer"), page.js("lutaoDebug.instances[0].gbufferFormat"))
     ao = page.image("ao")[..., 0]
     blurred = page.image("ao_blurred")[..., 0]
     pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
@@ -228,7 +228,7 @@ def test_output_modes_and_half_resolution_in_a_users_page(browser_ok: None, webg
         page.step()
         assert page.image("ao").shape[:2] == (120, 160) and page.image("ao_full").shape[:2] == (240, 320)
         cam = page.js("lutaoTest.camera")
-        g = bp.gbuffer_bytes(page.image("gbuffer"))
+        g = bp.gbuffer_of(page.image("gbuffer"), page.js("lutaoDebug.instances[0].gbufferFormat"))
         pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
         half = bp.region_means(page.image("ao_blurred")[..., 0], pos, mask, REGIONS)
         assert half["crease"] < half["open floor"] - DARKER_BY and half["contact"] < half["open floor"] - DARKER_BY, half

@@ -30,6 +30,9 @@ window.addEventListener('resize', () => engine.resize());
 
 - It turns the scene's depth renderer on itself (window depth, 32-bit float: a half-float map bands
   the AO), reads the camera's fov in radians, and composites onto the camera's frame.
+- Depth conventions are read from Babylon: `engine.useReverseDepthBuffer`, `camera.maxZ = 0` (an
+  infinite far plane: AO reaches 10^4 x minZ), maxZ up to 10^5 x minZ without bands (the G-buffer is
+  float); an orthographic camera (`camera.mode`) is refused by name (the AO programs are perspective).
 - `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time (`output`:
   'composited', 'ao', 'split'; ranges in contract.json `effect.parameters`).
 {variants}

@@ -40,11 +40,11 @@ window.addEventListener('resize', () => {{
 }});
 ```
 
-- It renders the scene's normals and depth itself (`normals: false`: from depth alone);
-  `aoPass.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time
-  (`output`: 'composited', 'ao', 'split'; ranges in contract.json `effect.parameters`). The camera is
-  read every frame. The composite is linear: OutputPass then encodes it, so the 'ao' view looks
-  lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
+- Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and
+  `logarithmicDepthBuffer` (float G-buffer: no bands at far/near = 10^5); an OrthographicCamera is
+  refused by name. It renders normals and depth itself (`normals: false`: from depth); `setParameters`
+  any time (contract.json `effect.parameters`). OutputPass encodes the linear composite: the 'ao'
+  view looks lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
 {variants}
 - demo.html runs it on a small scene.
 """

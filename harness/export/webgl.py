@@ -27,10 +27,13 @@ requestAnimationFrame(frame);
 window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 ```
 
-- `depthTexture`: the hardware (window) depth of a standard perspective, any depth texture format
-  (DEPTH_COMPONENT16/24/32F; WebGL 1: WEBGL_depth_texture), as your scene's framebuffer writes it.
-  On resize, remake your framebuffer's textures at the new size too. `camera` may say
-  `fovYRadians` instead of `fovY`, and `reversedZ: true` for a reversed depth buffer.
+- `depthTexture`: your framebuffer's depth texture (DEPTH_COMPONENT16/24/32F; WebGL 1:
+  WEBGL_depth_texture); remake it on resize. `camera` may say `fovYRadians` instead of `fovY`, and
+  its depth conventions (or give them to `createLutaoAO`): `reversedZ: true` (cleared to 0; with or
+  without EXT_clip_control), `far: Infinity` (AO reaches `aoFar`, default 10^4 x near),
+  `logarithmic: true` (log2(1 + z) / log2(1 + far)). Refused by name: `orthographic: true` (the AO
+  programs are perspective), reversed Z on WebGL 1. The sky stays AO = 1; the G-buffer is float
+  where the context renders float (no depth bands at far/near = 10^5).
 - `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time; ranges in
   contract.json `effect.parameters`. `output`: 'composited', 'ao' (AO alone) or 'split'.
 - `render(depth, camera, {{ color, normal, target }})`: `normal` (view normals x 0.5 + 0.5) sharpens

@@ -36,7 +36,9 @@ def decode_normal(P: Precision, enc):
 
 
 def gbuf(P: Precision, inp: ReferenceInputs, uv: np.ndarray) -> np.ndarray:
-    return P.q(sample(inp.gbuffer.astype(np.float64) / 255.0, uv, inp.gbuffer_sampler))
+    # RGBA8 bytes, or the values of a float G-buffer (an engine's full-precision path) as they are.
+    g = inp.gbuffer.astype(np.float64)
+    return P.q(sample(g / 255.0 if inp.gbuffer.dtype == np.uint8 else g, uv, inp.gbuffer_sampler))
 
 
 def dot(P: Precision, a, b):

@@ -166,8 +166,15 @@ const Base = B?.PostProcessRenderPipeline ?? class {
   constructor() { throw new Error('lutao: load babylon.js (the BABYLON global) before lutao-babylon.js'); }
 };
 
-// Babylon's fov is radians; lutao's fovY degrees: converted here, never left to the user.
-const cameraOf = (c) => ({ near: c.minZ, far: c.maxZ, fovYRadians: c.fov });
+// Babylon's fov is radians; lutao's fovY degrees: converted here, never left to the user. maxZ = 0
+// is Babylon's infinite far plane; engine.useReverseDepthBuffer its reversed Z.
+const cameraOf = (c) => ({ near: c.minZ, far: c.maxZ === 0 ? Infinity : c.maxZ, fovYRadians: c.fov,
+                           ...babylonConventions(c) });
+
+function babylonConventions(camera) {
+  const engine = camera.getScene().getEngine();
+  return { orthographic: camera.mode === B.Constants.ORTHOGRAPHIC_CAMERA, reversedZ: !!engine.useReverseDepthBuffer };
+}
 
 export class LutaoAORenderingPipeline extends Base {
   // `name`, `scene`, the camera (or cameras) to attach to, and the parameters of lutao-effect.js
@@ -178,6 +185,8 @@ export class LutaoAORenderingPipeline extends Base {
     const { bundle = null, program = null, ...params } = options;
     this._scene = scene;
     this._aoCameras = [].concat(cameras);
+    // An orthographic camera is refused here, by name; reversed Z is read from the engine.
+    for (const c of this._aoCameras) effect.conventions(babylonConventions(c));
     this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
     this.targets = {};
     this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url)))
@@ -189,6 +198,9 @@ export class LutaoAORenderingPipeline extends Base {
   get size() { const e = this._scene.getEngine(); return { width: e.getRenderWidth(), height: e.getRenderHeight() }; }
 
   get parameters() { return { ...this.params }; }
+
+  // The G-buffer's storage: float (full precision), as the AO targets.
+  get gbufferFormat() { return 'float'; }
 
   setParameters(values) {
     Object.assign(this.params, effect.checkParameters(values, this.bundle?.contract));
@@ -202,6 +214,9 @@ export class LutaoAORenderingPipeline extends Base {
     this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
     // Window depth (non-linear) in 32-bit float: a half-float map bands the depth into rings.
     this.depthRenderer = scene.enableDepthRenderer(camera, true, true, B.Constants.TEXTURE_NEAREST_SAMPLINGMODE);
+    // Where nothing is drawn the depth map keeps its clear colour: the cleared depth of a reversed
+    // depth buffer is 0 (Babylon clears the map to 1 whatever the depth buffer's direction).
+    if (engine.useReverseDepthBuffer) this.depthRenderer.clearColor = new B.Color4(0, 0, 0, 0);
     this._fxRenderer = new B.EffectRenderer(engine);
     this.passes = {};
     for (const n of [this.plan.encode, this.plan.ssao, this.plan.upsample, this.plan.blur]) {
@@ -255,7 +270,9 @@ export class LutaoAORenderingPipeline extends Base {
     if (t && t.width === w && t.height === h) return t;
     if (t) t.wrapper.dispose();
     const engine = this._scene.getEngine();
-    const float = name !== 'gbuffer';
+    // The G-buffer in float, as the AO: the DepthNormals encoding decodes to float32 precision there
+    // (an RGBA8 G-buffer steps by far/65536: bands at maxZ/minZ = 10^5).
+    const float = true;
     const wrapper = engine.createRenderTargetTexture({ width: w, height: h }, { generateMipMaps: false, generateDepthBuffer: false,
       type: float ? B.Constants.TEXTURETYPE_FLOAT : B.Constants.TEXTURETYPE_UNSIGNED_BYTE,
       samplingMode: B.Constants.TEXTURE_NEAREST_SAMPLINGMODE, format: B.Constants.TEXTUREFORMAT_RGBA });

@@ -213,10 +213,20 @@ function target(width, height, type = THREE.UnsignedByteType, depth = false) {
     magFilter: THREE.NearestFilter, depthBuffer: depth, generateMipmaps: false });
   t.texture.colorSpace = THREE.NoColorSpace;
   if (depth) {
+    // 32-bit float depth: what a reversed depth buffer needs to keep its precision (and no worse
+    // than 24 bits for a standard one).
     t.depthTexture = new THREE.DepthTexture(width, height);
-    t.depthTexture.type = THREE.UnsignedIntType;
+    t.depthTexture.type = THREE.FloatType;
   }
   return t;
+}
+
+// The depth conventions three.js renders with: the camera's kind, and the renderer's
+// reversedDepthBuffer / logarithmicDepthBuffer (WebGLRenderer options, in renderer.capabilities).
+function threeConventions(camera, renderer = null) {
+  return { orthographic: !!camera?.isOrthographicCamera,
+           reversedZ: !!renderer?.capabilities?.reversedDepthBuffer,
+           logarithmic: !!renderer?.capabilities?.logarithmicDepthBuffer };
 }
 
 export class LutaoAOPass extends Pass {
@@ -227,6 +237,8 @@ export class LutaoAOPass extends Pass {
   constructor(scene, camera, width, height, options = {}) {
     super();
     const { bundle = null, program = null, normals = true, ...params } = options;
+    // An orthographic camera is refused here, by name (the renderer's conventions are read each frame).
+    effect.conventions(threeConventions(camera));
     this.scene = scene;
     this.camera = camera;
     this.width = width;
@@ -253,6 +265,9 @@ export class LutaoAOPass extends Pass {
 
   get parameters() { return { ...this.params }; }
 
+  // The G-buffer's storage: float (full precision), as the AO targets.
+  get gbufferFormat() { return 'float'; }
+
   programFor(name) {
     if (!this.programs[name]) this.programs[name] = new LutaoProgramPass(this.bundle.program(name, 'es300'), this.bundle);
     return this.programs[name];
@@ -271,8 +286,9 @@ export class LutaoAOPass extends Pass {
     const t = this.targets[name];
     if (t && t.width === w && t.height === h) return t;
     t?.dispose();
-    this.targets[name] = name === 'normal' ? target(w, h, THREE.UnsignedByteType, true)
-      : target(w, h, name === 'gbuffer' ? THREE.UnsignedByteType : THREE.FloatType);
+    // The G-buffer in float, as the AO: the DepthNormals encoding decodes to float32 precision there
+    // (an RGBA8 G-buffer steps by far/65536: bands at far/near = 10^5).
+    this.targets[name] = name === 'normal' ? target(w, h, THREE.UnsignedByteType, true) : target(w, h, THREE.FloatType);
     return this.targets[name];
   }
 
@@ -301,7 +317,9 @@ export class LutaoAOPass extends Pass {
     if (!this.bundle) throw new Error('lutao: LutaoAOPass is not ready: await aoPass.ready before the first frame');
     this.lastRenderer = renderer;
     const cam = this.camera;
-    const camera = { near: cam.near, far: cam.far, fovY: cam.fov };
+    const conv = threeConventions(cam, renderer);
+    const camera = { near: cam.near, far: cam.far, fovY: cam.fov, ...conv };
+    this.conventions = conv;
     const normal = this.renderNormals(renderer);
     const images = { depth: normal.depthTexture, normal: this.normals ? normal.texture : null, color: readBuffer?.texture };
     const prev = renderer.getRenderTarget();

@@ -367,8 +367,12 @@ function freeTarget(gl, t) {
 // result; default: the bundle this module is in) and `program` (shader[.variant]; default: the
 // bundle's own).
 export async function createLutaoAO(gl, options = {}) {
-  const { width, height, bundle = null, program = null, ...rest } = options;
+  const { width, height, bundle = null, program = null, ...given } = options;
   if (!(width >= 1 && height >= 1)) throw new Error(`lutao: createLutaoAO needs width and height >= 1, got ${width}x${height}`);
+  // The depth buffer's conventions (reversedZ, logarithmic, orthographic): refused here if lutao
+  // cannot handle them, before anything is loaded or compiled.
+  const apiName = isWebGL2(gl) ? 'webgl2' : 'webgl1';
+  const { conventions, rest } = effect.conventions(given, { api: apiName });
   const b = bundle ?? await loadBundle(new URL('./', import.meta.url));
   const target = isWebGL2(gl) ? 'es300' : 'es100';
   const params = { ...effect.defaults(b.contract), ...effect.checkParameters(rest, b.contract) };
@@ -384,7 +388,10 @@ export async function createLutaoAO(gl, options = {}) {
     return passes[name];
   };
   const fmt = aoFormat(gl);
-  const gbufferFmt = { internal: isWebGL2(gl) ? gl.RGBA8 : gl.RGBA, format: gl.RGBA, type: gl.UNSIGNED_BYTE, read: 'byte' };
+  // The G-buffer in float where the context renders float (the same encoding, decoded to float32
+  // precision: no 16-bit depth bands at far/near = 10^5); else RGBA8, whose depth steps are far/65536.
+  const gbufferFmt = fmt.type === gl.FLOAT ? fmt
+    : { internal: isWebGL2(gl) ? gl.RGBA8 : gl.RGBA, format: gl.RGBA, type: gl.UNSIGNED_BYTE, read: 'byte' };
   let size = { width, height };
   let targets = {};
   const targetFor = (name, w, h) => {
@@ -401,6 +408,9 @@ export async function createLutaoAO(gl, options = {}) {
   const api = {
     get parameters() { return { ...params }; },
     get size() { return { ...size }; },
+    // The depth conventions this effect was made for, and the G-buffer's storage ('float' or 'byte').
+    get conventions() { return { ...conventions }; },
+    get gbufferFormat() { return gbufferFmt.read; },
     contract: b.contract,
     // Change any parameter; the camera and everything else stay as they are.
     setParameters(values) {
@@ -431,7 +441,7 @@ export async function createLutaoAO(gl, options = {}) {
           }
           pass.bind(slot, img);
         }
-        pass.setUniforms(effect.uniforms(step, pass.contract, params, camera));
+        pass.setUniforms(effect.uniforms(step, pass.contract, params, camera, { ...conventions, api: apiName }));
         if (step.out === 'frame') {
           pass.draw({ framebuffer: target, width: step.width, height: step.height });
         } else {

@@ -176,20 +176,27 @@ const viewOf = (t) => (t && typeof t.createView === 'function' ? t.createView() 
 // lutao-effect.js, `bundle` (a loadBundle() result; default: the bundle this module is in) and
 // `program` (shader[.variant]; default: the bundle's own).
 export async function createLutaoAO(device, options = {}) {
-  const { width, height, format = 'rgba8unorm', bundle = null, program = null, ...rest } = options;
+  const { width, height, format = 'rgba8unorm', bundle = null, program = null, ...given } = options;
   if (!(width >= 1 && height >= 1)) throw new Error(`lutao: createLutaoAO needs width and height >= 1, got ${width}x${height}`);
+  // The depth buffer's conventions (reversedZ -- WebGPU's common set-up --, logarithmic,
+  // orthographic): refused here if lutao cannot handle them.
+  const { conventions, rest } = effect.conventions(given, { api: 'webgpu' });
   const b = bundle ?? await loadBundle(new URL('./', import.meta.url));
   const params = { ...effect.defaults(b.contract), ...effect.checkParameters(rest, b.contract) };
   // WebGPU's textures are top row first: the flipped encode and composite (lutao's passes between
   // them keep row 0 at the bottom, as on every API).
   const progs = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao }, { flipped: true });
   const AO_FORMAT = 'rgba32float';          // exact, renderable; read NEAREST (unfilterable)
+  // The G-buffer in float too: the DepthNormals encoding decodes to float32 precision there, so
+  // depth keeps its precision at far/near = 10^5 (an RGBA8 G-buffer steps by far/65536).
+  const GBUFFER_FORMAT = 'rgba32float';
   const passes = {};
   const passFor = (name, outFormat) => {
     const key = `${name}@${outFormat}`;
     if (!passes[key]) {
       const p = b.program(name, 'wgsl');
-      passes[key] = createPass(device, p.contract, p.sources, { format: outFormat, unfilterable: ['_AOTex', '_DepthTex'] });
+      passes[key] = createPass(device, p.contract, p.sources, { format: outFormat,
+                                                                unfilterable: ['_AOTex', '_DepthTex', '_CameraDepthNormalsTexture'] });
       if (p.contract.textures.some((t) => t.hlsl_name === '_SampleTex')) passes[key].upload('_SampleTex', b.lut);
       if (p.contract.textures.some((t) => t.hlsl_name === '_NoiseTex')) passes[key].upload('_NoiseTex', b.noise);
     }
@@ -202,17 +209,20 @@ export async function createLutaoAO(device, options = {}) {
     const t = targets[name];
     if (t && t.width === w && t.height === h) return t;
     if (t) t.texture.destroy();
-    const fmt = name === 'gbuffer' ? 'rgba8unorm' : AO_FORMAT;
+    const fmt = name === 'gbuffer' ? GBUFFER_FORMAT : AO_FORMAT;
     const texture = device.createTexture({ size: [w, h], format: fmt, usage });
     targets[name] = { texture, view: texture.createView(), width: w, height: h, format: fmt };
     return targets[name];
   };
-  const outFormatOf = (step) => (step.out === 'frame' ? format : step.out === 'gbuffer' ? 'rgba8unorm' : AO_FORMAT);
+  const outFormatOf = (step) => (step.out === 'frame' ? format : step.out === 'gbuffer' ? GBUFFER_FORMAT : AO_FORMAT);
   const passName = (step, hasNormals) => (step.pass === 'encode' ? (hasNormals ? progs.encodeNormals : progs.encode) : progs[step.pass]);
 
   const api = {
     get parameters() { return { ...params }; },
     get size() { return { ...size }; },
+    // The depth conventions this effect was made for, and the G-buffer's storage.
+    get conventions() { return { ...conventions }; },
+    get gbufferFormat() { return 'float'; },
     contract: b.contract,
     setParameters(values) {
       Object.assign(params, effect.checkParameters(values, b.contract));
@@ -244,7 +254,7 @@ export async function createLutaoAO(device, options = {}) {
           }
           pass.bind(slot, img);
         }
-        pass.setUniforms(effect.uniforms(step, pass.contract, params, camera));
+        pass.setUniforms(effect.uniforms(step, pass.contract, params, camera, { ...conventions, api: 'webgpu' }));
         if (step.out === 'frame') {
           pass.encode(enc, viewOf(target));
         } else {
