@@ -316,6 +316,14 @@ def markdown(run: Run) -> str:
 
 
 def load_run(out: Path) -> Run:
+    from .files import link_problem
+    for p in (out / "matrix", out / "matrix" / RESULTS, out / RESULTS):
+        link = link_problem(p)
+        if link:
+            raise LutaoError(f"{p} is {link}; remove the link, or give the --out of a `lutao matrix` run")
+        if p.name == RESULTS and p.is_dir():
+            raise LutaoError(f"{p} is a folder, not the results file `lutao matrix` writes; move it away and run "
+                             "`lutao matrix` again")
     results = out / "matrix" / RESULTS if (out / "matrix" / RESULTS).is_file() else out / RESULTS
     # The last record of each cell, as the matrix keeps it: a record duplicated (a copy, a merge by
     # hand) or a retry is one cell, not two.

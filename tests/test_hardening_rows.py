@@ -40,6 +40,23 @@ def _package(t: Path, defines: str) -> Path:
     return src
 
 
+def _utf16(t: Path) -> Path:
+    (t / "g16.hlsl").write_bytes(b"\xff\xfe" + GRADE.encode("utf-16-le"))
+    return t / "g16.hlsl"
+
+
+def _matrix_loop(t: Path) -> Path:
+    (t / "r").mkdir()
+    (t / "r" / "matrix").symlink_to(t / "r" / "loop")
+    (t / "r" / "loop").symlink_to(t / "r" / "matrix")
+    return t / "r"
+
+
+def _results_folder(t: Path) -> Path:
+    (t / "r" / "matrix" / "results.jsonl").mkdir(parents=True)
+    return t / "r"
+
+
 # (row ids, the arguments made in a scratch folder, exit code, words of the message: "{t}" is the folder)
 Row = tuple[str, Callable[[Path], list[object]], int, tuple[str, ...]]
 ROWS: list[Row] = [
@@ -75,6 +92,17 @@ ROWS: list[Row] = [
     ("K13", lambda t: ["bake", "-o", t], 2, ("{t} is a folder", "give a file name in it")),
     ("K13-loop", lambda t: ["bake", "-o", _loop(t)], 2, ("{t}/loop1 is a symbolic link loop",)),
     ("K13-file", lambda t: ["bake", "-o", _file(t) / "x.png"], 2, ("{t}/afile is a file, not a folder",)),
+    # --shader: an empty --entry, a folder, a link loop, a UTF-16 file.
+    ("NB06", lambda t: ["build", "--shader", _shader(t), "--entry", "", "--out", t / "o"], 2,
+     ("--entry ''", "entry function")),
+    ("NB02", lambda t: ["build", "--shader", t, "--out", t / "o"], 2, ("--shader {t}: is a folder", "--src")),
+    ("NB21", lambda t: ["build", "--shader", _loop(t), "--out", t / "o"], 2, ("is a symbolic link loop",)),
+    ("NB24", lambda t: ["build", "--shader", _utf16(t), "--out", t / "o"], 2, ("g16.hlsl: is saved as UTF-16",
+                                                                                "save it as UTF-8")),
+    # report: a link loop for matrix/, a folder for results.jsonl.
+    ("NR05", lambda t: ["report", "--out", _matrix_loop(t)], 2, ("{t}/r/matrix is a symbolic link loop",)),
+    ("NR08", lambda t: ["report", "--out", _results_folder(t)], 2,
+     ("{t}/r/matrix/results.jsonl is a folder", "lutao matrix")),
     # scenes export: a scene given twice is refused, not counted twice.
     ("E01", lambda t: ["scenes", "export", "--scene", "crease", "--scene", "crease", "--out", t / "o"], 2,
      ("--scene crease is given twice", "once")),
@@ -86,13 +114,13 @@ def test_a_partial_row_is_one_clear_message(tmp_path: Path, capsys, row: str, ar
                                             needles: tuple[str, ...]) -> None:
     argv = args(tmp_path)
     before = snapshot(tmp_path)
-    links = sorted(p.name for p in tmp_path.iterdir() if p.is_symlink())
+    links = sorted(str(p) for p in tmp_path.rglob("*") if p.is_symlink())
     got, out, err = run(capsys, *argv)
     assert got == code, (row, out, err)
     cmd = str(argv[0])
     one_message(err, cmd, *(n.replace("{t}", str(tmp_path)) for n in needles))
     assert snapshot(tmp_path) == before, row
-    assert sorted(p.name for p in tmp_path.iterdir() if p.is_symlink()) == links
+    assert sorted(str(p) for p in tmp_path.rglob("*") if p.is_symlink()) == links
     assert not (tmp_path / "o").exists(), row
 
 
@@ -218,3 +246,16 @@ def test_a_full_disk_while_baking_says_so_and_keeps_the_old_lut(tmp_path: Path, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ([out.name] if old else [])
     if old:
         assert out.read_bytes() == b"the old LUT"
+
+
+def test_a_mesa_tools_variable_is_named_when_the_compiler_is_not_there(monkeypatch, tmp_path: Path) -> None:
+    """NO05, ND04: LUTAO_CACHE (or LUTAO_MESA_TOOLS) pointing nowhere reads as "not built" unless named."""
+    from harness.errors import ToolMissing
+    from harness.phones import compilers
+    monkeypatch.setenv("LUTAO_MESA_TOOLS", str(tmp_path / "nowhere"))
+    compilers.tools_dir.cache_clear()
+    try:
+        with pytest.raises(ToolMissing, match=f"LUTAO_MESA_TOOLS={tmp_path}/nowhere points: unset it"):
+            compilers.executable("lima_compiler")
+    finally:
+        compilers.tools_dir.cache_clear()

@@ -46,6 +46,12 @@ def executable(name: str) -> str:
     path = d / "bin" / name if d else None
     if path is None or not os.access(path, os.X_OK):
         where = f" (looked in {d / 'bin'})" if d else ""
+        # The variable that chose where to look, named: a stale or mistyped one reads as "not built".
+        for var in ("LUTAO_MESA_TOOLS", "LUTAO_CACHE"):
+            if os.environ.get(var):
+                where += (f"; lutao looked where {var}={os.environ[var]} points: unset it to use the "
+                          "default cache, or build into it")
+                break
         raise ToolMissing(f"{name} not found{where}. Build it with `{INSTALL}` (`make setup` runs it; "
                           "about 7 minutes once per machine on 2 cores).")
     return str(path)

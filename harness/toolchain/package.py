@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .. import targets, tomlfile
 from ..errors import LutaoError
-from .variants import Shader, Variant, check_define_values
+from .variants import Shader, Variant, check_define_values, check_utf8_source
 
 FILE = "lutao.toml"
 
@@ -115,6 +115,7 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
             raise LutaoError(f"{path}: two [[shader]] entries are called {s['name']!r}")
         if not (folder / s["source"]).is_file():
             raise LutaoError(f"{path}: shader {s['name']}'s source {s['source']} is not in {folder}")
+        check_utf8_source(folder / s["source"], f"{path}: shader {s['name']}'s source ")
         names = tuple(s.get("targets", default_targets))
         variants = {}
         for vname, v in (s.get("variants") or {"default": {}}).items():

@@ -296,15 +296,37 @@ def parse_defines(texts: list[str]) -> dict[str, int | float | bool | str]:
     return out
 
 
+def check_utf8_source(path: Path, where: str = "") -> None:
+    """A UTF-16 or UTF-32 source (a byte-order mark, or NULs: Windows editors save "Unicode" so) is
+    refused by name: glslang reads bytes and stops at '<bad token>' without naming the encoding."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4096)
+    except OSError:
+        return
+    if head.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in head:
+        raise LutaoError(f"{where}{path}: is saved as UTF-16 (or another encoding with NUL bytes); glslang reads "
+                         "UTF-8 or ASCII: save it as UTF-8")
+
+
 def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
                 target_names: list[str] | None, precision: str = "highp") -> dict[str, Shader]:
     """One HLSL file as a package of one shader with one variant: `lutao build --shader`."""
+    from ..files import link_problem
+    link = link_problem(path)
+    if link:
+        raise LutaoError(f"--shader {path}: is {link}; give the .hlsl file itself")
+    if path.is_dir():
+        raise LutaoError(f"--shader {path}: is a folder; give one .hlsl file (a folder with a lutao.toml is "
+                         "built with --src)")
     if not path.is_file():
         raise LutaoError(f"--shader {path}: no such file")
+    check_utf8_source(path, "--shader ")
     if stage not in ("frag", "vert"):
         raise LutaoError(f"--stage {stage!r}: give frag or vert")
     if not re.fullmatch(r"[A-Za-z_]\w*", entry):
-        raise LutaoError(f"--entry {entry!r}: not an HLSL function name")
+        raise LutaoError(f"--entry {entry!r}: not an HLSL function name; give the shader's entry function "
+                         "(without --entry: main)")
     names = tuple(target_names or targets.TARGETS)
     for t in names:
         targets.get(t)
