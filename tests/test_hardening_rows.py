@@ -103,6 +103,11 @@ ROWS: list[Row] = [
     ("NR05", lambda t: ["report", "--out", _matrix_loop(t)], 2, ("{t}/r/matrix is a symbolic link loop",)),
     ("NR08", lambda t: ["report", "--out", _results_folder(t)], 2,
      ("{t}/r/matrix/results.jsonl is a folder", "lutao matrix")),
+    # matrix --resume / report: a damaged run.json, a `null` line.
+    ("Q06", lambda t: ["matrix", "--quick", "--resume", "--out", _file(t, "run.json", "{bad") and t], 2,
+     ("{t}/run.json: not the run.json lutao writes", "delete it", "new --out")),
+    ("Q05", lambda t: ["report", "--out", _file(t, "results.jsonl", "null\n") and t], 2,
+     ("results.jsonl:1: not a cell record (null)", "delete that line", "new --out")),
     # scenes export: a scene given twice is refused, not counted twice.
     ("E01", lambda t: ["scenes", "export", "--scene", "crease", "--scene", "crease", "--out", t / "o"], 2,
      ("--scene crease is given twice", "once")),
@@ -119,7 +124,8 @@ def test_a_partial_row_is_one_clear_message(tmp_path: Path, capsys, row: str, ar
     assert got == code, (row, out, err)
     cmd = str(argv[0])
     one_message(err, cmd, *(n.replace("{t}", str(tmp_path)) for n in needles))
-    assert snapshot(tmp_path) == before, row
+    # The run folder's lock (lutao matrix's OutLock, empty once its holder ends) is lutao's own.
+    assert {k: v for k, v in snapshot(tmp_path).items() if not k.startswith(".lutao-matrix")} == before, row
     assert sorted(str(p) for p in tmp_path.rglob("*") if p.is_symlink()) == links
     assert not (tmp_path / "o").exists(), row
 
@@ -259,3 +265,12 @@ def test_a_mesa_tools_variable_is_named_when_the_compiler_is_not_there(monkeypat
             compilers.executable("lima_compiler")
     finally:
         compilers.tools_dir.cache_clear()
+
+
+def test_the_bench_claims_say_not_measured_for_a_missing_error_value() -> None:
+    """The bench's LUT-on-HBAO line printed "nan" where a row has no error against ground truth."""
+    from harness.bench import chart
+    row = {"runtime": "gl", "renderer": "llvmpipe", "resolution": [64, 64], "ms_median": 2.0}
+    said, _ = chart._lut_on_hbao([{**row, "variant": "hbao", "error_vs_ground_truth": 0.1234},
+                                  {**row, "variant": "hbao-lut", "ms_median": 1.0}])
+    assert said and "nan" not in " ".join(said) and "score 0.123 -> not measured" in " ".join(said)

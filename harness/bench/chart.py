@@ -15,6 +15,12 @@ import matplotlib.ticker
 from ..files import atomic_path, atomic_write
 
 
+def _score(row: dict) -> str:
+    """A row's error against ground truth, or "not measured" where the bench has none (not "nan")."""
+    v = row.get("error_vs_ground_truth")
+    return f"{v:.3f}" if isinstance(v, (int, float)) and math.isfinite(v) else "not measured"
+
+
 def pareto_front(points: list[tuple[float, float]]) -> list[int]:
     """Indices of the points no other point beats on both time and error."""
     front = []
@@ -260,8 +266,7 @@ def _lut_on_hbao(rows: list[dict]) -> tuple[list[str], list[dict]]:
             continue
         x = h["ms_median"] / hl["ms_median"]
         said.append(f"{_name(h)} {key[2][0]}x{key[2][1]}: {h['ms_median']:.0f} ms -> {hl['ms_median']:.0f} ms = {x:.2f}x"
-                    f", score {h.get('error_vs_ground_truth', float('nan')):.3f} -> "
-                    f"{hl.get('error_vs_ground_truth', float('nan')):.3f}")
+                    f", score {_score(h)} -> {_score(hl)}")
         data.append({"runtime": key[0], "resolution": list(key[2]), "speedup": x})
     if not data:
         return [], []

@@ -123,7 +123,9 @@ def parse(line: str, where: str) -> CellRecord:
     """One line as a record; a line of another schema, or not a record at all, is a clear error."""
     d = json.loads(line, parse_constant=lambda c: _bare(c, where))
     if not isinstance(d, dict):
-        raise LutaoError(f"{where}: not a cell record (a JSON {type(d).__name__})")
+        got = "null" if d is None else f"a JSON {type(d).__name__}"
+        raise LutaoError(f"{where}: not a cell record ({got}); the file was edited or damaged -- delete that line "
+                         "(--resume reruns its cell), or rerun into a new --out")
     if d.get("schema") != SCHEMA:
         raise LutaoError(f"{where}: a record of schema {d.get('schema')!r}; this lutao reads schema {SCHEMA}. "
                          "Rerun the matrix into a new --out folder.")

@@ -67,8 +67,12 @@ def record_run_info(out: Path, info: dict, resume: bool) -> None:
     if resume and path.is_file():
         try:
             old = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
-            old = {}
+        except (OSError, ValueError) as e:
+            raise LutaoError(f"{path}: not the run.json lutao writes ({type(e).__name__}: {e}); it is damaged -- "
+                             "delete it to resume into this folder anyway, or rerun into a new --out") from None
+        if not isinstance(old, dict):
+            raise LutaoError(f"{path}: not the run.json lutao writes (a JSON {type(old).__name__}); delete it to "
+                             "resume into this folder anyway, or rerun into a new --out")
         if (old.get("matrix_sha256"), old.get("shard")) != (info["matrix_sha256"], info["shard"]):
             raise LutaoError(f"{out}: --resume of another matrix or shard than the one this folder ran "
                              f"(shard {old.get('shard')}); resume with the same --quick/--matrix/--shard")
