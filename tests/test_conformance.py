@@ -19,6 +19,9 @@ from .conftest import lutao
 
 SHADERS = Path(__file__).with_name("shaders")
 W, H = 64, 48
+# Its loop runs TapCount times (a uniform): GLSL ES 1.00's Appendix A cannot express it, so a run
+# that should pass names the targets it can reach (an unbuilt target is a failing row of the run).
+REACH = ["--target", "es300", "--target", "es300-naga", "--target", "wgsl", "--target", "wgsl-unroll"]
 TONEMAP = ["--shader", str(SHADERS / "tonemap.hlsl"), "--entry", "PSMain", "--uniform", "Exposure=0.5",
            "--uniform", "WhitePoint=4", "--uniform", "TapCount=3", "--uniform", f"TexelSize={1 / W!r},{1 / H!r}"]
 
@@ -62,8 +65,13 @@ def test_other_peoples_shaders_pass_on_every_target_they_reach(gl_ok: None, wgpu
             "lod_fetch": ["--shader", str(SHADERS / "lod_fetch.hlsl"), "--entry", "Main", "--input", f"Source={img['ldr']}",
                           "--uniform", "Offset=0.013,0.021", "--uniform", "Lod=0", "--sampler", "PointClamp=nearest"]}[case]
     r = _run(*args, "--out", str(tmp_path / "run"))
-    assert r.returncode == 0, r.stdout + r.stderr
     recs = _records(tmp_path / "run")
+    if case == "tonemap":
+        # ES 1.00 cannot take its uniform-bound loop: a row that says so, and the run does not pass.
+        assert r.returncode == 1 and recs.pop("tonemap.default.es100")["status"] == "not_built", r.stdout
+        assert "inductive-loop" in _records(tmp_path / "run")["tonemap.default.es100"]["reason"]
+    else:
+        assert r.returncode == 0, r.stdout + r.stderr
     reached = {"tonemap": {"es300", "es300-naga", "wgsl", "wgsl-unroll"}}.get(case, {"es100", "es300", "es300-naga",
                                                                                       "wgsl", "wgsl-unroll"})
     assert {r["target"] for r in recs.values()} == reached
@@ -166,21 +174,21 @@ def test_one_sample_of_sixteen_dropped_fails_lutaos_own_ssao(gl_ok: None, wgpu_o
 
 def test_golden_images_by_idiffs_rule(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
     img = _images(tmp_path / "in")
-    first = _run(*TONEMAP, "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "first"))
+    first = _run(*TONEMAP, *REACH, "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "first"))
     assert first.returncode == 0, first.stderr
     exr = _records(tmp_path / "first")["tonemap.default.wgsl"]["images"]["exr"]
     px = oiio.ImageBuf(exr).get_pixels()
     golden, shifted = tmp_path / "golden.png", tmp_path / "shifted.png"
     assert oiio.ImageBuf(np.ascontiguousarray(px)).write(str(golden), "uint8")
     assert oiio.ImageBuf(np.ascontiguousarray(np.roll(px, 1, axis=1))).write(str(shifted), "uint8")  # one texel
-    ok = _run(*TONEMAP, "--input", f"SceneColor={img['hdr']}", "--expect", str(golden), "--out", str(tmp_path / "ok"))
+    ok = _run(*TONEMAP, *REACH, "--input", f"SceneColor={img['hdr']}", "--expect", str(golden), "--out", str(tmp_path / "ok"))
     assert ok.returncode == 0, ok.stdout + ok.stderr
     assert all(r["checks"]["expect"]["verdict"] == "pass" for r in _records(tmp_path / "ok").values())
-    bad = _run(*TONEMAP, "--input", f"SceneColor={img['hdr']}", "--expect", str(shifted), "--out", str(tmp_path / "bad"))
+    bad = _run(*TONEMAP, *REACH, "--input", f"SceneColor={img['hdr']}", "--expect", str(shifted), "--out", str(tmp_path / "bad"))
     assert bad.returncode == 1
     assert all(r["checks"]["expect"]["verdict"] == "fail" for r in _records(tmp_path / "bad").values())
     # idiff's own knobs loosen it, as with idiff -fail/-failpercent.
-    loose = _run(*TONEMAP, "--input", f"SceneColor={img['hdr']}", "--expect", str(shifted), "--fail", "1",
+    loose = _run(*TONEMAP, *REACH, "--input", f"SceneColor={img['hdr']}", "--expect", str(shifted), "--fail", "1",
                  "--hardfail", "1", "--out", str(tmp_path / "loose"))
     assert loose.returncode == 0, loose.stdout
 
@@ -200,7 +208,7 @@ def _entry_point(root: Path, name: str, target: str) -> dict[str, str]:
 def test_a_numpy_model_registered_by_entry_point(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
     img = _images(tmp_path / "in")
     env = _entry_point(tmp_path / "site", "aces", "tests.conformance_models:tonemap")
-    base = ["matrix", *TONEMAP, "--input", f"SceneColor={img['hdr']}"]
+    base = ["matrix", *TONEMAP, *REACH, "--input", f"SceneColor={img['hdr']}"]
     ok = lutao(*base, "--model", "aces", "--out", str(tmp_path / "ok"), env=env)
     assert ok.returncode == 0, ok.stdout + ok.stderr
     recs = _records(tmp_path / "ok")
@@ -223,7 +231,7 @@ float4 main(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 
 def test_mediump_policy_draws_binary16_and_catches_a_fragile_shader(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
     img = _images(tmp_path / "in")
-    safe = _run(*TONEMAP, "--precision", "mediump", "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "safe"))
+    safe = _run(*TONEMAP, *REACH, "--precision", "mediump", "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "safe"))
     assert safe.returncode == 0, safe.stdout + safe.stderr
     recs = _records(tmp_path / "safe")
     fp16 = {k for k, r in recs.items() if r["precision"] == "mediump-fp16emu"}
@@ -321,7 +329,7 @@ def test_texel_loads_by_pixel_position_agree_everywhere(gl_ok: None, wgpu_ok: No
     input), and the pixel rows line up on GL and WebGPU alike."""
     img = _images(tmp_path / "in")
     r = _run("--shader", str(SHADERS / "texel_load.hlsl"), "--entry", "CopyPS", "--input", f"Src={img['ldr']}",
-             "--out", str(tmp_path / "run"))
+             *REACH, "--out", str(tmp_path / "run"))
     assert r.returncode == 0, r.stdout + r.stderr
     recs = _records(tmp_path / "run")
     assert {v["runtime"] for v in recs.values()} >= {"gl", "wgpu", "webgl2", "webgpu"}
@@ -385,7 +393,7 @@ def test_a_malformed_thresholds_file_is_refused(tmp_path: Path, monkeypatch: pyt
 
 def test_a_second_run_into_the_same_folder_is_refused_and_sums_up(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
     img = _images(tmp_path / "in")
-    args = [*TONEMAP, "--input", f"SceneColor={img['hdr']}", "--runtime", "gl", "--runtime", "wgpu",
+    args = [*TONEMAP, *REACH, "--input", f"SceneColor={img['hdr']}", "--runtime", "gl", "--runtime", "wgpu",
             "--out", str(tmp_path / "run")]
     first = _run(*args)
     assert first.returncode == 0 and "conformance: 4 programs: pass 4" in first.stdout, first.stdout

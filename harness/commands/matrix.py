@@ -62,17 +62,18 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     # One run per --out, as lutao matrix's: a second run at once would replace the first's results.
     with OutLock(out, "lutao matrix (a conformance run)"), \
             tempfile.TemporaryDirectory(prefix="lutao-conformance-") as tmp, writing(out):
-        build, fp16 = (Path(a.programs), None) if a.programs else _conformance_build(a, out, Path(tmp))
+        build, fp16, unbuilt = (Path(a.programs), None, []) if a.programs else _conformance_build(a, out, Path(tmp))
         o = run.conformance(build, out, given, expect, a.model,
                             {k: getattr(a, k) for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent")},
-                            fp16, a.runtime, which)
+                            fp16, a.runtime, which, unbuilt)
         atomic_write(out / shards.JUNIT, shards.junit_xml(o.records))
     return _conformance_report(o, which)
 
 
-def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Path, Path | None]:
-    """The user's shaders built for every target into out/build, and their binary16-emulating
-    twins into `tmp` where the package's policy is mediump."""
+def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Path, Path | None, list[dict]]:
+    """The user's shaders built for every target into out/build, their binary16-emulating twins
+    into `tmp` where the package's policy is mediump, and each target that did not build (a row of
+    the run: a target the shader cannot reach is left out with --target or the package's `targets`)."""
     from ..toolchain import package, single, variants
     if a.shader:
         defines = variants.parse_defines(a.define or [])
@@ -84,15 +85,19 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
             shaders = package.only_targets(shaders, a.target)
     build = out / "build"
     res = single.build_single(shaders, build, keep_going=True)
-    for t, msg in res.failures.items():
-        print(f"not built for {t}: {single.summary(msg)}")
+    unbuilt = []
+    for key, msg in res.failures.items():
+        # --shader: the key is the target; a package's is shader.variant.target.
+        s, v, t = key.rsplit(".", 2) if "." in key else (*next((sh.name, vn) for sh in shaders.values()
+                                                               for vn in sh.variants), key)
+        unbuilt.append({"shader": s, "variant": v, "target": t, "reason": f"not built: {single.summary(msg)}"})
     mediump = package.mediump_twins(shaders)
     if not mediump:
-        return build, None
+        return build, None, unbuilt
     fres = single.build_single(mediump, tmp / "fp16emu", keep_going=True)
     for t, msg in fres.failures.items():
         print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
-    return build, tmp / "fp16emu"
+    return build, tmp / "fp16emu", unbuilt
 
 
 def _conformance_report(o, which: tuple[int, int] | None) -> int:
@@ -109,6 +114,10 @@ def _conformance_report(o, which: tuple[int, int] | None) -> int:
     bad = shards.failing(o.records)
     if o.records and all(r["status"] == "skipped" for r in o.records):
         raise ToolMissing("no runtime could draw the programs here: " + o.records[0].get("reason", ""))
+    if o.records and not any(r["status"] in ("pass", "warn", "fail") for r in o.records):
+        # Nothing drawn was judged (every program unsupported or unbuilt): never a passing run.
+        print("lutao matrix: no program was judged; the reasons are above", file=sys.stderr)
+        return 1
     return 1 if bad else 0
 
 

@@ -137,6 +137,14 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
                          " ".join(f"--uniform {u}=V" for u in unset))
 
 
+def blackened(di: DrawInputs) -> DrawInputs:
+    """The same draw with every texture's texels zero (the unbound-texture twin of judge.degenerate)."""
+    import dataclasses
+    return dataclasses.replace(di, textures={n: dataclasses.replace(t, data=np.zeros_like(t.data),
+                                                                 levels=[np.zeros_like(v) for v in t.levels] if t.levels else None)
+                                             for n, t in di.textures.items()})
+
+
 def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired: dict[str, str]) -> DrawInputs:
     """One program's inputs. `paired`: texture -> the one sampler the other targets sample it with,
     for programs whose sampler is not named (naga's GLSL combines them by the texture's binding)."""

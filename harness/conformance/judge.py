@@ -89,6 +89,22 @@ def finite(img: np.ndarray) -> dict[str, object] | None:
                       "finite (look for 0/0, sqrt or log of a negative, normalize of a zero vector, an overflow)"}
 
 
+def degenerate(img: np.ndarray, black: np.ndarray | None, textures: list[str]) -> dict[str, object] | None:
+    """An output that cannot tell a right program from a wrong one fails, whatever it agrees with:
+    the same value at every pixel (blank, or the inputs do not exercise the program), or the same
+    image when every texture is black (it does not read them: an unbound or mistyped texture samples
+    black on every target alike, which a differential judges equal). None when it is neither."""
+    flat = img.reshape(-1, img.shape[2])
+    if (flat == flat[0]).all():
+        return {"verdict": "fail", "reason": "every pixel is (" + ", ".join(f"{v:.4g}" for v in flat[0]) + "): a constant "
+                "image cannot show a bug; give inputs the program's output varies with (a textured image, other "
+                "uniforms), or judge a constant program with --expect"}
+    if textures and black is not None and np.array_equal(img, black.astype(img.dtype)):
+        return {"verdict": "fail", "reason": f"the image is the same with every texture black ({', '.join(textures)}): "
+                "the program does not read its textures at these inputs, or samples one that is not bound"}
+    return None
+
+
 def strict(obj: object) -> object:
     """`obj` with every NaN or infinite float as None: results files are strict JSON (json.dumps
     would write a bare NaN or Infinity, which JSON readers other than Python's refuse)."""

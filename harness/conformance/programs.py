@@ -11,7 +11,7 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import targets
+from .. import languages, targets
 from ..errors import LutaoError
 from ..files import read_json
 from ..runners.common import QUAD, Program
@@ -36,6 +36,7 @@ class Drawable:
     precision_policy: str
     file: Path
     incompatibilities: list[str]   # what the manifest says some devices lack (a driver may refuse it)
+    texture_kinds: dict[str, str] = dataclasses.field(default_factory=dict)   # HLSL texture -> Texture2D, ...
 
     @property
     def glsl(self) -> bool:
@@ -141,7 +142,7 @@ def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[t
     return Program(target, vert, frag, wgsl_vertex(st["inputs"], file), file.read_text()), pairs, [b["hlsl"] for b in smp]
 
 
-def load(build: Path, only_runtimes: list[str] | None = None) -> list[Drawable]:
+def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False) -> list[Drawable]:
     """Every fragment program of a build folder of the user's own on every runtime that runs its
     language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order."""
     from .. import runtimes
@@ -170,13 +171,16 @@ def load(build: Path, only_runtimes: list[str] | None = None) -> list[Drawable]:
                 prog, pairs, samplers = _wgsl(st, target, file)
             prog = dataclasses.replace(prog, contract=browser_contract(st, prog, samplers))
             base = f"{st['shader']}.{st['variant']}.{st['target']}"
+            kinds = ({s["texture"]: languages.kind_of(s["type"]) for s in st.get("samplers", [])} if target.language != "wgsl"
+                     else {b.get("hlsl", b["name"]): languages.kind_of(b["type"]) for b in st.get("bindings", [])
+                           if b["kind"] == "texture"})
             for r in runtimes.for_language(target.language):
                 if only_runtimes and r not in only_runtimes:
                     continue
                 found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
                                       st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
-                                      list(st.get("incompatibilities", []))))
-    if not found:
+                                      list(st.get("incompatibilities", [])), kinds))
+    if not found and not allow_empty:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
 

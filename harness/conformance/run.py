@@ -93,6 +93,7 @@ class Setup:
     model: str | None
     bars: dict[str, judge.Bars]
     shard: dict | None = None        # shards.info when this run is one shard of a CI matrix
+    unbuilt: list[dict] = field(default_factory=list)   # targets the build could not write: failing rows
 
 
 @dataclass
@@ -106,10 +107,12 @@ class Drawn:
 def conformance(build: Path, out: Path, given: inputs.Given, expect: dict[str, Path] | None = None,
                 model: str | None = None, overrides: dict[str, float | None] | None = None,
                 fp16_build: Path | None = None, only_runtimes: list[str] | None = None,
-                which: tuple[int, int] | None = None) -> Outcome:
+                which: tuple[int, int] | None = None, unbuilt: list[dict] | None = None) -> Outcome:
     """The stages in order, each once: set up -> draw -> judge -> write. With `which` = (I, N), only
-    shard I of N of the shader variants is drawn and judged (shards.py), and results.json says so."""
-    s = setup(build, given, expect or {}, model, overrides or {}, fp16_build, only_runtimes, which)
+    shard I of N of the shader variants is drawn and judged (shards.py), and results.json says so.
+    `unbuilt`: the targets the build could not write ({shader, variant, target, reason}), each a
+    failing row of the run."""
+    s = setup(build, given, expect or {}, model, overrides or {}, fp16_build, only_runtimes, which, unbuilt or [])
     d = draw_all(s)
     for g in s.groups:
         judge_group(s, d, g)
@@ -118,12 +121,13 @@ def conformance(build: Path, out: Path, given: inputs.Given, expect: dict[str, P
 
 def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str | None,
           over: dict[str, float | None], fp16_build: Path | None, only_runtimes: list[str] | None,
-          which: tuple[int, int] | None = None) -> Setup:
-    every = programs.load(build, only_runtimes)
+          which: tuple[int, int] | None = None, unbuilt: list[dict] | None = None) -> Setup:
+    unbuilt = unbuilt or []
+    every = programs.load(build, only_runtimes, allow_empty=bool(unbuilt))
     # The inputs are checked against every program, a shard's or not: each shard of a CI matrix
     # refuses what the unsharded run refuses.
     inputs.check_against(given, every)
-    all_groups = sorted({f"{d.shader}.{d.variant}" for d in every})
+    all_groups = sorted({f"{d.shader}.{d.variant}" for d in every} | {f"{u['shader']}.{u['variant']}" for u in unbuilt})
     check_expect(expect, all_groups)
     chosen = set(shards.select(all_groups, *which) if which else all_groups)
 
@@ -138,7 +142,8 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
             "expect": judge.bars("expect").with_overrides(**over), "model": judge.bars("model").with_overrides(**over)}
     return Setup(drawables, fp16, given, groups, {n: inputs.read_image(p)[0] for n, p in given.images.items()},
                  {g: inputs.read_image(p) for g, p in expect.items()}, expect, model, bars,
-                 shards.info(all_groups, sorted(chosen), which) if which else None)
+                 shards.info(all_groups, sorted(chosen), which) if which else None,
+                 [u for u in unbuilt if f"{u['shader']}.{u['variant']}" in chosen])
 
 
 def _key(d: programs.Drawable, fp16emu: bool) -> str:
@@ -151,18 +156,32 @@ def draw_all(s: Setup) -> Drawn:
     """Every program on its runtime, and twice more with its sample positions moved 1/256 pixel
     each way: where that changes the image, two renderers may round either way (judge.spread)."""
     out = Drawn()
+    for u in s.unbuilt:
+        key = f"{u['shader']}.{u['variant']}.{u['target']}"
+        out.records[key] = {"key": key, "shader": u["shader"], "variant": u["variant"], "target": u["target"],
+                            "status": "not_built", "reason": u["reason"], "checks": {}}
     paired = _pairs_by_texture(s.drawables)
     for d in [*s.drawables, *s.fp16]:
         key = _key(d, d in s.fp16)
         rec = out.records[key] = {"key": key, "shader": d.shader, "variant": d.variant, "target": d.target,
                                   "runtime": d.runtime, "file": str(d.file), "precision": precision_of(d, d in s.fp16),
                                   "checks": {}}
+        odd = {t: k for t, k in d.texture_kinds.items() if k != "Texture2D"}
+        if odd:
+            # Never drawn with a 2D image where it samples another kind: an unbound cube samples
+            # black on every target alike, which a differential judges equal (a false pass).
+            rec.update(status="unsupported", reason="lutao matrix draws programs that sample 2D textures; this one "
+                       "samples " + ", ".join(f"{t} (a {k})" for t, k in sorted(odd.items())) +
+                       ": judge it in your engine, or give it 2D textures")
+            continue
         try:
             di = inputs.draw_inputs(d, s.given, s.images, paired)
             prog = programs.with_samplers(d, s.given.samplers, inputs.DEFAULT_SAMPLER)
             img = _draw(d.runtime, prog, di)
             out.shifted[key] = [_draw(d.runtime, dataclasses.replace(programs.jittered(
                 d, (k / (256 * di.width), k / (256 * di.height))), contract=prog.contract), di) for k in (1.0, -1.0)]
+            # Once more with every texture black: an image that does not change did not read them.
+            black = _draw(d.runtime, prog, inputs.blackened(di)) if di.textures else None
             rec["renderer"] = out.renderers.setdefault(d.runtime, _renderer(d.runtime))
         except RendererUnavailable as e:
             rec.update(status="skipped", reason=str(e))
@@ -180,6 +199,8 @@ def draw_all(s: Setup) -> Drawn:
         rec["size"] = [di.width, di.height]
         if (bad := judge.finite(out.images[key])) is not None:
             rec["checks"]["finite"] = bad
+        elif (flat := judge.degenerate(out.images[key], black, sorted({n.split("|")[0] for n in di.textures}))) is not None:
+            rec["checks"]["degenerate"] = flat
     return out
 
 
@@ -227,6 +248,12 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     for k in low:
         recs[k]["checks"]["mediump"] = judge.idiff(mine[k], med, b["mediump"], slack) | {"against": sorted(high)}
     _against_given(s, recs, mine, g, slack)
+    for k in mine:
+        c = recs[k]["checks"]
+        if "degenerate" in c and ("expect" in c or "model" in c):
+            # A golden image or a model judges what the image is, so a constant program's own
+            # constant can be right: said, not failed.
+            c["degenerate"] = c["degenerate"] | {"verdict": "warn"}
 
 
 def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray], g: str, slack: np.ndarray) -> None:
@@ -275,7 +302,8 @@ def status(rec: dict) -> None:
     elif "warn" in verdicts:
         rec.update(status="warn", reason="; ".join(
             f"{n}: {c['warn_percent']:.3g}% of pixels over {c['bars']['warn']:g} (max {c['max']:.3g}, under the fail bar "
-            f"{c['bars']['fail']:g})" for n, c in rec["checks"].items() if c["verdict"] == "warn"))
+            f"{c['bars']['fail']:g})" if "warn_percent" in c else f"{n}: {c.get('reason')}"
+            for n, c in rec["checks"].items() if c["verdict"] == "warn"))
     else:
         rec["status"] = "pass"
 

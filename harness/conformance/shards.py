@@ -19,7 +19,7 @@ RESULTS = "results.json"
 JUNIT = "junit.xml"
 # What a record may differ in between a shard and an unsharded run: where its files are.
 LOCATION_KEYS = ("file", "images")
-FAILING = ("fail", "render_error", "unjudged")
+FAILING = ("fail", "render_error", "unjudged", "not_built")
 
 
 def select(groups: list[str], i: int, n: int) -> list[str]:

@@ -27,11 +27,24 @@ class Uniform:
 
 
 def components(type_: str) -> int | None:
-    """How many values a uniform of this GLSL or WGSL type takes (None: not a scalar or vector)."""
+    """How many values a uniform of this GLSL or WGSL type takes (None: not a scalar, vector or matrix)."""
+    shape = matrix_shape(type_)
+    if shape:
+        return shape[0] * shape[1]
     m = re.fullmatch(r"(?:float|int|uint|bool|f32|i32|u32)|(?:[iub]?vec([234]))|vec([234])(?:<\w+>|[fiu])", type_)
     if not m:
         return None
     return int(m.group(1) or m.group(2) or 1)
+
+
+def matrix_shape(type_: str) -> tuple[int, int] | None:
+    """(columns, rows) of a GLSL `mat3`/`mat3x4` or WGSL `mat3x4<f32>`/`mat3x4f` (GLSL and WGSL
+    both write columns first); None for anything else. An HLSL floatRxC arrives as matRxC: the
+    front end makes each HLSL row a column."""
+    m = re.fullmatch(r"mat([234])(?:x([234]))?(?:<f32>|f)?", type_)
+    if not m:
+        return None
+    return int(m.group(1)), int(m.group(2) or m.group(1))
 
 
 @dataclass

@@ -13,10 +13,10 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import targets, tools
+from .. import languages, targets, tools
 from ..errors import CompileError, LutaoError
 from ..files import atomic_write
-from . import front, reflect_text, validate
+from . import front, reflect_text, spirv, validate
 from .back import backend_for
 from .build import tools_for
 from .reflection import spirv_reflect
@@ -41,19 +41,40 @@ def _reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what:
         r["incompatibilities"] = reflect_text.incompatibilities(target.language, r)
         _combined_origins(r["samplers"], module := spirv_reflect(spv, what))
         for b in r["uniform_blocks"]:
-            _block_layout(b, module)
+            _block_layout(b, module, target)
+        _matrix_orders(r["uniforms"], module, target)
         return r
     module = spirv_reflect(spv, what)
     names = {b["name"] for b in r["bindings"]}
     for b in r["bindings"]:
         if b["kind"] == "uniform_buffer" and "members" in b:
-            _block_layout(b, module)
+            _block_layout(b, module, target)
         if b["kind"] in ("texture", "sampler"):
             b["hlsl"] = hlsl_name(b["name"], names)
     return r
 
 
-def _block_layout(block: dict, module: dict) -> None:
+def matrix_order(target: targets.Target, row_major: bool) -> str:
+    """How a target's code reads a matrix uniform, as what the uploaded columns are: `rows` (the
+    HLSL matrix row after row) or `columns` (column after column). glslang makes each HLSL row a
+    SPIR-V column and marks the member RowMajor (HLSL's default column_major packing), ColMajor
+    under `row_major`. naga follows the decoration's memory order; SPIRV-Cross's ES 3.00 reads a
+    struct member as the SPIR-V matrix itself, its ES 1.00 swaps the product for a RowMajor one
+    (no transpose() there). Measured with a non-symmetric matrix: tests/test_hlsl_uniforms.py."""
+    if target.translator == "spirv-cross" and target.language == "es300":
+        return "rows"
+    return "columns" if row_major else "rows"
+
+
+def _matrix_orders(uniforms: list[dict], module: dict, target: targets.Target) -> None:
+    """Each matrix uniform of a GL struct with the order its upload takes (matrix_order)."""
+    members = {m["name"]: m for t in module.get("types", {}).values() for m in t.get("members", [])}
+    for u in uniforms:
+        if u["type"].startswith("mat") and u["member"] in members:
+            u["matrix_order"] = matrix_order(target, bool(members[u["member"]].get("row_major")))
+
+
+def _block_layout(block: dict, module: dict, target: targets.Target) -> None:
     """Each member's byte offset (and an array's stride) and the block's size, from the emitted
     module's own layout (what the runtime's buffer must hold): the module's block whose members are
     these. The size is rounded up to 16: a WGSL uniform struct's size is a multiple of its alignment
@@ -69,6 +90,9 @@ def _block_layout(block: dict, module: dict) -> None:
                 m["offset"] = src["offset"]
                 if "array_stride" in src:
                     m["stride"] = src["array_stride"]
+                if "matrix_stride" in src:
+                    m["matrix_stride"] = src["matrix_stride"]
+                    m["matrix_order"] = matrix_order(target, bool(src.get("row_major")))
             return
 
 
@@ -147,11 +171,16 @@ def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False
             tmpd.mkdir()
             base = tmpd / "base.spv"
             front.compile_hlsl(shader, v, base)          # the front end failing fails every target
+            used = spirv.disassemble(base, f"{shader.path} ({shader.entry}, {vname})")
             for t in v.targets:
                 folder = targets.get(t).folder
                 folders.add(folder)
                 key = t if package is None else f"{shader.name}.{vname}.{t}"
                 try:
+                    # What the target's language cannot express is refused in lutao's words first.
+                    refused = languages.get(targets.get(t).language).refusals(used)
+                    if refused:
+                        raise CompileError(f"{shader.path} ({shader.entry}, {vname}, {t}): {refused[0]}")
                     name, text, refl = _one(shader, vname, t, base, tmpd)
                 except (_Failed, CompileError) as e:
                     # The error names the staged file; the user has it under --out, where it is kept.

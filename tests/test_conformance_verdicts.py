@@ -1,0 +1,145 @@
+"""A conformance run that never passes what it cannot judge (issue 30): every texture kind refused
+in lutao's words where a target lacks it and never drawn with a 2D stand-in, a constant image or one
+that does not change with its textures black flagged, and every target that did not build a row of
+the run that fails it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness import languages
+from harness.stages import artifacts
+
+from .conftest import lutao
+
+ENV = """TextureCube Sky;
+Texture2DArray Layers;
+SamplerState LinearClamp;
+cbuffer P { float Mix; float Layer; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float3 dir = normalize(float3(uv * 2.0 - 1.0, 1.0));
+    return float4(lerp(Sky.Sample(LinearClamp, dir).rgb, Layers.Sample(LinearClamp, float3(uv, Layer)).rgb, Mix), 1.0);
+}
+"""
+GRADE3D = """Texture2D Source;
+Texture3D Lut;
+SamplerState LinearClamp;
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    min16float3 c = (min16float3)Source.Sample(LinearClamp, uv).rgb;
+    return float4(Lut.Sample(LinearClamp, (float3)c * 0.9375 + 0.03125).rgb, 1.0);
+}
+"""
+FLAT = """cbuffer P { float Gain; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target { return float4(Gain, 0.25, 0.5, 1.0); }
+"""
+# Reads its texture, but at these inputs (colours <= 1) its output never depends on it.
+BLIND = """Texture2D Source;
+SamplerState LinearClamp;
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float4 c = Source.Sample(LinearClamp, uv);
+    return float4(uv, step(2.0, c.r + c.g), 1.0);
+}
+"""
+UINT = """cbuffer P { uint Steps; float Gain; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return float4(uv * Gain * (float)(Steps & 3u), 0.5, 1.0);
+}
+"""
+
+
+def _file(tmp: Path, name: str, text: str) -> Path:
+    (tmp / name).write_text(text)
+    return tmp / name
+
+
+def _image(tmp: Path) -> Path:
+    rng = np.random.default_rng(11)
+    return artifacts.save_png(tmp / "img.png", rng.random((24, 24, 3)).astype(np.float32))
+
+
+def _records(out: Path) -> dict[str, dict]:
+    return {r["key"]: r for r in json.loads((out / "results.json").read_text())["records"]}
+
+
+@pytest.mark.parametrize(("source", "says"), [(ENV, "has no Texture2DArray (Layers is one)"),
+                                              (GRADE3D, "has no Texture3D (Lut is one)")])
+def test_es100_refuses_a_texture_kind_in_lutaos_words_and_the_rest_build(tmp_path: Path, source: str,
+                                                                         says: str) -> None:
+    f = _file(tmp_path, "s.hlsl", source)
+    res = lutao("build", "--shader", str(f), "--entry", "PSMain", "--out", str(tmp_path / "b"), "--keep-going")
+    assert res.returncode == 4, res.stderr
+    assert f"es100 failed: {f} (PSMain, default, es100): GLSL ES 1.00 (GLES2, WebGL 1) {says}" in res.stderr
+    assert "Reserved word" not in res.stderr and "syntax error" not in res.stderr
+    assert "built s.hlsl (PSMain, frag) for es300, es300-naga, wgsl, wgsl-unroll" in res.stdout
+
+
+def test_the_language_records_know_their_texture_kinds() -> None:
+    assert "Texture3D" not in languages.get("es100").textures and "TextureCube" in languages.get("es100").textures
+    assert {"Texture3D", "Texture2DArray"} <= languages.get("es300").textures
+    assert "TextureCubeArray" in languages.get("wgsl").textures - languages.get("es300").textures
+    with pytest.raises(Exception, match="no backend for language 'msl'"):
+        languages.get("msl")
+
+
+def test_a_cube_and_an_array_are_refused_by_name_never_drawn_with_a_2d_image(tmp_path: Path, gl_ok: None,
+                                                                          wgpu_ok: None) -> None:
+    f, img = _file(tmp_path, "env.hlsl", ENV), _image(tmp_path)
+    out = tmp_path / "c"
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--out", str(out), "--input", f"Sky={img}",
+                "--input", f"Layers={img}", "--uniform", "Mix=0.5", "--uniform", "Layer=0", "--runtime", "gl",
+                "--runtime", "wgpu")
+    assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr
+    recs = _records(out)
+    assert recs["env.default.es100"]["status"] == "not_built" and "has no Texture2DArray" in recs["env.default.es100"]["reason"]
+    drawn = [r for k, r in recs.items() if k != "env.default.es100"]
+    assert len(drawn) == 4 and all(r["status"] == "unsupported" and "Sky (a TextureCube)" in r["reason"] for r in drawn)
+    assert "no program was judged" in res.stderr
+
+
+def test_a_constant_image_fails_everywhere_unless_a_golden_image_judges_it(tmp_path: Path, gl_ok: None,
+                                                                          wgpu_ok: None) -> None:
+    f = _file(tmp_path, "flat.hlsl", FLAT)
+    args = ["matrix", "--shader", str(f), "--entry", "PSMain", "--uniform", "Gain=1", "--size", "16x16",
+            "--runtime", "gl", "--runtime", "wgpu"]
+    res = lutao(*args, "--out", str(tmp_path / "c"))
+    assert res.returncode == 1, res.stdout
+    recs = _records(tmp_path / "c")
+    assert len(recs) == 5 and all(r["status"] == "fail" and "every pixel is (1, 0.25, 0.5, 1)" in r["reason"]
+                                  for r in recs.values())
+    golden = artifacts.save_png(tmp_path / "g.png", np.broadcast_to(np.array([1, 0.25, 0.5], np.float32), (16, 16, 3)).copy())
+    res = lutao(*args, "--out", str(tmp_path / "e"), "--expect", str(golden))
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert {r["status"] for r in _records(tmp_path / "e").values()} == {"warn"}
+
+
+def test_an_image_that_does_not_change_with_its_textures_black_fails(tmp_path: Path, gl_ok: None, wgpu_ok: None) -> None:
+    f, img = _file(tmp_path, "blind.hlsl", BLIND), _image(tmp_path)
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--out", str(tmp_path / "c"), "--input",
+                f"Source={img}", "--runtime", "gl", "--runtime", "wgpu")
+    assert res.returncode == 1, res.stdout
+    recs = _records(tmp_path / "c")
+    assert recs and all(r["status"] == "fail" and "the same with every texture black (Source)" in r["reason"]
+                        for r in recs.values()), {k: r.get("reason") for k, r in recs.items()}
+
+
+def test_a_target_that_did_not_build_is_a_failing_row_and_targets_excuse_it(tmp_path: Path, gl_ok: None,
+                                                                            wgpu_ok: None) -> None:
+    f = _file(tmp_path, "steps.hlsl", UINT)
+    args = ["matrix", "--shader", str(f), "--entry", "PSMain", "--uniform", "Steps=3", "--uniform", "Gain=1",
+            "--size", "16x16", "--runtime", "gl", "--runtime", "wgpu"]
+    res = lutao(*args, "--out", str(tmp_path / "all"))
+    assert res.returncode == 1, res.stdout + res.stderr
+    recs = _records(tmp_path / "all")
+    assert recs["steps.default.es100"]["status"] == "not_built", recs["steps.default.es100"]
+    assert all(r["status"] == "pass" for k, r in recs.items() if k != "steps.default.es100")
+    res = lutao(*args, "--out", str(tmp_path / "some"), "--target", "es300", "--target", "wgsl")
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert set(_records(tmp_path / "some")) == {"steps.default.es300", "steps.default.wgsl"}
