@@ -27,13 +27,21 @@ float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     return float4(c, 1.0);
 }
 """
-VALUES = {"Exposure": [0.25], "Tint": [0.9, 0.7, 0.5], "Shift": [2.5, -2.5], "Gain": [1.2],
+VALUES = {"Exposure": [0.25], "Tint": [0.9, 0.7, 0.5], "Shift": [0.0, 0.0], "Gain": [1.2],
           "Weights": [0.1, 0.2, 0.3, 0.0, 0.4, 0.5, 0.6, 0.0, 0.7, 0.8, 0.9, 0.0]}
-COLOUR = np.array([51, 102, 204], np.uint8)      # a constant image: sampling position cannot matter
+def texels(path: Path, side: int) -> np.ndarray:
+    """A seeded image of distinct texels, drawn at its own size with point sampling: each pixel
+    reads exactly its texel, so a golden is the formula applied texel by texel (an image that varies,
+    as the conformance run demands)."""
+    img = np.random.default_rng(5).integers(20, 235, (side, side, 3), dtype=np.uint8)
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(side, side, 3, "uint8"))
+    out.write_image(img)
+    out.close()
+    return img.astype(np.float64) / 255.0
 
 
-def golden(values: dict[str, list[float]]) -> np.ndarray:
-    src = COLOUR.astype(np.float64) / 255.0
+def golden(src: np.ndarray, values: dict[str, list[float]]) -> np.ndarray:
     w = np.asarray(values["Weights"]).reshape(3, 4)
     return src * 2.0 ** values["Exposure"][0] * np.asarray(values["Tint"]) * values["Gain"][0] + w[0, :3] * 0.1 + w[2, :3] * 0.05
 
@@ -42,14 +50,10 @@ def golden(values: dict[str, list[float]]) -> np.ndarray:
 def run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     tmp = tmp_path_factory.mktemp("grade")
     (tmp / "grade.hlsl").write_text(SHADER)
-    img = np.broadcast_to(COLOUR, (40, 40, 3)).copy()
-    out = oiio.ImageOutput.create(str(tmp / "flat.png"))
-    out.open(str(tmp / "flat.png"), oiio.ImageSpec(40, 40, 3, "uint8"))
-    out.write_image(img)
-    out.close()
+    texels(tmp / "texels.png", 40)
     args = [a for k, v in VALUES.items() for a in ("--uniform", f"{k}={','.join(map(str, v))}")]
     res = lutao("matrix", "--shader", str(tmp / "grade.hlsl"), "--entry", "PSMain", "--out", str(tmp / "conf"),
-                "--input", f"Source={tmp / 'flat.png'}", *args)
+                "--input", f"Source={tmp / 'texels.png'}", "--sampler", "PointClamp=nearest", *args)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     return tmp / "conf"
 
@@ -76,14 +80,15 @@ def test_the_same_named_values_give_the_golden_image_on_every_runtime(run: Path,
     drawn = [r for r in results["records"] if r["status"] == "pass"]
     runtimes = {r["runtime"] for r in drawn}
     assert {"gl", "wgpu"} <= runtimes and len(drawn) >= 5, [(r["key"], r["status"]) for r in results["records"]]
-    want = golden(VALUES)
-    wrong = golden(VALUES | {"Weights": VALUES["Weights"][:8] + [0.0] * 4})   # element 2 never uploaded
+    src = read_image(run.parent / "texels.png")[0][..., :3].astype(np.float64) / 255.0
+    want = golden(src, VALUES)
+    wrong = golden(src, VALUES | {"Weights": VALUES["Weights"][:8] + [0.0] * 4})   # element 2 never uploaded
     assert np.abs(want - wrong).max() > 0.03
     for r in drawn:
         img, _ = read_image(Path(r["images"]["exr"]))
-        got = img[..., :3].reshape(-1, 3).astype(np.float64)
+        got = img[..., :3].astype(np.float64)
         # The run's EXR holds binary16: within half a step of it (2.5e-4 at 0.5-1; 1% of Tint is 3e-3).
-        assert np.abs(got - np.float16(want).astype(np.float64)).max() <= 2.5e-4, (r["key"], got[0], want)
+        assert np.abs(got - np.float16(want).astype(np.float64)).max() <= 2.5e-4, (r["key"], got[0, 0], want[0, 0])
 
 
 def test_a_legal_block_is_left_as_it_is_and_an_illegal_one_moves_to_wgsl_offsets() -> None:
@@ -108,3 +113,45 @@ OpDecorate %B Block
     # A 16-bit member: no layout is guessed; naga's own refusal then names it.
     half = head.format(tint=4, arr=16).replace("%float = OpTypeFloat 32", "%float = OpTypeFloat 16")
     assert spirv.relayout_uniform_blocks(half) == half
+
+
+MATRIX = """// A colour matrix as engines write one (HLSL's default column_major packing) and one row_major.
+Texture2D Source;
+SamplerState PointClamp;
+cbuffer Grade { float Gain; float3x3 Mix; row_major float3x3 Mix2; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float3 c = Source.Sample(PointClamp, uv).rgb;
+    return float4((mul(Mix, c) + 0.5 * mul(c, Mix2)) * Gain, 1.0);
+}
+"""
+# Non-symmetric, every entry distinct: a transposed upload changes every channel.
+MIX = [0.9, 0.1, 0.05, 0.2, 0.7, 0.15, 0.02, 0.3, 0.6]
+MIX2 = [0.5, -0.1, 0.2, 0.05, 0.4, -0.2, 0.3, 0.1, 0.25]
+
+
+def test_a_matrix_set_by_name_gives_the_golden_image_on_every_target_and_runtime(tmp_path: Path, gl_ok: None,
+                                                                               wgpu_ok: None) -> None:
+    from harness.conformance.inputs import read_image
+    (tmp_path / "m.hlsl").write_text(MATRIX)
+    texels(tmp_path / "texels.png", 24)
+    res = lutao("matrix", "--shader", str(tmp_path / "m.hlsl"), "--entry", "PSMain", "--out", str(tmp_path / "conf"),
+                "--input", f"Source={tmp_path / 'texels.png'}", "--sampler", "PointClamp=nearest", "--uniform", "Gain=1.25",
+                "--uniform", "Mix=" + ",".join(map(str, MIX)), "--uniform", "Mix2=" + ",".join(map(str, MIX2)))
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-2000:]
+    c = read_image(tmp_path / "texels.png")[0][..., :3].astype(np.float64) / 255.0
+    # mul(Mix, c) per texel is c @ Mix.T; mul(c, Mix2) is c @ Mix2.
+    want = (c @ np.reshape(MIX, (3, 3)).T + 0.5 * (c @ np.reshape(MIX2, (3, 3)))) * 1.25
+    transposed = (c @ np.reshape(MIX, (3, 3)) + 0.5 * (c @ np.reshape(MIX2, (3, 3)))) * 1.25
+    assert np.abs(want - transposed).max() > 0.05        # the golden can tell a transposed upload
+    records = json.loads((tmp_path / "conf" / "results.json").read_text())["records"]
+    assert {r["runtime"] for r in records} >= {"gl", "wgpu"} and len(records) >= 5
+    for r in records:
+        assert r["status"] == "pass", (r["key"], r.get("reason"))
+        img, _ = read_image(Path(r["images"]["exr"]))
+        got = img[..., :3].astype(np.float64)
+        assert np.abs(got - np.float16(want).astype(np.float64)).max() <= 2.5e-4, (r["key"], got[0, 0], want[0, 0])
+    man = json.loads((tmp_path / "conf" / "build" / "glsl_es" / "manifest.json").read_text())["stages"]
+    orders = {f: {u["member"]: u["matrix_order"] for u in st["uniforms"] if "matrix_order" in u}
+              for f, st in man.items() if st["uniforms"]}
+    assert orders["m.es100.frag"] == {"Mix": "columns", "Mix2": "rows"} and orders["m.es300.frag"] == {"Mix": "rows", "Mix2": "rows"}

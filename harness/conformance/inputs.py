@@ -124,13 +124,14 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
             n = u.values
             if n is None:
                 raise LutaoError(f"{d.file}: uniform {u.name} is a {u.type}; lutao matrix sets scalar and vector "
-                                 "uniforms (float, int, uint, bool, their vectors and arrays of them), not matrices "
-                                 "or structs yet")
+                                 "uniforms (float, int, uint, bool, their vectors, square or row_major matrices, and "
+                                 "arrays of them), not structs yet")
             what = f"{u.type}[{u.count}]" if u.count else u.type
             if u.member in given.uniforms and len(given.uniforms[u.member]) != n:
                 raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
                                  f"{u.member} is a {what} of {n}: give {u.member}=" + ",".join(["V"] * n)
-                                 + (" (element by element)" if u.count else ""))
+                                 + (" (element by element)" if u.count else "")
+                                 + (" (row after row, as HLSL's float3x3(...) takes them)" if u.matrix_order else ""))
     unset = sorted(members - set(given.uniforms))
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +

@@ -99,11 +99,12 @@ def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tup
         raise LutaoError(f"{file}: {len(blocks)} uniform blocks; lutao draws programs with one")
     if blocks:
         b = blocks[0]
-        uniforms = [Uniform(m["name"], _member(m["name"]), m["type"], m["offset"], m.get("count"), m.get("stride"))
-                    for m in b["members"]]
+        uniforms = [Uniform(m["name"], m.get("member") or _member(m["name"]), m["type"], m["offset"], m.get("count"),
+                            m.get("stride"), m.get("matrix_order"), m.get("matrix_stride")) for m in b["members"]]
         block, size, mode = b["block"], b["size"], "block"
     else:
-        uniforms = [Uniform(u["name"], u["member"], u["type"], None, u.get("count")) for u in st["uniforms"]]
+        uniforms = [Uniform(u["name"], u["member"], u["type"], None, u.get("count"), None, u.get("matrix_order"))
+                    for u in st["uniforms"]]
         block, size, mode = None, None, "struct"
     frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
                            block, 0 if block else None, size, None, uniforms, textures,
@@ -127,8 +128,8 @@ def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[t
     uniforms, block, binding, size = [], None, None, None
     if ubo:
         b = ubo[0]
-        uniforms = [Uniform(m["name"], m["name"], m["type"], m["offset"], m.get("count"), m.get("stride"))
-                    for m in b["members"]]
+        uniforms = [Uniform(m["name"], m.get("member") or m["name"], m["type"], m["offset"], m.get("count"),
+                            m.get("stride"), m.get("matrix_order"), m.get("matrix_stride")) for m in b["members"]]
         block, binding, size = b["name"], b["binding"], b["size"]
     frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
                            block, binding, size, None, uniforms, textures,
@@ -207,6 +208,8 @@ def browser_contract(st: dict, prog: Program, samplers: list[str]) -> dict:
                          "size": f.uniform_block_size or 0,
                          "members": [{"name": u.name, "member": u.member, "type": u.type, "offset": u.offset}
                                      | ({"count": u.count, "stride": u.stride} if u.count else {})
+                                     | ({"matrix_order": u.matrix_order, "matrix_stride": u.matrix_stride}
+                                        if u.matrix_order else {})
                                      for u in f.uniforms]},
             "textures": [{"name": t.name, "hlsl_name": t.hlsl_name, "image": t.hlsl_name, "unit": t.unit,
                           "texture_binding": t.unit, "sampler_binding": t.sampler_binding,

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..targets import Target
-from ..toolchain.reflection import StageReflection
+from ..toolchain.reflection import StageReflection, matrix_columns
 
 # Two triangles covering the viewport; corners are what fullscreen.hlsl reads as POSITION.
 QUAD = np.array([-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1], dtype=np.float32)
@@ -62,6 +62,12 @@ def uniform_block(refl: StageReflection, values: dict[str, float | tuple[float, 
             v = np.atleast_1d(np.asarray(values[u.member], dtype=np.int32)).view(np.float32)
         else:
             v = np.atleast_1d(np.asarray(values[u.member], dtype=np.float32))
+        if u.matrix_order:
+            # A matrix: each uploaded column a matrix_stride apart (16: a vec3 column is padded).
+            for i, col in enumerate(matrix_columns(u.type, u.matrix_order, list(v))):
+                at = (u.offset + i * (u.matrix_stride or 16)) // 4
+                buf[at: at + len(col)] = col
+            continue
         if u.count:
             # An array: element i at offset + i * stride (16 in every HLSL cbuffer and in WGSL).
             per = len(v) // u.count

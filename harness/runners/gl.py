@@ -8,6 +8,7 @@ import os
 import numpy as np
 
 from ..errors import CompileError, LutaoError, RendererUnavailable
+from ..toolchain.reflection import matrix_columns
 from .common import INT_TYPES, QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -81,7 +82,10 @@ class GLRun:
             for u in program.frag.uniforms:
                 if u.member in inputs.uniforms and u.name in self.prog:
                     gu = self.prog[u.name]
-                    if u.count:
+                    if u.matrix_order:
+                        gu.value = tuple(x for col in matrix_columns(u.type, u.matrix_order,
+                                                                     list(inputs.uniforms[u.member])) for x in col)
+                    elif u.count:
                         # An array, element after element; the driver may keep fewer than declared
                         # (those past the last one the program reads are not active).
                         dt = "i4" if u.type.startswith(INT_TYPES) else "f4"

@@ -18,6 +18,8 @@ class Uniform:
     offset: int | None   # byte offset in the std140/uniform block (WGSL, UBO targets); None in a struct
     count: int | None = None     # an array's element count (`float4 _Offsets[4]`: 4, of type vec4)
     stride: int | None = None    # an array's element stride in the block (16 for every HLSL cbuffer array)
+    matrix_order: str | None = None    # a matrix's upload: its columns are the HLSL `rows` or `columns`
+    matrix_stride: int | None = None   # bytes from one uploaded column to the next, in a block
 
     @property
     def values(self) -> int | None:
@@ -35,6 +37,22 @@ def components(type_: str) -> int | None:
     if not m:
         return None
     return int(m.group(1) or m.group(2) or 1)
+
+
+def matrix_columns(type_: str, order: str | None, values: list[float]) -> list[list[float]]:
+    """The columns to upload for a matrix uniform given as HLSL writes it, row after row (the order
+    of HLSL's float3x3(...) constructor): the HLSL rows themselves, or its columns, as the target's
+    code reads them (manifest `matrix_order`)."""
+    from ..errors import LutaoError
+    cols, rows = matrix_shape(type_) or (0, 0)
+    if len(values) != cols * rows:
+        raise LutaoError(f"a {type_} takes {cols * rows} values, row after row as HLSL writes it; got {len(values)}")
+    h = [list(values[i * rows:(i + 1) * rows]) for i in range(cols)]     # HLSL rows
+    if order == "columns":
+        if cols != rows:
+            raise LutaoError(f"a non-square {type_} read by columns is not supported yet; use row_major or a square matrix")
+        return [[h[r][c] for r in range(cols)] for c in range(rows)]
+    return h
 
 
 def matrix_shape(type_: str) -> tuple[int, int] | None:
@@ -90,7 +108,8 @@ class StageReflection:
         # committed manifest; `lutao build` reports it. A uniform's array fields appear only on
         # arrays, so that a manifest without arrays is what it was before they were reflected.
         d = asdict(self)
-        d["uniforms"] = [{k: v for k, v in u.items() if v is not None or k not in ("count", "stride")}
+        d["uniforms"] = [{k: v for k, v in u.items()
+                          if v is not None or k not in ("count", "stride", "matrix_order", "matrix_stride")}
                          for u in d["uniforms"]]
         return d
 

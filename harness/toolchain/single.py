@@ -80,13 +80,20 @@ def _block_layout(block: dict, module: dict, target: targets.Target) -> None:
     these. The size is rounded up to 16: a WGSL uniform struct's size is a multiple of its alignment
     and GL's block data size a multiple of a vec4, which the SPIR-V block's end (28 for
     `float3 + float`) is not; wgpu refuses a binding smaller than the struct."""
-    mine = {m["name"].rsplit(".", 1)[-1] for m in block["members"]}
+    def hlsl(name: str, members: dict) -> str:
+        # naga renames a member that ends in a digit (`Mix2` -> `Mix2_`), keeping it apart from its own
+        # numbered names; the HLSL name is what a user sets.
+        base = name.rsplit(".", 1)[-1]
+        return base if base in members or not base.endswith("_") else base[:-1]
+
     for ubo in module.get("ubos", []):
         members = {m["name"]: m for m in module["types"][ubo["type"]].get("members", [])}
-        if mine <= set(members):
+        if {hlsl(m["name"], members) for m in block["members"]} <= set(members):
             block["size"] = -(-ubo["block_size"] // 16) * 16
             for m in block["members"]:
-                src = members[m["name"].rsplit(".", 1)[-1]]
+                src = members[hlsl(m["name"], members)]
+                if src["name"] != m["name"].rsplit(".", 1)[-1]:
+                    m["member"] = src["name"]
                 m["offset"] = src["offset"]
                 if "array_stride" in src:
                     m["stride"] = src["array_stride"]

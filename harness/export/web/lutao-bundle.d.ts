@@ -47,8 +47,12 @@ export interface UniformMember {
   offset: number;
   count?: number;
   stride?: number;
+  matrix_order?: 'rows' | 'columns';
+  matrix_stride?: number;
   default?: number | number[];
 }
+/** A matrix given row after row (as HLSL writes it) as the columns its program reads. */
+export function matrixColumns(type: string, order: 'rows' | 'columns' | undefined, values: number[]): number[][];
 /** The block's bytes from named values (arrays flattened element after element), by the layout above. */
 export function packUniformBlock(members: UniformMember[], values: Record<string, number | number[]>,
                                  size: number): Float32Array;

@@ -39,6 +39,17 @@ export async function loadBundle(base) {
   };
 }
 
+// A matrix uniform given as HLSL writes it, row after row, as the columns its program reads
+// (`matrix_order` of the manifest: its columns are the HLSL `rows`, or the HLSL `columns`).
+export function matrixColumns(type, order, values) {
+  const m = /mat([234])(?:x([234]))?/.exec(type ?? '');
+  const cols = Number(m[1]);
+  const rows = Number(m[2] ?? m[1]);
+  if (values.length !== cols * rows) throw new Error(`lutao: a ${type} takes ${cols * rows} values, row after row`);
+  const h = Array.from({ length: cols }, (_, i) => values.slice(i * rows, (i + 1) * rows));
+  return order === 'columns' ? Array.from({ length: rows }, (_, c) => h.map((r) => r[c])) : h;
+}
+
 // The bytes of a uniform block (a WebGL 2 UBO, a WebGPU uniform buffer) from named values, by the
 // manifest's layout: each member at its byte `offset`; an array (`count`) element after element
 // `stride` bytes apart (16 in every HLSL cbuffer and in WGSL); integers written as integers.
@@ -50,6 +61,10 @@ export function packUniformBlock(members, values, size) {
     if (v === undefined) continue;
     const a = [].concat(v);
     const dst = /^(int|uint|ivec|uvec|i32|u32|vec[234]<[iu]32>|vec[234][iu]$|bool)/.test(m.type ?? '') ? ints : buf;
+    if (m.matrix_order) {
+      matrixColumns(m.type, m.matrix_order, a).forEach((col, i) => dst.set(col, (m.offset + i * (m.matrix_stride ?? 16)) / 4));
+      continue;
+    }
     if (!m.count) {
       dst.set(a, m.offset / 4);
       continue;

@@ -20,10 +20,11 @@
 // Every texture is data, not colour: uploads never flip, premultiply or colour-convert, and the
 // sampler state is the contract's (NEAREST, no mipmaps): the LUT's alpha sign code survives nothing else.
 
-import { loadBundle, packUniformBlock } from './lutao-bundle.js';
+import { loadBundle, matrixColumns, packUniformBlock } from './lutao-bundle.js';
 import * as effect from './lutao-effect.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
+export { OUTPUT } from './lutao-effect.js';
 
 const isWebGL2 = (gl) => typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext;
 
@@ -301,6 +302,12 @@ export function createPass(gl, program, sources) {
         const v = values[m.member] ?? m.default;
         if (loc === null || v === undefined) continue;
         const a = [].concat(v);
+        const mat = /^mat([234])(?:x([234]))?$/.exec(m.type ?? '');
+        if (mat) {
+          const fn = `uniformMatrix${mat[1]}${mat[2] && mat[2] !== mat[1] ? 'x' + mat[2] : ''}fv`;
+          gl[fn](loc, false, matrixColumns(m.type, m.matrix_order, a).flat());
+          continue;
+        }
         // By the type's component count, not the values': an array (`count`) takes all its elements
         // in one *v call (a float4[3] is 12 numbers to uniform4fv).
         const n = Number((/vec([234])/.exec(m.type ?? '') ?? [0, 1])[1]);
@@ -373,6 +380,7 @@ export async function createLutaoAO(gl, options = {}) {
   // cannot handle them, before anything is loaded or compiled.
   const apiName = isWebGL2(gl) ? 'webgl2' : 'webgl1';
   const { conventions, rest } = effect.conventions(given, { api: apiName });
+  let used = { ...conventions };       // what the last frame rendered with
   const b = bundle ?? await loadBundle(new URL('./', import.meta.url));
   const target = isWebGL2(gl) ? 'es300' : 'es100';
   const params = { ...effect.defaults(b.contract), ...effect.checkParameters(rest, b.contract) };
@@ -409,7 +417,7 @@ export async function createLutaoAO(gl, options = {}) {
     get parameters() { return { ...params }; },
     get size() { return { ...size }; },
     // The depth conventions this effect was made for, and the G-buffer's storage ('float' or 'byte').
-    get conventions() { return { ...conventions }; },
+    get conventions() { return { ...used }; },
     get gbufferFormat() { return gbufferFmt.read; },
     contract: b.contract,
     // Change any parameter; the camera and everything else stay as they are.
@@ -429,6 +437,8 @@ export async function createLutaoAO(gl, options = {}) {
       if (!color && params.output !== 'ao') {
         throw new Error(`lutao: output '${params.output}' needs { color } (your scene's colour texture); or setParameters({ output: 'ao' })`);
       }
+      const cam = effect.checkCamera(camera, { ...conventions, api: apiName });
+      used = { reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, orthographic: false };
       const images = { depth, normal, color };
       for (const step of effect.plan(params, size.width, size.height)) {
         const name = passName(step, !!normal);
@@ -477,6 +487,10 @@ export async function createLutaoAO(gl, options = {}) {
     },
   };
   // Page-level inspection (devtools, tests): set globalThis.lutaoDebug = { instances: [] } first.
-  globalThis.lutaoDebug?.instances?.push(api);
-  return api;
+  // Parameters as properties (ao.radius = 3) and a sealed object: a mistyped property (ao.raduis = 3)
+  // throws instead of changing nothing.
+  effect.parameterProperties(api, () => params, api.setParameters, b.contract);
+  const ao = effect.guarded(api, 'the AO effect');
+  globalThis.lutaoDebug?.instances?.push(ao);
+  return ao;
 }
