@@ -7,13 +7,21 @@ canvas.width = window.innerWidth; canvas.height = window.innerHeight;
 canvas.style.cssText = 'display: block; width: 100vw; height: 100vh';
 document.body.appendChild(canvas);
 const engine = new BABYLON.Engine(canvas, false, { preserveDrawingBuffer: true, stencil: false, antialias: false });
+// The depth conventions a user's scene may have: ?reversed=1 (engine.useReverseDepthBuffer), ?far=1e4
+// (maxZ), ?infinite=1 (maxZ = 0, Babylon's infinite far plane), ?ortho=1 (an orthographic camera).
+const q = new URLSearchParams(location.search);
+if (q.get('reversed') === '1') engine.useReverseDepthBuffer = true;
 const scene = new BABYLON.Scene(engine);
 scene.useRightHandedSystem = true;     // as three and WebGL: the test reads world positions back
 scene.clearColor = new BABYLON.Color4(0.3, 0.45, 0.7, 1);
 const camera = new BABYLON.FreeCamera('cam', new BABYLON.Vector3(2.6, 1.7, 3.2), scene);
 camera.setTarget(new BABYLON.Vector3(0, 0.5, 0));
 camera.fov = 50 * Math.PI / 180;
-camera.minZ = 0.1; camera.maxZ = 20;
+camera.minZ = 0.1; camera.maxZ = q.get('infinite') === '1' ? 0 : Number(q.get('far') || 20);
+if (q.get('ortho') === '1') {
+  camera.mode = BABYLON.Camera.ORTHOGRAPHIC_CAMERA;
+  Object.assign(camera, { orthoLeft: -3, orthoRight: 3, orthoTop: 2, orthoBottom: -2 });
+}
 new BABYLON.HemisphericLight('sky', new BABYLON.Vector3(0.3, 1, 0.2), scene);
 const mat = new BABYLON.StandardMaterial('m', scene);
 mat.diffuseColor = new BABYLON.Color3(0.85, 0.8, 0.7);
@@ -30,7 +38,8 @@ const pending = [];
 window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length; };
 const gl = engine._gl;
 window.lutaoTest = {
-  camera: { near: camera.minZ, far: camera.maxZ, fovY: 50, eye: [2.6, 1.7, 3.2], at: [0, 0.5, 0] },
+  // far: the G-buffer's depth unit (the AO's far: 10^4 x near with an infinite far plane).
+  camera: { near: camera.minZ, far: camera.maxZ || camera.minZ * 1e4, fovY: 50, eye: [2.6, 1.7, 3.2], at: [0, 0.5, 0] },
   pending: () => pending.length,
   step() { const cbs = pending.splice(0); for (const cb of cbs) cb(performance.now()); return cbs.length; },
   pixels() { const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight, px = new Uint8Array(w * h * 4);

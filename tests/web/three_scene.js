@@ -3,13 +3,19 @@
 // It defines, as a user's page would, the globals the README's code uses: renderer, scene, camera.
 import * as THREE from 'three';
 
-const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+// The depth conventions a user's scene may have: ?reversed=1 (reversedDepthBuffer), ?log=1
+// (logarithmicDepthBuffer), ?far=1e4, ?ortho=1 (an OrthographicCamera).
+const q = new URLSearchParams(location.search);
+const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true,
+  reversedDepthBuffer: q.get('reversed') === '1', logarithmicDepthBuffer: q.get('log') === '1' });
 renderer.setPixelRatio(1);
 renderer.setSize(window.innerWidth, window.innerHeight);
 document.body.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x4d73b3);
-const camera = new THREE.PerspectiveCamera(50, window.innerWidth / window.innerHeight, 0.1, 20);
+const FAR = Number(q.get('far') || 20);
+const camera = q.get('ortho') === '1' ? new THREE.OrthographicCamera(-3, 3, 2, -2, 0.1, FAR)
+  : new THREE.PerspectiveCamera(50, window.innerWidth / window.innerHeight, 0.1, FAR);
 camera.position.set(2.6, 1.7, 3.2);
 camera.lookAt(0, 0.5, 0);
 const mat = new THREE.MeshStandardMaterial({ color: 0xd9ccb3, roughness: 0.9 });

@@ -12,7 +12,16 @@ const wantGL1 = params.get('gl') === '1';
 const gl = wantGL1 ? canvas.getContext('webgl', { preserveDrawingBuffer: true, antialias: false })
                    : canvas.getContext('webgl2', { preserveDrawingBuffer: true, antialias: false });
 const gl2 = !wantGL1;
-const camera = { near: 0.1, far: 20.0, fovY: 50 };
+// The depth conventions a user's scene may have (?reversed=1, ?far=1e4, ?infinite=1, ?ortho=1): the
+// camera object says them, as the README tells a user to.
+const REVERSED = params.get('reversed') === '1', INFINITE = params.get('infinite') === '1';
+const camera = { near: 0.1, far: INFINITE ? Infinity : Number(params.get('far') || 20.0), fovY: 50 };
+if (REVERSED) camera.reversedZ = true;
+if (params.get('ortho') === '1') camera.orthographic = true;
+// EXT_clip_control: WebGPU's [0, 1] clip depth in WebGL 2, where a reversed float depth buffer keeps
+// its precision; without it the reversed projection is written for [-1, 1].
+const clip = REVERSED && gl2 ? gl.getExtension('EXT_clip_control') : null;
+if (clip) clip.clipControlEXT(clip.LOWER_LEFT_EXT, clip.ZERO_TO_ONE_EXT);
 const EYE = [2.6, 1.7, 3.2], AT = [0.0, 0.5, 0.0];
 
 function mul(a, b) {
@@ -31,6 +40,11 @@ function viewProj(aspect) {
   const view = [x[0], y[0], z[0], 0, x[1], y[1], z[1], 0, x[2], y[2], z[2], 0, -dot(x, EYE), -dot(y, EYE), -dot(z, EYE), 1];
   const f = 1 / Math.tan((camera.fovY * Math.PI) / 360), n = camera.near, fa = camera.far;
   const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (fa + n) / (n - fa), -1, 0, 0, (2 * fa * n) / (n - fa), 0];
+  if (INFINITE && !REVERSED) { proj[10] = -1; proj[14] = -2 * n; }                   // d = 1 - n/z
+  else if (INFINITE && clip) { proj[10] = 0; proj[14] = n; }                         // d = n/z
+  else if (INFINITE) { proj[10] = 1; proj[14] = 2 * n; }                             // [-1, 1]: d = n/z
+  else if (REVERSED && clip) { proj[10] = n / (fa - n); proj[14] = (fa * n) / (fa - n); }
+  else if (REVERSED) { proj[10] = -proj[10]; proj[14] = -proj[14]; }                 // d = 1 - standard d
   return mul(proj, view);
 }
 
@@ -93,7 +107,8 @@ function makeTargets(w, h) {
   colorTexture = tex();
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, w, h, 0, gl.RGBA, gl.UNSIGNED_BYTE, null);
   depthTexture = tex();
-  if (gl2) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT24, w, h, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_INT, null);
+  if (gl2 && REVERSED) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT32F, w, h, 0, gl.DEPTH_COMPONENT, gl.FLOAT, null);
+  else if (gl2) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT24, w, h, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_INT, null);
   else { gl.getExtension('WEBGL_depth_texture');
          gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT, w, h, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_INT, null); }
   fbo = gl.createFramebuffer();
@@ -109,6 +124,8 @@ function drawScene() {
   gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
   gl.viewport(0, 0, size[0], size[1]);
   gl.enable(gl.DEPTH_TEST);
+  gl.depthFunc(REVERSED ? gl.GREATER : gl.LESS);
+  gl.clearDepth(REVERSED ? 0.0 : 1.0);
   gl.clearColor(0.3, 0.45, 0.7, 1.0);
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.useProgram(prog);
@@ -127,7 +144,8 @@ function drawScene() {
 const pending = [];
 window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length; };
 window.lutaoTest = {
-  camera: { ...camera, eye: EYE, at: AT },
+  // far: the G-buffer's depth unit (the AO's far: 10^4 x near with an infinite far plane).
+  camera: { ...camera, far: INFINITE ? camera.near * 1e4 : camera.far, eye: EYE, at: AT, clipControl: !!clip },
   pending: () => pending.length,
   color() { const px = new Uint8Array(size[0] * size[1] * 4);
     gl.bindFramebuffer(gl.FRAMEBUFFER, fbo); gl.readPixels(0, 0, size[0], size[1], gl.RGBA, gl.UNSIGNED_BYTE, px);

@@ -13,7 +13,12 @@ const device = await adapter.requestDevice();
 const context = canvas.getContext('webgpu');
 const format = 'rgba8unorm';
 context.configure({ device, format, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC, alphaMode: 'opaque' });
-const camera = { near: 0.1, far: 20.0, fovY: 50 };
+// The depth conventions a user's scene may have (?reversed=1, ?far=1e4, ?infinite=1): the camera
+// object says them, as the README tells a user to.
+const REVERSED = params.get('reversed') === '1', INFINITE = params.get('infinite') === '1';
+const camera = { near: 0.1, far: INFINITE ? Infinity : Number(params.get('far') || 20.0), fovY: 50 };
+if (REVERSED) camera.reversedZ = true;
+if (params.get('ortho') === '1') camera.orthographic = true;
 const EYE = [2.6, 1.7, 3.2], AT = [0.0, 0.5, 0.0];
 
 function viewProj(aspect) {
@@ -26,6 +31,9 @@ function viewProj(aspect) {
   const f = 1 / Math.tan((camera.fovY * Math.PI) / 360), n = camera.near, fa = camera.far;
   // WebGPU's clip space: depth 0..1, y up (no flip: the user's own convention).
   const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, fa / (n - fa), -1, 0, 0, (n * fa) / (n - fa), 0];
+  if (INFINITE && REVERSED) { proj[10] = 0; proj[14] = n; }                           // d = n/z
+  else if (INFINITE) { proj[10] = -1; proj[14] = -n; }                                // d = 1 - n/z
+  else if (REVERSED) { proj[10] = n / (fa - n); proj[14] = (fa * n) / (fa - n); }
   const o = new Float32Array(16);
   for (let c = 0; c < 4; c++) for (let r = 0; r < 4; r++) for (let k = 0; k < 4; k++) o[c * 4 + r] += proj[k * 4 + r] * view[c * 4 + k];
   return o;
@@ -73,7 +81,7 @@ const pipe = device.createRenderPipeline({ layout: 'auto',
   vertex: { module: mod, entryPoint: 'vs', buffers: [{ arrayStride: 24, attributes: [
     { format: 'float32x3', offset: 0, shaderLocation: 0 }, { format: 'float32x3', offset: 12, shaderLocation: 1 }] }] },
   fragment: { module: mod, entryPoint: 'fs', targets: [{ format: 'rgba8unorm' }] },
-  depthStencil: { format: 'depth32float', depthWriteEnabled: true, depthCompare: 'less' }, primitive: { topology: 'triangle-list' } });
+  depthStencil: { format: 'depth32float', depthWriteEnabled: true, depthCompare: REVERSED ? 'greater' : 'less' }, primitive: { topology: 'triangle-list' } });
 const bind = device.createBindGroup({ layout: pipe.getBindGroupLayout(0), entries: [{ binding: 0, resource: { buffer: ubo } }] });
 
 let colorTexture, depthTexture;
@@ -91,7 +99,7 @@ function drawScene() {
   const enc = device.createCommandEncoder();
   const pass = enc.beginRenderPass({
     colorAttachments: [{ view: colorTexture.createView(), loadOp: 'clear', storeOp: 'store', clearValue: [0.3, 0.45, 0.7, 1] }],
-    depthStencilAttachment: { view: depthTexture.createView(), depthLoadOp: 'clear', depthStoreOp: 'store', depthClearValue: 1 } });
+    depthStencilAttachment: { view: depthTexture.createView(), depthLoadOp: 'clear', depthStoreOp: 'store', depthClearValue: REVERSED ? 0 : 1 } });
   pass.setPipeline(pipe); pass.setBindGroup(0, bind); pass.setVertexBuffer(0, vbo);
   pass.draw(verts.length / 6);
   pass.end();
@@ -118,7 +126,8 @@ let lastFrame = null;
 const pending = [];
 window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length; };
 window.lutaoTest = {
-  camera: { ...camera, eye: EYE, at: AT },
+  // far: the G-buffer's depth unit (the AO's far: 10^4 x near with an infinite far plane).
+  camera: { ...camera, far: INFINITE ? camera.near * 1e4 : camera.far, eye: EYE, at: AT },
   pending: () => pending.length,
   async step() {
     const cbs = pending.splice(0);

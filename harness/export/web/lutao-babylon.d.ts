@@ -5,6 +5,7 @@ import type { Parameters } from './lutao-effect.js';
 import type { UniformValue } from './lutao-uniforms.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
+export { OUTPUT } from './lutao-effect.js';
 
 export interface LutaoAOPipelineOptions extends Partial<Parameters> {
   bundle?: Bundle | null;
@@ -17,6 +18,18 @@ export class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline 
   readonly ready: Promise<LutaoAORenderingPipeline>;
   readonly size: { width: number; height: number };
   readonly parameters: Parameters;
+  /** The output modes by name (GTAOPass.OUTPUT's idiom): pass.output = LutaoAOPass.OUTPUT.AO. */
+  static readonly OUTPUT: { readonly AO: 'ao'; readonly COMPOSITED: 'composited'; readonly SPLIT: 'split' };
+  // The parameters as checked properties (pass.radius = 3).
+  radius: number;
+  intensity: number;
+  bias: number;
+  blur: boolean;
+  scale: 1 | 0.5;
+  output: 'ao' | 'composited' | 'split';
+  split: number;
+  /** The G-buffer's storage: always 'float' here (full depth precision). */
+  readonly gbufferFormat: 'float';
   setParameters(values: Partial<Parameters>): void;
   read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): Promise<ReadImage>;
   dispose(): void;

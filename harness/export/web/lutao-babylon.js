@@ -20,6 +20,7 @@ import * as effect from './lutao-effect.js';
 import { uniformsFromCamera } from './lutao-uniforms.js';
 
 export { uniformsFromCamera };
+export const OUTPUT = effect.OUTPUT;
 
 // Babylon draws full-screen quads with its own vertex buffer, `position` in [-1, 1]: lutao's vertex
 // stage reads it under that name; Babylon adds its own version and converts ES 1.00 for WebGL 2.
@@ -177,6 +178,9 @@ function babylonConventions(camera) {
 }
 
 export class LutaoAORenderingPipeline extends Base {
+  // The output modes, as three's GTAOPass.OUTPUT.
+  static OUTPUT = effect.OUTPUT;
+
   // `name`, `scene`, the camera (or cameras) to attach to, and the parameters of lutao-effect.js
   // (radius in world units, intensity, bias, blur, scale, output, split), plus `bundle` (a loadBundle()
   // result; default: this folder's) and `program` (shader[.variant]).
@@ -189,6 +193,8 @@ export class LutaoAORenderingPipeline extends Base {
     for (const c of this._aoCameras) effect.conventions(babylonConventions(c));
     this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
     this.targets = {};
+    // Parameters as properties (ao.radius = 3), as SSAO2RenderingPipeline's; checked, never clamped.
+    effect.parameterProperties(this, () => this.params, (v) => this.setParameters(v));
     this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url)))
       .then((b) => this._build(b, program));
   }
@@ -201,6 +207,9 @@ export class LutaoAORenderingPipeline extends Base {
 
   // The G-buffer's storage: float (full precision), as the AO targets.
   get gbufferFormat() { return 'float'; }
+
+  // The depth conventions read from the engine and the camera.
+  get conventions() { return babylonConventions(this._aoCameras[0]); }
 
   setParameters(values) {
     Object.assign(this.params, effect.checkParameters(values, this.bundle?.contract));

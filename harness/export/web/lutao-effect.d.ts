@@ -18,14 +18,25 @@ export interface Parameters {
   /** Where 'split' divides the frame, 0..1 of the width. */
   split: number;
 }
-export interface Camera {
+/** The depth buffer's conventions; orthographic and (WebGL 1) reversed Z are refused by name. */
+export interface DepthConventions {
+  /** A reversed depth buffer: cleared to 0, near at 1. */
+  reversedZ?: boolean;
+  /** three.js's logarithmicDepthBuffer: d = log2(1 + z) / log2(1 + far). */
+  logarithmic?: boolean;
+  /** Refused: the AO programs are perspective. */
+  orthographic?: boolean;
+}
+export interface Camera extends DepthConventions {
   near: number;
+  /** Infinity for an infinite far plane (AO then reaches aoFar). */
   far: number;
   /** Vertical field of view in degrees (three's camera.fov). */
   fovY?: number;
   /** Vertical field of view in radians (Babylon's camera.fov). */
   fovYRadians?: number;
-  reversedZ?: boolean;
+  /** The farthest view distance that gets AO; default far, or 10^4 x near when far is Infinity. */
+  aoFar?: number | null;
 }
 export interface Step {
   pass: 'encode' | 'ssao' | 'upsample' | 'blur' | 'composite';
@@ -36,11 +47,21 @@ export interface Step {
   inputs: Record<string, string>;
 }
 export const OUTPUTS: Record<Output, number>;
+/** The output modes by name (as three's GTAOPass.OUTPUT). */
+export const OUTPUT: { readonly AO: 'ao'; readonly COMPOSITED: 'composited'; readonly SPLIT: 'split' };
+/** Each parameter as a checked property of `target` (target.radius = 3). */
+export function parameterProperties<T extends object>(target: T, getParams: () => Parameters,
+  setParameters: (values: Partial<Parameters>) => void, contract?: Contract | null): T & Parameters;
 export const PARAMETERS: Record<keyof Parameters, Record<string, unknown>>;
 export function defaults(contract?: Contract | null): Parameters;
 export function checkParameters<T extends Partial<Parameters>>(values: T, contract?: Contract | null): T;
-export function checkCamera(camera: Camera): { near: number; far: number; fovY: number; reversedZ: boolean };
+export const CONVENTIONS: Array<keyof DepthConventions>;
+export function conventions<T extends object>(options: T & DepthConventions, context?: { api?: string }):
+  { conventions: Required<DepthConventions>; rest: Omit<T, keyof DepthConventions> };
+export function checkCamera(camera: Camera, defaults?: DepthConventions & { api?: string }):
+  { near: number; far: number; fovY: number; reversedZ: boolean; logarithmic: boolean; aoFar: number | null };
 export function programs(contract: Contract, options?: { flipped?: boolean }): Record<string, string>;
 export function plan(params: Parameters, width: number, height: number): Step[];
-export function uniforms(step: Step, contract: ProgramContract, params: Parameters, camera: Camera): Record<string, UniformValue>;
+export function uniforms(step: Step, contract: ProgramContract, params: Parameters, camera: Camera,
+                         conventionDefaults?: DepthConventions & { api?: string }): Record<string, UniformValue>;
 export function bindings(step: Step, contract: ProgramContract): Record<string, string>;

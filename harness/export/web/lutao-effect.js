@@ -11,6 +11,8 @@ import { uniformsFromCamera } from './lutao-uniforms.js';
 export { uniformsFromCamera };
 
 export const OUTPUTS = { ao: 0, composited: 1, split: 2 };
+// The output modes by name, as three's GTAOPass.OUTPUT: `pass.output = OUTPUT.AO`.
+export const OUTPUT = Object.freeze({ AO: 'ao', COMPOSITED: 'composited', SPLIT: 'split' });
 
 // The parameters a user sets, their defaults and ranges (contract.json `effect.parameters` when the
 // bundle has it; these are the same values, for callers without a bundle).
@@ -158,4 +160,28 @@ export function bindings(step, contract) {
     if (from) out[t.hlsl_name] = from;
   }
   return out;
+}
+
+// Each parameter as a property of `target` (`pass.radius = 3`, as GTAOPass and SSAO2 take theirs),
+// checked as setParameters checks it: a value out of range throws, never clamps in silence.
+export function parameterProperties(target, getParams, setParameters, contract = null) {
+  const spec = contract?.effect?.parameters ?? PARAMETERS;
+  for (const k of Object.keys(spec)) {
+    Object.defineProperty(target, k, { enumerable: true, configurable: false,
+                                       get: () => getParams()[k], set: (v) => setParameters({ [k]: v }) });
+  }
+  return target;
+}
+
+// `obj` behind a Proxy whose writes to a property it does not have throw, naming it -- in strict and
+// sloppy code alike (a sealed object only throws in strict code): `ao.raduis = 3` is an error.
+export function guarded(obj, what) {
+  return new Proxy(obj, {
+    set(target, key, value, receiver) {
+      if (!(key in target)) {
+        throw new Error(`lutao: ${what} has no property ${String(key)}; its parameters: ${Object.keys(PARAMETERS).join(', ')}`);
+      }
+      return Reflect.set(target, key, value, receiver);
+    },
+  });
 }

@@ -6,6 +6,7 @@ import type { Parameters } from './lutao-effect.js';
 import type { UniformValue } from './lutao-uniforms.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
+export { OUTPUT } from './lutao-effect.js';
 
 export interface LutaoAOPassOptions extends Partial<Parameters> {
   /** true: render view normals for the G-buffer; false: rebuild them from depth. */
@@ -20,6 +21,18 @@ export class LutaoAOPass extends Pass {
   readonly ready: Promise<LutaoAOPass>;
   readonly size: { width: number; height: number };
   readonly parameters: Parameters;
+  /** The output modes by name (GTAOPass.OUTPUT's idiom): pass.output = LutaoAOPass.OUTPUT.AO. */
+  static readonly OUTPUT: { readonly AO: 'ao'; readonly COMPOSITED: 'composited'; readonly SPLIT: 'split' };
+  // The parameters as checked properties (pass.radius = 3).
+  radius: number;
+  intensity: number;
+  bias: number;
+  blur: boolean;
+  scale: 1 | 0.5;
+  output: 'ao' | 'composited' | 'split';
+  split: number;
+  /** The G-buffer's storage: always 'float' here (full depth precision). */
+  readonly gbufferFormat: 'float';
   scene: THREE.Scene;
   camera: THREE.PerspectiveCamera;
   setParameters(values: Partial<Parameters>): void;

@@ -18,6 +18,7 @@ import * as effect from './lutao-effect.js';
 import { uniformsFromCamera } from './lutao-uniforms.js';
 
 export { uniformsFromCamera };
+export const OUTPUT = effect.OUTPUT;
 
 // three writes its own `#version 300 es` line: a second one fails to compile.
 const stripVersion = (src) => src.replace(/^\s*#version[^\n]*\n/, '');
@@ -230,6 +231,9 @@ function threeConventions(camera, renderer = null) {
 }
 
 export class LutaoAOPass extends Pass {
+  // The output modes, as GTAOPass.OUTPUT.
+  static OUTPUT = effect.OUTPUT;
+
   // `scene`, `camera` (a PerspectiveCamera: near, far, fov in degrees), the frame's size, and the
   // parameters of lutao-effect.js (radius in world units, intensity, bias, blur, scale, output, split)
   // plus `normals` (true: render view normals for the G-buffer; false: rebuild them from depth),
@@ -249,14 +253,23 @@ export class LutaoAOPass extends Pass {
     this.targets = {};
     this.programs = {};
     this.normalMaterial = new THREE.MeshNormalMaterial();
+    this.bundle = null;
+    this.plan = null;
+    this.lastRenderer = null;
+    this.conventions = null;
+    // Parameters as properties (aoPass.radius = 3, aoPass.output = LutaoAOPass.OUTPUT.AO), as GTAOPass's.
+    effect.parameterProperties(this, () => this.params, (v) => this.setParameters(v));
+    // Behind a guard: a mistyped property (aoPass.raduis = 3) throws instead of changing nothing.
+    const self = effect.guarded(this, 'LutaoAOPass');
     this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url))).then((b) => {
       this.bundle = b;
       this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
       for (const n of [this.plan.encode, this.plan.encodeNormals, this.plan.ssao, this.plan.upsample, this.plan.blur,
                        this.plan.composite]) this.programFor(n);
-      globalThis.lutaoDebug?.instances?.push(this);
-      return this;
+      globalThis.lutaoDebug?.instances?.push(self);
+      return self;
     });
+    return self;
   }
 
   get contract() { return this.bundle.contract; }

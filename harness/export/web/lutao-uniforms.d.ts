@@ -12,6 +12,12 @@ export interface CameraUniformInputs {
   aoWidth?: number | null;
   aoHeight?: number | null;
   reversedZ?: boolean;
+  logarithmic?: boolean;
+  /** The farthest view distance that gets AO (the G-buffer's depth unit); default far, or 10^4 x near. */
+  aoFar?: number | null;
 }
 export type UniformValue = number | number[];
 export function uniformsFromCamera(camera: CameraUniformInputs, program?: { noise_size: number } | null): Record<string, UniformValue>;
+export function aoFarOf(camera: { near: number; far: number; aoFar?: number | null }): number;
+export function zBufferParams(camera: { near: number; far: number; reversedZ?: boolean; logarithmic?: boolean;
+                                        aoFar?: number | null }): [number, number, number, number];

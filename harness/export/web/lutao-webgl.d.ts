@@ -1,13 +1,14 @@
 // lutao-webgl.js: lutao's AO in WebGL 1 / WebGL 2.
 import type { Bundle, Image, ProgramContract } from './lutao-bundle.js';
-import type { Camera, Parameters } from './lutao-effect.js';
+import type { Camera, DepthConventions, Parameters } from './lutao-effect.js';
 import type { UniformValue } from './lutao-uniforms.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
+export { OUTPUT } from './lutao-effect.js';
 
 type GL = WebGLRenderingContext | WebGL2RenderingContext;
 
-export interface LutaoAOOptions extends Partial<Parameters> {
+export interface LutaoAOOptions extends Partial<Parameters>, DepthConventions {
   width: number;
   height: number;
   /** A loadBundle() result; default: the bundle this module is in. */
@@ -21,9 +22,14 @@ export interface ReadImage {
   /** RGBA floats in 0..1, row 0 = bottom. */
   data: Float32Array;
 }
-export interface LutaoAO {
+/** The parameters are also properties (ao.radius = 3, checked); the object is sealed. */
+export interface LutaoAO extends Parameters {
   readonly parameters: Parameters;
   readonly size: { width: number; height: number };
+  /** The depth conventions it was made for (a camera's own replace them per frame). */
+  readonly conventions: Required<DepthConventions>;
+  /** The G-buffer's storage: 'float' (full precision) or 'byte' (RGBA8: depth steps of far/65536). */
+  readonly gbufferFormat: 'float' | 'byte';
   setParameters(values: Partial<Parameters>): void;
   resize(width: number, height: number): void;
   /** Saves and restores every piece of GL state it touches. */

@@ -1,13 +1,14 @@
 // lutao-webgpu.js: lutao's AO in WebGPU.
 import type { Bundle, Image, ProgramContract } from './lutao-bundle.js';
-import type { Camera, Parameters } from './lutao-effect.js';
+import type { Camera, DepthConventions, Parameters } from './lutao-effect.js';
 import type { UniformValue } from './lutao-uniforms.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
+export { OUTPUT } from './lutao-effect.js';
 
 type TextureLike = GPUTexture | GPUTextureView;
 
-export interface LutaoAOOptions extends Partial<Parameters> {
+export interface LutaoAOOptions extends Partial<Parameters>, DepthConventions {
   width: number;
   height: number;
   /** The target's format (the canvas's navigator.gpu.getPreferredCanvasFormat()); default rgba8unorm. */
@@ -21,9 +22,14 @@ export interface ReadImage {
   /** RGBA floats in 0..1, row 0 = bottom (lutao's order). */
   data: Float32Array;
 }
-export interface LutaoAO {
+/** The parameters are also properties (ao.radius = 3, checked); the object is sealed. */
+export interface LutaoAO extends Parameters {
   readonly parameters: Parameters;
   readonly size: { width: number; height: number };
+  /** The depth conventions it was made for (a camera's own replace them per frame). */
+  readonly conventions: Required<DepthConventions>;
+  /** The G-buffer's storage: 'float' (full precision) or 'byte' (RGBA8: depth steps of far/65536). */
+  readonly gbufferFormat: 'float' | 'byte';
   setParameters(values: Partial<Parameters>): void;
   resize(width: number, height: number): void;
   /** Textures and the frame in WebGPU's own row order (top row first). */

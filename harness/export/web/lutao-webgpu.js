@@ -23,6 +23,7 @@ import { loadBundle, packUniformBlock } from './lutao-bundle.js';
 import * as effect from './lutao-effect.js';
 
 export { uniformsFromCamera } from './lutao-uniforms.js';
+export { OUTPUT } from './lutao-effect.js';
 
 const FORMATS = {
   rgba8: { format: 'rgba8unorm', bytes: 4, channels: 4 },
@@ -181,6 +182,7 @@ export async function createLutaoAO(device, options = {}) {
   // The depth buffer's conventions (reversedZ -- WebGPU's common set-up --, logarithmic,
   // orthographic): refused here if lutao cannot handle them.
   const { conventions, rest } = effect.conventions(given, { api: 'webgpu' });
+  let used = { ...conventions };       // what the last frame rendered with
   const b = bundle ?? await loadBundle(new URL('./', import.meta.url));
   const params = { ...effect.defaults(b.contract), ...effect.checkParameters(rest, b.contract) };
   // WebGPU's textures are top row first: the flipped encode and composite (lutao's passes between
@@ -221,7 +223,7 @@ export async function createLutaoAO(device, options = {}) {
     get parameters() { return { ...params }; },
     get size() { return { ...size }; },
     // The depth conventions this effect was made for, and the G-buffer's storage.
-    get conventions() { return { ...conventions }; },
+    get conventions() { return { ...used }; },
     get gbufferFormat() { return 'float'; },
     contract: b.contract,
     setParameters(values) {
@@ -242,6 +244,8 @@ export async function createLutaoAO(device, options = {}) {
         throw new Error(`lutao: output '${params.output}' needs { color } (your scene's colour texture); or setParameters({ output: 'ao' })`);
       }
       const enc = encoder ?? device.createCommandEncoder();
+      const cam = effect.checkCamera(camera, { ...conventions, api: 'webgpu' });
+      used = { reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, orthographic: false };
       const images = { depth: viewOf(depth), normal: viewOf(normal), color: viewOf(color) };
       for (const step of effect.plan(params, size.width, size.height)) {
         const name = passName(step, !!normal);
@@ -294,6 +298,10 @@ export async function createLutaoAO(device, options = {}) {
       targets = {};
     },
   };
-  globalThis.lutaoDebug?.instances?.push(api);
-  return api;
+  // Parameters as properties (ao.radius = 3) and a sealed object: a mistyped property (ao.raduis = 3)
+  // throws instead of changing nothing.
+  effect.parameterProperties(api, () => params, api.setParameters, b.contract);
+  const ao = effect.guarded(api, 'the AO effect');
+  globalThis.lutaoDebug?.instances?.push(ao);
+  return ao;
 }
