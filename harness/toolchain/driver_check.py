@@ -130,10 +130,75 @@ def _on_driver(text: str, refl: dict, where: str, notes: list[str]) -> list[str]
 
 
 def check_folder(out: Path, notes: list[str] | None = None) -> list[str]:
-    """Every stage of a `lutao build --shader` output folder against the drivers here; programs the
-    driver cannot run for a reason the manifest lists go to `notes`."""
+    """Every stage of a `lutao build --shader` output folder against the drivers here, and every
+    vertex + fragment pair linked; programs the driver cannot run for a reason the manifest lists
+    go to `notes`."""
     notes = [] if notes is None else notes
-    return [p for st, text, where in _fragment_stages(out) for p in _on_driver(text, st, where, notes)]
+    return [p for st, text, where in _fragment_stages(out) for p in _on_driver(text, st, where, notes)] + \
+        [p for vs, fs in pairs(out) for p in check_pair(vs, fs, notes)]
+
+
+def pairs(root: Path) -> list[tuple[dict, dict]]:
+    """(vertex, fragment) manifest entries that are one program: the same HLSL source, variant and
+    target (a VSMain/PSMain pair of one file, as engines write them), each with its `path`."""
+    import json
+    out = []
+    for folder in ("glsl_es", "wgsl"):
+        mp = root / folder / "manifest.json"
+        if not mp.is_file():
+            continue
+        stages = json.loads(mp.read_text())["stages"]
+        for vname, vs in stages.items():
+            for fname, fs in stages.items():
+                if vs["stage"] == "vert" and fs["stage"] == "frag" and \
+                        (vs["source"], vs["variant"], vs["target"]) == (fs["source"], fs["variant"], fs["target"]):
+                    out.append((vs | {"path": str(root / folder / vname)}, fs | {"path": str(root / folder / fname)}))
+    return out
+
+
+WGSL_FORMATS = {"f32": "float32", "vec2<f32>": "float32x2", "vec3<f32>": "float32x3", "vec4<f32>": "float32x4",
+                "i32": "sint32", "vec2<i32>": "sint32x2", "vec3<i32>": "sint32x3", "vec4<i32>": "sint32x4",
+                "u32": "uint32", "vec2<u32>": "uint32x2", "vec3<u32>": "uint32x3", "vec4<u32>": "uint32x4"}
+
+
+def check_pair(vs: dict, fs: dict, notes: list[str]) -> list[str]:
+    """A vertex and a fragment program linked as one: GL links them (varyings by name), wgpu makes
+    a pipeline of them (varyings by location, one bind group layout for both)."""
+    where = f"{vs['path']} + {Path(fs['path']).name}"
+    vtext, ftext = Path(vs["path"]).read_text(), Path(fs["path"]).read_text()
+    try:
+        if vs["language"] != "wgsl":
+            import moderngl
+
+            from ..runners import gl
+            ctx = gl.context()
+            try:
+                ctx.program(vertex_shader=vtext, fragment_shader=ftext).release()
+            except moderngl.Error as e:
+                msg = " ".join(ln.strip() for ln in str(e).splitlines() if "error" in ln.lower())[:400]
+                return [f"{where}: the vertex and fragment stages do not link: {msg or str(e).splitlines()[0]}"]
+            return []
+        import wgpu
+
+        from ..runners import wgpu_runner
+        _, dev = wgpu_runner.device()
+        attrs = [{"format": WGSL_FORMATS.get(i["type"], "float32x4"), "offset": 0, "shader_location": i["location"]}
+                 for i in vs.get("inputs", [])]
+        buffers = [{"array_stride": 16, "attributes": [a]} for a in attrs]
+        dev.create_render_pipeline(
+            layout="auto", vertex={"module": dev.create_shader_module(code=vtext), "entry_point": vs["entry_point"],
+                                   "buffers": buffers},
+            fragment={"module": dev.create_shader_module(code=ftext), "entry_point": fs["entry_point"],
+                      "targets": [{"format": wgpu.TextureFormat.rgba8unorm}]},
+            primitive={"topology": wgpu.PrimitiveTopology.triangle_list})
+        return []
+    except NotRunnable as e:
+        notes.append(str(e))
+        return []
+    except Exception as e:
+        if type(e).__name__ in ("RendererUnavailable", "ToolMissing"):
+            raise
+        return [f"{where}: wgpu makes no pipeline of the two stages: {str(e).splitlines()[0][:300]}"]
 
 
 def require_clean(out: Path) -> None:

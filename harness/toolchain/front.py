@@ -24,9 +24,11 @@ def compile_hlsl(shader: Shader, variant: Variant, out: Path) -> list[Path]:
     check_includes(shader.path, Path(shader.root))
     defines = [define_arg(k, v) for k, v in sorted(variant.defines.items())]
     depfile = out.with_suffix(".d")
+    # A shader of the user's own keeps its semantics for the varyings' link (spirv.link_by_semantic).
+    extra = ["-fhlsl_functionality1"] if variant.meta.get("foreign") else []
     try:
         run("glslangValidator",
-            [*GLSLANG_ARGS, "-e", shader.entry, "-S", shader.stage, f"-I{shader.root}", *defines, shader.source,
+            [*GLSLANG_ARGS, *extra, "-e", shader.entry, "-S", shader.stage, f"-I{shader.root}", *defines, shader.source,
              "-o", str(out),
              "--depfile", str(depfile)],
             what=f"{shader.path} ({variant.shader}.{variant.name})", cwd=shader.root)
@@ -88,7 +90,26 @@ def read_depfile(path: Path, cwd: Path) -> list[Path]:
 
 
 def entry_candidates(text: str) -> list[str]:
-    """Functions of an HLSL file that look like entry points: a semantic after their parameters
-    (`float4 PSMain(...) : SV_Target`) or a struct returned from a parameter list of semantics."""
-    sig = re.findall(r"^\s*[\w<>]+\s+(\w+)\s*\(([^)]*)\)\s*(:\s*\w+)?\s*\{?", text, re.M)
-    return [name for name, params, sem in sig if sem or re.search(r":\s*(SV_\w+|TEXCOORD\d*|POSITION)", params)]
+    """Functions of an HLSL file that look like entry points (entry_points)."""
+    return [name for name, _ in entry_points(text)]
+
+
+def entry_points(text: str) -> list[tuple[str, str]]:
+    """(function, stage) of what looks like an entry point: a semantic after its parameters
+    (`float4 PSMain(...) : SV_Target`), parameters with semantics, or a struct of semantics taken
+    or returned (`VSOut VSMain(VSIn i)`). A vertex stage writes SV_Position; anything else here is
+    taken for a fragment stage."""
+    structs = {name: body for name, body in re.findall(r"struct\s+(\w+)\s*\{(.*?)\}", text, re.S)
+               if re.search(r":\s*\w+", body)}
+    out = []
+    for ret, name, params, sem in re.findall(r"^\s*([\w<>]+)\s+(\w+)\s*\(([^)]*)\)\s*(?::\s*(\w+))?\s*\{?", text, re.M):
+        takes = re.search(r":\s*(SV_\w+|TEXCOORD\d*|POSITION|COLOR\d*)", params) or \
+            any(re.search(rf"\b{s}\b", params) for s in structs)
+        if not (sem or takes or ret in structs):
+            continue
+        writes_position = (sem or "").upper() == "SV_POSITION" or \
+            (ret in structs and re.search(r":\s*SV_Position\b", structs[ret], re.I) is not None)
+        writes_target = (sem or "").upper().startswith("SV_TARGET") or \
+            (ret in structs and re.search(r":\s*SV_Target", structs[ret], re.I) is not None)
+        out.append((name, "vert" if writes_position and not writes_target else "frag"))
+    return out

@@ -73,17 +73,17 @@ def init(folder: Path) -> list[Path]:
 
 
 def _entry_for(path: Path) -> str:
-    from .front import entry_candidates
+    """A [[shader]] table for each entry point the file seems to have (a VSMain/PSMain pair is two,
+    built as one program: driver_check.pairs links them)."""
+    from .front import entry_points
     text = path.read_text(errors="replace")
-    found = entry_candidates(text)
-    name = re.sub(r"\W", "_", path.stem)
-    stage = "vert" if found and re.search(rf"{found[0]}\s*\([^)]*\)\s*:\s*SV_Position|VS", text) and \
-        not re.search(rf"{found[0]}\s*\([^)]*\)\s*:\s*SV_Target", text) else "frag"
-    entry = found[0] if found else "main"
-    note = f"  # also in the file: {', '.join(found[1:])}" if len(found) > 1 else ("" if found else
-                                                                                    "  # no entry point found: name it")
-    return (f'[[shader]]\nname = "{name}"\nsource = "{path.name}"\nentry = "{entry}"{note}\nstage = "{stage}"\n'
-            f'[shader.variants]\ndefault = {{ defines = {{}} }}\n\n')
+    found = entry_points(text) or [("main", "frag")]
+    stem = re.sub(r"\W", "_", path.stem)
+    note = "" if entry_points(text) else "  # no entry point found: name it"
+    return "".join(
+        f'[[shader]]\nname = "{stem if len(found) == 1 else f"{stem}_{entry.lower()}"}"\nsource = "{path.name}"\n'
+        f'entry = "{entry}"{note}\nstage = "{stage}"\n[shader.variants]\ndefault = {{ defines = {{}} }}\n\n'
+        for entry, stage in found)
 
 
 def catalog_files(folder: Path) -> tuple[Path, Path | None] | None:

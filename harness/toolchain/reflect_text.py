@@ -59,8 +59,9 @@ def _counted(entry: dict, count: int | None) -> dict:
     return entry | {"count": count} if count else entry
 
 
-def glsl(text: str) -> dict:
-    """GLSL ES 1.00/3.00 as SPIRV-Cross or naga writes it."""
+def glsl(text: str, stage: str = "frag") -> dict:
+    """GLSL ES 1.00/3.00 as SPIRV-Cross or naga writes it. In a vertex stage an ES 1.00 `varying`
+    is an output (`attribute` the input); in a fragment stage it is an input."""
     structs = _structs(text, wgsl=False)
     prec = _precision(text)
     uniforms, samplers = [], []
@@ -86,7 +87,7 @@ def glsl(text: str) -> dict:
     for loc, q, typ, name in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}(in|varying|attribute|out)\s+"
                                         rf"{prec}(\w+)\s+(\w+)\s*;", text, re.M):
         entry = {"name": name, "type": typ, "location": int(loc) if loc else None}
-        (outputs if q == "out" else inputs).append(entry)
+        (outputs if q == "out" or (q == "varying" and stage == "vert") else inputs).append(entry)
     if "gl_FragData[0]" in text or "gl_FragColor" in text:
         outputs.append({"name": "gl_FragData[0]" if "gl_FragData[0]" in text else "gl_FragColor", "type": "vec4",
                         "location": 0})

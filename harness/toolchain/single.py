@@ -36,7 +36,7 @@ def _reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what:
     if target.language == "wgsl":
         r = reflect_text.wgsl(text, shader.stage)
     else:
-        r = reflect_text.glsl(text)
+        r = reflect_text.glsl(text, shader.stage)
         r["entry_point"] = "main"     # GLSL's entry point is always main; HLSL's name is `hlsl_entry`
         r["incompatibilities"] = reflect_text.incompatibilities(target.language, r)
         _combined_origins(r["samplers"], module := spirv_reflect(spv, what))

@@ -366,3 +366,52 @@ def relayout_uniform_blocks(text: str) -> str:
     for b in todo:
         visit(b)
     return text
+
+
+# --- Vertex + fragment pairs: varyings linked by HLSL semantic -----------------------------------
+# GLSL ES links a vertex output to a fragment input by name, WGSL by @location; glslang names them
+# after each stage's own parameter (`@entryPointOutput.uv` in one, `i.uv` in the other) and numbers
+# locations in each stage's declaration order. HLSL links by semantic, so lutao does: the front end
+# keeps each variable's semantic (SPV_GOOGLE_hlsl_functionality1), this pass gives every varying
+# the name v_<SEMANTIC> and a location that depends on the semantic alone, then drops the extension
+# so no translator sees it. Only for shaders of the user's own (lutao's own stay byte-identical).
+
+SEMANTIC_LOCATIONS = {**{f"TEXCOORD{i}": i for i in range(8)}, "COLOR0": 8, "COLOR1": 9, "NORMAL0": 10,
+                      "TANGENT0": 11}
+FREE = range(12, 16)      # WebGPU guarantees 16 inter-stage locations; custom semantics go here
+
+
+def semantic_location(semantic: str) -> int:
+    s = semantic.upper()
+    s = s + "0" if not s[-1].isdigit() else s
+    if s in SEMANTIC_LOCATIONS:
+        return SEMANTIC_LOCATIONS[s]
+    import zlib
+    return FREE[zlib.crc32(s.encode()) % len(FREE)]
+
+
+def link_by_semantic(text: str) -> str:
+    from ..errors import CompileError
+    stage = "vert" if re.search(r"OpEntryPoint Vertex ", text) else "frag"
+    sems = dict(re.findall(r'OpDecorateString (%[\w.\-]+) (?:UserSemantic|HlslSemanticGOOGLE) "([^"]*)"', text))
+    storage = dict(re.findall(r"^\s*(%[\w.\-]+) = OpVariable %[\w.\-]+ (Input|Output)", text, re.M))
+    builtin = set(re.findall(r"OpDecorate (%[\w.\-]+) BuiltIn", text))
+    varying = "Output" if stage == "vert" else "Input"
+    used: dict[int, str] = {}
+    for var, sem in sems.items():
+        if var in builtin or var not in storage:
+            continue
+        name = re.sub(r"\W", "_", sem.upper())
+        if storage[var] == varying:
+            loc = semantic_location(sem)
+            if loc in used and used[loc] != name:
+                raise CompileError(f"the semantics {used[loc]} and {name} would share location {loc}: give one of "
+                                   "them a TEXCOORDn semantic (n < 8)")
+            used[loc] = name
+            text = re.sub(rf"(OpDecorate {re.escape(var)} Location )\d+\b", rf"\g<1>{loc}", text)
+            text = re.sub(rf'(OpName {re.escape(var)} )"[^"]*"', rf'\g<1>"v_{name}"', text)
+        elif stage == "vert":
+            text = re.sub(rf'(OpName {re.escape(var)} )"[^"]*"', rf'\g<1>"a_{name}"', text)
+    text = re.sub(r'^\s*OpDecorateString %[\w.\-]+ (?:UserSemantic|HlslSemanticGOOGLE) "[^"]*"\n', "", text, flags=re.M)
+    text = re.sub(r'^\s*OpDecorateString %[\w.\-]+ (?:UserTypeGOOGLE|UserType) "[^"]*"\n', "", text, flags=re.M)
+    return re.sub(r'^\s*OpExtension "SPV_GOOGLE_(?:hlsl_functionality1|user_type)"\n', "", text, flags=re.M)

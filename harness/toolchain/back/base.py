@@ -30,6 +30,8 @@ class Backend(ABC):
 
     def spirv_text_passes(self, variant: Variant) -> list:
         passes = [spirv.name_blocks if variant.meta.get("foreign") else spirv.name_globals]
+        if variant.meta.get("foreign"):
+            passes.append(spirv.link_by_semantic)
         if variant.fp16emu:
             passes.append(spirv.quantize_relaxed)
         if self.target.unroll:

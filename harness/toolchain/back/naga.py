@@ -32,6 +32,8 @@ class _Naga(Backend):
         dst = out.parent / f"naga_out{self.suffix or '.' + shader.stage}"
         run("naga", [str(spv), str(dst), *self.naga_args(shader)], what=what)
         text = dst.read_text()
+        if self.suffix == ".wgsl" and shader.stage == "vert" and variant.meta.get("foreign"):
+            text = _semantic_member_names(text, spirv.disassemble(spv, what))
         if text.startswith("#version"):
             first, rest = text.split("\n", 1)
             return f"{first}\n{self.header(shader, variant)}\n{rest}"
@@ -47,6 +49,19 @@ class _Naga(Backend):
                                smp["binding"] if smp else None, img["set"],
                                shader.textures[hlsl].as_dict() if hlsl in shader.textures else {}))
         return out
+
+
+def _semantic_member_names(wgsl: str, spirv_text: str) -> str:
+    """naga names a vertex stage's output members member_1, member_2, ...; each takes the name of
+    the varying at its location (v_TEXCOORD0: spirv.link_by_semantic), as the fragment stage's
+    parameters already do."""
+    names = dict(re.findall(r'OpName (%[\w.\-]+) "(v_\w+)"', spirv_text))
+    by_loc = {int(loc): names[v] for v, loc in re.findall(r"OpDecorate (%[\w.\-]+) Location (\d+)", spirv_text)
+              if v in names}
+    for loc, member in re.findall(r"@location\((\d+)\)\s+(member(?:_\d+)?)\s*:", wgsl):
+        if int(loc) in by_loc and not re.search(rf"\b{by_loc[int(loc)]}\b", wgsl):
+            wgsl = re.sub(rf"\b{member}\b", by_loc[int(loc)], wgsl)
+    return wgsl
 
 
 LOC_RE = re.compile(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)")
