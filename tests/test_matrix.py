@@ -37,7 +37,9 @@ def _by_id(out: Path) -> dict[str, dict]:
 def test_quick_matrix_covers_every_axis_once() -> None:
     cells = expand(True)
     assert {c.target for c in cells} == set(TARGETS)
-    assert {c.algorithm for c in cells} == {"original", "lut", "hbao", "gtao"}
+    # The AO algorithms, and the passes every bundle ships beside them (tests/test_matrix_coverage.py).
+    assert {c.algorithm for c in cells} == {"original", "lut", "hbao", "gtao", "gbuffer_encode", "ssao_blur",
+                                            "ssao_upsample", "ao_composite"}
     assert {c.precision for c in cells} == {"highp", "mediump", "mediump-fp16emu"}
     assert {c.lut_format for c in cells if c.lut_format} == {"rgba8", "rgba4", "rgb5a1", "srgb8a8", "rgba16f", "rgba32f"}
     assert len(expand(False)) > 10 * len(cells)

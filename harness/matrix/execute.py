@@ -17,7 +17,7 @@ import numpy as np
 from .. import assets, programs, scenes, tools
 from ..errors import CompileError, LutaoError
 from ..runners.common import TextureInput
-from ..stages import artifacts, compare, inputs, oracle, render, score, verdict
+from ..stages import artifacts, compare, inputs, oracle, passes, render, score, verdict
 from ..toolchain.variants import catalog
 from .cells import Cell, original_for
 from .profiles import profiles_for
@@ -73,6 +73,8 @@ def run_cell(cell: Cell, out: Path, root: Path = assets.ROOT, on_stage: Callable
     `root` holds the generated programs: the repository, or a `lutao build --out` folder. `on_stage`
     hears each stage of STAGES as it begins, each once: the render stage draws the cell's program
     and the original it is judged against, the inputs of every later stage."""
+    if passes.is_pass(cell.shader):
+        return run_pass_cell(cell, out, root, on_stage)
     variant = cell.variant_info
     w, h = cell.resolution
     rec = CellRecord.of(cell, Status.PASS, **_provenance(cell, root))
@@ -119,6 +121,51 @@ def run_cell(cell: Cell, out: Path, root: Path = assets.ROOT, on_stage: Callable
         "original_twin": j.floor.images[1], "blurred": j.blurred, "original_blurred": j.original_blurred,
         "ground_truth": j.gt.ao})
     rec.image_sha256 = artifacts.image_digest(img)
+    return rec
+
+
+def run_pass_cell(cell: Cell, out: Path, root: Path = assets.ROOT, on_stage: Callable[[str], None] = _no_report
+                  ) -> CellRecord:
+    """A cell of a pass a bundle runs beside its AO pass (stages/passes.py): each of its draws against
+    the pass's NumPy model, by thresholds.toml [vs_pass.<shader>]. No original, noise floor or ground
+    truth: a pass has no AO of its own to judge. It speaks for no device profile (those say which AO
+    configurations ship), so its record has none."""
+    w, h = cell.resolution
+    rec = CellRecord.of(cell, Status.PASS, **_provenance(cell, root))
+    rec.profile = []
+    on_stage("inputs")
+    try:
+        rec.renderer = render.renderer(cell.runtime)
+    except LutaoError as e:
+        return _ended(rec, Status.UNSUPPORTED, str(e))
+    ds = passes.draws(cell.variant_info, cell.scene, w, h)
+    on_stage("render")
+    try:
+        prog = programs.load(cell.shader, cell.variant, cell.target, root)
+        gpu = [render.runner(cell.runtime).render(prog, d.inputs) for d in ds]
+    except CompileError as e:
+        return _ended(rec, Status.COMPILE_ERROR, str(e).splitlines()[0][:300], log=str(e))
+    except LutaoError as e:
+        return _ended(rec, Status.RENDER_ERROR, str(e).splitlines()[0][:300], log=str(e))
+    on_stage("oracle")
+    j = passes.judged(ds, gpu)
+    on_stage("compare")
+    t = verdict.pass_thresholds(cell.shader)
+    m = compare.vs_reference(j.gpu, j.lo, j.hi, j.ambiguous, t | {"warn": verdict.thresholds()["vs_reference"]["warn"]})
+    m.pop("one_sample_percent")
+    m.pop("one_sample")
+    rec.metrics = {"vs_reference": m | {"rule": f"vs_pass.{cell.shader}", "draws": passes.per_draw(ds, gpu)}}
+    on_stage("verdict")
+    status, rec.explanation = verdict.pass_status(m, j.gpu, cell.shader)
+    rec.status = Status(status)
+    on_stage("artifacts")
+    gpu_j = [d.answer.judged(x) for d, x in zip(ds, gpu, strict=True)]
+    ref_j = [d.answer.image for d in ds]
+    diff = [np.abs(a - np.clip(a, d.answer.lo, d.answer.hi)).max(axis=-1) for a, d in zip(gpu_j, ds, strict=True)]
+    rec.images = artifacts.save_cell_images(out, cell.id, {
+        "gpu": passes.picture(gpu_j), "reference": passes.picture(ref_j),
+        "diff": artifacts.heat(np.concatenate(diff, axis=1))})
+    rec.image_sha256 = artifacts.image_digest(np.stack(gpu))
     return rec
 
 

@@ -75,6 +75,33 @@ def port_status(m_ref: Metrics, img: np.ndarray, rule: str, model_gaps: list[dic
     return "fail", text
 
 
+def pass_thresholds(shader: str) -> dict:
+    """The bars of a pass a bundle runs beside its AO pass (thresholds.toml [vs_pass.<shader>])."""
+    t = thresholds().get("vs_pass", {})
+    if shader not in t:
+        raise KeyError(f"{THRESHOLDS_FILE}: no [vs_pass.{shader}] bars; every pass the matrix draws needs them")
+    return dict(t[shader])
+
+
+def pass_status(m: Metrics, img: np.ndarray, shader: str) -> tuple[str, str]:
+    """pass when every draw of the pass stays within what its model allows, by [vs_pass.<shader>];
+    else fail, and why."""
+    t = pass_thresholds(shader)
+    base = thresholds()["vs_reference"]
+    why = []
+    if not np.all(np.isfinite(img)):
+        why.append("the GPU image holds NaN or infinity")
+    if m["ambiguous_percent"] > base["ambiguous_max_percent"]:   # type: ignore[operator]
+        why.append(f"{m['ambiguous_percent']:.1f}% of values are undetermined by the model (allowed "
+                   f"{base['ambiguous_max_percent']}%): it cannot judge this cell")
+    if m["fail_percent"] > t["fail_percent"]:   # type: ignore[operator]
+        why.append(f"{m['fail_percent']:.2f}% of values are more than {t['fail']:g} from every answer the {shader} "
+                   f"model allows (allowed {t['fail_percent']}%), max {m['max']:.3g}")
+    if m["mean"] > t["mean"]:   # type: ignore[operator]
+        why.append(f"mean distance to the {shader} model {m['mean']:.2g} (allowed {t['mean']:g})")
+    return ("fail", "; ".join(why)) if why else ("pass", "")
+
+
 def floor_bound(values: list[float]) -> float:
     """The edge of what randomness alone produces: the largest seed twin's value, or mean + 3 sd."""
     v = np.abs(np.asarray(values, dtype=np.float64))
