@@ -79,3 +79,20 @@ def test_a_broken_link_is_caught_on_gl_and_wgpu(tmp_path: Path, gl_ok: None, wgp
     assert any("sprite_psmain.es300.frag" in p and "do not link" in p for p in problems), problems
     assert any("sprite_psmain.wgsl" in p and "no pipeline" in p for p in problems), problems
     assert not any("es100" in p or "wgsl-unroll" in p for p in problems), problems
+
+
+def test_the_conformance_run_takes_a_uniform_only_the_vertex_stage_reads(tmp_path: Path, gl_ok: None,
+                                                                         wgpu_ok: None) -> None:
+    import numpy as np
+
+    from harness.stages import artifacts
+    pkg = _package(tmp_path)
+    img = artifacts.save_png(tmp_path / "img.png", np.random.default_rng(2).random((20, 20, 3)).astype(np.float32))
+    args = ["matrix", "--src", str(pkg), "--input", f"_MainTex={img}", "--uniform", "_Tint=1,0.5,0.25,1",
+            "--runtime", "gl", "--runtime", "wgpu"]
+    with_mvp = lutao(*args, "--uniform", "_MVP=" + ",".join(["1", "0", "0", "0", "0"] * 3 + ["1"]),
+                     "--out", str(tmp_path / "a"))
+    assert with_mvp.returncode == 0, with_mvp.stdout + with_mvp.stderr
+    assert lutao(*args, "--out", str(tmp_path / "b")).returncode == 0      # not demanded either
+    typo = lutao(*args, "--uniform", "_MVQ=1", "--out", str(tmp_path / "c"))
+    assert typo.returncode == 2 and "_MVQ" in typo.stderr and "no program reads it" in typo.stderr

@@ -4,6 +4,7 @@ read, so a typo is refused by name instead of drawing zeros."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -104,9 +105,11 @@ def read_image(path: Path) -> tuple[np.ndarray, int]:
     return np.ascontiguousarray(a[::-1].astype(np.uint8 if eight else np.float16)), {1: 3, 2: 4, 3: 3}.get(nchannels, 4)
 
 
-def check_against(given: Given, drawables: list[Drawable]) -> None:
+def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: frozenset[str] = frozenset()) -> None:
     """Every texture a program samples has an image; every --input, --uniform and --sampler is read
-    by some program (a typo is not silently ignored)."""
+    by some program (a typo is not silently ignored). The fragment programs are drawn with lutao's
+    own vertex stage, so a uniform only a vertex stage of the build reads (a pair's `_MVP`) is
+    accepted and not demanded."""
     textures = {t for d in drawables for t, _ in d.pairs}
     members = {u.member for d in drawables for u in d.program.frag.uniforms}
     samplers = {s for d in drawables for s in d.samplers} | {s for d in drawables for _, s in d.pairs if s}
@@ -114,7 +117,7 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
     if missing:
         raise LutaoError(f"the programs sample {', '.join(missing)}: give " +
                          " ".join(f"--input {m}=IMAGE" for m in missing))
-    for flag, names, known in (("--input", given.images, textures), ("--uniform", given.uniforms, members),
+    for flag, names, known in (("--input", given.images, textures), ("--uniform", given.uniforms, members | vertex_uniforms),
                                ("--sampler", given.samplers, samplers)):
         extra = sorted(set(names) - known)
         if extra:
@@ -132,7 +135,12 @@ def check_against(given: Given, drawables: list[Drawable]) -> None:
                                  f"{u.member} is a {what} of {n}: give {u.member}=" + ",".join(["V"] * n)
                                  + (" (element by element)" if u.count else "")
                                  + (" (row after row, as HLSL's float3x3(...) takes them)" if u.matrix_order else ""))
-    unset = sorted(members - set(given.uniforms))
+    # A struct or block member is demanded only where the code reads it (`_Globals._MVP`): HLSL's
+    # $Globals carries every loose global into each stage, read there or not.
+    used = {u.member for d in drawables for u in d.program.frag.uniforms
+            if (d.glsl and u.name == u.member and not d.program.frag.uniform_block)     # a plain GL uniform
+            or re.search(rf"\.{re.escape(u.name.rsplit('.', 1)[-1])}\b", d.program.frag_src)}
+    unset = sorted((members & used) - set(given.uniforms))
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
                          " ".join(f"--uniform {u}=V" for u in unset))
@@ -162,6 +170,8 @@ def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired
         textures[f"{tex}|{named}" if d.glsl else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
     values: dict[str, float | tuple[float, ...]] = {}
     for u in d.program.frag.uniforms:
+        if u.member not in given.uniforms:
+            continue      # a member this stage carries but never reads (check_against): left zero
         v = given.uniforms[u.member]
         cast = [int(x) for x in v] if u.type.startswith(INT_TYPES) else list(v)
         values[u.member] = cast[0] if len(cast) == 1 else tuple(cast)

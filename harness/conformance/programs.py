@@ -143,6 +143,24 @@ def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[t
     return Program(target, vert, frag, wgsl_vertex(st["inputs"], file), file.read_text()), pairs, [b["hlsl"] for b in smp]
 
 
+def vertex_uniforms(build: Path) -> frozenset[str]:
+    """The HLSL names of every uniform a vertex stage of the build reads."""
+    names: set[str] = set()
+    for folder in sorted({t.folder for t in targets.TARGETS.values()}):
+        path = build / folder / "manifest.json"
+        if not path.is_file():
+            continue
+        m = read_json(path, "rebuild it with `lutao build --shader FILE --out DIR`")
+        for st in (m.get("stages", {}) if isinstance(m, dict) else {}).values():
+            if st.get("stage") != "vert":
+                continue
+            names |= {u["member"] for u in st.get("uniforms", [])}
+            names |= {m.get("member") or _member(m["name"]) for b in st.get("uniform_blocks", []) for m in b["members"]}
+            names |= {m.get("member") or m["name"] for b in st.get("bindings", []) if b["kind"] == "uniform_buffer"
+                      for m in b.get("members", [])}
+    return frozenset(names)
+
+
 def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False) -> list[Drawable]:
     """Every fragment program of a build folder of the user's own on every runtime that runs its
     language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order."""

@@ -126,7 +126,7 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
     every = programs.load(build, only_runtimes, allow_empty=bool(unbuilt))
     # The inputs are checked against every program, a shard's or not: each shard of a CI matrix
     # refuses what the unsharded run refuses.
-    inputs.check_against(given, every)
+    inputs.check_against(given, every, programs.vertex_uniforms(build))
     all_groups = sorted({f"{d.shader}.{d.variant}" for d in every} | {f"{u['shader']}.{u['variant']}" for u in unbuilt})
     check_expect(expect, all_groups)
     chosen = set(shards.select(all_groups, *which) if which else all_groups)
