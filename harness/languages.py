@@ -56,11 +56,12 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
 
 
 def get(name: str) -> Language:
-    from .errors import LutaoError
+    from .errors import CompileError
     try:
         return LANGUAGES[name]
     except KeyError:
-        raise LutaoError(f"no backend for language {name!r}: lutao writes {', '.join(LANGUAGES)} "
+        # A build failure of the target that names it, not of the whole run.
+        raise CompileError(f"no backend for language {name!r}: lutao writes {', '.join(LANGUAGES)} "
                          "(a new language needs a Language record here and a back end in toolchain/back/)") from None
 
 

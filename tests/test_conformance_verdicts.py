@@ -143,3 +143,21 @@ def test_a_target_that_did_not_build_is_a_failing_row_and_targets_excuse_it(tmp_
     res = lutao(*args, "--out", str(tmp_path / "some"), "--target", "es300", "--target", "wgsl")
     assert res.returncode == 0, res.stdout + res.stderr
     assert set(_records(tmp_path / "some")) == {"steps.default.es300", "steps.default.wgsl"}
+
+
+def test_a_target_of_a_language_lutao_has_no_record_for_is_a_clean_no_backend_error(tmp_path: Path, monkeypatch) -> None:
+    """A target record whose language has no Language record: the build says so, names the
+    registry, exits 4 for that target, no traceback, and the other targets still build."""
+    import dataclasses
+
+    from harness import cli, targets
+    fake = dataclasses.replace(targets.get("es300"), name="msl", language="msl")
+    monkeypatch.setitem(targets.TARGETS, "msl", fake)
+    f = _file(tmp_path, "flat.hlsl", FLAT)
+    code = cli.main(["build", "--shader", str(f), "--entry", "PSMain", "--target", "msl", "--target", "es300",
+                     "--out", str(tmp_path / "b"), "--keep-going"])
+    assert code == 4
+    err = (tmp_path / "b" / "glsl_es" / "flat.msl.frag.error.txt")
+    text = err.read_text() if err.is_file() else ""
+    assert "no backend for language 'msl'" in text and "Language record" in text, text
+    assert (tmp_path / "b" / "glsl_es" / "flat.es300.frag").is_file()
