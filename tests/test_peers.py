@@ -95,4 +95,17 @@ def test_the_claim_is_answered_scene_by_scene_with_the_reason() -> None:
     assert not three["ahead_of_every_peer"] and "is faster" in three["reasons"][0]
 
 
+def test_n8ao_is_read_linearly_its_srgb_display_is_what_gamma_correction_draws(page: run.Page) -> None:
+    """N8AOPass sRGB-encodes its output while gammaCorrection is true (its default): the harness sets
+    it false. Drawn with it true, the read-back is the sRGB encoding of the harness's read-back."""
+    sc = scenes.load("crease")
+    e = _entry("n8ao (matched)")
+    linear, _ = run.render(page, sc, RES, e)
+    planted = run.Entry("n8ao gamma", "three", "n8ao", "matched", tuple(sorted(dict(e.settings, gammaCorrection=True).items())))
+    encoded, _ = run.render(page, sc, RES, planted)
+    lin, enc = run.ao_of(linear), run.ao_of(encoded)
+    assert np.abs(compare.srgb_encode(lin) - enc).max() < 1e-4
+    assert (enc - lin).mean() > 0.02, "the harness's read-back is itself sRGB-encoded"
+
+
 # `lutao peers --quick` itself runs from the installed wheel: tests/test_install.py.

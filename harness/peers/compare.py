@@ -12,11 +12,18 @@ import numpy as np
 
 from .. import scenes
 from ..files import atomic_path, atomic_write
-from ..stages import inputs, oracle, verdict
+from ..stages import inputs, oracle, score, verdict
 from ..toolchain.variants import catalog
-from . import run
+from . import fit, run
 
 DEFAULT = "hbao.d8"
+
+
+def srgb_encode(x: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function (three's sRGBTransferOETF): what N8AOPass applies to its output while
+    its gammaCorrection is true. The harness reads every peer linearly; tests plant this mis-read."""
+    x = np.clip(np.asarray(x, np.float64), 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
 
 
 def seed_spread(scene: scenes.Scene, res: tuple[int, int]) -> dict[str, float]:
@@ -26,6 +33,17 @@ def seed_spread(scene: scenes.Scene, res: tuple[int, int]) -> dict[str, float]:
     floor = oracle.noise_floor(catalog()["ssao_reflect"].variants["default"], si, to["floor_seeds"], to["blur_size"])
     s = [run.score_of(np.clip(img.astype(np.float64), 0, 1), scene, res)["score"] for img in floor.images]
     return {"std": float(np.std(s)), "range": float(max(s) - min(s)), "seeds": len(s)}
+
+
+def fit_exponents(images: dict[str, dict[str, np.ndarray]], res: tuple[int, int]) -> dict[str, dict]:
+    """Each method's one intensity exponent over its scenes (fit.py) against the scenes' ground truth."""
+    size = verdict.thresholds()["vs_original"]["blur_size"]
+
+    def target(sn: str) -> fit.Target:
+        sc = scenes.load(sn)
+        gt = score.ground_truth(sc, *res)
+        return fit.Target.of(gt.ao, gt.mask, scenes.gbuffer(sc, *res).encoded, size)
+    return fit.fit(images, target)
 
 
 def measure(quick: bool = False, progress=print) -> dict:
@@ -38,6 +56,7 @@ def measure(quick: bool = False, progress=print) -> dict:
         rows: dict[str, dict] = {}
         geometry: dict[str, dict] = {}
         spread: dict[str, dict] = {}
+        images: dict[str, dict[str, np.ndarray]] = {}
         for sn in names:
             sc = scenes.load(sn)
             spread[sn] = seed_spread(sc, res)
@@ -46,9 +65,12 @@ def measure(quick: bool = False, progress=print) -> dict:
                 if g is not None and e.variant == DEFAULT:
                     geometry[f"{e.engine}:{sn}"] = run.geometry_error(g, sc, res)
                 r = rows.setdefault(e.name, {"entry": e.name, "engine": e.engine, "kind": e.kind, "setting": e.setting,
-                                             "settings": dict(e.settings), "variant": e.variant, "scores": {}})
-                r["scores"][sn] = run.score_of(run.ao_of(ao), sc, res)["score"]
-                progress(f"{sn:8} {e.name:36} score {r['scores'][sn]:.3f}")
+                                             "settings": dict(e.settings), "variant": e.variant, "scores": {},
+                                             "bias": {}})
+                images.setdefault(e.name, {})[sn] = run.ao_of(ao).astype(np.float32)
+                s = run.score_of(images[e.name][sn], sc, res)
+                r["scores"][sn], r["bias"][sn] = s["score"], s["bias"]
+                progress(f"{sn:8} {e.name:44} score {s['score']:.3f} bias {s['bias']:+.3f}")
         ts = scenes.load(rc["time_scene"])
         times = {}
         for engine in run.engines():
@@ -62,8 +84,12 @@ def measure(quick: bool = False, progress=print) -> dict:
         page.close()
     bound = cfg["geometry"]
     bad = {k: g for k, g in geometry.items() if any(g[m] > bound[m] for m in bound)}
+    progress("fitting each method's intensity exponent")
+    fitted = fit_exponents(images, res)
     for r in rows.values():
         r["score_mean"] = statistics.fmean(r["scores"].values())
+        r["bias_mean"] = statistics.fmean(r["bias"].values())
+        r["fitted"] = fitted[r["entry"]]
         t = times[r["engine"]][r["entry"]]
         r["ms_median"], r["frame_ms_median"] = t["ms_median"], t["frame_ms_median"]
     return {"resolution": list(res), "time_resolution": list(tres), "time_scene": rc["time_scene"],
@@ -97,7 +123,26 @@ def claim(data: dict) -> list[dict]:
                 reasons.append(f"{best['entry']} scores better on {pairs}")
             if slower:
                 reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
-        out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons})
+        out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons,
+                    "undominated": undominated(data, engine)})
+    return out
+
+
+def undominated(data: dict, engine: str) -> list[dict]:
+    """The peer settings in `engine` that no lutao entry dominates (at most its time and at most its
+    score on every scene), each with the lutao entry nearest to doing so: the fewest scenes lost."""
+    rows = [r for r in data["rows"] if r["engine"] == engine]
+    mine = [r for r in rows if r["kind"] == "lutao"]
+    out = []
+    for peer in (r for r in rows if r["kind"] != "lutao"):
+        def lost(m: dict, peer: dict = peer) -> list[str]:
+            return [s for s in data["scenes"] if m["scores"][s] > peer["scores"][s]]
+        if any(m["ms_median"] <= peer["ms_median"] and not lost(m) for m in mine):
+            continue
+        faster = [m for m in mine if m["ms_median"] <= peer["ms_median"]]
+        near = min(faster, key=lambda m: (len(lost(m)), m["score_mean"])) if faster else None
+        out.append({"entry": peer["entry"], "ms_median": peer["ms_median"], "score_mean": peer["score_mean"],
+                    "nearest": near and near["entry"], "lost": near and lost(near)})
     return out
 
 
@@ -106,18 +151,32 @@ def markdown(data: dict, claims: list[dict]) -> list[str]:
     lines = [f"## lutao beside the peers ({data['renderer']}; scored at {data['resolution'][0]}x{data['resolution'][1]}, "
              f"timed at {data['time_resolution'][0]}x{data['time_resolution'][1]} on {data['time_scene']})", "",
              "Score: lutao's structural error against ray-cast ground truth (lower is better), each method's AO "
-             "read back alone after its own denoise/blur (lutao's: its 4x4 blur). Time: the effect's frame time "
-             "less the engine drawing the scene alone, median of interleaved rounds (wall clock with a read-back).",
-             "", "| engine | entry | " + " | ".join(sc) + " | mean | ms |", "|---|---|" + "---|" * (len(sc) + 2)]
+             "read back alone after its own denoise/blur (lutao's: its 4x4 blur), as drawn (per scene, and their "
+             "mean). Bias: mean (AO - ground truth) over the scenes (> 0 under-occludes). k: the one intensity "
+             "exponent (AO^k, the same on every scene) that minimises the method's mean score, and that mean: "
+             "its shape with the level set free. Time: the effect's frame time less the engine drawing the scene "
+             "alone, median of interleaved rounds (wall clock with a read-back).",
+             "", "| engine | entry | " + " | ".join(sc) + " | mean | bias | k | mean at AO^k | ms |",
+             "|---|---|" + "---|" * (len(sc) + 5)]
     for r in data["rows"]:
+        f = r.get("fitted", {})
         lines.append(f"| {r['engine']} | {r['entry']} | " + " | ".join(f"{r['scores'][s]:.3f}" for s in sc)
-                     + f" | {r['score_mean']:.3f} | {r['ms_median']:.1f} |")
+                     + f" | {r['score_mean']:.3f} | {r.get('bias_mean', float('nan')):+.3f} "
+                     f"| {f.get('exponent', float('nan')):.2f} | {f.get('score_mean', float('nan')):.3f} "
+                     f"| {r['ms_median']:.1f} |")
     spread = ", ".join(f"{s} {v['std']:.3f}" for s, v in data["seed_spread"].items())
     lines += ["", f"Seed spread (the original's score under {next(iter(data['seed_spread'].values()))['seeds']} "
               f"noise seeds, standard deviation): {spread}.", ""]
     for c in claims:
         lines.append(f"- **{c['engine']}: {c['lutao']} ahead of every peer?** "
                      + ("yes" if c["ahead_of_every_peer"] else "no: " + "; ".join(c["reasons"])))
+    for c in claims:
+        und = c.get("undominated", [])
+        lines.append(f"- **{c['engine']}: peer settings no lutao entry dominates** (at most its time and its score "
+                     "on every scene): " + ("none" if not und else "; ".join(
+                         f"{u['entry']} ({u['score_mean']:.3f}, {u['ms_median']:.1f} ms; "
+                         + (f"{u['nearest']} is as fast but worse on {', '.join(u['lost'])}" if u["nearest"]
+                            else "no lutao entry is as fast") + ")" for u in und)))
     if data["geometry_failed"]:
         lines.append(f"- **geometry check failed** (bound {data['geometry_bound']}): {data['geometry_failed']}")
     return lines

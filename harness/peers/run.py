@@ -7,6 +7,7 @@ from __future__ import annotations
 import ast
 import base64
 import functools
+import itertools
 import operator
 import statistics
 import tempfile
@@ -41,7 +42,7 @@ class Entry:
     name: str
     engine: str
     kind: str                    # the peer's name, or "lutao"
-    setting: str                 # defaults | matched | lutao
+    setting: str                 # defaults | matched | preset | lutao
     settings: tuple = ()         # the peer's parameter values, (name, value) pairs
     variant: str | None = None
 
@@ -73,6 +74,25 @@ def scene_names(scene: scenes.Scene, width: int, height: int) -> dict[str, float
     return {"R": scene.radius, "SampleRange": p["_SampleRange"], "Area": p["_Area"], "Falloff": p["_Falloff"]}
 
 
+def _label(preset: dict) -> str:
+    """A preset as its entry's name shows it: a string value alone (Performance), a true flag by its
+    name (halfRes), a false one not at all, a number with its name (samples 8)."""
+    parts = [v if isinstance(v, str) else k for k, v in preset.items() if isinstance(v, str) or v is True]
+    return ", ".join(parts + [f"{k} {v:g}" for k, v in preset.items() if not isinstance(v, (str, bool))])
+
+
+def presets(peer: dict, quick: bool = False) -> list[dict]:
+    """A peer's own settings it runs at beside its defaults and matched radius: every combination of
+    its `presets` lists (its `defaults` one left out: that is the matched entry), or only `fastest`."""
+    if "presets" not in peer:
+        return []
+    if quick:
+        return [dict(peer["fastest"])]
+    keys = list(peer["presets"])
+    combos = [dict(zip(keys, vals, strict=True)) for vals in itertools.product(*(peer["presets"][k] for k in keys))]
+    return [c for c in combos if c != {k: peer["defaults"].get(k) for k in keys}]
+
+
 def entries(scene: scenes.Scene, width: int, height: int, engines: tuple[str, ...] = ("three", "babylon"),
             quick: bool = False) -> list[Entry]:
     cfg = config()
@@ -82,8 +102,11 @@ def entries(scene: scenes.Scene, width: int, height: int, engines: tuple[str, ..
         if p["engine"] not in engines:
             continue
         out.append(Entry(f"{p['name']} (defaults)", p["engine"], p["name"], "defaults"))
-        matched = tuple(sorted((k, evaluate(f, names)) for k, f in p["matched"].items()))
-        out.append(Entry(f"{p['name']} (matched)", p["engine"], p["name"], "matched", matched))
+        matched = {k: evaluate(f, names) for k, f in p["matched"].items()}
+        out.append(Entry(f"{p['name']} (matched)", p["engine"], p["name"], "matched", tuple(sorted(matched.items()))))
+        for pre in presets(p, quick):
+            out.append(Entry(f"{p['name']} (matched, {_label(pre)})", p["engine"], p["name"], "preset",
+                             tuple(sorted((matched | pre).items()))))
     for lu in cfg["lutao"]:
         if lu["engine"] not in engines:
             continue

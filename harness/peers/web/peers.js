@@ -79,13 +79,18 @@ async function threeEntry(spec, entry) {
     pass.output = GTAOPass.OUTPUT.Denoise;
     pass.updateGtaoMaterial(s);
   } else if (entry.kind === 'three-ssao') {
-    pass = new SSAOPass(scene, camera, w, h);
+    const { kernelSize, ...rest } = s;              // a constructor argument (undefined: its default, 32)
+    pass = new SSAOPass(scene, camera, w, h, kernelSize);
     pass.output = SSAOPass.OUTPUT.Blur;
-    Object.assign(pass, s);
+    Object.assign(pass, rest);
   } else if (entry.kind === 'n8ao') {
     pass = new N8AOPass(scene, camera, w, h);
     pass.setDisplayMode('AO');
-    Object.assign(pass.configuration, s);
+    const { qualityMode, ...rest } = s;
+    if (qualityMode) pass.setQualityMode(qualityMode);   // first: it sets the sample counts the rest may change
+    // Read linearly: N8AOPass sRGB-encodes its output while gammaCorrection is true, its default
+    // (src/N8AOPass.js:106, :823); a user's composer encodes once, at its end. A setting may override it.
+    Object.assign(pass.configuration, { gammaCorrection: false, ...rest });
   } else if (entry.kind === 'lutao') {
     const { LutaoAOPass } = await import(entry.base + 'lutao-three.js');
     const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
@@ -163,12 +168,14 @@ async function babylonEntry(spec, entry) {
   const s = entry.settings || {};
   let pipeline = null;
   if (entry.kind === 'babylon-ssao2') {
-    pipeline = new B.SSAO2RenderingPipeline('ssao2', scene, { ssaoRatio: 1, blurRatio: 1 }, [camera]);
-    Object.assign(pipeline, s);
+    const { ssaoRatio = 1, ...rest } = s;          // the ratio is a constructor argument
+    pipeline = new B.SSAO2RenderingPipeline('ssao2', scene, { ssaoRatio, blurRatio: 1 }, [camera]);
+    Object.assign(pipeline, rest);
     scene.postProcessRenderPipelineManager.disableEffectInPipeline('ssao2', pipeline.SSAOCombineRenderEffect, camera);
   } else if (entry.kind === 'babylon-ssao') {
-    pipeline = new B.SSAORenderingPipeline('ssao', scene, { ssaoRatio: 1, combineRatio: 1 }, [camera]);
-    Object.assign(pipeline, s);
+    const { ssaoRatio = 1, ...rest } = s;
+    pipeline = new B.SSAORenderingPipeline('ssao', scene, { ssaoRatio, combineRatio: 1 }, [camera]);
+    Object.assign(pipeline, rest);
     scene.postProcessRenderPipelineManager.disableEffectInPipeline('ssao', pipeline.SSAOCombineRenderEffect, camera);
   } else if (entry.kind === 'lutao') {
     const { LutaoAORenderingPipeline } = await import(entry.base + 'lutao-babylon.js');

@@ -1,0 +1,144 @@
+"""lutao peers from recorded numbers (no browser, no timing): each peer's presets as its own source
+cites them, a planted mis-read of N8AO (scored sRGB-encoded) changing the claim row, and the intensity
+exponent fit that shows a method's shape apart from its level."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from harness import scenes
+from harness.peers import compare, fit, run
+from harness.stages import score, verdict
+
+from .checkout import REPO_ROOT
+
+RES = (160, 90)
+
+
+def test_each_peer_runs_at_its_presets_each_cited_from_its_own_source() -> None:
+    """Every combination of a peer's `presets` lists runs radius-matched (the one its defaults are
+    runs once, as the matched entry); --quick runs only its `fastest`; every `source` line cites a
+    file and lines that exist in the pinned packages."""
+    sc = scenes.load("crease")
+    full = run.entries(sc, *RES)
+    quick = run.entries(sc, *RES, quick=True)
+    for p in run.config()["peer"]:
+        mine = [e for e in full if e.kind == p["name"] and e.setting == "preset"]
+        n = int(np.prod([len(v) for v in p["presets"].values()]))
+        assert len(mine) == n - 1, p["name"]
+        matched = dict(next(e for e in full if e.name == f"{p['name']} (matched)").settings)
+        for e in mine:
+            s = dict(e.settings)
+            assert {k: s[k] for k in matched} == matched and {k: s[k] for k in p["presets"]} != p["defaults"]
+        [fast] = [e for e in quick if e.kind == p["name"] and e.setting == "preset"]
+        assert dict(fast.settings) == matched | p["fastest"]
+    n8 = next(p for p in run.config()["peer"] if p["name"] == "n8ao")
+    assert {e.name for e in quick if e.kind == "n8ao"} == {"n8ao (defaults)", "n8ao (matched)",
+                                                          "n8ao (matched, Performance, halfRes)"}
+    assert "Neural-High" in n8["presets"]["qualityMode"] and n8["presets"]["halfRes"] == [False, True]
+
+
+def test_every_preset_citation_names_lines_that_exist_in_the_pinned_package() -> None:
+    import re
+
+    from harness import npm
+    from harness.errors import ToolMissing
+    try:
+        root = npm.node_modules(install=False)
+    except ToolMissing as e:
+        pytest.skip(f"the pinned npm packages are not installed: {e}")
+    if not root.is_dir():
+        pytest.skip("the pinned npm packages are not installed")
+    for p in run.config()["peer"]:
+        for cite in p["source"]:
+            m = re.match(r"([\w./-]+):(\d+)(?:-(\d+))?", cite)
+            assert m, cite
+            f = root / m[1]
+            assert f.is_file() and f.read_text().count("\n") >= int(m[3] or m[2]), cite
+
+
+DATA = REPO_ROOT / "tests" / "data"
+
+
+def _recorded(encode=None) -> dict:
+    """The recorded quick run (bench/peers_recorded.py), N8AO's rows scored from its recorded images,
+    read as given or through `encode` (a planted mis-read)."""
+    rec = json.loads((DATA / "peers_recorded.json").read_text())
+    images = np.load(DATA / "peers_n8ao.npz")
+    res = tuple(rec["resolution"])
+    for r in rec["rows"]:
+        if r["kind"] == "n8ao":
+            for sn in rec["scenes"]:
+                ao = images[f"{r['entry']}|{sn}"] / 255.0
+                r["scores"][sn] = run.score_of(encode(ao) if encode else ao, scenes.load(sn), res)["score"]
+            r["score_mean"] = float(np.mean(list(r["scores"].values())))
+    return rec
+
+
+def test_a_planted_srgb_misread_of_n8ao_changes_the_claim_row() -> None:
+    """Recorded numbers, no timing: N8AO's recorded images scored as read (linearly) give the recorded
+    scores; scored sRGB-encoded (gammaCorrection left at its default) each radius-matched setting
+    scores worse on every scene, its defaults (which over-occlude) better -- 0.365 on crease, the
+    figure the harness published while it read N8AO so -- and the claim row for three.js changes;
+    Babylon.js's does not."""
+    raw = json.loads((DATA / "peers_recorded.json").read_text())
+    linear, planted = _recorded(), _recorded(compare.srgb_encode)
+    for a, b, r in zip(linear["rows"], planted["rows"], raw["rows"], strict=True):
+        if r["kind"] == "n8ao":
+            for sn in raw["scenes"]:
+                assert a["scores"][sn] == pytest.approx(r["scores"][sn], abs=2e-3), (r["entry"], sn)
+                if r["setting"] == "defaults":
+                    assert b["scores"][sn] < a["scores"][sn] - 0.002, (r["entry"], sn)
+                else:
+                    assert b["scores"][sn] > a["scores"][sn] + 0.002, (r["entry"], sn)
+    assert next(r for r in planted["rows"] if r["entry"] == "n8ao (defaults)")["scores"]["crease"] == pytest.approx(0.365, abs=3e-3)
+    [three, babylon] = compare.claim(linear)
+    [three_p, babylon_p] = compare.claim(planted)
+    assert three != three_p and babylon == babylon_p
+    best = min((r for r in linear["rows"] if r["kind"] == "n8ao"), key=lambda r: r["score_mean"])
+    said = [x for x in three["reasons"] if x.startswith(f"{best['entry']} scores better")]
+    assert said and f"crease {best['scores']['crease']:.3f} vs" in said[0], three["reasons"]
+
+
+def test_the_exponent_fit_scores_as_score_py_and_finds_a_planted_exponent() -> None:
+    """fit.Target scores AO^k exactly as score.score does, and the fit recovers the exponent of ground
+    truth drawn as GT^(1/2) (one step of 2^(1/8)) at the score ground truth itself has."""
+    size = verdict.thresholds()["vs_original"]["blur_size"]
+    targets, images, truth = {}, {}, {}
+    for sn in ("crease", "contact"):
+        sc = scenes.load(sn)
+        g, gt = scenes.gbuffer(sc, *RES), score.ground_truth(sc, *RES)
+        targets[sn] = fit.Target.of(gt.ao, gt.mask, g.encoded, size)
+        noisy = np.clip(gt.ao + np.random.default_rng(1).normal(0, 0.05, gt.ao.shape), 0, 1)
+        for k, got in zip((1.0, 2.0), targets[sn].scores(noisy, [1.0, 2.0]), strict=True):
+            assert got == pytest.approx(score.score(noisy ** k, gt.ao, gt.stderr, g.encoded, gt.mask, size).score, abs=1e-12)
+        images[sn] = np.sqrt(gt.ao)
+        truth[sn] = score.score(gt.ao, gt.ao, gt.stderr, g.encoded, gt.mask, size).score
+    f = fit.fit({"planted": images}, targets.__getitem__)["planted"]
+    assert abs(np.log2(f["exponent"]) - 1.0) <= 1 / 8 + 1e-9, f
+    assert f["score_mean"] <= np.mean(list(truth.values())) + 2e-3, (f, truth)
+
+
+def test_the_fitted_score_shows_shape_apart_from_level() -> None:
+    """The planted sRGB mis-read moves N8AO's level (its as-drawn score) a long way and its shape (the
+    score at its fitted exponent) hardly at all; the fitted exponent moves by about sRGB's 2.2-2.4."""
+    rec = json.loads((DATA / "peers_recorded.json").read_text())
+    images = np.load(DATA / "peers_n8ao.npz")
+    res = tuple(rec["resolution"])
+    size = verdict.thresholds()["vs_original"]["blur_size"]
+    targets = {}
+    for sn in rec["scenes"]:
+        sc = scenes.load(sn)
+        gt = score.ground_truth(sc, *res)
+        targets[sn] = fit.Target.of(gt.ao, gt.mask, scenes.gbuffer(sc, *res).encoded, size)
+    entry = "n8ao (matched)"
+    lin = {sn: images[f"{entry}|{sn}"] / 255.0 for sn in rec["scenes"]}
+    enc = {sn: compare.srgb_encode(a) for sn, a in lin.items()}
+    f = fit.fit({"linear": lin, "srgb": enc}, targets.__getitem__)
+    drawn = {k: np.mean([targets[sn].scores(v[sn], [1.0])[0] for sn in v]) for k, v in (("linear", lin), ("srgb", enc))}
+    assert drawn["srgb"] - drawn["linear"] > 0.005, drawn
+    assert abs(f["srgb"]["score_mean"] - f["linear"]["score_mean"]) < 0.25 * (drawn["srgb"] - drawn["linear"]), (f, drawn)
+    assert 1.8 <= f["srgb"]["exponent"] / f["linear"]["exponent"] <= 2.8, f
