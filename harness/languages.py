@@ -26,12 +26,18 @@ class Language:
     integer_textures: bool            # Texture2D<int4>, <uint4>
     texture_note: str                 # what a shader needing another kind can do
     texel_fetch: bool = True          # Texture2D.Load / texelFetch
+    lacks: frozenset[str] = frozenset()   # FEATURES it cannot express
 
     def refusals(self, spirv_text: str) -> list[str]:
-        """One sentence per texture the module samples that this language cannot express."""
+        """One sentence per feature the module uses that this language cannot express: texture
+        kinds, texel fetches, and the FEATURES it lacks."""
         out = []
         if not self.texel_fetch and re.search(r"= OpImageFetch ", spirv_text):
             out.append(f"{self.title} has no texel fetch (an HLSL Texture.Load or operator[]); {self.texture_note}")
+        for name in sorted(self.lacks):
+            hlsl, uses = FEATURES[name]
+            if uses(spirv_text):
+                out.append(f"{self.title} has no {name} ({hlsl}); {self.texture_note}")
         for name, kind, integer in textures_of(spirv_text):
             if kind not in self.textures:
                 out.append(f"{self.title} has no {kind} ({name} is one); {self.texture_note}")
@@ -41,17 +47,39 @@ class Language:
         return out
 
 
+# Features some languages lack, as the front end's SPIR-V shows them: (the HLSL that asks for it,
+# whether a disassembly uses it). Measured on glslang's own HLSL tests (bench/hlsl_corpus.py), where
+# these were the translators' commonest refusals.
+def _colour_outputs(text: str) -> bool:
+    outs = set(re.findall(r"^\s*(%[\w.\-]+) = OpVariable %[\w.\-]+ Output", text, re.M))
+    return bool(re.search(r"OpEntryPoint Fragment ", text)) and any(
+        v in outs and int(loc) > 0 for v, loc in re.findall(r"OpDecorate (%[\w.\-]+) Location (\d+)", text))
+
+
+FEATURES = {
+    "flat (nointerpolation) inputs": ("a `nointerpolation` input, or an integer one",
+                                      lambda t: re.search(r"OpDecorate %[\w.\-]+ Flat$", t, re.M) is not None),
+    "clip or cull distances": ("SV_ClipDistance / SV_CullDistance",
+                               lambda t: re.search(r"BuiltIn (?:Clip|Cull)Distance", t) is not None),
+    "more than one colour output": ("SV_Target1 and above", _colour_outputs),
+    "storage buffers": ("a StructuredBuffer, RWStructuredBuffer or ByteAddressBuffer",
+                        lambda t: re.search(r"OpDecorate %[\w.\-]+ BufferBlock$|OpTypePointer StorageBuffer ", t, re.M)
+                        is not None),
+}
+
 LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
     Language("es100", "GLSL ES 1.00 (GLES2, WebGL 1)", frozenset({"Texture2D", "TextureCube"}), False,
              "build it for es300 and wgsl only (`--target`, or a package's `targets`), or give ES 1.00 a 2D atlas",
-             texel_fetch=False),
+             texel_fetch=False, lacks=frozenset(FEATURES)),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
-             "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only"),
+             "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only",
+             lacks=frozenset({"clip or cull distances", "storage buffers"})),
     Language("wgsl", "WGSL (WebGPU)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray", "TextureCubeArray",
                         "Texture2DMS", "Texture1D"}), True,
-             "WebGPU has no such texture"),
+             "WebGPU cannot express it: build the shader for the GLSL targets only, or rewrite that part",
+             lacks=frozenset({"clip or cull distances"})),
 )}
 
 

@@ -161,3 +161,17 @@ def test_a_target_of_a_language_lutao_has_no_record_for_is_a_clean_no_backend_er
     text = err.read_text() if err.is_file() else ""
     assert "no backend for language 'msl'" in text and "Language record" in text, text
     assert (tmp_path / "b" / "glsl_es" / "flat.es300.frag").is_file()
+
+
+@pytest.mark.parametrize(("source", "says"), [
+    ("struct I { float4 p : SV_Position; nointerpolation float v : TEXCOORD0; };\n"
+     "float4 main(I i) : SV_Target { return float4(i.v, 0, 0, 1); }\n", "has no flat (nointerpolation) inputs"),
+    ("struct O { float4 a : SV_Target0; float4 b : SV_Target1; };\n"
+     "O main(float4 p : SV_Position) { O o; o.a = p; o.b = p * 0.5; return o; }\n", "has no more than one colour output"),
+    ("float4 main(float4 p : SV_Position, float c[2] : SV_ClipDistance) : SV_Target { return float4(c[0], 0, 0, 1); }\n",
+     "has no clip or cull distances")])
+def test_es100_names_the_hlsl_feature_it_lacks(tmp_path: Path, source: str, says: str) -> None:
+    f = _file(tmp_path, "s.hlsl", source)
+    res = lutao("build", "--shader", str(f), "--out", str(tmp_path / "b"), "--keep-going")
+    assert f"es100 failed: {f} (main, default, es100): GLSL ES 1.00 (GLES2, WebGL 1) {says}" in res.stderr, res.stderr
+    assert "Traceback" not in res.stderr

@@ -62,7 +62,8 @@ def gl_vertex(language: str, inputs: list[dict], file: Path, jitter: tuple[float
     body = []
     for i in inputs:
         n = _width(_GL_WIDTH, i, file)
-        lines.append(f"{'varying' if es100 else 'out'} highp {i['type']} {i['name']};")
+        flat = "flat " if i.get("flat") and not es100 else ""
+        lines.append(f"{flat}{'varying' if es100 else 'out'} highp {i['type']} {i['name']};")
         body.append(f"    {i['name']} = {_FILL[n].format(v='vec')};")
     return "\n".join([*lines, "void main()", "{", f"    vec2 t = {POSITION} * 0.5 + 0.5{_offset(jitter, 'vec2')};", *body,
                       f"    gl_Position = vec4({POSITION}, 0.0, 1.0);", "}", ""])
@@ -76,7 +77,8 @@ def wgsl_vertex(inputs: list[dict], file: Path, jitter: tuple[float, float] = (0
     fields, body = ["    @builtin(position) position: vec4<f32>,"], []
     for i in inputs:
         n = _width(_WGSL_WIDTH, i, file)
-        fields.append(f"    @location({i['location']}) v{i['location']}: {i['type']},")
+        flat = " @interpolate(flat)" if i.get("flat") else ""
+        fields.append(f"    @location({i['location']}){flat} v{i['location']}: {i['type']},")
         body.append(f"    o.v{i['location']} = {_FILL[n].format(v='vec').replace('vec3(', 'vec3<f32>(').replace('vec4(', 'vec4<f32>(')};")
     # y is negated: WebGPU's framebuffer row 0 is the top, GL's the bottom; with it both read back
     # bottom row first, as the input textures are uploaded, so one image compares with the other.

@@ -27,7 +27,7 @@ def _vertex_glsl(refl: dict, language: str) -> str:
         return f"#version 100\nattribute vec2 lutao_pos;\n{decl}void main() {{\n{body}  gl_Position = vec4(lutao_pos, 0.0, 1.0);\n}}\n"
     def one(i: dict) -> str:
         loc = f"layout(location = {i['location']}) " if i["location"] is not None else ""
-        flat = "flat " if i["type"].startswith(("int", "ivec", "uint", "uvec")) else ""
+        flat = "flat " if i.get("flat") or i["type"].startswith(("int", "ivec", "uint", "uvec")) else ""
         return f"{loc}{flat}out highp {i['type']} {i['name']};\n"
     decl = "".join(one(i) for i in ins)
     body = "".join(f"  {i['name']} = {_ZERO.get(i['type'], '0.0')};\n" for i in ins)
@@ -92,7 +92,8 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
         else:
             return [f"{where}: binding {b['name']} ({b['kind']}) is not checked here"]
         entries.append(e)
-    outs = ", ".join(f"@location({i['location']}) v{i['location']}: {i['type']}" for i in refl["inputs"])
+    outs = ", ".join(f"@location({i['location']}){' @interpolate(flat)' if i.get('flat') else ''} v{i['location']}: "
+                     f"{i['type']}" for i in refl["inputs"])
     try:
         layout = dev.create_pipeline_layout(bind_group_layouts=[dev.create_bind_group_layout(entries=entries)])
         fs = dev.create_shader_module(code=text)

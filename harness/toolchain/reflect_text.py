@@ -83,10 +83,11 @@ def glsl(text: str, stage: str = "frag") -> dict:
                         if t in structs else [_counted({"name": prefix, "type": t}, int(c) if c else None)])
         blocks.append({"block": block, "instance": inst or None, "members": members})
     inputs, outputs = [], []
-    interp = r"(?:(?:smooth|flat|noperspective|centroid)\s+)*"
-    for loc, q, typ, name in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}(in|varying|attribute|out)\s+"
-                                        rf"{prec}(\w+)\s+(\w+)\s*;", text, re.M):
-        entry = {"name": name, "type": typ, "location": int(loc) if loc else None}
+    interp = r"((?:(?:smooth|flat|noperspective|centroid)\s+)*)"
+    for loc, how, q, typ, name in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}(in|varying|attribute|out)\s+"
+                                             rf"{prec}(\w+)\s+(\w+)\s*;", text, re.M):
+        # A flat (nointerpolation) varying links only to a flat one: the stage that feeds it says so too.
+        entry = {"name": name, "type": typ, "location": int(loc) if loc else None} | ({"flat": True} if "flat" in how else {})
         (outputs if q == "out" or (q == "varying" and stage == "vert") else inputs).append(entry)
     if "gl_FragData[0]" in text or "gl_FragColor" in text:
         outputs.append({"name": "gl_FragData[0]" if "gl_FragData[0]" in text else "gl_FragColor", "type": "vec4",
@@ -94,6 +95,13 @@ def glsl(text: str, stage: str = "frag") -> dict:
     exts = [{"name": n, "behaviour": b} for n, b in re.findall(r"^\s*#extension\s+(\w+)\s*:\s*(\w+)", text, re.M)]
     return {"uniforms": uniforms, "uniform_blocks": blocks, "samplers": samplers, "inputs": inputs,
             "outputs": outputs, "extensions": exts}
+
+
+def _wgsl_locations(params: str) -> list[dict]:
+    """`@location(N) [@interpolate(flat)] name: type` entries, flat ones marked."""
+    return [{"name": n, "location": int(loc), "type": t} | ({"flat": True} if how.startswith("flat") else {})
+            for loc, how, n, t in re.findall(r"@location\((\d+)\)\s+(?:@interpolate\((\w+)[^)]*\)\s*)?(\w+)\s*:\s*([\w<>]+)",
+                                             params)]
 
 
 def wgsl(text: str, stage: str) -> dict:
@@ -115,12 +123,10 @@ def wgsl(text: str, stage: str) -> dict:
     entry_point, ins, outs = None, [], []
     if m:
         entry_point = m.group(1)
-        ins = [{"name": n, "location": int(loc), "type": t}
-               for loc, n, t in re.findall(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)", m.group(2))]
+        ins = _wgsl_locations(m.group(2))
         for sname, body in re.findall(r"struct\s+(\w+)\s*\{(.*?)\}", text, re.S):
             if sname in m.group(2):
-                ins += [{"name": n, "location": int(loc), "type": t}
-                        for loc, n, t in re.findall(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)", body)]
+                ins += _wgsl_locations(body)
         ret = (m.group(4) or "").strip()
         rm = re.match(r"@location\((\d+)\)\s+([\w<>]+)", ret)
         if rm:
