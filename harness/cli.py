@@ -107,7 +107,8 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--jobs", type=_count(1), help="parallel builds (>= 1; default: CPU count)")
     b.add_argument("--shader", help="one HLSL file of your own, no TOML: every target's output and a manifest in --out")
     b.add_argument("--entry", help="with --shader: the HLSL entry function (default: main)")
-    b.add_argument("--stage", default="frag", help="with --shader: frag or vert (default: frag)")
+    b.add_argument("--stage", choices=("frag", "vert"),
+                   help="with --shader: frag or vert (default: what the entry point is: vert when it writes SV_Position)")
     b.add_argument("--define", action="append", help="with --shader: NAME=VALUE (int, float, true/false; repeatable)")
     b.add_argument("--keep-going", action="store_true",
                    help="with --shader or a package: write what builds, keep each failing target's source and error "
@@ -149,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     own = m.add_argument_group("a shader of your own (conformance/: every target drawn here and judged)")
     own.add_argument("--shader", help="an HLSL file: built for every target it can reach, then drawn")
     own.add_argument("--entry", help="its entry point (default main)")
-    own.add_argument("--stage", choices=("frag",), default="frag", help="only fragment shaders are drawn")
+    own.add_argument("--stage", choices=("frag",), help="only fragment shaders are drawn (with lutao's own vertex stage)")
     own.add_argument("--define", action="append", metavar="K=V")
     own.add_argument("--target", action="append", metavar="T")
     own.add_argument("--precision", choices=("highp", "mediump"), default="highp",

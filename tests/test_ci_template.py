@@ -12,9 +12,11 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 from harness.conformance import shards
+from harness.errors import LutaoError
 from harness.stages import artifacts
 
 from .checkout import REPO_ROOT
@@ -121,6 +123,26 @@ def test_the_github_template_runs_job_by_job_and_its_merge_is_the_unsharded_run(
     counts = [len(json.loads((repo / "lutao-out" / f"shard-{i}" / "results.json").read_text())["records"])
               for i in range(1, 5)]
     assert sum(counts) == 25 and min(counts) > 0, counts
+
+
+def test_a_shard_dealt_no_variant_merges_and_a_foreign_renderer_is_refused(tmp_path: Path) -> None:
+    """More jobs than shader variants: a shard that drew nothing (no renderers) agrees with the
+    others; a shard drawn on another renderer does not."""
+    groups = ["a.default", "b.default"]
+
+    def shard(i: int, n: int, renderers: dict) -> Path:
+        mine = shards.select(groups, i, n)
+        recs = [{"key": f"{g}.es300", "shader": g.split(".")[0], "target": "es300", "status": "pass"} for g in mine]
+        d = tmp_path / f"s{i}of{n}-{'-'.join(renderers.values())}"
+        d.mkdir()
+        (d / "results.json").write_text(json.dumps({"inputs": {}, "uniforms": {}, "samplers": {}, "renderers": renderers,
+                                                    "records": recs, "shard": shards.info(groups, mine, (i, n))}))
+        return d
+    gl = {"gl": "llvmpipe"}
+    merged = shards.merge([shard(1, 3, gl), shard(2, 3, gl), shard(3, 3, {})], tmp_path / "m")
+    assert [r["key"] for r in merged["records"]] == ["a.default.es300", "b.default.es300"] and merged["renderers"] == gl
+    with pytest.raises(LutaoError, match="drew on other-gpu for gl"):
+        shards.merge([shard(1, 2, gl), shard(2, 2, {"gl": "other-gpu", "x": "y"})], tmp_path / "m2")
 
 
 def test_a_merge_refuses_a_missing_or_doubled_shard(installed: Installed, gl_ok: None, wgpu_ok: None,

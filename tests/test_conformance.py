@@ -411,3 +411,33 @@ def test_nagas_unnamed_sampler_takes_the_one_declared(gl_ok: None, wgpu_ok: None
              "--sampler", "PointClamp=nearest", "--runtime", "gl", "--runtime", "wgpu", "--out", str(tmp_path / "run"))
     assert r.returncode == 0, r.stdout
     assert {v["status"] for v in _records(tmp_path / "run").values()} == {"pass"}
+
+
+def test_a_golden_image_catches_a_third_of_a_percent_constant_in_one_of_two_targets(gl_ok: None, wgpu_ok: None,
+                                                                            tmp_path: Path) -> None:
+    """The plant a new user tried, smaller: one of ACES's constants 0.3% off in wgsl, es300 beside it.
+    Two targets cannot say which one is wrong; the golden image does: it fails wgsl (every pixel
+    shifted, each within the per-pixel bars: the mean-difference bar) and passes es300, whose
+    differential steps aside."""
+    img = _images(tmp_path / "in")
+    two = ["--target", "es300", "--target", "wgsl", "--runtime", "gl", "--runtime", "wgpu"]
+    build = _build(tmp_path, "--shader", str(SHADERS / "tonemap.hlsl"), "--entry", "PSMain", *two[:4])
+    args = [*TONEMAP[4:], "--input", f"SceneColor={img['hdr']}", *two[4:]]
+    clean = _run("--programs", str(build), *args, "--out", str(tmp_path / "clean"))
+    assert clean.returncode == 0, clean.stdout + clean.stderr
+    px = oiio.ImageBuf(_records(tmp_path / "clean")["tonemap.default.es300"]["images"]["exr"]).get_pixels()
+    golden = tmp_path / "golden.png"
+    assert oiio.ImageBuf(np.ascontiguousarray(px)).write(str(golden), "uint8")
+    ok = _run("--programs", str(build), *args, "--expect", str(golden), "--out", str(tmp_path / "ok"))
+    assert ok.returncode == 0, ok.stdout
+    clean_bias = max(abs(r["checks"]["expect"]["bias"]) for r in _records(tmp_path / "ok").values())
+    # A third of a percent: every pixel within the per-pixel bars, caught by the mean-difference bar.
+    _plant(build / "wgsl" / "tonemap.wgsl", "2.51f", "2.51753f")
+    r = _run("--programs", str(build), *args, "--expect", str(golden), "--out", str(tmp_path / "run"))
+    recs = _records(tmp_path / "run")
+    assert r.returncode == 1, r.stdout
+    wgsl = recs["tonemap.default.wgsl"]
+    assert wgsl["status"] == "fail" and "every pixel is shifted" in wgsl["reason"], wgsl.get("reason")
+    assert wgsl["checks"]["expect"]["max"] < 0.006 and recs["tonemap.default.es300"]["status"] == "pass"
+    planted_bias = abs(wgsl["checks"]["expect"]["bias"])
+    assert clean_bias < 1e-4 and planted_bias > 1e-3, (clean_bias, planted_bias)    # the bar, 5e-4, between

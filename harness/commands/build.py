@@ -19,6 +19,7 @@ def cmd_build_single(a: argparse.Namespace) -> int:
     out = Path(a.out)
     single.check_out(out)
     defines = variants.parse_defines(a.define or [])
+    a.stage = variants.stage_of(Path(a.shader), "main" if a.entry is None else a.entry, a.stage)
     shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, a.stage, defines, a.target)
     res = single.build_single(shaders, out, a.keep_going)
     built = sorted(r["target"] for r in res.stages.values())

@@ -77,7 +77,11 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
     from ..toolchain import package, single, variants
     if a.shader:
         defines = variants.parse_defines(a.define or [])
-        shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, a.stage, defines, a.target,
+        entry = "main" if a.entry is None else a.entry
+        if variants.stage_of(Path(a.shader), entry, a.stage) == "vert":
+            raise LutaoError(f"--entry {entry} of {a.shader} is a vertex stage (it writes SV_Position): lutao matrix "
+                             "draws fragment programs, with its own vertex stage; give the fragment entry point")
+        shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, "frag", defines, a.target,
                                        precision=a.precision)
     else:
         shaders, _ = package.load(Path(a.src))

@@ -26,16 +26,21 @@ class Bars:
     hardfail: float
     warn: float
     warnpercent: float
+    # The largest mean signed difference allowed (None: not judged): a shift of every pixel, as a 1%
+    # constant makes, hides under an 8-bit golden's per-pixel step but not under its mean, where
+    # the rounding averages out.
+    bias: float | None = None
 
     def with_overrides(self, **kw: float | None) -> Bars:
-        return Bars(**{k: (kw[k] if kw.get(k) is not None else getattr(self, k)) for k in KEYS})  # type: ignore[arg-type]
+        return Bars(**{k: (kw[k] if kw.get(k) is not None else getattr(self, k)) for k in KEYS},  # type: ignore[arg-type]
+                    bias=self.bias)
 
 
 @functools.cache
 def bars(kind: str) -> Bars:
     """The bars of `differential`, `mediump`, `expect` or `model` from thresholds.toml."""
     t = tomlfile.load(THRESHOLDS, "conformance_thresholds")[kind]
-    return Bars(**{k: float(t[k]) for k in KEYS})
+    return Bars(**{k: float(t[k]) for k in KEYS}, bias=float(t["bias"]) if "bias" in t else None)
 
 
 def ambiguity() -> tuple[float, float]:
@@ -70,7 +75,16 @@ def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = 
     else:
         v = "pass"
     iy, ix = np.unravel_index(int(np.argmax(px)), px.shape)
-    return {"verdict": v, "max": worst, "mean": float(px.sum()) / n, "fail_percent": fail_pct, "warn_percent": warn_pct,
+    extra: dict[str, object] = {}
+    if b.bias is not None:
+        ok = np.isfinite(img).all(axis=2) & np.isfinite(ref).all(axis=2)
+        bias = float((img.astype(np.float64) - ref.astype(np.float64))[ok].mean()) if ok.any() else 0.0
+        extra["bias"] = bias
+        if abs(bias) > b.bias and v != "fail":
+            v = "fail"
+            extra["reason"] = (f"every pixel is shifted: mean difference {bias:+.2g} (over the bias bar {b.bias:g}; "
+                               f"the largest pixel difference {worst:.3g} is within the per-pixel bars)")
+    return extra | {"verdict": v, "max": worst, "mean": float(px.sum()) / n, "fail_percent": fail_pct, "warn_percent": warn_pct,
             # The worst pixel, top row first as the image files show it.
             "worst_pixel": [int(ix), int(px.shape[0] - 1 - iy)], "bars": b.__dict__}
 

@@ -236,7 +236,8 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
         recs[k]["checks"]["differential"] = r
     split = judge.translator_split({k: recs[k]["checks"]["differential"]["verdict"] for k in high},
                                    {k: targets.get(recs[k]["target"]).translator for k in high})
-    if split:
+    given = s.expect.get("", s.expect.get(g)) is not None or bool(s.model)
+    if split and not given:
         for k in high:
             if targets.get(recs[k]["target"]).translator == split[1]:
                 recs[k]["checks"]["differential"] |= {
@@ -250,6 +251,12 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     _against_given(s, recs, mine, g, slack)
     for k in mine:
         c = recs[k]["checks"]
+        if c.get("differential", {}).get("verdict") == "fail" and any(
+                c.get(n, {}).get("verdict") == "pass" for n in ("expect", "model")):
+            # The golden image or the model is the authority: a program that matches it and not the
+            # other targets is right, and they fail by it (a bug common to a translator, or one of two).
+            c["differential"] = c["differential"] | {"verdict": "unjudged", "note": "disagrees with the other "
+                                                     "targets but matches --expect/--model, which decide"}
         if "degenerate" in c and ("expect" in c or "model" in c):
             # A golden image or a model judges what the image is, so a constant program's own
             # constant can be right: said, not failed.
@@ -297,8 +304,8 @@ def status(rec: dict) -> None:
         rec.update(status="unjudged", reason="nothing to judge it against: one target only; give --expect or --model")
     elif "fail" in verdicts:
         rec.update(status="fail", reason="; ".join(
-            f"{n}: max {c['max']:.4g}, {c['fail_percent']:.3g}% over {c['bars']['fail']:g}" if "max" in c
-            else f"{n}: {c.get('reason')}" for n, c in rec["checks"].items() if c["verdict"] == "fail"))
+            f"{n}: {c['reason']}" if c.get("reason") else f"{n}: max {c['max']:.4g}, {c['fail_percent']:.3g}% over "
+            f"{c['bars']['fail']:g}" for n, c in rec["checks"].items() if c["verdict"] == "fail"))
     elif "warn" in verdicts:
         rec.update(status="warn", reason="; ".join(
             f"{n}: {c['warn_percent']:.3g}% of pixels over {c['bars']['warn']:g} (max {c['max']:.3g}, under the fail bar "

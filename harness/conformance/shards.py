@@ -90,10 +90,17 @@ def merge(folders: list[Path], out: Path) -> dict:
         for k in ("count", "all_groups"):
             if d["shard"].get(k) != first["shard"].get(k):
                 raise LutaoError(f"{f / RESULTS}: a shard of another run (its {k} differs from {folders[0] / RESULTS}'s)")
-        for k in ("inputs", "uniforms", "samplers", "renderers"):
+        for k in ("inputs", "uniforms", "samplers"):
             if d.get(k) != first.get(k):
                 raise LutaoError(f"{f / RESULTS}: drawn with other {k} than {folders[0] / RESULTS}; "
                                  "rerun every shard with the same inputs on the same machine image")
+    # A shard dealt no variant (more jobs than shader variants) drew on no renderer: it agrees with any.
+    renderers: dict[str, str] = {}
+    for f, d in shards:
+        for runtime, name in (d.get("renderers") or {}).items():
+            if renderers.setdefault(runtime, name) != name:
+                raise LutaoError(f"{f / RESULTS}: drew on {name} for {runtime}, another shard on {renderers[runtime]}; "
+                                 "rerun every shard on the same machine image")
     seen: dict[int, Path] = {}
     for f, d in shards:
         i = d["shard"]["index"]
@@ -117,7 +124,7 @@ def merge(folders: list[Path], out: Path) -> dict:
             records.append(_relocate(r, f, out))
     records.sort(key=lambda r: r["key"])
     merged = {k: first[k] for k in first if k not in ("records", "shard", "build")}
-    merged |= {"records": records, "builds": [d.get("build") for _, d in shards], "merged_from": [str(f) for f in folders]}
+    merged |= {"renderers": renderers, "records": records, "builds": [d.get("build") for _, d in shards], "merged_from": [str(f) for f in folders]}
     atomic_write(out / RESULTS, json.dumps(merged, indent=1, sort_keys=True) + "\n")
     atomic_write(out / JUNIT, junit_xml(records))
     return merged

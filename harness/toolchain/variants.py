@@ -309,6 +309,19 @@ def check_utf8_source(path: Path, where: str = "") -> None:
                          "UTF-8 or ASCII: save it as UTF-8")
 
 
+def stage_of(path: Path, entry: str, given: str | None) -> str:
+    """The stage a --shader entry point is: as given, else what the file says of it (a function
+    that writes SV_Position is a vertex stage: front.entry_points), else frag."""
+    if given:
+        return given
+    from .front import entry_points
+    try:
+        text = path.read_text(encoding="latin-1")
+    except OSError:
+        return "frag"        # the build names the unreadable file
+    return dict(entry_points(text)).get(entry, "frag")
+
+
 def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
                 target_names: list[str] | None, precision: str = "highp") -> dict[str, Shader]:
     """One HLSL file as a package of one shader with one variant: `lutao build --shader`."""
