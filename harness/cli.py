@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     own.add_argument("--uniform", action="append", metavar="K=V[,V...]", help="a constant's value")
     own.add_argument("--sampler", action="append", metavar="NAME=FILTER[,WRAP]",
                      help="a sampler's state: linear|nearest, clamp|repeat (default linear,clamp)")
-    own.add_argument("--size", metavar="WxH", help="the output's size (default: the first input image's)")
+    own.add_argument("--size", metavar="WxH", help="the output's size (default: that of the first --input by name)")
     own.add_argument("--expect", action="append", metavar="[SHADER.VARIANT=]IMAGE", help="a golden image")
     own.add_argument("--model", help="a NumPy model: a name registered under lutao.models, or module:function")
     own.add_argument("--runtime", action="append", metavar="R",

@@ -175,3 +175,27 @@ def test_es100_names_the_hlsl_feature_it_lacks(tmp_path: Path, source: str, says
     res = lutao("build", "--shader", str(f), "--out", str(tmp_path / "b"), "--keep-going")
     assert f"es100 failed: {f} (main, default, es100): GLSL ES 1.00 (GLES2, WebGL 1) {says}" in res.stderr, res.stderr
     assert "Traceback" not in res.stderr
+
+
+TWO_CBUFFERS = """Texture2D Source;
+SamplerState LinearClamp;
+cbuffer Params { float Exposure; float3 Tint; };
+cbuffer Screen { float2 TexelSize; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return float4(Source.Sample(LinearClamp, uv + TexelSize).rgb * exp2(Exposure) * Tint, 1.0);
+}
+"""
+
+
+def test_a_program_with_two_cbuffers_is_a_row_that_says_why_not_a_refused_run(tmp_path: Path, gl_ok: None,
+                                                                              wgpu_ok: None) -> None:
+    f, img = _file(tmp_path, "two.hlsl", TWO_CBUFFERS), _image(tmp_path)
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--out", str(tmp_path / "c"), "--input",
+                f"Source={img}", "--uniform", "Exposure=0.1", "--uniform", "Tint=1,0.5,1", "--uniform", "TexelSize=0,0",
+                "--runtime", "gl", "--runtime", "wgpu")
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stdout + res.stderr
+    recs = _records(tmp_path / "c")
+    assert {k for k, r in recs.items() if r["status"] == "pass"} == {"two.default.es100", "two.default.es300"}
+    assert all(r["status"] == "unsupported" and "one cbuffer" in r["reason"]
+               for k, r in recs.items() if k.endswith(("naga", "wgsl", "unroll"))), recs

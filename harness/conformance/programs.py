@@ -37,6 +37,7 @@ class Drawable:
     file: Path
     incompatibilities: list[str]   # what the manifest says some devices lack (a driver may refuse it)
     texture_kinds: dict[str, str] = dataclasses.field(default_factory=dict)   # HLSL texture -> Texture2D, ...
+    inputs: list[dict] = dataclasses.field(default_factory=list)   # the manifest's varyings (flat ones marked)
 
     @property
     def glsl(self) -> bool:
@@ -98,7 +99,8 @@ def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tup
                 enumerate(zip(st["samplers"], pairs, strict=True))]
     blocks = st.get("uniform_blocks", [])
     if len(blocks) > 1:
-        raise LutaoError(f"{file}: {len(blocks)} uniform blocks; lutao draws programs with one")
+        raise NotDrawable(f"{len(blocks)} uniform blocks (cbuffers): lutao matrix draws programs with one; "
+                          "put the constants it is to set in one cbuffer, or judge this program in your engine")
     if blocks:
         b = blocks[0]
         uniforms = [Uniform(m["name"], m.get("member") or _member(m["name"]), m["type"], m["offset"], m.get("count"),
@@ -124,8 +126,9 @@ def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[t
     ubo = [b for b in st["bindings"] if b["kind"] == "uniform_buffer"]
     other = [b for b in st["bindings"] if b["kind"] not in ("texture", "sampler", "uniform_buffer")]
     if other or len(ubo) > 1 or any(b["group"] != 0 for b in st["bindings"]):
-        raise LutaoError(f"{file}: lutao draws group 0's textures, samplers and one uniform buffer; this program "
-                         f"also binds {', '.join(b['name'] for b in other) or 'more'}")
+        raise NotDrawable(f"lutao matrix draws group 0's textures, samplers and one uniform buffer (cbuffer); this "
+                          f"program also binds {', '.join(b['name'] for b in other) or 'another uniform buffer'}: put "
+                          "the constants it is to set in one cbuffer, or judge this program in your engine")
     textures = [Texture(b["name"], b["hlsl"], b["binding"], None, 0, {}) for b in tex]
     uniforms, block, binding, size = [], None, None, None
     if ubo:
@@ -163,12 +166,21 @@ def vertex_uniforms(build: Path) -> frozenset[str]:
     return frozenset(names)
 
 
+class NotDrawable(LutaoError):
+    """A program of a build that lutao's runners cannot draw (what it binds), said as its row's reason."""
+
+
+# build folder -> {shader.variant.target: {shader, variant, target, reason}} of the programs load() left out.
+REFUSED: dict[Path, dict[str, dict]] = {}
+
+
 def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False) -> list[Drawable]:
     """Every fragment program of a build folder of the user's own on every runtime that runs its
     language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order."""
     from .. import runtimes
     for r in only_runtimes or []:
         runtimes.get(r)
+    REFUSED.pop(build, None)
     found = []
     for folder in sorted({t.folder for t in targets.TARGETS.values()}):
         path = build / folder / "manifest.json"
@@ -185,11 +197,17 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
             file = build / folder / fname
             if not file.is_file():
                 raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
-            if target.language != "wgsl":
-                prog, pairs = _gl(st, target, file)
-                samplers = sorted({s for _, s in pairs if s})
-            else:
-                prog, pairs, samplers = _wgsl(st, target, file)
+            try:
+                if target.language != "wgsl":
+                    prog, pairs = _gl(st, target, file)
+                    samplers = sorted({s for _, s in pairs if s})
+                else:
+                    prog, pairs, samplers = _wgsl(st, target, file)
+            except NotDrawable as e:
+                # One program lutao cannot draw is a row of the run that says why, not a refused run.
+                REFUSED.setdefault(build, {})[f"{st['shader']}.{st['variant']}.{st['target']}"] = {
+                    "shader": st["shader"], "variant": st["variant"], "target": st["target"], "reason": str(e)}
+                continue
             prog = dataclasses.replace(prog, contract=browser_contract(st, prog, samplers))
             base = f"{st['shader']}.{st['variant']}.{st['target']}"
             kinds = ({s["texture"]: languages.kind_of(s["type"]) for s in st.get("samplers", [])} if target.language != "wgsl"
@@ -200,15 +218,15 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                     continue
                 found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
                                       st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
-                                      list(st.get("incompatibilities", [])), kinds))
-    if not found and not allow_empty:
+                                      list(st.get("incompatibilities", [])), kinds, list(st["inputs"])))
+    if not found and not allow_empty and not REFUSED.get(build):
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
 
 
 def jittered(d: Drawable, jitter: tuple[float, float]) -> Program:
     """d's program with every varying's uv moved by `jitter` (in uv units): the same fragment stage."""
-    st = [{"name": i.name, "type": i.type, "location": i.location} for i in d.program.frag.inputs]
+    st = d.inputs or [{"name": i.name, "type": i.type, "location": i.location} for i in d.program.frag.inputs]
     src = gl_vertex(d.program.target.language, st, d.file, jitter) if d.glsl else wgsl_vertex(st, d.file, jitter)
     return dataclasses.replace(d.program, vert_src=src)
 

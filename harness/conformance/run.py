@@ -124,6 +124,8 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
           which: tuple[int, int] | None = None, unbuilt: list[dict] | None = None) -> Setup:
     unbuilt = unbuilt or []
     every = programs.load(build, only_runtimes, allow_empty=bool(unbuilt))
+    # Programs lutao cannot draw (two cbuffers, a storage buffer) are rows that say why.
+    unbuilt = unbuilt + [u | {"status": "unsupported"} for u in programs.REFUSED.get(build, {}).values()]
     # The inputs are checked against every program, a shard's or not: each shard of a CI matrix
     # refuses what the unsharded run refuses.
     inputs.check_against(given, every, programs.vertex_uniforms(build))
@@ -159,7 +161,7 @@ def draw_all(s: Setup) -> Drawn:
     for u in s.unbuilt:
         key = f"{u['shader']}.{u['variant']}.{u['target']}"
         out.records[key] = {"key": key, "shader": u["shader"], "variant": u["variant"], "target": u["target"],
-                            "status": "not_built", "reason": u["reason"], "checks": {}}
+                            "status": u.get("status", "not_built"), "reason": u["reason"], "checks": {}}
     paired = _pairs_by_texture(s.drawables)
     for d in [*s.drawables, *s.fp16]:
         key = _key(d, d in s.fp16)
