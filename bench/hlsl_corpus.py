@@ -43,15 +43,28 @@ def glslang_alone(src: Path, entry: str) -> bool:
 
 
 def one(src: Path, entry: str) -> dict:
+    """`lutao build --shader SRC --entry E --keep-going`, in this process (the GL and Vulkan
+    contexts of the drivers' checks are made once, not per entry)."""
+    import contextlib
+    import io
+    import traceback
+
+    from harness import cli
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "b"
-        res = subprocess.run([sys.executable, "-m", "harness.cli", "build", "--shader", str(src), "--entry", entry,
-                              "--out", str(out), "--keep-going"], capture_output=True, text=True, cwd=ROOT, timeout=600)
+        err, so = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(so):
+            try:
+                code = cli.main(["build", "--shader", str(src), "--entry", entry, "--out", str(out), "--keep-going"])
+            except Exception:       # a bug of lutao's: counted and shown, never hidden
+                traceback.print_exc()
+                code = -1
+        stderr = err.getvalue()
         built = sorted({st["target"] for f in ("glsl_es", "wgsl") if (out / f / "manifest.json").is_file()
                         for st in json.loads((out / f / "manifest.json").read_text())["stages"].values()})
-        reasons = {t: m.strip() for t, m in re.findall(r"^lutao build: ([\w-]+) failed: (.*)$", res.stderr, re.M)}
-        first = res.stderr.strip().splitlines()[-1] if res.stderr.strip() else ""
-        return {"exit": res.returncode, "built": built, "reasons": reasons, "traceback": "Traceback" in res.stderr,
+        reasons = {t: m.strip() for t, m in re.findall(r"^lutao build: ([\w-]+) failed: (.*)$", stderr, re.M)}
+        first = stderr.strip().splitlines()[-1] if stderr.strip() else ""
+        return {"exit": code, "built": built, "reasons": reasons, "traceback": "Traceback" in stderr,
                 "message": first[:300]}
 
 
