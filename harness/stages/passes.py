@@ -12,6 +12,7 @@ composite in each of its three output modes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,7 +77,10 @@ def _composite(v: Variant, scene: scenes.Scene, gb: scenes.GBuffer, w: int, h: i
     return [_draw(v, f"mode {int(p[1])}", tex, {"_AOParams": p}, w, h) for p in COMPOSITE_PARAMS]
 
 
-def depth_conventions(scene: scenes.Scene) -> dict[str, tuple[tuple[float, float, float, float], object, float]]:
+Convention = tuple[tuple[float, float, float, float], Callable[[np.ndarray], np.ndarray], float]
+
+
+def depth_conventions(scene: scenes.Scene) -> dict[str, Convention]:
     """_ZBufferParams of three engines' depth buffers, the window depth of a linear 0..1 depth in each,
     and their cleared depth: a standard and a reversed hyperbolic one, and three.js's logarithmic one."""
     r = scene.camera.far / scene.camera.near
@@ -99,7 +103,7 @@ def _encode(v: Variant, scene: scenes.Scene, gb: scenes.GBuffer, w: int, h: int)
     normals = np.concatenate([np.floor(np.clip(n * 0.5 + 0.5, 0, 1) * 255 + 0.5), np.full((h, w, 1), 255)], -1)
     out = []
     for label, (zb, window, cleared) in depth_conventions(scene).items():
-        d = np.where(gb.mask, window(np.maximum(gb.depth, 1e-9)), cleared).astype(np.float32)   # type: ignore[operator]
+        d = np.where(gb.mask, window(np.maximum(gb.depth, 1e-9)), cleared).astype(np.float32)
         tex = {"_DepthTex": TextureInput(np.repeat(d[..., None], 4, -1))}
         if not v.settings.get("NORMALS_FROM_DEPTH", 0):
             tex["_NormalTex"] = TextureInput(normals.astype(np.uint8))
