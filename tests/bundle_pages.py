@@ -29,10 +29,12 @@ from .conftest import HANG_CAP, lutao
 WEB = Path(__file__).with_name("web")
 
 
-def readme_code(readme: str) -> str:
-    """Every ```js block of a README, in order, as written."""
-    blocks = re.findall(r"```js\n(.*?)```", readme, re.S)
-    assert blocks, "the README has no ```js code block"
+def readme_code(readme: str, block: str = "") -> str:
+    """Every ```js block of a README, in order, as written; `block`: the blocks of one alternative path
+    instead (```js own-render), which a README shows beside its main code."""
+    tag = "js" + (f" {block}" if block else "")
+    blocks = re.findall(rf"```{re.escape(tag)}\n(.*?)```", readme, re.S)
+    assert blocks, f"the README has no ```{tag} code block"
     return "\n".join(blocks)
 
 
@@ -48,7 +50,7 @@ def readme_html(readme: str) -> str:
     return "\n".join(re.findall(r"```html\n(.*?)```", readme, re.S))
 
 
-def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None) -> Path:
+def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None, block: str = "") -> Path:
     """The user's page: the bundle copied in as `lutao/`, the engine's packages where npm puts them
     (`node_modules/`, the versions the lock pins), the scene, and the README's blocks as written."""
     page = tmp / "page"
@@ -58,7 +60,7 @@ def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None) ->
     shutil.copy(WEB / scene, page / "scene.js")
     readme = (bundle / "README.md").read_text()
     head = readme_html(readme)
-    (page / "readme.js").write_text(code if code is not None else readme_code(readme))
+    (page / "readme.js").write_text(code if code is not None else readme_code(readme, block))
     # The scene first, done (its set-up may await an adapter), then the README's code.
     (page / "index.html").write_text(f'<!doctype html><html><head><meta charset="utf-8">{head}</head>'
                                      '<body style="margin:0"><script type="module">'

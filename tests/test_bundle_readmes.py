@@ -76,11 +76,12 @@ def _composited(page: bp.Page) -> None:
 
 
 def _run(tmp_path: Path, bundle: Path, query: str = "", scene: str = "webgl_scene.js", regions: dict = REGIONS,
-         engine_resize: bool = False) -> dict:
+         engine_resize: bool = False, block: str = "") -> dict:
     """Two frames, a resize, a parameter changed alone: the README's code, judged at each step.
     `engine_resize`: the window resizes (the engine's own handler in the README does the rest);
-    else the page's canvas and targets are resized as a raw-API page would."""
-    page = bp.open_page(bp.page_folder(tmp_path, bundle, scene), query)
+    else the page's canvas and targets are resized as a raw-API page would. `block`: the README's
+    alternative path (```js <block>) instead of its main code."""
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, scene, block=block), query)
     program = page.js("lutaoDebug.instances[0].contract.ssao")
     try:
         page.step()
@@ -181,10 +182,15 @@ def test_the_threejs_readme_works_as_written(browser_ok: None, three_bundle: Pat
 
 
 THREE_PLANTS = {
-    "the scene's override material left set": ("lutao-three.js", "    this.scene.overrideMaterial = saved.override;\n", ""),
     "the radius ignored": ("lutao-effect.js", "radius: params.radius,", "radius: 0.5,"),
     "the resize's height ignored": ("lutao-three.js", "    this.width = width;\n    this.height = height;\n  }\n\n  targetFor",
                                     "    this.width = width;\n  }\n\n  targetFor"),
+}
+
+
+# The README's fallback path (```js own-render: the pass renders normals and depth itself).
+THREE_OWN_PLANTS = {
+    "the scene's override material left set": ("lutao-three.js", "    this.scene.overrideMaterial = saved.override;\n", ""),
 }
 
 
@@ -199,9 +205,15 @@ def test_the_babylonjs_readme_works_as_written(browser_ok: None, babylon_bundle:
 
 
 BABYLON_PLANTS = {
+    "the prepass depth left bilinear": ("lutao-babylon.js", "        if (t.samplingMode !== C.TEXTURE_NEAREST_SAMPLINGMODE) "
+                                        "t.updateSamplingMode(C.TEXTURE_NEAREST_SAMPLINGMODE);\n", ""),
+    "the fov's radians read as degrees": ("lutao-babylon.js", "fovYRadians: c.fov", "fovY: c.fov"),
+}
+
+# The README's fallback path (```js own-render: the scene's depth renderer).
+BABYLON_OWN_PLANTS = {
     "Babylon's linear depth taken for window depth": ("lutao-babylon.js", "scene.enableDepthRenderer(camera, true, true,",
                                                       "scene.enableDepthRenderer(camera, false, true,"),
-    "the fov's radians read as degrees": ("lutao-babylon.js", "fovYRadians: c.fov", "fovY: c.fov"),
 }
 
 
@@ -248,9 +260,12 @@ def test_output_modes_and_half_resolution_in_a_users_page(browser_ok: None, webg
 # How each engine's README test is run, for the planted bugs below.
 RUNS = {"webgl": {"query": "?w=320&h=240"}, "webgpu": {"query": "?w=320&h=240", "scene": "webgpu_scene.js"},
         "threejs": {"scene": "three_scene.js", "regions": THREE_REGIONS, "engine_resize": True},
-        "babylonjs": {"scene": "babylon_scene.js", "engine_resize": True}}
+        "threejs-own": {"scene": "three_scene.js", "regions": THREE_REGIONS, "engine_resize": True, "block": "own-render"},
+        "babylonjs": {"scene": "babylon_scene.js", "engine_resize": True},
+        "babylonjs-own": {"scene": "babylon_scene.js", "engine_resize": True, "block": "own-render"}}
 PLANTS = [(engine, name, plant) for engine, plants in (("webgl", WEBGL_PLANTS), ("webgpu", WEBGPU_PLANTS),
-                                                       ("threejs", THREE_PLANTS), ("babylonjs", BABYLON_PLANTS))
+                                                       ("threejs", THREE_PLANTS), ("threejs-own", THREE_OWN_PLANTS),
+                                                       ("babylonjs", BABYLON_PLANTS), ("babylonjs-own", BABYLON_OWN_PLANTS))
           for name, plant in sorted(plants.items())]
 
 
@@ -262,7 +277,8 @@ def test_a_planted_glue_bug_fails_the_readme_test(browser_ok: None, request: pyt
     from playwright.sync_api import Error as PageError
     bundle = tmp_path / "planted"
     shutil.copytree(request.getfixturevalue({"webgl": "webgl_bundle", "webgpu": "webgpu_bundle", "threejs": "three_bundle",
-                                             "babylonjs": "babylon_bundle"}[engine]), bundle)
+                                             "threejs-own": "three_bundle", "babylonjs": "babylon_bundle",
+                                             "babylonjs-own": "babylon_bundle"}[engine]), bundle)
     f, old, new = plant
     text = (bundle / f).read_text()
     assert text.count(old) == 1, (name, "the plant's text is not in the glue")

@@ -28,8 +28,23 @@ engine.runRenderLoop(() => scene.render());
 window.addEventListener('resize', () => engine.resize());
 ```
 
-- It turns the scene's depth renderer on itself (window depth, 32-bit float: a half-float map bands
-  the AO), reads the camera's fov in radians, and composites onto the camera's frame.
+- It reads the scene's depth from the scene's PrePassRenderer (turned on by the pipeline, as
+  SSAO2RenderingPipeline does: its screen-space depth, 32-bit float, filled by the scene's one
+  render; materials without prepass support, such as a plain ShaderMaterial, are not in it), runs
+  the G-buffer, the AO, the blur and the composite as post-processes of the camera, reads the fov
+  in radians. `ao.depthUsed` says which depth it uses ('prepass' or 'own'). Where there is no
+  prepass (WebGL 1) it renders the scene's depth itself, one more render of the scene a frame;
+  `depthSource: 'own'` asks for that path, `'prepass'` refuses an engine without one by name:
+
+```js own-render
+import {{ LutaoAORenderingPipeline }} from './lutao/lutao-babylon.js';
+const ao = new LutaoAORenderingPipeline('lutaoAO', scene, camera, {{ radius: 0.5, depthSource: 'own' }});
+await ao.ready;
+await scene.whenReadyAsync();
+engine.runRenderLoop(() => scene.render());
+window.addEventListener('resize', () => engine.resize());
+```
+
 - Depth conventions are read from Babylon: `engine.useReverseDepthBuffer`, `camera.maxZ = 0` (an
   infinite far plane: AO reaches 10^4 x minZ), maxZ up to 10^5 x minZ without bands (the G-buffer is
   float); an orthographic camera (`camera.mode`) is refused by name (the AO programs are perspective).

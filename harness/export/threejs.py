@@ -20,16 +20,21 @@ page as `lutao/`, and map `three` for the browser as three's own docs do:
 ```
 
 ```js
+import {{ DepthTexture, FloatType, HalfFloatType, WebGLRenderTarget }} from 'three';
 import {{ EffectComposer }} from 'three/addons/postprocessing/EffectComposer.js';
 import {{ RenderPass }} from 'three/addons/postprocessing/RenderPass.js';
 import {{ OutputPass }} from 'three/addons/postprocessing/OutputPass.js';
 import {{ LutaoAOPass }} from './lutao/lutao-three.js';
 // Your renderer, scene and PerspectiveCamera, as for three's GTAOPass; radius in world units.
-const composer = new EffectComposer(renderer);
+// The composer's target keeps the scene's depth (a float DepthTexture): the AO reads it, and the
+// scene is rendered once a frame.
+const composer = new EffectComposer(renderer, new WebGLRenderTarget(1, 1, {{ type: HalfFloatType,
+  depthTexture: new DepthTexture(1, 1, FloatType) }}));
+composer.setSize(window.innerWidth, window.innerHeight);
 composer.addPass(new RenderPass(scene, camera));
 const aoPass = new LutaoAOPass(scene, camera, window.innerWidth, window.innerHeight, {{ radius: 0.5 }});
 await aoPass.ready;
-composer.addPass(aoPass);
+composer.addPass(aoPass);          // right after the RenderPass: it reads the depth that pass left
 composer.addPass(new OutputPass());
 renderer.setAnimationLoop(() => composer.render());
 window.addEventListener('resize', () => {{
@@ -40,11 +45,39 @@ window.addEventListener('resize', () => {{
 }});
 ```
 
+A composer whose target has no depthTexture (three's default) still works: the pass then renders
+the scene's normals and depth itself, one more scene render a frame (`depthSource: 'own'` asks for
+that path; `'composer'` refuses a target without depth by name):
+
+```js own-render
+import {{ EffectComposer }} from 'three/addons/postprocessing/EffectComposer.js';
+import {{ RenderPass }} from 'three/addons/postprocessing/RenderPass.js';
+import {{ OutputPass }} from 'three/addons/postprocessing/OutputPass.js';
+import {{ LutaoAOPass }} from './lutao/lutao-three.js';
+const composer = new EffectComposer(renderer);
+composer.addPass(new RenderPass(scene, camera));
+const aoPass = new LutaoAOPass(scene, camera, window.innerWidth, window.innerHeight, {{ radius: 0.5, depthSource: 'own' }});
+await aoPass.ready;
+composer.addPass(aoPass);
+composer.addPass(new OutputPass());
+renderer.setAnimationLoop(() => composer.render());
+window.addEventListener('resize', () => {{
+  camera.aspect = window.innerWidth / window.innerHeight;
+  camera.updateProjectionMatrix();
+  renderer.setSize(window.innerWidth, window.innerHeight);
+  composer.setSize(window.innerWidth, window.innerHeight);
+}});
+```
+
 - Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and
   `logarithmicDepthBuffer` (float G-buffer: no bands at far/near = 10^5); an OrthographicCamera is
-  refused by name. It renders normals and depth itself (`normals: false`: from depth); `setParameters`
-  any time (contract.json `effect.parameters`). OutputPass encodes the linear composite: the 'ao'
-  view looks lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
+  refused by name. `aoPass.depthUsed` says which depth the last frame used ('composer', 'given',
+  'own'). An app with its own G-buffer gives it as for GTAOPass: `aoPass.setGBuffer(depthTexture,
+  normalTexture)` (view normals packed `n * 0.5 + 0.5`, as MeshNormalMaterial writes them; without
+  one, normals are rebuilt from depth; a 16-bit depth texture is refused: it bands). The own render
+  draws view normals (`normals: false`: from depth). `setParameters` or `aoPass.radius = ...` any
+  time (contract.json `effect.parameters`). OutputPass encodes the linear composite: the 'ao' view
+  looks lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
 {variants}
 - demo.html runs it on a small scene.
 """

@@ -47,5 +47,12 @@ window.lutaoTest = {
     return { width: w, height: h, data: Array.from(px) }; },
   error: () => gl.getError(),
 };
+// The scene's renders since the last ask: the draws of the ball (its index count is the scene's
+// alone; every full-screen pass draws 6 indices), whatever render Babylon draws it in.
+let sceneRenders = 0;
+const ballIndices = ball.getTotalIndices();
+const drawElements = gl.drawElements.bind(gl);
+gl.drawElements = (mode, count, type, offset) => { if (count === ballIndices) sceneRenders++; return drawElements(mode, count, type, offset); };
+window.lutaoTest.sceneRenders = () => { const n = sceneRenders; sceneRenders = 0; return n; };
 window.lutaoDebug = { instances: [] };
 Object.assign(window, { engine, scene, camera, canvas });

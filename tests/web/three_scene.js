@@ -50,5 +50,11 @@ window.lutaoTest = {
     return { width: w, height: h, data: Array.from(px) }; },
   error: () => gl.getError(),
 };
+// The scene's renders since the last ask (renderer.render with the user's scene): the AO's own
+// full-screen passes render scenes of their own and are not counted.
+let sceneRenders = 0;
+const render = renderer.render.bind(renderer);
+renderer.render = (s, c) => { if (s === scene) sceneRenders++; return render(s, c); };
+window.lutaoTest.sceneRenders = () => { const n = sceneRenders; sceneRenders = 0; return n; };
 window.lutaoDebug = { instances: [] };
 Object.assign(window, { renderer, scene, camera });

@@ -7,7 +7,12 @@ import type { UniformValue } from './lutao-uniforms.js';
 export { uniformsFromCamera } from './lutao-uniforms.js';
 export { OUTPUT } from './lutao-effect.js';
 
+export type DepthSource = 'auto' | 'prepass' | 'own';
+/** Where the pipeline takes the scene's depth from: 'auto' (the PrePassRenderer where the engine has
+ *  one, else its own depth render), 'prepass' (refused without one), 'own' (a second scene render). */
+export const DEPTH_SOURCES: readonly DepthSource[];
 export interface LutaoAOPipelineOptions extends Partial<Parameters> {
+  depthSource?: DepthSource;
   bundle?: Bundle | null;
   program?: string | null;
 }
@@ -30,6 +35,8 @@ export class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline 
   split: number;
   /** The G-buffer's storage: always 'float' here (full depth precision). */
   readonly gbufferFormat: 'float';
+  /** Which depth the frames use, once ready. */
+  readonly depthUsed: 'prepass' | 'own' | null;
   setParameters(values: Partial<Parameters>): void;
   read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): Promise<ReadImage>;
   dispose(): void;

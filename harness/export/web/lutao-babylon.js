@@ -86,13 +86,21 @@ function state(BABYLON, owner, p, inputs) {
   const c = p.contract;
   const slots = Object.fromEntries(c.textures.map((t) => [t.hlsl_name, t]));
   const textures = {};
+  const owned = [];
   const values = {};
   const api = {
     upload(name, image, format = null, sampler = null) {
       if (!slots[name]) throw new Error(`lutao: ${c.stages.fragment.file} has no texture ${name}`);
       textures[name] = rawTexture(BABYLON, owner, slots[name], image, format, sampler);
+      owned.push(textures[name]);
       return textures[name];
     },
+    texture(name) {
+      if (!textures[name]) throw new Error(`lutao: no texture given for ${name}`);
+      return textures[name];
+    },
+    // The textures it uploaded (the LUT, the noise); the ones given it are the caller's.
+    dispose() { for (const t of owned.splice(0)) t.dispose(); },
     setTexture(name, texture) { textures[name] = texture; },
     setUniforms(v) { Object.assign(values, v); },
     setCamera(camera) { Object.assign(values, uniformsFromCamera(camera, c)); },
@@ -177,22 +185,40 @@ function babylonConventions(camera) {
   return { orthographic: camera.mode === B.Constants.ORTHOGRAPHIC_CAMERA, reversedZ: !!engine.useReverseDepthBuffer };
 }
 
+// Where the pipeline takes the scene's depth from (`depthSource`): 'auto' (the scene's
+// PrePassRenderer where the engine has one -- WebGL 2, WebGPU --, else its own depth render),
+// 'prepass' (refused by name where there is none), 'own' (the scene's depth renderer: one more
+// render of the scene a frame).
+export const DEPTH_SOURCES = ['auto', 'prepass', 'own'];
+
+// The effect's steps, each a PostProcess of the camera's chain, in order. Babylon's post-process k
+// draws into post-process k+1's own texture (its `inputTexture`, at its size and type): the steps'
+// outputs are the next steps' inputs, so each holds what the step before it wrote.
+const STEPS = ['encode', 'ssao', 'upsample', 'blur', 'composite'];
+
 export class LutaoAORenderingPipeline extends Base {
   // The output modes, as three's GTAOPass.OUTPUT.
   static OUTPUT = effect.OUTPUT;
 
   // `name`, `scene`, the camera (or cameras) to attach to, and the parameters of lutao-effect.js
-  // (radius in world units, intensity, bias, blur, scale, output, split), plus `bundle` (a loadBundle()
-  // result; default: this folder's) and `program` (shader[.variant]).
+  // (radius in world units, intensity, bias, blur, scale, output, split), plus `depthSource`
+  // (DEPTH_SOURCES), `bundle` (a loadBundle() result; default: this folder's) and `program`
+  // (shader[.variant]).
   constructor(name, scene, cameras, options = {}) {
     super(scene.getEngine(), name);
-    const { bundle = null, program = null, ...params } = options;
+    const { bundle = null, program = null, depthSource = 'auto', ...params } = options;
+    if (!DEPTH_SOURCES.includes(depthSource)) {
+      throw new Error(`lutao: depthSource ${JSON.stringify(depthSource)}; valid: ${DEPTH_SOURCES.join(', ')}`);
+    }
     this._scene = scene;
     this._aoCameras = [].concat(cameras);
+    this._depthSource = depthSource;
+    // Which depth the frames use: 'prepass' or 'own' (set when the pipeline is built).
+    this.depthUsed = null;
     // An orthographic camera is refused here, by name; reversed Z is read from the engine.
     for (const c of this._aoCameras) effect.conventions(babylonConventions(c));
     this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
-    this.targets = {};
+    this.passes = {};
     // Parameters as properties (ao.radius = 3), as SSAO2RenderingPipeline's; checked, never clamped.
     effect.parameterProperties(this, () => this.params, (v) => this.setParameters(v));
     this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url)))
@@ -213,151 +239,162 @@ export class LutaoAORenderingPipeline extends Base {
 
   setParameters(values) {
     Object.assign(this.params, effect.checkParameters(values, this.bundle?.contract));
+    if (this._attached) this._enableSteps();
+  }
+
+  // The scene's depth: its PrePassRenderer's screen-space depth (gl_FragCoord.z of the scene's one
+  // render, 32-bit float), or the depth renderer's map (window depth, 32-bit float: a half-float map
+  // bands the AO into rings).
+  _useDepth(scene, camera) {
+    const engine = scene.getEngine();
+    const C = B.Constants;
+    const pre = this._depthSource === 'own' ? null : scene.enablePrePassRenderer();
+    if (pre) {
+      // Where nothing is drawn the prepass keeps its clear colour: the far depth (1, or 0 with a
+      // reversed depth buffer), as the G-buffer encoder reads the sky.
+      const far = engine.useReverseDepthBuffer ? 0 : 1;
+      // Asked for as Babylon's own post-processes ask (SSAO2's, motion blur's): the configuration on
+      // the first post-process of the effect, which the prepass reads from the camera's chain.
+      this._prePassConfig = { name: 'lutaoAO', enabled: true, texturesRequired: [C.PREPASS_SCREENSPACE_DEPTH_TEXTURE_TYPE],
+                              clearColor: new B.Color4(far, far, far, far) };
+      this._prePass = pre;
+      this.depthUsed = 'prepass';
+      return () => {
+        const t = pre.getRenderTarget().textures[pre.getIndex(C.PREPASS_SCREENSPACE_DEPTH_TEXTURE_TYPE)];
+        // Babylon makes it bilinear: a silhouette's depth would be blended with the sky's (a depth
+        // is never filtered; at pixel centres nearest reads the same values).
+        if (t.samplingMode !== C.TEXTURE_NEAREST_SAMPLINGMODE) t.updateSamplingMode(C.TEXTURE_NEAREST_SAMPLINGMODE);
+        return t;
+      };
+    }
+    if (this._depthSource === 'prepass') {
+      throw new Error("lutao: depthSource 'prepass': this engine has no PrePassRenderer (it needs WebGL 2 or " +
+                      "WebGPU); use depthSource: 'auto' (the scene's depth renderer then)");
+    }
+    this.depthRenderer = scene.enableDepthRenderer(camera, true, true, C.TEXTURE_NEAREST_SAMPLINGMODE);
+    // Babylon clears the map to 1 whatever the depth buffer's direction; a reversed one's far is 0.
+    if (engine.useReverseDepthBuffer) this.depthRenderer.clearColor = new B.Color4(0, 0, 0, 0);
+    this.depthUsed = 'own';
+    return () => this.depthRenderer.getDepthMap();
   }
 
   async _build(b, program) {
     this.bundle = b;
     const scene = this._scene;
     const engine = scene.getEngine();
-    const camera = this._aoCameras[0];
+    const C = B.Constants;
     this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
-    // Window depth (non-linear) in 32-bit float: a half-float map bands the depth into rings.
-    this.depthRenderer = scene.enableDepthRenderer(camera, true, true, B.Constants.TEXTURE_NEAREST_SAMPLINGMODE);
-    // Where nothing is drawn the depth map keeps its clear colour: the cleared depth of a reversed
-    // depth buffer is 0 (Babylon clears the map to 1 whatever the depth buffer's direction).
-    if (engine.useReverseDepthBuffer) this.depthRenderer.clearColor = new B.Color4(0, 0, 0, 0);
-    this._fxRenderer = new B.EffectRenderer(engine);
-    this.passes = {};
-    for (const n of [this.plan.encode, this.plan.ssao, this.plan.upsample, this.plan.blur]) {
-      const p = b.program(n, 'es100');
+    this._depth = this._useDepth(scene, this._aoCameras[0]);
+    // Each step's post-process: its own texture holds its input (ratio, type); see STEPS.
+    const own = { encode: [1, C.TEXTURETYPE_UNSIGNED_BYTE], ssao: [1, C.TEXTURETYPE_FLOAT], upsample: [0.5, C.TEXTURETYPE_FLOAT],
+                  blur: [1, C.TEXTURETYPE_FLOAT], composite: [1, C.TEXTURETYPE_FLOAT] };
+    for (const step of STEPS) {
+      const p = b.program(this.plan[step], 'es100');
       const name = register(B, p);
-      const wrapper = new B.EffectWrapper({ engine, name, vertexShader: name, fragmentShader: name, useShaderStore: true,
-        attributeNames: ['position'], uniformNames: p.contract.uniforms.members.map((m) => uniformName(p, m)),
-        samplerNames: p.contract.textures.map((t) => t.name) });
-      const st = state(B, engine, p, b);
-      wrapper.onApplyObservable.add(() => st.apply(wrapper.effect));
-      this.passes[n] = { wrapper, state: st, contract: p.contract };
+      const [ratio, textureType] = own[step];
+      const pp = new B.PostProcess(`${this._name}_${step}`, name, {
+        uniforms: p.contract.uniforms.members.map((m) => uniformName(p, m)), samplers: p.contract.textures.map((t) => t.name),
+        size: ratio, camera: null, samplingMode: C.TEXTURE_NEAREST_SAMPLINGMODE, engine, textureType, vertexUrl: name });
+      const st = state(B, scene, p, b);         // the LUT and the noise, uploaded once
+      pp.onApply = (fx) => this._apply(step, fx);
+      this.passes[step] = { pp, state: st, program: p };
     }
-    const cp = b.program(this.plan.composite, 'es100');
-    const cname = register(B, cp);
-    const slot = (n) => cp.contract.textures.find((t) => t.hlsl_name === n).name;
-    this.composite = new B.PostProcess(cname, cname, {
-      uniforms: cp.contract.uniforms.members.map((m) => uniformName(cp, m)), samplers: cp.contract.textures.map((t) => t.name),
-      size: 1.0, camera: null, samplingMode: B.Constants.TEXTURE_NEAREST_SAMPLINGMODE, engine,
-      textureType: B.Constants.TEXTURETYPE_UNSIGNED_BYTE, vertexUrl: cname });
-    this.composite.onApply = (fx) => {
-      const u = effect.uniforms(this.lastCompositeStep, cp.contract, this.params, cameraOf(camera));
-      for (const m of cp.contract.uniforms.members) {
-        const v = u[m.member] ?? m.default;
-        if (v !== undefined) setUniform(fx, uniformName(cp, m), v);
-      }
-      fx.setTexture(slot('_AOTex'), this.targets[this.lastAO].thin);
-      // The camera's frame as the scene rendered it: this post-process's own input.
-      fx.setTextureFromPostProcess(slot('_ColorTex'), this.composite);
-    };
     // Every effect compiled before the first frame.
-    await Promise.all(Object.values(this.passes).map((x) => new Promise((resolve, reject) => {
-      const poll = () => (x.wrapper.effect.isReady() ? resolve()
-        : x.wrapper.effect.getCompilationError?.() ? reject(new Error(`lutao: ${x.contract.stages.fragment.file}: ${x.wrapper.effect.getCompilationError()}`))
+    await Promise.all(Object.values(this.passes).map(({ pp, program: p }) => new Promise((resolve, reject) => {
+      const poll = () => (pp.isReady() ? resolve()
+        : pp.getEffect()?.getCompilationError?.() ? reject(new Error(`lutao: ${p.contract.stages.fragment.file}: ${pp.getEffect().getCompilationError()}`))
           : setTimeout(poll, 5));
       poll();
     })));
-    this.addEffect(new B.PostProcessRenderEffect(engine, 'lutaoAOComposite', () => [this.composite]));
+    if (this._prePassConfig) this.passes.encode.pp._prePassEffectConfiguration = this._prePassConfig;
+    for (const step of STEPS) {
+      this.addEffect(new B.PostProcessRenderEffect(engine, this._effectName(step), () => [this.passes[step].pp]));
+    }
     scene.postProcessRenderPipelineManager.addPipeline(this);
     scene.postProcessRenderPipelineManager.attachCamerasToRenderPipeline(this._name, this._aoCameras);
-    // Targets are made (or resized) before the frame starts: making one binds a framebuffer, which
-    // in the middle of Babylon's frame would send the scene's render to the wrong place.
-    this._sizeObserver = scene.onBeforeRenderObservable.add(() => this._ensureTargets());
-    // Right after the depth map is drawn, before the frame's post-processes bind their targets.
-    this._observer = this.depthRenderer.getDepthMap().onAfterRenderObservable.add(() => this._renderAO());
+    this._attached = true;
+    this._enableSteps();
+    this._prePass?.markAsDirty();
     globalThis.lutaoDebug?.instances?.push(this);
     return this;
   }
 
-  _target(name, w, h) {
-    const t = this.targets[name];
-    if (t && t.width === w && t.height === h) return t;
-    if (t) t.wrapper.dispose();
-    const engine = this._scene.getEngine();
-    // The G-buffer in float, as the AO: the DepthNormals encoding decodes to float32 precision there
-    // (an RGBA8 G-buffer steps by far/65536: bands at maxZ/minZ = 10^5).
-    const float = true;
-    const wrapper = engine.createRenderTargetTexture({ width: w, height: h }, { generateMipMaps: false, generateDepthBuffer: false,
-      type: float ? B.Constants.TEXTURETYPE_FLOAT : B.Constants.TEXTURETYPE_UNSIGNED_BYTE,
-      samplingMode: B.Constants.TEXTURE_NEAREST_SAMPLINGMODE, format: B.Constants.TEXTUREFORMAT_RGBA });
-    const thin = new B.ThinTexture(wrapper.texture);
-    thin.wrapU = thin.wrapV = B.Constants.TEXTURE_CLAMP_ADDRESSMODE;
-    this.targets[name] = { wrapper, thin, width: w, height: h, float };
-    return this.targets[name];
-  }
+  _effectName(step) { return `lutaoAO_${step}`; }
 
-  _ensureTargets() {
-    const { width, height } = this.size;
-    for (const step of effect.plan(this.params, width, height)) {
-      if (step.out !== 'frame') this._target(step.out, step.width, step.height);
+  // The upsample runs at half scale only, the blur when it is on: the others are taken out of the chain.
+  _enableSteps() {
+    const m = this._scene.postProcessRenderPipelineManager;
+    const on = { upsample: this.params.scale < 1, blur: this.params.blur };
+    for (const [step, want] of Object.entries(on)) {
+      if (want === this._enabled?.[step]) continue;
+      if (want) m.enableEffectInPipeline(this._name, this._effectName(step), this._aoCameras);
+      else m.disableEffectInPipeline(this._name, this._effectName(step), this._aoCameras);
     }
+    this._enabled = on;
   }
 
-  // The G-buffer, the AO and the blur, each frame after the depth map is drawn.
-  _renderAO() {
+  // The frame's plan, at the sizes Babylon gives its post-processes (the AO: the upsample's texture).
+  _plan() {
     const { width, height } = this.size;
-    const camera = cameraOf(this._aoCameras[0]);
-    const images = { depth: this.depthRenderer.getDepthMap() };
-    // The scene renders right after this: its depth, cull, stencil and viewport state must survive.
-    const engine = this._scene.getEngine();
-    const bound = engine._currentRenderTarget;      // what Babylon was drawing into: put back after
-    this._fxRenderer.saveStates?.();
-    try {
-      this._drawSteps(width, height, camera, images);
-    } finally {
-      this._fxRenderer.restoreStates?.();
-      if (bound) engine.bindFramebuffer(bound);
-      else engine.restoreDefaultFramebuffer();
+    const up = this.passes.upsample.pp;
+    const steps = effect.plan(this.params, width, height);
+    for (const s of steps) {
+      if (this.params.scale < 1 && s.pass === 'ssao' && up.width) Object.assign(s, { width: up.width, height: up.height });
+      if (this.params.scale < 1 && s.pass === 'upsample' && up.width) s.from = { width: up.width, height: up.height };
     }
+    return Object.fromEntries(steps.map((s) => [s.pass, s]));
   }
 
-  _drawSteps(width, height, camera, images) {
-    for (const step of effect.plan(this.params, width, height)) {
-      if (step.pass === 'composite') {
-        this.lastCompositeStep = step;
-        break;
-      }
-      const name = this.plan[step.pass];
-      const pass = this.passes[name];
-      for (const [slot, from] of Object.entries(effect.bindings(step, pass.contract))) {
-        if (!images[from]) {
-          if (slot === '_NormalTex') continue;
-          throw new Error(`lutao: ${name} needs ${from} for ${slot}`);
-        }
-        pass.state.setTexture(slot, images[from]);
-      }
-      pass.state.setUniforms(effect.uniforms(step, pass.contract, this.params, camera));
-      const t = this._target(step.out, step.width, step.height);
-      this._fxRenderer.render(pass.wrapper, t.wrapper);
-      images[step.out] = t.thin;
-      this.lastAO = step.out;
+  // The post-process whose own texture holds a named image of this frame.
+  _holder(image) {
+    const next = (after) => STEPS.slice(STEPS.indexOf(after) + 1)
+      .find((s) => s === 'composite' || (s === 'upsample' ? this.params.scale < 1 : s === 'blur' ? this.params.blur : true));
+    const from = { gbuffer: 'encode', ao: 'ssao', ao_full: 'upsample', ao_blurred: 'blur' }[image];
+    return from ? this.passes[next(from)].pp : null;
+  }
+
+  _apply(step, fx) {
+    const s = this._plan()[step];
+    const { state: st, program: p } = this.passes[step];
+    for (const t of p.contract.textures) {
+      const from = s.inputs[t.hlsl_name];
+      if (from === 'depth') fx.setTexture(t.name, this._depth());
+      else if (from === 'color') fx.setTextureFromPostProcess(t.name, this.passes.encode.pp);   // the scene's colour
+      else if (from) fx.setTextureFromPostProcess(t.name, this._holder(from));
+      else fx.setTexture(t.name, st.texture(t.hlsl_name));       // the LUT, the noise
+    }
+    const u = effect.uniforms(s, p.contract, this.params, cameraOf(this._aoCameras[0]));
+    for (const m of p.contract.uniforms.members) {
+      const v = u[m.member] ?? m.default;
+      if (v !== undefined) setUniform(fx, uniformName(p, m), v);
     }
   }
 
   // What a pass wrote in the last frame (gbuffer, ao, ao_full, ao_blurred), RGBA floats in 0..1,
-  // row 0 = bottom: for tests and for looking at the AO alone.
+  // row 0 = bottom: for tests and for looking at the AO alone (Babylon's public readPixels).
   async read(name) {
-    const t = this.targets[name];
-    if (!t) throw new Error(`lutao: nothing named ${name} was drawn; drawn: ${Object.keys(this.targets).join(', ')}`);
-    const px = await this._scene.getEngine()._readTexturePixels(t.wrapper.texture, t.width, t.height);
-    const data = t.float ? new Float32Array(px.buffer, px.byteOffset, t.width * t.height * 4)
-      : Float32Array.from(px, (v) => v / 255);
-    return { width: t.width, height: t.height, data };
+    const pp = this._holder(name);
+    const wrapper = pp?.inputTexture;
+    if (!wrapper || (name === 'ao_full' && this.params.scale === 1) || (name === 'ao_blurred' && !this.params.blur)) {
+      throw new Error(`lutao: nothing named ${name} was drawn in the last frame (scale ${this.params.scale}, blur ${this.params.blur})`);
+    }
+    const t = new B.BaseTexture(this._scene.getEngine(), wrapper.texture);
+    const { width, height } = t.getSize();
+    const px = await t.readPixels();
+    const data = px instanceof Float32Array ? px : Float32Array.from(px, (v) => v / 255);
+    return { width, height, data };
   }
 
   dispose() {
-    this.depthRenderer?.getDepthMap().onAfterRenderObservable.remove(this._observer);
-    this._scene.onBeforeRenderObservable.remove(this._sizeObserver);
-    this._scene.postProcessRenderPipelineManager.detachCamerasFromRenderPipeline(this._name, this._aoCameras);
-    this.composite?.dispose();
-    for (const t of Object.values(this.targets)) t.wrapper.dispose();
-    for (const p of Object.values(this.passes ?? {})) p.wrapper.dispose();
-    this._fxRenderer?.dispose();
+    if (this._attached) this._scene.postProcessRenderPipelineManager.detachCamerasFromRenderPipeline(this._name, this._aoCameras);
+    this._attached = false;
+    for (const { pp, state: st } of Object.values(this.passes)) {
+      pp.dispose();
+      st.dispose();
+    }
+    this.passes = {};
+    if (this._prePassConfig) this._prePassConfig.enabled = false;
+    if (this.depthRenderer) this._scene.disableDepthRenderer(this._aoCameras[0]);
     super.dispose();
   }
 }

@@ -8,8 +8,16 @@ import type { UniformValue } from './lutao-uniforms.js';
 export { uniformsFromCamera } from './lutao-uniforms.js';
 export { OUTPUT } from './lutao-effect.js';
 
+export type DepthSource = 'auto' | 'composer' | 'own';
+/** Where the pass takes the scene's depth from: 'auto' (setGBuffer's, else the composer's read buffer's
+ *  depthTexture, else its own render), 'composer' (refused without one), 'own' (a second scene render). */
+export const DEPTH_SOURCES: readonly DepthSource[];
 export interface LutaoAOPassOptions extends Partial<Parameters> {
-  /** true: render view normals for the G-buffer; false: rebuild them from depth. */
+  depthSource?: DepthSource;
+  /** The app's own depth (and view normals packed n * 0.5 + 0.5): as setGBuffer. */
+  depthTexture?: THREE.DepthTexture | null;
+  normalTexture?: THREE.Texture | null;
+  /** Own render only. true: render view normals for the G-buffer; false: rebuild them from depth. */
   normals?: boolean;
   bundle?: Bundle | null;
   program?: string | null;
@@ -35,6 +43,11 @@ export class LutaoAOPass extends Pass {
   readonly gbufferFormat: 'float';
   scene: THREE.Scene;
   camera: THREE.PerspectiveCamera;
+  depthSource: DepthSource;
+  /** Which depth the last frame used. */
+  readonly depthUsed: 'given' | 'composer' | 'own' | null;
+  /** The app's own G-buffer, as GTAOPass.setGBuffer: a DepthTexture and optionally view normals; null: depthSource. */
+  setGBuffer(depthTexture: THREE.DepthTexture | null, normalTexture?: THREE.Texture | null): void;
   setParameters(values: Partial<Parameters>): void;
   setSize(width: number, height: number): void;
   render(renderer: THREE.WebGLRenderer, writeBuffer: THREE.WebGLRenderTarget, readBuffer: THREE.WebGLRenderTarget): void;

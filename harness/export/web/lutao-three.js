@@ -5,8 +5,11 @@
 //   await aoPass.ready;
 //   composer.addPass(aoPass);            // after a RenderPass; composer.setSize() resizes it too
 //
-// It renders the scene's normals and depth itself, encodes them (gbuffer_encode), runs the AO program,
-// the blur and the composite onto the composer's read buffer (output 'composited', 'ao' or 'split').
+// It reads the depth the scene's one render left in the composer's read buffer (a DepthTexture on the
+// composer's render target; normals rebuilt from depth, or the app's normal buffer: setGBuffer), or
+// else renders the scene's normals and depth itself (`depthSource: 'own'`, or a target without a
+// depthTexture), encodes them (gbuffer_encode), runs the AO program, the blur and the composite onto
+// the composer's read buffer (output 'composited', 'ao' or 'split').
 // Each program is a RawShaderMaterial with GLSL 3 (the GLSL ES 3.00 program), its own two-triangle
 // geometry, and every texture a DataTexture in the contract's state (NEAREST, no mipmaps, no flip, no
 // premultiply, no colour space): three's TextureLoader defaults cost 0.088 mean AO.
@@ -230,17 +233,29 @@ function threeConventions(camera, renderer = null) {
            logarithmic: !!renderer?.capabilities?.logarithmicDepthBuffer };
 }
 
+// Where the pass takes the scene's depth from (`depthSource`): 'auto' (the texture setGBuffer gave,
+// else the composer's read buffer's depthTexture, else its own render), 'composer' (the read buffer's
+// depthTexture, refused by name when the target has none), 'own' (it renders normals and depth itself:
+// one more scene render a frame).
+export const DEPTH_SOURCES = ['auto', 'composer', 'own'];
+
 export class LutaoAOPass extends Pass {
   // The output modes, as GTAOPass.OUTPUT.
   static OUTPUT = effect.OUTPUT;
 
   // `scene`, `camera` (a PerspectiveCamera: near, far, fov in degrees), the frame's size, and the
   // parameters of lutao-effect.js (radius in world units, intensity, bias, blur, scale, output, split)
-  // plus `normals` (true: render view normals for the G-buffer; false: rebuild them from depth),
-  // `bundle` (a loadBundle() result; default: this folder's) and `program` (shader[.variant]).
+  // plus `depthSource` (DEPTH_SOURCES), `depthTexture` / `normalTexture` (the app's own: as
+  // setGBuffer), `normals` (own render only; true: render view normals for the G-buffer, false: rebuild
+  // them from depth), `bundle` (a loadBundle() result; default: this folder's) and `program`
+  // (shader[.variant]).
   constructor(scene, camera, width, height, options = {}) {
     super();
-    const { bundle = null, program = null, normals = true, ...params } = options;
+    const { bundle = null, program = null, normals = true, depthSource = 'auto', depthTexture = null,
+            normalTexture = null, ...params } = options;
+    if (!DEPTH_SOURCES.includes(depthSource)) {
+      throw new Error(`lutao: depthSource ${JSON.stringify(depthSource)}; valid: ${DEPTH_SOURCES.join(', ')}`);
+    }
     // An orthographic camera is refused here, by name (the renderer's conventions are read each frame).
     effect.conventions(threeConventions(camera));
     this.scene = scene;
@@ -248,6 +263,12 @@ export class LutaoAOPass extends Pass {
     this.width = width;
     this.height = height;
     this.normals = normals;
+    this.depthSource = depthSource;
+    this.depthTexture = null;
+    this.normalTexture = null;
+    if (depthTexture) this.setGBuffer(depthTexture, normalTexture);
+    // Which depth the last frame used: 'given' (setGBuffer), 'composer' or 'own'.
+    this.depthUsed = null;
     this.needsSwap = true;
     this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
     this.targets = {};
@@ -280,6 +301,39 @@ export class LutaoAOPass extends Pass {
 
   // The G-buffer's storage: float (full precision), as the AO targets.
   get gbufferFormat() { return 'float'; }
+
+  // The app's own G-buffer, as GTAOPass.setGBuffer takes it: a DepthTexture the scene's render filled
+  // (a float one keeps reversed Z and far/near = 10^5 exact) and, optionally, view-space normals packed
+  // as MeshNormalMaterial writes them (n * 0.5 + 0.5); without one, normals are rebuilt from depth.
+  // setGBuffer(null) goes back to depthSource.
+  setGBuffer(depthTexture, normalTexture = null) {
+    if (depthTexture && !depthTexture.isDepthTexture) throw new Error('lutao: setGBuffer takes a THREE.DepthTexture');
+    if (depthTexture?.type === THREE.UnsignedShortType) {
+      throw new Error('lutao: a 16-bit depth texture (UnsignedShortType) steps by 1/65536 of the depth range: bands ' +
+                      'and contours in the AO; give a FloatType (or UnsignedIntType) DepthTexture');
+    }
+    this.depthTexture = depthTexture || null;
+    this.normalTexture = depthTexture ? normalTexture || null : null;
+  }
+
+  // The depth (and normals) of this frame: the app's, the composer's or the pass's own render.
+  gbufferInputs(renderer, readBuffer) {
+    if (this.depthSource !== 'own') {
+      if (this.depthTexture) return { depth: this.depthTexture, normal: this.normalTexture, used: 'given' };
+      const d = readBuffer?.depthTexture;
+      if (d) {
+        this.setGBuffer(d);          // its type checked; not kept: the composer swaps its buffers
+        this.depthTexture = null;
+        return { depth: d, normal: null, used: 'composer' };
+      }
+      if (this.depthSource === 'composer') {
+        throw new Error("lutao: depthSource 'composer': the composer's read buffer has no depthTexture; give the " +
+                        'EffectComposer a WebGLRenderTarget with one (the README), or use depthSource: \'auto\'');
+      }
+    }
+    const t = this.renderNormals(renderer);
+    return { depth: t.depthTexture, normal: this.normals ? t.texture : null, used: 'own' };
+  }
 
   programFor(name) {
     if (!this.programs[name]) this.programs[name] = new LutaoProgramPass(this.bundle.program(name, 'es300'), this.bundle);
@@ -333,16 +387,18 @@ export class LutaoAOPass extends Pass {
     const conv = threeConventions(cam, renderer);
     const camera = { near: cam.near, far: cam.far, fovY: cam.fov, ...conv };
     this.conventions = conv;
-    const normal = this.renderNormals(renderer);
-    const images = { depth: normal.depthTexture, normal: this.normals ? normal.texture : null, color: readBuffer?.texture };
+    const g = this.gbufferInputs(renderer, readBuffer);
+    this.depthUsed = g.used;
+    const images = { depth: g.depth, normal: g.normal, color: readBuffer?.texture };
     const prev = renderer.getRenderTarget();
     for (const step of effect.plan(this.params, this.width, this.height)) {
-      const name = step.pass === 'encode' ? (this.normals ? this.plan.encodeNormals : this.plan.encode) : this.plan[step.pass];
+      const name = step.pass === 'encode' ? (g.normal ? this.plan.encodeNormals : this.plan.encode) : this.plan[step.pass];
       const pass = this.programFor(name);
       for (const [slot, from] of Object.entries(effect.bindings(step, pass.contract))) {
         if (!images[from]) throw new Error(`lutao: ${name} needs ${from} for ${slot}`);
-        // The composer's own buffer is sampled as it is (same size: pixel centres), never changed.
-        if (from === 'color') pass.material.uniforms[pass.slot(slot).name].value = images[from];
+        // The composer's own buffer and the app's depth and normals are sampled as they are (same
+        // size: pixel centres), never changed.
+        if (from === 'color' || (g.used !== 'own' && (from === 'depth' || from === 'normal'))) pass.material.uniforms[pass.slot(slot).name].value = images[from];
         else pass.setTexture(slot, images[from]);
       }
       pass.setUniforms(effect.uniforms(step, pass.contract, this.params, camera));
