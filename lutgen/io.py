@@ -128,15 +128,8 @@ def _tmp_for(path: Path) -> Path:
     return path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
 
 
-def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] | None = None) -> Path:
-    """Store `lut` (float (H, W*n, 4), row 0 = bottom) in format `fmt` at `path`, atomically.
-
-    The extension must be the format's (`suffix_for`). `meta` (encoding, kernel, noise_seed, ...) goes
-    into the file with the format, the sizes and lutgen's version. The file is written beside `path`,
-    read back and compared, synced, then renamed into place, so a full disk never replaces a good
-    LUT with a truncated one. Returns the path; raises LutgenError when it cannot.
-    """
-    path = Path(path)
+def _checked_output(path: Path, fmt: str) -> Path:
+    """`path` when a LUT of `fmt` can be written there, else the LutgenError that says why."""
     ext = suffix_for(fmt)[1:]
     if path.is_dir():
         raise LutgenError(f"{path} is a folder; give a file name in it, e.g. {path / ('lut' + suffix_for(fmt))}")
@@ -148,6 +141,18 @@ def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] |
         raise LutgenError(f"{path}: {parent} is a file, not a folder; give a path in a folder")
     if path.suffix.lower().lstrip(".") not in (ext, "tiff" if ext == "tif" else ext):
         raise LutgenError(f"{path}: format {fmt} is written as .{ext}, not {path.suffix or '(no suffix)'}")
+    return path
+
+
+def write(path: str | Path, lut: np.ndarray, fmt: str, meta: dict[str, object] | None = None) -> Path:
+    """Store `lut` (float (H, W*n, 4), row 0 = bottom) in format `fmt` at `path`, atomically.
+
+    The extension must be the format's (`suffix_for`). `meta` (encoding, kernel, noise_seed, ...) goes
+    into the file with the format, the sizes and lutgen's version. The file is written beside `path`,
+    read back and compared, synced, then renamed into place, so a full disk never replaces a good
+    LUT with a truncated one. Returns the path; raises LutgenError when it cannot.
+    """
+    path = _checked_output(Path(path), fmt)
     oiio = _oiio()
     stored = to_storage(lut, fmt)
     if FORMATS[fmt].is_float and not np.all(np.isfinite(stored)):

@@ -114,8 +114,8 @@ def test_a_planted_one_line_change_fails_its_target_only(gl_ok: None, wgpu_ok: N
         key, args = "tonemap.default.wgsl", [*TONEMAP[4:], "--input", f"SceneColor={img['hdr']}"]
     else:                              # the bloom read one texel to the right, in one target
         build = _build(tmp_path, "--shader", str(SHADERS / "bloom.hlsl"), "--entry", "FragUpsample")
-        _plant(build / "glsl_es" / "bloom.es300.frag", "SPIRV_Cross_CombinedBloomLowBilinearClamp, i_uv)",
-               "SPIRV_Cross_CombinedBloomLowBilinearClamp, i_uv + vec2(1.0 / 64.0, 0.0))")
+        _plant(build / "glsl_es" / "bloom.es300.frag", "SPIRV_Cross_CombinedBloomLowBilinearClamp, v_TEXCOORD0)",
+               "SPIRV_Cross_CombinedBloomLowBilinearClamp, v_TEXCOORD0 + vec2(1.0 / 64.0, 0.0))")
         key = "bloom.default.es300"
         args = [*BLOOM, "--input", f"SceneColor={img['ldr']}", "--input", f"BloomLow={img['hdr']}"]
     r = _run("--programs", str(build), *args, "--out", str(tmp_path / "run"))
@@ -141,8 +141,8 @@ def test_a_translator_wide_disagreement_fails_both_translators(gl_ok: None, wgpu
         for f in ("tonemap.wgsl", "tonemap.wgsl-unroll.wgsl"):
             _plant(build / "wgsl" / f, "2.51f", "2.5351f")
     else:                              # tonemap reaches one SPIRV-Cross target (no ES 1.00): its bug
-        _plant(build / "glsl_es" / "tonemap.es300.frag", "_TonemapParams.TexelSize + i_uv)",
-               "_TonemapParams.TexelSize + i_uv + vec2(_TonemapParams.TexelSize.x, 0.0))")
+        _plant(build / "glsl_es" / "tonemap.es300.frag", "_TonemapParams.TexelSize + v_TEXCOORD0)",
+               "_TonemapParams.TexelSize + v_TEXCOORD0 + vec2(_TonemapParams.TexelSize.x, 0.0))")
     r = _run("--programs", str(build), *TONEMAP[4:], "--input", f"SceneColor={img['hdr']}", "--out", str(tmp_path / "run"))
     assert r.returncode == 1
     recs = _records(tmp_path / "run")
@@ -288,7 +288,7 @@ def test_sampling_on_texel_edges_everywhere_is_not_judged(gl_ok: None, wgpu_ok: 
 
 @pytest.mark.parametrize("case", ["no_input", "unknown_uniform", "bad_image", "not_a_number", "own_flags_alone",
                                   "lutao_programs", "wrong_arity", "yes_define", "wrong_entry", "no_size",
-                                  "matrix_uniform"])
+                                  "matrix_arity"])
 def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
     img = _images(tmp_path / "in")
     (tmp_path / "junk.png").write_bytes(b"not a png")
@@ -302,13 +302,14 @@ def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
             "yes_define": [*TONEMAP, "--define", "EXPOSURE_BIAS=yes", "--input", f"SceneColor={img['hdr']}"],
             "wrong_entry": [*TONEMAP[:2], "--entry", "PS_Main", *TONEMAP[4:], "--input", f"SceneColor={img['hdr']}"],
             "no_size": ["--shader", str(_write(tmp_path / "flat.hlsl", FLAT))],
-            "matrix_uniform": ["--shader", str(_write(tmp_path / "grade.hlsl", MATRIX)), "--input", f"Src={img['ldr']}",
-                               "--uniform", "M=1,0,0,0,1,0,0,0,1"]}[case]
+            # A matrix is set row after row, nine values for a float3x3: eight are refused by name.
+            "matrix_arity": ["--shader", str(_write(tmp_path / "grade.hlsl", MATRIX)), "--input", f"Src={img['ldr']}",
+                             "--uniform", "M=1,0,0,0,1,0,0,0"]}[case]
     r = _run(*args, "--out", str(tmp_path / "run"))
     want = {"no_input": "--input SceneColor=IMAGE", "unknown_uniform": "Exposur", "bad_image": "junk.png",
             "not_a_number": "bright", "own_flags_alone": "--input goes with", "lutao_programs": "--input goes with",
             "wrong_arity": "TexelSize=V,V", "yes_define": "EXPOSURE_BIAS=true", "wrong_entry": "the file has: PSMain",
-            "no_size": "--size WxH", "matrix_uniform": "not matrices"}[case]
+            "no_size": "--size WxH", "matrix_arity": "row after row"}[case]
     assert r.returncode == (4 if case == "wrong_entry" else 2) and want in r.stderr, r.stderr
     assert not (tmp_path / "run" / "results.json").exists()
 

@@ -228,7 +228,7 @@ def _png(path: Path, rgba: np.ndarray) -> None:
 
 def test_score_reads_the_ao_of_an_rgba_png_with_alpha_0_as_written(tmp_path: Path) -> None:
     from harness.score_cmd import read_ao
-    rgba = np.zeros((8, 8, 4), np.uint8)
+    rgba = np.zeros((16, 16, 4), np.uint8)   # the smallest image score takes
     rgba[..., :3] = 200
     _png(tmp_path / "ao.png", rgba)
     assert np.allclose(read_ao(tmp_path / "ao.png"), 200 / 255)      # not premultiplied to black
@@ -236,7 +236,7 @@ def test_score_reads_the_ao_of_an_rgba_png_with_alpha_0_as_written(tmp_path: Pat
 
 def test_score_refuses_values_outside_0_1(tmp_path: Path) -> None:
     p = tmp_path / "ao.exr"
-    buf = oiio.ImageBuf(np.full((8, 8, 1), 2.5, np.float32))
+    buf = oiio.ImageBuf(np.full((16, 16, 1), 2.5, np.float32))
     assert buf.write(str(p))
     _refused(lutao("score", str(p), "--scene", "crease"), "ao.exr", "an AO image is in [0, 1]")
 
