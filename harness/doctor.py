@@ -96,11 +96,13 @@ def check() -> list[Finding]:
     out.append(_npm())
     out += _browser()
     for name, fn, hint in (("EGL (moderngl)", egl_renderer, "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"),
-                           ("Vulkan adapter (wgpu)", vulkan_adapter, "apt-get install mesa-vulkan-drivers libvulkan1")):
+                           ("Vulkan adapter (wgpu)", vulkan_adapter,
+                            f"VK_ICD_FILENAMES={os.environ['VK_ICD_FILENAMES']} chooses the driver: check that file, or unset it"
+                            if os.environ.get("VK_ICD_FILENAMES") else "apt-get install mesa-vulkan-drivers libvulkan1")):
         try:
             out.append(Finding(name, True, fn()))
         except LutaoError as e:
-            out.append(Finding(name, False, f"{e} -- {hint}"))
+            out.append(Finding(name, False, f"{' '.join(str(e).split())[:300]} -- {hint}"))   # one line per finding
     return out
 
 

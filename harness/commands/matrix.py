@@ -137,6 +137,8 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     from ..matrix import expectations, shards
     from ..matrix.cells import expand
     from ..matrix.runner import run_matrix
+    if a.resume and a.force:
+        raise LutaoError("--resume keeps the cells already run and --force replaces the run: give one of them")
     every = expand(a.quick, Path(a.matrix) if a.matrix else None)
     which = shards.parse_shard(a.shard) if a.shard else (1, 1)
     cells = shards.shard(every, *which)
@@ -200,6 +202,10 @@ def cmd_merge(a: argparse.Namespace) -> int:
     from ..matrix.shards import merge
     from ..report import render
     out = Path(a.out)
+    if a.expectations:
+        # Read before anything is merged: a bad file must not leave a merged run behind it.
+        from ..matrix import expectations
+        expectations.load(Path(a.expectations))
     conformance = [(Path(d) / cshards.RESULTS).is_file() for d in a.folders]
     if any(conformance) and not all(conformance):
         raise LutaoError("give either conformance shards (results.json: `lutao matrix --src/--shader --shard`) or "

@@ -142,8 +142,16 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
         models.get(model)
     bars = {"differential": judge.bars("differential"), "mediump": judge.bars("mediump"),
             "expect": judge.bars("expect").with_overrides(**over), "model": judge.bars("model").with_overrides(**over)}
-    return Setup(drawables, fp16, given, groups, {n: inputs.read_image(p)[0] for n, p in given.images.items()},
-                 {g: inputs.read_image(p) for g, p in expect.items()}, expect, model, bars,
+    images = {n: inputs.read_image(p)[0] for n, p in given.images.items()}
+    goldens = {g: inputs.read_image(p) for g, p in expect.items()}
+    # The size every program is drawn at (inputs.draw_inputs' rule): a golden of another size is a
+    # bad input, said before anything is drawn, not a failure of every program.
+    w, h = given.size or ((images[sorted(images)[0]].shape[1], images[sorted(images)[0]].shape[0]) if images else (0, 0))
+    for g, (gi, _) in goldens.items():
+        if w and gi.shape[:2] != (h, w):
+            raise LutaoError(f"--expect {expect[g]}: {gi.shape[1]}x{gi.shape[0]}, but the programs are drawn at {w}x{h}; "
+                             "give a golden image of that size (or --size WxH)")
+    return Setup(drawables, fp16, given, groups, images, goldens, expect, model, bars,
                  shards.info(all_groups, sorted(chosen), which) if which else None,
                  [u for u in unbuilt if f"{u['shader']}.{u['variant']}" in chosen])
 
