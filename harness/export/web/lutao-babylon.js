@@ -147,6 +147,7 @@ export function createEffect(BABYLON, engine, p, inputs = {}) {
     shaderLanguage: isWGSL(p) ? BABYLON.ShaderLanguage.WGSL : BABYLON.ShaderLanguage.GLSL });
   const renderer = new BABYLON.EffectRenderer(engine);
   const s = state(BABYLON, engine, p, inputs);
+  const disposeUploads = s.dispose;
   wrapper.onApplyObservable.add(() => s.apply(wrapper.effect));
   return Object.assign(s, {
     wrapper,
@@ -163,7 +164,7 @@ export function createEffect(BABYLON, engine, p, inputs = {}) {
       });
       renderer.render(wrapper, target);
     },
-    dispose() { wrapper.dispose(); renderer.dispose(); },
+    dispose() { wrapper.dispose(); renderer.dispose(); disposeUploads(); },
   });
 }
 
@@ -385,8 +386,14 @@ export class LutaoAORenderingPipeline extends Base {
     return { width, height, data };
   }
 
+  // Every GPU resource it made: its post-processes (their textures and effects), the LUT and noise,
+  // the depth renderer it turned on; the prepass stays the scene's (its configuration turned off).
   dispose() {
-    if (this._attached) this._scene.postProcessRenderPipelineManager.detachCamerasFromRenderPipeline(this._name, this._aoCameras);
+    const m = this._scene.postProcessRenderPipelineManager;
+    if (this._attached) {
+      m.detachCamerasFromRenderPipeline(this._name, this._aoCameras);
+      m.removePipeline(this._name);
+    }
     this._attached = false;
     for (const { pp, state: st } of Object.values(this.passes)) {
       pp.dispose();

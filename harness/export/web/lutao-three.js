@@ -106,6 +106,7 @@ export class ProgramPass extends Pass {
     this.scene.add(this.mesh);
     this.camera = new THREE.OrthographicCamera(-1, 1, 1, -1, 0, 1);
     this.slots = Object.fromEntries(p.contract.textures.map((t) => [t.hlsl_name, t]));
+    this.uploaded = [];          // the DataTextures it made (the LUT, the noise): its to dispose
   }
 
   slot(name) {
@@ -117,6 +118,7 @@ export class ProgramPass extends Pass {
   upload(name, image, format = null, sampler = null) {
     const t = dataTexture(this.slot(name), image, format, sampler);
     this.material.uniforms[this.slot(name).name].value = t;
+    this.uploaded.push(t);
     return t;
   }
 
@@ -138,6 +140,8 @@ export class ProgramPass extends Pass {
   dispose() {
     this.mesh.geometry.dispose();
     this.material.dispose();
+    for (const t of this.uploaded) t.dispose();
+    this.uploaded = [];
   }
 }
 
@@ -423,9 +427,16 @@ export class LutaoAOPass extends Pass {
     return { width: t.width, height: t.height, data: float ? px : Float32Array.from(px, (v) => v / 255) };
   }
 
+  // Every GPU resource it made: its targets (and their depth textures), programs, geometry, the
+  // LUT and noise textures; the app's textures (setGBuffer, the composer's) are the app's.
   dispose() {
-    for (const t of Object.values(this.targets)) t.dispose();
+    for (const t of Object.values(this.targets)) {
+      t.depthTexture?.dispose();
+      t.dispose();
+    }
+    this.targets = {};
     for (const p of Object.values(this.programs)) p.dispose();
+    this.programs = {};
     this.normalMaterial.dispose();
   }
 }
