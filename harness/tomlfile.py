@@ -55,10 +55,16 @@ def check(data: Any, schema: str, path: Path | str) -> Any:
 def load(path: Path | str, schema: str, what: str = "") -> dict[str, Any]:
     """Read, parse and check one TOML file."""
     path = Path(path)
+    if path.is_dir():
+        raise LutaoError(f"{path} is a folder; it must be a TOML file")
     try:
-        data = tomllib.loads(path.read_text())
+        raw = path.read_bytes()
+        data = tomllib.loads(raw.decode("utf-8"))
     except OSError as e:
         raise LutaoError(f"{path}: cannot read {what or 'it'}: {e.strerror or e}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+    except UnicodeDecodeError:
+        enc = "UTF-16" if raw[:2] in (b"\xff\xfe", b"\xfe\xff") else "not UTF-8"
+        raise LutaoError(f"{path}: TOML is UTF-8 and this file is {enc}; save it as UTF-8") from None
+    except tomllib.TOMLDecodeError as e:
         raise LutaoError(f"{path}: not valid TOML: {e}") from None
     return check(data, schema, path)

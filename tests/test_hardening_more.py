@@ -44,3 +44,20 @@ def test_a_golden_of_another_size_is_bad_input_before_any_draw(tmp_path: Path) -
               "--out", str(tmp_path / "c"), "--runtime", "gl")
     assert r.returncode == 2 and "30x20" in r.stderr and "24x24" in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert not (tmp_path / "c" / "results.json").exists()
+
+
+def test_a_package_file_that_is_a_folder_or_utf16_is_named(tmp_path: Path) -> None:   # NP14, NP19
+    (tmp_path / "a" / "lutao.toml").mkdir(parents=True)
+    r = lutao("build", "--src", str(tmp_path / "a"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "lutao.toml is a folder" in r.stderr, r.stderr
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "lutao.toml").write_text('[package]\nname = "b"\n', encoding="utf-16")
+    r = lutao("build", "--src", str(tmp_path / "b"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "this file is UTF-16; save it as UTF-8" in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_shader_name_alone_is_its_default_variant_in_build_as_in_export(tmp_path: Path) -> None:   # NB29
+    r = lutao("build", "--variant", "ssao_lut", "--variant", "fullscreen", "--target", "es300", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in (tmp_path / "glsl_es").glob("*.frag")) == ["ssao_lut.es300.frag"]

@@ -78,6 +78,9 @@ def cmd_build(a: argparse.Namespace) -> int:
         return cmd_build_single(a)
     from ..toolchain import package
     src = Path(a.src) if a.src else assets.path("hlsl_src")
+    if (src / package.FILE).is_dir():
+        raise LutaoError(f"--src {src}: its {package.FILE} is a folder; it must be the package's TOML file "
+                         f"(`lutao init` writes one into an empty folder)")
     if not (src / package.FILE).is_file():
         hint = (f"; a folder in lutao's own form (a variants.toml) becomes one with a {package.FILE} of "
                 f"`[package]` name, catalog = \"variants.toml\" (as hlsl_src/{package.FILE})"

@@ -215,7 +215,8 @@ def select(shaders: dict[str, Shader], variant_names: list[str] | None, target_n
     if variant_names:
         chosen = []
         for name in variant_names:
-            hits = [v for k, v in every.items() if name in (k, v.name)]
+            # A shader's name alone is its default variant, as `lutao export` and `lutao cost` take it.
+            hits = [v for k, v in every.items() if name in (k, v.name) or (name == v.shader and v.name == "default")]
             if not hits:
                 raise LutaoError(f"unknown variant {name!r}; valid variants: {', '.join(sorted(every))}")
             chosen.extend(h for h in hits if h not in chosen)
