@@ -61,3 +61,19 @@ def test_a_shader_name_alone_is_its_default_variant_in_build_as_in_export(tmp_pa
     r = lutao("build", "--variant", "ssao_lut", "--variant", "fullscreen", "--target", "es300", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     assert sorted(p.name for p in (tmp_path / "glsl_es").glob("*.frag")) == ["ssao_lut.es300.frag"]
+
+
+def test_a_stage_that_contradicts_the_entry_point_is_named(tmp_path: Path) -> None:     # NB08
+    (tmp_path / "fs.hlsl").write_text("float4 main(float4 p : SV_Position) : SV_Target { return p; }\n")
+    r = lutao("build", "--shader", str(tmp_path / "fs.hlsl"), "--stage", "vert", "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "writes SV_Target: it is a frag stage; give --stage frag" in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_package_with_no_fragment_shader_is_refused_before_building(tmp_path: Path) -> None:   # NC40
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "v.hlsl").write_text("float4 main(float3 p : POSITION) : SV_Position { return float4(p, 1); }\n")
+    assert lutao("init", str(tmp_path / "pkg")).returncode == 0
+    r = lutao("matrix", "--src", str(tmp_path / "pkg"), "--out", str(tmp_path / "o"), "--size", "8x8")
+    assert r.returncode == 2 and "has no fragment shader" in r.stderr, r.stderr
+    assert not (tmp_path / "o" / "build").exists()

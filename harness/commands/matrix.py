@@ -87,6 +87,9 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
         shaders, _ = package.load(Path(a.src))
         if a.target:
             shaders = package.only_targets(shaders, a.target)
+        if not any(s.stage == "frag" for s in shaders.values()):
+            raise LutaoError(f"--src {a.src}: the package has no fragment shader; lutao matrix draws fragment "
+                             "programs (with its own vertex stage): add one, or build the package with `lutao build`")
     build = out / "build"
     res = single.build_single(shaders, build, keep_going=True)
     unbuilt = []

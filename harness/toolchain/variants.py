@@ -313,14 +313,16 @@ def check_utf8_source(path: Path, where: str = "") -> None:
 def stage_of(path: Path, entry: str, given: str | None) -> str:
     """The stage a --shader entry point is: as given, else what the file says of it (a function
     that writes SV_Position is a vertex stage: front.entry_points), else frag."""
-    if given:
-        return given
     from .front import entry_points
     try:
-        text = path.read_text(encoding="latin-1")
+        found = dict(entry_points(path.read_text(encoding="latin-1")))
     except OSError:
-        return "frag"        # the build names the unreadable file
-    return dict(entry_points(text)).get(entry, "frag")
+        return given or "frag"        # the build names the unreadable file
+    if given and entry in found and found[entry] != given:
+        what = "writes SV_Position and no SV_Target" if found[entry] == "vert" else "writes SV_Target"
+        raise LutaoError(f"--stage {given}, but {entry} in {path} {what}: it is a {found[entry]} stage; "
+                         f"give --stage {found[entry]} (or leave --stage out)")
+    return given or found.get(entry, "frag")
 
 
 def single_file(path: Path, entry: str, stage: str, defines: dict[str, object],
