@@ -38,7 +38,8 @@ def bundles(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_bundle_is_self_contained_with_a_short_readme(bundles: Path) -> None:
     for e in ENGINES:
         readme = (bundles / e / "README.md").read_text()
-        assert len(readme.splitlines()) <= 45, e
+        # One screen and a half: the main code, the fallback path the engine may need, the variants.
+        assert len(readme.splitlines()) <= 80, e
         if e != "unity":
             c = json.loads((bundles / e / "contract.json").read_text())
             for p in c["programs"].values():

@@ -50,7 +50,8 @@ def ambiguity() -> tuple[float, float]:
     return float(d["ambiguous_jump"]), float(d["ambiguous_max_percent"])
 
 
-def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = None) -> dict[str, object]:
+def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = None,
+          quantum: float | None = None) -> dict[str, object]:
     """img against ref, both (H, W, C): the metrics and `pass`, `warn` or `fail`. `slack` (H, W):
     what each pixel may differ beyond the bars (the renderers' spread), taken off before counting."""
     if img.shape != ref.shape:
@@ -78,7 +79,12 @@ def idiff(img: np.ndarray, ref: np.ndarray, b: Bars, slack: np.ndarray | None = 
     extra: dict[str, object] = {}
     if b.bias is not None:
         ok = np.isfinite(img).all(axis=2) & np.isfinite(ref).all(axis=2)
-        bias = float((img.astype(np.float64) - ref.astype(np.float64))[ok].mean()) if ok.any() else 0.0
+        # Against an 8-bit golden (`quantum` 1/255) the image is rounded to the same steps first: a
+        # correct one then differs by nothing at all, whatever few values it holds (a constant image's
+        # rounding does not average out), and a shift of every pixel moves the share of values that
+        # round up in proportion, so the mean still shows it.
+        mine = np.round(img.astype(np.float64) / quantum) * quantum if quantum else img.astype(np.float64)
+        bias = float((mine - ref.astype(np.float64))[ok].mean()) if ok.any() else 0.0
         extra["bias"] = bias
         if abs(bias) > b.bias and v != "fail":
             v = "fail"

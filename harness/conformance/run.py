@@ -281,7 +281,8 @@ def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray],
         gi, c = s.goldens["" if "" in s.expect else g]     # an RGB file (the run's own PNGs) is judged on RGB
         gf = gi.astype(np.float64) / 255.0 if gi.dtype == np.uint8 else gi.astype(np.float64)
         for k, img in mine.items():
-            recs[k]["checks"]["expect"] = judge.idiff(img[..., :c], gf[..., :c], b["expect"], slack) | {"image": str(golden)}
+            recs[k]["checks"]["expect"] = judge.idiff(img[..., :c], gf[..., :c], b["expect"], slack,
+                                                      1.0 / 255.0 if gi.dtype == np.uint8 else None) | {"image": str(golden)}
     if s.model:
         want = _model_image(s, g, recs[next(iter(mine))]["size"])
         for k, img in mine.items():   # a model of RGB only is judged on RGB
