@@ -170,17 +170,16 @@ class NotDrawable(LutaoError):
     """A program of a build that lutao's runners cannot draw (what it binds), said as its row's reason."""
 
 
-# build folder -> {shader.variant.target: {shader, variant, target, reason}} of the programs load() left out.
-REFUSED: dict[Path, dict[str, dict]] = {}
-
-
-def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False) -> list[Drawable]:
+def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False,
+         refused: dict[str, dict] | None = None) -> list[Drawable]:
     """Every fragment program of a build folder of the user's own on every runtime that runs its
-    language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order."""
+    language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order. A program
+    lutao cannot draw goes into `refused` (shader.variant.target -> {shader, variant, target,
+    reason}) instead."""
     from .. import runtimes
     for r in only_runtimes or []:
         runtimes.get(r)
-    REFUSED.pop(build, None)
+    refused = {} if refused is None else refused
     found = []
     for folder in sorted({t.folder for t in targets.TARGETS.values()}):
         path = build / folder / "manifest.json"
@@ -205,7 +204,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                     prog, pairs, samplers = _wgsl(st, target, file)
             except NotDrawable as e:
                 # One program lutao cannot draw is a row of the run that says why, not a refused run.
-                REFUSED.setdefault(build, {})[f"{st['shader']}.{st['variant']}.{st['target']}"] = {
+                refused[f"{st['shader']}.{st['variant']}.{st['target']}"] = {
                     "shader": st["shader"], "variant": st["variant"], "target": st["target"], "reason": str(e)}
                 continue
             prog = dataclasses.replace(prog, contract=browser_contract(st, prog, samplers))
@@ -219,7 +218,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                 found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
                                       st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
                                       list(st.get("incompatibilities", [])), kinds, list(st["inputs"])))
-    if not found and not allow_empty and not REFUSED.get(build):
+    if not found and not allow_empty and not refused:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
 

@@ -123,9 +123,10 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
           over: dict[str, float | None], fp16_build: Path | None, only_runtimes: list[str] | None,
           which: tuple[int, int] | None = None, unbuilt: list[dict] | None = None) -> Setup:
     unbuilt = unbuilt or []
-    every = programs.load(build, only_runtimes, allow_empty=bool(unbuilt))
+    refused: dict[str, dict] = {}
+    every = programs.load(build, only_runtimes, allow_empty=bool(unbuilt), refused=refused)
     # Programs lutao cannot draw (two cbuffers, a storage buffer) are rows that say why.
-    unbuilt = unbuilt + [u | {"status": "unsupported"} for u in programs.REFUSED.get(build, {}).values()]
+    unbuilt = unbuilt + [u | {"status": "unsupported"} for u in refused.values()]
     # The inputs are checked against every program, a shard's or not: each shard of a CI matrix
     # refuses what the unsharded run refuses.
     inputs.check_against(given, every, programs.vertex_uniforms(build))
