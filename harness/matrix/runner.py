@@ -102,7 +102,9 @@ class Runner:
         err = self.out / "logs" / f"worker-{os.getpid()}-{time.monotonic_ns()}.log"
         # The worker imports the same harness as this process (a checkout or an installed wheel) and
         # finds the same tools; it runs in the run's folder, given absolute paths only.
-        env = os.environ | {"PYTHONPATH": os.pathsep.join([str(assets.HARNESS.parent), os.environ.get("PYTHONPATH", "")]),
+        # (No empty PYTHONPATH entry: that would put the run's folder, the worker's cwd, on sys.path.)
+        env = os.environ | {"PYTHONPATH": os.pathsep.join(filter(None, [str(assets.HARNESS.parent),
+                                                                        os.environ.get("PYTHONPATH", "")])),
                             "XDG_RUNTIME_DIR": os.environ.get("XDG_RUNTIME_DIR", "/tmp"),
                             "PATH": f"{assets.tools_bin()}{os.pathsep}{os.environ.get('PATH', '')}"}
         with writing(err):
