@@ -12,11 +12,12 @@ from pathlib import Path
 
 import pytest
 
+from harness import npm
+
 from . import bundle_pages as bp
 from .checkout import REPO_ROOT
 from .conftest import HANG_CAP
 
-NODE_MODULES = REPO_ROOT / "harness" / "export" / "node_modules"
 PACKAGES = {"webgl": "lutao-ao-webgl", "webgpu": "lutao-ao-webgpu", "threejs": "lutao-ao-three", "babylonjs": "lutao-ao-babylon"}
 # What a user's page has in scope before the README's code, by engine (the README says what they are).
 GLOBALS = {
@@ -89,10 +90,11 @@ def test_the_tarball_installs_into_an_empty_project_and_imports(packed: dict[str
 @pytest.mark.parametrize("engine", sorted(PACKAGES))
 def test_the_readme_code_type_checks_against_the_bundles_declarations(packed: dict[str, Path], tmp_path: Path,
                                                                       engine: str) -> None:
-    tsc = NODE_MODULES / "typescript" / "bin" / "tsc"
+    modules = npm.node_modules()
+    tsc = modules / "typescript" / "bin" / "tsc"
     project = tmp_path / "ts"
     shutil.copytree(packed[engine + ":bundle"], project / "lutao")
-    (project / "node_modules").symlink_to(NODE_MODULES)
+    (project / "node_modules").symlink_to(modules)
     code = bp.readme_code((project / "lutao" / "README.md").read_text())
     (project / "readme.ts").write_text(GLOBALS[engine] + code + "\nexport {};\n")
     (project / "tsconfig.json").write_text(json.dumps({"compilerOptions": {
@@ -117,10 +119,11 @@ def test_the_readme_code_type_checks_against_the_bundles_declarations(packed: di
 
 def test_a_readme_calling_what_the_types_do_not_declare_fails_the_check(packed: dict[str, Path], tmp_path: Path) -> None:
     """The type check can fail: a README that passes an unknown option is refused."""
-    tsc = NODE_MODULES / "typescript" / "bin" / "tsc"
+    modules = npm.node_modules()
+    tsc = modules / "typescript" / "bin" / "tsc"
     project = tmp_path / "ts"
     shutil.copytree(packed["webgl:bundle"], project / "lutao")
-    (project / "node_modules").symlink_to(NODE_MODULES)
+    (project / "node_modules").symlink_to(modules)
     code = bp.readme_code((project / "lutao" / "README.md").read_text()).replace("radius: 0.5", "radius: 0.5, gbufferFrom: 1")
     (project / "readme.ts").write_text(GLOBALS["webgl"] + code + "\nexport {};\n")
     (project / "tsconfig.json").write_text(json.dumps({"compilerOptions": {
