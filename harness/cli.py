@@ -93,8 +93,18 @@ def _check_folders(a: argparse.Namespace) -> None:
             raise LutaoError(problem)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with the one case its message leaves a user stuck on: a value that starts with '-'."""
+
+    def error(self, message: str):  # type: ignore[override]
+        if message.endswith("expected one argument") and message.startswith("argument "):
+            opt = message[len("argument "):].split(":")[0].split("/")[-1]
+            message += (f" (a value that starts with '-' is read as an option: write it {opt}=VALUE)")
+        super().error(message)
+
+
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="lutao", description=__doc__)
+    p = _Parser(prog="lutao", description=__doc__)
     sub = p.add_subparsers(dest="cmd", required=True)
 
     b = sub.add_parser("build", help="generate and validate GLSL ES 1.00/3.00 and WGSL from hlsl_src/")

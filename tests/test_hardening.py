@@ -317,6 +317,8 @@ def test_a_full_disk_at_the_out_lock_is_one_message(tmp_path: Path, capsys, monk
     monkeypatch.setattr(Path, "open", full_open)
     shard = tmp_path / "shard"
     shard.mkdir()
+    # A whole (empty) shard: merge checks its shards before it makes --out and takes the lock.
+    (shard / "run.json").write_text(json.dumps({"matrix_sha256": "x", "matrix_cells": 0, "shard": [1, 1], "cells": []}))
     args = [shard, "--out", tmp_path / "o"] if cmd == "merge" else ["--quick", "--no-progress", "--out", tmp_path / "o"]
     code, _, err = run(capsys, cmd, *args)
     assert code == 2

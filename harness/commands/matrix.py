@@ -24,11 +24,11 @@ def _verdict(records: list, what: str, exp_file: str | None) -> int:
 
 
 def _resume_hint(a: argparse.Namespace) -> str:
-    args = ["lutao matrix --resume", f"--out {a.out or Path('out', 'matrix').absolute()}"]
+    args = ["lutao matrix --resume", f"--out {Path(a.out or Path('out', 'matrix')).absolute()}"]
     args += ["--quick"] if a.quick else []
-    args += [f"--matrix {a.matrix}"] if a.matrix else []
+    args += [f"--matrix {Path(a.matrix).absolute()}"] if a.matrix else []
     args += [f"--shard {a.shard}"] if a.shard else []
-    args += [f"--programs {a.programs}"] if a.programs else []
+    args += [f"--programs {Path(a.programs).absolute()}"] if a.programs else []
     return " ".join(args)
 
 
@@ -156,9 +156,10 @@ def cmd_matrix(a: argparse.Namespace) -> int:
     if a.expectations:
         expectations.load(Path(a.expectations))
     _sigterm_is_interrupt()
+    info = shards.run_info(every, cells, which) | {"resume": _resume_hint(a)}
     try:
         s = run_matrix(out, cells, a.resume, a.jobs, a.timeout, progress=not a.no_progress, root=root,
-                       force=a.force, retries=a.retries, run_info=shards.run_info(every, cells, which))
+                       force=a.force, retries=a.retries, run_info=info)
     except KeyboardInterrupt:
         print(f"lutao matrix: interrupted; what finished is in {out / 'results.jsonl'}. Continue with:\n  "
               f"{_resume_hint(a)}", file=sys.stderr)
@@ -201,6 +202,7 @@ def _merge_conformance(a: argparse.Namespace, out: Path) -> int:
 
 def cmd_merge(a: argparse.Namespace) -> int:
     from ..conformance import shards as cshards
+    from ..matrix import shards
     from ..matrix.runner import OutLock
     from ..matrix.shards import merge
     from ..report import render
@@ -216,6 +218,11 @@ def cmd_merge(a: argparse.Namespace) -> int:
     done = out / (cshards.RESULTS if all(conformance) else "results.jsonl")
     if done.exists() and not a.force:
         raise LutaoError(f"{out} already holds results; merge into another --out, or pass --force")
+    # The shards are checked before --out is made: a refused merge leaves no folder or lock behind.
+    if all(conformance):
+        cshards.check([Path(d) for d in a.folders])
+    else:
+        shards.check([Path(d) for d in a.folders])
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
     if all(conformance):

@@ -80,9 +80,9 @@ def _relocate(rec: dict, src: Path, dst: Path) -> dict:
     return out
 
 
-def merge(folders: list[Path], out: Path) -> dict:
-    """The shards' results as one run in `out`: refused unless they are the N shards of one run,
-    each once, drawn with the same inputs on the same renderers."""
+def check(folders: list[Path]) -> tuple[list[tuple[Path, dict]], dict[str, str]]:
+    """The shards and the renderers they drew on, refused unless they are the N shards of one run,
+    each once, drawn with the same inputs on the same renderers (checked before --out is made)."""
     shards = [(f, _read(f)) for f in folders]
     first = shards[0][1]
     count = first["shard"]["count"]
@@ -113,15 +113,24 @@ def merge(folders: list[Path], out: Path) -> dict:
     groups = [g for _, d in shards for g in d["shard"]["groups"]]
     if sorted(groups) != first["shard"]["all_groups"]:
         raise LutaoError("the shards' shader variants overlap or leave some out; rerun them from one package")
-    records, keys = [], set()
+    keys: set[str] = set()
     for f, d in shards:
-        if (f / "images").is_dir():
-            shutil.copytree(f / "images", out / "images", dirs_exist_ok=True)
         for r in d["records"]:
             if r["key"] in keys:
                 raise LutaoError(f"{f / RESULTS}: program {r['key']} is in two shards; rerun them from one package")
             keys.add(r["key"])
-            records.append(_relocate(r, f, out))
+    return shards, renderers
+
+
+def merge(folders: list[Path], out: Path) -> dict:
+    """The shards' results as one run in `out` (`check` refuses what is not one run's shards)."""
+    shards, renderers = check(folders)
+    first = shards[0][1]
+    records = []
+    for f, d in shards:
+        if (f / "images").is_dir():
+            shutil.copytree(f / "images", out / "images", dirs_exist_ok=True)
+        records += [_relocate(r, f, out) for r in d["records"]]
     records.sort(key=lambda r: r["key"])
     merged = {k: first[k] for k in first if k not in ("records", "shard", "build")}
     merged |= {"renderers": renderers, "records": records, "builds": [d.get("build") for _, d in shards], "merged_from": [str(f) for f in folders]}

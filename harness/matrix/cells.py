@@ -162,9 +162,15 @@ def expand(quick: bool, path: Path | None = None) -> list[Cell]:
                 raise LutaoError(f"{path}: unknown target {kw['target']!r}; valid targets: {', '.join(targets.TARGETS)}")
             if kw["target"] not in sh.variants[kw["variant"]].targets:
                 continue
-            if kw["browser"] is not None and BROWSERS.get(kw["browser"]) != targets.get(kw["target"]).language:
-                raise LutaoError(f"{path}: browser {kw['browser']!r} runs "
-                                 f"{', '.join(f'{b} = {lang}' for b, lang in BROWSERS.items())}, not {kw['target']}")
+            if kw["browser"] is not None and kw["browser"] not in BROWSERS:
+                raise LutaoError(f"{path}: unknown browser {kw['browser']!r}; valid browsers: "
+                                 f"{', '.join(BROWSERS)} (all Chromium: webgl1 takes es100, webgl2 es300, "
+                                 "webgpu wgsl)")
+            if kw["browser"] is not None and BROWSERS[kw["browser"]] != targets.get(kw["target"]).language:
+                fits = [b for b, lang in BROWSERS.items() if lang == targets.get(kw["target"]).language]
+                raise LutaoError(f"{path}: browser {kw['browser']!r} takes {BROWSERS[kw['browser']]} programs, not "
+                                 f"target {kw['target']}'s; for {kw['target']} give browser "
+                                 f"{' or '.join(repr(b) for b in fits) or '(none: no browser runs it)'}")
             c = Cell(**kw)
             _check(c, path)
             cells.setdefault(c.id, c)

@@ -86,7 +86,31 @@ class CellRecord:
     def from_json(cls, d: dict[str, Any]) -> CellRecord:
         cell = Cell.from_json(d)
         kw = {k: d[k] for k in cls.__dataclass_fields__ if k in d and k not in ("cell", "status")}
+        for k, v in kw.items():
+            # The readers (report, merge, verdicts) index these: a hand-edited shape is named here.
+            want = _SHAPES.get(k)
+            if want is not None and not isinstance(v, want[0]):
+                raise TypeError(f"its {k!r} is {_json_kind(v)}, not {want[1]}")
+        bad = [n for n, m in kw.get("metrics", {}).items() if not isinstance(m, dict)]
+        if bad:
+            raise TypeError(f"its metrics[{bad[0]!r}] is {_json_kind(kw['metrics'][bad[0]])}, not an object")
         return cls(cell=cell, status=Status(d["status"]), **kw)
+
+
+_OPT_STR = ((str, type(None)), "a string or null")
+_SHAPES: dict[str, tuple[tuple[type, ...], str]] = {
+    **dict.fromkeys(("algorithm", "precision", "runtime", "explanation", "log"), ((str,), "a string")),
+    **dict.fromkeys(("shader_file", "shader_sha256", "renderer", "verdict", "original_variant", "image_sha256"),
+                    _OPT_STR),
+    **dict.fromkeys(("defines", "tool_versions", "verdicts", "metrics", "images"), ((dict,), "an object")),
+    **dict.fromkeys(("profile", "attempts"), ((list,), "a list")),
+    "duration_s": ((int, float, type(None)), "a number or null"),
+}
+
+
+def _json_kind(v: object) -> str:
+    names = {dict: "an object", list: "a list", str: "a string", bool: "true/false", type(None): "null"}
+    return names.get(type(v), "a number")
 
 
 def _finite(o: object) -> object:
@@ -135,7 +159,8 @@ def parse(line: str, where: str) -> CellRecord:
     try:
         rec = CellRecord.from_json(d)
     except (TypeError, ValueError) as e:
-        raise LutaoError(f"{where}: malformed cell record ({e})") from None
+        raise LutaoError(f"{where}: malformed cell record ({e}); the file was edited or damaged -- delete that "
+                         "line (--resume reruns its cell), or rerun into a new --out") from None
     if rec.id != d["cell"]:
         raise LutaoError(f"{where}: record names cell {d['cell']!r} but its axes make {rec.id!r}")
     return rec
@@ -153,6 +178,9 @@ def latest(records: list[CellRecord]) -> dict[str, CellRecord]:
 def read_records(path: Path) -> list[CellRecord]:
     """Every record of a results file; a last line cut short by a kill is ignored (and rerun on --resume)."""
     if not path.is_file():
+        if path.exists():
+            raise LutaoError(f"{path}: not a file (a folder or a device), so it holds no results; move it away "
+                             "and rerun into a new --out")
         return []
     # Bytes, line by line: a damaged file (binary, another encoding) is named by its line, as a
     # line that is not JSON is; a BOM an editor added is not damage.

@@ -98,6 +98,15 @@ def _load(folder: Path) -> ShardRun:
     return ShardRun(folder, info, latest(read_records(folder / "results.jsonl")))
 
 
+def _resume_command(r: ShardRun) -> str:
+    # run.json keeps the command that continues the run (every option that chose its cells).
+    cmd = r.info.get("resume")
+    if isinstance(cmd, str) and cmd.startswith("lutao matrix --resume"):
+        return cmd
+    return (f"lutao matrix --resume --out {r.folder.absolute()} --shard {r.info['shard'][0]}/{r.info['shard'][1]}"
+            " (and the --quick/--matrix/--programs it ran with)")
+
+
 def _check(runs: list[ShardRun]) -> None:
     digests = {r.info["matrix_sha256"] for r in runs}
     if len(digests) > 1:
@@ -111,7 +120,7 @@ def _check(runs: list[ShardRun]) -> None:
         missing = [c for c in r.info["cells"] if c not in r.records]
         if missing:
             raise LutaoError(f"{r.folder}: no record for {len(missing)} of its cells (e.g. {missing[0]}); finish it "
-                             f"with `lutao matrix --resume --shard {r.info['shard'][0]}/{r.info['shard'][1]}`")
+                             f"with `{_resume_command(r)}`")
         for cid in r.records:
             if cid in seen:
                 raise LutaoError(f"cell {cid} is in both {seen[cid]} and {r.folder}")
@@ -124,12 +133,18 @@ def _check(runs: list[ShardRun]) -> None:
         raise LutaoError("the shards ran with different tool versions: " + " | ".join(sorted(versions)))
 
 
+def check(folders: list[Path]) -> list[ShardRun]:
+    """The shard folders, refused unless they are every shard of one matrix, each finished, once."""
+    runs = [_load(f) for f in folders]
+    _check(runs)
+    return runs
+
+
 def merge(folders: list[Path], out: Path) -> list[CellRecord]:
     """Merge shard folders into `out`: results.jsonl, images, JUnit, run.json; returns the records."""
     if any(out.resolve() == f.resolve() for f in folders):
         raise LutaoError(f"{out}: the merged folder must not be one of the shards")
-    runs = [_load(f) for f in folders]
-    _check(runs)
+    runs = check(folders)
     records = [rec for r in runs for rec in r.records.values()]
     with writing(out):
         (out / "images").mkdir(parents=True, exist_ok=True)

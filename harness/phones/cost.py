@@ -31,9 +31,23 @@ def compile_one(phone: Phone, target: str, shader: str, variant: str, root: Path
     return compilers.ir3(vert, frag, phone.gpu_id)
 
 
+def _check_files(root: Path) -> None:
+    """Every program the manifests list is a file: a missing one is a broken build, not a finding
+    about a phone's compiler, so the run is refused before any compile."""
+    for phone in phones():
+        for target in phone.targets:
+            for shader, variant in [*phone_programs(target, root), ("fullscreen", "default")]:
+                path = programs.stage_path(root, shader, variant, target, "frag" if shader != "fullscreen" else "vert")
+                if not path.is_file():
+                    what = "a folder" if path.is_dir() else "missing"
+                    raise LutaoError(f"{path}: listed in {path.parent / 'manifest.json'} but {what}; rebuild the "
+                                     f"folder with `lutao build --out {root}`")
+
+
 def run(out: Path, root: Path = assets.ROOT, only: set[str] | None = None) -> list[dict]:
     """Rows for every phone, target and program; `only` limits it to these `shader.variant` names."""
     rows: list[dict] = []
+    _check_files(root)
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
     for phone in phones():

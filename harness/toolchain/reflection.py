@@ -142,6 +142,13 @@ def load_manifest(path: Path) -> dict[str, StageReflection]:
     from ..files import read_json
     fix = "rebuild it with `lutao build` (with --out for a build folder)"
     data = read_json(path, fix)
+    made_by = data.get("generator") if isinstance(data, dict) else None
+    if made_by in ("lutao build --shader", "lutao build --src"):
+        # A user's build keeps the manifest shape the conformance run reads; the readers of lutao's
+        # own catalog (run, cost, bench) need the catalog's (one shape for both is issue #30's).
+        raise LutaoError(f"{path}: a `{made_by}` output (a user's shader); this command reads a build of lutao's "
+                         "own catalog (`lutao build --out DIR`). Judge a user's build with "
+                         f"`lutao matrix --programs {path.parent.parent}`")
     try:
         return {k: StageReflection.from_json(v) for k, v in data["stages"].items()}  # type: ignore[index]
     except (KeyError, TypeError, AttributeError, ValueError) as e:
