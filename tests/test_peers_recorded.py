@@ -142,3 +142,65 @@ def test_the_fitted_score_shows_shape_apart_from_level() -> None:
     assert drawn["srgb"] - drawn["linear"] > 0.005, drawn
     assert abs(f["srgb"]["score_mean"] - f["linear"]["score_mean"]) < 0.25 * (drawn["srgb"] - drawn["linear"]), (f, drawn)
     assert 1.8 <= f["srgb"]["exponent"] / f["linear"]["exponent"] <= 2.8, f
+
+
+def _with_rounds(rec: dict, rounds: int = 9, seed: int = 3) -> dict:
+    """The recorded rows with per-round whole-frame times: each entry's recorded effect time over a
+    shared per-round scene time, with the round-to-round drift a loaded machine has (seeded)."""
+    rng = np.random.default_rng(seed)
+    scene = 100.0 * (1 + 0.2 * rng.random(rounds))
+    for r in rec["rows"]:
+        r["frame_ms"] = [float(s + r["ms_median"] * (1 + 0.05 * rng.standard_normal())) for s in scene]
+    return rec
+
+
+def test_the_frontier_answers_every_peer_setting_and_a_slower_lutao_changes_it() -> None:
+    """Recorded numbers, no timing. Every peer setting is a frontier row; a peer's defaults, matched
+    radius and fastest preset are the ones the claim must beat. Where a lutao entry dominates a
+    setting, it is at most that setting's score on every scene and its per-round time ratio's median
+    is at most 1.0. A planted slower lutao (each round 10% over the slowest peer) leaves those settings undominated and names
+    the nearest lutao entry with its ratio."""
+    rec = _with_rounds(_recorded())
+    [three, babylon] = compare.claim(rec)
+    for c in (three, babylon):
+        peers = [r for r in rec["rows"] if r["engine"] == c["engine"] and r["kind"] != "lutao"]
+        assert sorted(f["peer"] for f in c["frontier"]) == sorted(r["entry"] for r in peers)
+    required = {f["peer"] for c in (three, babylon) for f in c["frontier"] if f["required"]}
+    assert {"n8ao (defaults)", "n8ao (matched)", "n8ao (matched, Performance, halfRes)",
+            "babylon-ssao2 (matched, samples 8, ssaoRatio 0.5)"} <= required
+    assert "three-gtao (matched, samples 8)" in required and "three-ssao (matched, kernelSize 16)" in required
+    rows = {r["entry"]: r for r in rec["rows"]}
+    beaten = [f for c in (three, babylon) for f in c["frontier"] if f["dominated_by"]]
+    assert beaten, "the recorded quick run has lutao ahead of some peer settings"
+    for f in beaten:
+        m, p = rows[f["dominated_by"]], rows[f["peer"]]
+        assert all(m["scores"][s] <= p["scores"][s] for s in rec["scenes"]) and f["ratio"]["median"] <= 1.0
+        assert f["ratio"]["rounds"] == 9 and f["ratio"]["min"] <= f["ratio"]["median"] <= f["ratio"]["max"]
+    slow = _with_rounds(_recorded())
+    slowest = [max(ts) for ts in zip(*(r["frame_ms"] for r in slow["rows"]), strict=True)]
+    for r in slow["rows"]:
+        if r["kind"] == "lutao":
+            r["frame_ms"] = [1.1 * t for t in slowest]
+    front = {f["peer"]: f for c in compare.claim(slow) for f in c["frontier"]}
+    for f in beaten:
+        g = front[f["peer"]]
+        assert g["dominated_by"] is None and g["ratio"]["median"] > 1.0, g
+    md = "\n".join(compare.markdown(slow, compare.claim(slow)))
+    assert "peer settings still ahead: " in md and f"| {beaten[0]['peer']} |" in md
+
+
+def test_a_lutao_entry_worse_on_one_scene_does_not_dominate_and_the_scene_is_named() -> None:
+    """One scene a few thousandths worse is enough to lose a setting; the row names the scene and
+    both scores."""
+    rec = _with_rounds(_recorded())
+    [three, _] = compare.claim(rec)
+    f = next((f for f in three["frontier"] if f["dominated_by"]), None)
+    if f is None:
+        pytest.skip("the recorded run has no three.js setting lutao dominates")
+    for r in rec["rows"]:
+        if r["engine"] == "three" and r["kind"] == "lutao":
+            peer = next(x for x in rec["rows"] if x["entry"] == f["peer"])
+            r["scores"]["crease"] = peer["scores"]["crease"] + 0.003
+    g = next(x for x in compare.claim(rec)[0]["frontier"] if x["peer"] == f["peer"])
+    assert g["dominated_by"] is None and "crease" in g["lost"]
+    assert g["lost"]["crease"][1] == pytest.approx(g["lost"]["crease"][0] + 0.003)

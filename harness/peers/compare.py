@@ -73,9 +73,10 @@ def measure(quick: bool = False, progress=print) -> dict:
                 progress(f"{sn:8} {e.name:44} score {s['score']:.3f} bias {s['bias']:+.3f}")
         ts = scenes.load(rc["time_scene"])
         times = {}
+        rounds = rc["quick_rounds"] if quick else rc["rounds"]
         for engine in run.engines():
             chosen = [e for e in run.entries(ts, *tres, (engine,), quick=quick)]
-            times[engine] = run.time_entries(page, ts, tres, engine, chosen, rc["rounds"], rc["frames"])
+            times[engine] = run.time_entries(page, ts, tres, engine, chosen, rounds, rc["frames"])
             for e in chosen:
                 progress(f"time {e.name:36} {times[engine][e.name]['ms_median']:7.1f} ms")
         renderer = page.renderer
@@ -91,9 +92,9 @@ def measure(quick: bool = False, progress=print) -> dict:
         r["bias_mean"] = statistics.fmean(r["bias"].values())
         r["fitted"] = fitted[r["entry"]]
         t = times[r["engine"]][r["entry"]]
-        r["ms_median"], r["frame_ms_median"] = t["ms_median"], t["frame_ms_median"]
+        r["ms_median"], r["frame_ms_median"], r["frame_ms"] = t["ms_median"], t["frame_ms_median"], t["frame_ms"]
     return {"resolution": list(res), "time_resolution": list(tres), "time_scene": rc["time_scene"],
-            "rounds": rc["rounds"], "renderer": renderer, "scenes": names, "seed_spread": spread,
+            "rounds": rounds, "renderer": renderer, "scenes": names, "seed_spread": spread,
             "geometry": geometry, "geometry_bound": bound, "geometry_failed": bad, "page_errors": errors,
             "scene_alone_ms": {en: times[en]["scene alone"]["ms_median"] for en in times},
             "rows": sorted(rows.values(), key=lambda r: (r["engine"], r["kind"] == "lutao", r["score_mean"]))}
@@ -123,8 +124,60 @@ def claim(data: dict) -> list[dict]:
                 reasons.append(f"{best['entry']} scores better on {pairs}")
             if slower:
                 reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
+        front = frontier(data, engine)
         out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons,
-                    "undominated": undominated(data, engine)})
+                    "undominated": undominated(data, engine), "frontier": front,
+                    "required_dominated": all(f["dominated_by"] for f in front if f["required"])})
+    return out
+
+
+def time_ratio(mine: dict, peer: dict) -> dict:
+    """How lutao's whole frame (the scene and its effect) compares with the peer's: the per-round
+    ratios of the interleaved rounds (the same round's scene, machine load and clock drift), their
+    median and spread. A record timed before rounds were kept gives one ratio of the medians."""
+    a, b = mine.get("frame_ms"), peer.get("frame_ms")
+    if a and b and len(a) == len(b):
+        ratios = [x / y for x, y in zip(a, b, strict=True) if y > 0]
+    else:
+        fa, fb = mine.get("frame_ms_median"), peer.get("frame_ms_median")
+        ratios = [fa / fb] if fa and fb else [mine["ms_median"] / peer["ms_median"]] if peer["ms_median"] > 0 else []
+    if not ratios:
+        return {"median": float("inf"), "min": float("inf"), "max": float("inf"), "rounds": 0}
+    return {"median": statistics.median(ratios), "min": min(ratios), "max": max(ratios), "rounds": len(ratios)}
+
+
+def _required(peer_row: dict, peers: dict[str, dict]) -> bool:
+    """The settings the claim must beat: a peer's defaults, its matched radius and its fastest preset."""
+    if peer_row.get("setting") in ("defaults", "matched"):
+        return True
+    fastest = peers.get(peer_row["kind"], {}).get("fastest", {})
+    return bool(fastest) and all(peer_row.get("settings", {}).get(k) == v for k, v in fastest.items())
+
+
+def frontier(data: dict, engine: str) -> list[dict]:
+    """Every peer setting in `engine`, answered: the lutao entry that dominates it -- at most its score
+    on every scene and a median per-round frame-time ratio of at most 1.0 -- or, where none does, the
+    nearest one (as fast, fewest scenes lost) and by how much it loses."""
+    rows = [r for r in data["rows"] if r["engine"] == engine]
+    mine = [r for r in rows if r["kind"] == "lutao"]
+    peers = {p["name"]: p for p in run.config()["peer"]}
+    out = []
+    for peer in (r for r in rows if r["kind"] != "lutao"):
+        def lost(m: dict, peer: dict = peer) -> dict[str, list[float]]:
+            return {s: [peer["scores"][s], m["scores"][s]] for s in data["scenes"] if m["scores"][s] > peer["scores"][s]}
+        timed = [(m, time_ratio(m, peer)) for m in mine]
+        winners = [(m, t) for m, t in timed if t["median"] <= 1.0 and not lost(m)]
+        row = {"peer": peer["entry"], "setting": peer.get("setting"), "required": _required(peer, peers),
+               "peer_score_mean": peer["score_mean"]}
+        if winners:
+            m, t = min(winners, key=lambda mt: (mt[1]["median"], mt[0]["score_mean"]))
+            out.append(row | {"dominated_by": m["entry"], "ratio": t, "lost": {}})
+            continue
+        fast = [(m, t) for m, t in timed if t["median"] <= 1.0]
+        m, t = (min(fast, key=lambda mt: (len(lost(mt[0])), mt[0]["score_mean"])) if fast
+                else min(timed, key=lambda mt: mt[1]["median"]) if timed else (None, None))
+        out.append(row | {"dominated_by": None, "nearest": m and m["entry"], "ratio": t,
+                          "lost": lost(m) if m else {}})
     return out
 
 
@@ -177,7 +230,24 @@ def markdown(data: dict, claims: list[dict]) -> list[str]:
                          f"{u['entry']} ({u['score_mean']:.3f}, {u['ms_median']:.1f} ms; "
                          + (f"{u['nearest']} is as fast but worse on {', '.join(u['lost'])}" if u["nearest"]
                             else "no lutao entry is as fast") + ")" for u in und)))
-    if data["geometry_failed"]:
+    lines += ["", f"### The frontier: each peer setting against lutao's ({data.get('rounds', '?')} interleaved rounds; "
+              "time is the whole frame, scene and effect, as a per-round ratio lutao / peer: median [min-max])", "",
+              "| engine | peer setting | must beat | dominated by | time ratio | scenes lutao loses (peer vs lutao) |",
+              "|---|---|---|---|---|---|"]
+    for c in claims:
+        for f in c.get("frontier", []):
+            t = f["ratio"] or {"median": float("nan"), "min": float("nan"), "max": float("nan")}
+            lost = ", ".join(f"{s} {a:.3f} vs {b:.3f}" for s, (a, b) in f["lost"].items()) or "none"
+            who = f["dominated_by"] or f"none (nearest: {f.get('nearest')})"
+            lines.append(f"| {c['engine']} | {f['peer']} | {'yes' if f['required'] else ''} | {who} "
+                         f"| {t['median']:.2f} [{t['min']:.2f}-{t['max']:.2f}] | {lost} |")
+    for c in claims:
+        if "required_dominated" in c:
+            ahead = [f["peer"] for f in c.get("frontier", []) if not f["dominated_by"]]
+            lines.append(f"- **{c['engine']}: every peer at its defaults, radius-matched and fastest preset dominated "
+                         f"by some lutao setting?** {'yes' if c['required_dominated'] else 'no'}; peer settings still "
+                         f"ahead: {', '.join(ahead) if ahead else 'none'}")
+    if data.get("geometry_failed"):
         lines.append(f"- **geometry check failed** (bound {data['geometry_bound']}): {data['geometry_failed']}")
     return lines
 
@@ -237,6 +307,13 @@ def add_to_claims(data: dict, out: Path) -> None:
                        for c in claims)
            + f" ({data['renderer']}, `lutao peers`) | "
            + ("holds" if all(c["ahead_of_every_peer"] for c in claims) else "does not hold") + " |")
+    def ahead(c: dict) -> str:
+        left = [f["peer"] for f in c.get("frontier", []) if f["required"] and not f["dominated_by"]]
+        return f"{c['engine']}: " + ("yes" if not left else "no: " + ", ".join(left))
+    row += ("\n| every peer at its defaults, radius-matched and fastest preset dominated by some lutao setting (at most "
+            "its score on every scene, median per-round frame-time ratio <= 1) | " + "; ".join(ahead(c) for c in claims)
+            + f" ({data['renderer']}, {data.get('rounds')} rounds, `lutao peers`) | "
+            + ("holds" if all(c.get("required_dominated") for c in claims) else "does not hold") + " |")
     atomic_write(md, md.read_text().rstrip("\n") + "\n" + row + "\n")
     if js.is_file():
         rows = json.loads(js.read_text())

@@ -214,6 +214,6 @@ def time_entries(page: Page, scene: scenes.Scene, res: tuple[int, int], engine: 
     for e in chosen:
         diff = [a - b for a, b in zip(ms[e.name], base, strict=True)]
         out[e.name] = {"ms_median": statistics.median(diff), "frame_ms_median": statistics.median(ms[e.name]),
-                       "ms": diff}
+                       "ms": diff, "frame_ms": list(ms[e.name])}
     return out
 
