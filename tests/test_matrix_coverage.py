@@ -63,8 +63,8 @@ def _once(pattern: str, repl: str):
     return edit
 
 
-# One plant per committed file: (what it is, the file under the programs' root, the edit). A file
-# holds at most one plant, so every plant of a round is drawn by its own cell and by no other.
+# One plant per committed file in a round: (what it is, the file under the programs' root, the edit).
+# A file holds at most one plant of a round, so every plant is drawn by its own cell and by no other.
 PLANTS: dict[str, tuple[str, object]] = {
     # hbao.d8, the default export: 8 directions x 4 steps
     "hbao.d8: one direction of eight dropped": (
@@ -119,6 +119,20 @@ PLANTS: dict[str, tuple[str, object]] = {
         "wgsl/ao_composite.flipped.wgsl", _once(r"vec2<f32>\((_e\d+)\.x, \(1f - \1\.y\)\)", r"\1")),
 }
 
+# A second round on the default export's AO program, in a copy of its own: samples dropped. One of
+# 32 (es100 unrolls the loops: direction 0's farthest step reads its third step's texel again) moves
+# 0.17% of pixels by more than 1e-3 on crease at 96x96 (llvmpipe; the bar allows 0.1%): the smallest
+# image-changing sample bug hbao.d8 can have, and still caught.
+PLANTS_HBAO: dict[str, tuple[str, object]] = {
+    "hbao.d8: one sample of 32 dropped (direction 0's farthest step reads its third)": (
+        "glsl_es/hbao.d8.es100.frag", _once(r"(= scrPos \+ \(_\d+ \* )1\.0\);", r"\g<1>0.75);")),
+    "hbao.d8: the nearest step of each direction dropped": (
+        "glsl_es/hbao.d8.es300.frag", _once(r"for \(int (_\d+) = 1; \1 <= 4; \)", r"for (int \1 = 2; \1 <= 4; )")),
+    "hbao.d8: the farthest step of each direction dropped (the steps loop one short)": (
+        "wgsl/hbao.d8.wgsl", _once(r"if \((_e\d+) <= 4i\)", r"if (\1 <= 3i)")),
+}
+ROUNDS = (PLANTS, PLANTS_HBAO)
+
 
 def _cells_of(rel: str) -> list[Cell]:
     name = Path(rel).name
@@ -127,33 +141,41 @@ def _cells_of(rel: str) -> list[Cell]:
 
 
 def test_the_plants_are_one_per_file_and_each_file_is_drawn() -> None:
-    files = [f for f, _ in PLANTS.values()]
-    assert len(files) == len(set(files))
-    for what, (f, _) in PLANTS.items():
-        assert _cells_of(f), what
+    for plants in ROUNDS:
+        files = [f for f, _ in plants.values()]
+        assert len(files) == len(set(files))
+        for what, (f, _) in plants.items():
+            assert _cells_of(f), what
 
 
 def test_a_planted_bug_in_each_bundled_program_fails_its_quick_cell(gl_ok: None, wgpu_ok: None,
                                                                     tmp_path: Path) -> None:
-    """Every plant at once in one copy (one per file), and the quick cells that draw those files,
-    each of which passes on the committed programs."""
-    root = copy_programs(tmp_path)
-    for f, edit in PLANTS.values():
-        plant(root, f, edit)
-    planted = {what: _cells_of(f) for what, (f, _) in PLANTS.items()}
-    cells = [c for cs in planted.values() for c in cs]
-    run_matrix(tmp_path / "good", cells, resume=False, jobs=2, progress=False)
-    run_matrix(tmp_path / "bad", cells, resume=False, jobs=2, progress=False, root=root)
+    """Each round's plants at once in a copy of its own (one per file), and the quick cells that draw
+    those files, each of which passes on an unplanted copy."""
+    clean = copy_programs(tmp_path / "clean")
+    roots, planted = [], {}
+    for n, plants in enumerate(ROUNDS):
+        root = copy_programs(tmp_path / f"round{n}")
+        for f, edit in plants.values():
+            plant(root, f, edit)
+        roots.append(root)
+        planted[n] = {what: _cells_of(f) for what, (f, _) in plants.items()}
+    cells = list({c.id: c for p in planted.values() for cs in p.values() for c in cs}.values())
+    run_matrix(tmp_path / "good", cells, resume=False, jobs=2, progress=False, root=clean)
     good = {r.id: r for r in read_records(tmp_path / "good" / "results.jsonl")}
-    bad = {r.id: r for r in read_records(tmp_path / "bad" / "results.jsonl")}
     wrong = {c.id: good[c.id].explanation or good[c.id].status.value for c in cells if good[c.id].status is not Status.PASS}
     assert not wrong, wrong
-    missed = {what: {c.id: bad[c.id].status.value for c in cs if bad[c.id].status is not Status.FAIL}
-              for what, cs in planted.items()}
-    assert not any(missed.values()), {k: v for k, v in missed.items() if v}
-    for cs in planted.values():
-        for c in cs:
-            assert bad[c.id].shader_file.startswith(str(root)), c.id
+    assert all(good[c.id].shader_file.startswith(str(clean)) for c in cells)
+    for n, root in enumerate(roots):
+        round_cells = list({c.id: c for cs in planted[n].values() for c in cs}.values())
+        run_matrix(tmp_path / f"bad{n}", round_cells, resume=False, jobs=2, progress=False, root=root)
+        bad = {r.id: r for r in read_records(tmp_path / f"bad{n}" / "results.jsonl")}
+        missed = {what: {c.id: bad[c.id].status.value for c in cs if bad[c.id].status is not Status.FAIL}
+                  for what, cs in planted[n].items()}
+        assert not any(missed.values()), {k: v for k, v in missed.items() if v}
+        for cs in planted[n].values():
+            for c in cs:
+                assert bad[c.id].shader_file.startswith(str(root)), c.id
 
 
 @pytest.mark.parametrize("shader", passes.PASSES)
