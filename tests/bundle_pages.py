@@ -5,8 +5,10 @@ is judged (tests/test_bundle_readmes.py).
 A page folder holds the bundle as `lutao/` (the README says to copy it there), the test's scene
 module (it defines the globals the README's code uses, as a user's page would, and steps
 requestAnimationFrame on the test's command) and `readme.js`: the README's ```js blocks, in order,
-as they are written. The AO effect registers itself in `lutaoDebug.instances` (a page-level hook the
-bundle's modules honour), which is how the test reads the G-buffer and the AO the user never sees.
+as they are written. The scene lists the AO effects the page made in `lutaoDebug.instances` (three.js
+and Babylon.js: the scene records the passes added to a composer and the pipelines added to a
+manager, the bundle itself keeps no global; WebGL and WebGPU: a page-level hook the bundle's modules
+honour), which is how the test reads the G-buffer and the AO the user never sees.
 """
 
 from __future__ import annotations

@@ -116,10 +116,10 @@ PLANTS = {
     "three.js: logarithmicDepthBuffer not read": ("threejs", "three.js logarithmicDepthBuffer, far 1e4", "lutao-three.js",
                                                   "logarithmic: !!renderer?.capabilities?.logarithmicDepthBuffer",
                                                   "logarithmic: false"),
-    "babylon.js: useReverseDepthBuffer not read": ("babylonjs", "babylon.js useReverseDepthBuffer, maxZ 1e4", "lutao-babylon.js",
+    "babylon.js: useReverseDepthBuffer not read": ("babylonjs", "babylon.js useReverseDepthBuffer, maxZ 1e4", "lutao-babylon-umd.js",
                                                    "reversedZ: !!engine.useReverseDepthBuffer", "reversedZ: false"),
     "babylon.js: maxZ 0 taken as a far plane": ("babylonjs", "babylon.js useReverseDepthBuffer, maxZ 0 (infinite)",
-                                                "lutao-babylon.js", "far: c.maxZ === 0 ? Infinity : c.maxZ", "far: c.maxZ || 1e4"),
+                                                "lutao-babylon-umd.js", "far: c.maxZ === 0 ? Infinity : c.maxZ", "far: c.maxZ || 1e4"),
 }
 ORTHO_PLANTS = {
     f"{e}: orthographic treated as perspective": (e, case) for case, (e, _, msg) in REFUSED.items() if "orthographic" in msg
@@ -186,8 +186,7 @@ def test_parameters_are_properties_with_an_output_enum(browser_ok: None, bundles
             assert said["static"] == "split", said
         assert said["radius"] == 0.8, said
         assert "radius" in said["range"], said
-        if engine != "babylonjs":          # Babylon's pipeline object is Babylon's to extend
-            assert said["typo"] != "no error" and "raduis" in said["typo"], said
+        assert said["typo"] != "no error" and "raduis" in said["typo"], said
         page.step()
         program = page.js("lutaoDebug.instances[0].contract.ssao")
         _judge(page, program, 0.8, THREE_REGIONS if engine == "threejs" else REGIONS)

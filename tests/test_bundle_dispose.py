@@ -4,7 +4,8 @@ and renderbuffers counted before the effect is made, while it draws, and after `
 the pass taken out of the composer; Babylon.js: the pipeline disposed while the scene keeps
 rendering). One effect is made, drawn and disposed first (the engine's own shared state, such as
 the composer's second buffer, then exists), then a second: the counts after it must be the counts
-before it -- nothing grows per instance; a planted leak fails it."""
+before it -- nothing grows per instance, and no global of the page's is added; a planted leak
+fails it."""
 
 from __future__ import annotations
 
@@ -56,8 +57,9 @@ async function cycle() {
 const initial = snap();
 await cycle();
 const before = snap();
+const globals = new Set(Object.keys(globalThis));
 const during = await cycle();
-window.lutaoLive = { initial, before, during, after: snap() };
+window.lutaoLive = { initial, before, during, after: snap(), globalsAdded: Object.keys(globalThis).filter((k) => !globals.has(k)) };
 renderer.setAnimationLoop(() => composer.render());
 """
 
@@ -81,8 +83,9 @@ async function cycle() {
 const initial = snap();
 await cycle();
 const before = snap();
+const globals = new Set(Object.keys(globalThis));
 const during = await cycle();
-window.lutaoLive = { initial, before, during, after: snap() };
+window.lutaoLive = { initial, before, during, after: snap(), globalsAdded: Object.keys(globalThis).filter((k) => !globals.has(k)) };
 engine.runRenderLoop(() => scene.render());
 """
 
@@ -116,12 +119,15 @@ def test_dispose_frees_every_gpu_resource_the_effect_made(browser_ok: None, bund
     live = _live(tmp_path, bundles[engine], engine, code.replace("SOURCE", source))
     print(case, live)
     assert live["during"]["Texture"] > live["before"]["Texture"], live      # the count sees the effect
+    globals_added = live.pop("globalsAdded")
     assert live["after"] == live["before"], live
+    # Nothing of the instance stays behind on the page either: no global made per instance.
+    assert globals_added == [], globals_added
 
 
 PLANTS = {
     "three.js: the LUT and noise textures kept": ("threejs", "lutao-three.js", "    for (const t of this.uploaded) t.dispose();\n"),
-    "babylon.js: the post-processes kept": ("babylonjs", "lutao-babylon.js", "      pp.dispose();\n"),
+    "babylon.js: the post-processes kept": ("babylonjs", "lutao-babylon-umd.js", "      pp.dispose();\n"),
 }
 
 
@@ -135,4 +141,5 @@ def test_a_planted_leak_fails_the_count(browser_ok: None, bundles: dict[str, Pat
     (bundle / f).write_text(text.replace(line, ""))
     code = {"threejs": THREE, "babylonjs": BABYLON}[engine].replace("SOURCE", "depthSource: 'auto'")
     live = _live(tmp_path, bundle, engine, code)
+    live.pop("globalsAdded")
     assert live["after"] != live["before"], live

@@ -29,8 +29,11 @@ GLOBALS = {
               "declare const camera: { near: number; far: number; fovY: number }; declare function drawScene(): void;\n",
     "threejs": "import type * as THREE from 'three';\ndeclare const renderer: THREE.WebGLRenderer; "
                "declare const scene: THREE.Scene; declare const camera: THREE.PerspectiveCamera;\n",
-    "babylonjs": "/// <reference types=\"babylonjs\" />\ndeclare const engine: BABYLON.Engine; declare const scene: BABYLON.Scene; "
-                 "declare const camera: BABYLON.Camera;\n",
+    # The @babylonjs/core modules' own types, as an ES-module user has them.
+    "babylonjs": "import type { Engine } from '@babylonjs/core/Engines/engine.js';\n"
+                 "import type { Scene } from '@babylonjs/core/scene.js';\n"
+                 "import type { Camera } from '@babylonjs/core/Cameras/camera.js';\n"
+                 "declare const engine: Engine; declare const scene: Scene; declare const camera: Camera;\n",
 }
 
 
@@ -63,7 +66,7 @@ def test_the_tarball_installs_into_an_empty_project_and_imports(packed: dict[str
     pkg = json.loads((packed[engine + ":bundle"] / "package.json").read_text())
     assert pkg["name"] == PACKAGES[engine] and pkg["types"] and pkg["exports"]["."]["types"]
     if engine in ("threejs", "babylonjs"):
-        peer = {"threejs": "three", "babylonjs": "babylonjs"}[engine]
+        peer = {"threejs": "three", "babylonjs": "@babylonjs/core"}[engine]
         tested = json.loads((REPO_ROOT / "harness" / "export" / "package.json").read_text())["dependencies"][peer]
         assert pkg["peerDependencies"][peer] == f"~{tested}"
     project = tmp_path / "app"
@@ -95,7 +98,10 @@ def test_the_readme_code_type_checks_against_the_bundles_declarations(packed: di
     project = tmp_path / "ts"
     shutil.copytree(packed[engine + ":bundle"], project / "lutao")
     (project / "node_modules").symlink_to(modules)
-    code = bp.readme_code((project / "lutao" / "README.md").read_text())
+    readme = (project / "lutao" / "README.md").read_text()
+    code = bp.readme_code(readme)
+    if "```js properties" in readme:          # the properties block runs after the main code
+        code += "\n" + bp.readme_code(readme, "properties")
     (project / "readme.ts").write_text(GLOBALS[engine] + code + "\nexport {};\n")
     (project / "tsconfig.json").write_text(json.dumps({"compilerOptions": {
         "target": "ES2022", "module": "ESNext", "moduleResolution": "bundler", "strict": True, "noEmit": True,
@@ -132,3 +138,37 @@ def test_a_readme_calling_what_the_types_do_not_declare_fails_the_check(packed: 
     res = subprocess.run(["node", str(tsc), "-p", "tsconfig.json"], cwd=project, capture_output=True, text=True,
                          timeout=HANG_CAP)
     assert res.returncode != 0 and "gbufferFrom" in res.stdout
+
+
+UMD = """/// <reference types="babylonjs" />
+import { lutaoBabylon } from './lutao/lutao-babylon-umd.js';
+declare const scene: BABYLON.Scene; declare const camera: BABYLON.Camera;
+const { LutaoAORenderingPipeline } = lutaoBabylon(BABYLON);
+const ao = new LutaoAORenderingPipeline('lutaoAO', scene, camera, { radius: 0.5 });
+await ao.ready;
+ao.radius = 0.8;
+ao.output = LutaoAORenderingPipeline.OUTPUT.AO;
+export {};
+"""
+
+
+@pytest.mark.parametrize("code", ["as written", "an unknown option"])
+def test_the_babylon_script_tag_entry_type_checks_against_its_declarations(packed: dict[str, Path], tmp_path: Path,
+                                                                           code: str) -> None:
+    """lutao-babylon-umd.js (the README's last line: `lutaoBabylon(BABYLON)` on the babylonjs build):
+    the same pipeline, typed on the BABYLON namespace; an option it does not take fails the check."""
+    modules = npm.node_modules()
+    project = tmp_path / "ts"
+    shutil.copytree(packed["babylonjs:bundle"], project / "lutao")
+    (project / "node_modules").symlink_to(modules)
+    text = UMD if code == "as written" else UMD.replace("radius: 0.5", "radius: 0.5, totalStrength: 3")
+    (project / "readme.ts").write_text(text)
+    (project / "tsconfig.json").write_text(json.dumps({"compilerOptions": {
+        "target": "ES2022", "module": "ESNext", "moduleResolution": "bundler", "strict": True, "noEmit": True,
+        "lib": ["ES2022", "DOM"], "types": ["babylonjs"], "skipLibCheck": True}, "files": ["readme.ts"]}))
+    res = subprocess.run(["node", str(modules / "typescript" / "bin" / "tsc"), "-p", "tsconfig.json"], cwd=project,
+                         capture_output=True, text=True, timeout=HANG_CAP)
+    if code == "as written":
+        assert res.returncode == 0, res.stdout[-3000:]
+    else:
+        assert res.returncode != 0 and "totalStrength" in res.stdout, res.stdout[-3000:]

@@ -205,14 +205,14 @@ def test_the_babylonjs_readme_works_as_written(browser_ok: None, babylon_bundle:
 
 
 BABYLON_PLANTS = {
-    "the prepass depth left bilinear": ("lutao-babylon.js", "        if (t.samplingMode !== C.TEXTURE_NEAREST_SAMPLINGMODE) "
+    "the prepass depth left bilinear": ("lutao-babylon-umd.js", "        if (t.samplingMode !== C.TEXTURE_NEAREST_SAMPLINGMODE) "
                                         "t.updateSamplingMode(C.TEXTURE_NEAREST_SAMPLINGMODE);\n", ""),
-    "the fov's radians read as degrees": ("lutao-babylon.js", "fovYRadians: c.fov", "fovY: c.fov"),
+    "the fov's radians read as degrees": ("lutao-babylon-umd.js", "fovYRadians: c.fov", "fovY: c.fov"),
 }
 
 # The README's fallback path (```js own-render: the scene's depth renderer).
 BABYLON_OWN_PLANTS = {
-    "Babylon's linear depth taken for window depth": ("lutao-babylon.js", "scene.enableDepthRenderer(camera, true, true,",
+    "Babylon's linear depth taken for window depth": ("lutao-babylon-umd.js", "scene.enableDepthRenderer(camera, true, true,",
                                                       "scene.enableDepthRenderer(camera, false, true,"),
 }
 

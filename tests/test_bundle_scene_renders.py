@@ -118,8 +118,8 @@ def test_threejs_composer_source_without_depth_is_refused_by_name(browser_ok: No
 RENDER_PLANTS = {
     "three.js: the composer's depth ignored": ("threejs", "lutao-three.js", "      const d = readBuffer?.depthTexture;",
                                                "      const d = null;"),
-    "babylon.js: the prepass never asked for": ("babylonjs", "lutao-babylon.js",
-                                                "this._depthSource === 'own' ? null : scene.enablePrePassRenderer()", "null"),
+    "babylon.js: the prepass never asked for": ("babylonjs", "lutao-babylon-umd.js",
+                                                "st.depthSource === 'own' ? null : scene.enablePrePassRenderer()", "null"),
 }
 
 

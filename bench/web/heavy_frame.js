@@ -176,7 +176,8 @@ async function babylonEntry(h, spec, entry) {
   if (entry.kind === 'ssao2') {
     pipeline = new B.SSAO2RenderingPipeline('ssao2', scene, { ssaoRatio: 1, blurRatio: 1 }, [camera]);
   } else if (entry.kind === 'lutao' || entry.kind === 'lutao-own') {
-    const { LutaoAORenderingPipeline } = await import(entry.base + 'lutao-babylon.js');
+    // The bundle's script-tag entry, made on this page's BABYLON (lutao-babylon.js imports @babylonjs/core).
+    const { LutaoAORenderingPipeline } = (await import(entry.base + 'lutao-babylon-umd.js')).lutaoBabylon(B);
     const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
     pipeline = new LutaoAORenderingPipeline('lutao', scene, camera, { depthSource: entry.kind === 'lutao' ? 'prepass' : 'own',
                                                                         bundle: await loadBundle(new URL(entry.base, location.href)) });

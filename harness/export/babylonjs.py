@@ -1,4 +1,5 @@
-"""Babylon.js (9.35.0): a PostProcess on the GLSL ES 1.00 programs (Babylon converts them for WebGL 2)."""
+"""Babylon.js (9.35.0): a post-process render pipeline on the GLSL ES 1.00 programs (Babylon converts them
+for WebGL 2), importing the @babylonjs/core ES modules; lutao-babylon-umd.js for the babylonjs script-tag build."""
 
 from __future__ import annotations
 
@@ -7,15 +8,19 @@ import json
 from ..toolchain.variants import Variant
 from . import babylon_wgsl, bundle
 
-BABYLON_VERSION = json.loads((bundle.Path(__file__).parent / "package.json").read_text())["dependencies"]["babylonjs"]
+_DEPS = json.loads((bundle.Path(__file__).parent / "package.json").read_text())["dependencies"]
+# The ES modules the bundle imports; the UMD build (the peers, the one-program runner) is the same release.
+BABYLON_VERSION = _DEPS["@babylonjs/core"]
 
 README = """# lutao AO for Babylon.js {babylon} ({ssao})
 
-`npm install babylonjs@{babylon}` (the version this bundle is tested with), copy this folder beside
-your page as `lutao/`, and load Babylon before it:
+`npm install @babylonjs/core@{babylon}` (the version this bundle is tested with) and copy this folder
+beside your page as `lutao/`. It imports Babylon's ES modules (`@babylonjs/core/...`, public API
+only, no globals): a bundler (Vite, webpack) resolves them; a page without one maps them:
 
 ```html
-<script src="./node_modules/babylonjs/babylon.js"></script>
+<script type="importmap">{{ "imports": {{ "@babylonjs/core": "./node_modules/@babylonjs/core/index.js",
+  "@babylonjs/core/": "./node_modules/@babylonjs/core/" }} }}</script>
 ```
 
 ```js
@@ -26,6 +31,15 @@ await ao.ready;
 await scene.whenReadyAsync();          // every material compiled: the first frame is complete
 engine.runRenderLoop(() => scene.render());
 window.addEventListener('resize', () => engine.resize());
+```
+
+Parameters are properties, as SSAO2's are (`ao.setParameters({{ ... }})` sets several at once); the
+output modes are an enum, as three's GTAOPass.OUTPUT; a property it does not have throws, naming
+the ones it has (`ao.totalStrength = 3`, SSAO2's name, is an error, not a silent no-op):
+
+```js properties
+ao.radius = 0.8;                                  // world units; a value out of range throws
+ao.output = LutaoAORenderingPipeline.OUTPUT.AO;   // the AO alone; OUTPUT.COMPOSITED (default), OUTPUT.SPLIT
 ```
 
 - It reads the scene's depth from the scene's PrePassRenderer (turned on by the pipeline, as
@@ -48,16 +62,18 @@ window.addEventListener('resize', () => engine.resize());
 - Depth conventions are read from Babylon: `engine.useReverseDepthBuffer`, `camera.maxZ = 0` (an
   infinite far plane: AO reaches 10^4 x minZ), maxZ up to 10^5 x minZ without bands (the G-buffer is
   float); an orthographic camera (`camera.mode`) is refused by name (the AO programs are perspective).
-- `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time (`output`:
-  'composited', 'ao', 'split'; ranges in contract.json `effect.parameters`).
+- Parameters: radius, intensity, bias, blur, scale, output, split (ranges in contract.json
+  `effect.parameters`). `ao.dispose()` frees every GPU resource it made; the scene renders on.
 {variants}
 - `await ao.read('ao_blurred')` gives the AO itself (floats, row 0 = bottom). One program alone:
-  `createPostProcess` / `createEffect` (lutao-babylon.d.ts).
+  `createPostProcess` / `createEffect` (lutao-babylon.d.ts). The `babylonjs` script-tag build:
+  `lutaoBabylon(BABYLON)` from lutao-babylon-umd.js gives the same classes.
 """
 
 
 def build(b: bundle.Bundle, v: Variant) -> None:
     bundle.web(b, v, ("es100", "wgsl"), "lutao-babylon.js")
+    bundle.copy_web(b, "lutao-babylon-umd.js")
     for p in b.programs.values():
         if p["language"] != "wgsl":
             continue
@@ -70,5 +86,6 @@ def build(b: bundle.Bundle, v: Variant) -> None:
                         "samplers": "<texture>Sampler", "bindings": "assigned by Babylon"}
     b.add("shaders/fullscreen.babylon.wgsl", babylon_wgsl.VERTEX)
     b.add("contract.json", bundle.contract_json(b))
-    b.add("package.json", bundle.package_json(b, "lutao-ao-babylon", "lutao-babylon.js", {"babylonjs": f"~{BABYLON_VERSION}"}))
+    b.add("package.json", bundle.package_json(b, "lutao-ao-babylon", "lutao-babylon.js", {"@babylonjs/core": f"~{BABYLON_VERSION}"},
+                                                    {"./umd": "lutao-babylon-umd.js"}))
     b.add("README.md", README.format(ssao=b.ssao, babylon=BABYLON_VERSION, variants=bundle.variants_lines(b)))

@@ -156,14 +156,18 @@ def copy_web(b: Bundle, *names: str) -> None:
             b.add(d.name, d.read_text())
 
 
-def package_json(b: Bundle, name: str, module: str, peers: dict[str, str] | None = None) -> str:
+def package_json(b: Bundle, name: str, module: str, peers: dict[str, str] | None = None,
+                 more: dict[str, str] | None = None) -> str:
     """The bundle as an npm package: its modules as exports with their types, the engine it was tested
-    with as a peer dependency (that minor version only), every file it loads at run time."""
+    with as a peer dependency (that minor version only), every file it loads at run time. `more`: other
+    entry modules, export path -> file (Babylon's script-tag build)."""
     from importlib.metadata import version
     types = module.replace(".js", ".d.ts")
     exports = {".": {"types": f"./{types}", "default": f"./{module}"}}
     for sub in ("lutao-bundle.js", "lutao-effect.js", "lutao-uniforms.js"):
         exports[f"./{sub[6:-3]}"] = {"types": f"./{sub.replace('.js', '.d.ts')}", "default": f"./{sub}"}
+    for path, sub in (more or {}).items():
+        exports[path] = {"types": f"./{sub.replace('.js', '.d.ts')}", "default": f"./{sub}"}
     exports["./contract.json"] = "./contract.json"
     files = sorted({n.split("/")[0] + ("/" if "/" in n else "") for n in b.files if n != MARKER} | {"contract.json", "README.md"})
     pkg = {"name": name, "version": version("lutao"), "description": f"lutao's AO ({b.ssao}) for {b.engine}, exported by "

@@ -26,8 +26,7 @@ import {{ RenderPass }} from 'three/addons/postprocessing/RenderPass.js';
 import {{ OutputPass }} from 'three/addons/postprocessing/OutputPass.js';
 import {{ LutaoAOPass }} from './lutao/lutao-three.js';
 // Your renderer, scene and PerspectiveCamera, as for three's GTAOPass; radius in world units.
-// The composer's target keeps the scene's depth (a float DepthTexture): the AO reads it, and the
-// scene is rendered once a frame.
+// The composer's target keeps the scene's depth (a float DepthTexture): one scene render a frame.
 const composer = new EffectComposer(renderer, new WebGLRenderTarget(1, 1, {{ type: HalfFloatType,
   depthTexture: new DepthTexture(1, 1, FloatType) }}));
 composer.setSize(window.innerWidth, window.innerHeight);
@@ -38,16 +37,22 @@ composer.addPass(aoPass);          // right after the RenderPass: it reads the d
 composer.addPass(new OutputPass());
 renderer.setAnimationLoop(() => composer.render());
 window.addEventListener('resize', () => {{
-  camera.aspect = window.innerWidth / window.innerHeight;
-  camera.updateProjectionMatrix();
+  camera.aspect = window.innerWidth / window.innerHeight; camera.updateProjectionMatrix();
   renderer.setSize(window.innerWidth, window.innerHeight);
   composer.setSize(window.innerWidth, window.innerHeight);      // resizes the AO pass too
 }});
 ```
 
-A composer whose target has no depthTexture (three's default) still works: the pass then renders
-the scene's normals and depth itself, one more scene render a frame (`depthSource: 'own'` asks for
-that path; `'composer'` refuses a target without depth by name):
+Parameters are properties, as GTAOPass's (`setParameters({{ ... }})` sets several), outputs an enum, as
+GTAOPass.OUTPUT; a property the pass lacks throws, naming its own (`aoPass.samples = 16`: an error):
+
+```js properties
+aoPass.radius = 0.8;                          // world units; a value out of range throws
+aoPass.output = LutaoAOPass.OUTPUT.AO;        // the AO alone; OUTPUT.COMPOSITED (default), OUTPUT.SPLIT
+```
+
+A composer target without depthTexture (three's default) works: the pass renders normals and depth
+itself, one more scene render a frame (`depthSource: 'own'`; `'composer'` refuses it by name):
 
 ```js own-render
 import {{ EffectComposer }} from 'three/addons/postprocessing/EffectComposer.js';
@@ -62,24 +67,21 @@ composer.addPass(aoPass);
 composer.addPass(new OutputPass());
 renderer.setAnimationLoop(() => composer.render());
 window.addEventListener('resize', () => {{
-  camera.aspect = window.innerWidth / window.innerHeight;
-  camera.updateProjectionMatrix();
-  renderer.setSize(window.innerWidth, window.innerHeight);
-  composer.setSize(window.innerWidth, window.innerHeight);
+  camera.aspect = window.innerWidth / window.innerHeight; camera.updateProjectionMatrix();
+  renderer.setSize(window.innerWidth, window.innerHeight); composer.setSize(window.innerWidth, window.innerHeight);
 }});
 ```
 
 - Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and
   `logarithmicDepthBuffer` (float G-buffer: no bands at far/near = 10^5); an OrthographicCamera is
-  refused by name. `aoPass.depthUsed` says which depth the last frame used ('composer', 'given',
-  'own'). An app with its own G-buffer gives it as for GTAOPass: `aoPass.setGBuffer(depthTexture,
-  normalTexture)` (view normals packed `n * 0.5 + 0.5`, as MeshNormalMaterial writes them; without
-  one, normals are rebuilt from depth; a 16-bit depth texture is refused: it bands). The own render
-  draws view normals (`normals: false`: from depth). `setParameters` or `aoPass.radius = ...` any
-  time (contract.json `effect.parameters`). OutputPass encodes the linear composite: the 'ao' view
-  looks lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
+  refused by name. `aoPass.depthUsed`: the last frame's depth ('composer', 'given', 'own'). An app's
+  own G-buffer, as for GTAOPass: `aoPass.setGBuffer(depthTexture, normalTexture)` (normals packed
+  `n * 0.5 + 0.5`, as MeshNormalMaterial; none: rebuilt from depth; 16-bit depth refused: it bands).
+- Parameters: radius, intensity, bias, blur, scale, output, split (contract.json `effect.parameters`);
+  `aoPass.dispose()` frees every GPU resource it made. OutputPass encodes the linear composite: the
+  'ao' view looks lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
 {variants}
-- demo.html runs it on a small scene.
+- demo.html runs it on a small scene; the own render draws view normals (`normals: false`: from depth).
 """
 
 

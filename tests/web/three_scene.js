@@ -2,6 +2,7 @@
 // scene. A torus knot above a ground plane, two boxes, two walls meeting in a corner; lit materials.
 // It defines, as a user's page would, the globals the README's code uses: renderer, scene, camera.
 import * as THREE from 'three';
+import { EffectComposer } from 'three/addons/postprocessing/EffectComposer.js';
 
 // The depth conventions a user's scene may have: ?reversed=1 (reversedDepthBuffer), ?log=1
 // (logarithmicDepthBuffer), ?far=1e4, ?ortho=1 (an OrthographicCamera).
@@ -56,5 +57,13 @@ let sceneRenders = 0;
 const render = renderer.render.bind(renderer);
 renderer.render = (s, c) => { if (s === scene) sceneRenders++; return render(s, c); };
 window.lutaoTest.sceneRenders = () => { const n = sceneRenders; sceneRenders = 0; return n; };
-window.lutaoDebug = { instances: [] };
+// The AO passes the page made, for the test to read (the bundle keeps no global of its own): each
+// LutaoAOPass as it is added to a composer (three's public addPass; the same module the README imports).
+const instances = [];
+const addPass = EffectComposer.prototype.addPass;
+EffectComposer.prototype.addPass = function (pass) {
+  if (pass.constructor?.name === 'LutaoAOPass') instances.push(pass);
+  return addPass.call(this, pass);
+};
+window.lutaoDebug = { instances };
 Object.assign(window, { renderer, scene, camera });

@@ -1,4 +1,5 @@
-// lutao-babylon.js: lutao's AO as a Babylon.js post-process render pipeline (the BABYLON global).
+// lutao-babylon-umd.js: lutao's AO on the babylonjs script-tag build: lutaoBabylon(BABYLON) gives the
+// classes lutao-babylon.js exports, made on that namespace (never read from a global).
 /// <reference types="babylonjs" />
 import type { Bundle, BundleProgram, Image } from './lutao-bundle.js';
 import type { Parameters } from './lutao-effect.js';
@@ -37,6 +38,7 @@ export class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline 
   readonly gbufferFormat: 'float';
   /** Which depth the frames use, once ready. */
   readonly depthUsed: 'prepass' | 'own' | null;
+  readonly depthRenderer: BABYLON.DepthRenderer | null;
   setParameters(values: Partial<Parameters>): void;
   read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): Promise<ReadImage>;
   dispose(): void;
@@ -55,3 +57,15 @@ export function createEffect(babylon: typeof BABYLON, engine: BABYLON.AbstractEn
   ProgramState & { wrapper: BABYLON.EffectWrapper; render(target?: BABYLON.RenderTargetWrapper | null): Promise<void>; dispose(): void };
 export function rawTexture(babylon: typeof BABYLON, sceneOrEngine: BABYLON.Scene | BABYLON.AbstractEngine, slot: object,
                            image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: object | null): BABYLON.RawTexture;
+/** The pipeline and the one-program helpers made on `babylon` (the babylonjs build's BABYLON). */
+export function lutaoBabylon(babylon: typeof BABYLON): {
+  LutaoAORenderingPipeline: typeof LutaoAORenderingPipeline;
+  OUTPUT: typeof LutaoAORenderingPipeline.OUTPUT;
+  DEPTH_SOURCES: typeof DEPTH_SOURCES;
+  createPostProcess(camera: BABYLON.Camera, p: BundleProgram, inputs?: object, options?: { ratio?: number }):
+    ProgramState & { postProcess: BABYLON.PostProcess };
+  createEffect(engine: BABYLON.AbstractEngine, p: BundleProgram, inputs?: object):
+    ProgramState & { wrapper: BABYLON.EffectWrapper; render(target?: BABYLON.RenderTargetWrapper | null): Promise<void>; dispose(): void };
+  rawTexture(sceneOrEngine: BABYLON.Scene | BABYLON.AbstractEngine, slot: object, image: Pick<Image, 'width' | 'height' | 'data'>,
+             format?: string | null, sampler?: object | null): BABYLON.RawTexture;
+};

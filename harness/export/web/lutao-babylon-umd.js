@@ -1,15 +1,17 @@
-// lutao-babylon.js -- lutao's AO in Babylon.js (9.35.0, the version the bundle is tested with), on the
-// GLSL ES 1.00 programs: Babylon converts ES 1.00 for WebGL 2 itself. The effect is a post-process
-// render pipeline, as Babylon's own SSAO2RenderingPipeline is (the `BABYLON` global: babylon.js by a
-// script tag, before this module is imported):
+// lutao-babylon-umd.js -- lutao's AO in Babylon.js (9.35.0, the version the bundle is tested with),
+// written against a Babylon namespace object it is given, never a global: lutao-babylon.js (the
+// README's import) gives it the @babylonjs/core ES modules; a page on the `babylonjs` script-tag
+// build gives it its BABYLON itself:
 //
-//   const ao = new LutaoAORenderingPipeline('lutaoAO', scene, camera, { radius: 0.5 });
-//   await ao.ready;
+//   import { lutaoBabylon } from './lutao/lutao-babylon-umd.js';
+//   const { LutaoAORenderingPipeline } = lutaoBabylon(BABYLON);
 //
-// It enables the scene's depth renderer itself (window depth, 32-bit float), draws the G-buffer, the
-// AO and the blur right after the depth map each frame, and composites onto the camera's frame.
+// Only Babylon's public API is used: no `_`-prefixed member of any Babylon object is read or
+// written (the prepass is asked for through PostProcess.setPrePassRenderer, overridden; pixels are
+// read through BaseTexture.readPixels). The effect runs on the GLSL ES 1.00 programs: Babylon
+// converts ES 1.00 for WebGL 2 itself.
 //
-// One program alone (`BABYLON` passed in):
+// One program alone (`BABYLON` the namespace):
 //   const pp = createPostProcess(BABYLON, camera, bundle.program('ssao_lut', 'es100'), bundle,
 //                                {textures: {_CameraDepthNormalsTexture: gbufferTexture}, camera: {...}});
 //   const fx = createEffect(BABYLON, engine, bundle.program('ssao_lut', 'es100'), bundle);  // EffectRenderer path
@@ -36,13 +38,10 @@ const isWGSL = (p) => p.contract.language === 'wgsl';
 // GLSL: converted here; WGSL: the bundle ships it already in Babylon's dialect (babylon_wgsl.py).
 function register(BABYLON, p) {
   const name = `lutao_${p.key.replace(/\W/g, '_')}`;
-  if (isWGSL(p)) {
-    BABYLON.ShaderStore.ShadersStoreWGSL[`${name}VertexShader`] = p.sources.vertex;
-    BABYLON.ShaderStore.ShadersStoreWGSL[`${name}FragmentShader`] = p.sources.fragment;
-  } else {
-    BABYLON.Effect.ShadersStore[`${name}VertexShader`] = toBabylon(p.sources.vertex, p.contract, 'vertex');
-    BABYLON.Effect.ShadersStore[`${name}FragmentShader`] = toBabylon(p.sources.fragment, p.contract, 'fragment');
-  }
+  const wgsl = isWGSL(p);
+  const store = BABYLON.ShaderStore.GetShadersStore(wgsl ? BABYLON.ShaderLanguage.WGSL : BABYLON.ShaderLanguage.GLSL);
+  store[`${name}VertexShader`] = wgsl ? p.sources.vertex : toBabylon(p.sources.vertex, p.contract, 'vertex');
+  store[`${name}FragmentShader`] = wgsl ? p.sources.fragment : toBabylon(p.sources.fragment, p.contract, 'fragment');
   return name;
 }
 
@@ -115,8 +114,8 @@ function state(BABYLON, owner, p, inputs) {
       }
     },
   };
-  if (inputs.lut && slots._SampleTex) api.upload('_SampleTex', inputs.lut);
-  if (inputs.noise && slots._NoiseTex) api.upload('_NoiseTex', inputs.noise);
+  if (inputs.lut && '_SampleTex' in slots) api.upload('_SampleTex', inputs.lut);
+  if (inputs.noise && '_NoiseTex' in slots) api.upload('_NoiseTex', inputs.noise);
   for (const [k, t] of Object.entries(inputs.textures || {})) api.setTexture(k, t);
   if (inputs.camera) api.setCamera(inputs.camera);
   return api;
@@ -171,21 +170,6 @@ export function createEffect(BABYLON, engine, p, inputs = {}) {
 
 // ---- the AO effect as a post-process render pipeline --------------------------------------------
 
-const B = globalThis.BABYLON;
-const Base = B?.PostProcessRenderPipeline ?? class {
-  constructor() { throw new Error('lutao: load babylon.js (the BABYLON global) before lutao-babylon.js'); }
-};
-
-// Babylon's fov is radians; lutao's fovY degrees: converted here, never left to the user. maxZ = 0
-// is Babylon's infinite far plane; engine.useReverseDepthBuffer its reversed Z.
-const cameraOf = (c) => ({ near: c.minZ, far: c.maxZ === 0 ? Infinity : c.maxZ, fovYRadians: c.fov,
-                           ...babylonConventions(c) });
-
-function babylonConventions(camera) {
-  const engine = camera.getScene().getEngine();
-  return { orthographic: camera.mode === B.Constants.ORTHOGRAPHIC_CAMERA, reversedZ: !!engine.useReverseDepthBuffer };
-}
-
 // Where the pipeline takes the scene's depth from (`depthSource`): 'auto' (the scene's
 // PrePassRenderer where the engine has one -- WebGL 2, WebGPU --, else its own depth render),
 // 'prepass' (refused by name where there is none), 'own' (the scene's depth renderer: one more
@@ -197,69 +181,63 @@ export const DEPTH_SOURCES = ['auto', 'prepass', 'own'];
 // outputs are the next steps' inputs, so each holds what the step before it wrote.
 const STEPS = ['encode', 'ssao', 'upsample', 'blur', 'composite'];
 
-export class LutaoAORenderingPipeline extends Base {
-  // The output modes, as three's GTAOPass.OUTPUT.
-  static OUTPUT = effect.OUTPUT;
+// The pipeline's own state, under a symbol: no name of Babylon's (its members are `_`-prefixed) can
+// collide with it, and a user's typo cannot reach it.
+const STATE = Symbol('lutao');
 
-  // `name`, `scene`, the camera (or cameras) to attach to, and the parameters of lutao-effect.js
-  // (radius in world units, intensity, bias, blur, scale, output, split), plus `depthSource`
-  // (DEPTH_SOURCES), `bundle` (a loadBundle() result; default: this folder's) and `program`
-  // (shader[.variant]).
-  constructor(name, scene, cameras, options = {}) {
-    super(scene.getEngine(), name);
-    const { bundle = null, program = null, depthSource = 'auto', ...params } = options;
-    if (!DEPTH_SOURCES.includes(depthSource)) {
-      throw new Error(`lutao: depthSource ${JSON.stringify(depthSource)}; valid: ${DEPTH_SOURCES.join(', ')}`);
-    }
-    this._scene = scene;
-    this._aoCameras = [].concat(cameras);
-    this._depthSource = depthSource;
-    // Which depth the frames use: 'prepass' or 'own' (set when the pipeline is built).
-    this.depthUsed = null;
-    // An orthographic camera is refused here, by name; reversed Z is read from the engine.
-    for (const c of this._aoCameras) effect.conventions(babylonConventions(c));
-    this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
-    this.passes = {};
-    // Parameters as properties (ao.radius = 3), as SSAO2RenderingPipeline's; checked, never clamped.
-    effect.parameterProperties(this, () => this.params, (v) => this.setParameters(v));
-    this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url)))
-      .then((b) => this._build(b, program));
+// The classes on `BABYLON` (a namespace: the @babylonjs/core modules or the babylonjs global). One
+// set per namespace: the pipeline class extends that namespace's PostProcessRenderPipeline.
+const made = new WeakMap();
+
+export function lutaoBabylon(BABYLON) {
+  if (!BABYLON?.PostProcessRenderPipeline) {
+    throw new Error('lutao: lutaoBabylon(BABYLON) takes the Babylon.js namespace (the babylonjs build\'s BABYLON, or ' +
+                    "the @babylonjs/core modules: import from './lutao-babylon.js' instead)");
+  }
+  if (!made.has(BABYLON)) made.set(BABYLON, define(BABYLON));
+  return made.get(BABYLON);
+}
+
+function define(B) {
+  const C = B.Constants;
+
+  // Babylon's fov is radians; lutao's fovY degrees: converted here, never left to the user. maxZ = 0
+  // is Babylon's infinite far plane; engine.useReverseDepthBuffer its reversed Z.
+  const cameraOf = (c) => ({ near: c.minZ, far: c.maxZ === 0 ? Infinity : c.maxZ, fovYRadians: c.fov,
+                             ...babylonConventions(c) });
+
+  function babylonConventions(camera) {
+    const engine = camera.getScene().getEngine();
+    return { orthographic: camera.mode === C.ORTHOGRAPHIC_CAMERA, reversedZ: !!engine.useReverseDepthBuffer };
   }
 
-  get contract() { return this.bundle.contract; }
-
-  get size() { const e = this._scene.getEngine(); return { width: e.getRenderWidth(), height: e.getRenderHeight() }; }
-
-  get parameters() { return { ...this.params }; }
-
-  // The G-buffer's storage: float (full precision), as the AO targets.
-  get gbufferFormat() { return 'float'; }
-
-  // The depth conventions read from the engine and the camera.
-  get conventions() { return babylonConventions(this._aoCameras[0]); }
-
-  setParameters(values) {
-    Object.assign(this.params, effect.checkParameters(values, this.bundle?.contract));
-    if (this._attached) this._enableSteps();
+  // The first step's post-process asks the scene's prepass for its depth as Babylon's own do:
+  // the prepass calls setPrePassRenderer on each post-process of the camera's chain, and one that
+  // returns true (with its configuration added) turns the prepass on for that chain.
+  class PrePassStep extends B.PostProcess {
+    setPrePassRenderer(prePassRenderer) {
+      if (!this.lutaoPrePass) return super.setPrePassRenderer(prePassRenderer);
+      this.lutaoPrePass = prePassRenderer.addEffectConfiguration(this.lutaoPrePass);
+      this.lutaoPrePass.enabled = true;
+      return true;
+    }
   }
 
   // The scene's depth: its PrePassRenderer's screen-space depth (gl_FragCoord.z of the scene's one
   // render, 32-bit float), or the depth renderer's map (window depth, 32-bit float: a half-float map
   // bands the AO into rings).
-  _useDepth(scene, camera) {
+  function useDepth(self, scene, camera) {
+    const st = self[STATE];
     const engine = scene.getEngine();
-    const C = B.Constants;
-    const pre = this._depthSource === 'own' ? null : scene.enablePrePassRenderer();
+    const pre = st.depthSource === 'own' ? null : scene.enablePrePassRenderer();
     if (pre) {
       // Where nothing is drawn the prepass keeps its clear colour: the far depth (1, or 0 with a
       // reversed depth buffer), as the G-buffer encoder reads the sky.
       const far = engine.useReverseDepthBuffer ? 0 : 1;
-      // Asked for as Babylon's own post-processes ask (SSAO2's, motion blur's): the configuration on
-      // the first post-process of the effect, which the prepass reads from the camera's chain.
-      this._prePassConfig = { name: 'lutaoAO', enabled: true, texturesRequired: [C.PREPASS_SCREENSPACE_DEPTH_TEXTURE_TYPE],
-                              clearColor: new B.Color4(far, far, far, far) };
-      this._prePass = pre;
-      this.depthUsed = 'prepass';
+      st.prePassConfig = { name: 'lutaoAO', enabled: true, texturesRequired: [C.PREPASS_SCREENSPACE_DEPTH_TEXTURE_TYPE],
+                           clearColor: new B.Color4(far, far, far, far) };
+      st.prePass = pre;
+      self.depthUsed = 'prepass';
       return () => {
         const t = pre.getRenderTarget().textures[pre.getIndex(C.PREPASS_SCREENSPACE_DEPTH_TEXTURE_TYPE)];
         // Babylon makes it bilinear: a silhouette's depth would be blended with the sky's (a depth
@@ -268,140 +246,203 @@ export class LutaoAORenderingPipeline extends Base {
         return t;
       };
     }
-    if (this._depthSource === 'prepass') {
+    if (st.depthSource === 'prepass') {
       throw new Error("lutao: depthSource 'prepass': this engine has no PrePassRenderer (it needs WebGL 2 or " +
                       "WebGPU); use depthSource: 'auto' (the scene's depth renderer then)");
     }
-    this.depthRenderer = scene.enableDepthRenderer(camera, true, true, C.TEXTURE_NEAREST_SAMPLINGMODE);
+    self.depthRenderer = scene.enableDepthRenderer(camera, true, true, C.TEXTURE_NEAREST_SAMPLINGMODE);
     // Babylon clears the map to 1 whatever the depth buffer's direction; a reversed one's far is 0.
-    if (engine.useReverseDepthBuffer) this.depthRenderer.clearColor = new B.Color4(0, 0, 0, 0);
-    this.depthUsed = 'own';
-    return () => this.depthRenderer.getDepthMap();
+    if (engine.useReverseDepthBuffer) self.depthRenderer.clearColor = new B.Color4(0, 0, 0, 0);
+    self.depthUsed = 'own';
+    return () => self.depthRenderer.getDepthMap();
   }
 
-  async _build(b, program) {
-    this.bundle = b;
-    const scene = this._scene;
+  async function build(self, b, program) {
+    const st = self[STATE];
+    self.bundle = b;
+    const scene = st.scene;
     const engine = scene.getEngine();
-    const C = B.Constants;
-    this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
-    this._depth = this._useDepth(scene, this._aoCameras[0]);
+    self.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
+    st.depth = useDepth(self, scene, st.cameras[0]);
     // Each step's post-process: its own texture holds its input (ratio, type); see STEPS.
     const own = { encode: [1, C.TEXTURETYPE_UNSIGNED_BYTE], ssao: [1, C.TEXTURETYPE_FLOAT], upsample: [0.5, C.TEXTURETYPE_FLOAT],
                   blur: [1, C.TEXTURETYPE_FLOAT], composite: [1, C.TEXTURETYPE_FLOAT] };
     for (const step of STEPS) {
-      const p = b.program(this.plan[step], 'es100');
+      const p = b.program(self.plan[step], 'es100');
       const name = register(B, p);
       const [ratio, textureType] = own[step];
-      const pp = new B.PostProcess(`${this._name}_${step}`, name, {
+      const pp = new (step === 'encode' ? PrePassStep : B.PostProcess)(`${self.name}_${step}`, name, {
         uniforms: p.contract.uniforms.members.map((m) => uniformName(p, m)), samplers: p.contract.textures.map((t) => t.name),
         size: ratio, camera: null, samplingMode: C.TEXTURE_NEAREST_SAMPLINGMODE, engine, textureType, vertexUrl: name });
-      const st = state(B, scene, p, b);         // the LUT and the noise, uploaded once
-      pp.onApply = (fx) => this._apply(step, fx);
-      this.passes[step] = { pp, state: st, program: p };
+      const uploads = state(B, scene, p, b);         // the LUT and the noise, uploaded once
+      pp.onApply = (fx) => apply(self, step, fx);
+      self.passes[step] = { pp, state: uploads, program: p };
     }
     // Every effect compiled before the first frame.
-    await Promise.all(Object.values(this.passes).map(({ pp, program: p }) => new Promise((resolve, reject) => {
+    await Promise.all(Object.values(self.passes).map(({ pp, program: p }) => new Promise((resolve, reject) => {
       const poll = () => (pp.isReady() ? resolve()
         : pp.getEffect()?.getCompilationError?.() ? reject(new Error(`lutao: ${p.contract.stages.fragment.file}: ${pp.getEffect().getCompilationError()}`))
           : setTimeout(poll, 5));
       poll();
     })));
-    if (this._prePassConfig) this.passes.encode.pp._prePassEffectConfiguration = this._prePassConfig;
+    if (st.prePassConfig) self.passes.encode.pp.lutaoPrePass = st.prePassConfig;
     for (const step of STEPS) {
-      this.addEffect(new B.PostProcessRenderEffect(engine, this._effectName(step), () => [this.passes[step].pp]));
+      self.addEffect(new B.PostProcessRenderEffect(engine, effectName(step), () => [self.passes[step].pp]));
     }
-    scene.postProcessRenderPipelineManager.addPipeline(this);
-    scene.postProcessRenderPipelineManager.attachCamerasToRenderPipeline(this._name, this._aoCameras);
-    this._attached = true;
-    this._enableSteps();
-    this._prePass?.markAsDirty();
-    globalThis.lutaoDebug?.instances?.push(this);
-    return this;
+    scene.postProcessRenderPipelineManager.addPipeline(self);
+    scene.postProcessRenderPipelineManager.attachCamerasToRenderPipeline(self.name, st.cameras);
+    st.attached = true;
+    enableSteps(self);
+    st.prePass?.markAsDirty();
+    return self;
   }
 
-  _effectName(step) { return `lutaoAO_${step}`; }
+  const effectName = (step) => `lutaoAO_${step}`;
 
   // The upsample runs at half scale only, the blur when it is on: the others are taken out of the chain.
-  _enableSteps() {
-    const m = this._scene.postProcessRenderPipelineManager;
-    const on = { upsample: this.params.scale < 1, blur: this.params.blur };
+  function enableSteps(self) {
+    const st = self[STATE];
+    const m = st.scene.postProcessRenderPipelineManager;
+    const on = { upsample: self.params.scale < 1, blur: self.params.blur };
     for (const [step, want] of Object.entries(on)) {
-      if (want === this._enabled?.[step]) continue;
-      if (want) m.enableEffectInPipeline(this._name, this._effectName(step), this._aoCameras);
-      else m.disableEffectInPipeline(this._name, this._effectName(step), this._aoCameras);
+      if (want === st.enabled?.[step]) continue;
+      if (want) m.enableEffectInPipeline(self.name, effectName(step), st.cameras);
+      else m.disableEffectInPipeline(self.name, effectName(step), st.cameras);
     }
-    this._enabled = on;
+    st.enabled = on;
   }
 
   // The frame's plan, at the sizes Babylon gives its post-processes (the AO: the upsample's texture).
-  _plan() {
-    const { width, height } = this.size;
-    const up = this.passes.upsample.pp;
-    const steps = effect.plan(this.params, width, height);
+  function framePlan(self) {
+    const { width, height } = self.size;
+    const up = self.passes.upsample.pp;
+    const steps = effect.plan(self.params, width, height);
     for (const s of steps) {
-      if (this.params.scale < 1 && s.pass === 'ssao' && up.width) Object.assign(s, { width: up.width, height: up.height });
-      if (this.params.scale < 1 && s.pass === 'upsample' && up.width) s.from = { width: up.width, height: up.height };
+      if (self.params.scale < 1 && s.pass === 'ssao' && up.width) Object.assign(s, { width: up.width, height: up.height });
+      if (self.params.scale < 1 && s.pass === 'upsample' && up.width) s.from = { width: up.width, height: up.height };
     }
     return Object.fromEntries(steps.map((s) => [s.pass, s]));
   }
 
   // The post-process whose own texture holds a named image of this frame.
-  _holder(image) {
+  function holder(self, image) {
     const next = (after) => STEPS.slice(STEPS.indexOf(after) + 1)
-      .find((s) => s === 'composite' || (s === 'upsample' ? this.params.scale < 1 : s === 'blur' ? this.params.blur : true));
+      .find((s) => s === 'composite' || (s === 'upsample' ? self.params.scale < 1 : s === 'blur' ? self.params.blur : true));
     const from = { gbuffer: 'encode', ao: 'ssao', ao_full: 'upsample', ao_blurred: 'blur' }[image];
-    return from ? this.passes[next(from)].pp : null;
+    return from ? self.passes[next(from)].pp : null;
   }
 
-  _apply(step, fx) {
-    const s = this._plan()[step];
-    const { state: st, program: p } = this.passes[step];
+  function apply(self, step, fx) {
+    const s = framePlan(self)[step];
+    const { state: uploads, program: p } = self.passes[step];
     for (const t of p.contract.textures) {
       const from = s.inputs[t.hlsl_name];
-      if (from === 'depth') fx.setTexture(t.name, this._depth());
-      else if (from === 'color') fx.setTextureFromPostProcess(t.name, this.passes.encode.pp);   // the scene's colour
-      else if (from) fx.setTextureFromPostProcess(t.name, this._holder(from));
-      else fx.setTexture(t.name, st.texture(t.hlsl_name));       // the LUT, the noise
+      if (from === 'depth') fx.setTexture(t.name, self[STATE].depth());
+      else if (from === 'color') fx.setTextureFromPostProcess(t.name, self.passes.encode.pp);   // the scene's colour
+      else if (from) fx.setTextureFromPostProcess(t.name, holder(self, from));
+      else fx.setTexture(t.name, uploads.texture(t.hlsl_name));       // the LUT, the noise
     }
-    const u = effect.uniforms(s, p.contract, this.params, cameraOf(this._aoCameras[0]));
+    const u = effect.uniforms(s, p.contract, self.params, cameraOf(self[STATE].cameras[0]));
     for (const m of p.contract.uniforms.members) {
       const v = u[m.member] ?? m.default;
       if (v !== undefined) setUniform(fx, uniformName(p, m), v);
     }
   }
 
-  // What a pass wrote in the last frame (gbuffer, ao, ao_full, ao_blurred), RGBA floats in 0..1,
-  // row 0 = bottom: for tests and for looking at the AO alone (Babylon's public readPixels).
-  async read(name) {
-    const pp = this._holder(name);
-    const wrapper = pp?.inputTexture;
-    if (!wrapper || (name === 'ao_full' && this.params.scale === 1) || (name === 'ao_blurred' && !this.params.blur)) {
-      throw new Error(`lutao: nothing named ${name} was drawn in the last frame (scale ${this.params.scale}, blur ${this.params.blur})`);
+  class LutaoAORenderingPipeline extends B.PostProcessRenderPipeline {
+    // The output modes, as three's GTAOPass.OUTPUT: ao.output = LutaoAORenderingPipeline.OUTPUT.AO.
+    static OUTPUT = effect.OUTPUT;
+
+    // `name`, `scene`, the camera (or cameras) to attach to, and the parameters of lutao-effect.js
+    // (radius in world units, intensity, bias, blur, scale, output, split), plus `depthSource`
+    // (DEPTH_SOURCES), `bundle` (a loadBundle() result; default: this folder's) and `program`
+    // (shader[.variant]).
+    constructor(name, scene, cameras, options = {}) {
+      super(scene.getEngine(), name);
+      const { bundle = null, program = null, depthSource = 'auto', ...params } = options;
+      if (!DEPTH_SOURCES.includes(depthSource)) {
+        throw new Error(`lutao: depthSource ${JSON.stringify(depthSource)}; valid: ${DEPTH_SOURCES.join(', ')}`);
+      }
+      this[STATE] = { scene, cameras: [].concat(cameras), depthSource, attached: false };
+      // Which depth the frames use: 'prepass' or 'own' (set when the pipeline is built).
+      this.depthUsed = null;
+      this.depthRenderer = null;
+      this.bundle = null;
+      this.plan = null;
+      // An orthographic camera is refused here, by name; reversed Z is read from the engine.
+      for (const c of this[STATE].cameras) effect.conventions(babylonConventions(c));
+      this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
+      this.passes = {};
+      // Parameters as properties (ao.radius = 3), as SSAO2RenderingPipeline's; checked, never clamped.
+      effect.parameterProperties(this, () => this.params, (v) => this.setParameters(v));
+      // Behind a guard: a property it does not have (SSAO2's ao.totalStrength = 3, a typo) throws,
+      // naming the parameters, instead of changing nothing.
+      const self = effect.guarded(this, 'LutaoAORenderingPipeline');
+      this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url)))
+        .then((b) => build(self, b, program));
+      return self;
     }
-    const t = new B.BaseTexture(this._scene.getEngine(), wrapper.texture);
-    const { width, height } = t.getSize();
-    const px = await t.readPixels();
-    const data = px instanceof Float32Array ? px : Float32Array.from(px, (v) => v / 255);
-    return { width, height, data };
+
+    get contract() { return this.bundle.contract; }
+
+    get size() { const e = this[STATE].scene.getEngine(); return { width: e.getRenderWidth(), height: e.getRenderHeight() }; }
+
+    get parameters() { return { ...this.params }; }
+
+    // The G-buffer's storage: float (full precision), as the AO targets.
+    get gbufferFormat() { return 'float'; }
+
+    // The depth conventions read from the engine and the camera.
+    get conventions() { return babylonConventions(this[STATE].cameras[0]); }
+
+    setParameters(values) {
+      Object.assign(this.params, effect.checkParameters(values, this.bundle?.contract));
+      if (this[STATE].attached) enableSteps(this);
+    }
+
+    // What a pass wrote in the last frame (gbuffer, ao, ao_full, ao_blurred), RGBA floats in 0..1,
+    // row 0 = bottom: for tests and for looking at the AO alone (Babylon's public readPixels).
+    async read(name) {
+      const pp = holder(this, name);
+      const wrapper = pp?.inputTexture;
+      if (!wrapper || (name === 'ao_full' && this.params.scale === 1) || (name === 'ao_blurred' && !this.params.blur)) {
+        throw new Error(`lutao: nothing named ${name} was drawn in the last frame (scale ${this.params.scale}, blur ${this.params.blur})`);
+      }
+      const t = new B.BaseTexture(this[STATE].scene.getEngine(), wrapper.texture);
+      const { width, height } = t.getSize();
+      const px = await t.readPixels();
+      const data = px instanceof Float32Array ? px : Float32Array.from(px, (v) => v / 255);
+      return { width, height, data };
+    }
+
+    // Every GPU resource it made: its post-processes (their textures and effects), the LUT and noise,
+    // the depth renderer it turned on; the prepass stays the scene's (its configuration turned off,
+    // and the prepass told: it turns itself off when nothing else asks for it).
+    dispose() {
+      const st = this[STATE];
+      const m = st.scene.postProcessRenderPipelineManager;
+      if (st.attached) {
+        m.detachCamerasFromRenderPipeline(this.name, st.cameras);
+        m.removePipeline(this.name);
+      }
+      st.attached = false;
+      for (const { pp, state: uploads } of Object.values(this.passes)) {
+        pp.dispose();
+        uploads.dispose();
+      }
+      this.passes = {};
+      if (st.prePassConfig) st.prePassConfig.enabled = false;
+      st.prePass?.markAsDirty();
+      if (this.depthRenderer) st.scene.disableDepthRenderer(st.cameras[0]);
+      this.depthRenderer = null;
+      super.dispose();
+    }
   }
 
-  // Every GPU resource it made: its post-processes (their textures and effects), the LUT and noise,
-  // the depth renderer it turned on; the prepass stays the scene's (its configuration turned off).
-  dispose() {
-    const m = this._scene.postProcessRenderPipelineManager;
-    if (this._attached) {
-      m.detachCamerasFromRenderPipeline(this._name, this._aoCameras);
-      m.removePipeline(this._name);
-    }
-    this._attached = false;
-    for (const { pp, state: st } of Object.values(this.passes)) {
-      pp.dispose();
-      st.dispose();
-    }
-    this.passes = {};
-    if (this._prePassConfig) this._prePassConfig.enabled = false;
-    if (this.depthRenderer) this._scene.disableDepthRenderer(this._aoCameras[0]);
-    super.dispose();
-  }
+  return {
+    LutaoAORenderingPipeline, OUTPUT: effect.OUTPUT, DEPTH_SOURCES, uniformsFromCamera,
+    rawTexture: (...a) => rawTexture(B, ...a),
+    createPostProcess: (...a) => createPostProcess(B, ...a),
+    createEffect: (...a) => createEffect(B, ...a),
+  };
 }

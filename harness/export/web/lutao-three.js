@@ -291,7 +291,6 @@ export class LutaoAOPass extends Pass {
       this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
       for (const n of [this.plan.encode, this.plan.encodeNormals, this.plan.ssao, this.plan.upsample, this.plan.blur,
                        this.plan.composite]) this.programFor(n);
-      globalThis.lutaoDebug?.instances?.push(self);
       return self;
     });
     return self;

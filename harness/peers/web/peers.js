@@ -178,7 +178,8 @@ async function babylonEntry(spec, entry) {
     Object.assign(pipeline, rest);
     scene.postProcessRenderPipelineManager.disableEffectInPipeline('ssao', pipeline.SSAOCombineRenderEffect, camera);
   } else if (entry.kind === 'lutao') {
-    const { LutaoAORenderingPipeline } = await import(entry.base + 'lutao-babylon.js');
+    // The bundle's script-tag entry, made on this page's BABYLON (lutao-babylon.js imports @babylonjs/core).
+    const { LutaoAORenderingPipeline } = (await import(entry.base + 'lutao-babylon-umd.js')).lutaoBabylon(B);
     const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
     pipeline = new LutaoAORenderingPipeline('lutao', scene, camera, { output: 'ao', program: entry.variant,
                                                                         bundle: await loadBundle(new URL(entry.base, location.href)) });

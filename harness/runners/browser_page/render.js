@@ -189,7 +189,8 @@ function loadScript(src) {
 async function renderBabylon(base, b, p, gbuffer, camera) {
   if (!window.BABYLON) await loadScript('/node_modules/babylonjs/babylon.js');
   const BABYLON = window.BABYLON;
-  const { createEffect } = await import(new URL('lutao-babylon.js', base));
+  // The bundle's script-tag entry (lutao-babylon.js imports the @babylonjs/core modules instead).
+  const { createEffect } = await import(new URL('lutao-babylon-umd.js', base));
   const [w, h] = [gbuffer.width, gbuffer.height];
   const canvas = document.createElement('canvas');
   canvas.width = w;

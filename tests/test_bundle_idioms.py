@@ -1,0 +1,168 @@
+"""The engines' idioms, as a test of the README's code: each three.js and Babylon.js README's main
+code, then its ```js properties block (`aoPass.radius = 0.8`, `ao.output = ...OUTPUT.AO`), run
+verbatim in the user's scene in headless Chromium. The AO must then be the model's at radius 0.8
+and the canvas the AO alone; an unknown property write (`ao.totalStrength = 3`, SSAO2's name;
+`aoPass.samples = 16`, GTAOPass's) must throw naming the property and the valid ones, a value out of
+range must throw and change nothing, and the OUTPUT enum must be frozen and name exactly the modes
+the contract has. The Babylon page loads no `babylonjs` script: the bundle imports @babylonjs/core.
+The bundles' own modules are also read for what they must not do: read or write a global, touch a
+Babylon member that is `_`-prefixed (private). A planted bug of each kind -- a setter that drops
+the value, the guard removed, the enum naming another mode, the output mode not passed to the
+composite, a global instance list, a private Babylon member -- fails it."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from . import bundle_pages as bp
+from .test_bundle_readmes import REGIONS, THREE_REGIONS, _judge
+
+pytestmark = pytest.mark.timing
+
+ENGINES = {
+    # engine: (scene, the class's name in the README, an unknown property a peer's user would write)
+    "threejs": ("three_scene.js", "LutaoAOPass", "samples"),
+    "babylonjs": ("babylon_scene.js", "LutaoAORenderingPipeline", "totalStrength"),
+}
+
+
+@pytest.fixture(scope="module")
+def bundles(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    tmp = tmp_path_factory.mktemp("idioms")
+    return {e: bp.export(tmp, e) for e in ENGINES}
+
+
+def _srgb(x: np.ndarray) -> np.ndarray:
+    # three's OutputPass encodes the linear frame to sRGB (the README says the 'ao' view looks lighter).
+    return np.where(x <= 0.0031308, x * 12.92, 1.055 * np.power(np.maximum(x, 0.0031308), 1 / 2.4) - 0.055)
+
+
+def _check(tmp_path: Path, bundle: Path, engine: str) -> dict:
+    scene, cls, unknown = ENGINES[engine]
+    readme = (bundle / "README.md").read_text()
+    code = bp.readme_code(readme) + "\n" + bp.readme_code(readme, "properties")
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, scene, code=code))
+    try:
+        if engine == "babylonjs":
+            assert page.js("typeof window.BABYLON") == "undefined", "the page loaded Babylon's UMD build"
+        page.step()
+        said = page.js(f"""async () => {{
+            const a = lutaoDebug.instances[0];
+            const {{ {cls} }} = await import('./lutao/{"lutao-three.js" if engine == "threejs" else "lutao-babylon.js"}');
+            const out = {{ params: a.parameters, frozen: Object.isFrozen({cls}.OUTPUT), modes: Object.values({cls}.OUTPUT),
+                          valid: a.contract.effect.parameters.output.values }};
+            try {{ a.{unknown} = 3; out.unknown = 'no error'; }} catch (e) {{ out.unknown = e.message; }}
+            out.unknownKept = Object.prototype.hasOwnProperty.call(a, '{unknown}');
+            try {{ a.radius = -1; out.range = 'no error'; }} catch (e) {{ out.range = e.message; }}
+            out.radiusAfter = a.radius;
+            return out;
+        }}""")
+        assert said["params"]["radius"] == 0.8 and said["params"]["output"] == "ao", said
+        assert said["frozen"] and sorted(said["modes"]) == sorted(said["valid"]), said
+        assert unknown in said["unknown"] and "radius" in said["unknown"], said      # names it and the valid ones
+        assert not said["unknownKept"], said
+        assert "radius" in said["range"] and said["radiusAfter"] == 0.8, said
+        # The AO is the model's at the radius the property set.
+        program = page.js("lutaoDebug.instances[0].contract.ssao")
+        figures = _judge(page, program, 0.8, THREE_REGIONS if engine == "threejs" else REGIONS)
+        # The canvas shows the AO alone (grey), the blurred AO's values (three: sRGB-encoded by OutputPass).
+        ao = page.image("ao_blurred")[..., 0].astype(np.float64)
+        want = np.round((_srgb(ao) if engine == "threejs" else ao) * 255)
+        canvas = page.canvas()[..., :3].astype(np.float64)
+        assert np.abs(canvas[..., 0] - want).max() <= 1.0, np.abs(canvas[..., 0] - want).max()
+        assert np.array_equal(canvas[..., 0], canvas[..., 1]) and np.array_equal(canvas[..., 0], canvas[..., 2])
+        page.check_errors()
+        return figures
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("engine", sorted(ENGINES))
+def test_the_readmes_properties_and_output_enum_work_as_written(browser_ok: None, bundles: dict[str, Path],
+                                                                tmp_path: Path, engine: str) -> None:
+    print(engine, _check(tmp_path, bundles[engine], engine))
+
+
+# Each a bug the idioms could have, planted in the exported bundle (file, text, replacement): the
+# test above must fail on it, in each engine.
+PLANTS = {
+    "a property setter that drops the value": ("lutao-effect.js", "set: (v) => setParameters({ [k]: v })", "set: () => {}"),
+    "the guard on unknown properties removed": ("lutao-effect.js", "      if (!(key in target)) {\n",
+                                                "      if (false) {\n"),
+    "OUTPUT.AO naming the composited mode": ("lutao-effect.js", "Object.freeze({ AO: 'ao',",
+                                             "Object.freeze({ AO: 'composited',"),
+    "the output mode not passed to the composite": ("lutao-effect.js", "OUTPUTS[params.output]", "OUTPUTS.composited"),
+}
+RUNS = [(e, n) for e in sorted(ENGINES) for n in sorted(PLANTS)]
+
+
+@pytest.mark.parametrize(("engine", "name"), RUNS, ids=[f"{e}: {n}" for e, n in RUNS])
+def test_a_planted_idiom_bug_fails_the_test(browser_ok: None, bundles: dict[str, Path], tmp_path: Path,
+                                            engine: str, name: str) -> None:
+    from playwright.sync_api import Error as PageError
+    f, old, new = PLANTS[name]
+    bundle = tmp_path / "planted"
+    shutil.copytree(bundles[engine], bundle)
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (name, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    with pytest.raises((AssertionError, PageError)):
+        _check(tmp_path, bundle, engine)
+
+
+# ---- what the modules must not do -------------------------------------------------------------------
+
+# A global read or written (the window, globalThis, a debug registry) and a `_`-prefixed camelCase
+# member of anything (the engines' private API: _currentRenderTarget, _readTexturePixels,
+# _prePassEffectConfiguration, _gl; `_PascalCase` names are the shaders' HLSL uniforms and textures,
+# _ZBufferParams, _SampleTex). A bare BABYLON global would throw on the test's page, which has none.
+# Comments are not code.
+FORBIDDEN = {"a global": re.compile(r"\b(globalThis|window|lutaoDebug)\b"),
+             "a private member": re.compile(r"\.\s*_[a-z]\w*")}
+MODULES = {"threejs": ("lutao-three.js",), "babylonjs": ("lutao-babylon.js", "lutao-babylon-umd.js")}
+
+
+def _code(text: str) -> str:
+    # Line comments and block comments out; string contents kept (an import path is code).
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    return "\n".join(re.sub(r"(^|\s)//.*$", "", line) for line in text.splitlines())
+
+
+def violations(text: str) -> list[str]:
+    """What a bundle module does that it must not: (what, line) for each use."""
+    out = []
+    for n, line in enumerate(_code(text).splitlines(), 1):
+        for what, rx in FORBIDDEN.items():
+            if rx.search(line):
+                out.append(f"{what}, line {n}: {line.strip()}")
+    return out
+
+
+@pytest.mark.parametrize("engine", sorted(MODULES))
+def test_the_bundles_modules_use_no_global_and_no_private_engine_member(bundles: dict[str, Path], engine: str) -> None:
+    for m in (*MODULES[engine], "lutao-effect.js", "lutao-bundle.js", "lutao-uniforms.js"):
+        assert violations((bundles[engine] / m).read_text()) == [], m
+    if engine == "babylonjs":
+        # The README's import is the ES-module build, on @babylonjs/core only.
+        esm = _code((bundles[engine] / "lutao-babylon.js").read_text())
+        imports = re.findall(r"^import .*?from '([^']+)'|^import '([^']+)'", esm, re.M)
+        sources = sorted({a or b for a, b in imports})
+        assert sources and all(s.startswith("@babylonjs/core/") or s.startswith("./") for s in sources), sources
+
+
+@pytest.mark.parametrize("planted", [
+    "globalThis.lutaoDebug?.instances?.push(self);",
+    "const B = globalThis.BABYLON;",
+    "const t = engine._currentRenderTarget;",
+    "pp._prePassEffectConfiguration = cfg;",
+    "const px = engine._readTexturePixels(t, w, h);",
+    "window.lutaoDebug = { instances: [] };",
+])
+def test_the_module_check_finds_each_planted_use(planted: str) -> None:
+    assert violations(f"// a comment: globalThis._x\nconst ok = 1;\n{planted}\n") != []
+    assert violations("// globalThis._x\nconst slots = {}; if ('_SampleTex' in slots) f();\n") == []
