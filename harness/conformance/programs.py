@@ -38,6 +38,10 @@ class Drawable:
     incompatibilities: list[str]   # what the manifest says some devices lack (a driver may refuse it)
     texture_kinds: dict[str, str] = dataclasses.field(default_factory=dict)   # HLSL texture -> Texture2D, ...
     inputs: list[dict] = dataclasses.field(default_factory=list)   # the manifest's varyings (flat ones marked)
+    # What the build lowered itself (the manifest's `lowered_precision`; None: a manifest from before
+    # it) and the sha256 of the file it wrote: the static precision check's record (precision.py).
+    lowered_precision: list[str] | None = None
+    built_sha256: str | None = None
 
     @property
     def glsl(self) -> bool:
@@ -217,7 +221,8 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                     continue
                 found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
                                       st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
-                                      list(st.get("incompatibilities", [])), kinds, list(st["inputs"])))
+                                      list(st.get("incompatibilities", [])), kinds, list(st["inputs"]),
+                                      st.get("lowered_precision"), st.get("sha256")))
     if not found and not allow_empty and not refused:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found

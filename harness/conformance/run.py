@@ -16,6 +16,7 @@ from .. import runtimes, targets
 from ..errors import CompileError, LutaoError, RendererUnavailable
 from ..files import atomic_write
 from ..runners.common import DrawInputs, Program
+from ..toolchain import precision
 from . import inputs, judge, models, programs, shards
 
 RESULTS_VERSION = 1
@@ -48,6 +49,13 @@ def precision_of(d: programs.Drawable, fp16emu: bool) -> str:
     if d.precision_policy == "mediump" and targets.get(d.target).translator == "spirv-cross":
         return "mediump"
     return "highp"
+
+
+def precision_check(d: programs.Drawable) -> dict:
+    """The static precision rule (toolchain/precision.py) on the program file as it stands."""
+    text = d.file.read_text()
+    return precision.check(str(d.file), text, d.program.target.language, d.precision_policy, d.lowered_precision,
+                           d.built_sha256, hashlib.sha256(text.encode()).hexdigest(), "frag")
 
 
 def single_line(message: str) -> str:
@@ -172,11 +180,17 @@ def draw_all(s: Setup) -> Drawn:
         out.records[key] = {"key": key, "shader": u["shader"], "variant": u["variant"], "target": u["target"],
                             "status": u.get("status", "not_built"), "reason": u["reason"], "checks": {}}
     paired = _pairs_by_texture(s.drawables)
+    static: dict[Path, dict] = {}
     for d in [*s.drawables, *s.fp16]:
         key = _key(d, d in s.fp16)
         rec = out.records[key] = {"key": key, "shader": d.shader, "variant": d.variant, "target": d.target,
                                   "runtime": d.runtime, "file": str(d.file), "precision": precision_of(d, d in s.fp16),
                                   "checks": {}}
+        # Read from the text, not the image: every driver here ignores mediump, so a demoted
+        # accumulator draws the same picture (issue 30). One verdict per file, on every runtime.
+        if d.file not in static:
+            static[d.file] = precision_check(d)
+        rec["checks"]["precision"] = static[d.file]
         odd = {t: k for t, k in d.texture_kinds.items() if k != "Texture2D"}
         if odd:
             # Never drawn with a 2D image where it samples another kind: an unbound cube samples
@@ -307,12 +321,15 @@ def status(rec: dict) -> None:
     """A record's status from its checks (and the share of pixels no answer can be judged on)."""
     jump, ambiguous_max = judge.ambiguity()
     verdicts = [c["verdict"] for c in rec["checks"].values()]
+    # The static precision check passing judges no image: alone it does not make a program pass.
+    judged = [c["verdict"] for n, c in rec["checks"].items() if n != "precision" or c["verdict"] != "pass"]
     if rec.get("ambiguous_percent", 0.0) > ambiguous_max:
         rec.update(status="fail", reason=f"{rec['ambiguous_percent']:.3g}% of pixels jump by more than {jump:g} when the "
                    f"sample positions move 1/256 pixel (more than {ambiguous_max:g}%): at these inputs the program "
                    "samples texel or depth edges almost everywhere and no renderer's answer can be told right from "
                    "wrong; choose inputs whose sampling positions are not on texel edges (another --size, offsets, filtering)")
-    elif not verdicts or all(v == "unjudged" for v in verdicts):
+        static_failure(rec)
+    elif not judged or all(v == "unjudged" for v in judged):
         rec.update(status="unjudged", reason="nothing to judge it against: one target only; give --expect or --model")
     elif "fail" in verdicts:
         rec.update(status="fail", reason="; ".join(
@@ -327,6 +344,16 @@ def status(rec: dict) -> None:
         rec["status"] = "pass"
 
 
+def static_failure(rec: dict) -> None:
+    """A demotion found in the program's text fails it whatever its image did: drawn or not
+    (render_error, unsupported, skipped), unjudged, or failing for another reason too."""
+    c = rec["checks"].get("precision")
+    if not c or c["verdict"] != "fail" or f"precision: {c['reason']}" in rec.get("reason", ""):
+        return
+    before = f"; {rec['status']}: {rec['reason']}" if rec.get("status") and rec.get("reason") else ""
+    rec.update(status="fail", reason=f"precision: {c['reason']}{before}")
+
+
 def write(out: Path, build: Path, s: Setup, d: Drawn, extra: dict | None = None) -> Outcome:
     """Images (EXR exact, PNG to look at, a heat map beside each failing one) and results.json."""
     from ..scenes.export import write_image
@@ -334,6 +361,7 @@ def write(out: Path, build: Path, s: Setup, d: Drawn, extra: dict | None = None)
     imgdir = out / "images"
     for k, rec in d.records.items():
         if k not in d.images:
+            static_failure(rec)
             continue
         status(rec)
         img = d.images[k]

@@ -16,7 +16,7 @@ from pathlib import Path
 from .. import languages, targets, tools
 from ..errors import CompileError, LutaoError
 from ..files import atomic_write
-from . import front, reflect_text, spirv, validate
+from . import front, precision, reflect_text, spirv, validate
 from .back import backend_for
 from .build import tools_for
 from .reflection import spirv_reflect
@@ -147,10 +147,14 @@ def _one(shader: Shader, vname: str, t: str, base: Path, tmp: Path) -> tuple[str
         checks = validate.validate(staged, target)
     except CompileError as e:
         raise _Failed(str(e), name, text) from None
+    policy = v.meta.get("precision", "highp")
     refl = _reflect(text, target, shader, spv, what) | {
         "file": name, "target": t, "language": target.language, "stage": shader.stage, "hlsl_entry": shader.entry,
         "source": shader.source, "shader": shader.name, "variant": vname, "defines": v.defines,
-        "precision_policy": v.meta.get("precision", "highp"), "sha256": hashlib.sha256(text.encode()).hexdigest(),
+        "precision_policy": policy, "sha256": hashlib.sha256(text.encode()).hexdigest(),
+        # What the translators lowered themselves (min16float, a default statement): the conformance
+        # run fails any lowered declaration of the file beyond these (harness/toolchain/precision.py).
+        "lowered_precision": precision.record(text, target.language, policy, shader.stage),
         "validated_by": sorted({c.validator for c in checks if not getattr(c, "skipped", None)})}
     return name, text, refl
 
