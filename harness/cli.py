@@ -166,10 +166,15 @@ def main(argv: list[str] | None = None) -> int:
     own.add_argument("--precision", choices=("highp", "mediump"), default="highp",
                      help="mediump: also draw binary16-rounded builds and judge them with the mediump bars")
     own.add_argument("--src", help="a shader package (a folder with lutao.toml): every fragment shader x variant")
-    own.add_argument("--input", action="append", metavar="NAME=IMAGE", help="the image for texture NAME")
+    own.add_argument("--input", action="append", metavar="NAME=IMAGE",
+                     help="the image for texture NAME; a TextureCube's six faces (+X,-X,+Y,-Y,+Z,-Z), a "
+                     "Texture2DArray's layers or a Texture3D's slices comma-separated")
     own.add_argument("--uniform", action="append", metavar="K=V[,V...]", help="a constant's value")
     own.add_argument("--sampler", action="append", metavar="NAME=FILTER[,WRAP]",
                      help="a sampler's state: linear|nearest, clamp|repeat (default linear,clamp)")
+    own.add_argument("--mesh", metavar="grid|quad|FILE.obj",
+                     help="what a vertex + fragment pair of the build is drawn with (default: grid, 16x16 cells over "
+                     "[-1,1]^2 with POSITION, TEXCOORD0, NORMAL, COLOR and TANGENT; an OBJ gives v, vt, vn)")
     own.add_argument("--size", metavar="WxH", help="the output's size (default: that of the first --input by name)")
     own.add_argument("--expect", action="append", metavar="[SHADER.VARIANT=]IMAGE", help="a golden image")
     own.add_argument("--model", help="a NumPy model: a name registered under lutao.models, or module:function")

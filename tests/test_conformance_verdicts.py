@@ -89,19 +89,26 @@ def test_the_language_records_know_their_texture_kinds() -> None:
         languages.get("msl")
 
 
-def test_a_cube_and_an_array_are_refused_by_name_never_drawn_with_a_2d_image(tmp_path: Path, gl_ok: None,
-                                                                          wgpu_ok: None) -> None:
+def test_a_cube_given_a_2d_image_is_refused_by_name_and_drawn_when_given_its_faces(tmp_path: Path, gl_ok: None,
+                                                                                   wgpu_ok: None) -> None:
+    """Never drawn with a 2D image in a cube's place (an unbound cube samples black on every target
+    alike: a false pass). Given its six faces and the array's layers, it is drawn and judged where the
+    target has both kinds (tests/test_texture_kinds.py checks each kind against a NumPy golden)."""
     f, img = _file(tmp_path, "env.hlsl", ENV), _image(tmp_path)
     out = tmp_path / "c"
-    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--out", str(out), "--input", f"Sky={img}",
-                "--input", f"Layers={img}", "--uniform", "Mix=0.5", "--uniform", "Layer=0", "--runtime", "gl",
-                "--runtime", "wgpu")
-    assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr
-    recs = _records(out)
+    common = ["matrix", "--shader", str(f), "--entry", "PSMain", "--uniform", "Mix=0.5", "--uniform", "Layer=0",
+              "--runtime", "gl", "--runtime", "wgpu"]
+    res = lutao(*common, "--out", str(out), "--input", f"Sky={img}", "--input", f"Layers={img}")
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    assert "--input Sky: 1 image(s), but Sky is a TextureCube: give six images" in res.stderr
+    assert not (out / "results.json").exists()
+    res = lutao(*common, "--out", str(tmp_path / "d"), "--input", "Sky=" + ",".join([str(img)] * 6),
+                "--input", f"Layers={img}")
+    recs = _records(tmp_path / "d")
     assert recs["env.default.es100"]["status"] == "not_built" and "has no Texture2DArray" in recs["env.default.es100"]["reason"]
     drawn = [r for k, r in recs.items() if k != "env.default.es100"]
-    assert len(drawn) == 4 and all(r["status"] == "unsupported" and "Sky (a TextureCube)" in r["reason"] for r in drawn)
-    assert "no program was judged" in res.stderr
+    assert len(drawn) == 4 and all(r["status"] == "pass" for r in drawn), drawn
+    assert res.returncode == 1, res.stderr        # the unbuilt es100 row fails the run unless --target excuses it
 
 
 def test_a_constant_image_fails_everywhere_unless_a_golden_image_judges_it(tmp_path: Path, gl_ok: None,

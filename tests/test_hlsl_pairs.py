@@ -81,8 +81,10 @@ def test_a_broken_link_is_caught_on_gl_and_wgpu(tmp_path: Path, gl_ok: None, wgp
     assert not any("es100" in p or "wgsl-unroll" in p for p in problems), problems
 
 
-def test_the_conformance_run_takes_a_uniform_only_the_vertex_stage_reads(tmp_path: Path, gl_ok: None,
-                                                                         wgpu_ok: None) -> None:
+def test_the_conformance_run_takes_and_demands_a_uniform_only_the_vertex_stage_reads(tmp_path: Path, gl_ok: None,
+                                                                                     wgpu_ok: None) -> None:
+    """The pair is drawn with its own vertex stage (tests/test_pairs_drawn.py), so what only that
+    stage reads is set, and demanded."""
     import numpy as np
 
     from harness.stages import artifacts
@@ -93,6 +95,7 @@ def test_the_conformance_run_takes_a_uniform_only_the_vertex_stage_reads(tmp_pat
     with_mvp = lutao(*args, "--uniform", "_MVP=" + ",".join(["1", "0", "0", "0", "0"] * 3 + ["1"]),
                      "--out", str(tmp_path / "a"))
     assert with_mvp.returncode == 0, with_mvp.stdout + with_mvp.stderr
-    assert lutao(*args, "--out", str(tmp_path / "b")).returncode == 0      # not demanded either
+    missing = lutao(*args, "--out", str(tmp_path / "b"))
+    assert missing.returncode == 2 and "read the uniforms _MVP" in missing.stderr, missing.stderr
     typo = lutao(*args, "--uniform", "_MVQ=1", "--out", str(tmp_path / "c"))
     assert typo.returncode == 2 and "_MVQ" in typo.stderr and "no program reads it" in typo.stderr

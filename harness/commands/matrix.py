@@ -47,7 +47,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
     from ..matrix.shards import parse_shard
     from ..toolchain import single
     which = parse_shard(a.shard) if a.shard else None
-    given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size)
+    given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size, a.mesh)
     expect = {}
     for e in a.expect or []:
         k, sep, v = e.rpartition("=")

@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LutaoError
-from ..runners.common import INT_TYPES, DrawInputs, TextureInput
+from ..runners.common import INT_TYPES, Attribute, DrawInputs, TextureInput
 from ..toolchain.reflection import components as reflection_components
+from .mesh import Mesh
 from .programs import Drawable
 
 FILTERS, WRAPS = ("linear", "nearest"), ("clamp", "repeat")
@@ -21,10 +22,13 @@ DEFAULT_SAMPLER = ("linear", "clamp")
 
 @dataclass
 class Given:
-    images: dict[str, Path]
+    # Texture name -> its image files: one for a Texture2D; a TextureCube's six faces (+X, -X, +Y,
+    # -Y, +Z, -Z), a Texture2DArray's layers or a Texture3D's slices, in order.
+    images: dict[str, tuple[Path, ...]]
     uniforms: dict[str, tuple[float, ...]]
     samplers: dict[str, tuple[str, str]]
     size: tuple[int, int] | None
+    mesh: str | None = None      # --mesh: grid (default), quad or an .obj, for vertex + fragment pairs
 
 
 def _split(spec: str, flag: str, example: str) -> tuple[str, str]:
@@ -41,11 +45,17 @@ def _once(flag: str, name: str, seen: dict) -> str:
     return name
 
 
-def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str | None) -> Given:
+def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str | None,
+          mesh: str | None = None) -> Given:
     images = {}
     for s in inputs:
-        n, v = _split(s, "--input", "NAME=IMAGE (the HLSL texture's name)")
-        images[_once("--input", n, images)] = Path(v)
+        n, v = _split(s, "--input", "NAME=IMAGE (the HLSL texture's name; NAME=A,B,... for a cube's six faces, an "
+                      "array's layers or a volume's slices)")
+        # A file whose own name holds a comma is one image; otherwise a comma separates images.
+        parts = [v] if Path(v).is_file() or "," not in v else [x.strip() for x in v.split(",")]
+        if not all(parts):
+            raise LutaoError(f"--input {s!r}: an empty image name in the list; write NAME=A.png,B.png,...")
+        images[_once("--input", n, images)] = tuple(Path(x) for x in parts)
     values = {}
     for s in uniforms:
         n, v = _split(s, "--uniform", "NAME=V[,V...] (a member of the shader's constants)")
@@ -76,7 +86,9 @@ def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str
         if not (1 <= w_ <= 8192 and 1 <= h_ <= 8192):
             raise LutaoError(f"--size {size}: each side is 1..8192")
         wh = (w_, h_)
-    return Given(images, values, states, wh)
+    if mesh is not None and not mesh.strip():
+        raise LutaoError("--mesh is empty: give grid, quad or a Wavefront .obj file")
+    return Given(images, values, states, wh, mesh)
 
 
 def read_image(path: Path) -> tuple[np.ndarray, int]:
@@ -105,6 +117,49 @@ def read_image(path: Path) -> tuple[np.ndarray, int]:
     return np.ascontiguousarray(a[::-1].astype(np.uint8 if eight else np.float16)), {1: 3, 2: 4, 3: 3}.get(nchannels, 4)
 
 
+# How many images each texture kind takes (None: any number, at least one).
+_IMAGES = {"Texture2D": 1, "TextureCube": 6, "Texture2DArray": None, "Texture3D": None}
+_ONE_OF = {"Texture2D": "one image", "TextureCube": "six images, its faces +X,-X,+Y,-Y,+Z,-Z",
+           "Texture2DArray": "its layers' images in order", "Texture3D": "its slices' images in order (front, w = 0, first)"}
+
+
+def texture_kinds(drawables: list[Drawable]) -> dict[str, str]:
+    """Texture name -> the kind every program samples it as (two kinds under one name is refused:
+    one --input cannot be both)."""
+    kinds: dict[str, str] = {}
+    for d in drawables:
+        for t, k in d.texture_kinds.items():
+            if kinds.setdefault(t, k) != k:
+                raise LutaoError(f"texture {t} is a {kinds[t]} in one program and a {k} in {d.file}; give the "
+                                 "textures of different kinds different names")
+    return kinds
+
+
+def read_stack(name: str, kind: str, paths: tuple[Path, ...]) -> np.ndarray:
+    """The image(s) of texture `name` as TextureInput takes a `kind`: (H, W, 4), or (N, H, W, 4)
+    with every image the same size and storage (a cube's faces square, each top row first)."""
+    want = _IMAGES.get(kind, 1)
+    if want is not None and len(paths) != want:
+        raise LutaoError(f"--input {name}: {len(paths)} image(s), but {name} is a {kind}: give {_ONE_OF[kind]}, "
+                         "comma-separated")
+    arrays = [read_image(p)[0] for p in paths]
+    if kind == "Texture2D":
+        return arrays[0]
+    for p, a in zip(paths, arrays, strict=True):
+        if a.shape != arrays[0].shape or a.dtype != arrays[0].dtype:
+            raise LutaoError(f"--input {name}: {p} is {a.shape[1]}x{a.shape[0]} {a.dtype}, {paths[0]} "
+                             f"{arrays[0].shape[1]}x{arrays[0].shape[0]} {arrays[0].dtype}; a {kind}'s images are "
+                             "one size and one storage (8-bit or float)")
+    if kind == "TextureCube":
+        if arrays[0].shape[0] != arrays[0].shape[1]:
+            raise LutaoError(f"--input {name}: a cube's faces are square; {paths[0]} is "
+                             f"{arrays[0].shape[1]}x{arrays[0].shape[0]}")
+        # read_image puts row 0 at the bottom (a 2D texture's v = 0); a cube face's t = 0 is its
+        # image's top row in GL, Vulkan and D3D alike.
+        arrays = [a[::-1] for a in arrays]
+    return np.ascontiguousarray(np.stack(arrays))
+
+
 def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: frozenset[str] = frozenset()) -> None:
     """Every texture a program samples has an image; every --input, --uniform and --sampler is read
     by some program (a typo is not silently ignored). The fragment programs are drawn with lutao's
@@ -112,6 +167,9 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
     accepted and not demanded."""
     textures = {t for d in drawables for t, _ in d.pairs}
     members = {u.member for d in drawables for u in d.program.frag.uniforms}
+    # A pair's vertex stage is drawn: what it reads is demanded, as the fragment stage's is.
+    pair_members = {u.member for d in drawables if d.vertex_file for u in d.program.vert.uniforms}
+    members |= pair_members
     samplers = {s for d in drawables for s in d.samplers} | {s for d in drawables for _, s in d.pairs if s}
     missing = sorted(textures - set(given.images))
     if missing:
@@ -123,7 +181,7 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
         if extra:
             raise LutaoError(f"{flag} {', '.join(extra)}: no program reads it (they read: {', '.join(sorted(known)) or 'none'})")
     for d in drawables:
-        for u in d.program.frag.uniforms:
+        for u in [*d.program.frag.uniforms, *(d.program.vert.uniforms if d.vertex_file else [])]:
             n = u.values
             if n is None:
                 raise LutaoError(f"{d.file}: uniform {u.name} is a {u.type}; lutao matrix sets scalar and vector "
@@ -137,9 +195,11 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
                                  + (" (row after row, as HLSL's float3x3(...) takes them)" if u.matrix_order else ""))
     # A struct or block member is demanded only where the code reads it (`_Globals._MVP`): HLSL's
     # $Globals carries every loose global into each stage, read there or not.
-    used = {u.member for d in drawables for u in d.program.frag.uniforms
-            if (d.glsl and u.name == u.member and not d.program.frag.uniform_block)     # a plain GL uniform
-            or re.search(rf"\.{re.escape(u.name.rsplit('.', 1)[-1])}\b", d.program.frag_src)}
+    used = {u.member for d in drawables for st, src in ((d.program.frag, d.program.frag_src),
+                                                          *(((d.program.vert, d.program.vert_src),) if d.vertex_file else ()))
+            for u in st.uniforms
+            if (d.glsl and u.name == u.member and not st.uniform_block)     # a plain GL uniform
+            or re.search(rf"\.{re.escape(u.name.rsplit('.', 1)[-1])}\b", src)}
     unset = sorted((members & used) - set(given.uniforms))
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
@@ -154,28 +214,41 @@ def blackened(di: DrawInputs) -> DrawInputs:
                                              for n, t in di.textures.items()})
 
 
-def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired: dict[str, str]) -> DrawInputs:
+def attributes(d: Drawable, mesh: Mesh, shift: tuple[float, float] = (0.0, 0.0)) -> list[Attribute] | None:
+    """A pair's vertex inputs from the mesh, by semantic (None: lutao's own vertex stage draws it).
+    `shift` moves the mesh by that much of the output's width and height (the spread's draws)."""
+    if d.vertex_file is None:
+        return None
+    m = mesh.jittered(2 * shift[0], 2 * shift[1]) if shift != (0.0, 0.0) else mesh
+    return [Attribute(name, loc, m.attribute(sem, width, str(d.vertex_file))) for name, loc, sem, width in d.vertex_inputs]
+
+
+def draw_inputs(d: Drawable, given: Given, images: dict[str, np.ndarray], paired: dict[str, str],
+                mesh: Mesh | None = None) -> DrawInputs:
     """One program's inputs. `paired`: texture -> the one sampler the other targets sample it with,
-    for programs whose sampler is not named (naga's GLSL combines them by the texture's binding)."""
+    for programs whose sampler is not named (naga's GLSL combines them by the texture's binding).
+    `mesh`: what a vertex + fragment pair is drawn with."""
     if given.size:
         w, h = given.size
     elif images:
-        h, w = images[sorted(images)[0]].shape[:2]
+        h, w = images[sorted(images)[0]].shape[-3:-1]
     else:
         raise LutaoError("the programs sample no texture, so no image gives the output's size: give --size WxH")
     textures = {}
     for tex, named in d.pairs:
         smp = named or paired.get(tex)
         f, wrap = given.samplers.get(smp, DEFAULT_SAMPLER) if smp else DEFAULT_SAMPLER
-        textures[f"{tex}|{named}" if d.glsl else tex] = TextureInput(images[tex], filter=f, wrap=wrap)
+        textures[f"{tex}|{named}" if d.glsl else tex] = TextureInput(images[tex], filter=f, wrap=wrap,
+                                                                     kind=d.texture_kinds.get(tex, "Texture2D"))
     values: dict[str, float | tuple[float, ...]] = {}
-    for u in d.program.frag.uniforms:
+    for u in [*d.program.frag.uniforms, *(d.program.vert.uniforms if d.vertex_file else [])]:
         if u.member not in given.uniforms:
             continue      # a member this stage carries but never reads (check_against): left zero
         v = given.uniforms[u.member]
         cast = [int(x) for x in v] if u.type.startswith(INT_TYPES) else list(v)
         values[u.member] = cast[0] if len(cast) == 1 else tuple(cast)
-    return DrawInputs(w, h, textures, values, dict(given.samplers))
+    return DrawInputs(w, h, textures, values, dict(given.samplers),
+                      attributes(d, mesh) if mesh is not None and d.vertex_file else None)
 
 
 components = reflection_components   # one rule for a type's value count: toolchain/reflection.py

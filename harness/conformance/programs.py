@@ -42,6 +42,10 @@ class Drawable:
     # it) and the sha256 of the file it wrote: the static precision check's record (precision.py).
     lowered_precision: list[str] | None = None
     built_sha256: str | None = None
+    # A vertex + fragment pair: the vertex stage's file and, per input, (name, location, semantic,
+    # width); drawn with a mesh (--mesh) instead of lutao's full-screen vertex stage.
+    vertex_file: Path | None = None
+    vertex_inputs: list[tuple[str, int | None, str, int]] = dataclasses.field(default_factory=list)
 
     @property
     def glsl(self) -> bool:
@@ -97,10 +101,8 @@ def _member(name: str) -> str:
     return name.rsplit(".", 1)[-1]
 
 
-def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]]]:
-    pairs = [(s["texture"], s.get("sampler")) for s in st["samplers"]]
-    textures = [Texture(s["name"], f"{t}|{smp}", unit, None, None, {}) for unit, (s, (t, smp)) in
-                enumerate(zip(st["samplers"], pairs, strict=True))]
+def _gl_uniforms(st: dict) -> tuple[list[Uniform], str | None, int | None, str]:
+    """(uniforms, block, block size, how they are set) of one GL stage's manifest entry."""
     blocks = st.get("uniform_blocks", [])
     if len(blocks) > 1:
         raise NotDrawable(f"{len(blocks)} uniform blocks (cbuffers): lutao matrix draws programs with one; "
@@ -114,6 +116,14 @@ def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tup
         uniforms = [Uniform(u["name"], u["member"], u["type"], None, u.get("count"), None, u.get("matrix_order"))
                     for u in st["uniforms"]]
         block, size, mode = None, None, "struct"
+    return uniforms, block, size, mode
+
+
+def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]]]:
+    pairs = [(s["texture"], s.get("sampler")) for s in st["samplers"]]
+    textures = [Texture(s["name"], f"{t}|{smp}", unit, None, None, {}) for unit, (s, (t, smp)) in
+                enumerate(zip(st["samplers"], pairs, strict=True))]
+    uniforms, block, size, mode = _gl_uniforms(st)
     frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
                            block, 0 if block else None, size, None, uniforms, textures,
                            [Interface(i["name"], i["location"] or 0, i["type"]) for i in st["inputs"]], [])
@@ -121,6 +131,64 @@ def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tup
                            None, None, None, inputs=[Interface(POSITION, 0, "vec2")])
     return (Program(dataclasses.replace(target, uniforms=mode), vert, frag,
                     gl_vertex(target.language, st["inputs"], file), file.read_text()), pairs)
+
+
+def _components(type_: str) -> int:
+    from ..toolchain.reflection import components
+    return components(type_) or 4
+
+
+def _semantic(name: str, location: int | None, by_location: dict[int, str]) -> str | None:
+    """The HLSL semantic of a vertex input: lutao names them a_<SEMANTIC> (spirv.link_by_semantic;
+    WGSL appends `_` to a name ending in a digit); naga's GLSL names them by location, which every
+    target of one SPIR-V module shares."""
+    if name.startswith("a_"):
+        return name[2:].rstrip("_")
+    return by_location.get(location) if location is not None else None
+
+
+def _pair(vs: dict, target: targets.Target, vfile: Path, by_location: dict[int, str]) -> tuple[StageReflection, list]:
+    """The user's vertex stage as the runners take it, and its inputs (name, location, semantic, width)."""
+    ins = []
+    for i in vs["inputs"]:
+        sem = _semantic(i["name"], i.get("location"), by_location)
+        if sem is None:
+            raise NotDrawable(f"{vfile}: vertex input {i['name']} has no semantic lutao can match to a mesh "
+                              "attribute; rebuild it with this lutao")
+        ins.append((i["name"], i.get("location"), sem, _components(i["type"])))
+    if target.language == "wgsl":
+        ubo = [b for b in vs.get("bindings", []) if b["kind"] == "uniform_buffer"]
+        other = [b for b in vs.get("bindings", []) if b["kind"] != "uniform_buffer"]
+        if other or len(ubo) > 1:
+            raise NotDrawable(f"{vfile}: the vertex stage binds {', '.join(b['name'] for b in other) or 'two buffers'}; "
+                              "lutao matrix draws vertex stages that read one uniform buffer")
+        uniforms = [Uniform(m["name"], m.get("member") or m["name"], m["type"], m["offset"], m.get("count"),
+                            m.get("stride"), m.get("matrix_order"), m.get("matrix_stride"))
+                    for b in ubo for m in b["members"]]
+        block, binding, size = (ubo[0]["name"], ubo[0]["binding"], ubo[0]["size"]) if ubo else (None, None, None)
+    else:
+        if vs.get("samplers"):
+            raise NotDrawable(f"{vfile}: the vertex stage samples textures; lutao matrix draws vertex stages "
+                              "without them")
+        uniforms, block, size, _ = _gl_uniforms(vs)
+        binding = 1 if block else None
+    refl = StageReflection(vs["file"], vs["shader"], vs["variant"], vs["target"], "vert", vs["defines"], False,
+                           block, binding, size, None, uniforms, [],
+                           [Interface(n, loc or 0, _type) for (n, loc, _s, _w), _type in
+                            zip(ins, (i["type"] for i in vs["inputs"]), strict=True)], [],
+                           meta={"entry": vs["entry_point"]})
+    return refl, ins
+
+
+def _by_location(stages: dict) -> dict[tuple[str, str], dict[int, str]]:
+    """(source, variant) -> {input location: semantic}, from the targets that name inputs a_<SEMANTIC>."""
+    out: dict[tuple[str, str], dict[int, str]] = {}
+    for st in stages.values():
+        if st["stage"] == "vert":
+            for i in st["inputs"]:
+                if i["name"].startswith("a_") and i.get("location") is not None:
+                    out.setdefault((st["source"], st["variant"]), {})[i["location"]] = i["name"][2:].rstrip("_")
+    return out
 
 
 def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]], list[str]]:
@@ -185,6 +253,8 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
         runtimes.get(r)
     refused = {} if refused is None else refused
     found = []
+    semantics: dict[tuple[str, str], dict[int, str]] = {}
+    manifests = []
     for folder in sorted({t.folder for t in targets.TARGETS.values()}):
         path = build / folder / "manifest.json"
         if not path.is_file():
@@ -193,6 +263,14 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
         if not isinstance(m, dict) or m.get("generator") not in GENERATORS:
             raise LutaoError(f"{path}: not the manifest of a shader of your own (`lutao build --shader` or "
                              "`--src DIR` with a lutao.toml writes one); lutao's own programs run with `lutao matrix`")
+        manifests.append((folder, path, m))
+        for k, v in _by_location(m["stages"]).items():
+            semantics.setdefault(k, {}).update(v)
+    for folder, path, m in manifests:
+        # A vertex stage of the same source, variant and target is the fragment stage's pair (a
+        # VSMain/PSMain file, as driver_check.pairs links them).
+        verts = {(st["source"], st["variant"], st["target"]): (fname, st) for fname, st in m["stages"].items()
+                 if st["stage"] == "vert"}
         for fname, st in sorted(m["stages"].items()):
             if st["stage"] != "frag":
                 continue
@@ -200,12 +278,21 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
             file = build / folder / fname
             if not file.is_file():
                 raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
+            vkey = (st.get("source"), st["variant"], st["target"])
+            vfile, vins = None, []
             try:
                 if target.language != "wgsl":
                     prog, pairs = _gl(st, target, file)
                     samplers = sorted({s for _, s in pairs if s})
                 else:
                     prog, pairs, samplers = _wgsl(st, target, file)
+                if vkey in verts:
+                    vname, vs = verts[vkey]
+                    vfile = build / folder / vname
+                    if not vfile.is_file():
+                        raise LutaoError(f"{vfile}: listed in {path} but missing; rebuild the folder")
+                    vrefl, vins = _pair(vs, target, vfile, semantics.get((vs["source"], vs["variant"]), {}))
+                    prog = dataclasses.replace(prog, vert=vrefl, vert_src=vfile.read_text())
             except NotDrawable as e:
                 # One program lutao cannot draw is a row of the run that says why, not a refused run.
                 refused[f"{st['shader']}.{st['variant']}.{st['target']}"] = {
@@ -222,14 +309,17 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                 found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
                                       st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
                                       list(st.get("incompatibilities", [])), kinds, list(st["inputs"]),
-                                      st.get("lowered_precision"), st.get("sha256")))
+                                      st.get("lowered_precision"), st.get("sha256"), vfile, vins))
     if not found and not allow_empty and not refused:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
 
 
 def jittered(d: Drawable, jitter: tuple[float, float]) -> Program:
-    """d's program with every varying's uv moved by `jitter` (in uv units): the same fragment stage."""
+    """d's program with every varying's uv moved by `jitter` (in uv units): the same fragment stage.
+    A pair keeps its own vertex stage (its mesh is moved instead: inputs.draw_inputs)."""
+    if d.vertex_file is not None:
+        return d.program
     st = d.inputs or [{"name": i.name, "type": i.type, "location": i.location} for i in d.program.frag.inputs]
     src = gl_vertex(d.program.target.language, st, d.file, jitter) if d.glsl else wgsl_vertex(st, d.file, jitter)
     return dataclasses.replace(d.program, vert_src=src)

@@ -15,9 +15,11 @@ import numpy as np
 from .. import runtimes, targets
 from ..errors import CompileError, LutaoError, RendererUnavailable
 from ..files import atomic_write
-from ..runners.common import DrawInputs, Program
+from ..runners.common import KINDS, DrawInputs, Program
 from ..toolchain import precision
 from . import inputs, judge, models, programs, shards
+from .mesh import Mesh
+from .mesh import get as mesh_of
 
 RESULTS_VERSION = 1
 
@@ -102,6 +104,7 @@ class Setup:
     bars: dict[str, judge.Bars]
     shard: dict | None = None        # shards.info when this run is one shard of a CI matrix
     unbuilt: list[dict] = field(default_factory=list)   # targets the build could not write: failing rows
+    mesh: Mesh | None = None         # what vertex + fragment pairs are drawn with (--mesh)
 
 
 @dataclass
@@ -151,18 +154,24 @@ def setup(build: Path, given: inputs.Given, expect: dict[str, Path], model: str 
         models.get(model)
     bars = {"differential": judge.bars("differential"), "mediump": judge.bars("mediump"),
             "expect": judge.bars("expect").with_overrides(**over), "model": judge.bars("model").with_overrides(**over)}
-    images = {n: inputs.read_image(p)[0] for n, p in given.images.items()}
+    kinds = inputs.texture_kinds(every)
+    images = {n: inputs.read_stack(n, kinds.get(n, "Texture2D"), p) for n, p in given.images.items()}
     goldens = {g: inputs.read_image(p) for g, p in expect.items()}
     # The size every program is drawn at (inputs.draw_inputs' rule): a golden of another size is a
     # bad input, said before anything is drawn, not a failure of every program.
-    w, h = given.size or ((images[sorted(images)[0]].shape[1], images[sorted(images)[0]].shape[0]) if images else (0, 0))
+    w, h = given.size or ((images[sorted(images)[0]].shape[-2], images[sorted(images)[0]].shape[-3]) if images else (0, 0))
     for g, (gi, _) in goldens.items():
         if w and gi.shape[:2] != (h, w):
             raise LutaoError(f"--expect {expect[g]}: {gi.shape[1]}x{gi.shape[0]}, but the programs are drawn at {w}x{h}; "
                              "give a golden image of that size (or --size WxH)")
+    pairs = any(d.vertex_file for d in every)
+    if given.mesh and not pairs:
+        raise LutaoError(f"--mesh {given.mesh}: no program of {build} has a vertex stage of its own to draw it "
+                         "with (a fragment stage alone is drawn full-screen)")
     return Setup(drawables, fp16, given, groups, images, goldens, expect, model, bars,
                  shards.info(all_groups, sorted(chosen), which) if which else None,
-                 [u for u in unbuilt if f"{u['shader']}.{u['variant']}" in chosen])
+                 [u for u in unbuilt if f"{u['shader']}.{u['variant']}" in chosen],
+                 mesh_of(given.mesh) if pairs else None)
 
 
 def _key(d: programs.Drawable, fp16emu: bool) -> str:
@@ -191,20 +200,32 @@ def draw_all(s: Setup) -> Drawn:
         if d.file not in static:
             static[d.file] = precision_check(d)
         rec["checks"]["precision"] = static[d.file]
-        odd = {t: k for t, k in d.texture_kinds.items() if k != "Texture2D"}
+        # Never drawn with a texture of another kind than it samples: an unbound cube samples black
+        # on every target alike, which a differential judges equal (a false pass).
+        browser = runtimes.get(d.runtime).browser
+        if browser and d.vertex_file is not None:
+            rec.update(status="unsupported", reason=f"{d.runtime} draws through the bundles' modules, which draw "
+                       "lutao's full-screen vertex stage; a vertex + fragment pair is drawn on gl and wgpu")
+            continue
+        odd = {t: k for t, k in d.texture_kinds.items() if k not in KINDS or (browser and k != "Texture2D")}
         if odd:
-            # Never drawn with a 2D image where it samples another kind: an unbound cube samples
-            # black on every target alike, which a differential judges equal (a false pass).
-            rec.update(status="unsupported", reason="lutao matrix draws programs that sample 2D textures; this one "
-                       "samples " + ", ".join(f"{t} (a {k})" for t, k in sorted(odd.items())) +
-                       ": judge it in your engine, or give it 2D textures")
+            can = "2D textures (the bundles' modules bind no other kind)" if browser else ", ".join(KINDS)
+            rec.update(status="unsupported", reason=f"lutao matrix draws {d.runtime} programs that sample {can}; this "
+                       "one samples " + ", ".join(f"{t} (a {k})" for t, k in sorted(odd.items())) +
+                       ": judge it on the other runtimes or in your engine")
             continue
         try:
-            di = inputs.draw_inputs(d, s.given, s.images, paired)
+            di = inputs.draw_inputs(d, s.given, s.images, paired, s.mesh)
             prog = programs.with_samplers(d, s.given.samplers, inputs.DEFAULT_SAMPLER)
             img = _draw(d.runtime, prog, di)
-            out.shifted[key] = [_draw(d.runtime, dataclasses.replace(programs.jittered(
-                d, (k / (256 * di.width), k / (256 * di.height))), contract=prog.contract), di) for k in (1.0, -1.0)]
+            shifts = [(k / (256 * di.width), k / (256 * di.height)) for k in (1.0, -1.0)]
+            if d.vertex_file is not None and s.mesh is not None:
+                # A pair's own vertex stage stays: its mesh moves by the 1/256 pixel instead.
+                out.shifted[key] = [_draw(d.runtime, prog, dataclasses.replace(
+                    di, attributes=inputs.attributes(d, s.mesh, sh))) for sh in shifts]
+            else:
+                out.shifted[key] = [_draw(d.runtime, dataclasses.replace(programs.jittered(d, sh),
+                                                                         contract=prog.contract), di) for sh in shifts]
             # Once more with every texture black: an image that does not change did not read them.
             black = _draw(d.runtime, prog, inputs.blackened(di)) if di.textures else None
             rec["renderer"] = out.renderers.setdefault(d.runtime, _renderer(d.runtime))
@@ -378,7 +399,7 @@ def write(out: Path, build: Path, s: Setup, d: Drawn, extra: dict | None = None)
             rec["images"]["diff"] = str(imgdir / f"{k}.diff.png")
         rec["sha256"] = hashlib.sha256(img.tobytes()).hexdigest()
     result = {"results_version": RESULTS_VERSION, "build": str(build), "renderers": d.renderers,
-              "inputs": {n: str(p) for n, p in s.given.images.items()}, "uniforms": s.given.uniforms,
+              "inputs": {n: ",".join(str(x) for x in p) for n, p in s.given.images.items()}, "uniforms": s.given.uniforms,
               "samplers": s.given.samplers, "records": list(d.records.values())} | (extra or {})
     path = atomic_write(out / "results.json", json.dumps(judge.strict(result), indent=1, sort_keys=True, default=list, allow_nan=False) + "\n")
     return Outcome(list(d.records.values()), path)

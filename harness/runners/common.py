@@ -13,9 +13,17 @@ from ..toolchain.reflection import StageReflection, matrix_columns
 QUAD = np.array([-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1], dtype=np.float32)
 
 
+# The texture kinds the runners bind (HLSL's names), and how many images each one's data stacks.
+KINDS = ("Texture2D", "TextureCube", "Texture2DArray", "Texture3D")
+
+
 @dataclass
 class TextureInput:
-    data: np.ndarray          # (H, W, C) row 0 = bottom; uint8 for UNORM, float16/float32 for float
+    # (H, W, C) row 0 = bottom; uint8 for UNORM, float16/float32 for float. A TextureCube, a
+    # Texture2DArray or a Texture3D stacks its images first, (N, H, W, C): the cube's six faces in
+    # +X, -X, +Y, -Y, +Z, -Z order (each face's top row first, as cube maps store them), an array's
+    # layers and a volume's slices in order (row 0 = bottom, as a 2D texture's).
+    data: np.ndarray
     srgb: bool = False
     filter: str = "nearest"   # nearest | linear
     mips: bool = False
@@ -24,6 +32,15 @@ class TextureInput:
     # Mip levels to upload (level 0 first) where the runtime has no generator (WebGPU); GL
     # generates its own from level 0 when `mips` is set and this is None.
     levels: list[np.ndarray] | None = None
+    kind: str = "Texture2D"
+
+
+@dataclass
+class Attribute:
+    """One vertex input of a user's vertex stage and its values (a vertex + fragment pair's draw)."""
+    name: str            # the input's name in the target's code (GL binds attributes by name)
+    location: int | None  # its location (WGSL, GLSL ES 3.00); None where the language has none
+    data: np.ndarray     # (N, width) float32, a triangle list
 
 
 @dataclass
@@ -35,6 +52,8 @@ class DrawInputs:
     # Separate samplers by name, (filter, wrap), for programs that declare their own (WGSL of a
     # user's shader); lutao's programs sample with each texture's own state.
     samplers: dict[str, tuple[str, str]] = field(default_factory=dict)
+    # A vertex + fragment pair's mesh; None: lutao's full-screen quad into its own vertex stage.
+    attributes: list[Attribute] | None = None
 
 
 @dataclass

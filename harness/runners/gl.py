@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import CompileError, LutaoError, RendererUnavailable
 from ..toolchain.reflection import matrix_columns
-from .common import INT_TYPES, QUAD, DrawInputs, Program, TextureInput, uniform_block
+from .common import INT_TYPES, KINDS, QUAD, DrawInputs, Program, TextureInput, uniform_block
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -32,12 +32,23 @@ def renderer_string() -> str:
 
 def _texture(ctx, t: TextureInput):
     import moderngl
-    h, w, c = t.data.shape
     dtype = {np.dtype(np.uint8): "f1", np.dtype(np.float16): "f2", np.dtype(np.float32): "f4"}[t.data.dtype]
     kw = {"internal_format": GL_SRGB8_ALPHA8} if t.srgb else {}
     if t.internal_format is not None:
         kw = {"internal_format": t.internal_format}
-    tex = ctx.texture((w, h), c, np.ascontiguousarray(t.data).tobytes(), dtype=dtype, alignment=1, **kw)
+    data = np.ascontiguousarray(t.data).tobytes()
+    if t.kind == "Texture2D":
+        h, w, c = t.data.shape
+        tex = ctx.texture((w, h), c, data, dtype=dtype, alignment=1, **kw)
+    else:
+        n, h, w, c = t.data.shape
+        # moderngl takes a cube's faces in +X, -X, +Y, -Y, +Z, -Z order, as TextureInput stacks them.
+        make = {"TextureCube": lambda: ctx.texture_cube((w, h), c, data, dtype=dtype, alignment=1, **kw),
+                "Texture2DArray": lambda: ctx.texture_array((w, h, n), c, data, dtype=dtype, alignment=1, **kw),
+                "Texture3D": lambda: ctx.texture3d((w, h, n), c, data, dtype=dtype, alignment=1, **kw)}
+        if t.kind not in make:
+            raise LutaoError(f"the GL runner binds {', '.join(KINDS)}; not a {t.kind}")
+        tex = make[t.kind]()
     mag = moderngl.LINEAR if t.filter == "linear" else moderngl.NEAREST
     if t.mips:
         tex.build_mipmaps()
@@ -45,7 +56,10 @@ def _texture(ctx, t: TextureInput):
     else:
         mn = mag
     tex.filter = (mn, mag)
-    tex.repeat_x = tex.repeat_y = t.wrap == "repeat"
+    if t.kind != "TextureCube":       # a cube's lookups never leave it: no wrap to set
+        tex.repeat_x = tex.repeat_y = t.wrap == "repeat"
+    if t.kind == "Texture3D":
+        tex.repeat_z = t.wrap == "repeat"
     return tex
 
 
@@ -59,9 +73,16 @@ class GLRun:
             self.prog = ctx.program(vertex_shader=program.vert_src, fragment_shader=program.frag_src)
         except moderngl.Error as e:
             raise CompileError(f"{program.frag.file}: the GL driver rejected the program: {e}") from None
-        attr = program.vert.inputs[0].name
-        self.vbo = ctx.buffer(QUAD.tobytes())
-        self.vao = ctx.vertex_array(self.prog, [(self.vbo, "2f", attr)])
+        self.mesh = inputs.attributes is not None
+        if inputs.attributes is None:
+            self.vbos = [ctx.buffer(QUAD.tobytes())]
+            self.vao = ctx.vertex_array(self.prog, [(self.vbos[0], "2f", program.vert.inputs[0].name)])
+        else:
+            # A pair's own vertex stage: each input it has (the driver drops unread ones) from the mesh.
+            used = [a for a in inputs.attributes if a.name in self.prog]
+            self.vbos = [ctx.buffer(np.ascontiguousarray(a.data, dtype=np.float32).tobytes()) for a in used]
+            self.vao = ctx.vertex_array(self.prog, [(b, f"{a.data.shape[1]}f", a.name)
+                                                    for b, a in zip(self.vbos, used, strict=True)])
         self.textures = []
         for t in program.frag.textures:
             if t.hlsl_name not in inputs.textures:
@@ -71,15 +92,19 @@ class GLRun:
             if t.name in self.prog:
                 self.prog[t.name].value = t.unit
             self.textures.append((tex, t.unit))
-        self.ubo = None
+        self.ubos = []
         if program.target.uniforms == "block" and program.frag.uniform_block:
-            self.ubo = ctx.buffer(uniform_block(program.frag, inputs.uniforms))
-            block = program.frag.uniform_block
-            if block in self.prog:
-                self.prog[block].binding = 0
-                self.ubo.bind_to_uniform_block(0)
+            # One block per stage (naga names them per stage), each at its own binding point.
+            for point, stage in enumerate((program.frag, program.vert)):
+                if stage.uniform_block and stage.uniform_block in self.prog:
+                    ubo = ctx.buffer(uniform_block(stage, inputs.uniforms))
+                    self.prog[stage.uniform_block].binding = point
+                    ubo.bind_to_uniform_block(point)
+                    self.ubos.append((ubo, point))
         else:
-            for u in program.frag.uniforms:
+            # GL links both stages' uniforms into one program: each name is set once.
+            seen = {u.name for u in program.frag.uniforms}
+            for u in [*program.frag.uniforms, *(v for v in program.vert.uniforms if v.name not in seen)]:
                 if u.member in inputs.uniforms and u.name in self.prog:
                     gu = self.prog[u.name]
                     if u.matrix_order:
@@ -99,10 +124,13 @@ class GLRun:
     def draw(self) -> None:
         self.fbo.use()
         self.ctx.viewport = (0, 0, *self.size)
+        if self.mesh:
+            # A mesh need not cover every pixel: those it leaves read (0, 0, 0, 0), as on wgpu.
+            self.fbo.clear(0.0, 0.0, 0.0, 0.0)
         for tex, unit in self.textures:
             tex.use(location=unit)
-        if self.ubo is not None:
-            self.ubo.bind_to_uniform_block(0)
+        for ubo, point in self.ubos:
+            ubo.bind_to_uniform_block(point)
         self.vao.render()
 
     def finish(self) -> None:
@@ -124,10 +152,8 @@ class GLRun:
         return np.frombuffer(data, dtype=np.float32).reshape(self.size[1], self.size[0], 4).copy()
 
     def release(self) -> None:
-        for obj in (self.vao, self.vbo, self.prog, self.fbo, *(t for t, _ in self.textures)):
+        for obj in (self.vao, *self.vbos, self.prog, self.fbo, *(t for t, _ in self.textures), *(u for u, _ in self.ubos)):
             obj.release()
-        if self.ubo is not None:
-            self.ubo.release()
 
 
 def render(program: Program, inputs: DrawInputs) -> np.ndarray:

@@ -38,12 +38,12 @@ def renderer_string() -> str:
 
 
 def _rgba(data: np.ndarray) -> np.ndarray:
-    if data.shape[2] == 4:
+    if data.shape[-1] == 4:
         return data
-    pad = np.ones((*data.shape[:2], 4 - data.shape[2]), dtype=data.dtype)
+    pad = np.ones((*data.shape[:-1], 4 - data.shape[-1]), dtype=data.dtype)
     if data.dtype == np.uint8:
         pad *= 255
-    return np.concatenate([data, pad], axis=2)
+    return np.concatenate([data, pad], axis=-1)
 
 
 class WgpuRun:
@@ -59,15 +59,25 @@ class WgpuRun:
         self.size = (inputs.width, inputs.height)
         self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",
                                          usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+        if inputs.attributes is None:
+            layouts = [{"array_stride": 8, "attributes": [
+                {"format": "float32x2", "offset": 0, "shader_location": program.vert.inputs[0].location}]}]
+            self.vbos = [dev.create_buffer_with_data(data=QUAD.tobytes(), usage=wgpu.BufferUsage.VERTEX)]
+            self.count = 6
+        else:
+            # A pair's own vertex stage: one buffer per input, at the location the stage declares.
+            fmt = {1: "float32", 2: "float32x2", 3: "float32x3", 4: "float32x4"}
+            layouts = [{"array_stride": 4 * a.data.shape[1], "attributes": [
+                {"format": fmt[a.data.shape[1]], "offset": 0, "shader_location": a.location}]} for a in inputs.attributes]
+            self.vbos = [dev.create_buffer_with_data(data=np.ascontiguousarray(a.data, dtype=np.float32).tobytes(),
+                                                     usage=wgpu.BufferUsage.VERTEX) for a in inputs.attributes]
+            self.count = len(inputs.attributes[0].data) if inputs.attributes else 0
         self.pipeline = dev.create_render_pipeline(
             layout="auto",
-            vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"),
-                    "buffers": [{"array_stride": 8, "attributes": [
-                        {"format": "float32x2", "offset": 0, "shader_location": program.vert.inputs[0].location}]}]},
+            vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"), "buffers": layouts},
             fragment={"module": fs, "entry_point": program.frag.meta.get("entry", "main"),
                       "targets": [{"format": "rgba32float"}]},
             primitive={"topology": "triangle-list"})
-        self.vbo = dev.create_buffer_with_data(data=QUAD.tobytes(), usage=wgpu.BufferUsage.VERTEX)
         entries = []
         for t in program.frag.textures:
             if t.hlsl_name not in inputs.textures:
@@ -77,7 +87,7 @@ class WgpuRun:
             mip = "linear" if ti.filter == "linear" else "nearest"
             addr = "repeat" if ti.wrap == "repeat" else "clamp-to-edge"
             sampler = dev.create_sampler(mag_filter=mip, min_filter=mip, mipmap_filter=mip,
-                                         address_mode_u=addr, address_mode_v=addr,
+                                         address_mode_u=addr, address_mode_v=addr, address_mode_w=addr,
                                          lod_max_clamp=32.0 if ti.mips else 0.0)
             entries.append({"binding": t.unit, "resource": view})
             if t.sampler_binding is not None:
@@ -87,11 +97,15 @@ class WgpuRun:
             filt, wrap = inputs.samplers.get(name, ("linear", "clamp"))
             addr = "repeat" if wrap == "repeat" else "clamp-to-edge"
             entries.append({"binding": binding, "resource": dev.create_sampler(
-                mag_filter=filt, min_filter=filt, mipmap_filter=filt, address_mode_u=addr, address_mode_v=addr)})
-        if program.frag.uniform_block is not None:
-            ubo = dev.create_buffer_with_data(data=uniform_block(program.frag, inputs.uniforms),
+                mag_filter=filt, min_filter=filt, mipmap_filter=filt, address_mode_u=addr, address_mode_v=addr, address_mode_w=addr)})
+        # Each stage's uniform buffer; one binding both stages declare (HLSL's $Globals) is one
+        # buffer, written by the fragment stage's layout (the same struct in both).
+        for stage in (program.frag, program.vert):
+            if stage.uniform_block is None or any(e["binding"] == stage.uniform_block_binding for e in entries):
+                continue
+            ubo = dev.create_buffer_with_data(data=uniform_block(stage, inputs.uniforms),
                                               usage=wgpu.BufferUsage.UNIFORM)
-            entries.append({"binding": program.frag.uniform_block_binding,
+            entries.append({"binding": stage.uniform_block_binding,
                             "resource": {"buffer": ubo, "offset": 0, "size": ubo.size}})
         self.bind_group = dev.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=entries)
 
@@ -103,6 +117,8 @@ class WgpuRun:
             raise LutaoError(f"texture of {data.dtype} (sRGB={ti.srgb}) has no WebGPU format")
         if ti.mips and ti.levels is None:
             raise LutaoError("WebGPU has no mipmap generator: a mipmapped texture needs its levels in TextureInput.levels")
+        if ti.kind != "Texture2D":
+            return self._layered(ti, data, FORMATS[key])
         levels = [_rgba(lv) for lv in ti.levels] if ti.mips and ti.levels else [data]
         h, w, _ = data.shape
         tex = self.dev.create_texture(size=(w, h, 1), format=FORMATS[key], mip_level_count=len(levels),
@@ -114,6 +130,24 @@ class WgpuRun:
                                          (a.shape[1], a.shape[0], 1))
         return tex.create_view()
 
+    def _layered(self, ti: TextureInput, data: np.ndarray, fmt: str):
+        """A cube (six array layers, viewed as a cube: WebGPU's face order is GL's), an array or a
+        volume, from the (N, H, W, 4) stack TextureInput holds."""
+        wgpu = self.wgpu
+        views = {"TextureCube": ("2d", "cube"), "Texture2DArray": ("2d", "2d-array"), "Texture3D": ("3d", "3d")}
+        if ti.kind not in views:
+            raise LutaoError(f"the wgpu runner binds Texture2D, {', '.join(views)}; not a {ti.kind}")
+        if ti.mips:
+            raise LutaoError(f"a mipmapped {ti.kind} is not drawn yet; give it one level")
+        dim, view = views[ti.kind]
+        n, h, w, _ = data.shape
+        a = np.ascontiguousarray(data)
+        tex = self.dev.create_texture(size=(w, h, n), format=fmt, dimension=dim,
+                                      usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+        self.dev.queue.write_texture({"texture": tex}, a.tobytes(),
+                                     {"bytes_per_row": w * a.itemsize * 4, "rows_per_image": h}, (w, h, n))
+        return tex.create_view(dimension=view)
+
     def draw(self, timestamps: bool = False) -> None:
         enc = self.dev.create_command_encoder()
         kw = {}
@@ -124,8 +158,9 @@ class WgpuRun:
                                                        "store_op": "store", "clear_value": (0, 0, 0, 0)}], **kw)
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind_group)
-        rp.set_vertex_buffer(0, self.vbo)
-        rp.draw(6)
+        for slot, vbo in enumerate(self.vbos):
+            rp.set_vertex_buffer(slot, vbo)
+        rp.draw(self.count)
         rp.end()
         if timestamps:
             enc.resolve_query_set(self._qs, 0, 2, self._qbuf, 0)
