@@ -126,20 +126,22 @@ def test_dispose_frees_every_gpu_resource_the_effect_made(browser_ok: None, bund
 
 
 PLANTS = {
-    "three.js: the LUT and noise textures kept": ("threejs", "lutao-three.js", "    for (const t of this.uploaded) t.dispose();\n"),
-    "babylon.js: the post-processes kept": ("babylonjs", "lutao-babylon-umd.js", "      pp.dispose();\n"),
+    "three.js: the LUT and noise textures kept": ("threejs", "lutao-three.js", "    for (const t of this.uploaded) t.dispose();\n",
+                                                  "auto"),
+    "babylon.js: the post-processes kept": ("babylonjs", "lutao-babylon-umd.js", "      pp.dispose();\n", "auto"),
+    "babylon.js: the LUT and noise kept": ("babylonjs", "lutao-babylon-umd.js", "        uploads.dispose();\n", "auto"),
 }
 
 
 @pytest.mark.parametrize("name", sorted(PLANTS))
 def test_a_planted_leak_fails_the_count(browser_ok: None, bundles: dict[str, Path], tmp_path: Path, name: str) -> None:
-    engine, f, line = PLANTS[name]
+    engine, f, line, source = PLANTS[name]
     bundle = tmp_path / "planted"
     shutil.copytree(bundles[engine], bundle)
     text = (bundle / f).read_text()
     assert text.count(line) == 1, name
     (bundle / f).write_text(text.replace(line, ""))
-    code = {"threejs": THREE, "babylonjs": BABYLON}[engine].replace("SOURCE", "depthSource: 'auto'")
+    code = {"threejs": THREE, "babylonjs": BABYLON}[engine].replace("SOURCE", f"depthSource: '{source}'")
     live = _live(tmp_path, bundle, engine, code)
     live.pop("globalsAdded")
     assert live["after"] != live["before"], live
