@@ -18,7 +18,8 @@ export interface LutaoAOPipelineOptions extends Partial<Parameters> {
   program?: string | null;
 }
 export interface ReadImage { width: number; height: number; data: Float32Array }
-export class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline {
+/** The class lutaoBabylon(BABYLON) makes (not a top-level export: it extends that namespace's class). */
+declare class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline {
   constructor(name: string, scene: BABYLON.Scene, cameras: BABYLON.Camera | BABYLON.Camera[], options?: LutaoAOPipelineOptions);
   /** Resolves once the bundle is loaded, every effect compiled and the pipeline attached. */
   readonly ready: Promise<LutaoAORenderingPipeline>;
@@ -43,6 +44,8 @@ export class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline 
   read(name: 'gbuffer' | 'ao' | 'ao_full' | 'ao_blurred'): Promise<ReadImage>;
   dispose(): void;
 }
+
+export type { LutaoAORenderingPipeline };
 
 export interface ProgramState {
   upload(name: string, image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: object | null): BABYLON.RawTexture;
