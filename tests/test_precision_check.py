@@ -330,3 +330,49 @@ def test_an_f16_accumulator_planted_in_wgsl_fails_the_check(builds: dict[str, Pa
     assert c["verdict"] == "fail" and c["edited"] is True
     assert [(d["kind"], d["name"]) for d in c["demotions"]] == [("enable", "f16"), ("declaration", acc.group(1))]
     assert str(c["reason"]).startswith(f"{rel}:1: `enable f16;`")
+
+
+def test_a_qualifier_hidden_in_a_macro_or_a_half_type_is_found() -> None:
+    """What a hand edit could use instead of a plain qualifier: a macro that writes one, an
+    extension's float16_t (binary16 whatever it is qualified)."""
+    text = ("#version 300 es\nprecision highp float;\n#define ACC mediump vec4\n#define KEEP highp\n"
+            "void main() { ACC acc = vec4(0.0); highp float16_t h = float16_t(1.0); KEEP float k; }\n")
+    got = [(x.line, x.kind, x.name, x.precision) for x in precision.lowered(text, "es300", "highp")]
+    assert got == [(3, "define", "ACC", "mediump"), (5, "declaration", "h", "mediump")]
+    assert precision.record(text, "es300", "highp") == ["mediump define ACC mediump vec4", "mediump float16_t h"]
+
+
+SPRITE = """// A sprite pair, one file: VSMain + PSMain, loose globals and a matrix.
+float4x4 _MVP;
+float4 _Tint;
+Texture2D _MainTex;
+SamplerState sampler_MainTex;
+struct VSIn { float3 pos : POSITION; float2 uv : TEXCOORD0; };
+struct VSOut { float4 pos : SV_Position; float2 uv : TEXCOORD0; };
+VSOut VSMain(VSIn v) { VSOut o; o.pos = mul(_MVP, float4(v.pos, 1.0)); o.uv = v.uv; return o; }
+float4 PSMain(VSOut i) : SV_Target { return _MainTex.Sample(sampler_MainTex, i.uv) * _Tint; }
+"""
+
+
+def test_a_pairs_vertex_stage_is_checked_by_its_own_record(tmp_path: Path) -> None:
+    """A vertex + fragment pair is one program: a demotion in its vertex stage (a varying written
+    at mediump) fails it, judged by the vertex stage's own record (SPIRV-Cross's unused
+    `mediump mat4 spvWorkaroundRowMajorMP` helper is in it, and forgiven)."""
+    from harness.conformance import programs, run
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "sprite.hlsl").write_text(SPRITE)
+    assert lutao("init", str(pkg)).returncode == 0
+    build = tmp_path / "b"
+    r = lutao("build", "--src", str(pkg), "--out", str(build))
+    assert r.returncode == 0, r.stdout + r.stderr
+    pairs = {d.target: d for d in programs.load(build, ["gl", "wgpu"]) if d.vertex_file is not None}
+    assert set(pairs) == {"es100", "es300", "es300-naga", "wgsl", "wgsl-unroll"}, set(pairs)
+    assert all(run.precision_check(d)["verdict"] == "pass" for d in pairs.values())
+    vert = pairs["es300"].vertex_file
+    assert vert is not None
+    line = _edit(vert, r"\nout vec2 (\w+);", lambda m: f"\nout mediump vec2 {m.group(1)};") + 1
+    c = run.precision_check(pairs["es300"])
+    assert c["verdict"] == "fail" and [(d["file"], d["line"]) for d in c["demotions"]] == [(str(vert), line)]
+    assert str(c["reason"]).startswith(f"{vert}:{line}: `out mediump vec2 ")
+    assert all(run.precision_check(d)["verdict"] == "pass" for t, d in pairs.items() if t != "es300")

@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import runtimes, targets
 from ..errors import CompileError, LutaoError, RendererUnavailable
-from ..files import atomic_write
+from ..files import atomic_write, read_json
 from ..runners.common import KINDS, DrawInputs, Program
 from ..toolchain import precision
 from . import inputs, judge, models, programs, shards
@@ -54,10 +54,28 @@ def precision_of(d: programs.Drawable, fp16emu: bool) -> str:
 
 
 def precision_check(d: programs.Drawable) -> dict:
-    """The static precision rule (toolchain/precision.py) on the program file as it stands."""
-    text = d.file.read_text()
-    return precision.check(str(d.file), text, d.program.target.language, d.precision_policy, d.lowered_precision,
-                           d.built_sha256, hashlib.sha256(text.encode()).hexdigest(), "frag")
+    """The static precision rule (toolchain/precision.py) on the program's files as they stand: its
+    fragment stage and, for a vertex + fragment pair, its vertex stage (by that stage's own record)."""
+    lang = d.program.target.language
+    checks = [_static(d.file, lang, d.precision_policy, d.lowered_precision, d.built_sha256, "frag")]
+    if d.vertex_file is not None:
+        st = read_json(d.vertex_file.parent / "manifest.json", "rebuild the folder")["stages"].get(d.vertex_file.name, {})
+        checks.append(_static(d.vertex_file, lang, st.get("precision_policy", d.precision_policy),
+                              st.get("lowered_precision"), st.get("sha256"), "vert"))
+    if len(checks) == 1:
+        return checks[0]
+    failed = [c for c in checks if c["verdict"] == "fail"]
+    return {"verdict": "fail" if failed else "pass", "policy": d.precision_policy,
+            "edited": any(c.get("edited") for c in checks),
+            "lowered_by_build": sum(c.get("lowered_by_build", 0) for c in checks),
+            "demotions": [x for c in checks for x in c.get("demotions", [])]} | (
+        {"reason": "; ".join(c["reason"] for c in failed)} if failed else {})
+
+
+def _static(file: Path, language: str, policy: str, recorded: list[str] | None, built: str | None, stage: str) -> dict:
+    text = file.read_text()
+    return precision.check(str(file), text, language, policy, recorded, built,
+                           hashlib.sha256(text.encode()).hexdigest(), stage)
 
 
 def single_line(message: str) -> str:

@@ -46,7 +46,7 @@ class Lowered:
     """One declaration or statement at a precision lower than the policy."""
     line: int          # 1-based, in the program file
     precision: str     # lowp | mediump | f16
-    kind: str          # default | declaration | parameter | return | enable | expression
+    kind: str          # default | declaration | parameter | return | define | enable | expression
     type: str
     name: str
     text: str          # the source line, as a person finds it
@@ -59,18 +59,23 @@ class Lowered:
             return f"precision {self.precision} {self.type}"
         if self.kind == "enable":
             return f"enable {self.name}"
+        if self.kind == "define":
+            return f"{self.precision} define {self.name} {self.type}"
         if self.kind == "expression":
             return f"{self.precision} expression {self.text}"
         return f"{self.precision} {self.type} {self.name}"
 
     def describe(self, file: str) -> str:
         what = {"default": f"the default precision of {self.type}", "enable": "the extension f16",
+                "define": f"macro {self.name} (`{self.type}`)",
                 "expression": "an expression"}.get(self.kind, f"{self.kind} `{self.type} {self.name}`")
         return f"{file}:{self.line}: `{self.text}`: {what} is {self.precision}"
 
 
 def _class(t: str) -> str | None:
     """The type whose default precision a declaration of `t` takes (None: no precision)."""
+    if re.match(r"float16_t$|f16(?:vec[234]|mat[234](?:x[234])?)$", t):
+        return F16                  # an extension's explicit half type: binary16 whatever its qualifier
     if _FLOAT.match(t) and not t.startswith(("b", "d")):
         return "float"
     if _INT.match(t):
@@ -127,10 +132,19 @@ class _Glsl:
         if prec is not None and RANK[prec] < self.below:
             self.found.append(Lowered(line, prec, kind, typ, name, self.lines[line - 1].strip()[:200]))
 
-    def directive(self, ln: str) -> None:
+    def directive(self, ln: str, n: int) -> None:
         m = re.match(r"\s*#\s*(\w+)", ln)
         word = m.group(1) if m else ""
         top = self.scopes[-1]
+        d = re.match(r"\s*#\s*define\s+(\w+)(\([^)]*\))?\s*(.*?)\s*$", ln) if word == "define" else None
+        if d and d.group(2) is None and d.group(3) in RANK:
+            return                  # a precision macro: read where it is used (_macros)
+        if d:
+            # A macro that writes a qualifier into what uses it (`#define ACC mediump vec4`).
+            low = [t for t in re.findall(r"\w+", d.group(3)) if t in RANK]
+            if low:
+                self.add(n, min(low, key=RANK.__getitem__), "define", d.group(3), d.group(1))
+            return
         if word in ("if", "ifdef", "ifndef"):
             self.conds.append(_Cond(len(self.scopes), dict(top)))
             return
@@ -180,7 +194,7 @@ class _Glsl:
         i += 1
         while i < len(toks) and toks[i][0] == "[":      # `float[5] x`
             i = _skip_brackets(toks, i)
-        eff = prec or self.scopes[-1].get(cls)
+        eff = "mediump" if cls == F16 else prec or self.scopes[-1].get(cls)
         decls = _split_commas(toks[i:])
         if not decls or not decls[0] or not re.match(r"[A-Za-z_]", decls[0][0][0]):
             return                      # `vec4(...)`: an expression, not a declaration
@@ -203,7 +217,7 @@ class _Glsl:
         toks: list[tuple[str, int]] = []
         for n, ln in enumerate(code.splitlines(), 1):
             if ln.lstrip().startswith("#"):
-                self.directive(ln)
+                self.directive(ln, n)
                 continue
             for m in _TOKEN.finditer(ln):
                 t = m.group(0)
