@@ -194,3 +194,55 @@ def test_the_browser_runtimes_say_a_pair_is_drawn_elsewhere(tmp_path: Path, caps
     recs = _records(tmp_path / "r")
     assert recs and all(r["status"] == "unsupported" and "vertex + fragment pair" in r["reason"]
                         for r in recs.values()), recs
+
+
+VS_FILE = """float4x4 _MVP;
+struct VSIn { float3 pos : POSITION; float2 uv : TEXCOORD0; };
+struct VSOut { float4 pos : SV_Position; float2 uv : TEXCOORD0; };
+VSOut VSMain(VSIn v) { VSOut o; o.pos = mul(_MVP, float4(v.pos, 1.0)); o.uv = v.uv; return o; }
+"""
+PS_FILE = """float4 _Tint;
+Texture2D _MainTex;
+SamplerState sampler_MainTex;
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return _MainTex.Sample(sampler_MainTex, uv) * _Tint;
+}
+"""
+
+
+def _two_files(t: Path, vertex: str = "sprite_vs") -> Path:
+    pkg = t / "pkg2"
+    pkg.mkdir()
+    (pkg / "sprite_vs.hlsl").write_text(VS_FILE)
+    (pkg / "sprite_ps.hlsl").write_text(PS_FILE)
+    assert run_ok("init", pkg)
+    toml = pkg / "lutao.toml"
+    toml.write_text(toml.read_text().replace('entry = "PSMain"\nstage = "frag"\n',
+                                             f'entry = "PSMain"\nstage = "frag"\nvertex = "{vertex}"\n'))
+    return pkg
+
+
+def test_a_pair_of_two_files_links_and_draws_each_with_its_own_globals(gl_ok: None, wgpu_ok: None,
+                                                                       tmp_path: Path, capsys) -> None:
+    """Each file's loose globals are its own $Global: without separate blocks GL refuses to link
+    one `_Globals` of two types and WebGPU makes no pipeline of one binding with two layouts."""
+    pkg = _two_files(tmp_path)
+    code, _, err = run(capsys, "build", "--src", pkg, "--out", tmp_path / "b")
+    assert code == 0, err
+    assert "_Globals_vs" in (tmp_path / "b" / "glsl_es" / "sprite_vs.es300.vert").read_text()
+    code, _, err = run(capsys, *_args(tmp_path, tmp_path / "b"))
+    assert code == 0, err
+    golden = _golden(tmp_path / "tex.png")
+    recs = _records(tmp_path / "r")
+    assert len(recs) == 5
+    for key, rec in recs.items():
+        off = np.abs(_image(rec) - golden).max(axis=2) > 2 / 255
+        assert rec["status"] == "pass" and off.mean() <= 0.002, (key, off.sum())
+
+
+def test_a_vertex_key_that_names_no_vertex_shader_is_refused(tmp_path: Path, capsys) -> None:
+    pkg = _two_files(tmp_path, vertex="sprite_ps")
+    code, _, err = run(capsys, "build", "--src", pkg, "--out", tmp_path / "b")
+    assert code == 2
+    one_message(err, "build", "vertex = 'sprite_ps'", 'stage = "vert"', "sprite_vs")

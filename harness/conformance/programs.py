@@ -15,6 +15,7 @@ from .. import languages, targets
 from ..errors import LutaoError
 from ..files import read_json
 from ..runners.common import QUAD, Program
+from ..toolchain import driver_check
 from ..toolchain.reflection import Interface, StageReflection, Texture, Uniform
 
 GENERATORS = ("lutao build --shader", "lutao build --src")
@@ -269,8 +270,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
     for folder, path, m in manifests:
         # A vertex stage of the same source, variant and target is the fragment stage's pair (a
         # VSMain/PSMain file, as driver_check.pairs links them).
-        verts = {(st["source"], st["variant"], st["target"]): (fname, st) for fname, st in m["stages"].items()
-                 if st["stage"] == "vert"}
+        names = {id(st): fname for fname, st in m["stages"].items()}
         for fname, st in sorted(m["stages"].items()):
             if st["stage"] != "frag":
                 continue
@@ -278,7 +278,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
             file = build / folder / fname
             if not file.is_file():
                 raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
-            vkey = (st.get("source"), st["variant"], st["target"])
+            vs = driver_check.pair_of(st, m["stages"])
             vfile, vins = None, []
             try:
                 if target.language != "wgsl":
@@ -286,9 +286,8 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                     samplers = sorted({s for _, s in pairs if s})
                 else:
                     prog, pairs, samplers = _wgsl(st, target, file)
-                if vkey in verts:
-                    vname, vs = verts[vkey]
-                    vfile = build / folder / vname
+                if vs is not None:
+                    vfile = build / folder / names[id(vs)]
                     if not vfile.is_file():
                         raise LutaoError(f"{vfile}: listed in {path} but missing; rebuild the folder")
                     vrefl, vins = _pair(vs, target, vfile, semantics.get((vs["source"], vs["variant"]), {}))

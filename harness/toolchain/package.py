@@ -36,6 +36,8 @@ name = "example"
 source = "example.hlsl"
 entry = "PSMain"          # the HLSL function
 stage = "frag"            # frag or vert
+# A fragment shader drawn with the vertex shader of another file names it (a VSMain/PSMain pair of
+# one file needs nothing): vertex = "my_vs". Each file's loose globals stay its own $Global.
 # Variants: the same source under other defines (int, float or bool values). `default` is built
 # when no variant is given.
 [shader.variants]
@@ -121,11 +123,24 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
         for vname, v in (s.get("variants") or {"default": {}}).items():
             variants[vname] = Variant(s["name"], vname, dict(v.get("defines", {})), names, doc=v.get("doc", ""),
                                       meta={"foreign": True, "package": True, "entry": s["entry"],
-                                            "precision": pkg.get("precision", "highp")}, root=folder)
+                                            "precision": pkg.get("precision", "highp"),
+                                            **({"vertex": s["vertex"]} if "vertex" in s else {})}, root=folder)
             check_define_values(variants[vname].defines, f"{path}: variant {s['name']}.{vname}")
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {s['name']} has no `default` variant")
         shaders[s["name"]] = Shader(s["name"], s["source"], s["stage"], {}, variants, folder, s["entry"], True)
+    for s in data["shader"]:
+        # A fragment shader names the vertex shader of another file it is drawn with.
+        if "vertex" in s:
+            vs = shaders.get(s["vertex"])
+            if s["stage"] != "frag" or vs is None or vs.stage != "vert":
+                raise LutaoError(f"{path}: shader {s['name']}'s vertex = {s['vertex']!r}: "
+                                 + ("only a stage = \"frag\" shader names its vertex shader" if s["stage"] != "frag"
+                                    else f"give the name of a [[shader]] with stage = \"vert\" (the package's: "
+                                    f"{', '.join(n for n, x in shaders.items() if x.stage == 'vert') or 'none'})"))
+            # Its blocks become its own (spirv.separate_stage_blocks): two files, two $Globals.
+            shaders[vs.name] = dataclasses.replace(vs, variants={
+                n: dataclasses.replace(v, meta=v.meta | {"paired_vertex": True}) for n, v in vs.variants.items()})
     return shaders, data
 
 

@@ -156,6 +156,8 @@ def _one(shader: Shader, vname: str, t: str, base: Path, tmp: Path) -> tuple[str
         # run fails any lowered declaration of the file beyond these (harness/toolchain/precision.py).
         "lowered_precision": precision.record(text, target.language, policy, shader.stage),
         "validated_by": sorted({c.validator for c in checks if not getattr(c, "skipped", None)})}
+    if "vertex" in v.meta:
+        refl["vertex_shader"] = v.meta["vertex"]      # the pair it is drawn with (driver_check.pairs)
     return name, text, refl
 
 

@@ -86,6 +86,31 @@ def name_blocks(text: str) -> str:
     return text
 
 
+# Where a two-file pair's vertex stage puts its uniform blocks: past the bindings a fragment stage
+# takes (WebGPU has one bind group layout for both stages; D3D gives each stage its own slots).
+VERTEX_BINDING_BASE = 16
+
+
+def separate_stage_blocks(text: str) -> str:
+    """A vertex stage paired with a fragment stage of another file (a package's `vertex = ...`):
+    each of its uniform blocks gets a `_vs` name (`_Globals_vs`, type `_Global_vs`) and a binding
+    past VERTEX_BINDING_BASE, so its `$Global` and the fragment stage's are two buffers, as in D3D,
+    instead of one name of two types (GL refuses to link it) and one binding of two layouts
+    (WebGPU makes no pipeline). A VSMain/PSMain pair of one file shares one $Global and needs none."""
+    names = _names(text)
+    for ptr, block in re.findall(r"^\s*(%[\w.\-]+) = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M):
+        if not re.search(rf"OpDecorate {re.escape(block)} Block\b", text):
+            continue
+        if names.get(block):
+            text = text.replace(f'OpName {block} "{names[block]}"', f'OpName {block} "{names[block]}_vs"', 1)
+        for var in re.findall(rf"^\s*(%[\w.\-]+) = OpVariable {re.escape(ptr)} Uniform", text, re.M):
+            if names.get(var):
+                text = re.sub(rf'OpName {re.escape(var)} "[^"]*"', f'OpName {var} "{names[var]}_vs"', text)
+            text = re.sub(rf"(OpDecorate {re.escape(var)} Binding )(\d+)\b",
+                          lambda m: f"{m[1]}{int(m[2]) + VERTEX_BINDING_BASE}", text)
+    return text
+
+
 def mark_unroll(text: str) -> str:
     return re.sub(r"(OpLoopMerge %[\w.\-]+ %[\w.\-]+) \w+[^\n]*$", r"\1 Unroll", text, flags=re.M)
 

@@ -32,6 +32,8 @@ class Backend(ABC):
         passes = [spirv.name_blocks if variant.meta.get("foreign") else spirv.name_globals]
         if variant.meta.get("foreign"):
             passes.append(spirv.link_by_semantic)
+        if variant.meta.get("paired_vertex"):
+            passes.append(spirv.separate_stage_blocks)
         if variant.fp16emu:
             passes.append(spirv.quantize_relaxed)
         if self.target.unroll:
