@@ -2,8 +2,9 @@
 precision lower than its package's policy, and which of those the build did not emit itself.
 
 A GPU that honours `mediump` (Mali-400, most phones) computes a mediump accumulator at binary16;
-llvmpipe, NVIDIA and lavapipe ignore the qualifier, so a highp accumulator demoted to mediump draws
-the same image here and no image comparison can see it. It can only be found in the text.
+the drivers here honour it only in places (measured on a 9-tap blur: SPIRV-Cross's accumulator
+demoted to mediump drew the same image on llvmpipe, bit for bit; naga's default statement demoted
+moved it by 0.003), so an image comparison cannot be relied on to see it. The text always shows it.
 
 The translators lower some declarations legitimately: HLSL `min16float`/`half` become RelaxedPrecision
 and SPIRV-Cross writes them unqualified under its `precision mediump float;` default (it qualifies
@@ -344,4 +345,4 @@ def check(file: str, text: str, language: str, policy: str, recorded: list[str] 
     basis = ("the build did not emit it so" if recorded is not None else
              "the manifest has no record of what the build lowered (rebuild it), so every lowered declaration counts")
     return out | {"verdict": "fail", "reason": f"{head}: lower than the package's precision policy ({policy}) "
-                  f"and {basis} (a demotion a GPU that honours precision computes, which no image here shows)"}
+                  f"and {basis} (a demotion: a GPU that honours precision computes it so, and a driver here may not)"}
