@@ -1,9 +1,17 @@
-"""The bias of lutao's horizon variants against ground truth, mean (AO - GT) over each scene, from the
-NumPy model of hbao.hlsl (float32, 320x180) at R = 0.5 and 1.5: as drawn, without HORIZON_BIAS (the
-model's jitter[3] = -0.1) and also without the falloff (_Area x 1e4). Prints a line per scene, R and
-variant; writes /tmp/hbao_bias.json.
+"""The bias of lutao's horizon variants against ground truth, mean (AO - GT) over each scene's mask,
+from the NumPy model of hbao.hlsl (float32, 320x180) at R = 0.5 and 1.5, at intensity 1. Beside it,
+`one layer`: the bias of the ground truth's own rays tested against the single layer the G-buffer
+holds (bench/hbao_layers.py, when its /tmp/hbao_layers.json is there): what a screen-space method
+cannot see (hidden layers, off-screen) or wrongly sees (a surface taken as infinitely thick).
+Prints a line per scene, R and variant; writes /tmp/hbao_bias.json.
 
-    .venv/bin/python bench/hbao_bias.py
+    .venv/bin/python bench/hbao_bias.py [WxH]
+
+Measured (issue 28, the calibrated estimator), mean bias at R = 0.5 / contact crease grazing sky steps:
+    hbao       -0.000 +0.006 +0.001 +0.004 +0.005
+    hbao.d8    -0.001 +0.006 +0.001 +0.004 +0.005
+    hbao.fast  -0.002 -0.001 +0.003 +0.004 +0.005
+(before: default +0.019 +0.057 +0.009 +0.024 +0.059, linear falloff 1 - d^2/R^2 and HORIZON_BIAS 0.1)
 """
 
 import sys
@@ -19,8 +27,11 @@ from harness.reference.models import render_variant
 from harness.stages.inputs import SceneInputs
 from harness.toolchain.variants import catalog
 
-W, H = 320, 180
+W, H = (int(x) for x in (sys.argv[1] if len(sys.argv) > 1 else "320x180").split("x"))
+VARIANTS = ("default", "d8", "fast")
 cat = catalog()["hbao"].variants
+layers_file = Path("/tmp/hbao_layers.json")
+layers = json.loads(layers_file.read_text()) if layers_file.exists() and (W, H) == (320, 180) else {}
 out = {}
 for sn in scenes.list_scenes():
     base = scenes.load(sn)
@@ -29,15 +40,11 @@ for sn in scenes.list_scenes():
         si = SceneInputs(sc, scenes.gbuffer(sc, W, H), scenes.shader_params(sc, W, H, noise_size=16), W, H, 16)
         gt = scenes.ground_truth(sc, W, H, radius=R)
         m = gt.mask
-        for v in ("default", "d8", "fast"):
-            var = cat[v]
-            rinp = si.reference()
-            row = {}
-            for label, jit, area in (("as is", (0.0, 0.0, 0.0, 0.0), 1.0), ("no HORIZON_BIAS", (0.0, 0.0, 0.0, -0.1), 1.0),
-                                     ("no bias, no falloff", (0.0, 0.0, 0.0, -0.1), 1e4)):
-                r2 = dataclasses.replace(rinp, params=dict(rinp.params, _Area=rinp.params["_Area"] * area))
-                ao = render_variant("hbao", r2, var.defines, "float32", None, jit)
-                row[label] = float((ao - gt.ao)[m].mean())
+        for v in VARIANTS:
+            ao = render_variant("hbao", si.reference(), cat[v].defines, "float32")
+            row = {"bias": float((ao - gt.ao)[m].mean()), "min": float(ao[m].min()), "gt_min": float(gt.ao[m].min())}
+            if f"{sn} R={R}" in layers:
+                row["one layer"] = layers[f"{sn} R={R}"]
             out[f"{sn} R={R} hbao.{v}"] = row
-            print(sn, R, v, {k: round(x, 3) for k, x in row.items()}, "gt min", round(float(gt.ao[m].min()), 2), flush=True)
+            print(sn, R, v, {k: round(x, 3) for k, x in row.items()}, flush=True)
 json.dump(out, open("/tmp/hbao_bias.json", "w"), indent=1)

@@ -26,76 +26,105 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_99_ = 0.0;
-    int phi_102_ = 0;
-    float phi_115_ = 0.0;
-    int phi_118_ = 0;
+    float phi_126_ = 0.0;
+    int phi_129_ = 0;
+    float phi_157_ = 0.0;
+    int phi_160_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
-    vec2 _e30 = pixel_u002e_scrPos_1;
-    vec4 _e31 = texture(_group_0_binding_0_fs, vec2(_e30));
-    float _e33 = dot(_e31.zw, vec2(1.0, 0.003921569));
-    vec3 _e35 = (_e31.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e37 = (2.0 / dot(_e35, _e35));
-    vec2 _e39 = (_e35.xy * _e37);
-    vec4 _e47 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e50 = ((((_e30 * 2.0) - vec2(1.0, 1.0)) * _e47.xy) * _e33);
-    float _e56 = _group_0_binding_2_fs._SampleRange;
-    float _e60 = _group_0_binding_2_fs._Area;
-    float _e61 = (_e60 * 0.00048828125);
-    float _e65 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e67 = texture(_group_0_binding_3_fs, vec2((_e30 * _e65)));
-    phi_99_ = 0.0;
-    phi_102_ = 0;
+    vec2 _e36 = pixel_u002e_scrPos_1;
+    vec4 _e38 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e42 = (floor((_e36 / _e38.zw)) + vec2(0.5, 0.5));
+    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e45 = _e44.zw;
+    vec2 _e46 = (_e42 * _e45);
+    vec4 _e47 = texture(_group_0_binding_0_fs, vec2(_e46));
+    float _e49 = dot(_e47.zw, vec2(1.0, 0.003921569));
+    vec3 _e51 = (_e47.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e53 = (2.0 / dot(_e51, _e51));
+    vec2 _e55 = (_e51.xy * _e53);
+    vec3 _e59 = vec3(_e55.x, _e55.y, (_e53 - 1.0));
+    vec4 _e63 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e66 = ((((_e46 * 2.0) - vec2(1.0, 1.0)) * _e63.xy) * _e49);
+    vec3 _e70 = vec3(_e66.x, _e66.y, -(_e49));
+    vec3 _e74 = (-(_e70) * inversesqrt(dot(_e70, _e70)));
+    float _e75 = dot(_e59, _e74);
+    float _e77 = _group_0_binding_2_fs._SampleRange;
+    float _e82 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e85 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e90 = _group_0_binding_2_fs._Area;
+    float _e93 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e95 = texture(_group_0_binding_3_fs, vec2((_e46 * _e93)));
+    phi_126_ = 0.0;
+    phi_129_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e127 = local_2;
-            phi_99_ = _e127;
-            phi_102_ = (phi_102_ + 1);
+            float _e217 = local_2;
+            phi_126_ = _e217;
+            phi_129_ = (phi_129_ + 1);
         }
         loop_init = false;
-        float _e70 = phi_99_;
-        int _e72 = phi_102_;
-        local_1 = _e70;
-        if ((_e72 < 8)) {
-            float _e76 = (_e67.x * 6.2831855 + (float(_e72) * 0.7853982));
-            phi_115_ = 0.0;
-            phi_118_ = 1;
+        float _e98 = phi_126_;
+        int _e100 = phi_129_;
+        local_1 = _e98;
+        if ((_e100 < 8)) {
+            float _e104 = (_e95.x * 6.2831855 + (float(_e100) * 0.7853982));
+            float _e105 = cos(_e104);
+            float _e106 = sin(_e104);
+            vec2 _e107 = vec2(_e105, _e106);
+            vec3 _e113 = (vec3(_e105, _e106, 0.0) - (_e74 * dot(_e74.xy, _e107)));
+            float _e117 = (dot(_e59, _e113) * inversesqrt(dot(_e113, _e113)));
+            float _e118 = -(_e117);
+            float _e122 = inversesqrt(((_e75 * _e75 + (_e117 * _e117)) + 1e-12));
+            float _e123 = (_e118 * _e122);
+            phi_157_ = _e123;
+            phi_160_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e89 = (_e30 + ((vec2(cos(_e76), sin(_e76)) * ((_e56 * 0.00048828125) / _e33)) * (float(phi_118_) * 0.25)));
-                    vec4 _e90 = texture(_group_0_binding_0_fs, vec2(_e89));
-                    float _e92 = dot(_e90.zw, vec2(1.0, 0.003921569));
-                    vec4 _e96 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e99 = ((((_e89 * 2.0) - vec2(1.0, 1.0)) * _e96.xy) * _e92);
-                    vec3 _e104 = (vec3(_e99.x, _e99.y, -(_e92)) - vec3(_e50.x, _e50.y, -(_e33)));
-                    float _e105 = dot(_e104, _e104);
-                    phi_115_ = max(phi_115_, ((dot(vec3(_e39.x, _e39.y, (_e37 - 1.0)), _e104) * inversesqrt((_e105 + 1e-12)) + -0.1) * clamp((-(_e105) * (1.0 / (_e61 * _e61)) + 1.0), 0.0, 1.0)));
-                    phi_118_ = (phi_118_ + 1);
+                    vec2 _e132 = (_e42 * _e45 + ((_e107 * (vec2((_e82 / _e85), 1.0) * ((_e77 * 0.00048828125) / _e49))) * (float(phi_160_) * 0.25)));
+                    vec4 _e134 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e140 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e142 = ((floor((_e132 / _e134.zw)) + vec2(0.5, 0.5)) * _e140.zw);
+                    vec4 _e143 = texture(_group_0_binding_0_fs, vec2(_e142));
+                    float _e145 = dot(_e143.zw, vec2(1.0, 0.003921569));
+                    vec3 _e147 = (_e143.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+                    float _e149 = (2.0 / dot(_e147, _e147));
+                    vec2 _e151 = (_e147.xy * _e149);
+                    vec3 _e155 = vec3(_e151.x, _e151.y, (_e149 - 1.0));
+                    vec4 _e159 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e162 = ((((_e142 * 2.0) - vec2(1.0, 1.0)) * _e159.xy) * _e145);
+                    vec4 _e170 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e173 = ((((_e132 * 2.0) - vec2(1.0, 1.0)) * _e170.xy) * 1.0);
+                    vec3 _e176 = vec3(_e173.x, _e173.y, -1.0);
+                    vec3 _e184 = ((_e176 * clamp((dot(vec3(_e162.x, _e162.y, -(_e145)), _e155) / dot(_e176, _e155)), (0.5 * _e145), (2.0 * _e145))) - _e70);
+                    float _e185 = dot(_e184, _e184);
+                    float _e187 = inversesqrt((_e185 + 1e-12));
+                    phi_157_ = max(phi_157_, (_e118 * _e122 + ((clamp((-((_e185 * _e187)) * (8192.0 / _e90) + 5.0), 0.0, 1.0) * step(_e145, 1.0)) * (dot(_e74, _e184) * _e187 + -(_e123)))));
+                    phi_160_ = (phi_160_ + 1);
                 }
                 loop_init_1 = false;
-                float _e82 = phi_115_;
-                int _e84 = phi_118_;
-                local = _e82;
-                if ((_e84 <= 4)) {
+                float _e125 = phi_157_;
+                int _e127 = phi_160_;
+                local = _e125;
+                if ((_e127 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e117 = local;
-            local_2 = (_e70 + _e117);
+            float _e202 = local;
+            local_2 = (_e98 + (_e117 * _e122 + _e202));
             continue;
         } else {
             break;
         }
     }
-    float _e121 = local_1;
-    float _e123 = (-(_e121) * 0.125 + 1.0);
-    u0040_entryPointOutput = vec4(_e123, _e123, _e123, 1.0);
+    float _e207 = local_1;
+    float _e213 = max(clamp((-(_e207) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e49, 1.0)));
+    u0040_entryPointOutput = vec4(_e213, _e213, _e213, 1.0);
     return;
 }
 

@@ -23,39 +23,57 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _51 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _53 = dot(_51.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _55 = _51.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _57 = 2.0 / dot(_55, _55);
-    highp vec3 _63 = vec3(_55.xy * _57, _57 - 1.0);
-    highp vec3 _74 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _53, -_53);
-    highp float _78 = (_Globals._SampleRange * 0.00048828125) / _53;
-    highp float _81 = _Globals._Area * 0.00048828125;
-    highp float _83 = 1.0 / (_81 * _81);
-    highp vec4 _88 = texture(_NoiseTex, scrPos * _Globals._NoiseFactor);
-    highp float _89 = _88.x;
-    highp float _91;
-    _91 = 0.0;
-    highp float _92;
-    for (int _94 = 0; _94 < 8; _91 = _92, _94++)
+    highp vec2 _62 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _66 = _62 * _Globals._CameraParams.zw;
+    highp vec4 _68 = texture(_CameraDepthNormalsTexture, _66);
+    highp float _70 = dot(_68.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _72 = _68.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _74 = 2.0 / dot(_72, _72);
+    highp vec3 _80 = vec3(_72.xy * _74, _74 - 1.0);
+    highp vec3 _91 = vec3((((_66 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _70, -_70);
+    highp vec3 _95 = (-_91) * inversesqrt(dot(_91, _91));
+    highp float _96 = dot(_80, _95);
+    highp vec2 _107 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _70);
+    highp float _110 = 8192.0 / _Globals._Area;
+    highp vec4 _115 = texture(_NoiseTex, _66 * _Globals._NoiseFactor);
+    highp float _116 = _115.x;
+    highp float _118;
+    _118 = 0.0;
+    highp float _119;
+    for (int _121 = 0; _121 < 8; _118 = _119, _121++)
     {
-        highp float _101 = _89 * 6.283185482025146484375 + (float(_94) * 0.785398185253143310546875);
-        highp vec2 _105 = vec2(cos(_101), sin(_101)) * _78;
-        highp float _107;
-        _107 = 0.0;
-        for (int _110 = 1; _110 <= 4; )
+        highp float _128 = _116 * 6.283185482025146484375 + (float(_121) * 0.785398185253143310546875);
+        highp float _129 = cos(_128);
+        highp float _130 = sin(_128);
+        highp vec2 _131 = vec2(_129, _130);
+        highp vec2 _132 = _131 * _107;
+        highp vec3 _137 = vec3(_129, _130, 0.0) - (_95 * dot(_95.xy, _131));
+        highp float _141 = dot(_80, _137) * inversesqrt(dot(_137, _137));
+        highp float _142 = -_141;
+        highp float _146 = inversesqrt((_96 * _96 + (_141 * _141)) + 9.9999999600419720025001879548654e-13);
+        highp float _147 = _142 * _146;
+        highp float _149;
+        _149 = _147;
+        for (int _152 = 1; _152 <= 4; )
         {
-            highp vec2 _117 = scrPos + (_105 * (float(_110) * 0.25));
-            highp float _121 = dot(texture(_CameraDepthNormalsTexture, _117).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _133 = vec3((((_117 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _121, -_121) - _74;
-            highp float _134 = dot(_133, _133);
-            _107 = max(_107, (dot(_63, _133) * inversesqrt(_134 + 9.9999999600419720025001879548654e-13) + (-0.100000001490116119384765625)) * clamp((-_134) * _83 + 1.0, 0.0, 1.0));
-            _110++;
+            highp vec2 _159 = _62 * _Globals._CameraParams.zw + (_132 * (float(_152) * 0.25));
+            highp vec2 _169 = (floor(_159 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _171 = texture(_CameraDepthNormalsTexture, _169);
+            highp float _173 = dot(_171.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _175 = _171.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+            highp float _177 = 2.0 / dot(_175, _175);
+            highp vec3 _183 = vec3(_175.xy * _177, _177 - 1.0);
+            highp vec3 _204 = vec3((((_159 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _212 = (_204 * clamp(dot(vec3((((_169 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _173, -_173), _183) / dot(_204, _183), 0.5 * _173, 2.0 * _173)) - _91;
+            highp float _213 = dot(_212, _212);
+            highp float _215 = inversesqrt(_213 + 9.9999999600419720025001879548654e-13);
+            _149 = max(_149, _142 * _146 + ((clamp((-(_213 * _215)) * _110 + 5.0, 0.0, 1.0) * step(_173, 1.0)) * (dot(_95, _212) * _215 + (-_147))));
+            _152++;
             continue;
         }
-        _92 = _91 + _107;
+        _119 = _118 + (_141 * _146 + _149);
     }
-    highp float _144 = (-_91) * 0.125 + 1.0;
-    fragColor = vec4(_144, _144, _144, 1.0);
+    highp float _233 = max(clamp((-_118) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_70, 1.0));
+    fragColor = vec4(_233, _233, _233, 1.0);
 }
 

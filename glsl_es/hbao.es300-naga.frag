@@ -26,76 +26,105 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_97_ = 0.0;
-    int phi_100_ = 0;
-    float phi_113_ = 0.0;
-    int phi_116_ = 0;
+    float phi_124_ = 0.0;
+    int phi_127_ = 0;
+    float phi_155_ = 0.0;
+    int phi_158_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
-    vec2 _e28 = pixel_u002e_scrPos_1;
-    vec4 _e29 = texture(_group_0_binding_0_fs, vec2(_e28));
-    float _e31 = dot(_e29.zw, vec2(1.0, 0.003921569));
-    vec3 _e33 = (_e29.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e35 = (2.0 / dot(_e33, _e33));
-    vec2 _e37 = (_e33.xy * _e35);
-    vec4 _e45 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e48 = ((((_e28 * 2.0) - vec2(1.0, 1.0)) * _e45.xy) * _e31);
-    float _e54 = _group_0_binding_2_fs._SampleRange;
-    float _e58 = _group_0_binding_2_fs._Area;
-    float _e59 = (_e58 * 0.00048828125);
-    float _e63 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e65 = texture(_group_0_binding_3_fs, vec2((_e28 * _e63)));
-    phi_97_ = 0.0;
-    phi_100_ = 0;
+    vec2 _e34 = pixel_u002e_scrPos_1;
+    vec4 _e36 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e40 = (floor((_e34 / _e36.zw)) + vec2(0.5, 0.5));
+    vec4 _e42 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e43 = _e42.zw;
+    vec2 _e44 = (_e40 * _e43);
+    vec4 _e45 = texture(_group_0_binding_0_fs, vec2(_e44));
+    float _e47 = dot(_e45.zw, vec2(1.0, 0.003921569));
+    vec3 _e49 = (_e45.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e51 = (2.0 / dot(_e49, _e49));
+    vec2 _e53 = (_e49.xy * _e51);
+    vec3 _e57 = vec3(_e53.x, _e53.y, (_e51 - 1.0));
+    vec4 _e61 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e64 = ((((_e44 * 2.0) - vec2(1.0, 1.0)) * _e61.xy) * _e47);
+    vec3 _e68 = vec3(_e64.x, _e64.y, -(_e47));
+    vec3 _e72 = (-(_e68) * inversesqrt(dot(_e68, _e68)));
+    float _e73 = dot(_e57, _e72);
+    float _e75 = _group_0_binding_2_fs._SampleRange;
+    float _e80 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e83 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e88 = _group_0_binding_2_fs._Area;
+    float _e91 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e93 = texture(_group_0_binding_3_fs, vec2((_e44 * _e91)));
+    phi_124_ = 0.0;
+    phi_127_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e125 = local_2;
-            phi_97_ = _e125;
-            phi_100_ = (phi_100_ + 1);
+            float _e215 = local_2;
+            phi_124_ = _e215;
+            phi_127_ = (phi_127_ + 1);
         }
         loop_init = false;
-        float _e68 = phi_97_;
-        int _e70 = phi_100_;
-        local_1 = _e68;
-        if ((_e70 < 4)) {
-            float _e74 = (_e65.x * 6.2831855 + (float(_e70) * 1.5707964));
-            phi_113_ = 0.0;
-            phi_116_ = 1;
+        float _e96 = phi_124_;
+        int _e98 = phi_127_;
+        local_1 = _e96;
+        if ((_e98 < 4)) {
+            float _e102 = (_e93.x * 6.2831855 + (float(_e98) * 1.5707964));
+            float _e103 = cos(_e102);
+            float _e104 = sin(_e102);
+            vec2 _e105 = vec2(_e103, _e104);
+            vec3 _e111 = (vec3(_e103, _e104, 0.0) - (_e72 * dot(_e72.xy, _e105)));
+            float _e115 = (dot(_e57, _e111) * inversesqrt(dot(_e111, _e111)));
+            float _e116 = -(_e115);
+            float _e120 = inversesqrt(((_e73 * _e73 + (_e115 * _e115)) + 1e-12));
+            float _e121 = (_e116 * _e120);
+            phi_155_ = _e121;
+            phi_158_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e87 = (_e28 + ((vec2(cos(_e74), sin(_e74)) * ((_e54 * 0.00048828125) / _e31)) * (float(phi_116_) * 0.25)));
-                    vec4 _e88 = texture(_group_0_binding_0_fs, vec2(_e87));
-                    float _e90 = dot(_e88.zw, vec2(1.0, 0.003921569));
-                    vec4 _e94 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e97 = ((((_e87 * 2.0) - vec2(1.0, 1.0)) * _e94.xy) * _e90);
-                    vec3 _e102 = (vec3(_e97.x, _e97.y, -(_e90)) - vec3(_e48.x, _e48.y, -(_e31)));
-                    float _e103 = dot(_e102, _e102);
-                    phi_113_ = max(phi_113_, ((dot(vec3(_e37.x, _e37.y, (_e35 - 1.0)), _e102) * inversesqrt((_e103 + 1e-12)) + -0.1) * clamp((-(_e103) * (1.0 / (_e59 * _e59)) + 1.0), 0.0, 1.0)));
-                    phi_116_ = (phi_116_ + 1);
+                    vec2 _e130 = (_e40 * _e43 + ((_e105 * (vec2((_e80 / _e83), 1.0) * ((_e75 * 0.00048828125) / _e47))) * (float(phi_158_) * 0.25)));
+                    vec4 _e132 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e138 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e140 = ((floor((_e130 / _e132.zw)) + vec2(0.5, 0.5)) * _e138.zw);
+                    vec4 _e141 = texture(_group_0_binding_0_fs, vec2(_e140));
+                    float _e143 = dot(_e141.zw, vec2(1.0, 0.003921569));
+                    vec3 _e145 = (_e141.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+                    float _e147 = (2.0 / dot(_e145, _e145));
+                    vec2 _e149 = (_e145.xy * _e147);
+                    vec3 _e153 = vec3(_e149.x, _e149.y, (_e147 - 1.0));
+                    vec4 _e157 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e160 = ((((_e140 * 2.0) - vec2(1.0, 1.0)) * _e157.xy) * _e143);
+                    vec4 _e168 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e171 = ((((_e130 * 2.0) - vec2(1.0, 1.0)) * _e168.xy) * 1.0);
+                    vec3 _e174 = vec3(_e171.x, _e171.y, -1.0);
+                    vec3 _e182 = ((_e174 * clamp((dot(vec3(_e160.x, _e160.y, -(_e143)), _e153) / dot(_e174, _e153)), (0.5 * _e143), (2.0 * _e143))) - _e68);
+                    float _e183 = dot(_e182, _e182);
+                    float _e185 = inversesqrt((_e183 + 1e-12));
+                    phi_155_ = max(phi_155_, (_e116 * _e120 + ((clamp((-((_e183 * _e185)) * (8192.0 / _e88) + 5.0), 0.0, 1.0) * step(_e143, 1.0)) * (dot(_e72, _e182) * _e185 + -(_e121)))));
+                    phi_158_ = (phi_158_ + 1);
                 }
                 loop_init_1 = false;
-                float _e80 = phi_113_;
-                int _e82 = phi_116_;
-                local = _e80;
-                if ((_e82 <= 4)) {
+                float _e123 = phi_155_;
+                int _e125 = phi_158_;
+                local = _e123;
+                if ((_e125 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e115 = local;
-            local_2 = (_e68 + _e115);
+            float _e200 = local;
+            local_2 = (_e96 + (_e115 * _e120 + _e200));
             continue;
         } else {
             break;
         }
     }
-    float _e119 = local_1;
-    float _e121 = (-(_e119) * 0.25 + 1.0);
-    u0040_entryPointOutput = vec4(_e121, _e121, _e121, 1.0);
+    float _e205 = local_1;
+    float _e211 = max(clamp((-(_e205) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e47, 1.0)));
+    u0040_entryPointOutput = vec4(_e211, _e211, _e211, 1.0);
     return;
 }
 

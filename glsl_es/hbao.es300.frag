@@ -23,39 +23,57 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _49 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _51 = dot(_49.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _53 = _49.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _55 = 2.0 / dot(_53, _53);
-    highp vec3 _61 = vec3(_53.xy * _55, _55 - 1.0);
-    highp vec3 _72 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _51, -_51);
-    highp float _76 = (_Globals._SampleRange * 0.00048828125) / _51;
-    highp float _79 = _Globals._Area * 0.00048828125;
-    highp float _81 = 1.0 / (_79 * _79);
-    highp vec4 _86 = texture(_NoiseTex, scrPos * _Globals._NoiseFactor);
-    highp float _87 = _86.x;
-    highp float _89;
-    _89 = 0.0;
-    highp float _90;
-    for (int _92 = 0; _92 < 4; _89 = _90, _92++)
+    highp vec2 _60 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _64 = _60 * _Globals._CameraParams.zw;
+    highp vec4 _66 = texture(_CameraDepthNormalsTexture, _64);
+    highp float _68 = dot(_66.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _70 = _66.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _72 = 2.0 / dot(_70, _70);
+    highp vec3 _78 = vec3(_70.xy * _72, _72 - 1.0);
+    highp vec3 _89 = vec3((((_64 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _68, -_68);
+    highp vec3 _93 = (-_89) * inversesqrt(dot(_89, _89));
+    highp float _94 = dot(_78, _93);
+    highp vec2 _105 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _68);
+    highp float _108 = 8192.0 / _Globals._Area;
+    highp vec4 _113 = texture(_NoiseTex, _64 * _Globals._NoiseFactor);
+    highp float _114 = _113.x;
+    highp float _116;
+    _116 = 0.0;
+    highp float _117;
+    for (int _119 = 0; _119 < 4; _116 = _117, _119++)
     {
-        highp float _99 = _87 * 6.283185482025146484375 + (float(_92) * 1.57079637050628662109375);
-        highp vec2 _103 = vec2(cos(_99), sin(_99)) * _76;
-        highp float _105;
-        _105 = 0.0;
-        for (int _108 = 1; _108 <= 4; )
+        highp float _126 = _114 * 6.283185482025146484375 + (float(_119) * 1.57079637050628662109375);
+        highp float _127 = cos(_126);
+        highp float _128 = sin(_126);
+        highp vec2 _129 = vec2(_127, _128);
+        highp vec2 _130 = _129 * _105;
+        highp vec3 _135 = vec3(_127, _128, 0.0) - (_93 * dot(_93.xy, _129));
+        highp float _139 = dot(_78, _135) * inversesqrt(dot(_135, _135));
+        highp float _140 = -_139;
+        highp float _144 = inversesqrt((_94 * _94 + (_139 * _139)) + 9.9999999600419720025001879548654e-13);
+        highp float _145 = _140 * _144;
+        highp float _147;
+        _147 = _145;
+        for (int _150 = 1; _150 <= 4; )
         {
-            highp vec2 _115 = scrPos + (_103 * (float(_108) * 0.25));
-            highp float _119 = dot(texture(_CameraDepthNormalsTexture, _115).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _131 = vec3((((_115 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _119, -_119) - _72;
-            highp float _132 = dot(_131, _131);
-            _105 = max(_105, (dot(_61, _131) * inversesqrt(_132 + 9.9999999600419720025001879548654e-13) + (-0.100000001490116119384765625)) * clamp((-_132) * _81 + 1.0, 0.0, 1.0));
-            _108++;
+            highp vec2 _157 = _60 * _Globals._CameraParams.zw + (_130 * (float(_150) * 0.25));
+            highp vec2 _167 = (floor(_157 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _169 = texture(_CameraDepthNormalsTexture, _167);
+            highp float _171 = dot(_169.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _173 = _169.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+            highp float _175 = 2.0 / dot(_173, _173);
+            highp vec3 _181 = vec3(_173.xy * _175, _175 - 1.0);
+            highp vec3 _202 = vec3((((_157 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _210 = (_202 * clamp(dot(vec3((((_167 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _171, -_171), _181) / dot(_202, _181), 0.5 * _171, 2.0 * _171)) - _89;
+            highp float _211 = dot(_210, _210);
+            highp float _213 = inversesqrt(_211 + 9.9999999600419720025001879548654e-13);
+            _147 = max(_147, _140 * _144 + ((clamp((-(_211 * _213)) * _108 + 5.0, 0.0, 1.0) * step(_171, 1.0)) * (dot(_93, _210) * _213 + (-_145))));
+            _150++;
             continue;
         }
-        _90 = _89 + _105;
+        _117 = _116 + (_139 * _144 + _147);
     }
-    highp float _142 = (-_89) * 0.25 + 1.0;
-    fragColor = vec4(_142, _142, _142, 1.0);
+    highp float _231 = max(clamp((-_116) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_68, 1.0));
+    fragColor = vec4(_231, _231, _231, 1.0);
 }
 

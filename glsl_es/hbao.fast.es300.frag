@@ -23,40 +23,55 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _51 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _53 = dot(_51.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _55 = _51.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _57 = 2.0 / dot(_55, _55);
-    highp vec3 _63 = vec3(_55.xy * _57, _57 - 1.0);
-    highp vec3 _74 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _53, -_53);
-    highp float _78 = (_Globals._SampleRange * 0.00048828125) / _53;
-    highp float _81 = _Globals._Area * 0.00048828125;
-    highp float _83 = 1.0 / (_81 * _81);
-    highp vec2 _94;
-    highp float _97;
-    _94 = normalize((texture(_NoiseTex, scrPos * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _97 = 0.0;
-    highp vec2 _95;
-    highp float _98;
-    for (int _99 = 0; _99 < 2; _94 = _95, _97 = _98, _99++)
+    highp vec2 _60 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _64 = _60 * _Globals._CameraParams.zw;
+    highp vec4 _66 = texture(_CameraDepthNormalsTexture, _64);
+    highp float _68 = dot(_66.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _70 = _66.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _72 = 2.0 / dot(_70, _70);
+    highp vec3 _78 = vec3(_70.xy * _72, _72 - 1.0);
+    highp vec3 _89 = vec3((((_64 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _68, -_68);
+    highp vec3 _93 = (-_89) * inversesqrt(dot(_89, _89));
+    highp float _94 = dot(_78, _93);
+    highp vec2 _105 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _68);
+    highp float _108 = 4096.0 / _Globals._Area;
+    highp vec2 _119;
+    highp float _122;
+    _119 = normalize((texture(_NoiseTex, _64 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _122 = 0.0;
+    highp vec2 _120;
+    highp float _123;
+    for (int _124 = 0; _124 < 2; _119 = _120, _122 = _123, _124++)
     {
-        highp vec2 _104 = _94 * _78;
-        _95 = vec2((-1.0) * _94.x + (_94.y * 2.0682311115474694140914380113827e-13), (-2.0682311115474694140914380113827e-13) * _94.x + ((-1.0) * _94.y));
-        highp float _114;
-        _114 = 0.0;
-        for (int _117 = 1; _117 <= 2; )
+        _120 = vec2((-1.0) * _119.x + (_119.y * 2.0682311115474694140914380113827e-13), (-2.0682311115474694140914380113827e-13) * _119.x + ((-1.0) * _119.y));
+        highp vec2 _137 = _119 * _105;
+        highp vec3 _144 = vec3(_119, 0.0) - (_93 * dot(_93.xy, _119));
+        highp float _148 = dot(_78, _144) * inversesqrt(dot(_144, _144));
+        highp float _149 = -_148;
+        highp float _153 = inversesqrt((_94 * _94 + (_148 * _148)) + 9.9999999600419720025001879548654e-13);
+        highp float _154 = _149 * _153;
+        highp float _156;
+        _156 = _154;
+        for (int _159 = 1; _159 <= 2; )
         {
-            highp vec2 _124 = scrPos + (_104 * (float(_117) * 0.5));
-            highp float _128 = dot(texture(_CameraDepthNormalsTexture, _124).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _140 = vec3((((_124 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _128, -_128) - _74;
-            highp float _141 = dot(_140, _140);
-            _114 = max(_114, (dot(_63, _140) * inversesqrt(_141 + 9.9999999600419720025001879548654e-13) + (-0.100000001490116119384765625)) * clamp((-_141) * _83 + 1.0, 0.0, 1.0));
-            _117++;
+            highp vec2 _166 = _60 * _Globals._CameraParams.zw + (_137 * (float(_159) * 0.5));
+            highp vec2 _176 = (floor(_166 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _178 = texture(_CameraDepthNormalsTexture, _176);
+            highp float _180 = dot(_178.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _182 = _178.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+            highp float _184 = 2.0 / dot(_182, _182);
+            highp vec3 _190 = vec3(_182.xy * _184, _184 - 1.0);
+            highp vec3 _211 = vec3((((_166 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _219 = (_211 * clamp(dot(vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _180, -_180), _190) / dot(_211, _190), 0.5 * _180, 2.0 * _180)) - _89;
+            highp float _220 = dot(_219, _219);
+            highp float _222 = inversesqrt(_220 + 9.9999999600419720025001879548654e-13);
+            _156 = max(_156, _149 * _153 + ((clamp((-(_220 * _222)) * _108 + 3.0, 0.0, 1.0) * step(_180, 1.0)) * (dot(_93, _219) * _222 + (-_154))));
+            _159++;
             continue;
         }
-        _98 = _97 + _114;
+        _123 = _122 + (_148 * _153 + _156);
     }
-    highp float _151 = (-_97) * 0.5 + 1.0;
-    fragColor = vec4(_151, _151, _151, 1.0);
+    highp float _240 = max(clamp((-_122) * 0.5 + 1.0, 0.0, 1.0), 1.0 - step(_68, 1.0));
+    fragColor = vec4(_240, _240, _240, 1.0);
 }
 

@@ -26,81 +26,107 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_102_ = vec2(0.0);
-    float phi_105_ = 0.0;
-    int phi_107_ = 0;
-    float phi_122_ = 0.0;
-    int phi_125_ = 0;
+    vec2 phi_127_ = vec2(0.0);
+    float phi_130_ = 0.0;
+    int phi_132_ = 0;
+    float phi_164_ = 0.0;
+    int phi_167_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     vec2 local_2 = vec2(0.0);
     float local_3 = 0.0;
-    vec2 _e30 = pixel_u002e_scrPos_1;
-    vec4 _e31 = texture(_group_0_binding_0_fs, vec2(_e30));
-    float _e33 = dot(_e31.zw, vec2(1.0, 0.003921569));
-    vec3 _e35 = (_e31.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e37 = (2.0 / dot(_e35, _e35));
-    vec2 _e39 = (_e35.xy * _e37);
-    vec4 _e47 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e50 = ((((_e30 * 2.0) - vec2(1.0, 1.0)) * _e47.xy) * _e33);
-    float _e56 = _group_0_binding_2_fs._SampleRange;
-    float _e60 = _group_0_binding_2_fs._Area;
-    float _e61 = (_e60 * 0.00048828125);
-    float _e65 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e67 = texture(_group_0_binding_3_fs, vec2((_e30 * _e65)));
-    phi_102_ = normalize(((_e67.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_105_ = 0.0;
-    phi_107_ = 0;
+    vec2 _e34 = pixel_u002e_scrPos_1;
+    vec4 _e36 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e40 = (floor((_e34 / _e36.zw)) + vec2(0.5, 0.5));
+    vec4 _e42 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e43 = _e42.zw;
+    vec2 _e44 = (_e40 * _e43);
+    vec4 _e45 = texture(_group_0_binding_0_fs, vec2(_e44));
+    float _e47 = dot(_e45.zw, vec2(1.0, 0.003921569));
+    vec3 _e49 = (_e45.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e51 = (2.0 / dot(_e49, _e49));
+    vec2 _e53 = (_e49.xy * _e51);
+    vec3 _e57 = vec3(_e53.x, _e53.y, (_e51 - 1.0));
+    vec4 _e61 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e64 = ((((_e44 * 2.0) - vec2(1.0, 1.0)) * _e61.xy) * _e47);
+    vec3 _e68 = vec3(_e64.x, _e64.y, -(_e47));
+    vec3 _e72 = (-(_e68) * inversesqrt(dot(_e68, _e68)));
+    float _e73 = dot(_e57, _e72);
+    float _e75 = _group_0_binding_2_fs._SampleRange;
+    float _e80 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e83 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e88 = _group_0_binding_2_fs._Area;
+    float _e91 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e93 = texture(_group_0_binding_3_fs, vec2((_e44 * _e91)));
+    phi_127_ = normalize(((_e93.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_130_ = 0.0;
+    phi_132_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e135 = local_2;
-            phi_102_ = _e135;
-            float _e138 = local_3;
-            phi_105_ = _e138;
-            phi_107_ = (phi_107_ + 1);
+            vec2 _e225 = local_2;
+            phi_127_ = _e225;
+            float _e228 = local_3;
+            phi_130_ = _e228;
+            phi_132_ = (phi_132_ + 1);
         }
         loop_init = false;
-        vec2 _e73 = phi_102_;
-        float _e75 = phi_105_;
-        int _e77 = phi_107_;
-        local_1 = _e75;
-        if ((_e77 < 2)) {
-            local_2 = vec2((-1.0 * _e73.x + (_e73.y * 2.0682311e-13)), (-2.0682311e-13 * _e73.x + (-1.0 * _e73.y)));
-            phi_122_ = 0.0;
-            phi_125_ = 1;
+        vec2 _e99 = phi_127_;
+        float _e101 = phi_130_;
+        int _e103 = phi_132_;
+        local_1 = _e101;
+        if ((_e103 < 2)) {
+            vec3 _e121 = (vec3(_e99.x, _e99.y, 0.0) - (_e72 * dot(_e72.xy, _e99)));
+            float _e125 = (dot(_e57, _e121) * inversesqrt(dot(_e121, _e121)));
+            float _e126 = -(_e125);
+            float _e130 = inversesqrt(((_e73 * _e73 + (_e125 * _e125)) + 1e-12));
+            float _e131 = (_e126 * _e130);
+            local_2 = vec2((-1.0 * _e99.x + (_e99.y * 2.0682311e-13)), (-2.0682311e-13 * _e99.x + (-1.0 * _e99.y)));
+            phi_164_ = _e131;
+            phi_167_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e97 = (_e30 + ((_e73 * ((_e56 * 0.00048828125) / _e33)) * (float(phi_125_) * 0.5)));
-                    vec4 _e98 = texture(_group_0_binding_0_fs, vec2(_e97));
-                    float _e100 = dot(_e98.zw, vec2(1.0, 0.003921569));
-                    vec4 _e104 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e107 = ((((_e97 * 2.0) - vec2(1.0, 1.0)) * _e104.xy) * _e100);
-                    vec3 _e112 = (vec3(_e107.x, _e107.y, -(_e100)) - vec3(_e50.x, _e50.y, -(_e33)));
-                    float _e113 = dot(_e112, _e112);
-                    phi_122_ = max(phi_122_, ((dot(vec3(_e39.x, _e39.y, (_e37 - 1.0)), _e112) * inversesqrt((_e113 + 1e-12)) + -0.1) * clamp((-(_e113) * (1.0 / (_e61 * _e61)) + 1.0), 0.0, 1.0)));
-                    phi_125_ = (phi_125_ + 1);
+                    vec2 _e140 = (_e40 * _e43 + ((_e99 * (vec2((_e80 / _e83), 1.0) * ((_e75 * 0.00048828125) / _e47))) * (float(phi_167_) * 0.5)));
+                    vec4 _e142 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e148 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e150 = ((floor((_e140 / _e142.zw)) + vec2(0.5, 0.5)) * _e148.zw);
+                    vec4 _e151 = texture(_group_0_binding_0_fs, vec2(_e150));
+                    float _e153 = dot(_e151.zw, vec2(1.0, 0.003921569));
+                    vec3 _e155 = (_e151.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+                    float _e157 = (2.0 / dot(_e155, _e155));
+                    vec2 _e159 = (_e155.xy * _e157);
+                    vec3 _e163 = vec3(_e159.x, _e159.y, (_e157 - 1.0));
+                    vec4 _e167 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e170 = ((((_e150 * 2.0) - vec2(1.0, 1.0)) * _e167.xy) * _e153);
+                    vec4 _e178 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e181 = ((((_e140 * 2.0) - vec2(1.0, 1.0)) * _e178.xy) * 1.0);
+                    vec3 _e184 = vec3(_e181.x, _e181.y, -1.0);
+                    vec3 _e192 = ((_e184 * clamp((dot(vec3(_e170.x, _e170.y, -(_e153)), _e163) / dot(_e184, _e163)), (0.5 * _e153), (2.0 * _e153))) - _e68);
+                    float _e193 = dot(_e192, _e192);
+                    float _e195 = inversesqrt((_e193 + 1e-12));
+                    phi_164_ = max(phi_164_, (_e126 * _e130 + ((clamp((-((_e193 * _e195)) * (4096.0 / _e88) + 3.0), 0.0, 1.0) * step(_e153, 1.0)) * (dot(_e72, _e192) * _e195 + -(_e131)))));
+                    phi_167_ = (phi_167_ + 1);
                 }
                 loop_init_1 = false;
-                float _e90 = phi_122_;
-                int _e92 = phi_125_;
-                local = _e90;
-                if ((_e92 <= 2)) {
+                float _e133 = phi_164_;
+                int _e135 = phi_167_;
+                local = _e133;
+                if ((_e135 <= 2)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e125 = local;
-            local_3 = (_e75 + _e125);
+            float _e210 = local;
+            local_3 = (_e101 + (_e125 * _e130 + _e210));
             continue;
         } else {
             break;
         }
     }
-    float _e129 = local_1;
-    u0040_entryPointOutput = vec4((-(_e129) * 0.5 + 1.0), _e33, 0.0, 1.0);
+    float _e215 = local_1;
+    u0040_entryPointOutput = vec4(max(clamp((-(_e215) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e47, 1.0))), _e47, 0.0, 1.0);
     return;
 }
 

@@ -26,82 +26,108 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_99_ = vec2(0.0);
-    float phi_102_ = 0.0;
-    int phi_104_ = 0;
-    float phi_118_ = 0.0;
-    int phi_121_ = 0;
+    vec2 phi_126_ = vec2(0.0);
+    float phi_129_ = 0.0;
+    int phi_131_ = 0;
+    float phi_162_ = 0.0;
+    int phi_165_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     vec2 local_2 = vec2(0.0);
     float local_3 = 0.0;
-    vec2 _e27 = pixel_u002e_scrPos_1;
-    vec4 _e28 = texture(_group_0_binding_0_fs, vec2(_e27));
-    float _e30 = dot(_e28.zw, vec2(1.0, 0.003921569));
-    vec3 _e32 = (_e28.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e34 = (2.0 / dot(_e32, _e32));
-    vec2 _e36 = (_e32.xy * _e34);
-    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e47 = ((((_e27 * 2.0) - vec2(1.0, 1.0)) * _e44.xy) * _e30);
-    float _e53 = _group_0_binding_2_fs._SampleRange;
-    float _e57 = _group_0_binding_2_fs._Area;
-    float _e58 = (_e57 * 0.00048828125);
-    float _e62 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e64 = texture(_group_0_binding_3_fs, vec2((_e27 * _e62)));
-    phi_99_ = normalize(((_e64.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_102_ = 0.0;
-    phi_104_ = 0;
+    vec2 _e33 = pixel_u002e_scrPos_1;
+    vec4 _e35 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e39 = (floor((_e33 / _e35.zw)) + vec2(0.5, 0.5));
+    vec4 _e41 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e42 = _e41.zw;
+    vec2 _e43 = (_e39 * _e42);
+    vec4 _e44 = texture(_group_0_binding_0_fs, vec2(_e43));
+    float _e46 = dot(_e44.zw, vec2(1.0, 0.003921569));
+    vec3 _e48 = (_e44.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e50 = (2.0 / dot(_e48, _e48));
+    vec2 _e52 = (_e48.xy * _e50);
+    vec3 _e56 = vec3(_e52.x, _e52.y, (_e50 - 1.0));
+    vec4 _e60 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e63 = ((((_e43 * 2.0) - vec2(1.0, 1.0)) * _e60.xy) * _e46);
+    vec3 _e67 = vec3(_e63.x, _e63.y, -(_e46));
+    vec3 _e71 = (-(_e67) * inversesqrt(dot(_e67, _e67)));
+    float _e72 = dot(_e56, _e71);
+    float _e74 = _group_0_binding_2_fs._SampleRange;
+    float _e79 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e82 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e87 = _group_0_binding_2_fs._Area;
+    float _e90 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e92 = texture(_group_0_binding_3_fs, vec2((_e43 * _e90)));
+    phi_126_ = normalize(((_e92.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_129_ = 0.0;
+    phi_131_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e131 = local_2;
-            phi_99_ = _e131;
-            float _e134 = local_3;
-            phi_102_ = _e134;
-            phi_104_ = (phi_104_ + 1);
+            vec2 _e223 = local_2;
+            phi_126_ = _e223;
+            float _e226 = local_3;
+            phi_129_ = _e226;
+            phi_131_ = (phi_131_ + 1);
         }
         loop_init = false;
-        vec2 _e70 = phi_99_;
-        float _e72 = phi_102_;
-        int _e74 = phi_104_;
-        local_1 = _e72;
-        if ((_e74 < 4)) {
-            local_2 = vec2((-1.03411556e-13 * _e70.x + -(_e70.y)), (-1.03411556e-13 * _e70.y + _e70.x));
-            phi_118_ = 0.0;
-            phi_121_ = 1;
+        vec2 _e98 = phi_126_;
+        float _e100 = phi_129_;
+        int _e102 = phi_131_;
+        local_1 = _e100;
+        if ((_e102 < 4)) {
+            vec3 _e119 = (vec3(_e98.x, _e98.y, 0.0) - (_e71 * dot(_e71.xy, _e98)));
+            float _e123 = (dot(_e56, _e119) * inversesqrt(dot(_e119, _e119)));
+            float _e124 = -(_e123);
+            float _e128 = inversesqrt(((_e72 * _e72 + (_e123 * _e123)) + 1e-12));
+            float _e129 = (_e124 * _e128);
+            local_2 = vec2((-1.03411556e-13 * _e98.x + -(_e98.y)), (-1.03411556e-13 * _e98.y + _e98.x));
+            phi_162_ = _e129;
+            phi_165_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e93 = (_e27 + ((_e70 * ((_e53 * 0.00048828125) / _e30)) * (float(phi_121_) * 0.25)));
-                    vec4 _e94 = texture(_group_0_binding_0_fs, vec2(_e93));
-                    float _e96 = dot(_e94.zw, vec2(1.0, 0.003921569));
-                    vec4 _e100 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e103 = ((((_e93 * 2.0) - vec2(1.0, 1.0)) * _e100.xy) * _e96);
-                    vec3 _e108 = (vec3(_e103.x, _e103.y, -(_e96)) - vec3(_e47.x, _e47.y, -(_e30)));
-                    float _e109 = dot(_e108, _e108);
-                    phi_118_ = max(phi_118_, ((dot(vec3(_e36.x, _e36.y, (_e34 - 1.0)), _e108) * inversesqrt((_e109 + 1e-12)) + -0.1) * clamp((-(_e109) * (1.0 / (_e58 * _e58)) + 1.0), 0.0, 1.0)));
-                    phi_121_ = (phi_121_ + 1);
+                    vec2 _e138 = (_e39 * _e42 + ((_e98 * (vec2((_e79 / _e82), 1.0) * ((_e74 * 0.00048828125) / _e46))) * (float(phi_165_) * 0.25)));
+                    vec4 _e140 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e146 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e148 = ((floor((_e138 / _e140.zw)) + vec2(0.5, 0.5)) * _e146.zw);
+                    vec4 _e149 = texture(_group_0_binding_0_fs, vec2(_e148));
+                    float _e151 = dot(_e149.zw, vec2(1.0, 0.003921569));
+                    vec3 _e153 = (_e149.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+                    float _e155 = (2.0 / dot(_e153, _e153));
+                    vec2 _e157 = (_e153.xy * _e155);
+                    vec3 _e161 = vec3(_e157.x, _e157.y, (_e155 - 1.0));
+                    vec4 _e165 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e168 = ((((_e148 * 2.0) - vec2(1.0, 1.0)) * _e165.xy) * _e151);
+                    vec4 _e176 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e179 = ((((_e138 * 2.0) - vec2(1.0, 1.0)) * _e176.xy) * 1.0);
+                    vec3 _e182 = vec3(_e179.x, _e179.y, -1.0);
+                    vec3 _e190 = ((_e182 * clamp((dot(vec3(_e168.x, _e168.y, -(_e151)), _e161) / dot(_e182, _e161)), (0.5 * _e151), (2.0 * _e151))) - _e67);
+                    float _e191 = dot(_e190, _e190);
+                    float _e193 = inversesqrt((_e191 + 1e-12));
+                    phi_162_ = max(phi_162_, (_e124 * _e128 + ((clamp((-((_e191 * _e193)) * (8192.0 / _e87) + 5.0), 0.0, 1.0) * step(_e151, 1.0)) * (dot(_e71, _e190) * _e193 + -(_e129)))));
+                    phi_165_ = (phi_165_ + 1);
                 }
                 loop_init_1 = false;
-                float _e86 = phi_118_;
-                int _e88 = phi_121_;
-                local = _e86;
-                if ((_e88 <= 4)) {
+                float _e131 = phi_162_;
+                int _e133 = phi_165_;
+                local = _e131;
+                if ((_e133 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e121 = local;
-            local_3 = (_e72 + _e121);
+            float _e208 = local;
+            local_3 = (_e100 + (_e123 * _e128 + _e208));
             continue;
         } else {
             break;
         }
     }
-    float _e125 = local_1;
-    float _e127 = (-(_e125) * 0.25 + 1.0);
-    u0040_entryPointOutput = vec4(_e127, _e127, _e127, 1.0);
+    float _e213 = local_1;
+    float _e219 = max(clamp((-(_e213) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e46, 1.0)));
+    u0040_entryPointOutput = vec4(_e219, _e219, _e219, 1.0);
     return;
 }
 

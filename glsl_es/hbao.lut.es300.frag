@@ -23,40 +23,55 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _48 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _50 = dot(_48.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _52 = _48.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _54 = 2.0 / dot(_52, _52);
-    highp vec3 _60 = vec3(_52.xy * _54, _54 - 1.0);
-    highp vec3 _71 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _50, -_50);
-    highp float _75 = (_Globals._SampleRange * 0.00048828125) / _50;
-    highp float _78 = _Globals._Area * 0.00048828125;
-    highp float _80 = 1.0 / (_78 * _78);
-    highp vec2 _91;
-    highp float _94;
-    _91 = normalize((texture(_NoiseTex, scrPos * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _94 = 0.0;
-    highp vec2 _92;
-    highp float _95;
-    for (int _96 = 0; _96 < 4; _91 = _92, _94 = _95, _96++)
+    highp vec2 _59 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _63 = _59 * _Globals._CameraParams.zw;
+    highp vec4 _65 = texture(_CameraDepthNormalsTexture, _63);
+    highp float _67 = dot(_65.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _69 = _65.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _71 = 2.0 / dot(_69, _69);
+    highp vec3 _77 = vec3(_69.xy * _71, _71 - 1.0);
+    highp vec3 _88 = vec3((((_63 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _67, -_67);
+    highp vec3 _92 = (-_88) * inversesqrt(dot(_88, _88));
+    highp float _93 = dot(_77, _92);
+    highp vec2 _104 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _67);
+    highp float _107 = 8192.0 / _Globals._Area;
+    highp vec2 _118;
+    highp float _121;
+    _118 = normalize((texture(_NoiseTex, _63 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _121 = 0.0;
+    highp vec2 _119;
+    highp float _122;
+    for (int _123 = 0; _123 < 4; _118 = _119, _121 = _122, _123++)
     {
-        highp vec2 _101 = _91 * _75;
-        _92 = vec2((-1.0341155557737347070457190056914e-13) * _91.x + (-_91.y), (-1.0341155557737347070457190056914e-13) * _91.y + _91.x);
-        highp float _110;
-        _110 = 0.0;
-        for (int _113 = 1; _113 <= 4; )
+        _119 = vec2((-1.0341155557737347070457190056914e-13) * _118.x + (-_118.y), (-1.0341155557737347070457190056914e-13) * _118.y + _118.x);
+        highp vec2 _135 = _118 * _104;
+        highp vec3 _142 = vec3(_118, 0.0) - (_92 * dot(_92.xy, _118));
+        highp float _146 = dot(_77, _142) * inversesqrt(dot(_142, _142));
+        highp float _147 = -_146;
+        highp float _151 = inversesqrt((_93 * _93 + (_146 * _146)) + 9.9999999600419720025001879548654e-13);
+        highp float _152 = _147 * _151;
+        highp float _154;
+        _154 = _152;
+        for (int _157 = 1; _157 <= 4; )
         {
-            highp vec2 _120 = scrPos + (_101 * (float(_113) * 0.25));
-            highp float _124 = dot(texture(_CameraDepthNormalsTexture, _120).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _136 = vec3((((_120 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _124, -_124) - _71;
-            highp float _137 = dot(_136, _136);
-            _110 = max(_110, (dot(_60, _136) * inversesqrt(_137 + 9.9999999600419720025001879548654e-13) + (-0.100000001490116119384765625)) * clamp((-_137) * _80 + 1.0, 0.0, 1.0));
-            _113++;
+            highp vec2 _164 = _59 * _Globals._CameraParams.zw + (_135 * (float(_157) * 0.25));
+            highp vec2 _174 = (floor(_164 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _176 = texture(_CameraDepthNormalsTexture, _174);
+            highp float _178 = dot(_176.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _180 = _176.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+            highp float _182 = 2.0 / dot(_180, _180);
+            highp vec3 _188 = vec3(_180.xy * _182, _182 - 1.0);
+            highp vec3 _209 = vec3((((_164 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _217 = (_209 * clamp(dot(vec3((((_174 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _178, -_178), _188) / dot(_209, _188), 0.5 * _178, 2.0 * _178)) - _88;
+            highp float _218 = dot(_217, _217);
+            highp float _220 = inversesqrt(_218 + 9.9999999600419720025001879548654e-13);
+            _154 = max(_154, _147 * _151 + ((clamp((-(_218 * _220)) * _107 + 5.0, 0.0, 1.0) * step(_178, 1.0)) * (dot(_92, _217) * _220 + (-_152))));
+            _157++;
             continue;
         }
-        _95 = _94 + _110;
+        _122 = _121 + (_146 * _151 + _154);
     }
-    highp float _147 = (-_94) * 0.25 + 1.0;
-    fragColor = vec4(_147, _147, _147, 1.0);
+    highp float _238 = max(clamp((-_121) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_67, 1.0));
+    fragColor = vec4(_238, _238, _238, 1.0);
 }
 

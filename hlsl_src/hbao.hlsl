@@ -1,8 +1,22 @@
 // Beyond the paper: a horizon-based AO on the same G-buffer (the paper's future work names HBAO).
 // In DIRECTIONS screen directions, rotated per pixel by the noise texture, march STEPS points out to
-// the projected radius and keep the highest horizon above the tangent plane -- the largest cosine
-// between the normal and the vector to a sample, less a bias against self-occlusion -- weighted by a
-// falloff that fades occluders farther than the radius; AO is one minus the mean over directions.
+// the radius and keep each direction's horizon; AO is one minus the mean occluded part of the
+// hemisphere. Calibrated by construction against the ground truth's definition (scene.py: uniform
+// rays over the normal's hemisphere, a hit counts within the radius R) -- issue 28:
+// - A screen direction and the eye span a plane through the view vector V (the view-aligned slice),
+//   and these slices part the sphere of directions about V; in the slice's half-plane on one side,
+//   at angle theta from V, the solid angle is sin(theta) dtheta dphi, so the uniform-hemisphere
+//   fraction a horizon at theta_h hides there is cos(theta_h) - cos(theta_t), theta_t being where the
+//   slice meets the tangent plane. No projected-normal weight: uniform, not cosine, weighting (GTAO's
+//   slice integral is the cosine one).
+// - Distance limit R, as ground truth: full weight within R, fading to none over one step beyond it,
+//   since a sample stands for its step of the march (an occluder seen one step past R has its near
+//   part within R).
+// - Each sample lies on the slice: the view ray through the sample's uv, cut by the tangent plane of
+//   the texel it reads (its depth and normal), not the texel's depth at an off-centre uv -- that
+//   error was the self-occlusion a horizon bias used to hide, so there is none.
+// - The radius is R on both screen axes; the background (depth past far) is open, as a sample and
+//   as a pixel.
 // Positions are rebuilt in view space (units of far), so the radius is a true 3D distance.
 #include "horizon.hlsli"
 
@@ -34,18 +48,23 @@
 #if OUTPUT_DEPTH != 0 && OUTPUT_DEPTH != 1
 #error OUTPUT_DEPTH must be 0 or 1
 #endif
-#define HORIZON_BIAS 0.1
 
 float4 main(v2f pixel) : SV_Target
 {
-    float2 uv = pixel.scrPos.xy;
+    // The pixel's texel centre, where its G-buffer values hold exactly: the pass does not depend on
+    // how the rasteriser interpolates scrPos (a thousandth of a pixel moved every sample along its
+    // surface and the AO with it).
+    float2 uv = (floor(pixel.scrPos.xy / _CameraParams.zw) + 0.5) * _CameraParams.zw;
     float depth;
     float3 normal;
     DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, uv), depth, normal);
     float3 p = ViewPosition(uv, depth);
-    float radius = _SampleRange * (1.0 / 2048.0) / depth;    // screen UV per unit of the radius
+    float3 view = -p * rsqrt(dot(p, p));
+    float nv = dot(normal, view);
+    // Screen UV per unit of the radius, on each axis (x is wider by the aspect ratio).
+    float2 radius = (_SampleRange * (1.0 / 2048.0) / depth) * float2(_CameraParams.y / _CameraParams.x, 1.0);
     float reach = _Area * (1.0 / 2048.0);                   // the radius in units of far
-    float inv_reach2 = 1.0 / (reach * reach);
+    float fade = STEPS / reach;                             // a sample's weight falls 1 per step past R
     float occlusion = 0.0;
 #if DIRECTION_FROM_NOISE
     float2 unit = NoiseDirection(uv);
@@ -57,25 +76,42 @@ float4 main(v2f pixel) : SV_Target
     for (int d = 0; d < DIRECTIONS; d++)
     {
 #if DIRECTION_FROM_NOISE
-        float2 dir = unit * radius;
+        float2 screen = unit;
         unit = float2(turn_c * unit.x - turn_s * unit.y, turn_s * unit.x + turn_c * unit.y);
 #else
         float a = angle0 + float(d) * (TWO_PI / DIRECTIONS);
-        float2 dir = float2(cos(a), sin(a)) * radius;
+        float2 screen = float2(cos(a), sin(a));
 #endif
-        float horizon = 0.0;
+        float2 dir = screen * radius;
+        // The slice's in-plane axis D (the screen direction, at right angles to V) and the cosine,
+        // from V, of where the slice leaves the tangent plane on this side.
+        float3 side = float3(screen, 0.0) - view * dot(view.xy, screen);
+        float nd = dot(normal, side) * rsqrt(dot(side, side));
+        float tangent = -nd * rsqrt(nv * nv + nd * nd + 1e-12);
+        float horizon = tangent;
         for (int s = 1; s <= STEPS; s++)
         {
             float2 suv = uv + dir * (float(s) / STEPS);
-            float3 v = ViewPosition(suv, DecodeFloatRG(tex2D(_CameraDepthNormalsTexture, suv).zw)) - p;
+            // Read the texel at its centre: the texel whose plane is used is the one whose centre is
+            // used, whichever way a sampler rounds a coordinate near a texel's edge.
+            float2 cuv = (floor(suv / _CameraParams.zw) + 0.5) * _CameraParams.zw;
+            float4 enc = tex2D(_CameraDepthNormalsTexture, cuv);
+            float sdepth = DecodeFloatRG(enc.zw);
+            float3 snormal = DecodeViewNormalStereo(enc);
+            float3 centre = ViewPosition(cuv, sdepth);
+            float3 ray = ViewPosition(suv, 1.0);
+            // Along the ray, the texel's plane; kept within 2x of its depth where the plane is seen edge-on.
+            float3 v = ray * clamp(dot(centre, snormal) / dot(ray, snormal), 0.5 * sdepth, 2.0 * sdepth) - p;
             float len2 = dot(v, v);
-            float falloff = saturate(1.0 - len2 * inv_reach2);
-            float h = (dot(normal, v) * rsqrt(len2 + 1e-12) - HORIZON_BIAS) * falloff;
-            horizon = max(horizon, h);
+            float inv = rsqrt(len2 + 1e-12);
+            float weight = saturate(STEPS + 1.0 - len2 * inv * fade) * step(sdepth, 1.0);
+            horizon = max(horizon, tangent + weight * (dot(view, v) * inv - tangent));
         }
-        occlusion += horizon;
+        occlusion += horizon - tangent;
     }
-    float ao = 1.0 - occlusion / DIRECTIONS;
+    // The background (depth past far) is open, as ground truth has it: no grey line along the edge of
+    // a floor that reaches the far plane, where the sky's pixels saw the floor as an occluder.
+    float ao = max(saturate(1.0 - occlusion / DIRECTIONS), 1.0 - step(depth, 1.0));
 #if OUTPUT_DEPTH
     return float4(ao, depth, 0.0, 1.0);
 #else

@@ -70,8 +70,9 @@ PLANTS: dict[str, tuple[str, object]] = {
     "hbao.d8: one direction of eight dropped": (
         "glsl_es/hbao.d8.es300.frag", _once(r"for \(int (_\d+) = 0; \1 < 8;", r"for (int \1 = 1; \1 < 8;")),
     "hbao.d8: 1 / DIRECTIONS 1% off": (
-        "glsl_es/hbao.d8.es100.frag", _once(r"\* 0\.125 \+ 1\.0;", "* 0.12625 + 1.0;")),
-    "hbao.d8: HORIZON_BIAS 1% off": ("wgsl/hbao.d8.wgsl", _once(r"-0\.1f\)", "-0.101f)")),
+        "glsl_es/hbao.d8.es100.frag", _once(r"\* 0\.125 \+ 1\.0, 0\.0, 1\.0\)", "* 0.12625 + 1.0, 0.0, 1.0)")),
+    # The distance limit's fade (STEPS / R) 1% steep: R (1 + 1/STEPS), where a sample's weight ends, 1% short.
+    "hbao.d8: the distance limit 1% short": ("wgsl/hbao.d8.wgsl", _once(r"\(8192f / ", "(8273.92f / ")),
     # gbuffer_encode.from_depth: the neighbours that rebuild the normal
     "from_depth: the left neighbour read two texels away": (
         "glsl_es/gbuffer_encode.from_depth.es300.frag",
@@ -125,7 +126,7 @@ PLANTS: dict[str, tuple[str, object]] = {
 # image-changing sample bug hbao.d8 can have, and still caught.
 PLANTS_HBAO: dict[str, tuple[str, object]] = {
     "hbao.d8: one sample of 32 dropped (direction 0's farthest step reads its third)": (
-        "glsl_es/hbao.d8.es100.frag", _once(r"(= scrPos \+ \(_\d+ \* )1\.0\);", r"\g<1>0.75);")),
+        "glsl_es/hbao.d8.es100.frag", _once(r"(_CameraParams\.zw \+ \(_\d+ \* )1\.0\);", r"\g<1>0.75);")),
     "hbao.d8: the nearest step of each direction dropped": (
         "glsl_es/hbao.d8.es300.frag", _once(r"for \(int (_\d+) = 1; \1 <= 4; \)", r"for (int \1 = 2; \1 <= 4; )")),
     "hbao.d8: the farthest step of each direction dropped (the steps loop one short)": (

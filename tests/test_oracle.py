@@ -35,6 +35,24 @@ def _with_file(name: str):
     return lambda src: text
 
 
+def _either(*edits):
+    """The first of `edits` whose pattern the file has (one plant over programs written differently)."""
+    def edit(src: str) -> str:
+        for e in edits[:-1]:
+            try:
+                return e(src)
+            except AssertionError:
+                pass
+        return edits[-1](src)
+    return edit
+
+
+GTAO_OFFSET = _once(r"texture\(_CameraDepthNormalsTexture, (_\d+)\)\.zw",
+                    r"texture(_CameraDepthNormalsTexture, \1 + vec2(1.0 / 96.0, 0.0)).zw")
+# hbao reads a sample's depth and normal with one fetch, the first in its step loop.
+HBAO_OFFSET = _once(r"(<= \d; \)\s*\{(?:\s*highp vec2 _\d+ = [^;]*;)+\s*highp vec4 _\d+ = texture\(_CameraDepthNormalsTexture, )"
+                    r"(_\d+)\)", r"\1\2 + vec2(1.0 / 96.0, 0.0))")
+
 # What a real port bug looks like, each at its smallest.
 PLANTS = {
     # The loop starts at 1: one sample of sixteen never taken.
@@ -52,17 +70,13 @@ PLANTS = {
     # The horizon-based method: the first step of every direction never taken.
     "hbao dropped step": (("hbao.es300.frag", "hbao.fast.es300.frag"),
                           _once(r"for \(int (_\d+) = 1; \1 <= (\d); \)", r"for (int \1 = 2; \1 <= \2; )")),
-    # Its horizon bias 0.11 instead of 0.1: a few thousandths of occlusion where a horizon rises.
-    "hbao bias": (("hbao.es300.frag", "hbao.fast.es300.frag"),
-                  _once(r"\(-0\.100000001490116119384765625\)", "(-0.11)")),
-    # Its horizon samples one texel (of 96) to the right.
-    "hbao one-texel offset": (("hbao.es300.frag", "hbao.fast.es300.frag"),
-                              _once(r"texture\(_CameraDepthNormalsTexture, (_\d+)\)\.zw",
-                                    r"texture(_CameraDepthNormalsTexture, \1 + vec2(1.0 / 96.0, 0.0)).zw")),
+    # Its distance limit's fade (STEPS / R) 1% steep: where a sample's weight ends, 1% short of R (1 + 1/STEPS).
+    "hbao distance limit": (("hbao.es300.frag", "hbao.fast.es300.frag"),
+                            _once(r"(\d+\.0) / _Globals\._Area;", r"1.01 * \1 / _Globals._Area;")),
+    # Its horizon samples one texel (of 96) to the right (the step loop's G-buffer fetch).
+    "hbao one-texel offset": (("hbao.es300.frag", "hbao.fast.es300.frag"), HBAO_OFFSET),
     # The ground-truth AO's horizon samples one texel (of 96) to the right, on both sides.
-    "gtao one-texel offset": (("gtao.es300.frag", "hbao.es300.frag"),
-                              _once(r"texture\(_CameraDepthNormalsTexture, (_\d+)\)\.zw",
-                                    r"texture(_CameraDepthNormalsTexture, \1 + vec2(1.0 / 96.0, 0.0)).zw")),
+    "gtao one-texel offset": (("gtao.es300.frag", "hbao.es300.frag"), _either(GTAO_OFFSET, HBAO_OFFSET)),
     # The binary16 emulation switched off: the highp program in its place.
     "fp16 emulation off": (("ssao_reflect.mediump_fp16emu.es300.frag", "ssao_lut.mediump_fp16emu.es300.frag"),
                            None),

@@ -22,73 +22,102 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_99_: f32;
-    var phi_102_: i32;
-    var phi_115_: f32;
-    var phi_118_: i32;
+    var phi_126_: f32;
+    var phi_129_: i32;
+    var phi_157_: f32;
+    var phi_160_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
 
-    let _e30 = pixel_u002e_scrPos_1;
-    let _e31 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e30);
-    let _e33 = dot(_e31.zw, vec2<f32>(1f, 0.003921569f));
-    let _e35 = fma(_e31.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e37 = (2f / dot(_e35, _e35));
-    let _e39 = (_e35.xy * _e37);
-    let _e47 = _Globals._CameraParams;
-    let _e50 = ((((_e30 * 2f) - vec2<f32>(1f, 1f)) * _e47.xy) * _e33);
-    let _e56 = _Globals._SampleRange;
-    let _e60 = _Globals._Area;
-    let _e61 = (_e60 * 0.00048828125f);
-    let _e65 = _Globals._NoiseFactor;
-    let _e67 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e30 * _e65));
-    phi_99_ = 0f;
-    phi_102_ = 0i;
+    let _e36 = pixel_u002e_scrPos_1;
+    let _e38 = _Globals._CameraParams;
+    let _e42 = (floor((_e36 / _e38.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e44 = _Globals._CameraParams;
+    let _e45 = _e44.zw;
+    let _e46 = (_e42 * _e45);
+    let _e47 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e46);
+    let _e49 = dot(_e47.zw, vec2<f32>(1f, 0.003921569f));
+    let _e51 = fma(_e47.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e53 = (2f / dot(_e51, _e51));
+    let _e55 = (_e51.xy * _e53);
+    let _e59 = vec3<f32>(_e55.x, _e55.y, (_e53 - 1f));
+    let _e63 = _Globals._CameraParams;
+    let _e66 = ((((_e46 * 2f) - vec2<f32>(1f, 1f)) * _e63.xy) * _e49);
+    let _e70 = vec3<f32>(_e66.x, _e66.y, -(_e49));
+    let _e74 = (-(_e70) * inverseSqrt(dot(_e70, _e70)));
+    let _e75 = dot(_e59, _e74);
+    let _e77 = _Globals._SampleRange;
+    let _e82 = _Globals._CameraParams[1u];
+    let _e85 = _Globals._CameraParams[0u];
+    let _e90 = _Globals._Area;
+    let _e93 = _Globals._NoiseFactor;
+    let _e95 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e46 * _e93));
+    phi_126_ = 0f;
+    phi_129_ = 0i;
     loop {
-        let _e70 = phi_99_;
-        let _e72 = phi_102_;
-        local_1 = _e70;
-        if (_e72 < 8i) {
-            let _e76 = fma(_e67.x, 6.2831855f, (f32(_e72) * 0.7853982f));
-            phi_115_ = 0f;
-            phi_118_ = 1i;
+        let _e98 = phi_126_;
+        let _e100 = phi_129_;
+        local_1 = _e98;
+        if (_e100 < 8i) {
+            let _e104 = fma(_e95.x, 6.2831855f, (f32(_e100) * 0.7853982f));
+            let _e105 = cos(_e104);
+            let _e106 = sin(_e104);
+            let _e107 = vec2<f32>(_e105, _e106);
+            let _e113 = (vec3<f32>(_e105, _e106, 0f) - (_e74 * dot(_e74.xy, _e107)));
+            let _e117 = (dot(_e59, _e113) * inverseSqrt(dot(_e113, _e113)));
+            let _e118 = -(_e117);
+            let _e122 = inverseSqrt((fma(_e75, _e75, (_e117 * _e117)) + 0.000000000001f));
+            let _e123 = (_e118 * _e122);
+            phi_157_ = _e123;
+            phi_160_ = 1i;
             loop {
-                let _e82 = phi_115_;
-                let _e84 = phi_118_;
-                local = _e82;
-                if (_e84 <= 4i) {
+                let _e125 = phi_157_;
+                let _e127 = phi_160_;
+                local = _e125;
+                if (_e127 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e89 = (_e30 + ((vec2<f32>(cos(_e76), sin(_e76)) * ((_e56 * 0.00048828125f) / _e33)) * (f32(_e84) * 0.25f)));
-                    let _e90 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e89);
-                    let _e92 = dot(_e90.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e96 = _Globals._CameraParams;
-                    let _e99 = ((((_e89 * 2f) - vec2<f32>(1f, 1f)) * _e96.xy) * _e92);
-                    let _e104 = (vec3<f32>(_e99.x, _e99.y, -(_e92)) - vec3<f32>(_e50.x, _e50.y, -(_e33)));
-                    let _e105 = dot(_e104, _e104);
-                    phi_115_ = max(_e82, (fma(dot(vec3<f32>(_e39.x, _e39.y, (_e37 - 1f)), _e104), inverseSqrt((_e105 + 0.000000000001f)), -0.1f) * clamp(fma(-(_e105), (1f / (_e61 * _e61)), 1f), 0f, 1f)));
-                    phi_118_ = (_e84 + 1i);
+                    let _e132 = fma(_e42, _e45, ((_e107 * (vec2<f32>((_e82 / _e85), 1f) * ((_e77 * 0.00048828125f) / _e49))) * (f32(_e127) * 0.25f)));
+                    let _e134 = _Globals._CameraParams;
+                    let _e140 = _Globals._CameraParams;
+                    let _e142 = ((floor((_e132 / _e134.zw)) + vec2<f32>(0.5f, 0.5f)) * _e140.zw);
+                    let _e143 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e142);
+                    let _e145 = dot(_e143.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e147 = fma(_e143.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+                    let _e149 = (2f / dot(_e147, _e147));
+                    let _e151 = (_e147.xy * _e149);
+                    let _e155 = vec3<f32>(_e151.x, _e151.y, (_e149 - 1f));
+                    let _e159 = _Globals._CameraParams;
+                    let _e162 = ((((_e142 * 2f) - vec2<f32>(1f, 1f)) * _e159.xy) * _e145);
+                    let _e170 = _Globals._CameraParams;
+                    let _e173 = ((((_e132 * 2f) - vec2<f32>(1f, 1f)) * _e170.xy) * 1f);
+                    let _e176 = vec3<f32>(_e173.x, _e173.y, -1f);
+                    let _e184 = ((_e176 * clamp((dot(vec3<f32>(_e162.x, _e162.y, -(_e145)), _e155) / dot(_e176, _e155)), (0.5f * _e145), (2f * _e145))) - _e70);
+                    let _e185 = dot(_e184, _e184);
+                    let _e187 = inverseSqrt((_e185 + 0.000000000001f));
+                    phi_157_ = max(_e125, fma(_e118, _e122, ((clamp(fma(-((_e185 * _e187)), (8192f / _e90), 5f), 0f, 1f) * step(_e145, 1f)) * fma(dot(_e74, _e184), _e187, -(_e123)))));
+                    phi_160_ = (_e127 + 1i);
                 }
             }
-            let _e117 = local;
-            local_2 = (_e70 + _e117);
+            let _e202 = local;
+            local_2 = (_e98 + fma(_e117, _e122, _e202));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e127 = local_2;
-            phi_99_ = _e127;
-            phi_102_ = (_e72 + 1i);
+            let _e217 = local_2;
+            phi_126_ = _e217;
+            phi_129_ = (_e100 + 1i);
         }
     }
-    let _e121 = local_1;
-    let _e123 = fma(-(_e121), 0.125f, 1f);
-    u0040_entryPointOutput = vec4<f32>(_e123, _e123, _e123, 1f);
+    let _e207 = local_1;
+    let _e213 = max(clamp(fma(-(_e207), 0.125f, 1f), 0f, 1f), (1f - step(_e49, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e213, _e213, _e213, 1f);
     return;
 }
 

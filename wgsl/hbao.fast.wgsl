@@ -22,79 +22,105 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_102_: vec2<f32>;
-    var phi_105_: f32;
-    var phi_107_: i32;
-    var phi_122_: f32;
-    var phi_125_: i32;
+    var phi_127_: vec2<f32>;
+    var phi_130_: f32;
+    var phi_132_: i32;
+    var phi_164_: f32;
+    var phi_167_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: vec2<f32>;
     var local_3: f32;
 
-    let _e30 = pixel_u002e_scrPos_1;
-    let _e31 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e30);
-    let _e33 = dot(_e31.zw, vec2<f32>(1f, 0.003921569f));
-    let _e35 = fma(_e31.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e37 = (2f / dot(_e35, _e35));
-    let _e39 = (_e35.xy * _e37);
-    let _e47 = _Globals._CameraParams;
-    let _e50 = ((((_e30 * 2f) - vec2<f32>(1f, 1f)) * _e47.xy) * _e33);
-    let _e56 = _Globals._SampleRange;
-    let _e60 = _Globals._Area;
-    let _e61 = (_e60 * 0.00048828125f);
-    let _e65 = _Globals._NoiseFactor;
-    let _e67 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e30 * _e65));
-    phi_102_ = normalize(((_e67.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_105_ = 0f;
-    phi_107_ = 0i;
+    let _e34 = pixel_u002e_scrPos_1;
+    let _e36 = _Globals._CameraParams;
+    let _e40 = (floor((_e34 / _e36.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e42 = _Globals._CameraParams;
+    let _e43 = _e42.zw;
+    let _e44 = (_e40 * _e43);
+    let _e45 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e44);
+    let _e47 = dot(_e45.zw, vec2<f32>(1f, 0.003921569f));
+    let _e49 = fma(_e45.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e51 = (2f / dot(_e49, _e49));
+    let _e53 = (_e49.xy * _e51);
+    let _e57 = vec3<f32>(_e53.x, _e53.y, (_e51 - 1f));
+    let _e61 = _Globals._CameraParams;
+    let _e64 = ((((_e44 * 2f) - vec2<f32>(1f, 1f)) * _e61.xy) * _e47);
+    let _e68 = vec3<f32>(_e64.x, _e64.y, -(_e47));
+    let _e72 = (-(_e68) * inverseSqrt(dot(_e68, _e68)));
+    let _e73 = dot(_e57, _e72);
+    let _e75 = _Globals._SampleRange;
+    let _e80 = _Globals._CameraParams[1u];
+    let _e83 = _Globals._CameraParams[0u];
+    let _e88 = _Globals._Area;
+    let _e91 = _Globals._NoiseFactor;
+    let _e93 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e44 * _e91));
+    phi_127_ = normalize(((_e93.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_130_ = 0f;
+    phi_132_ = 0i;
     loop {
-        let _e73 = phi_102_;
-        let _e75 = phi_105_;
-        let _e77 = phi_107_;
-        local_1 = _e75;
-        if (_e77 < 2i) {
-            local_2 = vec2<f32>(fma(-1f, _e73.x, (_e73.y * 0.00000000000020682311f)), fma(-0.00000000000020682311f, _e73.x, (-1f * _e73.y)));
-            phi_122_ = 0f;
-            phi_125_ = 1i;
+        let _e99 = phi_127_;
+        let _e101 = phi_130_;
+        let _e103 = phi_132_;
+        local_1 = _e101;
+        if (_e103 < 2i) {
+            let _e121 = (vec3<f32>(_e99.x, _e99.y, 0f) - (_e72 * dot(_e72.xy, _e99)));
+            let _e125 = (dot(_e57, _e121) * inverseSqrt(dot(_e121, _e121)));
+            let _e126 = -(_e125);
+            let _e130 = inverseSqrt((fma(_e73, _e73, (_e125 * _e125)) + 0.000000000001f));
+            let _e131 = (_e126 * _e130);
+            local_2 = vec2<f32>(fma(-1f, _e99.x, (_e99.y * 0.00000000000020682311f)), fma(-0.00000000000020682311f, _e99.x, (-1f * _e99.y)));
+            phi_164_ = _e131;
+            phi_167_ = 1i;
             loop {
-                let _e90 = phi_122_;
-                let _e92 = phi_125_;
-                local = _e90;
-                if (_e92 <= 2i) {
+                let _e133 = phi_164_;
+                let _e135 = phi_167_;
+                local = _e133;
+                if (_e135 <= 2i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e97 = (_e30 + ((_e73 * ((_e56 * 0.00048828125f) / _e33)) * (f32(_e92) * 0.5f)));
-                    let _e98 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e97);
-                    let _e100 = dot(_e98.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e104 = _Globals._CameraParams;
-                    let _e107 = ((((_e97 * 2f) - vec2<f32>(1f, 1f)) * _e104.xy) * _e100);
-                    let _e112 = (vec3<f32>(_e107.x, _e107.y, -(_e100)) - vec3<f32>(_e50.x, _e50.y, -(_e33)));
-                    let _e113 = dot(_e112, _e112);
-                    phi_122_ = max(_e90, (fma(dot(vec3<f32>(_e39.x, _e39.y, (_e37 - 1f)), _e112), inverseSqrt((_e113 + 0.000000000001f)), -0.1f) * clamp(fma(-(_e113), (1f / (_e61 * _e61)), 1f), 0f, 1f)));
-                    phi_125_ = (_e92 + 1i);
+                    let _e140 = fma(_e40, _e43, ((_e99 * (vec2<f32>((_e80 / _e83), 1f) * ((_e75 * 0.00048828125f) / _e47))) * (f32(_e135) * 0.5f)));
+                    let _e142 = _Globals._CameraParams;
+                    let _e148 = _Globals._CameraParams;
+                    let _e150 = ((floor((_e140 / _e142.zw)) + vec2<f32>(0.5f, 0.5f)) * _e148.zw);
+                    let _e151 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e150);
+                    let _e153 = dot(_e151.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e155 = fma(_e151.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+                    let _e157 = (2f / dot(_e155, _e155));
+                    let _e159 = (_e155.xy * _e157);
+                    let _e163 = vec3<f32>(_e159.x, _e159.y, (_e157 - 1f));
+                    let _e167 = _Globals._CameraParams;
+                    let _e170 = ((((_e150 * 2f) - vec2<f32>(1f, 1f)) * _e167.xy) * _e153);
+                    let _e178 = _Globals._CameraParams;
+                    let _e181 = ((((_e140 * 2f) - vec2<f32>(1f, 1f)) * _e178.xy) * 1f);
+                    let _e184 = vec3<f32>(_e181.x, _e181.y, -1f);
+                    let _e192 = ((_e184 * clamp((dot(vec3<f32>(_e170.x, _e170.y, -(_e153)), _e163) / dot(_e184, _e163)), (0.5f * _e153), (2f * _e153))) - _e68);
+                    let _e193 = dot(_e192, _e192);
+                    let _e195 = inverseSqrt((_e193 + 0.000000000001f));
+                    phi_164_ = max(_e133, fma(_e126, _e130, ((clamp(fma(-((_e193 * _e195)), (4096f / _e88), 3f), 0f, 1f) * step(_e153, 1f)) * fma(dot(_e72, _e192), _e195, -(_e131)))));
+                    phi_167_ = (_e135 + 1i);
                 }
             }
-            let _e125 = local;
-            local_3 = (_e75 + _e125);
+            let _e210 = local;
+            local_3 = (_e101 + fma(_e125, _e130, _e210));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e135 = local_2;
-            phi_102_ = _e135;
-            let _e138 = local_3;
-            phi_105_ = _e138;
-            phi_107_ = (_e77 + 1i);
+            let _e225 = local_2;
+            phi_127_ = _e225;
+            let _e228 = local_3;
+            phi_130_ = _e228;
+            phi_132_ = (_e103 + 1i);
         }
     }
-    let _e129 = local_1;
-    let _e131 = fma(-(_e129), 0.5f, 1f);
-    u0040_entryPointOutput = vec4<f32>(_e131, _e131, _e131, 1f);
+    let _e215 = local_1;
+    let _e221 = max(clamp(fma(-(_e215), 0.5f, 1f), 0f, 1f), (1f - step(_e47, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e221, _e221, _e221, 1f);
     return;
 }
 

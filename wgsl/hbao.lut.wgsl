@@ -22,79 +22,105 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_99_: vec2<f32>;
-    var phi_102_: f32;
-    var phi_104_: i32;
-    var phi_118_: f32;
-    var phi_121_: i32;
+    var phi_126_: vec2<f32>;
+    var phi_129_: f32;
+    var phi_131_: i32;
+    var phi_162_: f32;
+    var phi_165_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: vec2<f32>;
     var local_3: f32;
 
-    let _e27 = pixel_u002e_scrPos_1;
-    let _e28 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e27);
-    let _e30 = dot(_e28.zw, vec2<f32>(1f, 0.003921569f));
-    let _e32 = fma(_e28.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e34 = (2f / dot(_e32, _e32));
-    let _e36 = (_e32.xy * _e34);
-    let _e44 = _Globals._CameraParams;
-    let _e47 = ((((_e27 * 2f) - vec2<f32>(1f, 1f)) * _e44.xy) * _e30);
-    let _e53 = _Globals._SampleRange;
-    let _e57 = _Globals._Area;
-    let _e58 = (_e57 * 0.00048828125f);
-    let _e62 = _Globals._NoiseFactor;
-    let _e64 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e27 * _e62));
-    phi_99_ = normalize(((_e64.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_102_ = 0f;
-    phi_104_ = 0i;
+    let _e33 = pixel_u002e_scrPos_1;
+    let _e35 = _Globals._CameraParams;
+    let _e39 = (floor((_e33 / _e35.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e41 = _Globals._CameraParams;
+    let _e42 = _e41.zw;
+    let _e43 = (_e39 * _e42);
+    let _e44 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e43);
+    let _e46 = dot(_e44.zw, vec2<f32>(1f, 0.003921569f));
+    let _e48 = fma(_e44.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e50 = (2f / dot(_e48, _e48));
+    let _e52 = (_e48.xy * _e50);
+    let _e56 = vec3<f32>(_e52.x, _e52.y, (_e50 - 1f));
+    let _e60 = _Globals._CameraParams;
+    let _e63 = ((((_e43 * 2f) - vec2<f32>(1f, 1f)) * _e60.xy) * _e46);
+    let _e67 = vec3<f32>(_e63.x, _e63.y, -(_e46));
+    let _e71 = (-(_e67) * inverseSqrt(dot(_e67, _e67)));
+    let _e72 = dot(_e56, _e71);
+    let _e74 = _Globals._SampleRange;
+    let _e79 = _Globals._CameraParams[1u];
+    let _e82 = _Globals._CameraParams[0u];
+    let _e87 = _Globals._Area;
+    let _e90 = _Globals._NoiseFactor;
+    let _e92 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e43 * _e90));
+    phi_126_ = normalize(((_e92.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_129_ = 0f;
+    phi_131_ = 0i;
     loop {
-        let _e70 = phi_99_;
-        let _e72 = phi_102_;
-        let _e74 = phi_104_;
-        local_1 = _e72;
-        if (_e74 < 4i) {
-            local_2 = vec2<f32>(fma(-0.000000000000103411556f, _e70.x, -(_e70.y)), fma(-0.000000000000103411556f, _e70.y, _e70.x));
-            phi_118_ = 0f;
-            phi_121_ = 1i;
+        let _e98 = phi_126_;
+        let _e100 = phi_129_;
+        let _e102 = phi_131_;
+        local_1 = _e100;
+        if (_e102 < 4i) {
+            let _e119 = (vec3<f32>(_e98.x, _e98.y, 0f) - (_e71 * dot(_e71.xy, _e98)));
+            let _e123 = (dot(_e56, _e119) * inverseSqrt(dot(_e119, _e119)));
+            let _e124 = -(_e123);
+            let _e128 = inverseSqrt((fma(_e72, _e72, (_e123 * _e123)) + 0.000000000001f));
+            let _e129 = (_e124 * _e128);
+            local_2 = vec2<f32>(fma(-0.000000000000103411556f, _e98.x, -(_e98.y)), fma(-0.000000000000103411556f, _e98.y, _e98.x));
+            phi_162_ = _e129;
+            phi_165_ = 1i;
             loop {
-                let _e86 = phi_118_;
-                let _e88 = phi_121_;
-                local = _e86;
-                if (_e88 <= 4i) {
+                let _e131 = phi_162_;
+                let _e133 = phi_165_;
+                local = _e131;
+                if (_e133 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e93 = (_e27 + ((_e70 * ((_e53 * 0.00048828125f) / _e30)) * (f32(_e88) * 0.25f)));
-                    let _e94 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e93);
-                    let _e96 = dot(_e94.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e100 = _Globals._CameraParams;
-                    let _e103 = ((((_e93 * 2f) - vec2<f32>(1f, 1f)) * _e100.xy) * _e96);
-                    let _e108 = (vec3<f32>(_e103.x, _e103.y, -(_e96)) - vec3<f32>(_e47.x, _e47.y, -(_e30)));
-                    let _e109 = dot(_e108, _e108);
-                    phi_118_ = max(_e86, (fma(dot(vec3<f32>(_e36.x, _e36.y, (_e34 - 1f)), _e108), inverseSqrt((_e109 + 0.000000000001f)), -0.1f) * clamp(fma(-(_e109), (1f / (_e58 * _e58)), 1f), 0f, 1f)));
-                    phi_121_ = (_e88 + 1i);
+                    let _e138 = fma(_e39, _e42, ((_e98 * (vec2<f32>((_e79 / _e82), 1f) * ((_e74 * 0.00048828125f) / _e46))) * (f32(_e133) * 0.25f)));
+                    let _e140 = _Globals._CameraParams;
+                    let _e146 = _Globals._CameraParams;
+                    let _e148 = ((floor((_e138 / _e140.zw)) + vec2<f32>(0.5f, 0.5f)) * _e146.zw);
+                    let _e149 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e148);
+                    let _e151 = dot(_e149.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e153 = fma(_e149.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+                    let _e155 = (2f / dot(_e153, _e153));
+                    let _e157 = (_e153.xy * _e155);
+                    let _e161 = vec3<f32>(_e157.x, _e157.y, (_e155 - 1f));
+                    let _e165 = _Globals._CameraParams;
+                    let _e168 = ((((_e148 * 2f) - vec2<f32>(1f, 1f)) * _e165.xy) * _e151);
+                    let _e176 = _Globals._CameraParams;
+                    let _e179 = ((((_e138 * 2f) - vec2<f32>(1f, 1f)) * _e176.xy) * 1f);
+                    let _e182 = vec3<f32>(_e179.x, _e179.y, -1f);
+                    let _e190 = ((_e182 * clamp((dot(vec3<f32>(_e168.x, _e168.y, -(_e151)), _e161) / dot(_e182, _e161)), (0.5f * _e151), (2f * _e151))) - _e67);
+                    let _e191 = dot(_e190, _e190);
+                    let _e193 = inverseSqrt((_e191 + 0.000000000001f));
+                    phi_162_ = max(_e131, fma(_e124, _e128, ((clamp(fma(-((_e191 * _e193)), (8192f / _e87), 5f), 0f, 1f) * step(_e151, 1f)) * fma(dot(_e71, _e190), _e193, -(_e129)))));
+                    phi_165_ = (_e133 + 1i);
                 }
             }
-            let _e121 = local;
-            local_3 = (_e72 + _e121);
+            let _e208 = local;
+            local_3 = (_e100 + fma(_e123, _e128, _e208));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e131 = local_2;
-            phi_99_ = _e131;
-            let _e134 = local_3;
-            phi_102_ = _e134;
-            phi_104_ = (_e74 + 1i);
+            let _e223 = local_2;
+            phi_126_ = _e223;
+            let _e226 = local_3;
+            phi_129_ = _e226;
+            phi_131_ = (_e102 + 1i);
         }
     }
-    let _e125 = local_1;
-    let _e127 = fma(-(_e125), 0.25f, 1f);
-    u0040_entryPointOutput = vec4<f32>(_e127, _e127, _e127, 1f);
+    let _e213 = local_1;
+    let _e219 = max(clamp(fma(-(_e213), 0.25f, 1f), 0f, 1f), (1f - step(_e46, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e219, _e219, _e219, 1f);
     return;
 }
 

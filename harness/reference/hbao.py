@@ -11,7 +11,6 @@ from .precision import PRECISIONS
 from .ssao import NOISE, ReferenceInputs
 from .textures import sample
 
-HORIZON_BIAS = 0.1
 TWO_PI = 6.28318530718
 
 
@@ -27,48 +26,74 @@ def noise_direction(P, inp: ReferenceInputs, uv: np.ndarray) -> tuple[np.ndarray
 
 def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = "float32",
                 jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
-    """AO (H, W) as hbao.hlsl writes it to every channel."""
+    """AO (H, W) as hbao.hlsl writes it to every channel (its header derives the estimator)."""
     P = PRECISIONS[precision if isinstance(precision, str) else "float32"]
     d = resolve(defines)
     dirs, steps = d["DIRECTIONS"], d["STEPS"]
     pr = inp.params
     cam = P.q(np.asarray(pr["_CameraParams"], dtype=np.float64))
-    uv = screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1]))
+    texel = cam[2:4]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv = P.q(P.q(np.floor(P.q(screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1])) / texel))
+                     + P.c(0.5)) * texel)
     enc = gbuf(P, inp, uv)
     depth = decode_depth(P, enc)
     normal = decode_normal(P, enc)
     p = view_position(P, uv, depth, cam)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        view = P.q(-p * P.q(P.c(1.0) / P.q(np.sqrt(dot(P, p, p))))[..., None])
+    nv = dot(P, normal, view)
     noise, unit = noise_direction(P, inp, uv)
     from_noise = d["DIRECTION_FROM_NOISE"] == 1
     if from_noise:
         tc, ts = P.c(np.cos(TWO_PI / dirs)), P.c(np.sin(TWO_PI / dirs))
     with np.errstate(divide="ignore", invalid="ignore"):
-        radius = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / depth)
+        scale = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / depth)
+    radius = P.q(scale[..., None] * np.stack([P.q(cam[1] / cam[0]), P.c(1.0)]))
     if len(jitter) > 2:
         # As in the SSAO models: a last-bit difference in the offsets moves a lookup across a texel edge.
         radius = (radius * (1.0 + jitter[2])).astype(radius.dtype)
     reach = P.q(P.c(float(pr["_Area"])) * P.c(1.0 / 2048.0))
-    inv_reach2 = P.q(P.c(1.0) / P.q(reach * reach))
-    bias = HORIZON_BIAS + (jitter[3] if len(jitter) > 3 else 0.0)
+    fade = P.q(P.c(float(steps)) / reach)
+    # A last-bit difference in a horizon's cosine (the GPU's own rounding of the dot products).
+    wobble = P.c(jitter[3] if len(jitter) > 3 else 0.0)
     occlusion = np.zeros(depth.shape, dtype=uv.dtype)
     for k in range(dirs):
         if from_noise:
-            direction = P.q(unit * radius[..., None])
+            screen = unit
             unit = np.stack([P.q(P.q(tc * unit[..., 0]) - P.q(ts * unit[..., 1])),
                              P.q(P.q(ts * unit[..., 0]) + P.q(tc * unit[..., 1]))], axis=-1)
         else:
             a = P.q(P.q(noise[..., 0] * P.c(TWO_PI)) + P.c(float(k) * (TWO_PI / dirs)))
-            direction = P.q(np.stack([P.q(np.cos(a)), P.q(np.sin(a))], axis=-1) * radius[..., None])
-        horizon = np.zeros(depth.shape, dtype=uv.dtype)
+            screen = np.stack([P.q(np.cos(a)), P.q(np.sin(a))], axis=-1)
+        direction = P.q(screen * radius)
+        vs = P.q(P.q(view[..., 0] * screen[..., 0]) + P.q(view[..., 1] * screen[..., 1]))
+        w = np.concatenate([screen, np.zeros((*depth.shape, 1), dtype=uv.dtype)], axis=-1)
+        side = P.q(w - P.q(view * vs[..., None]))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nd = P.q(dot(P, normal, side) * P.q(P.c(1.0) / P.q(np.sqrt(dot(P, side, side)))))
+            tangent = P.q(-nd * P.q(P.c(1.0) / P.q(np.sqrt(P.q(P.q(P.q(nv * nv) + P.q(nd * nd)) + P.c(1e-12))))))
+        horizon = tangent.copy()
         for s in range(1, steps + 1):
             suv = P.q(uv + P.q(direction * P.c(float(s) / steps)))
             suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
-            sd = decode_depth(P, gbuf(P, inp, suv))
-            v = P.q(view_position(P, suv, sd, cam) - p)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                cuv = P.q(P.q(np.floor(P.q(suv / texel)) + P.c(0.5)) * texel)
+            senc = gbuf(P, inp, cuv)
+            sdepth = decode_depth(P, senc)
+            snormal = decode_normal(P, senc)
+            centre = view_position(P, cuv, sdepth, cam)
+            ray = view_position(P, suv, np.ones_like(sdepth), cam)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = P.q(dot(P, centre, snormal) / dot(P, ray, snormal))
+            t = np.clip(np.nan_to_num(t, nan=0.0), P.q(P.c(0.5) * sdepth), P.q(P.c(2.0) * sdepth))
+            v = P.q(P.q(ray * t[..., None]) - p)
             len2 = dot(P, v, v)
-            falloff = P.q(np.clip(P.q(P.c(1.0) - P.q(len2 * inv_reach2)), 0.0, 1.0))
-            cosine = P.q(dot(P, normal, v) * P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12))))))
-            h = P.q(P.q(cosine - P.c(bias)) * falloff)
-            horizon = np.fmax(horizon, h)
-        occlusion = P.q(occlusion + horizon)
-    return P.q(P.c(1.0) - P.q(occlusion / P.c(float(dirs))))
+            inv = P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
+            weight = P.q(np.clip(P.q(P.c(steps + 1.0) - P.q(P.q(len2 * inv) * fade)), 0.0, 1.0))
+            weight = np.where(sdepth <= 1.0, weight, P.c(0.0))
+            cosine = P.q(P.q(dot(P, view, v) * inv) + wobble)
+            horizon = np.fmax(horizon, P.q(tangent + P.q(weight * P.q(cosine - tangent))))
+        occlusion = P.q(occlusion + P.q(horizon - tangent))
+    ao = np.clip(P.q(P.c(1.0) - P.q(occlusion / P.c(float(dirs)))), 0.0, 1.0)
+    return np.where(depth <= 1.0, ao, P.c(1.0)).astype(ao.dtype)
