@@ -146,7 +146,8 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--resume", action="store_true",
                    help="keep the cells already in results.jsonl; rerun crashed and timed-out ones (--retries)")
     m.add_argument("--retries", type=_count(0), default=1, help="reruns of a crash or timeout on --resume (default 1)")
-    m.add_argument("--force", action="store_true", help="replace a finished run in --out (it moves to .prev)")
+    m.add_argument("--force", action="store_true", help="replace a finished run in --out (lutao's own matrix moves it to .prev; a "
+                   "conformance run of your shaders is replaced)")
     m.add_argument("--shard", help="I/N: run the I-th of N balanced shares of the cells, or with --src/--shader/--programs of "
                    "the shader variants (merge the --out folders with `lutao merge`)")
     m.add_argument("--out", help="the run's folder (default out/matrix; out/conformance for a shader of your own)")

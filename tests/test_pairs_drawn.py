@@ -246,3 +246,58 @@ def test_a_vertex_key_that_names_no_vertex_shader_is_refused(tmp_path: Path, cap
     code, _, err = run(capsys, "build", "--src", pkg, "--out", tmp_path / "b")
     assert code == 2
     one_message(err, "build", "vertex = 'sprite_ps'", 'stage = "vert"', "sprite_vs")
+
+
+def test_stages_that_do_not_fit_are_a_row_with_wgpus_reason_not_a_traceback(gl_ok: None, wgpu_ok: None,
+                                                                             tmp_path: Path, capsys) -> None:
+    """The fragment file reads TEXCOORD1, the vertex file writes TEXCOORD0 (a new user's trial):
+    the build names each target's link failure with the drivers' reasons; the run gives each
+    program a render_error row, wgpu's cause included (it was a traceback)."""
+    pkg = _two_files(tmp_path)
+    (pkg / "sprite_ps.hlsl").write_text(PS_FILE.replace("uv : TEXCOORD0", "uv : TEXCOORD1"))
+    code, _, err = run(capsys, "build", "--src", pkg, "--out", tmp_path / "b")
+    assert code == 4
+    assert "disagree with the drivers" in err and "v_TEXCOORD1' has no matching output" in err
+    assert "is not provided by the previous stage outputs" in err        # wgpu's reason, not "Validation Error"
+    code, _, err = run(capsys, *_args(tmp_path, tmp_path / "b"))
+    assert code == 1, err
+    recs = _records(tmp_path / "r")
+    assert recs and all(r["status"] == "render_error" for r in recs.values()), recs
+    assert "wgpu makes no pipeline of its stages" in recs["sprite_ps.default.wgsl"]["reason"]
+
+
+@pytest.mark.parametrize("text, needles", [
+    ("v 0 0 0\nv 1 0 0\nfoo bar\n", ("bad.obj:3", "`foo` is not an OBJ statement")),
+    ("o thing\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ("bad.obj:5", "vertex 4", "it has 3")),
+])
+def test_an_obj_line_lutao_cannot_read_is_named_by_line(tmp_path: Path, capsys, text: str, needles) -> None:
+    from harness.conformance import mesh
+    from harness.errors import LutaoError
+    bad = tmp_path / "bad.obj"
+    bad.write_text(text)
+    with pytest.raises(LutaoError) as e:
+        mesh.get(str(bad))
+    for n in needles:
+        assert n in str(e.value), str(e.value)
+
+
+def test_a_failing_golden_images_heat_map_is_against_the_golden(gl_ok: None, wgpu_ok: None, tmp_path: Path,
+                                                                capsys) -> None:
+    """The map of a program that fails --expect shows where it differs from the golden image (it
+    showed the differential, flat where the targets agree)."""
+    pkg = _package(tmp_path)
+    assert run_ok("build", "--src", pkg, "--out", tmp_path / "b")
+    golden = _golden(_texture(tmp_path))
+    golden[: N // 2] = 0.0                                      # the golden image's bottom half wrong
+    gpath = tmp_path / "golden.png"
+    save_png(gpath, golden)                                     # (save_png takes row 0 = bottom)
+    code, _, err = run(capsys, *_args(tmp_path, tmp_path / "b"), "--expect", gpath)
+    assert code == 1, err
+    rec = _records(tmp_path / "r")["sprite_psmain.default.es300"]
+    assert rec["status"] == "fail" and rec["checks"]["expect"]["verdict"] == "fail"
+    heat = np.asarray(read_pixels(Path(rec["images"]["diff"]))[0])[::-1]
+    zero = heat[-1, -1]                                         # a corner: black in both, no difference
+    differs = np.abs(heat - zero).max(axis=2) > 0.1
+    # The golden's top half agrees (up to its 8-bit rounding); its zeroed bottom half shows.
+    assert differs[N // 2:].mean() < 0.02 and differs[: N // 2].mean() > 0.2, \
+        (differs[N // 2:].mean(), differs[: N // 2].mean())

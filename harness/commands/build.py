@@ -57,12 +57,16 @@ def _checked(res, out: Path) -> int:
         for n in notes:
             print(n)
     except RendererUnavailable as e:
-        print(f"manifests not checked against a driver here: {e}")
+        notes.append(f"manifests not checked against a driver here: {e}")
+        print(notes[-1])
         problems = []
-    else:
-        print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
     if problems:
-        raise CompileError("the manifest disagrees with the drivers:\n" + "\n".join(problems))
+        # The files stay written (each target built and validated on its own): the link of a pair
+        # or the reflection is what is wrong, and the rows below say which.
+        raise CompileError(f"the programs in {out} are written, but they disagree with the drivers (fix the "
+                           "shaders and build again):\n" + "\n".join(problems))
+    if not any("not checked" in n for n in notes):
+        print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
     for t, msg in res.failures.items():
         print(f"lutao build: {t} failed: {single.summary(msg)}", file=sys.stderr)
     return 4 if res.failures else 0

@@ -192,7 +192,7 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
                 raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
                                  f"{u.member} is a {what} of {n}: give {u.member}=" + ",".join(["V"] * n)
                                  + (" (element by element)" if u.count else "")
-                                 + (" (row after row, as HLSL's float3x3(...) takes them)" if u.matrix_order else ""))
+                                 + (" (row after row, as HLSL's matrix constructor takes them)" if u.matrix_order else ""))
     # A struct or block member is demanded only where the code reads it (`_Globals._MVP`): HLSL's
     # $Globals carries every loose global into each stage, read there or not.
     used = {u.member for d in drawables for st, src in ((d.program.frag, d.program.frag_src),

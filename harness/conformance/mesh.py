@@ -13,6 +13,8 @@ import numpy as np
 from ..errors import LutaoError
 
 BUILT_IN = ("grid", "quad")
+# OBJ statements that say nothing a vertex stage reads (objects, groups, smoothing, materials, lines).
+IGNORED = ("o", "g", "s", "usemtl", "mtllib", "l", "p", "vp")
 GRID_CELLS = 16
 
 
@@ -87,11 +89,16 @@ def load_obj(path: Path) -> Mesh:
     except (OSError, UnicodeDecodeError) as e:
         raise LutaoError(f"--mesh {path}: cannot read it as an OBJ text file ({e}); give an .obj file, or "
                          f"{' or '.join(BUILT_IN)}") from None
-    v, vt, vn, col, faces = [], [], [], [], []
+    v, vt, vn, col, faces, lines = [], [], [], [], [], []
     for n, line in enumerate(text.splitlines(), 1):
         parts = line.split("#", 1)[0].split()
         if not parts:
             continue
+        if parts[0] in IGNORED:
+            continue
+        if parts[0] not in ("v", "vt", "vn", "f"):
+            raise LutaoError(f"--mesh {path}:{n}: `{parts[0]}` is not an OBJ statement lutao reads (v, vt, vn, f; "
+                             f"it skips {', '.join(IGNORED)}): {line.strip()[:60]}")
         try:
             if parts[0] == "v":
                 v.append([float(x) for x in parts[1:4]])
@@ -105,16 +112,21 @@ def load_obj(path: Path) -> Mesh:
                 if len(corners) < 3:
                     raise ValueError("a face needs three corners")
                 faces += [(corners[0], corners[k], corners[k + 1]) for k in range(1, len(corners) - 1)]
+                lines += [n] * (len(corners) - 2)
         except ValueError as e:
             raise LutaoError(f"--mesh {path}:{n}: not an OBJ line lutao reads ({e}): {line.strip()[:60]}") from None
     if not faces:
         raise LutaoError(f"--mesh {path}: no faces (`f` lines); give a mesh with triangles")
 
+    for f, n in zip(faces, lines, strict=True):
+        for c in f:
+            for i, table, what in ((c[0], v, "vertex"), (c[1], vt, "texture coordinate"), (c[2], vn, "normal")):
+                if i and not 0 <= (i - 1 if i > 0 else len(table) + i) < len(table):
+                    raise LutaoError(f"--mesh {path}:{n}: the face names {what} {i}, which the file does not have "
+                                     f"(it has {len(table)})")
+
     def pick(table: list, i: int, what: str, n: int) -> list[float]:
-        j = i - 1 if i > 0 else len(table) + i
-        if not 0 <= j < len(table):
-            raise LutaoError(f"--mesh {path}: a face names {what} {i}, which the file does not have ({len(table)})")
-        return table[j][:n]
+        return table[i - 1 if i > 0 else len(table) + i][:n]
     corners = [c for f in faces for c in f]
     values = {"POSITION": np.array([[*pick(v, c[0], "vertex", 3), 1.0] for c in corners])}
     if all(c[1] for c in corners):

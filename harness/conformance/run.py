@@ -131,6 +131,8 @@ class Drawn:
     images: dict[str, np.ndarray] = field(default_factory=dict)
     shifted: dict[str, list[np.ndarray]] = field(default_factory=dict)
     renderers: dict[str, str] = field(default_factory=dict)
+    # What a program was judged against by --expect / --model (its heat map shows the failing one).
+    wanted: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)
 
 
 def conformance(build: Path, out: Path, given: inputs.Given, expect: dict[str, Path] | None = None,
@@ -212,7 +214,7 @@ def draw_all(s: Setup) -> Drawn:
         key = _key(d, d in s.fp16)
         rec = out.records[key] = {"key": key, "shader": d.shader, "variant": d.variant, "target": d.target,
                                   "runtime": d.runtime, "file": str(d.file), "precision": precision_of(d, d in s.fp16),
-                                  "checks": {}}
+                                  "checks": {}} | ({"vertex_file": str(d.vertex_file)} if d.vertex_file else {})
         # Read from the text, not the image: every driver here ignores mediump, so a demoted
         # accumulator draws the same picture (issue 30). One verdict per file, on every runtime.
         if d.file not in static:
@@ -312,7 +314,7 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     med = judge.consensus(list(high.values()))
     for k in low:
         recs[k]["checks"]["mediump"] = judge.idiff(mine[k], med, b["mediump"], slack) | {"against": sorted(high)}
-    _against_given(s, recs, mine, g, slack)
+    _against_given(s, recs, mine, g, slack, d.wanted)
     for k in mine:
         c = recs[k]["checks"]
         if c.get("differential", {}).get("verdict") == "fail" and any(
@@ -327,7 +329,8 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
             c["degenerate"] = c["degenerate"] | {"verdict": "warn"}
 
 
-def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray], g: str, slack: np.ndarray) -> None:
+def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray], g: str, slack: np.ndarray,
+                   wanted: dict[tuple[str, str], np.ndarray] | None = None) -> None:
     """The checks against what the user gave: a golden image (--expect), a NumPy model (--model)."""
     b = s.bars
     golden = s.expect.get("", s.expect.get(g))
@@ -337,10 +340,14 @@ def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray],
         for k, img in mine.items():
             recs[k]["checks"]["expect"] = judge.idiff(img[..., :c], gf[..., :c], b["expect"], slack,
                                                       1.0 / 255.0 if gi.dtype == np.uint8 else None) | {"image": str(golden)}
+            if wanted is not None:
+                wanted[(k, "expect")] = gf[..., :c]
     if s.model:
         want = _model_image(s, g, recs[next(iter(mine))]["size"])
         for k, img in mine.items():   # a model of RGB only is judged on RGB
             recs[k]["checks"]["model"] = judge.idiff(img[..., :want.shape[2]], want, b["model"], slack) | {"model": s.model}
+            if wanted is not None:
+                wanted[(k, "model")] = want
 
 
 def _model_image(s: Setup, g: str, size: list[int]) -> np.ndarray:
@@ -408,7 +415,14 @@ def write(out: Path, build: Path, s: Setup, d: Drawn, extra: dict | None = None)
         save_png(imgdir / f"{k}.png", np.clip(img[..., :3], 0, 1))
         rec["images"] = {"exr": str(imgdir / f"{k}.exr"), "png": str(imgdir / f"{k}.png")}
         ref = rec["checks"].get("differential") or rec["checks"].get("mediump")
-        if ref and rec["status"] == "fail" and "against" in ref:
+        given = next((n for n in ("expect", "model") if rec["checks"].get(n, {}).get("verdict") == "fail"
+                      and (k, n) in d.wanted), None)
+        if rec["status"] == "fail" and given:
+            # The check that failed it is the golden image or the model: the map is against that.
+            want = d.wanted[(k, given)]
+            save_png(imgdir / f"{k}.diff.png", heat(np.abs(img[..., :want.shape[2]] - want).max(axis=2)))
+            rec["images"]["diff"] = str(imgdir / f"{k}.diff.png")
+        elif ref and rec["status"] == "fail" and "against" in ref:
             # What it was judged against: the median of all (differential, three or more), the
             # other one (two), the highp median (mediump).
             them = [d.images[j] for j in ref["against"]]
@@ -418,6 +432,7 @@ def write(out: Path, build: Path, s: Setup, d: Drawn, extra: dict | None = None)
         rec["sha256"] = hashlib.sha256(img.tobytes()).hexdigest()
     result = {"results_version": RESULTS_VERSION, "build": str(build), "renderers": d.renderers,
               "inputs": {n: ",".join(str(x) for x in p) for n, p in s.given.images.items()}, "uniforms": s.given.uniforms,
-              "samplers": s.given.samplers, "records": list(d.records.values())} | (extra or {})
+              "samplers": s.given.samplers, "records": list(d.records.values())} | (extra or {}) \
+        | ({"mesh": s.mesh.name} if s.mesh else {})
     path = atomic_write(out / "results.json", json.dumps(judge.strict(result), indent=1, sort_keys=True, default=list, allow_nan=False) + "\n")
     return Outcome(list(d.records.values()), path)

@@ -37,6 +37,13 @@ def renderer_string() -> str:
     return f"{i['device']} ({i['backend_type']}, {i.get('description', '')})".strip()
 
 
+def gpu_reason(e: Exception) -> str:
+    """wgpu's validation error as one line: its causes, not the bare 'Validation Error'."""
+    lines = [ln.strip() for ln in str(e).splitlines()
+             if ln.strip() and ln.strip() not in ("Validation Error", "Caused by:") and not ln.strip().startswith("In wgpu")]
+    return "; ".join(lines[:4])[:500] or str(e).splitlines()[0]
+
+
 def _rgba(data: np.ndarray) -> np.ndarray:
     if data.shape[-1] == 4:
         return data
@@ -72,12 +79,17 @@ class WgpuRun:
             self.vbos = [dev.create_buffer_with_data(data=np.ascontiguousarray(a.data, dtype=np.float32).tobytes(),
                                                      usage=wgpu.BufferUsage.VERTEX) for a in inputs.attributes]
             self.count = len(inputs.attributes[0].data) if inputs.attributes else 0
-        self.pipeline = dev.create_render_pipeline(
-            layout="auto",
-            vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"), "buffers": layouts},
-            fragment={"module": fs, "entry_point": program.frag.meta.get("entry", "main"),
-                      "targets": [{"format": "rgba32float"}]},
-            primitive={"topology": "triangle-list"})
+        try:
+            self.pipeline = dev.create_render_pipeline(
+                layout="auto",
+                vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"), "buffers": layouts},
+                fragment={"module": fs, "entry_point": program.frag.meta.get("entry", "main"),
+                          "targets": [{"format": "rgba32float"}]},
+                primitive={"topology": "triangle-list"})
+        except wgpu.GPUError as e:
+            # A pair whose stages do not fit (a varying the vertex stage does not write): the
+            # program's own failure, said as wgpu says it.
+            raise CompileError(f"{program.frag.file}: wgpu makes no pipeline of its stages: {gpu_reason(e)}") from None
         entries = []
         for t in program.frag.textures:
             if t.hlsl_name not in inputs.textures:

@@ -209,7 +209,8 @@ def check_pair(vs: dict, fs: dict, notes: list[str]) -> list[str]:
     except Exception as e:
         if type(e).__name__ in ("RendererUnavailable", "ToolMissing"):
             raise
-        return [f"{where}: wgpu makes no pipeline of the two stages: {str(e).splitlines()[0][:300]}"]
+        from ..runners.wgpu_runner import gpu_reason
+        return [f"{where}: wgpu makes no pipeline of the two stages: {gpu_reason(e)}"]
 
 
 def require_clean(out: Path) -> None:
