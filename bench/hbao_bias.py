@@ -7,11 +7,16 @@ Prints a line per scene, R and variant; writes /tmp/hbao_bias.json.
 
     .venv/bin/python bench/hbao_bias.py [WxH]
 
-Measured (issue 28, the calibrated estimator), mean bias at R = 0.5 / contact crease grazing sky steps:
-    hbao       -0.000 +0.006 +0.001 +0.004 +0.005
-    hbao.d8    -0.001 +0.006 +0.001 +0.004 +0.005
-    hbao.fast  -0.002 -0.001 +0.003 +0.004 +0.005
-(before: default +0.019 +0.057 +0.009 +0.024 +0.059, linear falloff 1 - d^2/R^2 and HORIZON_BIAS 0.1)
+Measured (issue 28, the calibrated estimator), mean bias / contact crease grazing sky steps:
+    R = 0.5  hbao       -0.004 -0.001 -0.000 +0.001 +0.001
+             hbao.d8    -0.004 -0.001 +0.000 +0.001 +0.003
+             hbao.fast  -0.003 -0.001 +0.003 +0.004 +0.005
+    R = 1.5  hbao       -0.017 +0.011 -0.005 +0.003 +0.012
+             hbao.d8    -0.015 +0.011 -0.006 +0.002 +0.014
+             hbao.fast  -0.011 +0.009 +0.003 +0.020 +0.027
+    one layer - GT at R = 0.5: -0.014 +0.003 -0.006 -0.008 -0.010; at 1.5: -0.029 +0.025 -0.011 -0.006 -0.013
+(before: hbao at R = 0.5 +0.019 +0.057 +0.009 +0.024 +0.059, at 1.5 +0.049 +0.173 +0.013 +0.025 +0.084,
+with the falloff 1 - d^2/R^2 and HORIZON_BIAS 0.1; docs/findings.md has the analysis.)
 """
 
 import sys
