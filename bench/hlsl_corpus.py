@@ -5,9 +5,11 @@ point glslang's gtests give it (gtests/Hlsl.FromFile.cpp), through `lutao build 
 
 The corpus is read where it is (a clone or snapshot of KhronosGroup/glslang; nothing of it is
 committed here). Per entry: whether glslang alone compiles it (lutao's own glslang arguments),
-which targets lutao built, and for each target it did not, the first line of the reason, counted
-as lutao's own words (a Language refusal) or a translator's text. Writes corpus.json and prints the
-counts; a traceback is counted and shown, never hidden."""
+which targets lutao built, and for each target it did not, the whole reason (its *.error.txt),
+counted as lutao's own words (a Language refusal, which names a language's title: "GLSL ES 3.00
+(GLES3, WebGL 2) has no ...") or a translator's text. The reasons are grouped by cause (the tool's
+sentence with names and numbers blanked) and printed by count, lutao's and the translators' apart.
+Writes corpus.json and prints the counts; a traceback is counted and shown, never hidden."""
 
 from __future__ import annotations
 
@@ -23,10 +25,40 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from harness import targets  # noqa: E402
+from harness import languages, targets  # noqa: E402
 from harness.toolchain import front  # noqa: E402
 
-OWN_WORDS = re.compile(r"has no (Texture|texel fetch|integer)|GLSL ES 1\.00 \(GLES2|WGSL \(WebGPU\) has no")
+# lutao's own refusals all name the target's language by its title ("GLSL ES 3.00 (GLES3, WebGL 2)
+# has no ...", "naga cannot carry ... into WGSL (WebGPU)", languages.py); no translator's text does.
+OWN_WORDS = re.compile("|".join(re.escape(lang.title) for lang in languages.LANGUAGES.values()))
+
+
+def own_words(reason: str) -> bool:
+    return OWN_WORDS.search(reason) is not None
+
+
+def cause(reason: str) -> str:
+    """What a reason says, apart from where: the message after lutao's `FILE (entry, variant,
+    target):` and the tool's `X failed (exit N):` headers, with paths, quoted names and numbers
+    blanked, so that one cause over many files counts once."""
+    lines = [ln.strip() for ln in reason.splitlines() if ln.strip()]
+    body = []
+    for ln in lines:
+        ln = re.sub(r"^\S+ \([^)]*\):\s*", "", ln)                      # FILE (entry, variant, target):
+        ln = re.sub(r"^\S+\.(?:frag|wgsl|vert|spv)(?::\d+)*:?\s*", "", ln)  # a staged file's name
+        if not ln or re.fullmatch(r"[\w-]+(?: validator)? failed \(exit -?\d+\):?", ln) or \
+                re.match(r"(?:Generating \w+ output requires|Could not parse|Global variable \[|Function \[|"
+                         r"Entry point \w+ at \w+ is invalid|Type \[\d+\] '.*' is invalid|\s*\^|\d+ \|)", ln):
+            continue
+        body.append(ln)
+    text = " ".join(body[:3]) if body else (lines[0] if lines else "")
+    if own_words(text):
+        # The language and the feature, not the advice nor the texture's name.
+        return re.sub(r"\(\S+ is (?:one|a \w+ of integers)\)", "(X is one)", text.split(";")[0].split(": ")[0])[:160]
+    text = re.sub(r"'[^']*'|\"[^\"]*\"|`[^`]*`", "'X'", text)
+    text = re.sub(r"\b\d+\b", "N", text)
+    text = re.sub(r"\(\w+ is (?:one|a \w+ of integers)\)", "(X is one)", text)
+    return text[:160]
 
 
 def entries(repo: Path) -> list[tuple[str, str]]:
@@ -62,7 +94,13 @@ def one(src: Path, entry: str) -> dict:
         stderr = err.getvalue()
         built = sorted({st["target"] for f in ("glsl_es", "wgsl") if (out / f / "manifest.json").is_file()
                         for st in json.loads((out / f / "manifest.json").read_text())["stages"].values()})
+        # The whole reason is the target's *.error.txt (stderr has its first line only).
         reasons = {t: m.strip() for t, m in re.findall(r"^lutao build: ([\w-]+) failed: (.*)$", stderr, re.M)}
+        for t in list(reasons):
+            target = targets.TARGETS.get(t)
+            err_file = target and out / (target.output_name(re.sub(r"\W", "_", src.stem), "default", "frag") + ".error.txt")
+            if err_file and err_file.is_file():
+                reasons[t] = err_file.read_text().strip().replace(tmp, "TMP")
         first = stderr.strip().splitlines()[-1] if stderr.strip() else ""
         return {"exit": code, "built": built, "reasons": reasons, "traceback": "Traceback" in stderr,
                 "message": first[:300]}
@@ -85,13 +123,26 @@ def main() -> None:
     ok = [r for r in rows if r["glslang"]]
     all5 = [r for r in ok if len(r["built"]) == len(targets.TARGETS)]
     none = [r for r in ok if not r["built"]]
-    why = collections.Counter(("lutao" if OWN_WORDS.search(m) else "translator")
+    why = collections.Counter(("lutao" if own_words(m) else "translator")
                               for r in ok for m in r["reasons"].values())
+    causes: dict[str, collections.Counter] = {"lutao": collections.Counter(), "translator": collections.Counter()}
+    where: dict[str, set[str]] = collections.defaultdict(set)
+    for r in ok:
+        for t, m in r["reasons"].items():
+            c = cause(m)
+            causes["lutao" if own_words(m) else "translator"][c] += 1
+            where[c].add(f"{r['file']}:{t}")
     summary = {"entries": len(rows), "glslang_compiles": len(ok), "all_targets": len(all5),
                "some_targets": len(ok) - len(all5) - len(none), "no_target": len(none),
                "tracebacks": sum(r.get("traceback", False) for r in ok), "refusals_by_whom": dict(why)}
     a.out.mkdir(parents=True, exist_ok=True)
-    (a.out / "corpus.json").write_text(json.dumps({"summary": summary, "rows": rows}, indent=1) + "\n")
+    (a.out / "corpus.json").write_text(json.dumps(
+        {"summary": summary, "causes": {k: dict(v.most_common()) for k, v in causes.items()},
+         "cause_where": {k: sorted(v) for k, v in where.items()}, "rows": rows}, indent=1) + "\n")
+    for whom, counter in causes.items():
+        print(f"\nrefusals in {whom}'s words, by cause:")
+        for c, n in counter.most_common():
+            print(f"{n:5d}  {c}")
     print(json.dumps(summary, indent=1))
 
 

@@ -9,13 +9,38 @@ exactly the textures the shader uses after preprocessing, whatever the HLSL spel
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 # SPIR-V OpTypeImage (Dim, Arrayed, MS) -> the HLSL type a user wrote.
 KINDS = {("2D", "0", "0"): "Texture2D", ("2D", "1", "0"): "Texture2DArray", ("Cube", "0", "0"): "TextureCube",
          ("Cube", "1", "0"): "TextureCubeArray", ("3D", "0", "0"): "Texture3D", ("2D", "0", "1"): "Texture2DMS",
          ("2D", "1", "1"): "Texture2DMSArray", ("1D", "0", "0"): "Texture1D", ("1D", "1", "0"): "Texture1DArray",
          ("Buffer", "0", "0"): "Buffer"}
+
+
+@dataclass(frozen=True)
+class Feature:
+    """Something a shader can ask for that some target cannot give: the HLSL that asks for it, and
+    whether a module's disassembly (the front end's SPIR-V) uses it. One rule each, read by every
+    target: a Language lists the features it lacks, a translator the ones it cannot carry."""
+    hlsl: str
+    uses: Callable[[str], bool]
+    # Per language, what it has instead that lutao does not target (an extension, a later version).
+    why_not: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A feature the target's language has but a translator cannot carry there (its own limit, not
+    the language's): the sentence names the translator, and what to do instead."""
+    translator: str       # targets.Target.translator
+    languages: frozenset[str]
+    feature: str          # a FEATURES key
+    why: str              # what the translator does with it
+    advice: str
+    # Where the translator trips on less than the feature's use (naga on a declaration alone).
+    uses: Callable[[str], bool] | None = None
 
 
 @dataclass(frozen=True)
@@ -28,58 +53,282 @@ class Language:
     texel_fetch: bool = True          # Texture2D.Load / texelFetch
     lacks: frozenset[str] = frozenset()   # FEATURES it cannot express
 
-    def refusals(self, spirv_text: str) -> list[str]:
-        """One sentence per feature the module uses that this language cannot express: texture
-        kinds, texel fetches, and the FEATURES it lacks."""
+    def refusals(self, spirv_text: str, translator: str | None = None) -> list[str]:
+        """One sentence per feature the module uses that this language cannot express (texture
+        kinds, texel fetches, the FEATURES it lacks), then those the target's translator cannot
+        carry into it (LIMITS)."""
         out = []
         if not self.texel_fetch and re.search(r"= OpImageFetch ", spirv_text):
             out.append(f"{self.title} has no texel fetch (an HLSL Texture.Load or operator[]); {self.texture_note}")
         for name in sorted(self.lacks):
-            hlsl, uses = FEATURES[name]
-            if uses(spirv_text):
-                out.append(f"{self.title} has no {name} ({hlsl}); {self.texture_note}")
+            feature = FEATURES[name]
+            if feature.uses(spirv_text):
+                out.append(f"{self.title} has no {name} ({feature.hlsl}){feature.why_not.get(self.name, '')}; "
+                           f"{_elsewhere(name, spirv_text)}, or rewrite that part")
         for name, kind, integer in textures_of(spirv_text):
             if kind not in self.textures:
                 out.append(f"{self.title} has no {kind} ({name} is one); {self.texture_note}")
             elif integer and not self.integer_textures:
                 out.append(f"{self.title} has no integer textures ({name} is a {kind} of integers); "
                            f"{self.texture_note}")
+        for lim in LIMITS:
+            if (lim.translator == translator and self.name in lim.languages and lim.feature not in self.lacks
+                    and (lim.uses or FEATURES[lim.feature].uses)(spirv_text)):
+                out.append(f"{TRANSLATORS.get(translator, translator)} cannot carry {lim.feature} "
+                           f"({FEATURES[lim.feature].hlsl}) into {self.title}, which has it: {lim.why} "
+                           f"(the translator's limit, not the language's); {lim.advice}, or "
+                           f"{_elsewhere(lim.feature, spirv_text)}")
         return out
 
 
-# Features some languages lack, as the front end's SPIR-V shows them: (the HLSL that asks for it,
-# whether a disassembly uses it). Measured on glslang's own HLSL tests (bench/hlsl_corpus.py), where
-# these were the translators' commonest refusals.
+def _elsewhere(name: str, spirv_text: str) -> str:
+    """What a shader needing the feature can do: the targets whose language has it and whose
+    translator carries it there, or none."""
+    from . import targets
+    # A target whose translator trips on any of the shader's features is no way out either (an
+    # array of separate textures is SPIRV-Cross's limit where it is naga's binding array).
+    have = [t.name for t in targets.TARGETS.values()
+            if t.language in LANGUAGES and name not in LANGUAGES[t.language].lacks and not any(
+                lim.translator == t.translator and t.language in lim.languages and lim.feature not in
+                LANGUAGES[t.language].lacks and (lim.uses or FEATURES[lim.feature].uses)(spirv_text) for lim in LIMITS)]
+    if not have:
+        return "no target lutao writes can take it: rewrite that part without it"
+    return f"build it for {', '.join(have)} only (`--target`, or a package's `targets`)"
+
+
+# The detectors read the front end's SPIR-V disassembly (what the shader uses after preprocessing,
+# whatever the HLSL spelled). Measured on glslang's own HLSL tests (bench/hlsl_corpus.py): each is
+# one of the translators' refusals there, said in lutao's words.
+_ID = r"%[\w.\-]+"
+
+
+def _defs(text: str) -> dict[str, tuple[str, str]]:
+    """Each result id: (its opcode, the rest of its line)."""
+    return {m.group(1): (m.group(2), m.group(3)) for m in re.finditer(
+        rf"^\s*({_ID}) = (Op\w+)\s*(.*)$", text, re.M)}
+
+
+def _builtin(text: str, builtin: str, used: bool = True) -> bool:
+    """A variable decorated with the builtin; with used, one the code loads or stores (SPIRV-Cross
+    drops an HLSL output parameter that is never written)."""
+    ids = re.findall(rf"OpDecorate ({_ID}) BuiltIn {builtin}$", text, re.M)
+    return any(not used or re.search(rf"^\s*(?:%[\w.\-]+ = )?Op(?:Load|Store|AccessChain|InBoundsAccessChain) "
+                                     rf"(?:%[\w.\-]+ )?{re.escape(i)}\b", text, re.M) for i in ids)
+
+
+def _coverage_output(text: str) -> bool:
+    """An SV_Coverage output, written or not (naga reads an input one)."""
+    outs = set(re.findall(rf"^\s*({_ID}) = OpVariable {_ID} Output", text, re.M))
+    return any(i in outs for i in re.findall(rf"OpDecorate ({_ID}) BuiltIn SampleMask$", text, re.M))
+
+
 def _colour_outputs(text: str) -> bool:
-    outs = set(re.findall(r"^\s*(%[\w.\-]+) = OpVariable %[\w.\-]+ Output", text, re.M))
+    outs = set(re.findall(rf"^\s*({_ID}) = OpVariable {_ID} Output", text, re.M))
     return bool(re.search(r"OpEntryPoint Fragment ", text)) and any(
-        v in outs and int(loc) > 0 for v, loc in re.findall(r"OpDecorate (%[\w.\-]+) Location (\d+)", text))
+        v in outs and int(loc) > 0 for v, loc in re.findall(rf"OpDecorate ({_ID}) Location (\d+)", text))
 
 
-FEATURES = {
-    "flat (nointerpolation) inputs": ("a `nointerpolation` input, or an integer one",
-                                      lambda t: re.search(r"OpDecorate %[\w.\-]+ Flat$", t, re.M) is not None),
-    "clip or cull distances": ("SV_ClipDistance / SV_CullDistance",
-                               lambda t: re.search(r"BuiltIn (?:Clip|Cull)Distance", t) is not None),
-    "more than one colour output": ("SV_Target1 and above", _colour_outputs),
-    "storage buffers": ("a StructuredBuffer, RWStructuredBuffer or ByteAddressBuffer",
-                        lambda t: re.search(r"OpDecorate %[\w.\-]+ BufferBlock$|OpTypePointer StorageBuffer ", t, re.M)
-                        is not None),
+def _unsigned(text: str) -> bool:
+    """A uint value the shader computes with or stores (a constant alone is glslang's own index)."""
+    defs = _defs(text)
+    uints = {i for i, (op, rest) in defs.items() if op == "OpTypeInt" and rest.split()[1:2] == ["0"]}
+    uints |= {i for i, (op, rest) in defs.items() if op == "OpTypeVector" and rest.split()[0] in uints}
+    for op, rest in defs.values():
+        if op in ("OpConstant", "OpConstantComposite", "OpTypeInt", "OpTypeVector", "OpTypeArray",
+                  "OpTypeRuntimeArray", "OpTypeImage"):
+            continue
+        args = rest.split()
+        if op in ("OpTypeStruct", "OpTypePointer") and set(args) & uints:
+            return True
+        if args and args[0] in uints:
+            return True
+    return False
+
+
+def _resource_arrays(text: str, kinds: tuple[str, ...]) -> bool:
+    """An array of (kinds: images, samplers, blocks) bound as one variable: a binding array."""
+    defs = _defs(text)
+    blocks = set(re.findall(rf"OpDecorate ({_ID}) (?:Block|BufferBlock)$", text, re.M))
+
+    def kind(tid: str) -> str:
+        op, _ = defs.get(tid, ("", ""))
+        if op in ("OpTypeImage", "OpTypeSampledImage"):
+            return "image"
+        if op == "OpTypeSampler":
+            return "sampler"
+        return "block" if tid in blocks else ""
+    arrays = {i for i, (op, rest) in defs.items() if op in ("OpTypeArray", "OpTypeRuntimeArray")
+              and kind(rest.split()[0]) in kinds}
+    return any(op == "OpTypePointer" and rest.split()[1] in arrays for op, rest in defs.values())
+
+
+def _dynamic_sampler_index(text: str) -> bool:
+    """An array of textures indexed by a value that is not a constant (GLSL ES 3.00 allows only
+    constant integral expressions there)."""
+    defs = _defs(text)
+    arrays = {i for i, (op, rest) in defs.items() if op == "OpTypeArray"
+              and defs.get(rest.split()[0], ("",))[0] in ("OpTypeImage", "OpTypeSampledImage", "OpTypeSampler")}
+    ptrs = {i for i, (op, rest) in defs.items() if op == "OpTypePointer" and rest.split()[1] in arrays}
+    variables = {i for i, (op, rest) in defs.items() if op == "OpVariable" and rest.split()[0] in ptrs}
+    for op, rest in defs.values():
+        args = rest.split()
+        if op in ("OpAccessChain", "OpInBoundsAccessChain") and len(args) > 2 and args[1] in variables:
+            if defs.get(args[2], ("",))[0] not in ("OpConstant", "OpSpecConstant"):
+                return True
+    return False
+
+
+def _arrays_of_arrays(text: str, in_block: bool = False) -> bool:
+    """An array whose elements are arrays; with in_block, one that a uniform block's member is."""
+    defs = _defs(text)
+    arrays = {i for i, (op, _) in defs.items() if op in ("OpTypeArray", "OpTypeRuntimeArray")}
+    nested = {i for i, (op, rest) in defs.items() if op in ("OpTypeArray", "OpTypeRuntimeArray")
+              and rest.split()[0] in arrays}
+    if not in_block:
+        return bool(nested)
+    blocks = set(re.findall(rf"OpDecorate ({_ID}) Block$", text, re.M))
+    return any(set(defs[b][1].split()) & nested for b in blocks if b in defs)
+
+
+def _non_square(text: str, uniform_only: bool = False) -> bool:
+    """A matrix whose column count differs from its column size (float4x2); with uniform_only, one
+    that a struct member with a MatrixStride holds (a cbuffer's)."""
+    defs = _defs(text)
+    vec = {i: int(rest.split()[1]) for i, (op, rest) in defs.items() if op == "OpTypeVector"}
+    mats = {i for i, (op, rest) in defs.items() if op == "OpTypeMatrix"
+            and vec.get(rest.split()[0]) not in (None, int(rest.split()[1]))}
+    if not uniform_only:
+        return bool(mats)
+    strided = {(s, n) for s, n in re.findall(rf"OpMemberDecorate ({_ID}) (\d+) MatrixStride", text)}
+    return any(defs.get(s, ("", ""))[0] == "OpTypeStruct" and int(n) < len(defs[s][1].split())
+               and _unarray(defs, defs[s][1].split()[int(n)]) in mats for s, n in strided)
+
+
+def _unarray(defs: dict[str, tuple[str, str]], tid: str) -> str:
+    while defs.get(tid, ("",))[0] in ("OpTypeArray", "OpTypeRuntimeArray"):
+        tid = defs[tid][1].split()[0]
+    return tid
+
+
+def _mixed_sign_arithmetic(text: str) -> bool:
+    """Integer arithmetic whose result differs in signedness from its first operand (`int r = u >> 2`
+    on a uint `u`): valid SPIR-V that glslang writes for a ByteAddressBuffer's address; naga types
+    the result as the operand and refuses the next operation that mixes it with an int."""
+    defs = _defs(text)
+    sign = {i: rest.split()[1] for i, (op, rest) in defs.items() if op == "OpTypeInt"}
+    sign |= {i: sign.get(rest.split()[0], "") for i, (op, rest) in defs.items() if op == "OpTypeVector"}
+    typeof = {i: rest.split()[0] for i, (op, rest) in defs.items() if rest and not op.startswith("OpType")}
+    for op, rest in defs.values():
+        if op in ("OpIAdd", "OpISub", "OpIMul", "OpShiftLeftLogical", "OpShiftRightLogical",
+                  "OpShiftRightArithmetic", "OpBitwiseAnd", "OpBitwiseOr", "OpBitwiseXor"):
+            a = rest.split()
+            if len(a) >= 3 and {sign.get(a[0], "?"), sign.get(typeof.get(a[1], ""), "?")} == {"0", "1"}:
+                return True
+    return False
+
+
+FEATURES: dict[str, Feature] = {
+    "flat (nointerpolation) inputs": Feature(
+        "a `nointerpolation` input, or an integer one", lambda t: re.search(rf"OpDecorate {_ID} Flat$", t, re.M) is not None),
+    "clip or cull distances": Feature(
+        "SV_ClipDistance / SV_CullDistance", lambda t: re.search(r"BuiltIn (?:Clip|Cull)Distance", t) is not None,
+        {"wgsl": " in a fragment shader (WebGPU's optional clip-distances feature is a vertex output only)"}),
+    "more than one colour output": Feature("SV_Target1 and above", _colour_outputs),
+    "storage buffers": Feature(
+        "a StructuredBuffer, RWStructuredBuffer, ByteAddressBuffer or tbuffer",
+        lambda t: re.search(rf"OpDecorate {_ID} BufferBlock$|OpTypePointer StorageBuffer ", t, re.M) is not None),
+    "unsigned integers": Feature("`uint` values", _unsigned),
+    "non-square matrices": Feature("a float2x3, float4x2 or other non-square matrix", _non_square),
+    "non-square matrices in a cbuffer": Feature(
+        "a float4x2 or other non-square matrix in a cbuffer, laid out by HLSL's 16-byte rows",
+        lambda t: _non_square(t, uniform_only=True)),
+    "arrays of arrays": Feature("a multi-dimensional array such as `float4 a[2][3]`", _arrays_of_arrays),
+    "arrays of arrays in a cbuffer": Feature("a multi-dimensional array such as `float4 a[2][3]` in a cbuffer",
+                                             lambda t: _arrays_of_arrays(t, in_block=True)),
+    "arrays of textures, samplers or buffers": Feature(
+        "`Texture2D t[4]`, `SamplerState s[2]`, `ConstantBuffer<T> cb[3]`: a binding array",
+        lambda t: _resource_arrays(t, ("image", "sampler", "block")),
+        {"wgsl": " (binding_array is a wgpu-native extension, not WebGPU)"}),
+    "arrays of separate textures or samplers": Feature(
+        "`Texture2D t[4]` or `SamplerState s[2]` (not a sampler2D array)", lambda t: _resource_arrays(t, ("image", "sampler"))),
+    "arrays of textures indexed by a variable": Feature(
+        "`t[i]` with an `i` that is not a constant", _dynamic_sampler_index),
+    "SV_Depth": Feature("an SV_Depth output (gl_FragDepth)", lambda t: _builtin(t, "FragDepth")),
+    "SV_Coverage": Feature("an SV_Coverage input or output (the sample mask)", lambda t: _builtin(t, "SampleMask"),
+                           {"es300": " (gl_SampleMask is GLES 3.2, or OES_sample_variables)"}),
+    "bit-counting intrinsics": Feature(
+        "countbits, reversebits, firstbithigh, firstbitlow",
+        lambda t: re.search(r"= OpBit(?:Count|Reverse) |= OpExtInst %[\w.\-]+ %[\w.\-]+ Find(?:UMsb|SMsb|ILsb) ", t)
+        is not None, {"es300": " (bitCount and findMSB are GLSL ES 3.10)"}),
+    "RW textures": Feature("an RWTexture (an image written or read by load/store: a UAV)",
+                           lambda t: re.search(r"= OpTypeImage %[\w.\-]+ (?!SubpassData)\w+ \d+ \d+ \d+ 2 ", t) is not None),
+    "atomics on RW textures": Feature("InterlockedAdd and the other Interlocked* on an RWTexture",
+                                      lambda t: "= OpImageTexelPointer " in t),
+    "attribute evaluation at a sample or offset": Feature(
+        "EvaluateAttributeAtSample, EvaluateAttributeAtCentroid, EvaluateAttributeSnapped",
+        lambda t: re.search(r"OpExtInst %[\w.\-]+ %[\w.\-]+ InterpolateAt", t) is not None),
+    "subpass inputs": Feature("`[[vk::input_attachment_index]]` SubpassInput",
+                              lambda t: "SubpassData" in t or "InputAttachmentIndex" in t),
+    "wave intrinsics": Feature("WaveGetLaneCount, WaveActiveSum and the other Wave*",
+                               lambda t: re.search(r"OpCapability GroupNonUniform", t) is not None,
+                               {"wgsl": " in WebGPU's core (its optional subgroups feature is not targeted)",
+                                "es300": " (GL_KHR_shader_subgroup is a GLES 3.2 extension)"}),
+    "specialization constant expressions": Feature(
+        "a `[[vk::constant_id]]` constant used in an expression", lambda t: "= OpSpecConstantOp " in t),
+    "integer arithmetic mixing int and uint": Feature(
+        "an int result of a uint operation, as in a ByteAddressBuffer's address",
+        _mixed_sign_arithmetic),
 }
+
+# The GLSL ES and WebGPU features lutao does not target are one list, written once: GLES 3.1/3.2
+# and WebGPU's optional features (subgroups, binding arrays are wgpu-native only) are out.
+_NOT_ES300 = {"clip or cull distances", "bit-counting intrinsics", "storage buffers", "arrays of arrays", "arrays of textures indexed by a variable",
+              "SV_Coverage", "RW textures", "atomics on RW textures", "attribute evaluation at a sample or offset",
+              "subpass inputs", "wave intrinsics"}
+_NOT_WGSL = {"clip or cull distances", "arrays of textures, samplers or buffers", "atomics on RW textures",
+             "attribute evaluation at a sample or offset", "subpass inputs", "wave intrinsics"}
+# Features of the translators, not of the languages (each a translator's refusal in the corpus).
+_ALL_LANGUAGES = frozenset({"es100", "es300", "wgsl"})
+LIMITS: tuple[Limit, ...] = (
+    Limit("spirv-cross", frozenset({"es100", "es300"}), "arrays of separate textures or samplers",
+          "it cannot pair each texture of an array with its sampler statically",
+          "declare a Texture2DArray, or separate textures, or a sampler2D array"),
+    Limit("naga", frozenset({"es300"}), "arrays of textures, samplers or buffers",
+          "its GLSL writer has no binding arrays", "declare them one by one"),
+    Limit("naga", _ALL_LANGUAGES, "SV_Coverage",
+          "its SPIR-V reader refuses the sample-mask array glslang writes, even unused",
+          "drop the SV_Coverage output", uses=_coverage_output),
+    Limit("naga", _ALL_LANGUAGES, "specialization constant expressions",
+          "its SPIR-V reader has no OpSpecConstantOp", "make the constant a #define"),
+    Limit("naga", _ALL_LANGUAGES, "non-square matrices in a cbuffer",
+          "its SPIR-V reader takes no matrix stride but the packed one (8 for float4x2)",
+          "store the matrix as float4 rows"),
+    Limit("naga", _ALL_LANGUAGES, "integer arithmetic mixing int and uint",
+          "its SPIR-V reader does not bitcast the operands and its validator refuses the operation",
+          "cast one operand (`uint(i)`)"),
+    Limit("naga", _ALL_LANGUAGES, "arrays of arrays in a cbuffer",
+          "the inner array loses HLSL's 16-byte stride on the way (lutao's re-layout for naga), so naga's validator refuses it",
+          "declare a one-dimensional array and index it `i * N + j`"),
+)
+TRANSLATORS = {"spirv-cross": "SPIRV-Cross", "naga": "naga"}
 
 LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
     Language("es100", "GLSL ES 1.00 (GLES2, WebGL 1)", frozenset({"Texture2D", "TextureCube"}), False,
              "build it for es300 and wgsl only (`--target`, or a package's `targets`), or give ES 1.00 a 2D atlas",
-             texel_fetch=False, lacks=frozenset(FEATURES)),
+             texel_fetch=False,
+             lacks=frozenset(FEATURES) - {"arrays of textures, samplers or buffers", "arrays of separate textures or samplers",
+                                          "arrays of textures indexed by a variable", "non-square matrices in a cbuffer",
+                                          "arrays of arrays in a cbuffer",
+                                          "specialization constant expressions", "integer arithmetic mixing int and uint"}),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
              "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only",
-             lacks=frozenset({"clip or cull distances", "storage buffers"})),
+             lacks=frozenset(_NOT_ES300)),
     Language("wgsl", "WGSL (WebGPU)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray", "TextureCubeArray",
                         "Texture2DMS", "Texture1D"}), True,
              "WebGPU cannot express it: build the shader for the GLSL targets only, or rewrite that part",
-             lacks=frozenset({"clip or cull distances"})),
+             lacks=frozenset(_NOT_WGSL)),
 )}
 
 

@@ -19,6 +19,7 @@ from ..files import atomic_write
 from . import front, precision, reflect_text, spirv, validate
 from .back import backend_for
 from .build import tools_for
+from .proc import run
 from .reflection import spirv_reflect
 from .variants import Shader
 
@@ -185,13 +186,22 @@ def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False
             base = tmpd / "base.spv"
             front.compile_hlsl(shader, v, base)          # the front end failing fails every target
             used = spirv.disassemble(base, f"{shader.path} ({shader.entry}, {vname})")
+            invalid = front_invalid(base, f"{shader.path} ({shader.entry}, {vname})")
             for t in v.targets:
                 folder = targets.get(t).folder
                 folders.add(folder)
                 key = t if package is None else f"{shader.name}.{vname}.{t}"
                 try:
                     # What the target's language cannot express is refused in lutao's words first.
-                    refused = languages.get(targets.get(t).language).refusals(used)
+                    target = targets.get(t)
+                    language = languages.get(target.language)
+                    refused = language.refusals(used, target.translator)
+                    if not refused and invalid:
+                        # Every translator reads the module through spirv-opt, which refuses it in
+                        # its own words; what the user can do is the same for every target.
+                        refused = [f"glslang wrote SPIR-V that spirv-val rejects ({invalid}), so no translator "
+                                   f"can take it to {language.title}: rewrite that part of the HLSL "
+                                   "(glslang's limit, not the target's)"]
                     if refused:
                         raise CompileError(f"{shader.path} ({shader.entry}, {vname}, {t}): {refused[0]}")
                     name, text, refl = _one(shader, vname, t, base, tmpd)
@@ -224,6 +234,18 @@ def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False
     for rel, text in sorted(files.items()):
         res.written.append(atomic_write(out / rel, text))
     return res
+
+
+def front_invalid(spv: Path, what: str) -> str | None:
+    """spirv-val's first complaint about the front end's module, or None: glslang writes invalid
+    SPIR-V for a few HLSL constructs (a bool output, an AppendStructuredBuffer's counter, an atomic
+    on a uint buffer with an int value), which every translator's spirv-opt step then refuses."""
+    try:
+        run("spirv-val", [str(spv)], what=what)
+    except CompileError as e:
+        lines = [ln.strip() for ln in str(e).splitlines()[1:] if ln.strip()]
+        return lines[0].removeprefix("error: ").split(": ", 1)[-1] if lines else "invalid"
+    return None
 
 
 def summary(message: str) -> str:

@@ -1,0 +1,156 @@
+"""Features a target cannot express, or its translator cannot carry there, are refused by lutao in
+one sentence that names the HLSL feature, the target's language and what to do, before a translator
+speaks in its own words (harness/languages.py: FEATURES, each Language's `lacks`, LIMITS). Each
+snippet is engine-style HLSL of this project's own; the causes are those of glslang's HLSL tests
+through bench/hlsl_corpus.py."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from harness import languages
+
+from .conftest import lutao
+
+UINT_FRAME = """cbuffer Frame { uint FrameIndex; };
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    return float4((FrameIndex & 7u) / 7.0, 0.0, 0.0, 1.0);
+}
+"""
+DECAL_ARRAY = """Texture2D Decals[3];
+SamplerState LinearClamp;
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return Decals[0].Sample(LinearClamp, uv) * 0.5 + Decals[2].Sample(LinearClamp, uv) * 0.5;
+}
+"""
+DECAL_PICK = """sampler2D Decals[4];
+cbuffer Material { int DecalIndex; };
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return tex2D(Decals[DecalIndex], uv);
+}
+"""
+ACCUMULATE = """RWTexture2D<float4> History : register(u1);
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    float4 c = float4(pos.xy / 64.0, 0.0, 1.0);
+    History[int2(pos.xy)] = c;
+    return c;
+}
+"""
+COVERAGE_OUT = """float4 PSMain(float4 pos : SV_Position, out uint coverage : SV_Coverage) : SV_Target
+{
+    coverage = pos.x > 8.0 ? 0xFu : 0x3u;
+    return float4(1.0, 0.0, 0.0, 1.0);
+}
+"""
+BLUR_WEIGHTS = """Texture2D Source;
+SamplerState PointClamp;
+float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float w[3][3] = { { 1, 2, 1 }, { 2, 4, 2 }, { 1, 2, 1 } };
+    float4 sum = 0;
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x)
+            sum += w[y][x] * Source.Sample(PointClamp, uv + float2(x - 1, y - 1) / 256.0);
+    return sum / 16.0;
+}
+"""
+SKEW = """cbuffer Camera { float4x2 Skew; };
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    return float4(mul(float4(pos.xy, 0.0, 1.0), Skew), 0.0, 1.0);
+}
+"""
+TAPS = """[[vk::constant_id(0)]] const int Taps = 4;
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    return float4((Taps * 2) / 16.0, 0.0, 0.0, 1.0);
+}
+"""
+SAMPLE_EVAL = """float4 PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return float4(EvaluateAttributeAtSample(uv, 1), 0.0, 1.0);
+}
+"""
+GBUFFER = """[[vk::input_attachment_index(0)]] SubpassInput<float4> Albedo;
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    return Albedo.SubpassLoad() * 0.5;
+}
+"""
+DEPTH_OUT = """float4 PSMain(float4 pos : SV_Position, out float depth : SV_Depth) : SV_Target
+{
+    depth = pos.z * 0.5;
+    return float4(pos.zzz, 1.0);
+}
+"""
+VALID_MASK = """struct PSOut { float4 Color : SV_Target0; bool Valid : SV_Target1; };
+PSOut PSMain(float4 pos : SV_Position)
+{
+    PSOut o;
+    o.Color = float4(pos.xy / 64.0, 0.0, 1.0);
+    o.Valid = pos.x > 4.0;
+    return o;
+}
+"""
+
+ES100, ES300, WGSL = (languages.get(n).title for n in ("es100", "es300", "wgsl"))
+
+
+@pytest.mark.parametrize(("source", "target", "says"), [
+    (UINT_FRAME, "es100", f"{ES100} has no unsigned integers (`uint` values); build it for es300,"),
+    (DECAL_ARRAY, "wgsl", f"{WGSL} has no arrays of textures, samplers or buffers"),
+    (DECAL_ARRAY, "es300", f"SPIRV-Cross cannot carry arrays of separate textures or samplers (`Texture2D t[4]` or "
+                           f"`SamplerState s[2]` (not a sampler2D array)) into {ES300}, which has it"),
+    (DECAL_ARRAY, "es300-naga", "naga cannot carry arrays of textures, samplers or buffers"),
+    (DECAL_PICK, "es300", f"{ES300} has no arrays of textures indexed by a variable"),
+    (ACCUMULATE, "es300", f"{ES300} has no RW textures"),
+    (COVERAGE_OUT, "es300", f"{ES300} has no SV_Coverage (an SV_Coverage input or output (the sample mask)) "
+                            "(gl_SampleMask is GLES 3.2"),
+    (COVERAGE_OUT, "wgsl", f"naga cannot carry SV_Coverage (an SV_Coverage input or output (the sample mask)) "
+                           f"into {WGSL}, which has it"),
+    (BLUR_WEIGHTS, "es300", f"{ES300} has no arrays of arrays (a multi-dimensional array such as `float4 a[2][3]`); "
+                            "build it for wgsl, wgsl-unroll only"),
+    (SKEW, "es100", f"{ES100} has no non-square matrices"),
+    (SKEW, "wgsl", "naga cannot carry non-square matrices in a cbuffer"),
+    (TAPS, "wgsl", "naga cannot carry specialization constant expressions"),
+    (SAMPLE_EVAL, "wgsl", f"{WGSL} has no attribute evaluation at a sample or offset (EvaluateAttributeAtSample, "
+                          "EvaluateAttributeAtCentroid, EvaluateAttributeSnapped); no target lutao writes can take it"),
+    (GBUFFER, "es300", f"{ES300} has no subpass inputs"),
+    (DEPTH_OUT, "es100", f"{ES100} has no SV_Depth (an SV_Depth output (gl_FragDepth)); build it for es300,"),
+    (VALID_MASK, "wgsl", "glslang wrote SPIR-V that spirv-val rejects (If OpTypeBool is stored"),
+])
+def test_a_feature_the_target_cannot_take_is_one_lutao_sentence(tmp_path: Path, source: str, target: str,
+                                                                says: str) -> None:
+    f = tmp_path / "s.hlsl"
+    f.write_text(source)
+    res = lutao("build", "--shader", str(f), "--entry", "PSMain", "--target", target, "--out", str(tmp_path / "b"),
+                "--keep-going")
+    assert res.returncode == 4, res.stderr
+    line = f"{target} failed: {f} (PSMain, default, {target}): "
+    assert res.stderr.count(line) == 1 and f"{line}{says}" in res.stderr, res.stderr
+    # lutao's words only: no translator's text reached the user.
+    for theirs in ("SPIRV-Cross threw", "): naga failed", "tint validator", "ERROR: 0:", "error: line"):
+        assert theirs not in res.stderr, res.stderr
+
+
+def test_a_target_that_can_take_it_still_builds(tmp_path: Path) -> None:
+    """A feature one language lacks is no refusal of the others: the 3x3 weights build for WGSL."""
+    f = tmp_path / "s.hlsl"
+    f.write_text(BLUR_WEIGHTS)
+    res = lutao("build", "--shader", str(f), "--entry", "PSMain", "--target", "wgsl", "--target", "es300",
+                "--out", str(tmp_path / "b"), "--keep-going")
+    assert (tmp_path / "b" / "wgsl" / "s.wgsl").is_file(), res.stderr
+    assert "es300 failed" in res.stderr and "has no arrays of arrays" in res.stderr
+
+
+def test_every_feature_a_language_lacks_or_a_translator_cannot_carry_is_one_record() -> None:
+    for lang in languages.LANGUAGES.values():
+        assert lang.lacks <= set(languages.FEATURES), lang.name
+    for lim in languages.LIMITS:
+        assert lim.feature in languages.FEATURES and lim.translator in languages.TRANSLATORS
