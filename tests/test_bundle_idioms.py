@@ -1,7 +1,9 @@
 """The engines' idioms, as a test of the README's code: each three.js and Babylon.js README's main
 code, then its ```js properties block (`aoPass.radius = 0.8`, `ao.output = ...OUTPUT.AO`), run
-verbatim in the user's scene in headless Chromium. The AO must then be the model's at radius 0.8
-and the canvas the AO alone; an unknown property write (`ao.totalStrength = 3`, SSAO2's name;
+verbatim in the user's scene in headless Chromium, inside an app's post chain (ACES tone mapping and
+bloom after the AO, placed as the README says). The AO must then be the model's at radius 0.8 and
+the canvas the AO alone, untouched by the chain (and touched when the README's placement is not
+followed); an unknown property write (`ao.totalStrength = 3`, SSAO2's name;
 `aoPass.samples = 16`, GTAOPass's) must throw naming the property and the valid ones, a value out of
 range must throw and change nothing, and the OUTPUT enum must be frozen and name exactly the modes
 the contract has. The Babylon page loads no `babylonjs` script: the bundle imports @babylonjs/core.
@@ -37,15 +39,38 @@ def bundles(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return {e: bp.export(tmp, e) for e in ENGINES}
 
 
-def _srgb(x: np.ndarray) -> np.ndarray:
-    # three's OutputPass encodes the linear frame to sRGB (the README says the 'ao' view looks lighter).
-    return np.where(x <= 0.0031308, x * 12.92, 1.055 * np.power(np.maximum(x, 0.0031308), 1 / 2.4) - 0.055)
+# The app's own post chain around the README's code, as a real app has it: tone mapping (ACES) and
+# bloom after the AO. three.js: set on the renderer before, a bloom pass put right after the AO pass
+# (the README's properties block then turns the passes after it off); Babylon.js: a
+# DefaultRenderingPipeline made before lutao's (the README: make lutao's last for the AO view), or
+# after it (`late`: the chain then changes the view, which the test must see).
+THREE_BEFORE = """import { ACESFilmicToneMapping, Vector2 } from 'three';
+import { UnrealBloomPass } from 'three/addons/postprocessing/UnrealBloomPass.js';
+renderer.toneMapping = ACESFilmicToneMapping;
+"""
+THREE_AFTER_MAIN = "composer.insertPass(new UnrealBloomPass(new Vector2(256, 256), 0.8, 0.4, 0.5), composer.passes.indexOf(aoPass) + 1);\n"
+BABYLON_CHAIN = """import { DefaultRenderingPipeline } from '@babylonjs/core/PostProcesses/RenderPipeline/Pipelines/defaultRenderingPipeline.js';
+import { ImageProcessingConfiguration } from '@babylonjs/core/Materials/imageProcessingConfiguration.js';
+const chain = new DefaultRenderingPipeline('chain', true, scene, [camera]);
+chain.bloomEnabled = true; chain.bloomWeight = 0.8; chain.imageProcessingEnabled = true;
+chain.imageProcessing.toneMappingEnabled = true;
+chain.imageProcessing.toneMappingType = ImageProcessingConfiguration.TONEMAPPING_ACES;
+"""
 
 
-def _check(tmp_path: Path, bundle: Path, engine: str) -> dict:
+def page_code(readme: str, engine: str, late: bool = False) -> str:
+    """The README's main code and its properties block inside the app's post chain (above)."""
+    main, props = bp.readme_code(readme), bp.readme_code(readme, "properties")
+    if engine == "threejs":
+        if late:          # the README's step that takes the passes after it off, left out
+            props = "\n".join(line for line in props.splitlines() if not line.startswith("for "))
+        return THREE_BEFORE + main + "\n" + THREE_AFTER_MAIN + props
+    return (main + "\n" + BABYLON_CHAIN if late else BABYLON_CHAIN + main) + "\n" + props
+
+
+def _check(tmp_path: Path, bundle: Path, engine: str, late: bool = False) -> dict:
     scene, cls, unknown = ENGINES[engine]
-    readme = (bundle / "README.md").read_text()
-    code = bp.readme_code(readme) + "\n" + bp.readme_code(readme, "properties")
+    code = page_code((bundle / "README.md").read_text(), engine, late)
     page = bp.open_page(bp.page_folder(tmp_path, bundle, scene, code=code))
     try:
         if engine == "babylonjs":
@@ -70,11 +95,12 @@ def _check(tmp_path: Path, bundle: Path, engine: str) -> dict:
         # The AO is the model's at the radius the property set.
         program = page.js("lutaoDebug.instances[0].contract.ssao")
         figures = _judge(page, program, 0.8, THREE_REGIONS if engine == "threejs" else REGIONS)
-        # The canvas shows the AO alone (grey), the blurred AO's values (three: sRGB-encoded by OutputPass).
+        # The canvas shows the AO alone (grey), the blurred AO's values, past the app's tone mapping and bloom.
         ao = page.image("ao_blurred")[..., 0].astype(np.float64)
-        want = np.round((_srgb(ao) if engine == "threejs" else ao) * 255)
+        want = np.round(ao * 255)
         canvas = page.canvas()[..., :3].astype(np.float64)
-        assert np.abs(canvas[..., 0] - want).max() <= 1.0, np.abs(canvas[..., 0] - want).max()
+        off = float(np.abs(canvas[..., 0] - want).max())
+        assert off <= 1.0, f"the canvas is not the AO view: {off} of 255 away"
         assert np.array_equal(canvas[..., 0], canvas[..., 1]) and np.array_equal(canvas[..., 0], canvas[..., 2])
         page.check_errors()
         return figures
@@ -86,6 +112,16 @@ def _check(tmp_path: Path, bundle: Path, engine: str) -> dict:
 def test_the_readmes_properties_and_output_enum_work_as_written(browser_ok: None, bundles: dict[str, Path],
                                                                 tmp_path: Path, engine: str) -> None:
     print(engine, _check(tmp_path, bundles[engine], engine))
+
+
+@pytest.mark.parametrize("engine", sorted(ENGINES))
+def test_the_apps_chain_after_the_ao_changes_its_view_unless_the_readme_says_how(browser_ok: None, tmp_path: Path,
+                                                                                bundles: dict[str, Path],
+                                                                                engine: str) -> None:
+    """The check above can see a washed-out AO view: without the README's step (three.js: the passes
+    after the AO pass left on; Babylon.js: the app's pipeline made after lutao's) it fails."""
+    with pytest.raises(AssertionError, match="the canvas is not the AO view"):
+        _check(tmp_path, bundles[engine], engine, late=True)
 
 
 # Each a bug the idioms could have, planted in the exported bundle (file, text, replacement): the

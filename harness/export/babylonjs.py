@@ -64,6 +64,8 @@ window.addEventListener('resize', () => engine.resize());
   float); an orthographic camera (`camera.mode`) is refused by name (the AO programs are perspective).
 - Parameters: radius, intensity, bias, blur, scale, output, split (ranges in contract.json
   `effect.parameters`). `ao.dispose()` frees every GPU resource it made; the scene renders on.
+- The AO view is the pipeline's last step: a pipeline made after it (DefaultRenderingPipeline's tone
+  mapping, bloom) changes it. To see the AO as is, make lutao's pipeline after the others.
 {variants}
 - `await ao.read('ao_blurred')` gives the AO itself (floats, row 0 = bottom). One program alone:
   `createPostProcess` / `createEffect` (lutao-babylon.d.ts). The `babylonjs` script-tag build:

@@ -44,11 +44,13 @@ window.addEventListener('resize', () => {{
 ```
 
 Parameters are properties, as GTAOPass's (`setParameters({{ ... }})` sets several), outputs an enum, as
-GTAOPass.OUTPUT; a property the pass lacks throws, naming its own (`aoPass.samples = 16`: an error):
+GTAOPass.OUTPUT; a property the pass lacks throws, naming its own (`aoPass.samples = 16`: an error).
+The AO view as is: the passes after it (bloom, OutputPass's tone mapping) off, it draws to the screen:
 
 ```js properties
 aoPass.radius = 0.8;                          // world units; a value out of range throws
 aoPass.output = LutaoAOPass.OUTPUT.AO;        // the AO alone; OUTPUT.COMPOSITED (default), OUTPUT.SPLIT
+for (const p of composer.passes.slice(composer.passes.indexOf(aoPass) + 1)) p.enabled = false;
 ```
 
 A composer target without depthTexture (three's default) works: the pass renders normals and depth
@@ -72,16 +74,14 @@ window.addEventListener('resize', () => {{
 }});
 ```
 
-- Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and
-  `logarithmicDepthBuffer` (float G-buffer: no bands at far/near = 10^5); an OrthographicCamera is
-  refused by name. `aoPass.depthUsed`: the last frame's depth ('composer', 'given', 'own'). An app's
-  own G-buffer, as for GTAOPass: `aoPass.setGBuffer(depthTexture, normalTexture)` (normals packed
-  `n * 0.5 + 0.5`, as MeshNormalMaterial; none: rebuilt from depth; 16-bit depth refused: it bands).
-- Parameters: radius, intensity, bias, blur, scale, output, split (contract.json `effect.parameters`);
-  `aoPass.dispose()` frees every GPU resource it made. OutputPass encodes the linear composite: the
-  'ao' view looks lighter than the AO values (`aoPass.read('ao_blurred', renderer)` gives those).
+- Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and `logarithmicDepthBuffer`
+  (float G-buffer: no bands at far/near = 10^5); an OrthographicCamera is refused by name.
+  `aoPass.depthUsed`: the last frame's depth ('composer', 'given', 'own'). An app's own G-buffer, as for
+  GTAOPass: `aoPass.setGBuffer(depthTexture, normalTexture)` (normals packed `n * 0.5 + 0.5`, as
+  MeshNormalMaterial; none: rebuilt from depth; 16-bit depth refused: it bands). The own render draws
+  view normals (`normals: false`: from depth). `aoPass.dispose()` frees all it made, `aoPass.read(name,
+  renderer)` gives the AO's values; ranges: contract.json `effect.parameters`; demo.html: a small scene.
 {variants}
-- demo.html runs it on a small scene; the own render draws view normals (`normals: false`: from depth).
 """
 
 

@@ -72,6 +72,9 @@ window.lutaoTest.sceneRenders = () => { const n = sceneRenders; sceneRenders = 0
 // the scene component that makes the manager is the bundle's to import).
 const instances = [];
 const addPipeline = PostProcessRenderPipelineManager.prototype.addPipeline;
-PostProcessRenderPipelineManager.prototype.addPipeline = function (p) { instances.push(p); return addPipeline.call(this, p); };
+PostProcessRenderPipelineManager.prototype.addPipeline = function (p) {
+  if (p.constructor?.name === 'LutaoAORenderingPipeline') instances.push(p);      // not the page's other pipelines
+  return addPipeline.call(this, p);
+};
 window.lutaoDebug = { instances };
 Object.assign(window, { engine, scene, camera, canvas });
