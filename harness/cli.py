@@ -235,7 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     co.add_argument("--out", default="out/cost")
     co.add_argument("--program", action="append", metavar="SHADER[.VARIANT]",
                     help="only these programs (repeatable), e.g. ssao_reflect, ssao_lut.s8")
-    co.add_argument("--root", help="a `lutao build --out` folder instead of the committed outputs")
+    co.add_argument("--root", help="a `lutao build --out` folder instead of the committed outputs, or a build of "
+                    "your own shaders (`lutao build --shader/--src --out DIR`)")
     co.set_defaults(fn=cmd_cost)
 
     st = sub.add_parser("stability", help="sweep the conditions under which methods break")

@@ -50,23 +50,20 @@ def test_cost_refuses_a_build_whose_listed_program_is_missing_or_a_folder(tmp_pa
     assert snapshot(tmp_path) == before and not (tmp_path / "c").exists()
 
 
-@pytest.mark.parametrize("how", [["--shader", "x.hlsl"], ["--src", "pkg"]])
-def test_cost_names_a_users_build_as_such(tmp_path: Path, capsys, how: list[str]) -> None:
-    """NO04: a `lutao build --shader` (or package) folder is named for what it is, with the command
-    that judges it, not 'not a lutao manifest (TypeError ...)'."""
+def test_no04_run_still_names_a_users_build_for_what_it_is(tmp_path: Path, capsys) -> None:
+    """NO04: `lutao cost --root` now costs a user's build (tests/test_phones.py); the readers of
+    lutao's own catalog that cannot (`lutao run --programs`-style loaders) name it, not 'not a lutao
+    manifest (TypeError ...)'."""
+    from harness import programs
+    from harness.errors import LutaoError
+
     from .test_hardening import GRADE
     (tmp_path / "x.hlsl").write_text(GRADE)
-    if how[0] == "--src":
-        assert run(capsys, "init", tmp_path / "pkg")[0] == 0
-    code, _, err = run(capsys, "build", how[0], tmp_path / how[1], "--out", tmp_path / "b")
-    assert code == 0, err
-    before = snapshot(tmp_path)
-    code, _, err = run(capsys, "cost", "--root", tmp_path / "b", "--out", tmp_path / "c")
-    assert code == 2
-    one_message(err, "cost", str(tmp_path / "b"), f"`lutao build {how[0]}` output",
-                f"lutao matrix --programs {tmp_path / 'b'}")
-    assert "TypeError" not in err
-    assert snapshot(tmp_path) == before and not (tmp_path / "c").exists()
+    assert run(capsys, "build", "--shader", tmp_path / "x.hlsl", "--out", tmp_path / "b")[0] == 0
+    with pytest.raises(LutaoError) as e:
+        programs.stages("es300", tmp_path / "b")
+    assert "a `lutao build --shader` output" in str(e.value) and "lutao matrix --programs" in str(e.value)
+    assert "TypeError" not in str(e.value)
 
 
 def _shard(t: Path, name: str, info: dict, results: str | None) -> Path:

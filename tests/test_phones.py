@@ -256,3 +256,48 @@ def test_a_program_a_compiler_cannot_take_is_a_row_with_the_reason(mesa_tools: N
     lima = [r for r in rows if r["compiler"] == "lima"]
     assert lima and all("error" in r and "flrp" in r["error"] for r in lima)
     assert all("error" not in r and r["instructions"] > 0 for r in rows if r["compiler"] == "ir3")
+
+
+PAIR = """float4x4 _MVP;
+float4 _Tint;
+Texture2D _MainTex;
+SamplerState sampler_MainTex;
+struct VSIn { float3 pos : POSITION; float2 uv : TEXCOORD0; };
+struct VSOut { float4 pos : SV_Position; float2 uv : TEXCOORD0; };
+VSOut VSMain(VSIn v) { VSOut o; o.pos = mul(_MVP, float4(v.pos, 1.0)); o.uv = v.uv; return o; }
+float4 PSMain(VSOut i) : SV_Target { return _MainTex.Sample(sampler_MainTex, i.uv) * _Tint; }
+"""
+BLUR = """Texture2D Src;
+SamplerState LinearClamp;
+cbuffer P { float2 Texel; };
+float4 main(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float4 acc = 0;
+    [unroll] for (int i = -4; i <= 4; i++)
+        acc += Src.Sample(LinearClamp, uv + float2(i, 0) * Texel);
+    return acc / 9.0;
+}
+"""
+
+
+def test_cost_of_a_users_own_build(mesa_tools: None, tmp_path: Path) -> None:
+    """A user's pass (`--shader`, linked for ir3 with the vertex stage lutao draws it with) and a
+    package's VSMain/PSMain pair (with its own vertex stage): every phone costs them; a 9-tap blur
+    makes nine fetches on each compiler, the sprite one."""
+    (tmp_path / "blur.hlsl").write_text(BLUR)
+    assert lutao("build", "--shader", str(tmp_path / "blur.hlsl"), "--out", str(tmp_path / "b1")).returncode == 0
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "sprite.hlsl").write_text(PAIR)
+    assert lutao("init", str(pkg)).returncode == 0
+    assert lutao("build", "--src", str(pkg), "--out", str(tmp_path / "b2")).returncode == 0
+    for build, name, fetches in (("b1", "blur", 9), ("b2", "sprite_psmain", 1)):
+        res = lutao("cost", "--root", str(tmp_path / build), "--out", str(tmp_path / f"c{build}"))
+        assert res.returncode == 0, res.stderr
+        rows = json.loads((tmp_path / f"c{build}" / "cost.json").read_text())["rows"]
+        assert {(r["compiler"], r["target"]) for r in rows} == {("lima", "es100"), ("ir3", "es100"), ("ir3", "es300")}
+        for r in rows:
+            assert r["variant"] == name and "error" not in r, r
+            assert r["texture_fetches"] == fetches, r
+    sprite_ir3 = (tmp_path / "cb2" / "disasm" / "ir3-330" / "sprite_psmain.es300.txt").read_text()
+    assert "sprite_vsmain.es300.vert" in sprite_ir3.splitlines()[0]       # linked with its own vertex stage

@@ -5,6 +5,7 @@ row per (program, target, compiler), the full disassembly kept beside it."""
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 from .. import assets, programs
@@ -23,55 +24,112 @@ def phone_programs(target: str, root: Path = assets.ROOT) -> list[tuple[str, str
                   if s.target == target and s.stage == "frag" and not s.fp16emu)
 
 
-def compile_one(phone: Phone, target: str, shader: str, variant: str, root: Path = assets.ROOT) -> compilers.Compiled:
-    frag = programs.stage_path(root, shader, variant, target, "frag")
+@dataclass(frozen=True)
+class Entry:
+    """One fragment program a phone runs, and the vertex stage it is linked with (ir3 links both)."""
+    shader: str
+    variant: str
+    target: str
+    frag: Path
+    vert: Path | None            # None: lutao's full-screen vertex stage, written for `inputs`
+    inputs: tuple = ()           # the fragment stage's varyings (a user's build)
+
+    @property
+    def name(self) -> str:
+        return f"{self.shader}.{self.variant}" if self.variant != "default" else self.shader
+
+
+def user_build(root: Path) -> bool:
+    """Whether `root` is a build of the user's own shaders (`lutao build --shader/--src`)."""
+    from ..conformance.programs import GENERATORS
+    from ..files import read_json
+    path = root / "glsl_es" / "manifest.json"
+    if not path.is_file():
+        return False
+    m = read_json(path, "rebuild it with `lutao build`")
+    return isinstance(m, dict) and m.get("generator") in GENERATORS
+
+
+def entries(target: str, root: Path = assets.ROOT) -> list[Entry]:
+    """Every fragment program of `target` under `root`: lutao's catalog (with its fullscreen vertex
+    stage), or a user's build (a pair with its own vertex stage, a pass alone with lutao's)."""
+    if not user_build(root):
+        vert = programs.stage_path(root, "fullscreen", "default", target, "vert")
+        return [Entry(sh, v, target, programs.stage_path(root, sh, v, target, "frag"), vert)
+                for sh, v in phone_programs(target, root)]
+    from ..files import read_json
+    from ..toolchain import driver_check
+    path = root / "glsl_es" / "manifest.json"
+    stages = read_json(path, "rebuild it with `lutao build`")["stages"]
+    names = {id(st): f for f, st in stages.items()}
+    out = []
+    for f, st in sorted(stages.items()):
+        if st.get("stage") != "frag" or st.get("target") != target:
+            continue
+        vs = driver_check.pair_of(st, stages)
+        out.append(Entry(st["shader"], st["variant"], target, root / "glsl_es" / f,
+                         root / "glsl_es" / names[id(vs)] if vs is not None else None, tuple(st.get("inputs", []))))
+    return out
+
+
+def compile_one(phone: Phone, e: Entry, scratch: Path) -> compilers.Compiled:
     if phone.compiler == "lima":
-        return compilers.lima(frag)
-    vert = programs.stage_path(root, "fullscreen", "default", target, "vert")
-    return compilers.ir3(vert, frag, phone.gpu_id)
+        return compilers.lima(e.frag)
+    vert = e.vert
+    if vert is None:
+        # A user's pass alone: linked with the vertex stage lutao draws it with (its varyings' uv).
+        from ..conformance.programs import gl_vertex
+        from ..targets import get
+        vert = scratch / f"{e.name}.{e.target}.vert"
+        vert.write_text(gl_vertex(get(e.target).language, [dict(i) for i in e.inputs], e.frag))
+    return compilers.ir3(vert, e.frag, phone.gpu_id)
 
 
-def _check_files(root: Path) -> None:
+def _check_files(root: Path) -> list[tuple[Phone, Entry]]:
     """Every program the manifests list is a file: a missing one is a broken build, not a finding
     about a phone's compiler, so the run is refused before any compile."""
+    work = []
     for phone in phones():
         for target in phone.targets:
-            for shader, variant in [*phone_programs(target, root), ("fullscreen", "default")]:
-                path = programs.stage_path(root, shader, variant, target, "frag" if shader != "fullscreen" else "vert")
-                if not path.is_file():
-                    what = "a folder" if path.is_dir() else "missing"
-                    raise LutaoError(f"{path}: listed in {path.parent / 'manifest.json'} but {what}; rebuild the "
-                                     f"folder with `lutao build --out {root}`")
+            for e in entries(target, root):
+                for path in (e.frag, e.vert):
+                    if path is not None and not path.is_file():
+                        what = "a folder" if path.is_dir() else "missing"
+                        raise LutaoError(f"{path}: listed in {path.parent / 'manifest.json'} but {what}; rebuild the "
+                                         f"folder with `lutao build --out {root}`")
+                work.append((phone, e))
+    return work
 
 
 def run(out: Path, root: Path = assets.ROOT, only: set[str] | None = None) -> list[dict]:
-    """Rows for every phone, target and program; `only` limits it to these `shader.variant` names."""
+    """Rows for every phone, target and program; `only` limits it to these `shader.variant` names.
+    `root` is lutao's catalog (the default), a `lutao build --out` of it, or a build of the user's
+    own shaders (`lutao build --shader/--src`)."""
+    import tempfile
     rows: list[dict] = []
-    _check_files(root)
+    work = _check_files(root)
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
-    for phone in phones():
-        for target in phone.targets:
-            for shader, variant in phone_programs(target, root):
-                name = f"{shader}.{variant}" if variant != "default" else shader
-                if only is not None and name not in only and f"{shader}.{variant}" not in only:
-                    continue
-                row = {"variant": name, "shader": shader, "shader_variant": variant, "target": target,
-                       "phone": phone.name, "device": phone.device, "gpu": phone.gpu, "gpu_id": phone.gpu_id}
-                try:
-                    c = compile_one(phone, target, shader, variant, root)
-                except CompileError as e:
-                    # A program this GPU's compiler cannot take is a finding, not the end of the run.
-                    rows.append(row | {"compiler": phone.compiler, "error": str(e)})
-                    continue
-                rel = Path("disasm") / f"{phone.compiler}{'-' + phone.gpu_id if phone.gpu_id else ''}" / \
-                    f"{name}.{target}.txt"
-                cmdline = " ".join([Path(c.command[0]).name, *c.command[1:]])
-                atomic_write(out / rel, f"$ {cmdline}\n{c.stdout}\n--- stderr ---\n{c.stderr}")
-                rows.append(row | {**c.cost.row(), "disassembly": str(rel)})
+    with tempfile.TemporaryDirectory(prefix="lutao-cost-") as scratch:
+        for phone, e in work:
+            if only is not None and e.name not in only and f"{e.shader}.{e.variant}" not in only:
+                continue
+            row = {"variant": e.name, "shader": e.shader, "shader_variant": e.variant, "target": e.target,
+                   "phone": phone.name, "device": phone.device, "gpu": phone.gpu, "gpu_id": phone.gpu_id}
+            try:
+                c = compile_one(phone, e, Path(scratch))
+            except CompileError as err:
+                # A program this GPU's compiler cannot take is a finding, not the end of the run.
+                rows.append(row | {"compiler": phone.compiler, "error": str(err)})
+                continue
+            rel = Path("disasm") / f"{phone.compiler}{'-' + phone.gpu_id if phone.gpu_id else ''}" / \
+                f"{e.name}.{e.target}.txt"
+            cmdline = " ".join([Path(c.command[0]).name, *c.command[1:]])
+            atomic_write(out / rel, f"$ {cmdline}\n{c.stdout}\n--- stderr ---\n{c.stderr}")
+            rows.append(row | {**c.cost.row(), "disassembly": str(rel)})
     if not rows:
         raise LutaoError(f"no program matched {sorted(only or [])}; names are shader.variant as in "
-                         "hlsl_src/variants.toml (ssao_lut, ssao_lut.s8, ...)")
+                         "hlsl_src/variants.toml (ssao_lut, ssao_lut.s8, ...) or your package's")
     atomic_write(out / FILE, json.dumps({"compilers": compilers.build_info(), "rows": rows}, indent=1) + "\n")
     atomic_write(out / "cost.md", table(rows) + "\n")
     return rows

@@ -4,16 +4,20 @@ from __future__ import annotations
 
 import functools
 
+from .. import assets, programs
 from ..errors import LutaoError
 from . import compilers
-from .cost import compile_one
+from .cost import Entry, compile_one
 from .disasm import Cost
 from .model import Phone, cycles_per_pixel, pass_ms, phones
 
 
 @functools.cache
 def _cost(phone: Phone, target: str, shader: str, variant: str) -> Cost:
-    return compile_one(phone, target, shader, variant).cost
+    root = assets.ROOT
+    e = Entry(shader, variant, target, programs.stage_path(root, shader, variant, target, "frag"),
+              programs.stage_path(root, "fullscreen", "default", target, "vert"))
+    return compile_one(phone, e, root).cost      # (lutao's own programs never write into scratch)
 
 
 def unavailable() -> str | None:
