@@ -72,10 +72,14 @@ class Language:
                 out.append(f"{self.title} has no integer textures ({name} is a {kind} of integers); "
                            f"{self.texture_note}")
         for lim in LIMITS:
-            if (lim.translator == translator and self.name in lim.languages and lim.feature not in self.lacks
+            if (lim.translator == translator and self.name in lim.languages
+                    and not (lim.feature in self.lacks and FEATURES[lim.feature].uses(spirv_text))
                     and (lim.uses or FEATURES[lim.feature].uses)(spirv_text)):
+                # Where the language lacks the feature but the shader does not use it (an SV_Coverage
+                # output never written), the translator still trips on its declaration.
+                has = ", which has it" if lim.feature not in self.lacks else ""
                 out.append(f"{TRANSLATORS.get(translator, translator)} cannot carry {lim.feature} "
-                           f"({FEATURES[lim.feature].hlsl}) into {self.title}, which has it: {lim.why} "
+                           f"({FEATURES[lim.feature].hlsl}) into {self.title}{has}: {lim.why} "
                            f"(the translator's limit, not the language's); {lim.advice}, or "
                            f"{_elsewhere(lim.feature, spirv_text)}")
         return out
@@ -105,7 +109,7 @@ _ID = r"%[\w.\-]+"
 def _defs(text: str) -> dict[str, tuple[str, str]]:
     """Each result id: (its opcode, the rest of its line)."""
     return {m.group(1): (m.group(2), m.group(3)) for m in re.finditer(
-        rf"^\s*({_ID}) = (Op\w+)\s*(.*)$", text, re.M)}
+        rf"^[ \t]*({_ID}) = (Op\w+)[ \t]*(.*)$", text, re.M)}     # [ \t]: never across a line
 
 
 def _builtin(text: str, builtin: str, used: bool = True) -> bool:
@@ -190,6 +194,14 @@ def _arrays_of_arrays(text: str, in_block: bool = False) -> bool:
     return any(set(defs[b][1].split()) & nested for b in blocks if b in defs)
 
 
+def _nested_runtime_arrays(text: str) -> bool:
+    """An unsized array whose element holds another (WGSL allows one only as a buffer's last member)."""
+    defs = _defs(text)
+    runtime = {i for i, (op, _) in defs.items() if op == "OpTypeRuntimeArray"}
+    holders = runtime | {i for i, (op, rest) in defs.items() if op == "OpTypeStruct" and set(rest.split()) & runtime}
+    return any(i in runtime and rest.split()[0] in holders for i, (op, rest) in defs.items())
+
+
 def _non_square(text: str, uniform_only: bool = False) -> bool:
     """A matrix whose column count differs from its column size (float4x2); with uniform_only, one
     that a struct member with a MatrixStride holds (a cbuffer's)."""
@@ -208,6 +220,13 @@ def _unarray(defs: dict[str, tuple[str, str]], tid: str) -> str:
     while defs.get(tid, ("",))[0] in ("OpTypeArray", "OpTypeRuntimeArray"):
         tid = defs[tid][1].split()[0]
     return tid
+
+
+def _vector_logic(text: str) -> bool:
+    defs = _defs(text)
+    bools = {i for i, (op, _) in defs.items() if op == "OpTypeBool"}
+    vectors = {i for i, (op, rest) in defs.items() if op == "OpTypeVector" and rest.split()[0] in bools}
+    return any(op in ("OpLogicalAnd", "OpLogicalOr") and rest.split()[0] in vectors for op, rest in defs.values())
 
 
 def _mixed_sign_arithmetic(text: str) -> bool:
@@ -242,6 +261,8 @@ FEATURES: dict[str, Feature] = {
     "non-square matrices in a cbuffer": Feature(
         "a float4x2 or other non-square matrix in a cbuffer, laid out by HLSL's 16-byte rows",
         lambda t: _non_square(t, uniform_only=True)),
+    "runtime-sized arrays inside a buffer's elements": Feature(
+        "a StructuredBuffer of a struct that holds an unsized array", _nested_runtime_arrays),
     "arrays of arrays": Feature("a multi-dimensional array such as `float4 a[2][3]`", _arrays_of_arrays),
     "arrays of arrays in a cbuffer": Feature("a multi-dimensional array such as `float4 a[2][3]` in a cbuffer",
                                              lambda t: _arrays_of_arrays(t, in_block=True)),
@@ -275,6 +296,8 @@ FEATURES: dict[str, Feature] = {
                                 "es300": " (GL_KHR_shader_subgroup is a GLES 3.2 extension)"}),
     "specialization constant expressions": Feature(
         "a `[[vk::constant_id]]` constant used in an expression", lambda t: "= OpSpecConstantOp " in t),
+    "logical operators on bool vectors": Feature(
+        "`&&` or `||` between bool2/3/4 values", _vector_logic),
     "integer arithmetic mixing int and uint": Feature(
         "an int result of a uint operation, as in a ByteAddressBuffer's address",
         _mixed_sign_arithmetic),
@@ -285,7 +308,7 @@ FEATURES: dict[str, Feature] = {
 _NOT_ES300 = {"clip or cull distances", "bit-counting intrinsics", "storage buffers", "arrays of arrays", "arrays of textures indexed by a variable",
               "SV_Coverage", "RW textures", "atomics on RW textures", "attribute evaluation at a sample or offset",
               "subpass inputs", "wave intrinsics"}
-_NOT_WGSL = {"clip or cull distances", "arrays of textures, samplers or buffers", "atomics on RW textures",
+_NOT_WGSL = {"clip or cull distances", "runtime-sized arrays inside a buffer's elements", "arrays of textures, samplers or buffers", "atomics on RW textures",
              "attribute evaluation at a sample or offset", "subpass inputs", "wave intrinsics"}
 # Features of the translators, not of the languages (each a translator's refusal in the corpus).
 _ALL_LANGUAGES = frozenset({"es100", "es300", "wgsl"})
@@ -303,6 +326,9 @@ LIMITS: tuple[Limit, ...] = (
     Limit("naga", _ALL_LANGUAGES, "non-square matrices in a cbuffer",
           "its SPIR-V reader takes no matrix stride but the packed one (8 for float4x2)",
           "store the matrix as float4 rows"),
+    Limit("naga", frozenset({"es300"}), "logical operators on bool vectors",
+          "its SPIR-V reader takes them for the scalar && and ||, and the select lutao lowers them to for WGSL "
+          "becomes a bool mix() that GLSL ES 3.00 lacks", "combine the components one by one"),
     Limit("naga", _ALL_LANGUAGES, "integer arithmetic mixing int and uint",
           "its SPIR-V reader does not bitcast the operands and its validator refuses the operation",
           "cast one operand (`uint(i)`)"),
@@ -319,7 +345,8 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
              lacks=frozenset(FEATURES) - {"arrays of textures, samplers or buffers", "arrays of separate textures or samplers",
                                           "arrays of textures indexed by a variable", "non-square matrices in a cbuffer",
                                           "arrays of arrays in a cbuffer",
-                                          "specialization constant expressions", "integer arithmetic mixing int and uint"}),
+                                          "specialization constant expressions", "integer arithmetic mixing int and uint",
+                                          "logical operators on bool vectors"}),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
              "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only",

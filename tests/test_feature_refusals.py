@@ -6,6 +6,7 @@ through bench/hlsl_corpus.py."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -154,3 +155,29 @@ def test_every_feature_a_language_lacks_or_a_translator_cannot_carry_is_one_reco
         assert lang.lacks <= set(languages.FEATURES), lang.name
     for lim in languages.LIMITS:
         assert lim.feature in languages.FEATURES and lim.translator in languages.TRANSLATORS
+
+
+BOOL_LOGIC = """cbuffer Masks { float4 A; float4 B; };
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    bool4 a = frac(pos.xyxy / 4.0) > A;
+    bool4 b = frac(pos.yxyx / 2.0) > B;
+    return float4(a && b) * 0.5 + float4(a || b) * 0.25;
+}
+"""
+
+
+def test_bool_vector_logic_reaches_wgsl_and_draws_what_the_glsl_targets_draw(tmp_path: Path, gl_ok: None,
+                                                                             wgpu_ok: None) -> None:
+    """naga's reader takes `bool4 && bool4` for WGSL's scalar `&&` and refuses it; lutao lowers it to
+    a select (spirv.lower_vector_logic) and the WGSL image equals SPIRV-Cross's on every pixel, while
+    es300-naga (whose GLSL writer makes that select a bool mix()) is refused in lutao's words."""
+    f = tmp_path / "logic.hlsl"
+    f.write_text(BOOL_LOGIC)
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--uniform", "A=0.3,0.6,0.2,0.7",
+                "--uniform", "B=0.4,0.1,0.6,0.3", "--size", "8x8", "--out", str(tmp_path / "m"))
+    recs = {r["key"]: r for r in json.loads((tmp_path / "m" / "results.json").read_text())["records"]}
+    for key in ("logic.default.es300", "logic.default.wgsl", "logic.default.wgsl-unroll"):
+        assert recs[key]["status"] == "pass", (key, recs[key], res.stdout)
+    naga = recs["logic.default.es300-naga"]
+    assert naga["status"] == "not_built" and "naga cannot carry logical operators on bool vectors" in naga["reason"]

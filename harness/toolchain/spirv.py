@@ -146,6 +146,24 @@ def _glsl_import(text: str) -> tuple[str, str]:
     return text, glsl
 
 
+def lower_vector_logic(text: str) -> str:
+    """`bool4 && bool4` and `||` as OpSelect: naga's SPIR-V reader makes a vector OpLogicalAnd/Or
+    WGSL's scalar-only `&&`/`||`, which its validator then refuses ("Incompatible operands:
+    LogicalAnd(vec4<bool>, _)"). Both operands are already evaluated in SPIR-V, so a && b is
+    select(a ? b : a) and a || b is select(a ? a : b), component by component. Scalars are left."""
+    bools = set(re.findall(r"^\s*(%[\w.\-]+) = OpTypeBool$", text, re.M))
+    vectors = {v for v, c in re.findall(r"^\s*(%[\w.\-]+) = OpTypeVector (%[\w.\-]+) \d+$", text, re.M) if c in bools}
+    if not vectors:
+        return text
+
+    def swap(m: re.Match) -> str:
+        res, op, ty, a, b = m.groups()
+        if ty not in vectors:
+            return m.group(0)
+        return f"{res} = OpSelect {ty} {a} {b} {a}" if op == "And" else f"{res} = OpSelect {ty} {a} {a} {b}"
+    return re.sub(r"(%[\w.\-]+) = OpLogical(And|Or) (%[\w.\-]+) (%[\w.\-]+) (%[\w.\-]+)", swap, text)
+
+
 def lower_int_mod(text: str) -> str:
     if not re.search(r"= Op(SMod|SRem) ", text):
         return text

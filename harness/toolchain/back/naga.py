@@ -22,7 +22,10 @@ class _Naga(Backend):
 
     def spirv_text_passes(self, variant: Variant) -> list:
         # naga takes only WGSL's uniform layout; HLSL's cbuffer packing is re-laid out to it first.
-        return [*super().spirv_text_passes(variant), spirv.relayout_uniform_blocks]
+        # Its reader takes a bool-vector && or || for WGSL's scalar one: lowered to a select.
+        # (WGSL only: naga's GLSL writes that select as a bool mix(), which GLSL ES 3.00 lacks.)
+        logic = [spirv.lower_vector_logic] if self.suffix == ".wgsl" else []
+        return [*super().spirv_text_passes(variant), spirv.relayout_uniform_blocks, *logic]
 
     def naga_args(self, shader: Shader) -> list[str]:
         return []
