@@ -26,105 +26,104 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_126_ = 0.0;
-    int phi_129_ = 0;
-    float phi_157_ = 0.0;
-    int phi_160_ = 0;
+    float phi_132_ = 0.0;
+    int phi_135_ = 0;
+    float phi_163_ = 0.0;
+    int phi_166_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
-    vec2 _e36 = pixel_u002e_scrPos_1;
-    vec4 _e38 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e42 = (floor((_e36 / _e38.zw)) + vec2(0.5, 0.5));
-    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e45 = _e44.zw;
-    vec2 _e46 = (_e42 * _e45);
-    vec4 _e47 = texture(_group_0_binding_0_fs, vec2(_e46));
-    float _e49 = dot(_e47.zw, vec2(1.0, 0.003921569));
-    vec3 _e51 = (_e47.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e53 = (2.0 / dot(_e51, _e51));
-    vec2 _e55 = (_e51.xy * _e53);
-    vec3 _e59 = vec3(_e55.x, _e55.y, (_e53 - 1.0));
-    vec4 _e63 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e66 = ((((_e46 * 2.0) - vec2(1.0, 1.0)) * _e63.xy) * _e49);
-    vec3 _e70 = vec3(_e66.x, _e66.y, -(_e49));
-    vec3 _e74 = (-(_e70) * inversesqrt(dot(_e70, _e70)));
-    float _e75 = dot(_e59, _e74);
-    float _e77 = _group_0_binding_2_fs._SampleRange;
-    float _e82 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e85 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e90 = _group_0_binding_2_fs._Area;
-    float _e93 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e95 = texture(_group_0_binding_3_fs, vec2((_e46 * _e93)));
-    phi_126_ = 0.0;
-    phi_129_ = 0;
+    vec2 _e38 = pixel_u002e_scrPos_1;
+    vec4 _e40 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e44 = (floor((_e38 / _e40.zw)) + vec2(0.5, 0.5));
+    vec4 _e46 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e47 = _e46.zw;
+    vec2 _e48 = (_e44 * _e47);
+    vec4 _e49 = texture(_group_0_binding_0_fs, vec2(_e48));
+    float _e51 = dot(_e49.zw, vec2(1.0, 0.003921569));
+    vec3 _e53 = (_e49.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e55 = (2.0 / dot(_e53, _e53));
+    vec2 _e57 = (_e53.xy * _e55);
+    vec3 _e61 = vec3(_e57.x, _e57.y, (_e55 - 1.0));
+    vec4 _e65 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e68 = ((((_e48 * 2.0) - vec2(1.0, 1.0)) * _e65.xy) * _e51);
+    vec3 _e72 = vec3(_e68.x, _e68.y, -(_e51));
+    vec3 _e76 = (-(_e72) * inversesqrt(dot(_e72, _e72)));
+    float _e77 = dot(_e61, _e76);
+    float _e79 = _group_0_binding_2_fs._SampleRange;
+    float _e84 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e87 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e92 = _group_0_binding_2_fs._Area;
+    vec4 _e95 = _group_0_binding_2_fs._CameraParams;
+    float _e99 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e101 = texture(_group_0_binding_3_fs, vec2((_e48 * _e99)));
+    phi_132_ = 0.0;
+    phi_135_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e217 = local_2;
-            phi_126_ = _e217;
-            phi_129_ = (phi_129_ + 1);
+            float _e219 = local_2;
+            phi_132_ = _e219;
+            phi_135_ = (phi_135_ + 1);
         }
         loop_init = false;
-        float _e98 = phi_126_;
-        int _e100 = phi_129_;
-        local_1 = _e98;
-        if ((_e100 < 8)) {
-            float _e104 = (_e95.x * 6.2831855 + (float(_e100) * 0.7853982));
-            float _e105 = cos(_e104);
-            float _e106 = sin(_e104);
-            vec2 _e107 = vec2(_e105, _e106);
-            vec3 _e113 = (vec3(_e105, _e106, 0.0) - (_e74 * dot(_e74.xy, _e107)));
-            float _e117 = (dot(_e59, _e113) * inversesqrt(dot(_e113, _e113)));
-            float _e118 = -(_e117);
-            float _e122 = inversesqrt(((_e75 * _e75 + (_e117 * _e117)) + 1e-12));
-            float _e123 = (_e118 * _e122);
-            phi_157_ = _e123;
-            phi_160_ = 1;
+        float _e104 = phi_132_;
+        int _e106 = phi_135_;
+        local_1 = _e104;
+        if ((_e106 < 8)) {
+            float _e110 = (_e101.x * 6.2831855 + (float(_e106) * 0.7853982));
+            float _e111 = cos(_e110);
+            float _e112 = sin(_e110);
+            vec2 _e113 = vec2(_e111, _e112);
+            vec3 _e119 = (vec3(_e111, _e112, 0.0) - (_e76 * dot(_e76.xy, _e113)));
+            float _e123 = (dot(_e61, _e119) * inversesqrt(dot(_e119, _e119)));
+            float _e124 = -(_e123);
+            float _e128 = inversesqrt(((_e77 * _e77 + (_e123 * _e123)) + 1e-12));
+            float _e129 = (_e124 * _e128);
+            phi_163_ = _e129;
+            phi_166_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e132 = (_e42 * _e45 + ((_e107 * (vec2((_e82 / _e85), 1.0) * ((_e77 * 0.00048828125) / _e49))) * (float(phi_160_) * 0.25)));
-                    vec4 _e134 = _group_0_binding_2_fs._CameraParams;
-                    vec4 _e140 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e142 = ((floor((_e132 / _e134.zw)) + vec2(0.5, 0.5)) * _e140.zw);
-                    vec4 _e143 = texture(_group_0_binding_0_fs, vec2(_e142));
-                    float _e145 = dot(_e143.zw, vec2(1.0, 0.003921569));
-                    vec3 _e147 = (_e143.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-                    float _e149 = (2.0 / dot(_e147, _e147));
-                    vec2 _e151 = (_e147.xy * _e149);
-                    vec3 _e155 = vec3(_e151.x, _e151.y, (_e149 - 1.0));
-                    vec4 _e159 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e162 = ((((_e142 * 2.0) - vec2(1.0, 1.0)) * _e159.xy) * _e145);
-                    vec4 _e170 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e173 = ((((_e132 * 2.0) - vec2(1.0, 1.0)) * _e170.xy) * 1.0);
-                    vec3 _e176 = vec3(_e173.x, _e173.y, -1.0);
-                    vec3 _e184 = ((_e176 * clamp((dot(vec3(_e162.x, _e162.y, -(_e145)), _e155) / dot(_e176, _e155)), (0.5 * _e145), (2.0 * _e145))) - _e70);
-                    float _e185 = dot(_e184, _e184);
-                    float _e187 = inversesqrt((_e185 + 1e-12));
-                    phi_157_ = max(phi_157_, (_e118 * _e122 + ((clamp((-((_e185 * _e187)) * (8192.0 / _e90) + 5.0), 0.0, 1.0) * step(_e145, 1.0)) * (dot(_e74, _e184) * _e187 + -(_e123)))));
-                    phi_160_ = (phi_160_ + 1);
+                    vec2 _e138 = (_e44 * _e47 + ((_e113 * (vec2((_e84 / _e87), 1.0) * ((_e79 * 0.00048828125) / _e51))) * (float(phi_166_) * 0.25)));
+                    vec4 _e143 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e145 = ((floor((_e138 * (vec2(1.0, 1.0) / _e95.zw))) + vec2(0.5, 0.5)) * _e143.zw);
+                    vec4 _e146 = texture(_group_0_binding_0_fs, vec2(_e145));
+                    float _e148 = dot(_e146.zw, vec2(1.0, 0.003921569));
+                    vec2 _e151 = ((_e146.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e152 = (_e151 * 2.0);
+                    vec3 _e157 = vec3(_e152.x, _e152.y, (1.0 - dot(_e151, _e151)));
+                    vec4 _e161 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e164 = ((((_e145 * 2.0) - vec2(1.0, 1.0)) * _e161.xy) * _e148);
+                    vec4 _e172 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e175 = ((((_e138 * 2.0) - vec2(1.0, 1.0)) * _e172.xy) * 1.0);
+                    vec3 _e178 = vec3(_e175.x, _e175.y, -1.0);
+                    vec3 _e186 = ((_e178 * clamp((dot(vec3(_e164.x, _e164.y, -(_e148)), _e157) / dot(_e178, _e157)), (0.5 * _e148), (2.0 * _e148))) - _e72);
+                    float _e187 = dot(_e186, _e186);
+                    float _e189 = inversesqrt((_e187 + 1e-12));
+                    phi_163_ = max(phi_163_, (_e124 * _e128 + ((clamp((-((_e187 * _e189)) * (8192.0 / _e92) + 5.0), 0.0, 1.0) * step(_e148, 1.0)) * (dot(_e76, _e186) * _e189 + -(_e129)))));
+                    phi_166_ = (phi_166_ + 1);
                 }
                 loop_init_1 = false;
-                float _e125 = phi_157_;
-                int _e127 = phi_160_;
-                local = _e125;
-                if ((_e127 <= 4)) {
+                float _e131 = phi_163_;
+                int _e133 = phi_166_;
+                local = _e131;
+                if ((_e133 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e202 = local;
-            local_2 = (_e98 + (_e117 * _e122 + _e202));
+            float _e204 = local;
+            local_2 = (_e104 + (_e123 * _e128 + _e204));
             continue;
         } else {
             break;
         }
     }
-    float _e207 = local_1;
-    float _e213 = max(clamp((-(_e207) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e49, 1.0)));
-    u0040_entryPointOutput = vec4(_e213, _e213, _e213, 1.0);
+    float _e209 = local_1;
+    float _e215 = max(clamp((-(_e209) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e51, 1.0)));
+    u0040_entryPointOutput = vec4(_e215, _e215, _e215, 1.0);
     return;
 }
 

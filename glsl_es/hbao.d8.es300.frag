@@ -23,57 +23,57 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _62 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _66 = _62 * _Globals._CameraParams.zw;
-    highp vec4 _68 = texture(_CameraDepthNormalsTexture, _66);
-    highp float _70 = dot(_68.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _72 = _68.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _74 = 2.0 / dot(_72, _72);
-    highp vec3 _80 = vec3(_72.xy * _74, _74 - 1.0);
-    highp vec3 _91 = vec3((((_66 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _70, -_70);
-    highp vec3 _95 = (-_91) * inversesqrt(dot(_91, _91));
-    highp float _96 = dot(_80, _95);
-    highp vec2 _107 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _70);
-    highp float _110 = 8192.0 / _Globals._Area;
-    highp vec4 _115 = texture(_NoiseTex, _66 * _Globals._NoiseFactor);
-    highp float _116 = _115.x;
-    highp float _118;
-    _118 = 0.0;
-    highp float _119;
-    for (int _121 = 0; _121 < 8; _118 = _119, _121++)
+    highp vec2 _64 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _68 = _64 * _Globals._CameraParams.zw;
+    highp vec4 _70 = texture(_CameraDepthNormalsTexture, _68);
+    highp float _72 = dot(_70.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _74 = _70.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _76 = 2.0 / dot(_74, _74);
+    highp vec3 _82 = vec3(_74.xy * _76, _76 - 1.0);
+    highp vec3 _93 = vec3((((_68 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _72, -_72);
+    highp vec3 _97 = (-_93) * inversesqrt(dot(_93, _93));
+    highp float _98 = dot(_82, _97);
+    highp vec2 _109 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _72);
+    highp float _112 = 8192.0 / _Globals._Area;
+    highp vec2 _116 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec4 _121 = texture(_NoiseTex, _68 * _Globals._NoiseFactor);
+    highp float _122 = _121.x;
+    highp float _124;
+    _124 = 0.0;
+    highp float _125;
+    for (int _127 = 0; _127 < 8; _124 = _125, _127++)
     {
-        highp float _128 = _116 * 6.283185482025146484375 + (float(_121) * 0.785398185253143310546875);
-        highp float _129 = cos(_128);
-        highp float _130 = sin(_128);
-        highp vec2 _131 = vec2(_129, _130);
-        highp vec2 _132 = _131 * _107;
-        highp vec3 _137 = vec3(_129, _130, 0.0) - (_95 * dot(_95.xy, _131));
-        highp float _141 = dot(_80, _137) * inversesqrt(dot(_137, _137));
-        highp float _142 = -_141;
-        highp float _146 = inversesqrt((_96 * _96 + (_141 * _141)) + 9.9999999600419720025001879548654e-13);
-        highp float _147 = _142 * _146;
-        highp float _149;
-        _149 = _147;
-        for (int _152 = 1; _152 <= 4; )
+        highp float _134 = _122 * 6.283185482025146484375 + (float(_127) * 0.785398185253143310546875);
+        highp float _135 = cos(_134);
+        highp float _136 = sin(_134);
+        highp vec2 _137 = vec2(_135, _136);
+        highp vec2 _138 = _137 * _109;
+        highp vec3 _143 = vec3(_135, _136, 0.0) - (_97 * dot(_97.xy, _137));
+        highp float _147 = dot(_82, _143) * inversesqrt(dot(_143, _143));
+        highp float _148 = -_147;
+        highp float _152 = inversesqrt((_98 * _98 + (_147 * _147)) + 9.9999999600419720025001879548654e-13);
+        highp float _153 = _148 * _152;
+        highp float _155;
+        _155 = _153;
+        for (int _158 = 1; _158 <= 4; )
         {
-            highp vec2 _159 = _62 * _Globals._CameraParams.zw + (_132 * (float(_152) * 0.25));
-            highp vec2 _169 = (floor(_159 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _171 = texture(_CameraDepthNormalsTexture, _169);
-            highp float _173 = dot(_171.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _175 = _171.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-            highp float _177 = 2.0 / dot(_175, _175);
-            highp vec3 _183 = vec3(_175.xy * _177, _177 - 1.0);
-            highp vec3 _204 = vec3((((_159 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _212 = (_204 * clamp(dot(vec3((((_169 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _173, -_173), _183) / dot(_204, _183), 0.5 * _173, 2.0 * _173)) - _91;
-            highp float _213 = dot(_212, _212);
-            highp float _215 = inversesqrt(_213 + 9.9999999600419720025001879548654e-13);
-            _149 = max(_149, _142 * _146 + ((clamp((-(_213 * _215)) * _110 + 5.0, 0.0, 1.0) * step(_173, 1.0)) * (dot(_95, _212) * _215 + (-_147))));
-            _152++;
+            highp vec2 _165 = _64 * _Globals._CameraParams.zw + (_138 * (float(_158) * 0.25));
+            highp vec2 _172 = (floor(_165 * _116) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _174 = texture(_CameraDepthNormalsTexture, _172);
+            highp float _176 = dot(_174.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _179 = (_174.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _185 = vec3(_179 * 2.0, 1.0 - dot(_179, _179));
+            highp vec3 _206 = vec3((((_165 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _214 = (_206 * clamp(dot(vec3((((_172 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _176, -_176), _185) / dot(_206, _185), 0.5 * _176, 2.0 * _176)) - _93;
+            highp float _215 = dot(_214, _214);
+            highp float _217 = inversesqrt(_215 + 9.9999999600419720025001879548654e-13);
+            _155 = max(_155, _148 * _152 + ((clamp((-(_215 * _217)) * _112 + 5.0, 0.0, 1.0) * step(_176, 1.0)) * (dot(_97, _214) * _217 + (-_153))));
+            _158++;
             continue;
         }
-        _119 = _118 + (_141 * _146 + _149);
+        _125 = _124 + (_147 * _152 + _155);
     }
-    highp float _233 = max(clamp((-_118) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_70, 1.0));
-    fragColor = vec4(_233, _233, _233, 1.0);
+    highp float _235 = max(clamp((-_124) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_72, 1.0));
+    fragColor = vec4(_235, _235, _235, 1.0);
 }
 

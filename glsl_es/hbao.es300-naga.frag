@@ -26,105 +26,104 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_124_ = 0.0;
-    int phi_127_ = 0;
-    float phi_155_ = 0.0;
-    int phi_158_ = 0;
+    float phi_130_ = 0.0;
+    int phi_133_ = 0;
+    float phi_161_ = 0.0;
+    int phi_164_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
-    vec2 _e34 = pixel_u002e_scrPos_1;
-    vec4 _e36 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e40 = (floor((_e34 / _e36.zw)) + vec2(0.5, 0.5));
-    vec4 _e42 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e43 = _e42.zw;
-    vec2 _e44 = (_e40 * _e43);
-    vec4 _e45 = texture(_group_0_binding_0_fs, vec2(_e44));
-    float _e47 = dot(_e45.zw, vec2(1.0, 0.003921569));
-    vec3 _e49 = (_e45.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e51 = (2.0 / dot(_e49, _e49));
-    vec2 _e53 = (_e49.xy * _e51);
-    vec3 _e57 = vec3(_e53.x, _e53.y, (_e51 - 1.0));
-    vec4 _e61 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e64 = ((((_e44 * 2.0) - vec2(1.0, 1.0)) * _e61.xy) * _e47);
-    vec3 _e68 = vec3(_e64.x, _e64.y, -(_e47));
-    vec3 _e72 = (-(_e68) * inversesqrt(dot(_e68, _e68)));
-    float _e73 = dot(_e57, _e72);
-    float _e75 = _group_0_binding_2_fs._SampleRange;
-    float _e80 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e83 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e88 = _group_0_binding_2_fs._Area;
-    float _e91 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e93 = texture(_group_0_binding_3_fs, vec2((_e44 * _e91)));
-    phi_124_ = 0.0;
-    phi_127_ = 0;
+    vec2 _e36 = pixel_u002e_scrPos_1;
+    vec4 _e38 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e42 = (floor((_e36 / _e38.zw)) + vec2(0.5, 0.5));
+    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e45 = _e44.zw;
+    vec2 _e46 = (_e42 * _e45);
+    vec4 _e47 = texture(_group_0_binding_0_fs, vec2(_e46));
+    float _e49 = dot(_e47.zw, vec2(1.0, 0.003921569));
+    vec3 _e51 = (_e47.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e53 = (2.0 / dot(_e51, _e51));
+    vec2 _e55 = (_e51.xy * _e53);
+    vec3 _e59 = vec3(_e55.x, _e55.y, (_e53 - 1.0));
+    vec4 _e63 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e66 = ((((_e46 * 2.0) - vec2(1.0, 1.0)) * _e63.xy) * _e49);
+    vec3 _e70 = vec3(_e66.x, _e66.y, -(_e49));
+    vec3 _e74 = (-(_e70) * inversesqrt(dot(_e70, _e70)));
+    float _e75 = dot(_e59, _e74);
+    float _e77 = _group_0_binding_2_fs._SampleRange;
+    float _e82 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e85 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e90 = _group_0_binding_2_fs._Area;
+    vec4 _e93 = _group_0_binding_2_fs._CameraParams;
+    float _e97 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e99 = texture(_group_0_binding_3_fs, vec2((_e46 * _e97)));
+    phi_130_ = 0.0;
+    phi_133_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e215 = local_2;
-            phi_124_ = _e215;
-            phi_127_ = (phi_127_ + 1);
+            float _e217 = local_2;
+            phi_130_ = _e217;
+            phi_133_ = (phi_133_ + 1);
         }
         loop_init = false;
-        float _e96 = phi_124_;
-        int _e98 = phi_127_;
-        local_1 = _e96;
-        if ((_e98 < 4)) {
-            float _e102 = (_e93.x * 6.2831855 + (float(_e98) * 1.5707964));
-            float _e103 = cos(_e102);
-            float _e104 = sin(_e102);
-            vec2 _e105 = vec2(_e103, _e104);
-            vec3 _e111 = (vec3(_e103, _e104, 0.0) - (_e72 * dot(_e72.xy, _e105)));
-            float _e115 = (dot(_e57, _e111) * inversesqrt(dot(_e111, _e111)));
-            float _e116 = -(_e115);
-            float _e120 = inversesqrt(((_e73 * _e73 + (_e115 * _e115)) + 1e-12));
-            float _e121 = (_e116 * _e120);
-            phi_155_ = _e121;
-            phi_158_ = 1;
+        float _e102 = phi_130_;
+        int _e104 = phi_133_;
+        local_1 = _e102;
+        if ((_e104 < 4)) {
+            float _e108 = (_e99.x * 6.2831855 + (float(_e104) * 1.5707964));
+            float _e109 = cos(_e108);
+            float _e110 = sin(_e108);
+            vec2 _e111 = vec2(_e109, _e110);
+            vec3 _e117 = (vec3(_e109, _e110, 0.0) - (_e74 * dot(_e74.xy, _e111)));
+            float _e121 = (dot(_e59, _e117) * inversesqrt(dot(_e117, _e117)));
+            float _e122 = -(_e121);
+            float _e126 = inversesqrt(((_e75 * _e75 + (_e121 * _e121)) + 1e-12));
+            float _e127 = (_e122 * _e126);
+            phi_161_ = _e127;
+            phi_164_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e130 = (_e40 * _e43 + ((_e105 * (vec2((_e80 / _e83), 1.0) * ((_e75 * 0.00048828125) / _e47))) * (float(phi_158_) * 0.25)));
-                    vec4 _e132 = _group_0_binding_2_fs._CameraParams;
-                    vec4 _e138 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e140 = ((floor((_e130 / _e132.zw)) + vec2(0.5, 0.5)) * _e138.zw);
-                    vec4 _e141 = texture(_group_0_binding_0_fs, vec2(_e140));
-                    float _e143 = dot(_e141.zw, vec2(1.0, 0.003921569));
-                    vec3 _e145 = (_e141.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-                    float _e147 = (2.0 / dot(_e145, _e145));
-                    vec2 _e149 = (_e145.xy * _e147);
-                    vec3 _e153 = vec3(_e149.x, _e149.y, (_e147 - 1.0));
-                    vec4 _e157 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e160 = ((((_e140 * 2.0) - vec2(1.0, 1.0)) * _e157.xy) * _e143);
-                    vec4 _e168 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e171 = ((((_e130 * 2.0) - vec2(1.0, 1.0)) * _e168.xy) * 1.0);
-                    vec3 _e174 = vec3(_e171.x, _e171.y, -1.0);
-                    vec3 _e182 = ((_e174 * clamp((dot(vec3(_e160.x, _e160.y, -(_e143)), _e153) / dot(_e174, _e153)), (0.5 * _e143), (2.0 * _e143))) - _e68);
-                    float _e183 = dot(_e182, _e182);
-                    float _e185 = inversesqrt((_e183 + 1e-12));
-                    phi_155_ = max(phi_155_, (_e116 * _e120 + ((clamp((-((_e183 * _e185)) * (8192.0 / _e88) + 5.0), 0.0, 1.0) * step(_e143, 1.0)) * (dot(_e72, _e182) * _e185 + -(_e121)))));
-                    phi_158_ = (phi_158_ + 1);
+                    vec2 _e136 = (_e42 * _e45 + ((_e111 * (vec2((_e82 / _e85), 1.0) * ((_e77 * 0.00048828125) / _e49))) * (float(phi_164_) * 0.25)));
+                    vec4 _e141 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e143 = ((floor((_e136 * (vec2(1.0, 1.0) / _e93.zw))) + vec2(0.5, 0.5)) * _e141.zw);
+                    vec4 _e144 = texture(_group_0_binding_0_fs, vec2(_e143));
+                    float _e146 = dot(_e144.zw, vec2(1.0, 0.003921569));
+                    vec2 _e149 = ((_e144.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e150 = (_e149 * 2.0);
+                    vec3 _e155 = vec3(_e150.x, _e150.y, (1.0 - dot(_e149, _e149)));
+                    vec4 _e159 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e162 = ((((_e143 * 2.0) - vec2(1.0, 1.0)) * _e159.xy) * _e146);
+                    vec4 _e170 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e173 = ((((_e136 * 2.0) - vec2(1.0, 1.0)) * _e170.xy) * 1.0);
+                    vec3 _e176 = vec3(_e173.x, _e173.y, -1.0);
+                    vec3 _e184 = ((_e176 * clamp((dot(vec3(_e162.x, _e162.y, -(_e146)), _e155) / dot(_e176, _e155)), (0.5 * _e146), (2.0 * _e146))) - _e70);
+                    float _e185 = dot(_e184, _e184);
+                    float _e187 = inversesqrt((_e185 + 1e-12));
+                    phi_161_ = max(phi_161_, (_e122 * _e126 + ((clamp((-((_e185 * _e187)) * (8192.0 / _e90) + 5.0), 0.0, 1.0) * step(_e146, 1.0)) * (dot(_e74, _e184) * _e187 + -(_e127)))));
+                    phi_164_ = (phi_164_ + 1);
                 }
                 loop_init_1 = false;
-                float _e123 = phi_155_;
-                int _e125 = phi_158_;
-                local = _e123;
-                if ((_e125 <= 4)) {
+                float _e129 = phi_161_;
+                int _e131 = phi_164_;
+                local = _e129;
+                if ((_e131 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e200 = local;
-            local_2 = (_e96 + (_e115 * _e120 + _e200));
+            float _e202 = local;
+            local_2 = (_e102 + (_e121 * _e126 + _e202));
             continue;
         } else {
             break;
         }
     }
-    float _e205 = local_1;
-    float _e211 = max(clamp((-(_e205) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e47, 1.0)));
-    u0040_entryPointOutput = vec4(_e211, _e211, _e211, 1.0);
+    float _e207 = local_1;
+    float _e213 = max(clamp((-(_e207) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e49, 1.0)));
+    u0040_entryPointOutput = vec4(_e213, _e213, _e213, 1.0);
     return;
 }
 

@@ -23,57 +23,57 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _60 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _64 = _60 * _Globals._CameraParams.zw;
-    highp vec4 _66 = texture(_CameraDepthNormalsTexture, _64);
-    highp float _68 = dot(_66.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _70 = _66.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _72 = 2.0 / dot(_70, _70);
-    highp vec3 _78 = vec3(_70.xy * _72, _72 - 1.0);
-    highp vec3 _89 = vec3((((_64 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _68, -_68);
-    highp vec3 _93 = (-_89) * inversesqrt(dot(_89, _89));
-    highp float _94 = dot(_78, _93);
-    highp vec2 _105 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _68);
-    highp float _108 = 8192.0 / _Globals._Area;
-    highp vec4 _113 = texture(_NoiseTex, _64 * _Globals._NoiseFactor);
-    highp float _114 = _113.x;
-    highp float _116;
-    _116 = 0.0;
-    highp float _117;
-    for (int _119 = 0; _119 < 4; _116 = _117, _119++)
+    highp vec2 _62 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _66 = _62 * _Globals._CameraParams.zw;
+    highp vec4 _68 = texture(_CameraDepthNormalsTexture, _66);
+    highp float _70 = dot(_68.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _72 = _68.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _74 = 2.0 / dot(_72, _72);
+    highp vec3 _80 = vec3(_72.xy * _74, _74 - 1.0);
+    highp vec3 _91 = vec3((((_66 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _70, -_70);
+    highp vec3 _95 = (-_91) * inversesqrt(dot(_91, _91));
+    highp float _96 = dot(_80, _95);
+    highp vec2 _107 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _70);
+    highp float _110 = 8192.0 / _Globals._Area;
+    highp vec2 _114 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec4 _119 = texture(_NoiseTex, _66 * _Globals._NoiseFactor);
+    highp float _120 = _119.x;
+    highp float _122;
+    _122 = 0.0;
+    highp float _123;
+    for (int _125 = 0; _125 < 4; _122 = _123, _125++)
     {
-        highp float _126 = _114 * 6.283185482025146484375 + (float(_119) * 1.57079637050628662109375);
-        highp float _127 = cos(_126);
-        highp float _128 = sin(_126);
-        highp vec2 _129 = vec2(_127, _128);
-        highp vec2 _130 = _129 * _105;
-        highp vec3 _135 = vec3(_127, _128, 0.0) - (_93 * dot(_93.xy, _129));
-        highp float _139 = dot(_78, _135) * inversesqrt(dot(_135, _135));
-        highp float _140 = -_139;
-        highp float _144 = inversesqrt((_94 * _94 + (_139 * _139)) + 9.9999999600419720025001879548654e-13);
-        highp float _145 = _140 * _144;
-        highp float _147;
-        _147 = _145;
-        for (int _150 = 1; _150 <= 4; )
+        highp float _132 = _120 * 6.283185482025146484375 + (float(_125) * 1.57079637050628662109375);
+        highp float _133 = cos(_132);
+        highp float _134 = sin(_132);
+        highp vec2 _135 = vec2(_133, _134);
+        highp vec2 _136 = _135 * _107;
+        highp vec3 _141 = vec3(_133, _134, 0.0) - (_95 * dot(_95.xy, _135));
+        highp float _145 = dot(_80, _141) * inversesqrt(dot(_141, _141));
+        highp float _146 = -_145;
+        highp float _150 = inversesqrt((_96 * _96 + (_145 * _145)) + 9.9999999600419720025001879548654e-13);
+        highp float _151 = _146 * _150;
+        highp float _153;
+        _153 = _151;
+        for (int _156 = 1; _156 <= 4; )
         {
-            highp vec2 _157 = _60 * _Globals._CameraParams.zw + (_130 * (float(_150) * 0.25));
-            highp vec2 _167 = (floor(_157 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _169 = texture(_CameraDepthNormalsTexture, _167);
-            highp float _171 = dot(_169.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _173 = _169.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-            highp float _175 = 2.0 / dot(_173, _173);
-            highp vec3 _181 = vec3(_173.xy * _175, _175 - 1.0);
-            highp vec3 _202 = vec3((((_157 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _210 = (_202 * clamp(dot(vec3((((_167 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _171, -_171), _181) / dot(_202, _181), 0.5 * _171, 2.0 * _171)) - _89;
-            highp float _211 = dot(_210, _210);
-            highp float _213 = inversesqrt(_211 + 9.9999999600419720025001879548654e-13);
-            _147 = max(_147, _140 * _144 + ((clamp((-(_211 * _213)) * _108 + 5.0, 0.0, 1.0) * step(_171, 1.0)) * (dot(_93, _210) * _213 + (-_145))));
-            _150++;
+            highp vec2 _163 = _62 * _Globals._CameraParams.zw + (_136 * (float(_156) * 0.25));
+            highp vec2 _170 = (floor(_163 * _114) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _172 = texture(_CameraDepthNormalsTexture, _170);
+            highp float _174 = dot(_172.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _177 = (_172.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _183 = vec3(_177 * 2.0, 1.0 - dot(_177, _177));
+            highp vec3 _204 = vec3((((_163 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _212 = (_204 * clamp(dot(vec3((((_170 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _174, -_174), _183) / dot(_204, _183), 0.5 * _174, 2.0 * _174)) - _91;
+            highp float _213 = dot(_212, _212);
+            highp float _215 = inversesqrt(_213 + 9.9999999600419720025001879548654e-13);
+            _153 = max(_153, _146 * _150 + ((clamp((-(_213 * _215)) * _110 + 5.0, 0.0, 1.0) * step(_174, 1.0)) * (dot(_95, _212) * _215 + (-_151))));
+            _156++;
             continue;
         }
-        _117 = _116 + (_139 * _144 + _147);
+        _123 = _122 + (_145 * _150 + _153);
     }
-    highp float _231 = max(clamp((-_116) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_68, 1.0));
-    fragColor = vec4(_231, _231, _231, 1.0);
+    highp float _233 = max(clamp((-_122) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_70, 1.0));
+    fragColor = vec4(_233, _233, _233, 1.0);
 }
 

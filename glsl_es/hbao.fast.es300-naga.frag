@@ -26,108 +26,107 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_127_ = vec2(0.0);
-    float phi_130_ = 0.0;
-    int phi_132_ = 0;
-    float phi_164_ = 0.0;
-    int phi_167_ = 0;
+    vec2 phi_133_ = vec2(0.0);
+    float phi_136_ = 0.0;
+    int phi_138_ = 0;
+    float phi_170_ = 0.0;
+    int phi_173_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     vec2 local_2 = vec2(0.0);
     float local_3 = 0.0;
-    vec2 _e34 = pixel_u002e_scrPos_1;
-    vec4 _e36 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e40 = (floor((_e34 / _e36.zw)) + vec2(0.5, 0.5));
-    vec4 _e42 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e43 = _e42.zw;
-    vec2 _e44 = (_e40 * _e43);
-    vec4 _e45 = texture(_group_0_binding_0_fs, vec2(_e44));
-    float _e47 = dot(_e45.zw, vec2(1.0, 0.003921569));
-    vec3 _e49 = (_e45.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e51 = (2.0 / dot(_e49, _e49));
-    vec2 _e53 = (_e49.xy * _e51);
-    vec3 _e57 = vec3(_e53.x, _e53.y, (_e51 - 1.0));
-    vec4 _e61 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e64 = ((((_e44 * 2.0) - vec2(1.0, 1.0)) * _e61.xy) * _e47);
-    vec3 _e68 = vec3(_e64.x, _e64.y, -(_e47));
-    vec3 _e72 = (-(_e68) * inversesqrt(dot(_e68, _e68)));
-    float _e73 = dot(_e57, _e72);
-    float _e75 = _group_0_binding_2_fs._SampleRange;
-    float _e80 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e83 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e88 = _group_0_binding_2_fs._Area;
-    float _e91 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e93 = texture(_group_0_binding_3_fs, vec2((_e44 * _e91)));
-    phi_127_ = normalize(((_e93.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_130_ = 0.0;
-    phi_132_ = 0;
+    vec2 _e36 = pixel_u002e_scrPos_1;
+    vec4 _e38 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e42 = (floor((_e36 / _e38.zw)) + vec2(0.5, 0.5));
+    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e45 = _e44.zw;
+    vec2 _e46 = (_e42 * _e45);
+    vec4 _e47 = texture(_group_0_binding_0_fs, vec2(_e46));
+    float _e49 = dot(_e47.zw, vec2(1.0, 0.003921569));
+    vec3 _e51 = (_e47.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e53 = (2.0 / dot(_e51, _e51));
+    vec2 _e55 = (_e51.xy * _e53);
+    vec3 _e59 = vec3(_e55.x, _e55.y, (_e53 - 1.0));
+    vec4 _e63 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e66 = ((((_e46 * 2.0) - vec2(1.0, 1.0)) * _e63.xy) * _e49);
+    vec3 _e70 = vec3(_e66.x, _e66.y, -(_e49));
+    vec3 _e74 = (-(_e70) * inversesqrt(dot(_e70, _e70)));
+    float _e75 = dot(_e59, _e74);
+    float _e77 = _group_0_binding_2_fs._SampleRange;
+    float _e82 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e85 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e90 = _group_0_binding_2_fs._Area;
+    vec4 _e93 = _group_0_binding_2_fs._CameraParams;
+    float _e97 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e99 = texture(_group_0_binding_3_fs, vec2((_e46 * _e97)));
+    phi_133_ = normalize(((_e99.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_136_ = 0.0;
+    phi_138_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e225 = local_2;
-            phi_127_ = _e225;
-            float _e228 = local_3;
-            phi_130_ = _e228;
-            phi_132_ = (phi_132_ + 1);
+            vec2 _e227 = local_2;
+            phi_133_ = _e227;
+            float _e230 = local_3;
+            phi_136_ = _e230;
+            phi_138_ = (phi_138_ + 1);
         }
         loop_init = false;
-        vec2 _e99 = phi_127_;
-        float _e101 = phi_130_;
-        int _e103 = phi_132_;
-        local_1 = _e101;
-        if ((_e103 < 2)) {
-            vec3 _e121 = (vec3(_e99.x, _e99.y, 0.0) - (_e72 * dot(_e72.xy, _e99)));
-            float _e125 = (dot(_e57, _e121) * inversesqrt(dot(_e121, _e121)));
-            float _e126 = -(_e125);
-            float _e130 = inversesqrt(((_e73 * _e73 + (_e125 * _e125)) + 1e-12));
-            float _e131 = (_e126 * _e130);
-            local_2 = vec2((-1.0 * _e99.x + (_e99.y * 2.0682311e-13)), (-2.0682311e-13 * _e99.x + (-1.0 * _e99.y)));
-            phi_164_ = _e131;
-            phi_167_ = 1;
+        vec2 _e105 = phi_133_;
+        float _e107 = phi_136_;
+        int _e109 = phi_138_;
+        local_1 = _e107;
+        if ((_e109 < 2)) {
+            vec3 _e127 = (vec3(_e105.x, _e105.y, 0.0) - (_e74 * dot(_e74.xy, _e105)));
+            float _e131 = (dot(_e59, _e127) * inversesqrt(dot(_e127, _e127)));
+            float _e132 = -(_e131);
+            float _e136 = inversesqrt(((_e75 * _e75 + (_e131 * _e131)) + 1e-12));
+            float _e137 = (_e132 * _e136);
+            local_2 = vec2((-1.0 * _e105.x + (_e105.y * 2.0682311e-13)), (-2.0682311e-13 * _e105.x + (-1.0 * _e105.y)));
+            phi_170_ = _e137;
+            phi_173_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e140 = (_e40 * _e43 + ((_e99 * (vec2((_e80 / _e83), 1.0) * ((_e75 * 0.00048828125) / _e47))) * (float(phi_167_) * 0.5)));
-                    vec4 _e142 = _group_0_binding_2_fs._CameraParams;
-                    vec4 _e148 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e150 = ((floor((_e140 / _e142.zw)) + vec2(0.5, 0.5)) * _e148.zw);
-                    vec4 _e151 = texture(_group_0_binding_0_fs, vec2(_e150));
-                    float _e153 = dot(_e151.zw, vec2(1.0, 0.003921569));
-                    vec3 _e155 = (_e151.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-                    float _e157 = (2.0 / dot(_e155, _e155));
-                    vec2 _e159 = (_e155.xy * _e157);
-                    vec3 _e163 = vec3(_e159.x, _e159.y, (_e157 - 1.0));
-                    vec4 _e167 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e170 = ((((_e150 * 2.0) - vec2(1.0, 1.0)) * _e167.xy) * _e153);
-                    vec4 _e178 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e181 = ((((_e140 * 2.0) - vec2(1.0, 1.0)) * _e178.xy) * 1.0);
-                    vec3 _e184 = vec3(_e181.x, _e181.y, -1.0);
-                    vec3 _e192 = ((_e184 * clamp((dot(vec3(_e170.x, _e170.y, -(_e153)), _e163) / dot(_e184, _e163)), (0.5 * _e153), (2.0 * _e153))) - _e68);
-                    float _e193 = dot(_e192, _e192);
-                    float _e195 = inversesqrt((_e193 + 1e-12));
-                    phi_164_ = max(phi_164_, (_e126 * _e130 + ((clamp((-((_e193 * _e195)) * (4096.0 / _e88) + 3.0), 0.0, 1.0) * step(_e153, 1.0)) * (dot(_e72, _e192) * _e195 + -(_e131)))));
-                    phi_167_ = (phi_167_ + 1);
+                    vec2 _e146 = (_e42 * _e45 + ((_e105 * (vec2((_e82 / _e85), 1.0) * ((_e77 * 0.00048828125) / _e49))) * (float(phi_173_) * 0.5)));
+                    vec4 _e151 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e153 = ((floor((_e146 * (vec2(1.0, 1.0) / _e93.zw))) + vec2(0.5, 0.5)) * _e151.zw);
+                    vec4 _e154 = texture(_group_0_binding_0_fs, vec2(_e153));
+                    float _e156 = dot(_e154.zw, vec2(1.0, 0.003921569));
+                    vec2 _e159 = ((_e154.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e160 = (_e159 * 2.0);
+                    vec3 _e165 = vec3(_e160.x, _e160.y, (1.0 - dot(_e159, _e159)));
+                    vec4 _e169 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e172 = ((((_e153 * 2.0) - vec2(1.0, 1.0)) * _e169.xy) * _e156);
+                    vec4 _e180 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e183 = ((((_e146 * 2.0) - vec2(1.0, 1.0)) * _e180.xy) * 1.0);
+                    vec3 _e186 = vec3(_e183.x, _e183.y, -1.0);
+                    vec3 _e194 = ((_e186 * clamp((dot(vec3(_e172.x, _e172.y, -(_e156)), _e165) / dot(_e186, _e165)), (0.5 * _e156), (2.0 * _e156))) - _e70);
+                    float _e195 = dot(_e194, _e194);
+                    float _e197 = inversesqrt((_e195 + 1e-12));
+                    phi_170_ = max(phi_170_, (_e132 * _e136 + ((clamp((-((_e195 * _e197)) * (4096.0 / _e90) + 3.0), 0.0, 1.0) * step(_e156, 1.0)) * (dot(_e74, _e194) * _e197 + -(_e137)))));
+                    phi_173_ = (phi_173_ + 1);
                 }
                 loop_init_1 = false;
-                float _e133 = phi_164_;
-                int _e135 = phi_167_;
-                local = _e133;
-                if ((_e135 <= 2)) {
+                float _e139 = phi_170_;
+                int _e141 = phi_173_;
+                local = _e139;
+                if ((_e141 <= 2)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e210 = local;
-            local_3 = (_e101 + (_e125 * _e130 + _e210));
+            float _e212 = local;
+            local_3 = (_e107 + (_e131 * _e136 + _e212));
             continue;
         } else {
             break;
         }
     }
-    float _e215 = local_1;
-    float _e221 = max(clamp((-(_e215) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e47, 1.0)));
-    u0040_entryPointOutput = vec4(_e221, _e221, _e221, 1.0);
+    float _e217 = local_1;
+    float _e223 = max(clamp((-(_e217) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e49, 1.0)));
+    u0040_entryPointOutput = vec4(_e223, _e223, _e223, 1.0);
     return;
 }
 

@@ -23,55 +23,55 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _60 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _64 = _60 * _Globals._CameraParams.zw;
-    highp vec4 _66 = texture(_CameraDepthNormalsTexture, _64);
-    highp float _68 = dot(_66.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _70 = _66.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _72 = 2.0 / dot(_70, _70);
-    highp vec3 _78 = vec3(_70.xy * _72, _72 - 1.0);
-    highp vec3 _89 = vec3((((_64 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _68, -_68);
-    highp vec3 _93 = (-_89) * inversesqrt(dot(_89, _89));
-    highp float _94 = dot(_78, _93);
-    highp vec2 _105 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _68);
-    highp float _108 = 4096.0 / _Globals._Area;
-    highp vec2 _119;
-    highp float _122;
-    _119 = normalize((texture(_NoiseTex, _64 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _122 = 0.0;
-    highp vec2 _120;
-    highp float _123;
-    for (int _124 = 0; _124 < 2; _119 = _120, _122 = _123, _124++)
+    highp vec2 _62 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _66 = _62 * _Globals._CameraParams.zw;
+    highp vec4 _68 = texture(_CameraDepthNormalsTexture, _66);
+    highp float _70 = dot(_68.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _72 = _68.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _74 = 2.0 / dot(_72, _72);
+    highp vec3 _80 = vec3(_72.xy * _74, _74 - 1.0);
+    highp vec3 _91 = vec3((((_66 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _70, -_70);
+    highp vec3 _95 = (-_91) * inversesqrt(dot(_91, _91));
+    highp float _96 = dot(_80, _95);
+    highp vec2 _107 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _70);
+    highp float _110 = 4096.0 / _Globals._Area;
+    highp vec2 _114 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec2 _125;
+    highp float _128;
+    _125 = normalize((texture(_NoiseTex, _66 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _128 = 0.0;
+    highp vec2 _126;
+    highp float _129;
+    for (int _130 = 0; _130 < 2; _125 = _126, _128 = _129, _130++)
     {
-        _120 = vec2((-1.0) * _119.x + (_119.y * 2.0682311115474694140914380113827e-13), (-2.0682311115474694140914380113827e-13) * _119.x + ((-1.0) * _119.y));
-        highp vec2 _137 = _119 * _105;
-        highp vec3 _144 = vec3(_119, 0.0) - (_93 * dot(_93.xy, _119));
-        highp float _148 = dot(_78, _144) * inversesqrt(dot(_144, _144));
-        highp float _149 = -_148;
-        highp float _153 = inversesqrt((_94 * _94 + (_148 * _148)) + 9.9999999600419720025001879548654e-13);
-        highp float _154 = _149 * _153;
-        highp float _156;
-        _156 = _154;
-        for (int _159 = 1; _159 <= 2; )
+        _126 = vec2((-1.0) * _125.x + (_125.y * 2.0682311115474694140914380113827e-13), (-2.0682311115474694140914380113827e-13) * _125.x + ((-1.0) * _125.y));
+        highp vec2 _143 = _125 * _107;
+        highp vec3 _150 = vec3(_125, 0.0) - (_95 * dot(_95.xy, _125));
+        highp float _154 = dot(_80, _150) * inversesqrt(dot(_150, _150));
+        highp float _155 = -_154;
+        highp float _159 = inversesqrt((_96 * _96 + (_154 * _154)) + 9.9999999600419720025001879548654e-13);
+        highp float _160 = _155 * _159;
+        highp float _162;
+        _162 = _160;
+        for (int _165 = 1; _165 <= 2; )
         {
-            highp vec2 _166 = _60 * _Globals._CameraParams.zw + (_137 * (float(_159) * 0.5));
-            highp vec2 _176 = (floor(_166 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _178 = texture(_CameraDepthNormalsTexture, _176);
-            highp float _180 = dot(_178.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _182 = _178.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-            highp float _184 = 2.0 / dot(_182, _182);
-            highp vec3 _190 = vec3(_182.xy * _184, _184 - 1.0);
-            highp vec3 _211 = vec3((((_166 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _219 = (_211 * clamp(dot(vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _180, -_180), _190) / dot(_211, _190), 0.5 * _180, 2.0 * _180)) - _89;
-            highp float _220 = dot(_219, _219);
-            highp float _222 = inversesqrt(_220 + 9.9999999600419720025001879548654e-13);
-            _156 = max(_156, _149 * _153 + ((clamp((-(_220 * _222)) * _108 + 3.0, 0.0, 1.0) * step(_180, 1.0)) * (dot(_93, _219) * _222 + (-_154))));
-            _159++;
+            highp vec2 _172 = _62 * _Globals._CameraParams.zw + (_143 * (float(_165) * 0.5));
+            highp vec2 _179 = (floor(_172 * _114) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _181 = texture(_CameraDepthNormalsTexture, _179);
+            highp float _183 = dot(_181.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _186 = (_181.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _192 = vec3(_186 * 2.0, 1.0 - dot(_186, _186));
+            highp vec3 _213 = vec3((((_172 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _221 = (_213 * clamp(dot(vec3((((_179 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _183, -_183), _192) / dot(_213, _192), 0.5 * _183, 2.0 * _183)) - _91;
+            highp float _222 = dot(_221, _221);
+            highp float _224 = inversesqrt(_222 + 9.9999999600419720025001879548654e-13);
+            _162 = max(_162, _155 * _159 + ((clamp((-(_222 * _224)) * _110 + 3.0, 0.0, 1.0) * step(_183, 1.0)) * (dot(_95, _221) * _224 + (-_160))));
+            _165++;
             continue;
         }
-        _123 = _122 + (_148 * _153 + _156);
+        _129 = _128 + (_154 * _159 + _162);
     }
-    highp float _240 = max(clamp((-_122) * 0.5 + 1.0, 0.0, 1.0), 1.0 - step(_68, 1.0));
-    fragColor = vec4(_240, _240, _240, 1.0);
+    highp float _242 = max(clamp((-_128) * 0.5 + 1.0, 0.0, 1.0), 1.0 - step(_70, 1.0));
+    fragColor = vec4(_242, _242, _242, 1.0);
 }
 

@@ -26,108 +26,107 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_126_ = vec2(0.0);
-    float phi_129_ = 0.0;
-    int phi_131_ = 0;
-    float phi_162_ = 0.0;
-    int phi_165_ = 0;
+    vec2 phi_132_ = vec2(0.0);
+    float phi_135_ = 0.0;
+    int phi_137_ = 0;
+    float phi_168_ = 0.0;
+    int phi_171_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     vec2 local_2 = vec2(0.0);
     float local_3 = 0.0;
-    vec2 _e33 = pixel_u002e_scrPos_1;
-    vec4 _e35 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e39 = (floor((_e33 / _e35.zw)) + vec2(0.5, 0.5));
-    vec4 _e41 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e42 = _e41.zw;
-    vec2 _e43 = (_e39 * _e42);
-    vec4 _e44 = texture(_group_0_binding_0_fs, vec2(_e43));
-    float _e46 = dot(_e44.zw, vec2(1.0, 0.003921569));
-    vec3 _e48 = (_e44.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e50 = (2.0 / dot(_e48, _e48));
-    vec2 _e52 = (_e48.xy * _e50);
-    vec3 _e56 = vec3(_e52.x, _e52.y, (_e50 - 1.0));
-    vec4 _e60 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e63 = ((((_e43 * 2.0) - vec2(1.0, 1.0)) * _e60.xy) * _e46);
-    vec3 _e67 = vec3(_e63.x, _e63.y, -(_e46));
-    vec3 _e71 = (-(_e67) * inversesqrt(dot(_e67, _e67)));
-    float _e72 = dot(_e56, _e71);
-    float _e74 = _group_0_binding_2_fs._SampleRange;
-    float _e79 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e82 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e87 = _group_0_binding_2_fs._Area;
-    float _e90 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e92 = texture(_group_0_binding_3_fs, vec2((_e43 * _e90)));
-    phi_126_ = normalize(((_e92.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_129_ = 0.0;
-    phi_131_ = 0;
+    vec2 _e35 = pixel_u002e_scrPos_1;
+    vec4 _e37 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e41 = (floor((_e35 / _e37.zw)) + vec2(0.5, 0.5));
+    vec4 _e43 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e44 = _e43.zw;
+    vec2 _e45 = (_e41 * _e44);
+    vec4 _e46 = texture(_group_0_binding_0_fs, vec2(_e45));
+    float _e48 = dot(_e46.zw, vec2(1.0, 0.003921569));
+    vec3 _e50 = (_e46.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e52 = (2.0 / dot(_e50, _e50));
+    vec2 _e54 = (_e50.xy * _e52);
+    vec3 _e58 = vec3(_e54.x, _e54.y, (_e52 - 1.0));
+    vec4 _e62 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e65 = ((((_e45 * 2.0) - vec2(1.0, 1.0)) * _e62.xy) * _e48);
+    vec3 _e69 = vec3(_e65.x, _e65.y, -(_e48));
+    vec3 _e73 = (-(_e69) * inversesqrt(dot(_e69, _e69)));
+    float _e74 = dot(_e58, _e73);
+    float _e76 = _group_0_binding_2_fs._SampleRange;
+    float _e81 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e84 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e89 = _group_0_binding_2_fs._Area;
+    vec4 _e92 = _group_0_binding_2_fs._CameraParams;
+    float _e96 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e98 = texture(_group_0_binding_3_fs, vec2((_e45 * _e96)));
+    phi_132_ = normalize(((_e98.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_135_ = 0.0;
+    phi_137_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e223 = local_2;
-            phi_126_ = _e223;
-            float _e226 = local_3;
-            phi_129_ = _e226;
-            phi_131_ = (phi_131_ + 1);
+            vec2 _e225 = local_2;
+            phi_132_ = _e225;
+            float _e228 = local_3;
+            phi_135_ = _e228;
+            phi_137_ = (phi_137_ + 1);
         }
         loop_init = false;
-        vec2 _e98 = phi_126_;
-        float _e100 = phi_129_;
-        int _e102 = phi_131_;
-        local_1 = _e100;
-        if ((_e102 < 4)) {
-            vec3 _e119 = (vec3(_e98.x, _e98.y, 0.0) - (_e71 * dot(_e71.xy, _e98)));
-            float _e123 = (dot(_e56, _e119) * inversesqrt(dot(_e119, _e119)));
-            float _e124 = -(_e123);
-            float _e128 = inversesqrt(((_e72 * _e72 + (_e123 * _e123)) + 1e-12));
-            float _e129 = (_e124 * _e128);
-            local_2 = vec2((-1.03411556e-13 * _e98.x + -(_e98.y)), (-1.03411556e-13 * _e98.y + _e98.x));
-            phi_162_ = _e129;
-            phi_165_ = 1;
+        vec2 _e104 = phi_132_;
+        float _e106 = phi_135_;
+        int _e108 = phi_137_;
+        local_1 = _e106;
+        if ((_e108 < 4)) {
+            vec3 _e125 = (vec3(_e104.x, _e104.y, 0.0) - (_e73 * dot(_e73.xy, _e104)));
+            float _e129 = (dot(_e58, _e125) * inversesqrt(dot(_e125, _e125)));
+            float _e130 = -(_e129);
+            float _e134 = inversesqrt(((_e74 * _e74 + (_e129 * _e129)) + 1e-12));
+            float _e135 = (_e130 * _e134);
+            local_2 = vec2((-1.03411556e-13 * _e104.x + -(_e104.y)), (-1.03411556e-13 * _e104.y + _e104.x));
+            phi_168_ = _e135;
+            phi_171_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e138 = (_e39 * _e42 + ((_e98 * (vec2((_e79 / _e82), 1.0) * ((_e74 * 0.00048828125) / _e46))) * (float(phi_165_) * 0.25)));
-                    vec4 _e140 = _group_0_binding_2_fs._CameraParams;
-                    vec4 _e146 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e148 = ((floor((_e138 / _e140.zw)) + vec2(0.5, 0.5)) * _e146.zw);
-                    vec4 _e149 = texture(_group_0_binding_0_fs, vec2(_e148));
-                    float _e151 = dot(_e149.zw, vec2(1.0, 0.003921569));
-                    vec3 _e153 = (_e149.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-                    float _e155 = (2.0 / dot(_e153, _e153));
-                    vec2 _e157 = (_e153.xy * _e155);
-                    vec3 _e161 = vec3(_e157.x, _e157.y, (_e155 - 1.0));
-                    vec4 _e165 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e168 = ((((_e148 * 2.0) - vec2(1.0, 1.0)) * _e165.xy) * _e151);
-                    vec4 _e176 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e179 = ((((_e138 * 2.0) - vec2(1.0, 1.0)) * _e176.xy) * 1.0);
-                    vec3 _e182 = vec3(_e179.x, _e179.y, -1.0);
-                    vec3 _e190 = ((_e182 * clamp((dot(vec3(_e168.x, _e168.y, -(_e151)), _e161) / dot(_e182, _e161)), (0.5 * _e151), (2.0 * _e151))) - _e67);
-                    float _e191 = dot(_e190, _e190);
-                    float _e193 = inversesqrt((_e191 + 1e-12));
-                    phi_162_ = max(phi_162_, (_e124 * _e128 + ((clamp((-((_e191 * _e193)) * (8192.0 / _e87) + 5.0), 0.0, 1.0) * step(_e151, 1.0)) * (dot(_e71, _e190) * _e193 + -(_e129)))));
-                    phi_165_ = (phi_165_ + 1);
+                    vec2 _e144 = (_e41 * _e44 + ((_e104 * (vec2((_e81 / _e84), 1.0) * ((_e76 * 0.00048828125) / _e48))) * (float(phi_171_) * 0.25)));
+                    vec4 _e149 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e151 = ((floor((_e144 * (vec2(1.0, 1.0) / _e92.zw))) + vec2(0.5, 0.5)) * _e149.zw);
+                    vec4 _e152 = texture(_group_0_binding_0_fs, vec2(_e151));
+                    float _e154 = dot(_e152.zw, vec2(1.0, 0.003921569));
+                    vec2 _e157 = ((_e152.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e158 = (_e157 * 2.0);
+                    vec3 _e163 = vec3(_e158.x, _e158.y, (1.0 - dot(_e157, _e157)));
+                    vec4 _e167 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e170 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e167.xy) * _e154);
+                    vec4 _e178 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e181 = ((((_e144 * 2.0) - vec2(1.0, 1.0)) * _e178.xy) * 1.0);
+                    vec3 _e184 = vec3(_e181.x, _e181.y, -1.0);
+                    vec3 _e192 = ((_e184 * clamp((dot(vec3(_e170.x, _e170.y, -(_e154)), _e163) / dot(_e184, _e163)), (0.5 * _e154), (2.0 * _e154))) - _e69);
+                    float _e193 = dot(_e192, _e192);
+                    float _e195 = inversesqrt((_e193 + 1e-12));
+                    phi_168_ = max(phi_168_, (_e130 * _e134 + ((clamp((-((_e193 * _e195)) * (8192.0 / _e89) + 5.0), 0.0, 1.0) * step(_e154, 1.0)) * (dot(_e73, _e192) * _e195 + -(_e135)))));
+                    phi_171_ = (phi_171_ + 1);
                 }
                 loop_init_1 = false;
-                float _e131 = phi_162_;
-                int _e133 = phi_165_;
-                local = _e131;
-                if ((_e133 <= 4)) {
+                float _e137 = phi_168_;
+                int _e139 = phi_171_;
+                local = _e137;
+                if ((_e139 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e208 = local;
-            local_3 = (_e100 + (_e123 * _e128 + _e208));
+            float _e210 = local;
+            local_3 = (_e106 + (_e129 * _e134 + _e210));
             continue;
         } else {
             break;
         }
     }
-    float _e213 = local_1;
-    float _e219 = max(clamp((-(_e213) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e46, 1.0)));
-    u0040_entryPointOutput = vec4(_e219, _e219, _e219, 1.0);
+    float _e215 = local_1;
+    float _e221 = max(clamp((-(_e215) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e48, 1.0)));
+    u0040_entryPointOutput = vec4(_e221, _e221, _e221, 1.0);
     return;
 }
 

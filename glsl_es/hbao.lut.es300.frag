@@ -23,55 +23,55 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _59 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _63 = _59 * _Globals._CameraParams.zw;
-    highp vec4 _65 = texture(_CameraDepthNormalsTexture, _63);
-    highp float _67 = dot(_65.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _69 = _65.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _71 = 2.0 / dot(_69, _69);
-    highp vec3 _77 = vec3(_69.xy * _71, _71 - 1.0);
-    highp vec3 _88 = vec3((((_63 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _67, -_67);
-    highp vec3 _92 = (-_88) * inversesqrt(dot(_88, _88));
-    highp float _93 = dot(_77, _92);
-    highp vec2 _104 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _67);
-    highp float _107 = 8192.0 / _Globals._Area;
-    highp vec2 _118;
-    highp float _121;
-    _118 = normalize((texture(_NoiseTex, _63 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _121 = 0.0;
-    highp vec2 _119;
-    highp float _122;
-    for (int _123 = 0; _123 < 4; _118 = _119, _121 = _122, _123++)
+    highp vec2 _61 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _65 = _61 * _Globals._CameraParams.zw;
+    highp vec4 _67 = texture(_CameraDepthNormalsTexture, _65);
+    highp float _69 = dot(_67.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _71 = _67.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _73 = 2.0 / dot(_71, _71);
+    highp vec3 _79 = vec3(_71.xy * _73, _73 - 1.0);
+    highp vec3 _90 = vec3((((_65 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _69, -_69);
+    highp vec3 _94 = (-_90) * inversesqrt(dot(_90, _90));
+    highp float _95 = dot(_79, _94);
+    highp vec2 _106 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _69);
+    highp float _109 = 8192.0 / _Globals._Area;
+    highp vec2 _113 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec2 _124;
+    highp float _127;
+    _124 = normalize((texture(_NoiseTex, _65 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _127 = 0.0;
+    highp vec2 _125;
+    highp float _128;
+    for (int _129 = 0; _129 < 4; _124 = _125, _127 = _128, _129++)
     {
-        _119 = vec2((-1.0341155557737347070457190056914e-13) * _118.x + (-_118.y), (-1.0341155557737347070457190056914e-13) * _118.y + _118.x);
-        highp vec2 _135 = _118 * _104;
-        highp vec3 _142 = vec3(_118, 0.0) - (_92 * dot(_92.xy, _118));
-        highp float _146 = dot(_77, _142) * inversesqrt(dot(_142, _142));
-        highp float _147 = -_146;
-        highp float _151 = inversesqrt((_93 * _93 + (_146 * _146)) + 9.9999999600419720025001879548654e-13);
-        highp float _152 = _147 * _151;
-        highp float _154;
-        _154 = _152;
-        for (int _157 = 1; _157 <= 4; )
+        _125 = vec2((-1.0341155557737347070457190056914e-13) * _124.x + (-_124.y), (-1.0341155557737347070457190056914e-13) * _124.y + _124.x);
+        highp vec2 _141 = _124 * _106;
+        highp vec3 _148 = vec3(_124, 0.0) - (_94 * dot(_94.xy, _124));
+        highp float _152 = dot(_79, _148) * inversesqrt(dot(_148, _148));
+        highp float _153 = -_152;
+        highp float _157 = inversesqrt((_95 * _95 + (_152 * _152)) + 9.9999999600419720025001879548654e-13);
+        highp float _158 = _153 * _157;
+        highp float _160;
+        _160 = _158;
+        for (int _163 = 1; _163 <= 4; )
         {
-            highp vec2 _164 = _59 * _Globals._CameraParams.zw + (_135 * (float(_157) * 0.25));
-            highp vec2 _174 = (floor(_164 / _Globals._CameraParams.zw) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _176 = texture(_CameraDepthNormalsTexture, _174);
-            highp float _178 = dot(_176.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _180 = _176.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-            highp float _182 = 2.0 / dot(_180, _180);
-            highp vec3 _188 = vec3(_180.xy * _182, _182 - 1.0);
-            highp vec3 _209 = vec3((((_164 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _217 = (_209 * clamp(dot(vec3((((_174 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _178, -_178), _188) / dot(_209, _188), 0.5 * _178, 2.0 * _178)) - _88;
-            highp float _218 = dot(_217, _217);
-            highp float _220 = inversesqrt(_218 + 9.9999999600419720025001879548654e-13);
-            _154 = max(_154, _147 * _151 + ((clamp((-(_218 * _220)) * _107 + 5.0, 0.0, 1.0) * step(_178, 1.0)) * (dot(_92, _217) * _220 + (-_152))));
-            _157++;
+            highp vec2 _170 = _61 * _Globals._CameraParams.zw + (_141 * (float(_163) * 0.25));
+            highp vec2 _177 = (floor(_170 * _113) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _179 = texture(_CameraDepthNormalsTexture, _177);
+            highp float _181 = dot(_179.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _184 = (_179.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _190 = vec3(_184 * 2.0, 1.0 - dot(_184, _184));
+            highp vec3 _211 = vec3((((_170 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
+            highp vec3 _219 = (_211 * clamp(dot(vec3((((_177 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _181, -_181), _190) / dot(_211, _190), 0.5 * _181, 2.0 * _181)) - _90;
+            highp float _220 = dot(_219, _219);
+            highp float _222 = inversesqrt(_220 + 9.9999999600419720025001879548654e-13);
+            _160 = max(_160, _153 * _157 + ((clamp((-(_220 * _222)) * _109 + 5.0, 0.0, 1.0) * step(_181, 1.0)) * (dot(_94, _219) * _222 + (-_158))));
+            _163++;
             continue;
         }
-        _122 = _121 + (_146 * _151 + _154);
+        _128 = _127 + (_152 * _157 + _160);
     }
-    highp float _238 = max(clamp((-_121) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_67, 1.0));
-    fragColor = vec4(_238, _238, _238, 1.0);
+    highp float _240 = max(clamp((-_127) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_69, 1.0));
+    fragColor = vec4(_240, _240, _240, 1.0);
 }
 

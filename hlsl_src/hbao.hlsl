@@ -65,6 +65,7 @@ float4 main(v2f pixel) : SV_Target
     float2 radius = (_SampleRange * (1.0 / 2048.0) / depth) * float2(_CameraParams.y / _CameraParams.x, 1.0);
     float reach = _Area * (1.0 / 2048.0);                   // the radius in units of far
     float fade = STEPS / reach;                             // a sample's weight falls 1 per step past R
+    float2 texels = 1.0 / _CameraParams.zw;                 // the G-buffer's size: one division per pixel
     float occlusion = 0.0;
 #if DIRECTION_FROM_NOISE
     float2 unit = NoiseDirection(uv);
@@ -94,10 +95,13 @@ float4 main(v2f pixel) : SV_Target
             float2 suv = uv + dir * (float(s) / STEPS);
             // Read the texel at its centre: the texel whose plane is used is the one whose centre is
             // used, whichever way a sampler rounds a coordinate near a texel's edge.
-            float2 cuv = (floor(suv / _CameraParams.zw) + 0.5) * _CameraParams.zw;
+            float2 cuv = (floor(suv * texels) + 0.5) * _CameraParams.zw;
             float4 enc = tex2D(_CameraDepthNormalsTexture, cuv);
             float sdepth = DecodeFloatRG(enc.zw);
-            float3 snormal = DecodeViewNormalStereo(enc);
+            // The texel's normal up to scale, which the plane's cut does not need: DecodeViewNormalStereo
+            // times dot(nn, nn) / 2, without its division.
+            float2 st = enc.xy * (2.0 * 1.7777) - 1.7777;
+            float3 snormal = float3(2.0 * st, 1.0 - dot(st, st));
             float3 centre = ViewPosition(cuv, sdepth);
             float3 ray = ViewPosition(suv, 1.0);
             // Along the ray, the texel's plane; kept within 2x of its depth where the plane is seen edge-on.

@@ -22,102 +22,101 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_126_: f32;
-    var phi_129_: i32;
-    var phi_157_: f32;
-    var phi_160_: i32;
+    var phi_132_: f32;
+    var phi_135_: i32;
+    var phi_163_: f32;
+    var phi_166_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
 
-    let _e36 = pixel_u002e_scrPos_1;
-    let _e38 = _Globals._CameraParams;
-    let _e42 = (floor((_e36 / _e38.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e44 = _Globals._CameraParams;
-    let _e45 = _e44.zw;
-    let _e46 = (_e42 * _e45);
-    let _e47 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e46);
-    let _e49 = dot(_e47.zw, vec2<f32>(1f, 0.003921569f));
-    let _e51 = fma(_e47.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e53 = (2f / dot(_e51, _e51));
-    let _e55 = (_e51.xy * _e53);
-    let _e59 = vec3<f32>(_e55.x, _e55.y, (_e53 - 1f));
-    let _e63 = _Globals._CameraParams;
-    let _e66 = ((((_e46 * 2f) - vec2<f32>(1f, 1f)) * _e63.xy) * _e49);
-    let _e70 = vec3<f32>(_e66.x, _e66.y, -(_e49));
-    let _e74 = (-(_e70) * inverseSqrt(dot(_e70, _e70)));
-    let _e75 = dot(_e59, _e74);
-    let _e77 = _Globals._SampleRange;
-    let _e82 = _Globals._CameraParams[1u];
-    let _e85 = _Globals._CameraParams[0u];
-    let _e90 = _Globals._Area;
-    let _e93 = _Globals._NoiseFactor;
-    let _e95 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e46 * _e93));
-    phi_126_ = 0f;
-    phi_129_ = 0i;
+    let _e38 = pixel_u002e_scrPos_1;
+    let _e40 = _Globals._CameraParams;
+    let _e44 = (floor((_e38 / _e40.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e46 = _Globals._CameraParams;
+    let _e47 = _e46.zw;
+    let _e48 = (_e44 * _e47);
+    let _e49 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e48);
+    let _e51 = dot(_e49.zw, vec2<f32>(1f, 0.003921569f));
+    let _e53 = fma(_e49.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e55 = (2f / dot(_e53, _e53));
+    let _e57 = (_e53.xy * _e55);
+    let _e61 = vec3<f32>(_e57.x, _e57.y, (_e55 - 1f));
+    let _e65 = _Globals._CameraParams;
+    let _e68 = ((((_e48 * 2f) - vec2<f32>(1f, 1f)) * _e65.xy) * _e51);
+    let _e72 = vec3<f32>(_e68.x, _e68.y, -(_e51));
+    let _e76 = (-(_e72) * inverseSqrt(dot(_e72, _e72)));
+    let _e77 = dot(_e61, _e76);
+    let _e79 = _Globals._SampleRange;
+    let _e84 = _Globals._CameraParams[1u];
+    let _e87 = _Globals._CameraParams[0u];
+    let _e92 = _Globals._Area;
+    let _e95 = _Globals._CameraParams;
+    let _e99 = _Globals._NoiseFactor;
+    let _e101 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e48 * _e99));
+    phi_132_ = 0f;
+    phi_135_ = 0i;
     loop {
-        let _e98 = phi_126_;
-        let _e100 = phi_129_;
-        local_1 = _e98;
-        if (_e100 < 8i) {
-            let _e104 = fma(_e95.x, 6.2831855f, (f32(_e100) * 0.7853982f));
-            let _e105 = cos(_e104);
-            let _e106 = sin(_e104);
-            let _e107 = vec2<f32>(_e105, _e106);
-            let _e113 = (vec3<f32>(_e105, _e106, 0f) - (_e74 * dot(_e74.xy, _e107)));
-            let _e117 = (dot(_e59, _e113) * inverseSqrt(dot(_e113, _e113)));
-            let _e118 = -(_e117);
-            let _e122 = inverseSqrt((fma(_e75, _e75, (_e117 * _e117)) + 0.000000000001f));
-            let _e123 = (_e118 * _e122);
-            phi_157_ = _e123;
-            phi_160_ = 1i;
+        let _e104 = phi_132_;
+        let _e106 = phi_135_;
+        local_1 = _e104;
+        if (_e106 < 8i) {
+            let _e110 = fma(_e101.x, 6.2831855f, (f32(_e106) * 0.7853982f));
+            let _e111 = cos(_e110);
+            let _e112 = sin(_e110);
+            let _e113 = vec2<f32>(_e111, _e112);
+            let _e119 = (vec3<f32>(_e111, _e112, 0f) - (_e76 * dot(_e76.xy, _e113)));
+            let _e123 = (dot(_e61, _e119) * inverseSqrt(dot(_e119, _e119)));
+            let _e124 = -(_e123);
+            let _e128 = inverseSqrt((fma(_e77, _e77, (_e123 * _e123)) + 0.000000000001f));
+            let _e129 = (_e124 * _e128);
+            phi_163_ = _e129;
+            phi_166_ = 1i;
             loop {
-                let _e125 = phi_157_;
-                let _e127 = phi_160_;
-                local = _e125;
-                if (_e127 <= 4i) {
+                let _e131 = phi_163_;
+                let _e133 = phi_166_;
+                local = _e131;
+                if (_e133 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e132 = fma(_e42, _e45, ((_e107 * (vec2<f32>((_e82 / _e85), 1f) * ((_e77 * 0.00048828125f) / _e49))) * (f32(_e127) * 0.25f)));
-                    let _e134 = _Globals._CameraParams;
-                    let _e140 = _Globals._CameraParams;
-                    let _e142 = ((floor((_e132 / _e134.zw)) + vec2<f32>(0.5f, 0.5f)) * _e140.zw);
-                    let _e143 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e142);
-                    let _e145 = dot(_e143.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e147 = fma(_e143.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-                    let _e149 = (2f / dot(_e147, _e147));
-                    let _e151 = (_e147.xy * _e149);
-                    let _e155 = vec3<f32>(_e151.x, _e151.y, (_e149 - 1f));
-                    let _e159 = _Globals._CameraParams;
-                    let _e162 = ((((_e142 * 2f) - vec2<f32>(1f, 1f)) * _e159.xy) * _e145);
-                    let _e170 = _Globals._CameraParams;
-                    let _e173 = ((((_e132 * 2f) - vec2<f32>(1f, 1f)) * _e170.xy) * 1f);
-                    let _e176 = vec3<f32>(_e173.x, _e173.y, -1f);
-                    let _e184 = ((_e176 * clamp((dot(vec3<f32>(_e162.x, _e162.y, -(_e145)), _e155) / dot(_e176, _e155)), (0.5f * _e145), (2f * _e145))) - _e70);
-                    let _e185 = dot(_e184, _e184);
-                    let _e187 = inverseSqrt((_e185 + 0.000000000001f));
-                    phi_157_ = max(_e125, fma(_e118, _e122, ((clamp(fma(-((_e185 * _e187)), (8192f / _e90), 5f), 0f, 1f) * step(_e145, 1f)) * fma(dot(_e74, _e184), _e187, -(_e123)))));
-                    phi_160_ = (_e127 + 1i);
+                    let _e138 = fma(_e44, _e47, ((_e113 * (vec2<f32>((_e84 / _e87), 1f) * ((_e79 * 0.00048828125f) / _e51))) * (f32(_e133) * 0.25f)));
+                    let _e143 = _Globals._CameraParams;
+                    let _e145 = ((floor((_e138 * (vec2<f32>(1f, 1f) / _e95.zw))) + vec2<f32>(0.5f, 0.5f)) * _e143.zw);
+                    let _e146 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e145);
+                    let _e148 = dot(_e146.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e151 = ((_e146.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e152 = (_e151 * 2f);
+                    let _e157 = vec3<f32>(_e152.x, _e152.y, (1f - dot(_e151, _e151)));
+                    let _e161 = _Globals._CameraParams;
+                    let _e164 = ((((_e145 * 2f) - vec2<f32>(1f, 1f)) * _e161.xy) * _e148);
+                    let _e172 = _Globals._CameraParams;
+                    let _e175 = ((((_e138 * 2f) - vec2<f32>(1f, 1f)) * _e172.xy) * 1f);
+                    let _e178 = vec3<f32>(_e175.x, _e175.y, -1f);
+                    let _e186 = ((_e178 * clamp((dot(vec3<f32>(_e164.x, _e164.y, -(_e148)), _e157) / dot(_e178, _e157)), (0.5f * _e148), (2f * _e148))) - _e72);
+                    let _e187 = dot(_e186, _e186);
+                    let _e189 = inverseSqrt((_e187 + 0.000000000001f));
+                    phi_163_ = max(_e131, fma(_e124, _e128, ((clamp(fma(-((_e187 * _e189)), (8192f / _e92), 5f), 0f, 1f) * step(_e148, 1f)) * fma(dot(_e76, _e186), _e189, -(_e129)))));
+                    phi_166_ = (_e133 + 1i);
                 }
             }
-            let _e202 = local;
-            local_2 = (_e98 + fma(_e117, _e122, _e202));
+            let _e204 = local;
+            local_2 = (_e104 + fma(_e123, _e128, _e204));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e217 = local_2;
-            phi_126_ = _e217;
-            phi_129_ = (_e100 + 1i);
+            let _e219 = local_2;
+            phi_132_ = _e219;
+            phi_135_ = (_e106 + 1i);
         }
     }
-    let _e207 = local_1;
-    let _e213 = max(clamp(fma(-(_e207), 0.125f, 1f), 0f, 1f), (1f - step(_e49, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e213, _e213, _e213, 1f);
+    let _e209 = local_1;
+    let _e215 = max(clamp(fma(-(_e209), 0.125f, 1f), 0f, 1f), (1f - step(_e51, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e215, _e215, _e215, 1f);
     return;
 }
 

@@ -22,105 +22,104 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_127_: vec2<f32>;
-    var phi_130_: f32;
-    var phi_132_: i32;
-    var phi_164_: f32;
-    var phi_167_: i32;
+    var phi_133_: vec2<f32>;
+    var phi_136_: f32;
+    var phi_138_: i32;
+    var phi_170_: f32;
+    var phi_173_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: vec2<f32>;
     var local_3: f32;
 
-    let _e34 = pixel_u002e_scrPos_1;
-    let _e36 = _Globals._CameraParams;
-    let _e40 = (floor((_e34 / _e36.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e42 = _Globals._CameraParams;
-    let _e43 = _e42.zw;
-    let _e44 = (_e40 * _e43);
-    let _e45 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e44);
-    let _e47 = dot(_e45.zw, vec2<f32>(1f, 0.003921569f));
-    let _e49 = fma(_e45.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e51 = (2f / dot(_e49, _e49));
-    let _e53 = (_e49.xy * _e51);
-    let _e57 = vec3<f32>(_e53.x, _e53.y, (_e51 - 1f));
-    let _e61 = _Globals._CameraParams;
-    let _e64 = ((((_e44 * 2f) - vec2<f32>(1f, 1f)) * _e61.xy) * _e47);
-    let _e68 = vec3<f32>(_e64.x, _e64.y, -(_e47));
-    let _e72 = (-(_e68) * inverseSqrt(dot(_e68, _e68)));
-    let _e73 = dot(_e57, _e72);
-    let _e75 = _Globals._SampleRange;
-    let _e80 = _Globals._CameraParams[1u];
-    let _e83 = _Globals._CameraParams[0u];
-    let _e88 = _Globals._Area;
-    let _e91 = _Globals._NoiseFactor;
-    let _e93 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e44 * _e91));
-    phi_127_ = normalize(((_e93.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_130_ = 0f;
-    phi_132_ = 0i;
+    let _e36 = pixel_u002e_scrPos_1;
+    let _e38 = _Globals._CameraParams;
+    let _e42 = (floor((_e36 / _e38.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e44 = _Globals._CameraParams;
+    let _e45 = _e44.zw;
+    let _e46 = (_e42 * _e45);
+    let _e47 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e46);
+    let _e49 = dot(_e47.zw, vec2<f32>(1f, 0.003921569f));
+    let _e51 = fma(_e47.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e53 = (2f / dot(_e51, _e51));
+    let _e55 = (_e51.xy * _e53);
+    let _e59 = vec3<f32>(_e55.x, _e55.y, (_e53 - 1f));
+    let _e63 = _Globals._CameraParams;
+    let _e66 = ((((_e46 * 2f) - vec2<f32>(1f, 1f)) * _e63.xy) * _e49);
+    let _e70 = vec3<f32>(_e66.x, _e66.y, -(_e49));
+    let _e74 = (-(_e70) * inverseSqrt(dot(_e70, _e70)));
+    let _e75 = dot(_e59, _e74);
+    let _e77 = _Globals._SampleRange;
+    let _e82 = _Globals._CameraParams[1u];
+    let _e85 = _Globals._CameraParams[0u];
+    let _e90 = _Globals._Area;
+    let _e93 = _Globals._CameraParams;
+    let _e97 = _Globals._NoiseFactor;
+    let _e99 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e46 * _e97));
+    phi_133_ = normalize(((_e99.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_136_ = 0f;
+    phi_138_ = 0i;
     loop {
-        let _e99 = phi_127_;
-        let _e101 = phi_130_;
-        let _e103 = phi_132_;
-        local_1 = _e101;
-        if (_e103 < 2i) {
-            let _e121 = (vec3<f32>(_e99.x, _e99.y, 0f) - (_e72 * dot(_e72.xy, _e99)));
-            let _e125 = (dot(_e57, _e121) * inverseSqrt(dot(_e121, _e121)));
-            let _e126 = -(_e125);
-            let _e130 = inverseSqrt((fma(_e73, _e73, (_e125 * _e125)) + 0.000000000001f));
-            let _e131 = (_e126 * _e130);
-            local_2 = vec2<f32>(fma(-1f, _e99.x, (_e99.y * 0.00000000000020682311f)), fma(-0.00000000000020682311f, _e99.x, (-1f * _e99.y)));
-            phi_164_ = _e131;
-            phi_167_ = 1i;
+        let _e105 = phi_133_;
+        let _e107 = phi_136_;
+        let _e109 = phi_138_;
+        local_1 = _e107;
+        if (_e109 < 2i) {
+            let _e127 = (vec3<f32>(_e105.x, _e105.y, 0f) - (_e74 * dot(_e74.xy, _e105)));
+            let _e131 = (dot(_e59, _e127) * inverseSqrt(dot(_e127, _e127)));
+            let _e132 = -(_e131);
+            let _e136 = inverseSqrt((fma(_e75, _e75, (_e131 * _e131)) + 0.000000000001f));
+            let _e137 = (_e132 * _e136);
+            local_2 = vec2<f32>(fma(-1f, _e105.x, (_e105.y * 0.00000000000020682311f)), fma(-0.00000000000020682311f, _e105.x, (-1f * _e105.y)));
+            phi_170_ = _e137;
+            phi_173_ = 1i;
             loop {
-                let _e133 = phi_164_;
-                let _e135 = phi_167_;
-                local = _e133;
-                if (_e135 <= 2i) {
+                let _e139 = phi_170_;
+                let _e141 = phi_173_;
+                local = _e139;
+                if (_e141 <= 2i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e140 = fma(_e40, _e43, ((_e99 * (vec2<f32>((_e80 / _e83), 1f) * ((_e75 * 0.00048828125f) / _e47))) * (f32(_e135) * 0.5f)));
-                    let _e142 = _Globals._CameraParams;
-                    let _e148 = _Globals._CameraParams;
-                    let _e150 = ((floor((_e140 / _e142.zw)) + vec2<f32>(0.5f, 0.5f)) * _e148.zw);
-                    let _e151 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e150);
-                    let _e153 = dot(_e151.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e155 = fma(_e151.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-                    let _e157 = (2f / dot(_e155, _e155));
-                    let _e159 = (_e155.xy * _e157);
-                    let _e163 = vec3<f32>(_e159.x, _e159.y, (_e157 - 1f));
-                    let _e167 = _Globals._CameraParams;
-                    let _e170 = ((((_e150 * 2f) - vec2<f32>(1f, 1f)) * _e167.xy) * _e153);
-                    let _e178 = _Globals._CameraParams;
-                    let _e181 = ((((_e140 * 2f) - vec2<f32>(1f, 1f)) * _e178.xy) * 1f);
-                    let _e184 = vec3<f32>(_e181.x, _e181.y, -1f);
-                    let _e192 = ((_e184 * clamp((dot(vec3<f32>(_e170.x, _e170.y, -(_e153)), _e163) / dot(_e184, _e163)), (0.5f * _e153), (2f * _e153))) - _e68);
-                    let _e193 = dot(_e192, _e192);
-                    let _e195 = inverseSqrt((_e193 + 0.000000000001f));
-                    phi_164_ = max(_e133, fma(_e126, _e130, ((clamp(fma(-((_e193 * _e195)), (4096f / _e88), 3f), 0f, 1f) * step(_e153, 1f)) * fma(dot(_e72, _e192), _e195, -(_e131)))));
-                    phi_167_ = (_e135 + 1i);
+                    let _e146 = fma(_e42, _e45, ((_e105 * (vec2<f32>((_e82 / _e85), 1f) * ((_e77 * 0.00048828125f) / _e49))) * (f32(_e141) * 0.5f)));
+                    let _e151 = _Globals._CameraParams;
+                    let _e153 = ((floor((_e146 * (vec2<f32>(1f, 1f) / _e93.zw))) + vec2<f32>(0.5f, 0.5f)) * _e151.zw);
+                    let _e154 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e153);
+                    let _e156 = dot(_e154.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e159 = ((_e154.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e160 = (_e159 * 2f);
+                    let _e165 = vec3<f32>(_e160.x, _e160.y, (1f - dot(_e159, _e159)));
+                    let _e169 = _Globals._CameraParams;
+                    let _e172 = ((((_e153 * 2f) - vec2<f32>(1f, 1f)) * _e169.xy) * _e156);
+                    let _e180 = _Globals._CameraParams;
+                    let _e183 = ((((_e146 * 2f) - vec2<f32>(1f, 1f)) * _e180.xy) * 1f);
+                    let _e186 = vec3<f32>(_e183.x, _e183.y, -1f);
+                    let _e194 = ((_e186 * clamp((dot(vec3<f32>(_e172.x, _e172.y, -(_e156)), _e165) / dot(_e186, _e165)), (0.5f * _e156), (2f * _e156))) - _e70);
+                    let _e195 = dot(_e194, _e194);
+                    let _e197 = inverseSqrt((_e195 + 0.000000000001f));
+                    phi_170_ = max(_e139, fma(_e132, _e136, ((clamp(fma(-((_e195 * _e197)), (4096f / _e90), 3f), 0f, 1f) * step(_e156, 1f)) * fma(dot(_e74, _e194), _e197, -(_e137)))));
+                    phi_173_ = (_e141 + 1i);
                 }
             }
-            let _e210 = local;
-            local_3 = (_e101 + fma(_e125, _e130, _e210));
+            let _e212 = local;
+            local_3 = (_e107 + fma(_e131, _e136, _e212));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e225 = local_2;
-            phi_127_ = _e225;
-            let _e228 = local_3;
-            phi_130_ = _e228;
-            phi_132_ = (_e103 + 1i);
+            let _e227 = local_2;
+            phi_133_ = _e227;
+            let _e230 = local_3;
+            phi_136_ = _e230;
+            phi_138_ = (_e109 + 1i);
         }
     }
-    let _e215 = local_1;
-    let _e221 = max(clamp(fma(-(_e215), 0.5f, 1f), 0f, 1f), (1f - step(_e47, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e221, _e221, _e221, 1f);
+    let _e217 = local_1;
+    let _e223 = max(clamp(fma(-(_e217), 0.5f, 1f), 0f, 1f), (1f - step(_e49, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e223, _e223, _e223, 1f);
     return;
 }
 

@@ -22,105 +22,104 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_126_: vec2<f32>;
-    var phi_129_: f32;
-    var phi_131_: i32;
-    var phi_162_: f32;
-    var phi_165_: i32;
+    var phi_132_: vec2<f32>;
+    var phi_135_: f32;
+    var phi_137_: i32;
+    var phi_168_: f32;
+    var phi_171_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: vec2<f32>;
     var local_3: f32;
 
-    let _e33 = pixel_u002e_scrPos_1;
-    let _e35 = _Globals._CameraParams;
-    let _e39 = (floor((_e33 / _e35.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e41 = _Globals._CameraParams;
-    let _e42 = _e41.zw;
-    let _e43 = (_e39 * _e42);
-    let _e44 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e43);
-    let _e46 = dot(_e44.zw, vec2<f32>(1f, 0.003921569f));
-    let _e48 = fma(_e44.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e50 = (2f / dot(_e48, _e48));
-    let _e52 = (_e48.xy * _e50);
-    let _e56 = vec3<f32>(_e52.x, _e52.y, (_e50 - 1f));
-    let _e60 = _Globals._CameraParams;
-    let _e63 = ((((_e43 * 2f) - vec2<f32>(1f, 1f)) * _e60.xy) * _e46);
-    let _e67 = vec3<f32>(_e63.x, _e63.y, -(_e46));
-    let _e71 = (-(_e67) * inverseSqrt(dot(_e67, _e67)));
-    let _e72 = dot(_e56, _e71);
-    let _e74 = _Globals._SampleRange;
-    let _e79 = _Globals._CameraParams[1u];
-    let _e82 = _Globals._CameraParams[0u];
-    let _e87 = _Globals._Area;
-    let _e90 = _Globals._NoiseFactor;
-    let _e92 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e43 * _e90));
-    phi_126_ = normalize(((_e92.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_129_ = 0f;
-    phi_131_ = 0i;
+    let _e35 = pixel_u002e_scrPos_1;
+    let _e37 = _Globals._CameraParams;
+    let _e41 = (floor((_e35 / _e37.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e43 = _Globals._CameraParams;
+    let _e44 = _e43.zw;
+    let _e45 = (_e41 * _e44);
+    let _e46 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e45);
+    let _e48 = dot(_e46.zw, vec2<f32>(1f, 0.003921569f));
+    let _e50 = fma(_e46.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e52 = (2f / dot(_e50, _e50));
+    let _e54 = (_e50.xy * _e52);
+    let _e58 = vec3<f32>(_e54.x, _e54.y, (_e52 - 1f));
+    let _e62 = _Globals._CameraParams;
+    let _e65 = ((((_e45 * 2f) - vec2<f32>(1f, 1f)) * _e62.xy) * _e48);
+    let _e69 = vec3<f32>(_e65.x, _e65.y, -(_e48));
+    let _e73 = (-(_e69) * inverseSqrt(dot(_e69, _e69)));
+    let _e74 = dot(_e58, _e73);
+    let _e76 = _Globals._SampleRange;
+    let _e81 = _Globals._CameraParams[1u];
+    let _e84 = _Globals._CameraParams[0u];
+    let _e89 = _Globals._Area;
+    let _e92 = _Globals._CameraParams;
+    let _e96 = _Globals._NoiseFactor;
+    let _e98 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e45 * _e96));
+    phi_132_ = normalize(((_e98.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_135_ = 0f;
+    phi_137_ = 0i;
     loop {
-        let _e98 = phi_126_;
-        let _e100 = phi_129_;
-        let _e102 = phi_131_;
-        local_1 = _e100;
-        if (_e102 < 4i) {
-            let _e119 = (vec3<f32>(_e98.x, _e98.y, 0f) - (_e71 * dot(_e71.xy, _e98)));
-            let _e123 = (dot(_e56, _e119) * inverseSqrt(dot(_e119, _e119)));
-            let _e124 = -(_e123);
-            let _e128 = inverseSqrt((fma(_e72, _e72, (_e123 * _e123)) + 0.000000000001f));
-            let _e129 = (_e124 * _e128);
-            local_2 = vec2<f32>(fma(-0.000000000000103411556f, _e98.x, -(_e98.y)), fma(-0.000000000000103411556f, _e98.y, _e98.x));
-            phi_162_ = _e129;
-            phi_165_ = 1i;
+        let _e104 = phi_132_;
+        let _e106 = phi_135_;
+        let _e108 = phi_137_;
+        local_1 = _e106;
+        if (_e108 < 4i) {
+            let _e125 = (vec3<f32>(_e104.x, _e104.y, 0f) - (_e73 * dot(_e73.xy, _e104)));
+            let _e129 = (dot(_e58, _e125) * inverseSqrt(dot(_e125, _e125)));
+            let _e130 = -(_e129);
+            let _e134 = inverseSqrt((fma(_e74, _e74, (_e129 * _e129)) + 0.000000000001f));
+            let _e135 = (_e130 * _e134);
+            local_2 = vec2<f32>(fma(-0.000000000000103411556f, _e104.x, -(_e104.y)), fma(-0.000000000000103411556f, _e104.y, _e104.x));
+            phi_168_ = _e135;
+            phi_171_ = 1i;
             loop {
-                let _e131 = phi_162_;
-                let _e133 = phi_165_;
-                local = _e131;
-                if (_e133 <= 4i) {
+                let _e137 = phi_168_;
+                let _e139 = phi_171_;
+                local = _e137;
+                if (_e139 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e138 = fma(_e39, _e42, ((_e98 * (vec2<f32>((_e79 / _e82), 1f) * ((_e74 * 0.00048828125f) / _e46))) * (f32(_e133) * 0.25f)));
-                    let _e140 = _Globals._CameraParams;
-                    let _e146 = _Globals._CameraParams;
-                    let _e148 = ((floor((_e138 / _e140.zw)) + vec2<f32>(0.5f, 0.5f)) * _e146.zw);
-                    let _e149 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e148);
-                    let _e151 = dot(_e149.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e153 = fma(_e149.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-                    let _e155 = (2f / dot(_e153, _e153));
-                    let _e157 = (_e153.xy * _e155);
-                    let _e161 = vec3<f32>(_e157.x, _e157.y, (_e155 - 1f));
-                    let _e165 = _Globals._CameraParams;
-                    let _e168 = ((((_e148 * 2f) - vec2<f32>(1f, 1f)) * _e165.xy) * _e151);
-                    let _e176 = _Globals._CameraParams;
-                    let _e179 = ((((_e138 * 2f) - vec2<f32>(1f, 1f)) * _e176.xy) * 1f);
-                    let _e182 = vec3<f32>(_e179.x, _e179.y, -1f);
-                    let _e190 = ((_e182 * clamp((dot(vec3<f32>(_e168.x, _e168.y, -(_e151)), _e161) / dot(_e182, _e161)), (0.5f * _e151), (2f * _e151))) - _e67);
-                    let _e191 = dot(_e190, _e190);
-                    let _e193 = inverseSqrt((_e191 + 0.000000000001f));
-                    phi_162_ = max(_e131, fma(_e124, _e128, ((clamp(fma(-((_e191 * _e193)), (8192f / _e87), 5f), 0f, 1f) * step(_e151, 1f)) * fma(dot(_e71, _e190), _e193, -(_e129)))));
-                    phi_165_ = (_e133 + 1i);
+                    let _e144 = fma(_e41, _e44, ((_e104 * (vec2<f32>((_e81 / _e84), 1f) * ((_e76 * 0.00048828125f) / _e48))) * (f32(_e139) * 0.25f)));
+                    let _e149 = _Globals._CameraParams;
+                    let _e151 = ((floor((_e144 * (vec2<f32>(1f, 1f) / _e92.zw))) + vec2<f32>(0.5f, 0.5f)) * _e149.zw);
+                    let _e152 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e151);
+                    let _e154 = dot(_e152.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e157 = ((_e152.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e158 = (_e157 * 2f);
+                    let _e163 = vec3<f32>(_e158.x, _e158.y, (1f - dot(_e157, _e157)));
+                    let _e167 = _Globals._CameraParams;
+                    let _e170 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e167.xy) * _e154);
+                    let _e178 = _Globals._CameraParams;
+                    let _e181 = ((((_e144 * 2f) - vec2<f32>(1f, 1f)) * _e178.xy) * 1f);
+                    let _e184 = vec3<f32>(_e181.x, _e181.y, -1f);
+                    let _e192 = ((_e184 * clamp((dot(vec3<f32>(_e170.x, _e170.y, -(_e154)), _e163) / dot(_e184, _e163)), (0.5f * _e154), (2f * _e154))) - _e69);
+                    let _e193 = dot(_e192, _e192);
+                    let _e195 = inverseSqrt((_e193 + 0.000000000001f));
+                    phi_168_ = max(_e137, fma(_e130, _e134, ((clamp(fma(-((_e193 * _e195)), (8192f / _e89), 5f), 0f, 1f) * step(_e154, 1f)) * fma(dot(_e73, _e192), _e195, -(_e135)))));
+                    phi_171_ = (_e139 + 1i);
                 }
             }
-            let _e208 = local;
-            local_3 = (_e100 + fma(_e123, _e128, _e208));
+            let _e210 = local;
+            local_3 = (_e106 + fma(_e129, _e134, _e210));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e223 = local_2;
-            phi_126_ = _e223;
-            let _e226 = local_3;
-            phi_129_ = _e226;
-            phi_131_ = (_e102 + 1i);
+            let _e225 = local_2;
+            phi_132_ = _e225;
+            let _e228 = local_3;
+            phi_135_ = _e228;
+            phi_137_ = (_e108 + 1i);
         }
     }
-    let _e213 = local_1;
-    let _e219 = max(clamp(fma(-(_e213), 0.25f, 1f), 0f, 1f), (1f - step(_e46, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e219, _e219, _e219, 1f);
+    let _e215 = local_1;
+    let _e221 = max(clamp(fma(-(_e215), 0.25f, 1f), 0f, 1f), (1f - step(_e48, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e221, _e221, _e221, 1f);
     return;
 }
 

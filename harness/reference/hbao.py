@@ -55,6 +55,7 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
         radius = (radius * (1.0 + jitter[2])).astype(radius.dtype)
     reach = P.q(P.c(float(pr["_Area"])) * P.c(1.0 / 2048.0))
     fade = P.q(P.c(float(steps)) / reach)
+    texels = P.q(P.c(1.0) / texel)
     # A last-bit difference in a horizon's cosine (the GPU's own rounding of the dot products).
     wobble = P.c(jitter[3] if len(jitter) > 3 else 0.0)
     occlusion = np.zeros(depth.shape, dtype=uv.dtype)
@@ -77,11 +78,13 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
         for s in range(1, steps + 1):
             suv = P.q(uv + P.q(direction * P.c(float(s) / steps)))
             suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                cuv = P.q(P.q(np.floor(P.q(suv / texel)) + P.c(0.5)) * texel)
+            cuv = P.q(P.q(np.floor(P.q(suv * texels)) + P.c(0.5)) * texel)
             senc = gbuf(P, inp, cuv)
             sdepth = decode_depth(P, senc)
-            snormal = decode_normal(P, senc)
+            # The normal up to scale (hbao.hlsl): (2 st, 1 - st.st), st the stereographic coordinates.
+            st = P.q(P.q(senc[..., :2] * P.c(2.0 * 1.7777)) - P.c(1.7777))
+            stst = P.q(P.q(st[..., 0] * st[..., 0]) + P.q(st[..., 1] * st[..., 1]))
+            snormal = np.concatenate([P.q(P.c(2.0) * st), P.q(P.c(1.0) - stst)[..., None]], axis=-1)
             centre = view_position(P, cuv, sdepth, cam)
             ray = view_position(P, suv, np.ones_like(sdepth), cam)
             with np.errstate(divide="ignore", invalid="ignore"):
