@@ -229,23 +229,6 @@ def _vector_logic(text: str) -> bool:
     return any(op in ("OpLogicalAnd", "OpLogicalOr") and rest.split()[0] in vectors for op, rest in defs.values())
 
 
-def _mixed_sign_arithmetic(text: str) -> bool:
-    """Integer arithmetic whose result differs in signedness from its first operand (`int r = u >> 2`
-    on a uint `u`): valid SPIR-V that glslang writes for a ByteAddressBuffer's address; naga types
-    the result as the operand and refuses the next operation that mixes it with an int."""
-    defs = _defs(text)
-    sign = {i: rest.split()[1] for i, (op, rest) in defs.items() if op == "OpTypeInt"}
-    sign |= {i: sign.get(rest.split()[0], "") for i, (op, rest) in defs.items() if op == "OpTypeVector"}
-    typeof = {i: rest.split()[0] for i, (op, rest) in defs.items() if rest and not op.startswith("OpType")}
-    for op, rest in defs.values():
-        if op in ("OpIAdd", "OpISub", "OpIMul", "OpShiftLeftLogical", "OpShiftRightLogical",
-                  "OpShiftRightArithmetic", "OpBitwiseAnd", "OpBitwiseOr", "OpBitwiseXor"):
-            a = rest.split()
-            if len(a) >= 3 and {sign.get(a[0], "?"), sign.get(typeof.get(a[1], ""), "?")} == {"0", "1"}:
-                return True
-    return False
-
-
 FEATURES: dict[str, Feature] = {
     "flat (nointerpolation) inputs": Feature(
         "a `nointerpolation` input, or an integer one", lambda t: re.search(rf"OpDecorate {_ID} Flat$", t, re.M) is not None),
@@ -298,9 +281,6 @@ FEATURES: dict[str, Feature] = {
         "a `[[vk::constant_id]]` constant used in an expression", lambda t: "= OpSpecConstantOp " in t),
     "logical operators on bool vectors": Feature(
         "`&&` or `||` between bool2/3/4 values", _vector_logic),
-    "integer arithmetic mixing int and uint": Feature(
-        "an int result of a uint operation, as in a ByteAddressBuffer's address",
-        _mixed_sign_arithmetic),
 }
 
 # The GLSL ES and WebGPU features lutao does not target are one list, written once: GLES 3.1/3.2
@@ -329,9 +309,6 @@ LIMITS: tuple[Limit, ...] = (
     Limit("naga", frozenset({"es300"}), "logical operators on bool vectors",
           "its SPIR-V reader takes them for the scalar && and ||, and the select lutao lowers them to for WGSL "
           "becomes a bool mix() that GLSL ES 3.00 lacks", "combine the components one by one"),
-    Limit("naga", _ALL_LANGUAGES, "integer arithmetic mixing int and uint",
-          "its SPIR-V reader does not bitcast the operands and its validator refuses the operation",
-          "cast one operand (`uint(i)`)"),
     Limit("naga", _ALL_LANGUAGES, "arrays of arrays in a cbuffer",
           "the inner array loses HLSL's 16-byte stride on the way (lutao's re-layout for naga), so naga's validator refuses it",
           "declare a one-dimensional array and index it `i * N + j`"),
@@ -345,7 +322,7 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
              lacks=frozenset(FEATURES) - {"arrays of textures, samplers or buffers", "arrays of separate textures or samplers",
                                           "arrays of textures indexed by a variable", "non-square matrices in a cbuffer",
                                           "arrays of arrays in a cbuffer",
-                                          "specialization constant expressions", "integer arithmetic mixing int and uint",
+                                          "specialization constant expressions",
                                           "logical operators on bool vectors"}),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,

@@ -181,3 +181,40 @@ def test_bool_vector_logic_reaches_wgsl_and_draws_what_the_glsl_targets_draw(tmp
         assert recs[key]["status"] == "pass", (key, recs[key], res.stdout)
     naga = recs["logic.default.es300-naga"]
     assert naga["status"] == "not_built" and "naga cannot carry logical operators on bool vectors" in naga["reason"]
+
+
+def test_mixed_sign_integer_operations_are_done_in_one_type_with_bitcasts() -> None:
+    """spirv.bitcast_mixed_sign: the operation runs in the type that defines it (uint for a logical
+    shift, int for an arithmetic one, else the first operand's) and the result is bitcast back; a
+    consistent operation is left as glslang wrote it."""
+    from harness.toolchain import spirv
+    head = ("%uint = OpTypeInt 32 0\n%int = OpTypeInt 32 1\n%u = OpLoad %uint %pu\n%i = OpLoad %int %pi\n"
+            "%int_2 = OpConstant %int 2\n")
+    out = spirv.bitcast_mixed_sign(head + "%r = OpShiftRightLogical %int %u %int_2\n"
+                                          "%s = OpShiftRightArithmetic %uint %u %int_2\n"
+                                          "%t = OpIAdd %uint %u %i\n%v = OpIAdd %int %i %int_2\n")
+    assert "%lutao_bitcast_1 = OpShiftRightLogical %uint %u %int_2\n%r = OpBitcast %int %lutao_bitcast_1" in out
+    assert ("%lutao_bitcast_2 = OpBitcast %int %u\n%lutao_bitcast_3 = OpShiftRightArithmetic %int %lutao_bitcast_2 "
+            "%int_2\n%s = OpBitcast %uint %lutao_bitcast_3") in out
+    assert "%lutao_bitcast_4 = OpBitcast %uint %i\n%t = OpIAdd %uint %u %lutao_bitcast_4" in out
+    assert "%v = OpIAdd %int %i %int_2" in out
+
+
+RAW_PARAMS = """ByteAddressBuffer Params : register(t0);
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    uint offset = uint(pos.x) & 12u;
+    return float4(asfloat(Params.Load(offset)), asfloat(Params.Load(offset + 4)), 0.0, 1.0);
+}
+"""
+
+
+def test_a_byte_address_buffer_reaches_wgsl(tmp_path: Path) -> None:
+    """naga refused glslang's `int` address of a uint offset ("Add can't work with ... Uint ... and
+    ... Sint"); with the bitcasts it builds (the drivers' check does not yet bind a storage buffer)."""
+    f = tmp_path / "raw.hlsl"
+    f.write_text(RAW_PARAMS)
+    res = lutao("build", "--shader", str(f), "--entry", "PSMain", "--target", "wgsl", "--out", str(tmp_path / "b"),
+                "--keep-going")
+    wgsl = tmp_path / "b" / "wgsl" / "raw.wgsl"
+    assert wgsl.is_file() and "wgsl failed" not in res.stderr, res.stderr

@@ -164,6 +164,55 @@ def lower_vector_logic(text: str) -> str:
     return re.sub(r"(%[\w.\-]+) = OpLogical(And|Or) (%[\w.\-]+) (%[\w.\-]+) (%[\w.\-]+)", swap, text)
 
 
+_SIGN_AGNOSTIC = ("IAdd", "ISub", "IMul", "ShiftLeftLogical", "ShiftRightLogical", "ShiftRightArithmetic",
+                  "BitwiseAnd", "BitwiseOr", "BitwiseXor")
+
+
+def bitcast_mixed_sign(text: str) -> str:
+    """An integer operation whose operands and result differ in signedness (`int r = u >> 2` on a
+    uint `u`, as glslang writes a ByteAddressBuffer's address) is done in one type with bitcasts
+    around it: the operands to the type the operation is defined in (the signed one for an
+    arithmetic right shift, the unsigned one for a logical one, else the first operand's), the
+    result back to its declared type. SPIR-V defines these operations on the bits, so no value
+    changes; naga's reader instead types the result as the operand and refuses the next operation
+    that mixes it with an int ("Add can't work with ... Uint ... and ... Sint"). A shift's amount
+    is left alone (WGSL takes a u32 amount for either base)."""
+    ints = {m.group(1): m.group(2) for m in re.finditer(r"^\s*(%[\w.\-]+) = OpTypeInt 32 ([01])$", text, re.M)}
+    kind: dict[str, tuple[str, int]] = {t: (sg, 1) for t, sg in ints.items()}
+    for m in re.finditer(r"^\s*(%[\w.\-]+) = OpTypeVector (%[\w.\-]+) (\d+)$", text, re.M):
+        if m.group(2) in ints:
+            kind[m.group(1)] = (ints[m.group(2)], int(m.group(3)))
+    type_of_kind = {k: t for t, k in kind.items()}
+    typeof = {m.group(1): m.group(2) for m in re.finditer(
+        r"^[ \t]*(%[\w.\-]+) = Op(?!Type)\w+ (%[\w.\-]+)", text, re.M)}
+    count = 0
+
+    def fix(m: re.Match) -> str:
+        nonlocal count
+        indent, res, op, ty, a, b = m.groups()
+        operands = [a] if op.startswith("Shift") else [a, b]
+        if ty not in kind or any(typeof.get(x) not in kind or kind[typeof[x]][1] != kind[ty][1] for x in operands):
+            return m.group(0)
+        sign = {"ShiftRightArithmetic": "1", "ShiftRightLogical": "0"}.get(op, kind[typeof[a]][0])
+        work = type_of_kind.get((sign, kind[ty][1]))
+        if work is None or (all(kind[typeof[x]][0] == sign for x in operands) and kind[ty][0] == sign):
+            return m.group(0)
+        lines, args = [], [a, b]
+        for k, x in enumerate(operands):
+            if kind[typeof[x]][0] != sign:
+                count += 1
+                args[k] = f"%lutao_bitcast_{count}"
+                lines.append(f"{indent}{args[k]} = OpBitcast {work} {x}")
+        if kind[ty][0] == sign:
+            return "\n".join([*lines, f"{indent}{res} = Op{op} {ty} {args[0]} {args[1]}"])
+        count += 1
+        tmp = f"%lutao_bitcast_{count}"
+        return "\n".join([*lines, f"{indent}{tmp} = Op{op} {work} {args[0]} {args[1]}",
+                          f"{indent}{res} = OpBitcast {ty} {tmp}"])
+    return re.sub(rf"^([ \t]*)(%[\w.\-]+) = Op({'|'.join(_SIGN_AGNOSTIC)}) (%[\w.\-]+) (%[\w.\-]+) (%[\w.\-]+)$",
+                  fix, text, flags=re.M)
+
+
 def lower_int_mod(text: str) -> str:
     if not re.search(r"= Op(SMod|SRem) ", text):
         return text

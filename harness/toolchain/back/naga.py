@@ -25,7 +25,8 @@ class _Naga(Backend):
         # Its reader takes a bool-vector && or || for WGSL's scalar one: lowered to a select.
         # (WGSL only: naga's GLSL writes that select as a bool mix(), which GLSL ES 3.00 lacks.)
         logic = [spirv.lower_vector_logic] if self.suffix == ".wgsl" else []
-        return [*super().spirv_text_passes(variant), spirv.relayout_uniform_blocks, *logic]
+        # Its reader types an int result of a uint operation as a uint: the operand is bitcast first.
+        return [*super().spirv_text_passes(variant), spirv.relayout_uniform_blocks, spirv.bitcast_mixed_sign, *logic]
 
     def naga_args(self, shader: Shader) -> list[str]:
         return []
