@@ -22,73 +22,101 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_97_: f32;
-    var phi_100_: i32;
-    var phi_113_: f32;
-    var phi_116_: i32;
+    var phi_130_: f32;
+    var phi_133_: i32;
+    var phi_161_: f32;
+    var phi_164_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
 
-    let _e28 = pixel_u002e_scrPos_1;
-    let _e29 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e28);
-    let _e31 = dot(_e29.zw, vec2<f32>(1f, 0.003921569f));
-    let _e33 = fma(_e29.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e35 = (2f / dot(_e33, _e33));
-    let _e37 = (_e33.xy * _e35);
-    let _e45 = _Globals._CameraParams;
-    let _e48 = ((((_e28 * 2f) - vec2<f32>(1f, 1f)) * _e45.xy) * _e31);
-    let _e54 = _Globals._SampleRange;
-    let _e58 = _Globals._Area;
-    let _e59 = (_e58 * 0.00048828125f);
-    let _e63 = _Globals._NoiseFactor;
-    let _e65 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e28 * _e63));
-    phi_97_ = 0f;
-    phi_100_ = 0i;
+    let _e36 = pixel_u002e_scrPos_1;
+    let _e38 = _Globals._CameraParams;
+    let _e42 = (floor((_e36 / _e38.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e44 = _Globals._CameraParams;
+    let _e45 = _e44.zw;
+    let _e46 = (_e42 * _e45);
+    let _e47 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e46);
+    let _e49 = dot(_e47.zw, vec2<f32>(1f, 0.003921569f));
+    let _e51 = fma(_e47.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e53 = (2f / dot(_e51, _e51));
+    let _e55 = (_e51.xy * _e53);
+    let _e59 = vec3<f32>(_e55.x, _e55.y, (_e53 - 1f));
+    let _e63 = _Globals._CameraParams;
+    let _e66 = ((((_e46 * 2f) - vec2<f32>(1f, 1f)) * _e63.xy) * _e49);
+    let _e70 = vec3<f32>(_e66.x, _e66.y, -(_e49));
+    let _e74 = (-(_e70) * inverseSqrt(dot(_e70, _e70)));
+    let _e75 = dot(_e59, _e74);
+    let _e77 = _Globals._SampleRange;
+    let _e82 = _Globals._CameraParams[1u];
+    let _e85 = _Globals._CameraParams[0u];
+    let _e90 = _Globals._Area;
+    let _e93 = _Globals._CameraParams;
+    let _e97 = _Globals._NoiseFactor;
+    let _e99 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e46 * _e97));
+    phi_130_ = 0f;
+    phi_133_ = 0i;
     loop {
-        let _e68 = phi_97_;
-        let _e70 = phi_100_;
-        local_1 = _e68;
-        if (_e70 < 4i) {
-            let _e74 = fma(_e65.x, 6.2831855f, (f32(_e70) * 1.5707964f));
-            phi_113_ = 0f;
-            phi_116_ = 1i;
+        let _e102 = phi_130_;
+        let _e104 = phi_133_;
+        local_1 = _e102;
+        if (_e104 < 4i) {
+            let _e108 = fma(_e99.x, 6.2831855f, (f32(_e104) * 1.5707964f));
+            let _e109 = cos(_e108);
+            let _e110 = sin(_e108);
+            let _e111 = vec2<f32>(_e109, _e110);
+            let _e117 = (vec3<f32>(_e109, _e110, 0f) - (_e74 * dot(_e74.xy, _e111)));
+            let _e121 = (dot(_e59, _e117) * inverseSqrt(dot(_e117, _e117)));
+            let _e122 = -(_e121);
+            let _e126 = inverseSqrt((fma(_e75, _e75, (_e121 * _e121)) + 0.000000000001f));
+            let _e127 = (_e122 * _e126);
+            phi_161_ = _e127;
+            phi_164_ = 1i;
             loop {
-                let _e80 = phi_113_;
-                let _e82 = phi_116_;
-                local = _e80;
-                if (_e82 <= 4i) {
+                let _e129 = phi_161_;
+                let _e131 = phi_164_;
+                local = _e129;
+                if (_e131 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e87 = (_e28 + ((vec2<f32>(cos(_e74), sin(_e74)) * ((_e54 * 0.00048828125f) / _e31)) * (f32(_e82) * 0.25f)));
-                    let _e88 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e87);
-                    let _e90 = dot(_e88.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e94 = _Globals._CameraParams;
-                    let _e97 = ((((_e87 * 2f) - vec2<f32>(1f, 1f)) * _e94.xy) * _e90);
-                    let _e102 = (vec3<f32>(_e97.x, _e97.y, -(_e90)) - vec3<f32>(_e48.x, _e48.y, -(_e31)));
-                    let _e103 = dot(_e102, _e102);
-                    phi_113_ = max(_e80, (fma(dot(vec3<f32>(_e37.x, _e37.y, (_e35 - 1f)), _e102), inverseSqrt((_e103 + 0.000000000001f)), -0.1f) * clamp(fma(-(_e103), (1f / (_e59 * _e59)), 1f), 0f, 1f)));
-                    phi_116_ = (_e82 + 1i);
+                    let _e136 = fma(_e42, _e45, ((_e111 * (vec2<f32>((_e82 / _e85), 1f) * ((_e77 * 0.00048828125f) / _e49))) * (f32(_e131) * 0.25f)));
+                    let _e141 = _Globals._CameraParams;
+                    let _e143 = ((floor((_e136 * (vec2<f32>(1f, 1f) / _e93.zw))) + vec2<f32>(0.5f, 0.5f)) * _e141.zw);
+                    let _e144 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e143);
+                    let _e146 = dot(_e144.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e149 = ((_e144.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e150 = (_e149 * 2f);
+                    let _e155 = vec3<f32>(_e150.x, _e150.y, (1f - dot(_e149, _e149)));
+                    let _e159 = _Globals._CameraParams;
+                    let _e162 = ((((_e143 * 2f) - vec2<f32>(1f, 1f)) * _e159.xy) * _e146);
+                    let _e170 = _Globals._CameraParams;
+                    let _e173 = ((((_e136 * 2f) - vec2<f32>(1f, 1f)) * _e170.xy) * 1f);
+                    let _e176 = vec3<f32>(_e173.x, _e173.y, -1f);
+                    let _e184 = ((_e176 * clamp((dot(vec3<f32>(_e162.x, _e162.y, -(_e146)), _e155) / dot(_e176, _e155)), (0.5f * _e146), (2f * _e146))) - _e70);
+                    let _e185 = dot(_e184, _e184);
+                    let _e187 = inverseSqrt((_e185 + 0.000000000001f));
+                    phi_161_ = max(_e129, fma(_e122, _e126, ((clamp(fma(-((_e185 * _e187)), (8192f / _e90), 5f), 0f, 1f) * step(_e146, 1f)) * fma(dot(_e74, _e184), _e187, -(_e127)))));
+                    phi_164_ = (_e131 + 1i);
                 }
             }
-            let _e115 = local;
-            local_2 = (_e68 + _e115);
+            let _e202 = local;
+            local_2 = (_e102 + fma(_e121, _e126, _e202));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e125 = local_2;
-            phi_97_ = _e125;
-            phi_100_ = (_e70 + 1i);
+            let _e217 = local_2;
+            phi_130_ = _e217;
+            phi_133_ = (_e104 + 1i);
         }
     }
-    let _e119 = local_1;
-    let _e121 = fma(-(_e119), 0.25f, 1f);
-    u0040_entryPointOutput = vec4<f32>(_e121, _e121, _e121, 1f);
+    let _e207 = local_1;
+    let _e213 = max(clamp(fma(-(_e207), 0.25f, 1f), 0f, 1f), (1f - step(_e49, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e213, _e213, _e213, 1f);
     return;
 }
 
