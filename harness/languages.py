@@ -222,6 +222,18 @@ def _unarray(defs: dict[str, tuple[str, str]], tid: str) -> str:
     return tid
 
 
+def _read_write_wide(text: str) -> bool:
+    """An RWTexture the shader both reads and writes whose format is not one of WebGPU's read_write
+    formats (r32float, r32sint, r32uint): `tex[c] += 1` on an RWTexture2D<float4>."""
+    wide = set(re.findall(rf"^[ \t]*({_ID}) = OpTypeImage {_ID} \w+ \d+ \d+ \d+ 2 (?!R32f$|R32i$|R32ui$)\w+$", text, re.M))
+    ptrs = {p for p, t in re.findall(rf"^[ \t]*({_ID}) = OpTypePointer UniformConstant ({_ID})$", text, re.M) if t in wide}
+    variables = {v for v, p in re.findall(rf"^[ \t]*({_ID}) = OpVariable ({_ID}) UniformConstant$", text, re.M) if p in ptrs}
+    loaded = {x: v for x, v in re.findall(rf"^[ \t]*({_ID}) = OpLoad {_ID} ({_ID})$", text, re.M) if v in variables}
+    read = {loaded[x] for x in re.findall(rf"= OpImageRead {_ID} ({_ID}) ", text) if x in loaded}
+    written = {loaded[x] for x in re.findall(rf"OpImageWrite ({_ID}) ", text) if x in loaded}
+    return bool(read & written)
+
+
 def _vector_logic(text: str) -> bool:
     defs = _defs(text)
     bools = {i for i, (op, _) in defs.items() if op == "OpTypeBool"}
@@ -266,6 +278,9 @@ FEATURES: dict[str, Feature] = {
         is not None, {"es300": " (bitCount and findMSB are GLSL ES 3.10)"}),
     "RW textures": Feature("an RWTexture (an image written or read by load/store: a UAV)",
                            lambda t: re.search(r"= OpTypeImage %[\w.\-]+ (?!SubpassData)\w+ \d+ \d+ \d+ 2 ", t) is not None),
+    "read-write RW textures of more than one 32-bit channel": Feature(
+        "an RWTexture both read and written (`tex[c] += x`) in a format other than r32float, r32sint or r32uint",
+        _read_write_wide, {"wgsl": " (WebGPU's read_write storage textures are r32float, r32sint and r32uint)"}),
     "atomics on RW textures": Feature("InterlockedAdd and the other Interlocked* on an RWTexture",
                                       lambda t: "= OpImageTexelPointer " in t),
     "attribute evaluation at a sample or offset": Feature(
@@ -288,7 +303,7 @@ FEATURES: dict[str, Feature] = {
 _NOT_ES300 = {"clip or cull distances", "bit-counting intrinsics", "storage buffers", "arrays of arrays", "arrays of textures indexed by a variable",
               "SV_Coverage", "RW textures", "atomics on RW textures", "attribute evaluation at a sample or offset",
               "subpass inputs", "wave intrinsics"}
-_NOT_WGSL = {"clip or cull distances", "runtime-sized arrays inside a buffer's elements", "arrays of textures, samplers or buffers", "atomics on RW textures",
+_NOT_WGSL = {"clip or cull distances", "read-write RW textures of more than one 32-bit channel", "runtime-sized arrays inside a buffer's elements", "arrays of textures, samplers or buffers", "atomics on RW textures",
              "attribute evaluation at a sample or offset", "subpass inputs", "wave intrinsics"}
 # Features of the translators, not of the languages (each a translator's refusal in the corpus).
 _ALL_LANGUAGES = frozenset({"es100", "es300", "wgsl"})

@@ -90,6 +90,15 @@ DEPTH_OUT = """float4 PSMain(float4 pos : SV_Position, out float depth : SV_Dept
     return float4(pos.zzz, 1.0);
 }
 """
+TEMPORAL = """RWTexture2D<float4> History : register(u1);
+float4 PSMain(float4 pos : SV_Position) : SV_Target
+{
+    int2 p = int2(pos.xy);
+    float4 c = float4(pos.xy / 64.0, 0.0, 1.0);
+    History[p] = lerp(History[p], c, 0.1);
+    return c;
+}
+"""
 VALID_MASK = """struct PSOut { float4 Color : SV_Target0; bool Valid : SV_Target1; };
 PSOut PSMain(float4 pos : SV_Position)
 {
@@ -124,6 +133,7 @@ ES100, ES300, WGSL = (languages.get(n).title for n in ("es100", "es300", "wgsl")
                           "EvaluateAttributeAtCentroid, EvaluateAttributeSnapped); no target lutao writes can take it"),
     (GBUFFER, "es300", f"{ES300} has no subpass inputs"),
     (DEPTH_OUT, "es100", f"{ES100} has no SV_Depth (an SV_Depth output (gl_FragDepth)); build it for es300,"),
+    (TEMPORAL, "wgsl", f"{WGSL} has no read-write RW textures of more than one 32-bit channel"),
     (VALID_MASK, "wgsl", "glslang wrote SPIR-V that spirv-val rejects (If OpTypeBool is stored"),
 ])
 def test_a_feature_the_target_cannot_take_is_one_lutao_sentence(tmp_path: Path, source: str, target: str,
