@@ -121,9 +121,9 @@ PLANTS: dict[str, tuple[str, object]] = {
 }
 
 # A second round on the default export's AO program, in a copy of its own: samples dropped. One of
-# 32 (es100 unrolls the loops: direction 0's farthest step reads its third step's texel again) moves
-# 0.17% of pixels by more than 1e-3 on crease at 96x96 (llvmpipe; the bar allows 0.1%): the smallest
-# image-changing sample bug hbao.d8 can have, and still caught.
+# 32 (es100 unrolls the loops: direction 0's farthest step reads its third step's texel again) is
+# the smallest image-changing sample bug hbao.d8 can have: 6.7% of pixels more than 1e-3 off on crease
+# at 96x96 (llvmpipe, the calibrated hbao of issue 28; before it, 0.17%), where the bar allows 0.1%.
 PLANTS_HBAO: dict[str, tuple[str, object]] = {
     "hbao.d8: one sample of 32 dropped (direction 0's farthest step reads its third)": (
         "glsl_es/hbao.d8.es100.frag", _once(r"(_CameraParams\.zw \+ \(_\d+ \* )1\.0\);", r"\g<1>0.75);")),
