@@ -94,16 +94,18 @@ def one(src: Path, entry: str) -> dict:
         stderr = err.getvalue()
         built = sorted({st["target"] for f in ("glsl_es", "wgsl") if (out / f / "manifest.json").is_file()
                         for st in json.loads((out / f / "manifest.json").read_text())["stages"].values()})
-        # The whole reason is the target's *.error.txt (stderr has its first line only).
+        # The whole reason is each unbuilt target's *.error.txt: stderr has its first line only, and
+        # none where the drivers' check of the built ones speaks last.
         reasons = {t: m.strip() for t, m in re.findall(r"^lutao build: ([\w-]+) failed: (.*)$", stderr, re.M)}
-        for t in list(reasons):
-            target = targets.TARGETS.get(t)
-            err_file = target and out / (target.output_name(re.sub(r"\W", "_", src.stem), "default", "frag") + ".error.txt")
-            if err_file and err_file.is_file():
+        for t, target in targets.TARGETS.items():
+            err_file = out / (target.output_name(re.sub(r"\W", "_", src.stem), "default", "frag") + ".error.txt")
+            if t not in built and err_file.is_file():
                 reasons[t] = err_file.read_text().strip().replace(tmp, "TMP")
+        # What the drivers' check says of the targets that did build (a manifest they disagree with).
         first = stderr.strip().splitlines()[-1] if stderr.strip() else ""
+        driver = code != 0 and bool(built) and not re.match(r"lutao build: [\w-]+ failed: ", first)
         return {"exit": code, "built": built, "reasons": reasons, "traceback": "Traceback" in stderr,
-                "message": first[:300]}
+                "driver_check": first[:300] if driver else None, "message": first[:300]}
 
 
 def main() -> None:
@@ -134,7 +136,9 @@ def main() -> None:
             where[c].add(f"{r['file']}:{t}")
     summary = {"entries": len(rows), "glslang_compiles": len(ok), "all_targets": len(all5),
                "some_targets": len(ok) - len(all5) - len(none), "no_target": len(none),
-               "tracebacks": sum(r.get("traceback", False) for r in ok), "refusals_by_whom": dict(why)}
+               "tracebacks": sum(r.get("traceback", False) for r in ok), "refusals_by_whom": dict(why),
+               # Built, but the drivers' check (driver_check.py) disagrees with a manifest: not a refusal.
+               "built_but_driver_check_disagrees": sum(bool(r.get("driver_check")) for r in ok)}
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "corpus.json").write_text(json.dumps(
         {"summary": summary, "causes": {k: dict(v.most_common()) for k, v in causes.items()},

@@ -41,6 +41,8 @@ class Limit:
     advice: str
     # Where the translator trips on less than the feature's use (naga on a declaration alone).
     uses: Callable[[str], bool] | None = None
+    # False where the language has no such feature but a translator can drop it soundly (a hint).
+    has: bool = True
 
 
 @dataclass(frozen=True)
@@ -77,7 +79,7 @@ class Language:
                     and (lim.uses or FEATURES[lim.feature].uses)(spirv_text)):
                 # Where the language lacks the feature but the shader does not use it (an SV_Coverage
                 # output never written), the translator still trips on its declaration.
-                has = ", which has it" if lim.feature not in self.lacks else ""
+                has = ", which has it" if lim.feature not in self.lacks and lim.has else ""
                 out.append(f"{TRANSLATORS.get(translator, translator)} cannot carry {lim.feature} "
                            f"({FEATURES[lim.feature].hlsl}) into {self.title}{has}: {lim.why} "
                            f"(the translator's limit, not the language's); {lim.advice}, or "
@@ -234,6 +236,45 @@ def _read_write_wide(text: str) -> bool:
     return bool(read & written)
 
 
+def _colour_output_types(text: str) -> set[str]:
+    """The kinds of a fragment shader's user colour outputs that it writes: 'int' (an integer one),
+    'narrow' (a float with fewer than 4 components), 'float4'."""
+    if not re.search(r"OpEntryPoint Fragment ", text):
+        return set()
+    defs = _defs(text)
+    builtins = set(re.findall(rf"OpDecorate ({_ID}) BuiltIn ", text))
+    out = set()
+    for v, (op, rest) in defs.items():
+        a = rest.split()
+        if op != "OpVariable" or len(a) < 2 or a[1] != "Output" or v in builtins:
+            continue
+        # An output never written is dropped by SPIRV-Cross (`int main() { S t; return t.s; }`).
+        if not re.search(rf"^[ \t]*(?:OpStore|{_ID} = Op(?:In[Bb]ounds)?AccessChain {_ID}) {re.escape(v)}\b", text, re.M):
+            continue
+        t = defs.get(a[0], ("", ""))[1].split()[-1:]          # the pointer's pointee
+        top, trest = defs.get(t[0], ("", "")) if t else ("", "")
+        comp, n = (trest.split()[0], int(trest.split()[1])) if top == "OpTypeVector" else (t[0] if t else "", 1)
+        scalar = defs.get(comp, ("", ""))[0]
+        if scalar == "OpTypeInt":
+            out.add("int")
+        elif scalar == "OpTypeFloat":
+            out.add("float4" if n == 4 else "narrow")
+    return out
+
+
+def _varying_arrays(text: str) -> bool:
+    """A user (non-builtin) input or output whose type is an array: `float4 w[2] : TEXCOORD0`."""
+    defs = _defs(text)
+    builtins = set(re.findall(rf"OpDecorate ({_ID}) BuiltIn ", text))
+    for v, (op, rest) in defs.items():
+        a = rest.split()
+        if op == "OpVariable" and len(a) >= 2 and a[1] in ("Input", "Output") and v not in builtins:
+            pointee = defs.get(a[0], ("", ""))[1].split()[-1:]
+            if pointee and defs.get(pointee[0], ("",))[0] == "OpTypeArray":
+                return True
+    return False
+
+
 def _vector_logic(text: str) -> bool:
     defs = _defs(text)
     bools = {i for i, (op, _) in defs.items() if op == "OpTypeBool"}
@@ -294,6 +335,15 @@ FEATURES: dict[str, Feature] = {
                                 "es300": " (GL_KHR_shader_subgroup is a GLES 3.2 extension)"}),
     "specialization constant expressions": Feature(
         "a `[[vk::constant_id]]` constant used in an expression", lambda t: "= OpSpecConstantOp " in t),
+    "integer colour outputs": Feature("an int or uint SV_Target", lambda t: "int" in _colour_output_types(t),
+                                      {"es100": " (gl_FragColor is a vec4)"}),
+    "colour outputs narrower than float4": Feature(
+        "a float, float2 or float3 SV_Target", lambda t: "narrow" in _colour_output_types(t)),
+    "arrays as inputs or outputs": Feature("an array passed between stages, such as `float4 w[2] : TEXCOORD0`",
+                                           _varying_arrays),
+    "conservative depth": Feature(
+        "SV_DepthGreaterEqual or SV_DepthLessEqual",
+        lambda t: re.search(r"OpExecutionMode %[\w.\-]+ Depth(?:Greater|Less)$", t, re.M) is not None),
     "logical operators on bool vectors": Feature(
         "`&&` or `||` between bool2/3/4 values", _vector_logic),
 }
@@ -303,7 +353,7 @@ FEATURES: dict[str, Feature] = {
 _NOT_ES300 = {"clip or cull distances", "bit-counting intrinsics", "storage buffers", "arrays of arrays", "arrays of textures indexed by a variable",
               "SV_Coverage", "RW textures", "atomics on RW textures", "attribute evaluation at a sample or offset",
               "subpass inputs", "wave intrinsics"}
-_NOT_WGSL = {"clip or cull distances", "read-write RW textures of more than one 32-bit channel", "runtime-sized arrays inside a buffer's elements", "arrays of textures, samplers or buffers", "atomics on RW textures",
+_NOT_WGSL = {"clip or cull distances", "arrays as inputs or outputs", "read-write RW textures of more than one 32-bit channel", "runtime-sized arrays inside a buffer's elements", "arrays of textures, samplers or buffers", "atomics on RW textures",
              "attribute evaluation at a sample or offset", "subpass inputs", "wave intrinsics"}
 # Features of the translators, not of the languages (each a translator's refusal in the corpus).
 _ALL_LANGUAGES = frozenset({"es100", "es300", "wgsl"})
@@ -324,6 +374,13 @@ LIMITS: tuple[Limit, ...] = (
     Limit("naga", frozenset({"es300"}), "logical operators on bool vectors",
           "its SPIR-V reader takes them for the scalar && and ||, and the select lutao lowers them to for WGSL "
           "becomes a bool mix() that GLSL ES 3.00 lacks", "combine the components one by one"),
+    Limit("spirv-cross", frozenset({"es100"}), "colour outputs narrower than float4",
+          "it assigns the value to gl_FragColor without widening it to a vec4", "return a float4"),
+    Limit("naga", frozenset({"es300"}), "arrays as inputs or outputs",
+          "its IR takes only scalars and vectors between stages", "pass the elements one by one"),
+    Limit("naga", frozenset({"es300"}), "conservative depth",
+          "its GLSL writer requires GL_EXT_conservative_depth for it, which GLSL ES 3.00 lacks; SPIRV-Cross drops "
+          "the hint, which changes no value", "drop the hint", has=False),
     Limit("naga", _ALL_LANGUAGES, "arrays of arrays in a cbuffer",
           "the inner array loses HLSL's 16-byte stride on the way (lutao's re-layout for naga), so naga's validator refuses it",
           "declare a one-dimensional array and index it `i * N + j`"),
@@ -338,7 +395,8 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
                                           "arrays of textures indexed by a variable", "non-square matrices in a cbuffer",
                                           "arrays of arrays in a cbuffer",
                                           "specialization constant expressions",
-                                          "logical operators on bool vectors"}),
+                                          "logical operators on bool vectors", "colour outputs narrower than float4",
+                                          "arrays as inputs or outputs", "conservative depth"}),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
              "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only",

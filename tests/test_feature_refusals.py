@@ -99,6 +99,30 @@ float4 PSMain(float4 pos : SV_Position) : SV_Target
     return c;
 }
 """
+OBJECT_ID = """cbuffer Draw { int ObjectId; };
+int PSMain(float4 pos : SV_Position) : SV_Target
+{
+    return ObjectId;
+}
+"""
+LUMA = """Texture2D Source;
+SamplerState LinearClamp;
+float PSMain(float4 pos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return dot(Source.Sample(LinearClamp, uv).rgb, float3(0.299, 0.587, 0.114));
+}
+"""
+WEIGHTS_IN = """float4 PSMain(float4 pos : SV_Position, float4 w[2] : TEXCOORD0) : SV_Target
+{
+    return w[0] * 0.5 + w[1] * 0.5;
+}
+"""
+DEPTH_HINT = """float4 PSMain(float4 pos : SV_Position, out float depth : SV_DepthGreaterEqual) : SV_Target
+{
+    depth = pos.z + 0.01;
+    return float4(pos.zzz, 1.0);
+}
+"""
 VALID_MASK = """struct PSOut { float4 Color : SV_Target0; bool Valid : SV_Target1; };
 PSOut PSMain(float4 pos : SV_Position)
 {
@@ -134,6 +158,13 @@ ES100, ES300, WGSL = (languages.get(n).title for n in ("es100", "es300", "wgsl")
     (GBUFFER, "es300", f"{ES300} has no subpass inputs"),
     (DEPTH_OUT, "es100", f"{ES100} has no SV_Depth (an SV_Depth output (gl_FragDepth)); build it for es300,"),
     (TEMPORAL, "wgsl", f"{WGSL} has no read-write RW textures of more than one 32-bit channel"),
+    (OBJECT_ID, "es100", f"{ES100} has no integer colour outputs (an int or uint SV_Target) (gl_FragColor is a vec4)"),
+    (LUMA, "es100", f"SPIRV-Cross cannot carry colour outputs narrower than float4 (a float, float2 or float3 SV_Target) "
+                    f"into {ES100}, which has it"),
+    (WEIGHTS_IN, "wgsl", f"{WGSL} has no arrays as inputs or outputs"),
+    (WEIGHTS_IN, "es300-naga", "naga cannot carry arrays as inputs or outputs"),
+    (DEPTH_HINT, "es300-naga", f"naga cannot carry conservative depth (SV_DepthGreaterEqual or SV_DepthLessEqual) into "
+                               f"{ES300}: its GLSL writer requires GL_EXT_conservative_depth"),
     (VALID_MASK, "wgsl", "glslang wrote SPIR-V that spirv-val rejects (If OpTypeBool is stored"),
 ])
 def test_a_feature_the_target_cannot_take_is_one_lutao_sentence(tmp_path: Path, source: str, target: str,
