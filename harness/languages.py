@@ -375,7 +375,7 @@ LIMITS: tuple[Limit, ...] = (
           "its SPIR-V reader takes them for the scalar && and ||, and the select lutao lowers them to for WGSL "
           "becomes a bool mix() that GLSL ES 3.00 lacks", "combine the components one by one"),
     Limit("spirv-cross", frozenset({"es100"}), "colour outputs narrower than float4",
-          "it assigns the value to gl_FragColor without widening it to a vec4", "return a float4"),
+          "it assigns the value to gl_FragColor (a vec4) without widening it", "return a float4", has=False),
     Limit("naga", frozenset({"es300"}), "arrays as inputs or outputs",
           "its IR takes only scalars and vectors between stages", "pass the elements one by one"),
     Limit("naga", frozenset({"es300"}), "conservative depth",

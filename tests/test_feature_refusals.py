@@ -160,7 +160,7 @@ ES100, ES300, WGSL = (languages.get(n).title for n in ("es100", "es300", "wgsl")
     (TEMPORAL, "wgsl", f"{WGSL} has no read-write RW textures of more than one 32-bit channel"),
     (OBJECT_ID, "es100", f"{ES100} has no integer colour outputs (an int or uint SV_Target) (gl_FragColor is a vec4)"),
     (LUMA, "es100", f"SPIRV-Cross cannot carry colour outputs narrower than float4 (a float, float2 or float3 SV_Target) "
-                    f"into {ES100}, which has it"),
+                    f"into {ES100}: it assigns"),
     (WEIGHTS_IN, "wgsl", f"{WGSL} has no arrays as inputs or outputs"),
     (WEIGHTS_IN, "es300-naga", "naga cannot carry arrays as inputs or outputs"),
     (DEPTH_HINT, "es300-naga", f"naga cannot carry conservative depth (SV_DepthGreaterEqual or SV_DepthLessEqual) into "
