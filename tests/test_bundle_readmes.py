@@ -204,9 +204,9 @@ def test_the_babylonjs_readme_works_as_written(browser_ok: None, babylon_bundle:
     print(figures)
 
 
+# (The prepass depth left bilinear is no longer a plant: every pass now reads the depth at texel
+# centres -- the calibrated hbao too -- where bilinear and nearest return the same texel.)
 BABYLON_PLANTS = {
-    "the prepass depth left bilinear": ("lutao-babylon-umd.js", "        if (t.samplingMode !== C.TEXTURE_NEAREST_SAMPLINGMODE) "
-                                        "t.updateSamplingMode(C.TEXTURE_NEAREST_SAMPLINGMODE);\n", ""),
     "the fov's radians read as degrees": ("lutao-babylon-umd.js", "fovYRadians: c.fov", "fovY: c.fov"),
 }
 

@@ -451,7 +451,8 @@ def test_sharded_runs_merge_to_the_unsharded_run(gl_ok: None, tmp_path: Path) ->
     # A shard that did not finish.
     (two[1] / "results.jsonl").write_text("\n".join(recs[1:]) + "\n")
     res = _run(*map(str, two), "--out", str(tmp_path / "bad5"), cmd="merge")
-    assert res.returncode == 2 and "no record for 1 of its cells" in res.stderr and "--resume --shard 2/2" in res.stderr
+    assert res.returncode == 2 and "no record for 1 of its cells" in res.stderr \
+        and "lutao matrix --resume --out " in res.stderr and "--shard 2/2" in res.stderr
 
 
 class _FlakyStart(Runner):

@@ -183,7 +183,7 @@ def test_the_readme_package_example_builds_verbatim(gl_ok: None, wgpu_ok: None, 
     assert {s["precision_policy"] for s in es.values()} == {"mediump"}
     (tmp_path / "myfx" / "lutao.toml").write_text(re.sub(r'targets = \["es300", "wgsl"\].*\n', "", toml))
     r = installed.lutao(*[("build/other" if a == "build/myfx" else a) for a in cmd], cwd=tmp_path)
-    assert r.returncode == 4 and "quad.default.es100" in r.stderr and "Unsigned integers" in r.stderr, r.stderr
+    assert r.returncode == 4 and "quad.default.es100" in r.stderr and "has no unsigned integers" in r.stderr, r.stderr
     assert not (tmp_path / "build/other").exists()
 
 

@@ -243,17 +243,9 @@ class NotDrawable(LutaoError):
     """A program of a build that lutao's runners cannot draw (what it binds), said as its row's reason."""
 
 
-def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False,
-         refused: dict[str, dict] | None = None) -> list[Drawable]:
-    """Every fragment program of a build folder of the user's own on every runtime that runs its
-    language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order. A program
-    lutao cannot draw goes into `refused` (shader.variant.target -> {shader, variant, target,
-    reason}) instead."""
-    from .. import runtimes
-    for r in only_runtimes or []:
-        runtimes.get(r)
-    refused = {} if refused is None else refused
-    found = []
+def _manifests(build: Path) -> tuple[list[tuple[str, Path, dict]], dict[tuple[str, str], dict[int, str]]]:
+    """(folder, path, manifest) of each language's manifest of a user's build, and every vertex
+    input's semantic by location (source, variant) across them (naga's GLSL names inputs by location)."""
     semantics: dict[tuple[str, str], dict[int, str]] = {}
     manifests = []
     for folder in sorted({t.folder for t in targets.TARGETS.values()}):
@@ -267,6 +259,28 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
         manifests.append((folder, path, m))
         for k, v in _by_location(m["stages"]).items():
             semantics.setdefault(k, {}).update(v)
+    return manifests, semantics
+
+
+def _kinds(st: dict, language: str) -> dict[str, str]:
+    """HLSL texture -> its kind (Texture2D, TextureCube, ...), as the stage's manifest declares it."""
+    if language != "wgsl":
+        return {s["texture"]: languages.kind_of(s["type"]) for s in st.get("samplers", [])}
+    return {b.get("hlsl", b["name"]): languages.kind_of(b["type"]) for b in st.get("bindings", []) if b["kind"] == "texture"}
+
+
+def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool = False,
+         refused: dict[str, dict] | None = None) -> list[Drawable]:
+    """Every fragment program of a build folder of the user's own on every runtime that runs its
+    language (harness/runtimes.py; `only_runtimes` restricts them), in a stable order. A program
+    lutao cannot draw goes into `refused` (shader.variant.target -> {shader, variant, target,
+    reason}) instead."""
+    from .. import runtimes
+    for r in only_runtimes or []:
+        runtimes.get(r)
+    refused = {} if refused is None else refused
+    found = []
+    manifests, semantics = _manifests(build)
     for folder, path, m in manifests:
         # A vertex stage of the same source, variant and target is the fragment stage's pair (a
         # VSMain/PSMain file, as driver_check.pairs links them).
@@ -299,9 +313,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                 continue
             prog = dataclasses.replace(prog, contract=browser_contract(st, prog, samplers))
             base = f"{st['shader']}.{st['variant']}.{st['target']}"
-            kinds = ({s["texture"]: languages.kind_of(s["type"]) for s in st.get("samplers", [])} if target.language != "wgsl"
-                     else {b.get("hlsl", b["name"]): languages.kind_of(b["type"]) for b in st.get("bindings", [])
-                           if b["kind"] == "texture"})
+            kinds = _kinds(st, target.language)
             for r in runtimes.for_language(target.language):
                 if only_runtimes and r not in only_runtimes:
                     continue

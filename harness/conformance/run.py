@@ -200,6 +200,23 @@ def _key(d: programs.Drawable, fp16emu: bool) -> str:
     return d.key.replace("@", ".fp16emu@") if "@" in d.key else d.key + ".fp16emu"
 
 
+def _not_drawable_on(d: programs.Drawable) -> str | None:
+    """Why `d` is not drawn on its runtime, or None. Never with a texture of another kind than it
+    samples: an unbound cube samples black on every target alike, which a differential judges
+    equal (a false pass)."""
+    browser = runtimes.get(d.runtime).browser
+    if browser and d.vertex_file is not None:
+        return (f"{d.runtime} draws through the bundles' modules, which draw lutao's full-screen vertex stage; a "
+                "vertex + fragment pair is drawn on gl and wgpu")
+    odd = {t: k for t, k in d.texture_kinds.items() if k not in KINDS or (browser and k != "Texture2D")}
+    if not odd:
+        return None
+    can = "2D textures (the bundles' modules bind no other kind)" if browser else ", ".join(KINDS)
+    return (f"lutao matrix draws {d.runtime} programs that sample {can}; this one samples "
+            + ", ".join(f"{t} (a {k})" for t, k in sorted(odd.items())) + ": judge it on the other runtimes or in "
+            "your engine")
+
+
 def draw_all(s: Setup) -> Drawn:
     """Every program on its runtime, and twice more with its sample positions moved 1/256 pixel
     each way: where that changes the image, two renderers may round either way (judge.spread)."""
@@ -220,19 +237,8 @@ def draw_all(s: Setup) -> Drawn:
         if d.file not in static:
             static[d.file] = precision_check(d)
         rec["checks"]["precision"] = static[d.file]
-        # Never drawn with a texture of another kind than it samples: an unbound cube samples black
-        # on every target alike, which a differential judges equal (a false pass).
-        browser = runtimes.get(d.runtime).browser
-        if browser and d.vertex_file is not None:
-            rec.update(status="unsupported", reason=f"{d.runtime} draws through the bundles' modules, which draw "
-                       "lutao's full-screen vertex stage; a vertex + fragment pair is drawn on gl and wgpu")
-            continue
-        odd = {t: k for t, k in d.texture_kinds.items() if k not in KINDS or (browser and k != "Texture2D")}
-        if odd:
-            can = "2D textures (the bundles' modules bind no other kind)" if browser else ", ".join(KINDS)
-            rec.update(status="unsupported", reason=f"lutao matrix draws {d.runtime} programs that sample {can}; this "
-                       "one samples " + ", ".join(f"{t} (a {k})" for t, k in sorted(odd.items())) +
-                       ": judge it on the other runtimes or in your engine")
+        if (why := _not_drawable_on(d)) is not None:
+            rec.update(status="unsupported", reason=why)
             continue
         try:
             di = inputs.draw_inputs(d, s.given, s.images, paired, s.mesh)

@@ -81,7 +81,7 @@ def compile_one(phone: Phone, e: Entry, scratch: Path) -> compilers.Compiled:
         from ..conformance.programs import gl_vertex
         from ..targets import get
         vert = scratch / f"{e.name}.{e.target}.vert"
-        vert.write_text(gl_vertex(get(e.target).language, [dict(i) for i in e.inputs], e.frag))
+        atomic_write(vert, gl_vertex(get(e.target).language, [dict(i) for i in e.inputs], e.frag))
     return compilers.ir3(vert, e.frag, phone.gpu_id)
 
 

@@ -24,6 +24,38 @@ def noise_direction(P, inp: ReferenceInputs, uv: np.ndarray) -> tuple[np.ndarray
     return noise, unit
 
 
+def _march(P, inp: ReferenceInputs, uv: np.ndarray, p: np.ndarray, view: np.ndarray, tangent: np.ndarray,
+           direction: np.ndarray, steps: int, cam: np.ndarray, fade, wobble) -> np.ndarray:
+    """One direction's horizon cosine: each step's sample on its texel's plane, weighted by the
+    distance limit (hbao.hlsl's inner loop)."""
+    texel = cam[2:4]
+    texels = P.q(P.c(1.0) / texel)
+    horizon = tangent.copy()
+    for s in range(1, steps + 1):
+        suv = P.q(uv + P.q(direction * P.c(float(s) / steps)))
+        suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
+        cuv = P.q(P.q(np.floor(P.q(suv * texels)) + P.c(0.5)) * texel)
+        senc = gbuf(P, inp, cuv)
+        sdepth = decode_depth(P, senc)
+        # The normal up to scale (hbao.hlsl): (2 st, 1 - st.st), st the stereographic coordinates.
+        st = P.q(P.q(senc[..., :2] * P.c(2.0 * 1.7777)) - P.c(1.7777))
+        stst = P.q(P.q(st[..., 0] * st[..., 0]) + P.q(st[..., 1] * st[..., 1]))
+        snormal = np.concatenate([P.q(P.c(2.0) * st), P.q(P.c(1.0) - stst)[..., None]], axis=-1)
+        centre = view_position(P, cuv, sdepth, cam)
+        ray = view_position(P, suv, np.ones_like(sdepth), cam)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = P.q(dot(P, centre, snormal) / dot(P, ray, snormal))
+        t = np.clip(np.nan_to_num(t, nan=0.0), P.q(P.c(0.5) * sdepth), P.q(P.c(2.0) * sdepth))
+        v = P.q(P.q(ray * t[..., None]) - p)
+        len2 = dot(P, v, v)
+        inv = P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
+        weight = P.q(np.clip(P.q(P.c(steps + 1.0) - P.q(P.q(len2 * inv) * fade)), 0.0, 1.0))
+        weight = np.where(sdepth <= 1.0, weight, P.c(0.0))
+        cosine = P.q(P.q(dot(P, view, v) * inv) + wobble)
+        horizon = np.fmax(horizon, P.q(tangent + P.q(weight * P.q(cosine - tangent))))
+    return horizon
+
+
 def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = "float32",
                 jitter: tuple[float, ...] = (0.0, 0.0)) -> np.ndarray:
     """AO (H, W) as hbao.hlsl writes it to every channel (its header derives the estimator)."""
@@ -55,7 +87,6 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
         radius = (radius * (1.0 + jitter[2])).astype(radius.dtype)
     reach = P.q(P.c(float(pr["_Area"])) * P.c(1.0 / 2048.0))
     fade = P.q(P.c(float(steps)) / reach)
-    texels = P.q(P.c(1.0) / texel)
     # A last-bit difference in a horizon's cosine (the GPU's own rounding of the dot products).
     wobble = P.c(jitter[3] if len(jitter) > 3 else 0.0)
     occlusion = np.zeros(depth.shape, dtype=uv.dtype)
@@ -74,29 +105,7 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
         with np.errstate(divide="ignore", invalid="ignore"):
             nd = P.q(dot(P, normal, side) * P.q(P.c(1.0) / P.q(np.sqrt(dot(P, side, side)))))
             tangent = P.q(-nd * P.q(P.c(1.0) / P.q(np.sqrt(P.q(P.q(P.q(nv * nv) + P.q(nd * nd)) + P.c(1e-12))))))
-        horizon = tangent.copy()
-        for s in range(1, steps + 1):
-            suv = P.q(uv + P.q(direction * P.c(float(s) / steps)))
-            suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
-            cuv = P.q(P.q(np.floor(P.q(suv * texels)) + P.c(0.5)) * texel)
-            senc = gbuf(P, inp, cuv)
-            sdepth = decode_depth(P, senc)
-            # The normal up to scale (hbao.hlsl): (2 st, 1 - st.st), st the stereographic coordinates.
-            st = P.q(P.q(senc[..., :2] * P.c(2.0 * 1.7777)) - P.c(1.7777))
-            stst = P.q(P.q(st[..., 0] * st[..., 0]) + P.q(st[..., 1] * st[..., 1]))
-            snormal = np.concatenate([P.q(P.c(2.0) * st), P.q(P.c(1.0) - stst)[..., None]], axis=-1)
-            centre = view_position(P, cuv, sdepth, cam)
-            ray = view_position(P, suv, np.ones_like(sdepth), cam)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = P.q(dot(P, centre, snormal) / dot(P, ray, snormal))
-            t = np.clip(np.nan_to_num(t, nan=0.0), P.q(P.c(0.5) * sdepth), P.q(P.c(2.0) * sdepth))
-            v = P.q(P.q(ray * t[..., None]) - p)
-            len2 = dot(P, v, v)
-            inv = P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
-            weight = P.q(np.clip(P.q(P.c(steps + 1.0) - P.q(P.q(len2 * inv) * fade)), 0.0, 1.0))
-            weight = np.where(sdepth <= 1.0, weight, P.c(0.0))
-            cosine = P.q(P.q(dot(P, view, v) * inv) + wobble)
-            horizon = np.fmax(horizon, P.q(tangent + P.q(weight * P.q(cosine - tangent))))
+        horizon = _march(P, inp, uv, p, view, tangent, direction, steps, cam, fade, wobble)
         occlusion = P.q(occlusion + P.q(horizon - tangent))
     ao = np.clip(P.q(P.c(1.0) - P.q(occlusion / P.c(float(dirs)))), 0.0, 1.0)
     return np.where(depth <= 1.0, ao, P.c(1.0)).astype(ao.dtype)

@@ -66,19 +66,7 @@ class WgpuRun:
         self.size = (inputs.width, inputs.height)
         self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",
                                          usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
-        if inputs.attributes is None:
-            layouts = [{"array_stride": 8, "attributes": [
-                {"format": "float32x2", "offset": 0, "shader_location": program.vert.inputs[0].location}]}]
-            self.vbos = [dev.create_buffer_with_data(data=QUAD.tobytes(), usage=wgpu.BufferUsage.VERTEX)]
-            self.count = 6
-        else:
-            # A pair's own vertex stage: one buffer per input, at the location the stage declares.
-            fmt = {1: "float32", 2: "float32x2", 3: "float32x3", 4: "float32x4"}
-            layouts = [{"array_stride": 4 * a.data.shape[1], "attributes": [
-                {"format": fmt[a.data.shape[1]], "offset": 0, "shader_location": a.location}]} for a in inputs.attributes]
-            self.vbos = [dev.create_buffer_with_data(data=np.ascontiguousarray(a.data, dtype=np.float32).tobytes(),
-                                                     usage=wgpu.BufferUsage.VERTEX) for a in inputs.attributes]
-            self.count = len(inputs.attributes[0].data) if inputs.attributes else 0
+        layouts = self._vertex_buffers(program, inputs)
         try:
             self.pipeline = dev.create_render_pipeline(
                 layout="auto",
@@ -90,6 +78,28 @@ class WgpuRun:
             # A pair whose stages do not fit (a varying the vertex stage does not write): the
             # program's own failure, said as wgpu says it.
             raise CompileError(f"{program.frag.file}: wgpu makes no pipeline of its stages: {gpu_reason(e)}") from None
+        entries = self._entries(program, inputs)
+        self.bind_group = dev.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=entries)
+
+    def _vertex_buffers(self, program: Program, inputs: DrawInputs) -> list[dict]:
+        """The vertex buffers (self.vbos, self.count) and their layouts: lutao's quad into its own
+        vertex stage, or a pair's mesh, one buffer per input at the location the stage declares."""
+        wgpu, dev = self.wgpu, self.dev
+        if inputs.attributes is None:
+            self.vbos = [dev.create_buffer_with_data(data=QUAD.tobytes(), usage=wgpu.BufferUsage.VERTEX)]
+            self.count = 6
+            return [{"array_stride": 8, "attributes": [
+                {"format": "float32x2", "offset": 0, "shader_location": program.vert.inputs[0].location}]}]
+        fmt = {1: "float32", 2: "float32x2", 3: "float32x3", 4: "float32x4"}
+        self.vbos = [dev.create_buffer_with_data(data=np.ascontiguousarray(a.data, dtype=np.float32).tobytes(),
+                                                 usage=wgpu.BufferUsage.VERTEX) for a in inputs.attributes]
+        self.count = len(inputs.attributes[0].data) if inputs.attributes else 0
+        return [{"array_stride": 4 * a.data.shape[1], "attributes": [
+            {"format": fmt[a.data.shape[1]], "offset": 0, "shader_location": a.location}]} for a in inputs.attributes]
+
+    def _entries(self, program: Program, inputs: DrawInputs) -> list[dict]:
+        """Bind group 0: each texture and its sampler, the program's own samplers, the uniform buffers."""
+        wgpu, dev = self.wgpu, self.dev
         entries = []
         for t in program.frag.textures:
             if t.hlsl_name not in inputs.textures:
@@ -119,7 +129,7 @@ class WgpuRun:
                                               usage=wgpu.BufferUsage.UNIFORM)
             entries.append({"binding": stage.uniform_block_binding,
                             "resource": {"buffer": ubo, "offset": 0, "size": ubo.size}})
-        self.bind_group = dev.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=entries)
+        return entries
 
     def _texture(self, ti: TextureInput):
         wgpu = self.wgpu

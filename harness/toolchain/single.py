@@ -168,6 +168,19 @@ class _Failed(Exception):
         self.name, self.text = name, text
 
 
+def _refusal(t: str, used: str, invalid: str | None) -> str | None:
+    """lutao's sentence for what target `t` cannot take of the front end's module, or None."""
+    target = targets.get(t)
+    language = languages.get(target.language)
+    refused = language.refusals(used, target.translator)
+    if not refused and invalid:
+        # Every translator reads the module through spirv-opt, which refuses it in its own words;
+        # what the user can do is the same for every target.
+        refused = [f"glslang wrote SPIR-V that spirv-val rejects ({invalid}), so no translator can take it to "
+                   f"{language.title}: rewrite that part of the HLSL (glslang's limit, not the target's)"]
+    return refused[0] if refused else None
+
+
 def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False,
                  package: str | None = None) -> Result:
     """Every variant of every shader for each of its targets, into `out`, with one manifest per
@@ -193,17 +206,9 @@ def build_single(shaders: dict[str, Shader], out: Path, keep_going: bool = False
                 key = t if package is None else f"{shader.name}.{vname}.{t}"
                 try:
                     # What the target's language cannot express is refused in lutao's words first.
-                    target = targets.get(t)
-                    language = languages.get(target.language)
-                    refused = language.refusals(used, target.translator)
-                    if not refused and invalid:
-                        # Every translator reads the module through spirv-opt, which refuses it in
-                        # its own words; what the user can do is the same for every target.
-                        refused = [f"glslang wrote SPIR-V that spirv-val rejects ({invalid}), so no translator "
-                                   f"can take it to {language.title}: rewrite that part of the HLSL "
-                                   "(glslang's limit, not the target's)"]
+                    refused = _refusal(t, used, invalid)
                     if refused:
-                        raise CompileError(f"{shader.path} ({shader.entry}, {vname}, {t}): {refused[0]}")
+                        raise CompileError(f"{shader.path} ({shader.entry}, {vname}, {t}): {refused}")
                     name, text, refl = _one(shader, vname, t, base, tmpd)
                 except (_Failed, CompileError) as e:
                     # The error names the staged file; the user has it under --out, where it is kept.
