@@ -93,6 +93,8 @@ def measure(quick: bool = False, progress=print) -> dict:
         r["fitted"] = fitted[r["entry"]]
         t = times[r["engine"]][r["entry"]]
         r["ms_median"], r["frame_ms_median"], r["frame_ms"] = t["ms_median"], t["frame_ms_median"], t["frame_ms"]
+        if "paired" in t:
+            r["paired"] = t["paired"]
     return {"resolution": list(res), "time_resolution": list(tres), "time_scene": rc["time_scene"],
             "rounds": rounds, "renderer": renderer, "scenes": names, "seed_spread": spread,
             "geometry": geometry, "geometry_bound": bound, "geometry_failed": bad, "page_errors": errors,
@@ -135,7 +137,8 @@ def time_ratio(mine: dict, peer: dict) -> dict:
     """How lutao's whole frame (the scene and its effect) compares with the peer's: the per-round
     ratios of the interleaved rounds (the same round's scene, machine load and clock drift), their
     median and spread. A record timed before rounds were kept gives one ratio of the medians."""
-    a, b = mine.get("frame_ms"), peer.get("frame_ms")
+    # The peer's batch timed lutao's entries in the same rounds (run.time_entries): pair with those.
+    a, b = peer.get("paired", {}).get(mine["entry"]) or mine.get("frame_ms"), peer.get("frame_ms")
     if a and b and len(a) == len(b):
         ratios = [x / y for x, y in zip(a, b, strict=True) if y > 0]
     else:

@@ -206,14 +206,29 @@ def score_of(ao: np.ndarray, scene: scenes.Scene, res: tuple[int, int]) -> dict[
 
 def time_entries(page: Page, scene: scenes.Scene, res: tuple[int, int], engine: str, chosen: list[Entry],
                  rounds: int, frames: int) -> dict[str, dict]:
-    """Each entry's frame time less the engine's scene alone, per interleaved round; medians."""
-    ms = page.call("lutaoPeerTime", {"spec": spec(scene, *res), "engine": engine, "rounds": rounds, "frames": frames,
-                                     "entries": [e.js(page.base(e)) for e in chosen]})
-    base = ms["scene"]
+    """Each entry's frame time less the engine's scene alone, per interleaved round; medians. The
+    page times the peers in batches (Chromium's live-context limit), each beside the scene alone and
+    lutao's entries: a peer's `paired` holds the frame times of those, from its own batch's rounds."""
+    got = page.call("lutaoPeerTime", {"spec": spec(scene, *res), "engine": engine, "rounds": rounds, "frames": frames,
+                                      "entries": [e.js(page.base(e)) for e in chosen]})
+    batches = got["batches"]
+    every: dict[str, list[float]] = {}
+    scene_of: dict[str, list[float]] = {}
+    for b in batches:
+        for name, ms in b.items():
+            every.setdefault(name, []).extend(ms)
+            if name != "scene":
+                scene_of.setdefault(name, []).extend(b["scene"])
+    base = every["scene"]
     out = {"scene alone": {"ms_median": statistics.median(base), "ms": base}}
+    mine = [e.name for e in chosen if e.kind == "lutao"]
     for e in chosen:
-        diff = [a - b for a, b in zip(ms[e.name], base, strict=True)]
-        out[e.name] = {"ms_median": statistics.median(diff), "frame_ms_median": statistics.median(ms[e.name]),
-                       "ms": diff, "frame_ms": list(ms[e.name])}
+        diff = [a - b for a, b in zip(every[e.name], scene_of[e.name], strict=True)]
+        out[e.name] = {"ms_median": statistics.median(diff), "frame_ms_median": statistics.median(every[e.name]),
+                       "ms": diff, "frame_ms": list(every[e.name])}
+        if e.kind != "lutao":
+            b = next(b for b in batches if e.name in b)
+            out[e.name]["frame_ms"] = list(b[e.name])
+            out[e.name]["paired"] = {m: list(b[m]) for m in mine}
     return out
 

@@ -252,8 +252,23 @@ async function peerRender({ spec, entry, engine, again = false }) {
 // alone (its RenderPass, or its plain render), whose time each entry's is taken against.
 window.lutaoPeerTime = (a) => withSeed(() => peerTime(a));
 
+// Chromium keeps at most 16 live WebGL contexts (older ones are lost and then draw nothing, in no
+// time); every entry has its own. So the peers are timed in batches, each with the scene alone and
+// lutao's entries beside them: every ratio is of two entries timed in the same rounds.
+const BATCH = 8;
+
 async function peerTime({ spec, entries, engine, rounds, frames }) {
-  const all = [{ name: 'scene', kind: 'scene' }, ...entries];
+  const lutao = entries.filter((en) => en.kind === 'lutao');
+  const others = entries.filter((en) => en.kind !== 'lutao');
+  const batches = [];
+  for (let i = 0; i < Math.max(others.length, 1); i += BATCH) {
+    batches.push(await timeBatch(spec, engine, [{ name: 'scene', kind: 'scene' }, ...lutao,
+                                                ...others.slice(i, i + BATCH)], rounds, frames));
+  }
+  return { batches };
+}
+
+async function timeBatch(spec, engine, all, rounds, frames) {
   const made = [];
   for (const en of all) {
     const e = await ENTRY[engine](spec, en);
