@@ -186,12 +186,10 @@ def _foreign_build(programs: str | None) -> bool:
     return False
 
 
-def _merge_conformance(a: argparse.Namespace, out: Path) -> int:
+def _merge_conformance(a: argparse.Namespace, out: Path, checked) -> int:
     """The shards of one conformance run (`lutao matrix --src DIR --shard I/N`) as one run."""
     from ..conformance import shards
-    if a.expectations:
-        raise LutaoError("--expectations goes with lutao's own matrix; a conformance run's policy is in its package")
-    merged = shards.merge([Path(d) for d in a.folders], out)
+    merged = shards.merge([Path(d) for d in a.folders], out, checked)
     bad = shards.failing(merged["records"])
     for r in bad:
         print(f"{r['status']:>12}  {r['key']}: {r.get('reason', '')}", file=sys.stderr)
@@ -218,18 +216,18 @@ def cmd_merge(a: argparse.Namespace) -> int:
     done = out / (cshards.RESULTS if all(conformance) else "results.jsonl")
     if done.exists() and not a.force:
         raise LutaoError(f"{out} already holds results; merge into another --out, or pass --force")
-    # The shards are checked before --out is made: a refused merge leaves no folder or lock behind.
-    if all(conformance):
-        cshards.check([Path(d) for d in a.folders])
-    else:
-        shards.check([Path(d) for d in a.folders])
+    # The shards are checked (once) before --out is made: a refused merge leaves no folder or lock.
+    folders = [Path(d) for d in a.folders]
+    if all(conformance) and a.expectations:
+        raise LutaoError("--expectations goes with lutao's own matrix; a conformance run's policy is in its package")
+    checked = cshards.check(folders) if all(conformance) else shards.check(folders)
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
     if all(conformance):
         with OutLock(out), writing(out):
-            return _merge_conformance(a, out)
+            return _merge_conformance(a, out, checked)
     with OutLock(out):
-        records = merge([Path(d) for d in a.folders], out)
+        records = merge(folders, out, checked)
     page, _ = render(out)
     print(f"merged {len(a.folders)} shards: {len(records)} cells into {out / 'results.jsonl'}; report: {page}")
     return _verdict(records, "merge", a.expectations)

@@ -187,8 +187,9 @@ def _by_location(stages: dict) -> dict[tuple[str, str], dict[int, str]]:
     for st in stages.values():
         if st["stage"] == "vert":
             for i in st["inputs"]:
-                if i["name"].startswith("a_") and i.get("location") is not None:
-                    out.setdefault((st["source"], st["variant"]), {})[i["location"]] = i["name"][2:].rstrip("_")
+                sem = _semantic(i["name"], None, {})
+                if sem is not None and i.get("location") is not None:
+                    out.setdefault((st["source"], st["variant"]), {})[i["location"]] = sem
     return out
 
 
@@ -284,7 +285,6 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
     for folder, path, m in manifests:
         # A vertex stage of the same source, variant and target is the fragment stage's pair (a
         # VSMain/PSMain file, as driver_check.pairs links them).
-        names = {id(st): fname for fname, st in m["stages"].items()}
         for fname, st in sorted(m["stages"].items()):
             if st["stage"] != "frag":
                 continue
@@ -292,7 +292,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
             file = build / folder / fname
             if not file.is_file():
                 raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
-            vs = driver_check.pair_of(st, m["stages"])
+            vname = driver_check.pair_of(st, m["stages"])
             vfile, vins = None, []
             try:
                 if target.language != "wgsl":
@@ -300,8 +300,9 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                     samplers = sorted({s for _, s in pairs if s})
                 else:
                     prog, pairs, samplers = _wgsl(st, target, file)
-                if vs is not None:
-                    vfile = build / folder / names[id(vs)]
+                if vname is not None:
+                    vs = m["stages"][vname]
+                    vfile = build / folder / vname
                     if not vfile.is_file():
                         raise LutaoError(f"{vfile}: listed in {path} but missing; rebuild the folder")
                     vrefl, vins = _pair(vs, target, vfile, semantics.get((vs["source"], vs["variant"]), {}))

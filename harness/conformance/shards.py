@@ -122,9 +122,10 @@ def check(folders: list[Path]) -> tuple[list[tuple[Path, dict]], dict[str, str]]
     return shards, renderers
 
 
-def merge(folders: list[Path], out: Path) -> dict:
-    """The shards' results as one run in `out` (`check` refuses what is not one run's shards)."""
-    shards, renderers = check(folders)
+def merge(folders: list[Path], out: Path, checked: tuple[list[tuple[Path, dict]], dict[str, str]] | None = None) -> dict:
+    """The shards' results as one run in `out` (`check` refuses what is not one run's shards;
+    `checked`: what it already returned, so the shards are not read twice)."""
+    shards, renderers = checked if checked is not None else check(folders)
     first = shards[0][1]
     records = []
     for f, d in shards:

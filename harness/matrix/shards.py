@@ -140,11 +140,12 @@ def check(folders: list[Path]) -> list[ShardRun]:
     return runs
 
 
-def merge(folders: list[Path], out: Path) -> list[CellRecord]:
-    """Merge shard folders into `out`: results.jsonl, images, JUnit, run.json; returns the records."""
+def merge(folders: list[Path], out: Path, runs: list[ShardRun] | None = None) -> list[CellRecord]:
+    """Merge shard folders into `out`: results.jsonl, images, JUnit, run.json; returns the records.
+    `runs`: what `check(folders)` already returned (the shards are then not read twice)."""
     if any(out.resolve() == f.resolve() for f in folders):
         raise LutaoError(f"{out}: the merged folder must not be one of the shards")
-    runs = check(folders)
+    runs = runs if runs is not None else check(folders)
     records = [rec for r in runs for rec in r.records.values()]
     with writing(out):
         (out / "images").mkdir(parents=True, exist_ok=True)

@@ -128,7 +128,7 @@ def claim(data: dict) -> list[dict]:
                 reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
         front = frontier(data, engine)
         out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons,
-                    "undominated": undominated(data, engine), "frontier": front,
+                    "frontier": front,
                     "required_dominated": all(f["dominated_by"] for f in front if f["required"])})
     return out
 
@@ -184,24 +184,6 @@ def frontier(data: dict, engine: str) -> list[dict]:
     return out
 
 
-def undominated(data: dict, engine: str) -> list[dict]:
-    """The peer settings in `engine` that no lutao entry dominates (at most its time and at most its
-    score on every scene), each with the lutao entry nearest to doing so: the fewest scenes lost."""
-    rows = [r for r in data["rows"] if r["engine"] == engine]
-    mine = [r for r in rows if r["kind"] == "lutao"]
-    out = []
-    for peer in (r for r in rows if r["kind"] != "lutao"):
-        def lost(m: dict, peer: dict = peer) -> list[str]:
-            return [s for s in data["scenes"] if m["scores"][s] > peer["scores"][s]]
-        if any(m["ms_median"] <= peer["ms_median"] and not lost(m) for m in mine):
-            continue
-        faster = [m for m in mine if m["ms_median"] <= peer["ms_median"]]
-        near = min(faster, key=lambda m: (len(lost(m)), m["score_mean"])) if faster else None
-        out.append({"entry": peer["entry"], "ms_median": peer["ms_median"], "score_mean": peer["score_mean"],
-                    "nearest": near and near["entry"], "lost": near and lost(near)})
-    return out
-
-
 def markdown(data: dict, claims: list[dict]) -> list[str]:
     sc = data["scenes"]
     lines = [f"## lutao beside the peers ({data['renderer']}; scored at {data['resolution'][0]}x{data['resolution'][1]}, "
@@ -226,13 +208,6 @@ def markdown(data: dict, claims: list[dict]) -> list[str]:
     for c in claims:
         lines.append(f"- **{c['engine']}: {c['lutao']} ahead of every peer?** "
                      + ("yes" if c["ahead_of_every_peer"] else "no: " + "; ".join(c["reasons"])))
-    for c in claims:
-        und = c.get("undominated", [])
-        lines.append(f"- **{c['engine']}: peer settings no lutao entry dominates** (at most its time and its score "
-                     "on every scene): " + ("none" if not und else "; ".join(
-                         f"{u['entry']} ({u['score_mean']:.3f}, {u['ms_median']:.1f} ms; "
-                         + (f"{u['nearest']} is as fast but worse on {', '.join(u['lost'])}" if u["nearest"]
-                            else "no lutao entry is as fast") + ")" for u in und)))
     lines += ["", f"### The frontier: each peer setting against lutao's ({data.get('rounds', '?')} interleaved rounds; "
               "time is the whole frame, scene and effect, as a per-round ratio lutao / peer: median [min-max])", "",
               "| engine | peer setting | must beat | dominated by | time ratio | scenes lutao loses (peer vs lutao) |",

@@ -61,14 +61,13 @@ def entries(target: str, root: Path = assets.ROOT) -> list[Entry]:
     from ..toolchain import driver_check
     path = root / "glsl_es" / "manifest.json"
     stages = read_json(path, "rebuild it with `lutao build`")["stages"]
-    names = {id(st): f for f, st in stages.items()}
     out = []
     for f, st in sorted(stages.items()):
         if st.get("stage") != "frag" or st.get("target") != target:
             continue
-        vs = driver_check.pair_of(st, stages)
+        vname = driver_check.pair_of(st, stages)
         out.append(Entry(st["shader"], st["variant"], target, root / "glsl_es" / f,
-                         root / "glsl_es" / names[id(vs)] if vs is not None else None, tuple(st.get("inputs", []))))
+                         root / "glsl_es" / vname if vname is not None else None, tuple(st.get("inputs", []))))
     return out
 
 

@@ -151,20 +151,21 @@ def pairs(root: Path) -> list[tuple[dict, dict]]:
         stages = json.loads(mp.read_text())["stages"]
         for vname, vs in stages.items():
             for fname, fs in stages.items():
-                if vs["stage"] == "vert" and fs["stage"] == "frag" and vs is pair_of(fs, stages):
+                if vs["stage"] == "vert" and fs["stage"] == "frag" and pair_of(fs, stages) == vname:
                     out.append((vs | {"path": str(root / folder / vname)}, fs | {"path": str(root / folder / fname)}))
     return out
 
 
-def pair_of(fs: dict, stages: dict) -> dict | None:
-    """The vertex stage a fragment stage is one program with: the one its package names (`vertex`,
-    same target; its variant of the same name, else its default), else the vertex stage of the same
-    HLSL source, variant and target (a VSMain/PSMain file)."""
-    verts = [v for v in stages.values() if v["stage"] == "vert" and v["target"] == fs["target"]]
+def pair_of(fs: dict, stages: dict) -> str | None:
+    """The manifest name of the vertex stage a fragment stage is one program with: the one its package
+    names (`vertex`, same target; its variant of the same name, else its default), else the vertex
+    stage of the same HLSL source, variant and target (a VSMain/PSMain file)."""
+    verts = {n: v for n, v in stages.items() if v["stage"] == "vert" and v["target"] == fs["target"]}
     if fs.get("vertex_shader"):
-        named = {v["variant"]: v for v in verts if v["shader"] == fs["vertex_shader"]}
+        named = {v["variant"]: n for n, v in verts.items() if v["shader"] == fs["vertex_shader"]}
         return named.get(fs["variant"]) or named.get("default")
-    return next((v for v in verts if (v.get("source"), v["variant"]) == (fs.get("source"), fs["variant"])), None)
+    return next((n for n, v in verts.items() if (v.get("source"), v["variant"]) == (fs.get("source"), fs["variant"])),
+                None)
 
 
 WGSL_FORMATS = {"f32": "float32", "vec2<f32>": "float32x2", "vec3<f32>": "float32x3", "vec4<f32>": "float32x4",
