@@ -18,6 +18,8 @@ export interface LutaoAOPipelineOptions extends Partial<Parameters> {
   program?: string | null;
 }
 export interface ReadImage { width: number; height: number; data: Float32Array }
+// The parameters as checked properties (pass.radius = 3): the class's own, merged from Parameters.
+interface LutaoAORenderingPipeline extends Parameters {}
 /** The class lutaoBabylon(BABYLON) makes (not a top-level export: it extends that namespace's class). */
 declare class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline {
   constructor(name: string, scene: BABYLON.Scene, cameras: BABYLON.Camera | BABYLON.Camera[], options?: LutaoAOPipelineOptions);
@@ -27,14 +29,6 @@ declare class LutaoAORenderingPipeline extends BABYLON.PostProcessRenderPipeline
   readonly parameters: Parameters;
   /** The output modes by name (GTAOPass.OUTPUT's idiom): pass.output = LutaoAOPass.OUTPUT.AO. */
   static readonly OUTPUT: { readonly AO: 'ao'; readonly COMPOSITED: 'composited'; readonly SPLIT: 'split' };
-  // The parameters as checked properties (pass.radius = 3).
-  radius: number;
-  intensity: number;
-  bias: number;
-  blur: boolean;
-  scale: 1 | 0.5;
-  output: 'ao' | 'composited' | 'split';
-  split: number;
   /** The G-buffer's storage: always 'float' here (full depth precision). */
   readonly gbufferFormat: 'float';
   /** Which depth the frames use, once ready. */

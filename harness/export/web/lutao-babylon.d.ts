@@ -28,6 +28,8 @@ export interface LutaoAOPipelineOptions extends Partial<Parameters> {
   program?: string | null;
 }
 export interface ReadImage { width: number; height: number; data: Float32Array }
+// The parameters as checked properties (pass.radius = 3): the class's own, merged from Parameters.
+export interface LutaoAORenderingPipeline extends Parameters {}
 export class LutaoAORenderingPipeline extends PostProcessRenderPipeline {
   constructor(name: string, scene: Scene, cameras: Camera | Camera[], options?: LutaoAOPipelineOptions);
   /** Resolves once the bundle is loaded, every effect compiled and the pipeline attached. */
@@ -36,14 +38,6 @@ export class LutaoAORenderingPipeline extends PostProcessRenderPipeline {
   readonly parameters: Parameters;
   /** The output modes by name (GTAOPass.OUTPUT's idiom): pass.output = LutaoAOPass.OUTPUT.AO. */
   static readonly OUTPUT: { readonly AO: 'ao'; readonly COMPOSITED: 'composited'; readonly SPLIT: 'split' };
-  // The parameters as checked properties (pass.radius = 3).
-  radius: number;
-  intensity: number;
-  bias: number;
-  blur: boolean;
-  scale: 1 | 0.5;
-  output: 'ao' | 'composited' | 'split';
-  split: number;
   /** The G-buffer's storage: always 'float' here (full depth precision). */
   readonly gbufferFormat: 'float';
   /** Which depth the frames use, once ready. */

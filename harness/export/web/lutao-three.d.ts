@@ -23,6 +23,8 @@ export interface LutaoAOPassOptions extends Partial<Parameters> {
   program?: string | null;
 }
 export interface ReadImage { width: number; height: number; data: Float32Array }
+// The parameters as checked properties (pass.radius = 3): the class's own, merged from Parameters.
+export interface LutaoAOPass extends Parameters {}
 export class LutaoAOPass extends Pass {
   constructor(scene: THREE.Scene, camera: THREE.PerspectiveCamera, width: number, height: number, options?: LutaoAOPassOptions);
   /** Resolves once the bundle is loaded and every program compiled: await it before the first frame. */
@@ -31,14 +33,6 @@ export class LutaoAOPass extends Pass {
   readonly parameters: Parameters;
   /** The output modes by name (GTAOPass.OUTPUT's idiom): pass.output = LutaoAOPass.OUTPUT.AO. */
   static readonly OUTPUT: { readonly AO: 'ao'; readonly COMPOSITED: 'composited'; readonly SPLIT: 'split' };
-  // The parameters as checked properties (pass.radius = 3).
-  radius: number;
-  intensity: number;
-  bias: number;
-  blur: boolean;
-  scale: 1 | 0.5;
-  output: 'ao' | 'composited' | 'split';
-  split: number;
   /** The G-buffer's storage: always 'float' here (full depth precision). */
   readonly gbufferFormat: 'float';
   scene: THREE.Scene;
