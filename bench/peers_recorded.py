@@ -21,7 +21,7 @@ from harness import scenes
 from harness.peers import run
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data"
-KEEP = ("entry", "engine", "kind", "setting", "settings", "variant", "scores", "score_mean", "ms_median")
+KEEP = ("entry", "engine", "kind", "setting", "settings", "variant", "scores", "score_mean", "ms_median", "heavy")
 
 
 def main(peers_json: Path) -> None:
@@ -41,9 +41,9 @@ def main(peers_json: Path) -> None:
         page.close()
     DATA.mkdir(exist_ok=True)
     np.savez_compressed(DATA / "peers_n8ao.npz", **images)
-    keep = {k: data[k] for k in ("resolution", "time_resolution", "time_scene", "rounds", "renderer", "scenes",
-                                 "seed_spread")}
-    keep["rows"] = [{k: r[k] for k in KEEP} for r in data["rows"]]
+    keep = {k: data[k] for k in ("resolution", "time_resolution", "time_scene", "heavy_scene", "rounds", "renderer",
+                                 "scenes", "seed_spread") if k in data}
+    keep["rows"] = [{k: r[k] for k in KEEP if k in r} for r in data["rows"]]
     (DATA / "peers_recorded.json").write_text(json.dumps(keep, indent=1) + "\n")
     print(f"{DATA / 'peers_n8ao.npz'}: {len(images)} images; {DATA / 'peers_recorded.json'}: {len(keep['rows'])} rows")
 

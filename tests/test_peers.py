@@ -45,6 +45,23 @@ def test_each_engine_rebuilds_lutaos_scenes_and_a_wrong_fov_fails(page: run.Page
     assert any(err[k] > bound[k] for k in bound), err
 
 
+def test_the_heavy_scene_draws_its_instances_in_both_engines_alike(page: run.Page) -> None:
+    """The time scene made heavy (peers.toml [run.heavy]) draws its spheres on crease's floor: in each
+    engine a tenth of the pixels come nearer than the plain scene's (none farther), and the two engines
+    put them in the same pixels at the same depth. A heavy scene that drew nothing fails here."""
+    from harness.reference.ssao import decode_depth_bytes
+    sc, cfg = scenes.load("crease"), run.config()["run"]["heavy"]
+    depth = {}
+    for engine in ("three", "babylon"):
+        e = _entry(f"lutao hbao.d8 ({engine})")
+        _, plain = run.render(page, sc, RES, e)
+        _, heavy = run.render(page, sc, RES, e, heavy_cfg=cfg)
+        dp, dh = (decode_depth_bytes(np.round(np.clip(g, 0, 1) * 255).astype(np.uint8)) for g in (plain, heavy))
+        assert np.mean(dh < dp - 1e-3) > 0.05 and not np.any(dh > dp + 1e-3), engine
+        depth[engine] = dh
+    assert np.mean(np.abs(depth["three"] - depth["babylon"]) > 1e-3) < 0.002
+
+
 PEERS = [p["name"] for p in run.config()["peer"]]
 
 

@@ -204,3 +204,62 @@ def test_a_lutao_entry_worse_on_one_scene_does_not_dominate_and_the_scene_is_nam
     g = next(x for x in compare.claim(rec)[0]["frontier"] if x["peer"] == f["peer"])
     assert g["dominated_by"] is None and "crease" in g["lost"]
     assert g["lost"]["crease"][1] == pytest.approx(g["lost"]["crease"][0] + 0.003)
+
+
+def test_the_heavy_scene_is_the_time_scene_with_tens_of_thousands_of_triangles_on_its_floor() -> None:
+    """peers.toml [run.heavy]: the time scene's camera and primitives, plus instanced spheres resting on
+    its floor inside the configured area and outside its box, tens of thousands of triangles in all,
+    the same every run (seeded)."""
+    from harness.peers import scene_spec
+    rc = run.config()["run"]
+    cfg, sc = rc["heavy"], scenes.load(rc["time_scene"])
+    plain, heavy = scene_spec.spec(sc, 640, 360), scene_spec.heavy(sc, 640, 360, cfg)
+    assert heavy["camera"] == plain["camera"] and heavy["primitives"][:-1] == plain["primitives"]
+    inst = heavy["primitives"][-1]
+    assert inst["type"] == "instances" and len(inst["at"]) == cfg["instances"]
+    assert 10_000 <= heavy["triangles"] == scene_spec.triangles(cfg) < 1_000_000
+    x0, z0, x1, z1 = cfg["area"]
+    box = next(p for p in sc.primitives if p["type"] == "box")
+    for x, y, z in inst["at"]:
+        assert y == cfg["radius"] and x0 <= x <= x1 and z0 <= z <= z1
+        assert not (box["min"][0] - y <= x <= box["max"][0] + y and box["min"][2] - y <= z <= box["max"][2] + y)
+    assert scene_spec.heavy(sc, 640, 360, cfg) == heavy
+
+
+def _with_heavy(rec: dict) -> dict:
+    """Each row's heavy-scene timing: its recorded per-round frames again (the same ratios as on the
+    time scene), so that only a planted change moves the heavy column."""
+    for r in rec["rows"]:
+        r["heavy"] = {"ms_median": r["ms_median"], "frame_ms_median": float(np.median(r["frame_ms"])),
+                      "frame_ms": list(r["frame_ms"])}
+    return rec
+
+
+def test_a_lutao_slower_on_the_heavy_scene_alone_loses_what_it_dominated() -> None:
+    """Recorded numbers, no timing. With heavy-scene times that change no ratio the frontier is the one
+    without them; a planted lutao 10% over the slowest peer on the heavy scene only (a second scene
+    render it pays and the peer does not) leaves every setting it dominated undominated, its time ratio
+    on the time scene still at most 1.0 and its heavy ratio over 1.0, and the table prints both."""
+    plain = compare.claim(_with_rounds(_recorded()))
+    same = compare.claim(_with_heavy(_with_rounds(_recorded())))
+    assert [[(f["peer"], f["dominated_by"]) for f in c["frontier"]] for c in plain] == \
+        [[(f["peer"], f["dominated_by"]) for f in c["frontier"]] for c in same]
+    beaten = [f for c in same for f in c["frontier"] if f["dominated_by"]]
+    assert beaten and all(f["ratio_heavy"]["median"] <= 1.0 for f in beaten)
+    slow = _with_heavy(_with_rounds(_recorded()))
+    slowest = [max(ts) for ts in zip(*(r["heavy"]["frame_ms"] for r in slow["rows"]), strict=True)]
+    for r in slow["rows"]:
+        if r["kind"] == "lutao":
+            r["heavy"]["frame_ms"] = [1.1 * t for t in slowest]
+            r["heavy"]["ms_median"] = float(np.median(slowest)) * 1.1
+    claims = compare.claim(slow)
+    front = {f["peer"]: f for c in claims for f in c["frontier"]}
+    for f in beaten:
+        g = front[f["peer"]]
+        assert g["dominated_by"] is None and g["ratio"]["median"] <= 1.0 < g["ratio_heavy"]["median"], g
+    slow["heavy_scene"] = {"name": "crease (heavy)", "triangles": 76800, "config": {}}
+    md = "\n".join(compare.markdown(slow, claims))
+    assert "| heavy time ratio |" in md and "76,800 triangles more" in md
+    peer = beaten[0]["peer"]
+    row = next(line for line in md.splitlines() if f"| {peer} |" in line and "none (nearest" in line)
+    assert f"| {front[peer]['ratio_heavy']['median']:.2f} [" in row

@@ -14,7 +14,7 @@ from .. import scenes
 from ..files import atomic_path, atomic_write
 from ..stages import inputs, oracle, score, verdict
 from ..toolchain.variants import catalog
-from . import fit, run
+from . import fit, run, scene_spec
 
 DEFAULT = "hbao.d8"
 
@@ -71,14 +71,8 @@ def measure(quick: bool = False, progress=print) -> dict:
                 s = run.score_of(images[e.name][sn], sc, res)
                 r["scores"][sn], r["bias"][sn] = s["score"], s["bias"]
                 progress(f"{sn:8} {e.name:44} score {s['score']:.3f} bias {s['bias']:+.3f}")
-        ts = scenes.load(rc["time_scene"])
-        times = {}
         rounds = rc["quick_rounds"] if quick else rc["rounds"]
-        for engine in run.engines():
-            chosen = [e for e in run.entries(ts, *tres, (engine,), quick=quick)]
-            times[engine] = run.time_entries(page, ts, tres, engine, chosen, rounds, rc["frames"])
-            for e in chosen:
-                progress(f"time {e.name:36} {times[engine][e.name]['ms_median']:7.1f} ms")
+        times, heavy = time_all(page, quick, rounds, progress)
         renderer = page.renderer
         errors = list(page.errors)
     finally:
@@ -91,15 +85,40 @@ def measure(quick: bool = False, progress=print) -> dict:
         r["score_mean"] = statistics.fmean(r["scores"].values())
         r["bias_mean"] = statistics.fmean(r["bias"].values())
         r["fitted"] = fitted[r["entry"]]
-        t = times[r["engine"]][r["entry"]]
-        r["ms_median"], r["frame_ms_median"], r["frame_ms"] = t["ms_median"], t["frame_ms_median"], t["frame_ms"]
-        if "paired" in t:
-            r["paired"] = t["paired"]
+        r |= _timing(times[r["engine"]][r["entry"]])
+        r["heavy"] = _timing(heavy[r["engine"]][r["entry"]])
     return {"resolution": list(res), "time_resolution": list(tres), "time_scene": rc["time_scene"],
+            "heavy_scene": {"name": f"{rc['time_scene']} (heavy)", "triangles": scene_spec.triangles(rc["heavy"]),
+                            "config": dict(rc["heavy"])},
             "rounds": rounds, "renderer": renderer, "scenes": names, "seed_spread": spread,
             "geometry": geometry, "geometry_bound": bound, "geometry_failed": bad, "page_errors": errors,
             "scene_alone_ms": {en: times[en]["scene alone"]["ms_median"] for en in times},
+            "scene_alone_ms_heavy": {en: heavy[en]["scene alone"]["ms_median"] for en in heavy},
             "rows": sorted(rows.values(), key=lambda r: (r["engine"], r["kind"] == "lutao", r["score_mean"]))}
+
+
+def time_all(page: run.Page, quick: bool, rounds: int, progress) -> tuple[dict, dict]:
+    """engine -> entry -> timing, on the time scene and on it made heavy (peers.toml [run.heavy]: tens
+    of thousands of triangles more, so that a method's own second render of the scene counts)."""
+    rc = run.config()["run"]
+    tres = tuple(rc["time_resolution"])
+    ts = scenes.load(rc["time_scene"])
+    times: dict[str, dict] = {}
+    heavy: dict[str, dict] = {}
+    for engine in run.engines():
+        chosen = run.entries(ts, *tres, (engine,), quick=quick)
+        for label, sp, into in (("", scene_spec.spec(ts, *tres), times),
+                                (" heavy", scene_spec.heavy(ts, *tres, rc["heavy"]), heavy)):
+            into[engine] = run.time_entries(page, sp, engine, chosen, rounds, rc["frames"])
+            for e in chosen:
+                progress(f"time{label} {e.name:36} {into[engine][e.name]['ms_median']:7.1f} ms")
+    return times, heavy
+
+
+def _timing(t: dict) -> dict:
+    """A row's timing fields from run.time_entries's record of it."""
+    out = {"ms_median": t["ms_median"], "frame_ms_median": t["frame_ms_median"], "frame_ms": t["frame_ms"]}
+    return out | ({"paired": t["paired"]} if "paired" in t else {})
 
 
 def _tie(data: dict, scene: str, margin: float) -> str:
@@ -119,13 +138,16 @@ def claim(data: dict) -> list[dict]:
         for peer in sorted({r["kind"] for r in rows if r["kind"] != "lutao"}):
             best = min((r for r in rows if r["kind"] == peer), key=lambda r: r["score_mean"])
             lost = [s for s in data["scenes"] if best["scores"][s] <= mine["scores"][s]]
-            slower = mine["ms_median"] > best["ms_median"]
             if lost:
                 pairs = ", ".join(f"{s} {best['scores'][s]:.3f} vs {mine['scores'][s]:.3f}"
                                   f"{_tie(data, s, mine['scores'][s] - best['scores'][s])}" for s in lost)
                 reasons.append(f"{best['entry']} scores better on {pairs}")
-            if slower:
+            if mine["ms_median"] > best["ms_median"]:
                 reasons.append(f"{best['entry']} is faster ({best['ms_median']:.1f} vs {mine['ms_median']:.1f} ms)")
+            h, hp = mine.get("heavy"), best.get("heavy")
+            if h and hp and h["ms_median"] > hp["ms_median"]:
+                reasons.append(f"{best['entry']} is faster on the heavy scene ({hp['ms_median']:.1f} vs "
+                               f"{h['ms_median']:.1f} ms)")
         front = frontier(data, engine)
         out.append({"engine": engine, "lutao": mine["entry"], "ahead_of_every_peer": not reasons, "reasons": reasons,
                     "frontier": front,
@@ -133,10 +155,15 @@ def claim(data: dict) -> list[dict]:
     return out
 
 
-def time_ratio(mine: dict, peer: dict) -> dict:
+def time_ratio(mine: dict, peer: dict, where: str | None = None) -> dict | None:
     """How lutao's whole frame (the scene and its effect) compares with the peer's: the per-round
     ratios of the interleaved rounds (the same round's scene, machine load and clock drift), their
-    median and spread. A record timed before rounds were kept gives one ratio of the medians."""
+    median and spread. A record timed before rounds were kept gives one ratio of the medians.
+    `where` = "heavy": on the heavy scene (None where a record has no heavy timing)."""
+    if where is not None:
+        if not mine.get(where) or not peer.get(where):
+            return None
+        mine, peer = mine[where] | {"entry": mine["entry"]}, peer[where]
     # The peer's batch timed lutao's entries in the same rounds (run.time_entries): pair with those.
     a, b = peer.get("paired", {}).get(mine["entry"]) or mine.get("frame_ms"), peer.get("frame_ms")
     if a and b and len(a) == len(b):
@@ -159,8 +186,9 @@ def _required(peer_row: dict, peers: dict[str, dict]) -> bool:
 
 def frontier(data: dict, engine: str) -> list[dict]:
     """Every peer setting in `engine`, answered: the lutao entry that dominates it -- at most its score
-    on every scene and a median per-round frame-time ratio of at most 1.0 -- or, where none does, the
-    nearest one (as fast, fewest scenes lost) and by how much it loses."""
+    on every scene and a median per-round frame-time ratio of at most 1.0 on the time scene and on the
+    heavy scene (where the record has it) -- or, where none does, the nearest one (as fast on both,
+    fewest scenes lost) and by how much it loses."""
     rows = [r for r in data["rows"] if r["engine"] == engine]
     mine = [r for r in rows if r["kind"] == "lutao"]
     peers = {p["name"]: p for p in run.config()["peer"]}
@@ -168,40 +196,52 @@ def frontier(data: dict, engine: str) -> list[dict]:
     for peer in (r for r in rows if r["kind"] != "lutao"):
         def lost(m: dict, peer: dict = peer) -> dict[str, list[float]]:
             return {s: [peer["scores"][s], m["scores"][s]] for s in data["scenes"] if m["scores"][s] > peer["scores"][s]}
-        timed = [(m, time_ratio(m, peer)) for m in mine]
-        winners = [(m, t) for m, t in timed if t["median"] <= 1.0 and not lost(m)]
+        timed = [(m, time_ratio(m, peer), time_ratio(m, peer, "heavy")) for m in mine]
+        fast = [x for x in timed if _worst(x) <= 1.0]
+        winners = [x for x in fast if not lost(x[0])]
         row = {"peer": peer["entry"], "setting": peer.get("setting"), "required": _required(peer, peers),
                "peer_score_mean": peer["score_mean"]}
         if winners:
-            m, t = min(winners, key=lambda mt: (mt[1]["median"], mt[0]["score_mean"]))
-            out.append(row | {"dominated_by": m["entry"], "ratio": t, "lost": {}})
+            m, t, th = min(winners, key=lambda x: (_worst(x), x[0]["score_mean"]))
+            out.append(row | {"dominated_by": m["entry"], "ratio": t, "ratio_heavy": th, "lost": {}})
             continue
-        fast = [(m, t) for m, t in timed if t["median"] <= 1.0]
-        m, t = (min(fast, key=lambda mt: (len(lost(mt[0])), mt[0]["score_mean"])) if fast
-                else min(timed, key=lambda mt: mt[1]["median"]) if timed else (None, None))
-        out.append(row | {"dominated_by": None, "nearest": m and m["entry"], "ratio": t,
+        m, t, th = (min(fast, key=lambda x: (len(lost(x[0])), x[0]["score_mean"])) if fast
+                    else min(timed, key=_worst) if timed else (None, None, None))
+        out.append(row | {"dominated_by": None, "nearest": m and m["entry"], "ratio": t, "ratio_heavy": th,
                           "lost": lost(m) if m else {}})
     return out
 
 
+def _worst(timed: tuple) -> float:
+    """The larger of an entry's median time ratios on the time scene and the heavy scene (if timed)."""
+    _, t, th = timed
+    return max(t["median"], th["median"] if th else 0.0)
+
+
 def markdown(data: dict, claims: list[dict]) -> list[str]:
     sc = data["scenes"]
+    hv = data.get("heavy_scene")
+    on = data["time_scene"] + (f" and on {hv['name']}, {hv['triangles']:,} triangles more" if hv else "")
     lines = [f"## lutao beside the peers ({data['renderer']}; scored at {data['resolution'][0]}x{data['resolution'][1]}, "
-             f"timed at {data['time_resolution'][0]}x{data['time_resolution'][1]} on {data['time_scene']})", "",
+             f"timed at {data['time_resolution'][0]}x{data['time_resolution'][1]} on {on})", "",
              "Score: lutao's structural error against ray-cast ground truth (lower is better), each method's AO "
              "read back alone after its own denoise/blur (lutao's: its 4x4 blur), as drawn (per scene, and their "
              "mean). Bias: mean (AO - ground truth) over the scenes (> 0 under-occludes). k: the one intensity "
              "exponent (AO^k, the same on every scene) that minimises the method's mean score, and that mean: "
              "its shape with the level set free. Time: the effect's frame time less the engine drawing the scene "
-             "alone, median of interleaved rounds (wall clock with a read-back).",
-             "", "| engine | entry | " + " | ".join(sc) + " | mean | bias | k | mean at AO^k | ms |",
-             "|---|---|" + "---|" * (len(sc) + 5)]
+             "alone, median of interleaved rounds (wall clock with a read-back)"
+             + ("; ms heavy: the same on the heavy scene (the time scene and instanced spheres: a method that "
+                "renders the scene again for its own normals or depth pays for its triangles)." if hv else "."),
+             "", "| engine | entry | " + " | ".join(sc) + " | mean | bias | k | mean at AO^k | ms |"
+             + (" ms heavy |" if hv else ""),
+             "|---|---|" + "---|" * (len(sc) + 5 + bool(hv))]
     for r in data["rows"]:
         f = r.get("fitted", {})
+        heavy = f" {r['heavy']['ms_median']:.1f} |" if hv and r.get("heavy") else " - |" if hv else ""
         lines.append(f"| {r['engine']} | {r['entry']} | " + " | ".join(f"{r['scores'][s]:.3f}" for s in sc)
                      + f" | {r['score_mean']:.3f} | {r.get('bias_mean', float('nan')):+.3f} "
                      f"| {f.get('exponent', float('nan')):.2f} | {f.get('score_mean', float('nan')):.3f} "
-                     f"| {r['ms_median']:.1f} |")
+                     f"| {r['ms_median']:.1f} |" + heavy)
     spread = ", ".join(f"{s} {v['std']:.3f}" for s, v in data["seed_spread"].items())
     lines += ["", f"Seed spread (the original's score under {next(iter(data['seed_spread'].values()))['seeds']} "
               f"noise seeds, standard deviation): {spread}.", ""]
@@ -209,16 +249,18 @@ def markdown(data: dict, claims: list[dict]) -> list[str]:
         lines.append(f"- **{c['engine']}: {c['lutao']} ahead of every peer?** "
                      + ("yes" if c["ahead_of_every_peer"] else "no: " + "; ".join(c["reasons"])))
     lines += ["", f"### The frontier: each peer setting against lutao's ({data.get('rounds', '?')} interleaved rounds; "
-              "time is the whole frame, scene and effect, as a per-round ratio lutao / peer: median [min-max])", "",
-              "| engine | peer setting | must beat | dominated by | time ratio | scenes lutao loses (peer vs lutao) |",
-              "|---|---|---|---|---|---|"]
+              "time is the whole frame, scene and effect, as a per-round ratio lutao / peer: median [min-max]"
+              + ("; dominating needs a median of at most 1.0 on both scenes)" if hv else ")"), "",
+              "| engine | peer setting | must beat | dominated by | time ratio | "
+              + ("heavy time ratio | " if hv else "") + "scenes lutao loses (peer vs lutao) |",
+              "|---|---|---|---|---|" + ("---|" if hv else "") + "---|"]
     for c in claims:
         for f in c.get("frontier", []):
-            t = f["ratio"] or {"median": float("nan"), "min": float("nan"), "max": float("nan")}
             lost = ", ".join(f"{s} {a:.3f} vs {b:.3f}" for s, (a, b) in f["lost"].items()) or "none"
             who = f["dominated_by"] or f"none (nearest: {f.get('nearest')})"
+            heavy = f"{_ratio(f.get('ratio_heavy'))} | " if hv else ""
             lines.append(f"| {c['engine']} | {f['peer']} | {'yes' if f['required'] else ''} | {who} "
-                         f"| {t['median']:.2f} [{t['min']:.2f}-{t['max']:.2f}] | {lost} |")
+                         f"| {_ratio(f['ratio'])} | {heavy}{lost} |")
     for c in claims:
         if "required_dominated" in c:
             ahead = [f["peer"] for f in c.get("frontier", []) if not f["dominated_by"]]
@@ -228,6 +270,10 @@ def markdown(data: dict, claims: list[dict]) -> list[str]:
     if data.get("geometry_failed"):
         lines.append(f"- **geometry check failed** (bound {data['geometry_bound']}): {data['geometry_failed']}")
     return lines
+
+
+def _ratio(t: dict | None) -> str:
+    return "-" if not t else f"{t['median']:.2f} [{t['min']:.2f}-{t['max']:.2f}]"
 
 
 def chart(data: dict, out: Path) -> list[Path]:

@@ -20,7 +20,7 @@ from .. import scenes, tomlfile
 from ..errors import LutaoError
 from ..reference.ssao import decode_depth_bytes
 from ..stages import score, verdict
-from .scene_spec import spec
+from .scene_spec import heavy, spec
 
 PEERS_FILE = Path(__file__).with_name("peers.toml")
 ENGINE_BUNDLE = {"three": "threejs", "babylon": "babylonjs"}
@@ -158,11 +158,13 @@ def _decode(b64: str, w: int, h: int) -> np.ndarray:
 
 
 def render(page: Page, scene: scenes.Scene, res: tuple[int, int], entry: Entry, fov_offset: float = 0.0,
-           colour: tuple[float, float, float] | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+           colour: tuple[float, float, float] | None = None,
+           heavy_cfg: dict | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     """An entry's image (H, W, 4) (row 0 = bottom) and, for lutao's entries, the G-buffer its engine
     made. `fov_offset` plants a wrong camera in the engine's scene, `colour` paints every surface (the
-    tests' checks that the geometry check can fail and that only the AO is read back)."""
-    sp = spec(scene, *res)
+    tests' checks that the geometry check can fail and that only the AO is read back); `heavy_cfg`
+    draws the scene made heavy (scene_spec.heavy), as it is timed."""
+    sp = heavy(scene, *res, heavy_cfg) if heavy_cfg else spec(scene, *res)
     sp["camera"]["fov_y"] += fov_offset
     if colour is not None:
         sp["colour"] = list(colour)
@@ -204,12 +206,12 @@ def score_of(ao: np.ndarray, scene: scenes.Scene, res: tuple[int, int]) -> dict[
     return {"score": s.score, "mean_abs": s.mean_abs, "bias": s.bias}
 
 
-def time_entries(page: Page, scene: scenes.Scene, res: tuple[int, int], engine: str, chosen: list[Entry],
-                 rounds: int, frames: int) -> dict[str, dict]:
-    """Each entry's frame time less the engine's scene alone, per interleaved round; medians. The
-    page times the peers in batches (Chromium's live-context limit), each beside the scene alone and
-    lutao's entries: a peer's `paired` holds the frame times of those, from its own batch's rounds."""
-    got = page.call("lutaoPeerTime", {"spec": spec(scene, *res), "engine": engine, "rounds": rounds, "frames": frames,
+def time_entries(page: Page, sp: dict, engine: str, chosen: list[Entry], rounds: int, frames: int) -> dict[str, dict]:
+    """Each entry's frame time less the engine's scene alone, per interleaved round, on the scene spec
+    `sp` (scene_spec.spec, or scene_spec.heavy); medians. The page times the peers in batches
+    (Chromium's live-context limit), each beside the scene alone and lutao's entries: a peer's
+    `paired` holds the frame times of those, from its own batch's rounds."""
+    got = page.call("lutaoPeerTime", {"spec": sp, "engine": engine, "rounds": rounds, "frames": frames,
                                       "entries": [e.js(page.base(e)) for e in chosen]})
     batches = got["batches"]
     every: dict[str, list[float]] = {}

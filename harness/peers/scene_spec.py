@@ -37,3 +37,32 @@ def spec(scene: Scene, width: int, height: int) -> dict:
             "camera": {"position": cam.position.tolist(), "target": cam.target.tolist(), "fov_y": cam.fov_y,
                        "near": cam.near, "far": cam.far},
             "primitives": prims}
+
+
+def triangles(heavy: dict) -> int:
+    """The heavy scene's extra triangles: `instances` spheres of `rings` x `segments` quads, two
+    triangles each (web/peers.js builds the same index arrays in both engines)."""
+    return int(heavy["instances"]) * int(heavy["rings"]) * int(heavy["segments"]) * 2
+
+
+def heavy(scene: Scene, width: int, height: int, cfg: dict) -> dict:
+    """The time scene made heavy (peers.toml [run.heavy]): its own primitives, plus `instances` spheres
+    of radius `radius` resting on its floor (y = 0) in `area` ([x0, z0, x1, z1]), outside its boxes'
+    footprints, each a mesh of `rings` x `segments` quads, drawn instanced. The camera, R and the
+    peers' settings are the time scene's: only the triangle count changes, so a method that renders
+    the scene a second time (its own normals or depth) pays for it as a user's app would make it pay."""
+    sp = spec(scene, width, height)
+    rng = np.random.default_rng(int(cfg.get("seed", 7)))
+    x0, z0, x1, z1 = (float(v) for v in cfg["area"])
+    r = float(cfg["radius"])
+    boxes = [(np.asarray(p["min"], float), np.asarray(p["max"], float)) for p in scene.primitives if p["type"] == "box"]
+    at: list[list[float]] = []
+    while len(at) < int(cfg["instances"]):
+        x, z = float(rng.uniform(x0, x1)), float(rng.uniform(z0, z1))
+        if not any(lo[0] - r <= x <= hi[0] + r and lo[2] - r <= z <= hi[2] + r for lo, hi in boxes):
+            at.append([x, r, z])
+    sp["primitives"] = sp["primitives"] + [{"type": "instances", "radius": r, "rings": int(cfg["rings"]),
+                                            "segments": int(cfg["segments"]), "at": at}]
+    sp["name"] = f"{scene.name} (heavy)"
+    sp["triangles"] = triangles(cfg)
+    return sp

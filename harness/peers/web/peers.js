@@ -17,6 +17,28 @@ function encode(f32) {
   return btoa(s);
 }
 
+// The heavy scene's instanced spheres (scene_spec.heavy): one index array of rings x segments quads
+// (two triangles each), the same in both engines.
+export function sphereArrays(rings, segs, r) {
+  const pos = [], nor = [], idx = [];
+  for (let j = 0; j <= rings; j++) {
+    const t = (j / rings) * Math.PI;
+    for (let i = 0; i <= segs; i++) {
+      const ph = (i / segs) * 2 * Math.PI;
+      const n = [Math.sin(t) * Math.cos(ph), Math.cos(t), Math.sin(t) * Math.sin(ph)];
+      pos.push(n[0] * r, n[1] * r, n[2] * r);
+      nor.push(...n);
+    }
+  }
+  for (let j = 0; j < rings; j++) {
+    for (let i = 0; i < segs; i++) {
+      const a = j * (segs + 1) + i, b = a + 1, c = a + segs + 1, d = c + 1;
+      idx.push(a, b, c, b, d, c);
+    }
+  }
+  return { pos, nor, idx };
+}
+
 // ---- three.js --------------------------------------------------------------------------------------
 
 export function threeScene(spec) {
@@ -34,6 +56,15 @@ export function threeScene(spec) {
       g.setAttribute('position', new THREE.Float32BufferAttribute([...at(-1, -1), ...at(1, -1), ...at(1, 1), ...at(-1, -1), ...at(1, 1), ...at(-1, 1)], 3));
       g.setAttribute('normal', new THREE.Float32BufferAttribute(Array(6).fill(p.normal).flat(), 3));
       mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: colour, roughness: 1, side: THREE.DoubleSide }));
+    } else if (p.type === 'instances') {
+      const m = sphereArrays(p.rings, p.segments, p.radius);
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.Float32BufferAttribute(m.pos, 3));
+      g.setAttribute('normal', new THREE.Float32BufferAttribute(m.nor, 3));
+      g.setIndex(m.idx);
+      mesh = new THREE.InstancedMesh(g, mat, p.at.length);
+      const t = new THREE.Matrix4();
+      p.at.forEach((c, i) => mesh.setMatrixAt(i, t.makeTranslation(c[0], c[1], c[2])));
     } else if (p.type === 'sphere') {
       mesh = new THREE.Mesh(new THREE.SphereGeometry(p.radius, 192, 96), mat);
       mesh.position.set(...p.centre);
@@ -142,6 +173,17 @@ export function babylonScene(engine, spec) {
       vd.indices = [0, 1, 2, 0, 2, 3];
       vd.normals = Array(4).fill(p.normal).flat();
       vd.applyToMesh(mesh);
+    } else if (p.type === 'instances') {
+      const m = sphereArrays(p.rings, p.segments, p.radius);
+      mesh = new B.Mesh('instances', scene);
+      const vd = new B.VertexData();
+      vd.positions = m.pos;
+      vd.normals = m.nor;
+      vd.indices = m.idx;
+      vd.applyToMesh(mesh);
+      const buf = new Float32Array(16 * p.at.length);
+      p.at.forEach((c, i) => B.Matrix.Translation(c[0], c[1], c[2]).copyToArray(buf, 16 * i));
+      mesh.thinInstanceSetBuffer('matrix', buf, 16);
     } else if (p.type === 'sphere') {
       mesh = B.MeshBuilder.CreateSphere('s', { diameter: 2 * p.radius, segments: 96 }, scene);
       mesh.position.set(...p.centre);
