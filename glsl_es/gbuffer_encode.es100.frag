@@ -7,6 +7,7 @@ struct _Global
 {
     highp vec4 _ZBufferParams;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -20,12 +21,13 @@ void main()
 {
     highp vec4 _47 = texture2D(_DepthTex, scrPos);
     highp float _48 = _47.x;
-    highp float _63 = (_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21));
-    highp vec3 _78 = normalize((texture2D(_NormalTex, scrPos).xyz * 2.0) - vec3(1.0));
-    highp vec2 _88 = fract(vec2(1.0, 255.0) * min(_63, 1.0));
-    highp float _89 = _88.y;
-    highp vec4 _95 = vec4((((_78.xy / vec2(_78.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_89) * 0.0039215688593685626983642578125 + _88.x, _89);
-    bvec4 _96 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_48 <= 0.0) : (_48 >= 1.0)) || (_63 >= 1.0));
-    gl_FragData[0] = vec4(_96.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _95.x, _96.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _95.y, _96.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _95.z, _96.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _95.w);
+    highp float _53 = _Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y;
+    highp float _65 = (_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : ((_Globals._ZBufferParams.z < 0.0) ? _53 : (1.0 / max(_53, 9.9999996826552253889678874634872e-21)));
+    highp vec3 _80 = normalize((texture2D(_NormalTex, scrPos).xyz * 2.0) - vec3(1.0));
+    highp vec2 _90 = fract(vec2(1.0, 255.0) * min(_65, 1.0));
+    highp float _91 = _90.y;
+    highp vec4 _97 = vec4((((_80.xy / vec2(_80.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_91) * 0.0039215688593685626983642578125 + _90.x, _91);
+    bvec4 _98 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_48 <= 0.0) : (_48 >= 1.0)) || (_65 >= 1.0));
+    gl_FragData[0] = vec4(_98.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _97.x, _98.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _97.y, _98.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _97.z, _98.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _97.w);
 }
 

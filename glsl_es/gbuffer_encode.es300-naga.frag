@@ -7,6 +7,7 @@ precision highp int;
 struct u0024_Global {
     vec4 _ZBufferParams;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_4_fs; };
 
@@ -26,20 +27,24 @@ void main_1() {
     vec4 _e26 = texture(_group_0_binding_0_fs, vec2(_e25));
     float _e30 = _group_0_binding_4_fs._ZBufferParams[0u];
     float _e33 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e34 = (_e30 * _e26.x + _e33);
     float _e39 = _group_0_binding_4_fs._ZBufferParams[2u];
     float _e45 = _group_0_binding_4_fs._ZBufferParams[0u];
     float _e49 = _group_0_binding_4_fs._ZBufferParams[2u];
-    float _e55 = _group_0_binding_4_fs._ZBufferParams[3u];
-    float _e62 = _group_0_binding_4_fs._ZBufferParams[0u];
-    float _e65 = _group_0_binding_4_fs._ZBufferParams[1u];
-    float _e71 = _group_0_binding_4_fs._ZBufferParams[2u];
-    float _e77 = _group_0_binding_4_fs._ZBufferParams[0u];
-    float _e81 = _group_0_binding_4_fs._ZBufferParams[2u];
-    vec4 _e86 = texture(_group_0_binding_2_fs, vec2(_e25));
-    vec3 _e90 = normalize(((_e86.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
-    vec2 _e98 = ((((_e90.xy / vec2((_e90.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
-    vec2 _e100 = fract((vec2(1.0, 255.0) * min(((_e49 > 0.0) ? ((exp2((_e26.x * _e39)) - 1.0) * _e45) : (1.0 / max((_e30 * _e26.x + _e33), 1e-20))), 1.0)));
-    u0040_entryPointOutput = mix(vec4(_e98.x, _e98.y, (-(_e100.y) * 0.003921569 + _e100.x), _e100.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((((_e55 > 0.5) ? (_e26.x <= 0.0) : (_e26.x >= 1.0)) || (((_e81 > 0.0) ? ((exp2((_e26.x * _e71)) - 1.0) * _e77) : (1.0 / max((_e62 * _e26.x + _e65), 1e-20))) >= 1.0))));
+    float _e53 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e60 = _group_0_binding_4_fs._ZBufferParams[3u];
+    float _e67 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e70 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e71 = (_e67 * _e26.x + _e70);
+    float _e76 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e82 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e86 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e90 = _group_0_binding_4_fs._ZBufferParams[2u];
+    vec4 _e96 = texture(_group_0_binding_2_fs, vec2(_e25));
+    vec3 _e100 = normalize(((_e96.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
+    vec2 _e108 = ((((_e100.xy / vec2((_e100.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
+    vec2 _e110 = fract((vec2(1.0, 255.0) * min(((_e49 > 0.0) ? ((exp2((_e26.x * _e39)) - 1.0) * _e45) : ((_e53 < 0.0) ? _e34 : (1.0 / max(_e34, 1e-20)))), 1.0)));
+    u0040_entryPointOutput = mix(vec4(_e108.x, _e108.y, (-(_e110.y) * 0.003921569 + _e110.x), _e110.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((((_e60 > 0.5) ? (_e26.x <= 0.0) : (_e26.x >= 1.0)) || (((_e86 > 0.0) ? ((exp2((_e26.x * _e76)) - 1.0) * _e82) : ((_e90 < 0.0) ? _e71 : (1.0 / max(_e71, 1e-20)))) >= 1.0))));
     return;
 }
 

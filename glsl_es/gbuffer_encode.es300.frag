@@ -7,6 +7,7 @@ struct _Global
 {
     highp vec4 _ZBufferParams;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -21,10 +22,12 @@ void main()
 {
     highp vec4 _47 = texture(_DepthTex, scrPos);
     highp float _48 = _47.x;
-    highp vec3 _101 = normalize((texture(_NormalTex, scrPos).xyz * 2.0) - vec3(1.0));
-    highp vec2 _111 = fract(vec2(1.0, 255.0) * min((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21)), 1.0));
-    highp vec4 _119 = vec4((((_101.xy / vec2(_101.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_111.y) * 0.0039215688593685626983642578125 + _111.x, _111.y);
-    bvec4 _120 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_48 <= 0.0) : (_48 >= 1.0)) || (((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21))) >= 1.0));
-    fragColor = vec4(_120.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _119.x, _120.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _119.y, _120.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _119.z, _120.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _119.w);
+    highp float _53 = _Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y;
+    highp float _83 = _Globals._ZBufferParams.x * _48 + _Globals._ZBufferParams.y;
+    highp vec3 _109 = normalize((texture(_NormalTex, scrPos).xyz * 2.0) - vec3(1.0));
+    highp vec2 _119 = fract(vec2(1.0, 255.0) * min((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : ((_Globals._ZBufferParams.z < 0.0) ? _53 : (1.0 / max(_53, 9.9999996826552253889678874634872e-21))), 1.0));
+    highp vec4 _127 = vec4((((_109.xy / vec2(_109.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_119.y) * 0.0039215688593685626983642578125 + _119.x, _119.y);
+    bvec4 _128 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_48 <= 0.0) : (_48 >= 1.0)) || (((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_48 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : ((_Globals._ZBufferParams.z < 0.0) ? _83 : (1.0 / max(_83, 9.9999996826552253889678874634872e-21)))) >= 1.0));
+    fragColor = vec4(_128.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _127.x, _128.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _127.y, _128.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _127.z, _128.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _127.w);
 }
 

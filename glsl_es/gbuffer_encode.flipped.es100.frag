@@ -7,6 +7,7 @@ struct _Global
 {
     highp vec4 _ZBufferParams;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -21,14 +22,15 @@ void main()
     highp vec2 _50 = vec2(scrPos.x, 1.0 - scrPos.y);
     highp vec4 _51 = texture2D(_DepthTex, _50);
     highp float _52 = _51.x;
-    highp float _67 = (_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21));
-    highp vec3 _82 = normalize((texture2D(_NormalTex, _50).xyz * 2.0) - vec3(1.0));
-    highp vec3 _85 = _82;
-    _85.y = -_82.y;
-    highp vec2 _95 = fract(vec2(1.0, 255.0) * min(_67, 1.0));
-    highp float _96 = _95.y;
-    highp vec4 _102 = vec4((((_85.xy / vec2(_82.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_96) * 0.0039215688593685626983642578125 + _95.x, _96);
-    bvec4 _103 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_52 <= 0.0) : (_52 >= 1.0)) || (_67 >= 1.0));
-    gl_FragData[0] = vec4(_103.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _102.x, _103.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _102.y, _103.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _102.z, _103.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _102.w);
+    highp float _57 = _Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y;
+    highp float _69 = (_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : ((_Globals._ZBufferParams.z < 0.0) ? _57 : (1.0 / max(_57, 9.9999996826552253889678874634872e-21)));
+    highp vec3 _84 = normalize((texture2D(_NormalTex, _50).xyz * 2.0) - vec3(1.0));
+    highp vec3 _87 = _84;
+    _87.y = -_84.y;
+    highp vec2 _97 = fract(vec2(1.0, 255.0) * min(_69, 1.0));
+    highp float _98 = _97.y;
+    highp vec4 _104 = vec4((((_87.xy / vec2(_84.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_98) * 0.0039215688593685626983642578125 + _97.x, _98);
+    bvec4 _105 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_52 <= 0.0) : (_52 >= 1.0)) || (_69 >= 1.0));
+    gl_FragData[0] = vec4(_105.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _104.x, _105.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _104.y, _105.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _104.z, _105.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _104.w);
 }
 

@@ -7,6 +7,7 @@ precision highp int;
 struct u0024_Global {
     vec4 _ZBufferParams;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_4_fs; };
 
@@ -26,20 +27,24 @@ void main_1() {
     vec4 _e30 = texture(_group_0_binding_0_fs, vec2(vec2(_e25.x, (1.0 - _e25.y))));
     float _e34 = _group_0_binding_4_fs._ZBufferParams[0u];
     float _e37 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e38 = (_e34 * _e30.x + _e37);
     float _e43 = _group_0_binding_4_fs._ZBufferParams[2u];
     float _e49 = _group_0_binding_4_fs._ZBufferParams[0u];
     float _e53 = _group_0_binding_4_fs._ZBufferParams[2u];
-    float _e59 = _group_0_binding_4_fs._ZBufferParams[3u];
-    float _e66 = _group_0_binding_4_fs._ZBufferParams[0u];
-    float _e69 = _group_0_binding_4_fs._ZBufferParams[1u];
-    float _e75 = _group_0_binding_4_fs._ZBufferParams[2u];
-    float _e81 = _group_0_binding_4_fs._ZBufferParams[0u];
-    float _e85 = _group_0_binding_4_fs._ZBufferParams[2u];
-    vec4 _e94 = texture(_group_0_binding_2_fs, vec2(vec2(_e25.x, (1.0 - _e25.y))));
-    vec3 _e98 = normalize(((_e94.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
-    vec2 _e112 = ((((vec3(_e98.x, -(_e98.y), _e98.z).xy / vec2((_e98.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
-    vec2 _e114 = fract((vec2(1.0, 255.0) * min(((_e53 > 0.0) ? ((exp2((_e30.x * _e43)) - 1.0) * _e49) : (1.0 / max((_e34 * _e30.x + _e37), 1e-20))), 1.0)));
-    u0040_entryPointOutput = mix(vec4(_e112.x, _e112.y, (-(_e114.y) * 0.003921569 + _e114.x), _e114.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((((_e59 > 0.5) ? (_e30.x <= 0.0) : (_e30.x >= 1.0)) || (((_e85 > 0.0) ? ((exp2((_e30.x * _e75)) - 1.0) * _e81) : (1.0 / max((_e66 * _e30.x + _e69), 1e-20))) >= 1.0))));
+    float _e57 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e64 = _group_0_binding_4_fs._ZBufferParams[3u];
+    float _e71 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e74 = _group_0_binding_4_fs._ZBufferParams[1u];
+    float _e75 = (_e71 * _e30.x + _e74);
+    float _e80 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e86 = _group_0_binding_4_fs._ZBufferParams[0u];
+    float _e90 = _group_0_binding_4_fs._ZBufferParams[2u];
+    float _e94 = _group_0_binding_4_fs._ZBufferParams[2u];
+    vec4 _e104 = texture(_group_0_binding_2_fs, vec2(vec2(_e25.x, (1.0 - _e25.y))));
+    vec3 _e108 = normalize(((_e104.xyz * 2.0) - vec3(1.0, 1.0, 1.0)));
+    vec2 _e122 = ((((vec3(_e108.x, -(_e108.y), _e108.z).xy / vec2((_e108.z + 1.0))) * vec2(0.5625246, 0.5625246)) * 0.5) + vec2(0.5, 0.5));
+    vec2 _e124 = fract((vec2(1.0, 255.0) * min(((_e53 > 0.0) ? ((exp2((_e30.x * _e43)) - 1.0) * _e49) : ((_e57 < 0.0) ? _e38 : (1.0 / max(_e38, 1e-20)))), 1.0)));
+    u0040_entryPointOutput = mix(vec4(_e122.x, _e122.y, (-(_e124.y) * 0.003921569 + _e124.x), _e124.y), vec4(0.5, 0.5, 1.0, 1.0), bvec4((((_e64 > 0.5) ? (_e30.x <= 0.0) : (_e30.x >= 1.0)) || (((_e90 > 0.0) ? ((exp2((_e30.x * _e80)) - 1.0) * _e86) : ((_e94 < 0.0) ? _e75 : (1.0 / max(_e75, 1e-20)))) >= 1.0))));
     return;
 }
 

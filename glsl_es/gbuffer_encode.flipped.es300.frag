@@ -7,6 +7,7 @@ struct _Global
 {
     highp vec4 _ZBufferParams;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -21,12 +22,14 @@ void main()
 {
     highp vec4 _51 = texture(_DepthTex, vec2(scrPos.x, 1.0 - scrPos.y));
     highp float _52 = _51.x;
-    highp vec3 _109 = normalize((texture(_NormalTex, vec2(scrPos.x, 1.0 - scrPos.y)).xyz * 2.0) - vec3(1.0));
-    highp vec3 _112 = _109;
-    _112.y = -_109.y;
-    highp vec2 _122 = fract(vec2(1.0, 255.0) * min((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21)), 1.0));
-    highp vec4 _130 = vec4((((_112.xy / vec2(_109.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_122.y) * 0.0039215688593685626983642578125 + _122.x, _122.y);
-    bvec4 _131 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_52 <= 0.0) : (_52 >= 1.0)) || (((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : (1.0 / max(_Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y, 9.9999996826552253889678874634872e-21))) >= 1.0));
-    fragColor = vec4(_131.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _130.x, _131.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _130.y, _131.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _130.z, _131.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _130.w);
+    highp float _57 = _Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y;
+    highp float _87 = _Globals._ZBufferParams.x * _52 + _Globals._ZBufferParams.y;
+    highp vec3 _117 = normalize((texture(_NormalTex, vec2(scrPos.x, 1.0 - scrPos.y)).xyz * 2.0) - vec3(1.0));
+    highp vec3 _120 = _117;
+    _120.y = -_117.y;
+    highp vec2 _130 = fract(vec2(1.0, 255.0) * min((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : ((_Globals._ZBufferParams.z < 0.0) ? _57 : (1.0 / max(_57, 9.9999996826552253889678874634872e-21))), 1.0));
+    highp vec4 _138 = vec4((((_120.xy / vec2(_117.z + 1.0)) * vec2(0.562524616718292236328125)) * 0.5) + vec2(0.5), (-_130.y) * 0.0039215688593685626983642578125 + _130.x, _130.y);
+    bvec4 _139 = bvec4(((_Globals._ZBufferParams.w > 0.5) ? (_52 <= 0.0) : (_52 >= 1.0)) || (((_Globals._ZBufferParams.z > 0.0) ? ((exp2(_52 * _Globals._ZBufferParams.z) - 1.0) * _Globals._ZBufferParams.x) : ((_Globals._ZBufferParams.z < 0.0) ? _87 : (1.0 / max(_87, 9.9999996826552253889678874634872e-21)))) >= 1.0));
+    fragColor = vec4(_139.x ? vec4(0.5, 0.5, 1.0, 1.0).x : _138.x, _139.y ? vec4(0.5, 0.5, 1.0, 1.0).y : _138.y, _139.z ? vec4(0.5, 0.5, 1.0, 1.0).z : _138.z, _139.w ? vec4(0.5, 0.5, 1.0, 1.0).w : _138.w);
 }
 

@@ -11,6 +11,7 @@ struct u0024_Global {
     float _Area;
     float _NoiseFactor;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 
@@ -26,114 +27,120 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_104_ = vec2(0.0);
-    float phi_107_ = 0.0;
-    int phi_109_ = 0;
-    float phi_139_ = 0.0;
-    float phi_142_ = 0.0;
-    int phi_144_ = 0;
+    vec2 phi_118_ = vec2(0.0);
+    float phi_121_ = 0.0;
+    int phi_123_ = 0;
+    float phi_153_ = 0.0;
+    float phi_156_ = 0.0;
+    int phi_158_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
     vec2 local_3 = vec2(0.0);
     float local_4 = 0.0;
-    vec2 _e30 = pixel_u002e_scrPos_1;
-    vec4 _e31 = texture(_group_0_binding_0_fs, vec2(_e30));
-    float _e33 = dot(_e31.zw, vec2(1.0, 0.003921569));
-    vec3 _e35 = (_e31.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e37 = (2.0 / dot(_e35, _e35));
-    vec2 _e39 = (_e35.xy * _e37);
-    vec3 _e43 = vec3(_e39.x, _e39.y, (_e37 - 1.0));
-    vec4 _e47 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e50 = ((((_e30 * 2.0) - vec2(1.0, 1.0)) * _e47.xy) * _e33);
-    vec3 _e54 = vec3(_e50.x, _e50.y, -(_e33));
-    vec3 _e56 = normalize(-(_e54));
-    float _e58 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e60 = texture(_group_0_binding_3_fs, vec2((_e30 * _e58)));
-    float _e66 = _group_0_binding_2_fs._SampleRange;
-    float _e70 = _group_0_binding_2_fs._Area;
-    float _e71 = (_e70 * 0.00048828125);
-    float _e73 = (1.0 / (_e71 * _e71));
-    phi_104_ = normalize(((_e60.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_107_ = 0.0;
-    phi_109_ = 0;
+    vec2 _e32 = pixel_u002e_scrPos_1;
+    vec4 _e33 = texture(_group_0_binding_0_fs, vec2(_e32));
+    float _e35 = dot(_e33.zw, vec2(1.0, 0.003921569));
+    vec3 _e37 = (_e33.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e39 = (2.0 / dot(_e37, _e37));
+    vec2 _e41 = (_e37.xy * _e39);
+    vec3 _e45 = vec3(_e41.x, _e41.y, (_e39 - 1.0));
+    vec4 _e49 = _group_0_binding_2_fs._CameraParams;
+    float _e53 = _group_0_binding_2_fs._Orthographic;
+    vec2 _e55 = ((((_e32 * 2.0) - vec2(1.0, 1.0)) * _e49.xy) * mix(_e35, 1.0, _e53));
+    vec3 _e59 = vec3(_e55.x, _e55.y, -(_e35));
+    float _e62 = _group_0_binding_2_fs._Orthographic;
+    vec3 _e64 = mix(-(_e59), vec3(0.0, 0.0, 1.0), vec3(_e62));
+    vec3 _e67 = (_e64 * inversesqrt(dot(_e64, _e64)));
+    float _e69 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e71 = texture(_group_0_binding_3_fs, vec2((_e32 * _e69)));
+    float _e77 = _group_0_binding_2_fs._SampleRange;
+    float _e80 = _group_0_binding_2_fs._Orthographic;
+    float _e84 = _group_0_binding_2_fs._Area;
+    float _e85 = (_e84 * 0.00048828125);
+    float _e87 = (1.0 / (_e85 * _e85));
+    phi_118_ = normalize(((_e71.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_121_ = 0.0;
+    phi_123_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e220 = local_3;
-            phi_104_ = _e220;
-            float _e223 = local_4;
-            phi_107_ = _e223;
-            phi_109_ = (phi_109_ + 1);
+            vec2 _e240 = local_3;
+            phi_118_ = _e240;
+            float _e243 = local_4;
+            phi_121_ = _e243;
+            phi_123_ = (phi_123_ + 1);
         }
         loop_init = false;
-        vec2 _e75 = phi_104_;
-        float _e77 = phi_107_;
-        int _e79 = phi_109_;
-        local_2 = _e77;
-        if ((_e79 < 4)) {
-            vec3 _e83 = vec3(_e75.x, _e75.y, 0.0);
-            vec3 _e86 = (_e83 - (_e56 * dot(_e83, _e56)));
-            vec3 _e88 = normalize(cross(_e86, _e56));
-            vec3 _e91 = (_e43 - (_e88 * dot(_e43, _e88)));
-            float _e92 = length(_e91);
-            float _e95 = ((dot(_e86, _e91) >= 0.0) ? 1.0 : -1.0);
-            float _e98 = clamp((dot(_e91, _e56) / _e92), 0.0, 1.0);
-            float _e99 = acos(_e98);
-            float _e100 = (_e95 * _e99);
-            float _e102 = cos((_e95 * _e99 + 1.5707964));
-            float _e104 = cos((_e95 * _e99 + -1.5707964));
-            phi_139_ = _e102;
-            phi_142_ = _e104;
-            phi_144_ = 1;
+        vec2 _e89 = phi_118_;
+        float _e91 = phi_121_;
+        int _e93 = phi_123_;
+        local_2 = _e91;
+        if ((_e93 < 4)) {
+            vec3 _e97 = vec3(_e89.x, _e89.y, 0.0);
+            vec3 _e100 = (_e97 - (_e67 * dot(_e97, _e67)));
+            vec3 _e102 = normalize(cross(_e100, _e67));
+            vec3 _e105 = (_e45 - (_e102 * dot(_e45, _e102)));
+            float _e106 = length(_e105);
+            float _e109 = ((dot(_e100, _e105) >= 0.0) ? 1.0 : -1.0);
+            float _e112 = clamp((dot(_e105, _e67) / _e106), 0.0, 1.0);
+            float _e113 = acos(_e112);
+            float _e114 = (_e109 * _e113);
+            float _e116 = cos((_e109 * _e113 + 1.5707964));
+            float _e118 = cos((_e109 * _e113 + -1.5707964));
+            phi_153_ = _e116;
+            phi_156_ = _e118;
+            phi_158_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e115 = ((_e75 * ((_e66 * 0.00048828125) / _e33)) * (float(phi_144_) * 0.25));
-                    vec2 _e116 = (_e30 + _e115);
-                    vec4 _e117 = texture(_group_0_binding_0_fs, vec2(_e116));
-                    float _e119 = dot(_e117.zw, vec2(1.0, 0.003921569));
-                    vec4 _e123 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e126 = ((((_e116 * 2.0) - vec2(1.0, 1.0)) * _e123.xy) * _e119);
-                    vec3 _e131 = (vec3(_e126.x, _e126.y, -(_e119)) - _e54);
-                    float _e132 = dot(_e131, _e131);
-                    vec2 _e142 = (_e30 - _e115);
-                    vec4 _e143 = texture(_group_0_binding_0_fs, vec2(_e142));
-                    float _e145 = dot(_e143.zw, vec2(1.0, 0.003921569));
-                    vec4 _e149 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e152 = ((((_e142 * 2.0) - vec2(1.0, 1.0)) * _e149.xy) * _e145);
-                    vec3 _e157 = (vec3(_e152.x, _e152.y, -(_e145)) - _e54);
-                    float _e158 = dot(_e157, _e157);
-                    phi_139_ = max(phi_139_, mix(_e102, (dot(_e131, _e56) / sqrt((_e132 + 1e-12))), clamp((-(_e132) * _e73 + 1.0), 0.0, 1.0)));
-                    phi_142_ = max(phi_142_, mix(_e104, (dot(_e157, _e56) / sqrt((_e158 + 1e-12))), clamp((-(_e158) * _e73 + 1.0), 0.0, 1.0)));
-                    phi_144_ = (phi_144_ + 1);
+                    vec2 _e129 = ((_e89 * ((_e77 * 0.00048828125) / mix(_e35, 1.0, _e80))) * (float(phi_158_) * 0.25));
+                    vec2 _e130 = (_e32 + _e129);
+                    vec4 _e131 = texture(_group_0_binding_0_fs, vec2(_e130));
+                    float _e133 = dot(_e131.zw, vec2(1.0, 0.003921569));
+                    vec4 _e137 = _group_0_binding_2_fs._CameraParams;
+                    float _e141 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e143 = ((((_e130 * 2.0) - vec2(1.0, 1.0)) * _e137.xy) * mix(_e133, 1.0, _e141));
+                    vec3 _e148 = (vec3(_e143.x, _e143.y, -(_e133)) - _e59);
+                    float _e149 = dot(_e148, _e148);
+                    vec2 _e159 = (_e32 - _e129);
+                    vec4 _e160 = texture(_group_0_binding_0_fs, vec2(_e159));
+                    float _e162 = dot(_e160.zw, vec2(1.0, 0.003921569));
+                    vec4 _e166 = _group_0_binding_2_fs._CameraParams;
+                    float _e170 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e172 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e166.xy) * mix(_e162, 1.0, _e170));
+                    vec3 _e177 = (vec3(_e172.x, _e172.y, -(_e162)) - _e59);
+                    float _e178 = dot(_e177, _e177);
+                    phi_153_ = max(phi_153_, mix(_e116, (dot(_e148, _e67) / sqrt((_e149 + 1e-12))), clamp((-(_e149) * _e87 + 1.0), 0.0, 1.0)));
+                    phi_156_ = max(phi_156_, mix(_e118, (dot(_e177, _e67) / sqrt((_e178 + 1e-12))), clamp((-(_e178) * _e87 + 1.0), 0.0, 1.0)));
+                    phi_158_ = (phi_158_ + 1);
                 }
                 loop_init_1 = false;
-                float _e106 = phi_139_;
-                float _e108 = phi_142_;
-                int _e110 = phi_144_;
-                local = _e108;
-                local_1 = _e106;
-                if ((_e110 <= 4)) {
+                float _e120 = phi_153_;
+                float _e122 = phi_156_;
+                int _e124 = phi_158_;
+                local = _e122;
+                local_1 = _e120;
+                if ((_e124 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e170 = local;
-            float _e177 = (_e95 * _e99 + clamp((-(_e95) * _e99 + -(acos(clamp(_e170, -1.0, 1.0)))), -1.5707964, 1.5707964));
-            float _e179 = local_1;
-            float _e185 = (_e95 * _e99 + clamp((-(_e95) * _e99 + acos(clamp(_e179, -1.0, 1.0))), -1.5707964, 1.5707964));
-            local_3 = vec2((0.70710677 * _e75.x + (_e75.y * -0.70710677)), (0.70710677 * (_e75.x + _e75.y)));
-            local_4 = (_e92 * ((((2.0 * _e177) * sin(_e100) + _e98) - cos((2.0 * _e177 + -(_e100)))) * 0.25 + ((((2.0 * _e185) * sin(_e100) + _e98) - cos((2.0 * _e185 + -(_e100)))) * 0.25)) + _e77);
+            float _e190 = local;
+            float _e197 = (_e109 * _e113 + clamp((-(_e109) * _e113 + -(acos(clamp(_e190, -1.0, 1.0)))), -1.5707964, 1.5707964));
+            float _e199 = local_1;
+            float _e205 = (_e109 * _e113 + clamp((-(_e109) * _e113 + acos(clamp(_e199, -1.0, 1.0))), -1.5707964, 1.5707964));
+            local_3 = vec2((0.70710677 * _e89.x + (_e89.y * -0.70710677)), (0.70710677 * (_e89.x + _e89.y)));
+            local_4 = (_e106 * ((((2.0 * _e197) * sin(_e114) + _e112) - cos((2.0 * _e197 + -(_e114)))) * 0.25 + ((((2.0 * _e205) * sin(_e114) + _e112) - cos((2.0 * _e205 + -(_e114)))) * 0.25)) + _e91);
             continue;
         } else {
             break;
         }
     }
-    float _e214 = local_2;
-    float _e216 = clamp((_e214 * 0.25), 0.0, 1.0);
-    u0040_entryPointOutput = vec4(_e216, _e216, _e216, 1.0);
+    float _e234 = local_2;
+    float _e236 = clamp((_e234 * 0.25), 0.0, 1.0);
+    u0040_entryPointOutput = vec4(_e236, _e236, _e236, 1.0);
     return;
 }
 

@@ -11,6 +11,7 @@ struct _Global
     highp float _Area;
     highp float _NoiseFactor;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -23,61 +24,62 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _51 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _53 = dot(_51.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _55 = _51.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _57 = 2.0 / dot(_55, _55);
-    highp vec3 _63 = vec3(_55.xy * _57, _57 - 1.0);
-    highp vec3 _74 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _53, -_53);
-    highp vec3 _76 = normalize(-_74);
-    highp float _89 = (_Globals._SampleRange * 0.00048828125) / _53;
-    highp float _92 = _Globals._Area * 0.00048828125;
-    highp float _94 = 1.0 / (_92 * _92);
-    highp vec2 _96;
-    highp float _99;
-    _96 = normalize((texture(_NoiseTex, scrPos * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _99 = 0.0;
-    highp vec2 _97;
-    highp float _100;
-    for (int _101 = 0; _101 < 4; _96 = _97, _99 = _100, _101++)
+    highp vec4 _53 = texture(_CameraDepthNormalsTexture, scrPos);
+    highp float _55 = dot(_53.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _57 = _53.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _59 = 2.0 / dot(_57, _57);
+    highp vec3 _65 = vec3(_57.xy * _59, _59 - 1.0);
+    highp vec3 _79 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_55, 1.0, _Globals._Orthographic), -_55);
+    highp vec3 _84 = mix(-_79, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
+    highp vec3 _87 = _84 * inversesqrt(dot(_84, _84));
+    highp float _103 = (_Globals._SampleRange * 0.00048828125) / mix(_55, 1.0, _Globals._Orthographic);
+    highp float _106 = _Globals._Area * 0.00048828125;
+    highp float _108 = 1.0 / (_106 * _106);
+    highp vec2 _110;
+    highp float _113;
+    _110 = normalize((texture(_NoiseTex, scrPos * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _113 = 0.0;
+    highp vec2 _111;
+    highp float _114;
+    for (int _115 = 0; _115 < 4; _110 = _111, _113 = _114, _115++)
     {
-        highp vec3 _108 = vec3(_96, 0.0);
-        highp vec3 _111 = _108 - (_76 * dot(_108, _76));
-        highp vec3 _113 = normalize(cross(_111, _76));
-        highp vec3 _116 = _63 - (_113 * dot(_63, _113));
-        highp float _117 = length(_116);
-        highp float _120 = (dot(_111, _116) >= 0.0) ? 1.0 : (-1.0);
-        highp float _123 = clamp(dot(_116, _76) / _117, 0.0, 1.0);
-        highp float _124 = acos(_123);
-        highp float _125 = _120 * _124;
-        highp float _127 = cos(_120 * _124 + 1.57079637050628662109375);
-        highp float _129 = cos(_120 * _124 + (-1.57079637050628662109375));
-        highp float _131;
-        highp float _134;
-        _131 = _127;
-        _134 = _129;
-        for (int _136 = 1; _136 <= 4; )
+        highp vec3 _122 = vec3(_110, 0.0);
+        highp vec3 _125 = _122 - (_87 * dot(_122, _87));
+        highp vec3 _127 = normalize(cross(_125, _87));
+        highp vec3 _130 = _65 - (_127 * dot(_65, _127));
+        highp float _131 = length(_130);
+        highp float _134 = (dot(_125, _130) >= 0.0) ? 1.0 : (-1.0);
+        highp float _137 = clamp(dot(_130, _87) / _131, 0.0, 1.0);
+        highp float _138 = acos(_137);
+        highp float _139 = _134 * _138;
+        highp float _141 = cos(_134 * _138 + 1.57079637050628662109375);
+        highp float _143 = cos(_134 * _138 + (-1.57079637050628662109375));
+        highp float _145;
+        highp float _148;
+        _145 = _141;
+        _148 = _143;
+        for (int _150 = 1; _150 <= 4; )
         {
-            highp vec2 _143 = (_96 * _89) * (float(_136) * 0.25);
-            highp vec2 _144 = scrPos + _143;
-            highp float _148 = dot(texture(_CameraDepthNormalsTexture, _144).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _160 = vec3((((_144 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _148, -_148) - _74;
-            highp float _161 = dot(_160, _160);
-            highp vec2 _170 = scrPos - _143;
-            highp float _174 = dot(texture(_CameraDepthNormalsTexture, _170).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _186 = vec3((((_170 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _174, -_174) - _74;
-            highp float _187 = dot(_186, _186);
-            _131 = max(_131, mix(_127, dot(_160, _76) / sqrt(_161 + 9.9999999600419720025001879548654e-13), clamp((-_161) * _94 + 1.0, 0.0, 1.0)));
-            _134 = max(_134, mix(_129, dot(_186, _76) / sqrt(_187 + 9.9999999600419720025001879548654e-13), clamp((-_187) * _94 + 1.0, 0.0, 1.0)));
-            _136++;
+            highp vec2 _157 = (_110 * _103) * (float(_150) * 0.25);
+            highp vec2 _158 = scrPos + _157;
+            highp float _162 = dot(texture(_CameraDepthNormalsTexture, _158).zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _177 = vec3((((_158 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_162, 1.0, _Globals._Orthographic), -_162) - _79;
+            highp float _178 = dot(_177, _177);
+            highp vec2 _187 = scrPos - _157;
+            highp float _191 = dot(texture(_CameraDepthNormalsTexture, _187).zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _206 = vec3((((_187 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_191, 1.0, _Globals._Orthographic), -_191) - _79;
+            highp float _207 = dot(_206, _206);
+            _145 = max(_145, mix(_141, dot(_177, _87) / sqrt(_178 + 9.9999999600419720025001879548654e-13), clamp((-_178) * _108 + 1.0, 0.0, 1.0)));
+            _148 = max(_148, mix(_143, dot(_206, _87) / sqrt(_207 + 9.9999999600419720025001879548654e-13), clamp((-_207) * _108 + 1.0, 0.0, 1.0)));
+            _150++;
             continue;
         }
-        highp float _202 = _120 * _124 + clamp((-_120) * _124 + (-acos(clamp(_134, -1.0, 1.0))), -1.57079637050628662109375, 1.57079637050628662109375);
-        highp float _208 = _120 * _124 + clamp((-_120) * _124 + acos(clamp(_131, -1.0, 1.0)), -1.57079637050628662109375, 1.57079637050628662109375);
-        _100 = _117 * ((((2.0 * _202) * sin(_125) + _123) - cos(2.0 * _202 + (-_125))) * 0.25 + ((((2.0 * _208) * sin(_125) + _123) - cos(2.0 * _208 + (-_125))) * 0.25)) + _99;
-        _97 = vec2(0.707106769084930419921875 * _96.x + (_96.y * (-0.707106769084930419921875)), 0.707106769084930419921875 * (_96.x + _96.y));
+        highp float _222 = _134 * _138 + clamp((-_134) * _138 + (-acos(clamp(_148, -1.0, 1.0))), -1.57079637050628662109375, 1.57079637050628662109375);
+        highp float _228 = _134 * _138 + clamp((-_134) * _138 + acos(clamp(_145, -1.0, 1.0)), -1.57079637050628662109375, 1.57079637050628662109375);
+        _114 = _131 * ((((2.0 * _222) * sin(_139) + _137) - cos(2.0 * _222 + (-_139))) * 0.25 + ((((2.0 * _228) * sin(_139) + _137) - cos(2.0 * _228 + (-_139))) * 0.25)) + _113;
+        _111 = vec2(0.707106769084930419921875 * _110.x + (_110.y * (-0.707106769084930419921875)), 0.707106769084930419921875 * (_110.x + _110.y));
     }
-    highp float _234 = clamp(_99 * 0.25, 0.0, 1.0);
-    fragColor = vec4(_234, _234, _234, 1.0);
+    highp float _254 = clamp(_113 * 0.25, 0.0, 1.0);
+    fragColor = vec4(_254, _254, _254, 1.0);
 }
 

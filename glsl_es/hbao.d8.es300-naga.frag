@@ -11,6 +11,7 @@ struct u0024_Global {
     float _Area;
     float _NoiseFactor;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 
@@ -26,104 +27,114 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_132_ = 0.0;
-    int phi_135_ = 0;
-    float phi_163_ = 0.0;
-    int phi_166_ = 0;
+    float phi_145_ = 0.0;
+    int phi_148_ = 0;
+    float phi_176_ = 0.0;
+    int phi_179_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
-    vec2 _e38 = pixel_u002e_scrPos_1;
-    vec4 _e40 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e44 = (floor((_e38 / _e40.zw)) + vec2(0.5, 0.5));
-    vec4 _e46 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e47 = _e46.zw;
-    vec2 _e48 = (_e44 * _e47);
-    vec4 _e49 = texture(_group_0_binding_0_fs, vec2(_e48));
-    float _e51 = dot(_e49.zw, vec2(1.0, 0.003921569));
-    vec3 _e53 = (_e49.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e55 = (2.0 / dot(_e53, _e53));
-    vec2 _e57 = (_e53.xy * _e55);
-    vec3 _e61 = vec3(_e57.x, _e57.y, (_e55 - 1.0));
-    vec4 _e65 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e68 = ((((_e48 * 2.0) - vec2(1.0, 1.0)) * _e65.xy) * _e51);
-    vec3 _e72 = vec3(_e68.x, _e68.y, -(_e51));
-    vec3 _e76 = (-(_e72) * inversesqrt(dot(_e72, _e72)));
-    float _e77 = dot(_e61, _e76);
-    float _e79 = _group_0_binding_2_fs._SampleRange;
-    float _e84 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e87 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e92 = _group_0_binding_2_fs._Area;
-    vec4 _e95 = _group_0_binding_2_fs._CameraParams;
-    float _e99 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e101 = texture(_group_0_binding_3_fs, vec2((_e48 * _e99)));
-    phi_132_ = 0.0;
-    phi_135_ = 0;
+    vec2 _e41 = pixel_u002e_scrPos_1;
+    vec4 _e43 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e47 = (floor((_e41 / _e43.zw)) + vec2(0.5, 0.5));
+    vec4 _e49 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e50 = _e49.zw;
+    vec2 _e51 = (_e47 * _e50);
+    vec4 _e52 = texture(_group_0_binding_0_fs, vec2(_e51));
+    float _e54 = dot(_e52.zw, vec2(1.0, 0.003921569));
+    vec3 _e56 = (_e52.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e58 = (2.0 / dot(_e56, _e56));
+    vec2 _e60 = (_e56.xy * _e58);
+    vec3 _e64 = vec3(_e60.x, _e60.y, (_e58 - 1.0));
+    vec4 _e68 = _group_0_binding_2_fs._CameraParams;
+    float _e72 = _group_0_binding_2_fs._Orthographic;
+    vec2 _e74 = ((((_e51 * 2.0) - vec2(1.0, 1.0)) * _e68.xy) * mix(_e54, 1.0, _e72));
+    vec3 _e78 = vec3(_e74.x, _e74.y, -(_e54));
+    float _e81 = _group_0_binding_2_fs._Orthographic;
+    vec3 _e83 = mix(-(_e78), vec3(0.0, 0.0, 1.0), vec3(_e81));
+    vec3 _e86 = (_e83 * inversesqrt(dot(_e83, _e83)));
+    float _e87 = dot(_e64, _e86);
+    float _e89 = _group_0_binding_2_fs._SampleRange;
+    float _e92 = _group_0_binding_2_fs._Orthographic;
+    float _e97 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e100 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e105 = _group_0_binding_2_fs._Area;
+    vec4 _e108 = _group_0_binding_2_fs._CameraParams;
+    float _e112 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e114 = texture(_group_0_binding_3_fs, vec2((_e51 * _e112)));
+    phi_145_ = 0.0;
+    phi_148_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e219 = local_2;
-            phi_132_ = _e219;
-            phi_135_ = (phi_135_ + 1);
+            float _e254 = local_2;
+            phi_145_ = _e254;
+            phi_148_ = (phi_148_ + 1);
         }
         loop_init = false;
-        float _e104 = phi_132_;
-        int _e106 = phi_135_;
-        local_1 = _e104;
-        if ((_e106 < 8)) {
-            float _e110 = (_e101.x * 6.2831855 + (float(_e106) * 0.7853982));
-            float _e111 = cos(_e110);
-            float _e112 = sin(_e110);
-            vec2 _e113 = vec2(_e111, _e112);
-            vec3 _e119 = (vec3(_e111, _e112, 0.0) - (_e76 * dot(_e76.xy, _e113)));
-            float _e123 = (dot(_e61, _e119) * inversesqrt(dot(_e119, _e119)));
-            float _e124 = -(_e123);
-            float _e128 = inversesqrt(((_e77 * _e77 + (_e123 * _e123)) + 1e-12));
-            float _e129 = (_e124 * _e128);
-            phi_163_ = _e129;
-            phi_166_ = 1;
+        float _e117 = phi_145_;
+        int _e119 = phi_148_;
+        local_1 = _e117;
+        if ((_e119 < 8)) {
+            float _e123 = (_e114.x * 6.2831855 + (float(_e119) * 0.7853982));
+            float _e124 = cos(_e123);
+            float _e125 = sin(_e123);
+            vec2 _e126 = vec2(_e124, _e125);
+            vec3 _e132 = (vec3(_e124, _e125, 0.0) - (_e86 * dot(_e86.xy, _e126)));
+            float _e136 = (dot(_e64, _e132) * inversesqrt(dot(_e132, _e132)));
+            float _e137 = -(_e136);
+            float _e141 = inversesqrt(((_e87 * _e87 + (_e136 * _e136)) + 1e-12));
+            float _e142 = (_e137 * _e141);
+            phi_176_ = _e142;
+            phi_179_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e138 = (_e44 * _e47 + ((_e113 * (vec2((_e84 / _e87), 1.0) * ((_e79 * 0.00048828125) / _e51))) * (float(phi_166_) * 0.25)));
-                    vec4 _e143 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e145 = ((floor((_e138 * (vec2(1.0, 1.0) / _e95.zw))) + vec2(0.5, 0.5)) * _e143.zw);
-                    vec4 _e146 = texture(_group_0_binding_0_fs, vec2(_e145));
-                    float _e148 = dot(_e146.zw, vec2(1.0, 0.003921569));
-                    vec2 _e151 = ((_e146.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e152 = (_e151 * 2.0);
-                    vec3 _e157 = vec3(_e152.x, _e152.y, (1.0 - dot(_e151, _e151)));
-                    vec4 _e161 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e164 = ((((_e145 * 2.0) - vec2(1.0, 1.0)) * _e161.xy) * _e148);
-                    vec4 _e172 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e175 = ((((_e138 * 2.0) - vec2(1.0, 1.0)) * _e172.xy) * 1.0);
-                    vec3 _e178 = vec3(_e175.x, _e175.y, -1.0);
-                    vec3 _e186 = ((_e178 * clamp((dot(vec3(_e164.x, _e164.y, -(_e148)), _e157) / dot(_e178, _e157)), (0.5 * _e148), (2.0 * _e148))) - _e72);
-                    float _e187 = dot(_e186, _e186);
-                    float _e189 = inversesqrt((_e187 + 1e-12));
-                    phi_163_ = max(phi_163_, (_e124 * _e128 + ((clamp((-((_e187 * _e189)) * (8192.0 / _e92) + 5.0), 0.0, 1.0) * step(_e148, 1.0)) * (dot(_e76, _e186) * _e189 + -(_e129)))));
-                    phi_166_ = (phi_166_ + 1);
+                    vec2 _e151 = (_e47 * _e50 + ((_e126 * (vec2((_e97 / _e100), 1.0) * ((_e89 * 0.00048828125) / mix(_e54, 1.0, _e92)))) * (float(phi_179_) * 0.25)));
+                    vec4 _e156 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e158 = ((floor((_e151 * (vec2(1.0, 1.0) / _e108.zw))) + vec2(0.5, 0.5)) * _e156.zw);
+                    vec4 _e159 = texture(_group_0_binding_0_fs, vec2(_e158));
+                    float _e161 = dot(_e159.zw, vec2(1.0, 0.003921569));
+                    vec2 _e164 = ((_e159.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e165 = (_e164 * 2.0);
+                    vec3 _e170 = vec3(_e165.x, _e165.y, (1.0 - dot(_e164, _e164)));
+                    vec4 _e174 = _group_0_binding_2_fs._CameraParams;
+                    float _e178 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e180 = ((((_e158 * 2.0) - vec2(1.0, 1.0)) * _e174.xy) * mix(_e161, 1.0, _e178));
+                    vec4 _e188 = _group_0_binding_2_fs._CameraParams;
+                    float _e192 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e194 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e188.xy) * mix(0.0, 1.0, _e192));
+                    vec3 _e197 = vec3(_e194.x, _e194.y, -0.0);
+                    vec4 _e201 = _group_0_binding_2_fs._CameraParams;
+                    float _e205 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e207 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e201.xy) * mix(1.0, 1.0, _e205));
+                    vec3 _e211 = (vec3(_e207.x, _e207.y, -1.0) - _e197);
+                    vec3 _e221 = ((_e197 + (_e211 * clamp((dot((vec3(_e180.x, _e180.y, -(_e161)) - _e197), _e170) / dot(_e211, _e170)), (0.5 * _e161), (2.0 * _e161)))) - _e78);
+                    float _e222 = dot(_e221, _e221);
+                    float _e224 = inversesqrt((_e222 + 1e-12));
+                    phi_176_ = max(phi_176_, (_e137 * _e141 + ((clamp((-((_e222 * _e224)) * (8192.0 / _e105) + 5.0), 0.0, 1.0) * step(_e161, 1.0)) * (dot(_e86, _e221) * _e224 + -(_e142)))));
+                    phi_179_ = (phi_179_ + 1);
                 }
                 loop_init_1 = false;
-                float _e131 = phi_163_;
-                int _e133 = phi_166_;
-                local = _e131;
-                if ((_e133 <= 4)) {
+                float _e144 = phi_176_;
+                int _e146 = phi_179_;
+                local = _e144;
+                if ((_e146 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e204 = local;
-            local_2 = (_e104 + (_e123 * _e128 + _e204));
+            float _e239 = local;
+            local_2 = (_e117 + (_e136 * _e141 + _e239));
             continue;
         } else {
             break;
         }
     }
-    float _e209 = local_1;
-    float _e215 = max(clamp((-(_e209) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e51, 1.0)));
-    u0040_entryPointOutput = vec4(_e215, _e215, _e215, 1.0);
+    float _e244 = local_1;
+    float _e250 = max(clamp((-(_e244) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e54, 1.0)));
+    u0040_entryPointOutput = vec4(_e250, _e250, _e250, 1.0);
     return;
 }
 

@@ -11,6 +11,7 @@ struct _Global
     highp float _Area;
     highp float _NoiseFactor;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -23,57 +24,60 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _64 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _68 = _64 * _Globals._CameraParams.zw;
-    highp vec4 _70 = texture(_CameraDepthNormalsTexture, _68);
-    highp float _72 = dot(_70.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _74 = _70.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _76 = 2.0 / dot(_74, _74);
-    highp vec3 _82 = vec3(_74.xy * _76, _76 - 1.0);
-    highp vec3 _93 = vec3((((_68 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _72, -_72);
-    highp vec3 _97 = (-_93) * inversesqrt(dot(_93, _93));
-    highp float _98 = dot(_82, _97);
-    highp vec2 _109 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _72);
-    highp float _112 = 8192.0 / _Globals._Area;
-    highp vec2 _116 = vec2(1.0) / _Globals._CameraParams.zw;
-    highp vec4 _121 = texture(_NoiseTex, _68 * _Globals._NoiseFactor);
-    highp float _122 = _121.x;
-    highp float _124;
-    _124 = 0.0;
-    highp float _125;
-    for (int _127 = 0; _127 < 8; _124 = _125, _127++)
+    highp vec2 _67 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _71 = _67 * _Globals._CameraParams.zw;
+    highp vec4 _73 = texture(_CameraDepthNormalsTexture, _71);
+    highp float _75 = dot(_73.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _77 = _73.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _79 = 2.0 / dot(_77, _77);
+    highp vec3 _85 = vec3(_77.xy * _79, _79 - 1.0);
+    highp vec3 _99 = vec3((((_71 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_75, 1.0, _Globals._Orthographic), -_75);
+    highp vec3 _104 = mix(-_99, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
+    highp vec3 _107 = _104 * inversesqrt(dot(_104, _104));
+    highp float _108 = dot(_85, _107);
+    highp vec2 _122 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / mix(_75, 1.0, _Globals._Orthographic));
+    highp float _125 = 8192.0 / _Globals._Area;
+    highp vec2 _129 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec4 _134 = texture(_NoiseTex, _71 * _Globals._NoiseFactor);
+    highp float _135 = _134.x;
+    highp float _137;
+    _137 = 0.0;
+    highp float _138;
+    for (int _140 = 0; _140 < 8; _137 = _138, _140++)
     {
-        highp float _134 = _122 * 6.283185482025146484375 + (float(_127) * 0.785398185253143310546875);
-        highp float _135 = cos(_134);
-        highp float _136 = sin(_134);
-        highp vec2 _137 = vec2(_135, _136);
-        highp vec2 _138 = _137 * _109;
-        highp vec3 _143 = vec3(_135, _136, 0.0) - (_97 * dot(_97.xy, _137));
-        highp float _147 = dot(_82, _143) * inversesqrt(dot(_143, _143));
-        highp float _148 = -_147;
-        highp float _152 = inversesqrt((_98 * _98 + (_147 * _147)) + 9.9999999600419720025001879548654e-13);
-        highp float _153 = _148 * _152;
-        highp float _155;
-        _155 = _153;
-        for (int _158 = 1; _158 <= 4; )
+        highp float _147 = _135 * 6.283185482025146484375 + (float(_140) * 0.785398185253143310546875);
+        highp float _148 = cos(_147);
+        highp float _149 = sin(_147);
+        highp vec2 _150 = vec2(_148, _149);
+        highp vec2 _151 = _150 * _122;
+        highp vec3 _156 = vec3(_148, _149, 0.0) - (_107 * dot(_107.xy, _150));
+        highp float _160 = dot(_85, _156) * inversesqrt(dot(_156, _156));
+        highp float _161 = -_160;
+        highp float _165 = inversesqrt((_108 * _108 + (_160 * _160)) + 9.9999999600419720025001879548654e-13);
+        highp float _166 = _161 * _165;
+        highp float _168;
+        _168 = _166;
+        for (int _171 = 1; _171 <= 4; )
         {
-            highp vec2 _165 = _64 * _Globals._CameraParams.zw + (_138 * (float(_158) * 0.25));
-            highp vec2 _172 = (floor(_165 * _116) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _174 = texture(_CameraDepthNormalsTexture, _172);
-            highp float _176 = dot(_174.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _179 = (_174.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _185 = vec3(_179 * 2.0, 1.0 - dot(_179, _179));
-            highp vec3 _206 = vec3((((_165 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _214 = (_206 * clamp(dot(vec3((((_172 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _176, -_176), _185) / dot(_206, _185), 0.5 * _176, 2.0 * _176)) - _93;
-            highp float _215 = dot(_214, _214);
-            highp float _217 = inversesqrt(_215 + 9.9999999600419720025001879548654e-13);
-            _155 = max(_155, _148 * _152 + ((clamp((-(_215 * _217)) * _112 + 5.0, 0.0, 1.0) * step(_176, 1.0)) * (dot(_97, _214) * _217 + (-_153))));
-            _158++;
+            highp vec2 _178 = _67 * _Globals._CameraParams.zw + (_151 * (float(_171) * 0.25));
+            highp vec2 _185 = (floor(_178 * _129) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _187 = texture(_CameraDepthNormalsTexture, _185);
+            highp float _189 = dot(_187.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _192 = (_187.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _198 = vec3(_192 * 2.0, 1.0 - dot(_192, _192));
+            highp vec2 _208 = (((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_189, 1.0, _Globals._Orthographic);
+            highp vec3 _225 = vec3((((_178 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _239 = vec3((((_178 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _225;
+            highp vec3 _249 = (_225 + (_239 * clamp(dot(vec3(_208, -_189) - _225, _198) / dot(_239, _198), 0.5 * _189, 2.0 * _189))) - _99;
+            highp float _250 = dot(_249, _249);
+            highp float _252 = inversesqrt(_250 + 9.9999999600419720025001879548654e-13);
+            _168 = max(_168, _161 * _165 + ((clamp((-(_250 * _252)) * _125 + 5.0, 0.0, 1.0) * step(_189, 1.0)) * (dot(_107, _249) * _252 + (-_166))));
+            _171++;
             continue;
         }
-        _125 = _124 + (_147 * _152 + _155);
+        _138 = _137 + (_160 * _165 + _168);
     }
-    highp float _235 = max(clamp((-_124) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_72, 1.0));
-    fragColor = vec4(_235, _235, _235, 1.0);
+    highp float _270 = max(clamp((-_137) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_75, 1.0));
+    fragColor = vec4(_270, _270, _270, 1.0);
 }
 

@@ -11,6 +11,7 @@ struct u0024_Global {
     float _Area;
     float _NoiseFactor;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 
@@ -26,104 +27,114 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_130_ = 0.0;
-    int phi_133_ = 0;
-    float phi_161_ = 0.0;
-    int phi_164_ = 0;
+    float phi_143_ = 0.0;
+    int phi_146_ = 0;
+    float phi_174_ = 0.0;
+    int phi_177_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
-    vec2 _e36 = pixel_u002e_scrPos_1;
-    vec4 _e38 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e42 = (floor((_e36 / _e38.zw)) + vec2(0.5, 0.5));
-    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e45 = _e44.zw;
-    vec2 _e46 = (_e42 * _e45);
-    vec4 _e47 = texture(_group_0_binding_0_fs, vec2(_e46));
-    float _e49 = dot(_e47.zw, vec2(1.0, 0.003921569));
-    vec3 _e51 = (_e47.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e53 = (2.0 / dot(_e51, _e51));
-    vec2 _e55 = (_e51.xy * _e53);
-    vec3 _e59 = vec3(_e55.x, _e55.y, (_e53 - 1.0));
-    vec4 _e63 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e66 = ((((_e46 * 2.0) - vec2(1.0, 1.0)) * _e63.xy) * _e49);
-    vec3 _e70 = vec3(_e66.x, _e66.y, -(_e49));
-    vec3 _e74 = (-(_e70) * inversesqrt(dot(_e70, _e70)));
-    float _e75 = dot(_e59, _e74);
-    float _e77 = _group_0_binding_2_fs._SampleRange;
-    float _e82 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e85 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e90 = _group_0_binding_2_fs._Area;
-    vec4 _e93 = _group_0_binding_2_fs._CameraParams;
-    float _e97 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e99 = texture(_group_0_binding_3_fs, vec2((_e46 * _e97)));
-    phi_130_ = 0.0;
-    phi_133_ = 0;
+    vec2 _e39 = pixel_u002e_scrPos_1;
+    vec4 _e41 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e45 = (floor((_e39 / _e41.zw)) + vec2(0.5, 0.5));
+    vec4 _e47 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e48 = _e47.zw;
+    vec2 _e49 = (_e45 * _e48);
+    vec4 _e50 = texture(_group_0_binding_0_fs, vec2(_e49));
+    float _e52 = dot(_e50.zw, vec2(1.0, 0.003921569));
+    vec3 _e54 = (_e50.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e56 = (2.0 / dot(_e54, _e54));
+    vec2 _e58 = (_e54.xy * _e56);
+    vec3 _e62 = vec3(_e58.x, _e58.y, (_e56 - 1.0));
+    vec4 _e66 = _group_0_binding_2_fs._CameraParams;
+    float _e70 = _group_0_binding_2_fs._Orthographic;
+    vec2 _e72 = ((((_e49 * 2.0) - vec2(1.0, 1.0)) * _e66.xy) * mix(_e52, 1.0, _e70));
+    vec3 _e76 = vec3(_e72.x, _e72.y, -(_e52));
+    float _e79 = _group_0_binding_2_fs._Orthographic;
+    vec3 _e81 = mix(-(_e76), vec3(0.0, 0.0, 1.0), vec3(_e79));
+    vec3 _e84 = (_e81 * inversesqrt(dot(_e81, _e81)));
+    float _e85 = dot(_e62, _e84);
+    float _e87 = _group_0_binding_2_fs._SampleRange;
+    float _e90 = _group_0_binding_2_fs._Orthographic;
+    float _e95 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e98 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e103 = _group_0_binding_2_fs._Area;
+    vec4 _e106 = _group_0_binding_2_fs._CameraParams;
+    float _e110 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e112 = texture(_group_0_binding_3_fs, vec2((_e49 * _e110)));
+    phi_143_ = 0.0;
+    phi_146_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e217 = local_2;
-            phi_130_ = _e217;
-            phi_133_ = (phi_133_ + 1);
+            float _e252 = local_2;
+            phi_143_ = _e252;
+            phi_146_ = (phi_146_ + 1);
         }
         loop_init = false;
-        float _e102 = phi_130_;
-        int _e104 = phi_133_;
-        local_1 = _e102;
-        if ((_e104 < 4)) {
-            float _e108 = (_e99.x * 6.2831855 + (float(_e104) * 1.5707964));
-            float _e109 = cos(_e108);
-            float _e110 = sin(_e108);
-            vec2 _e111 = vec2(_e109, _e110);
-            vec3 _e117 = (vec3(_e109, _e110, 0.0) - (_e74 * dot(_e74.xy, _e111)));
-            float _e121 = (dot(_e59, _e117) * inversesqrt(dot(_e117, _e117)));
-            float _e122 = -(_e121);
-            float _e126 = inversesqrt(((_e75 * _e75 + (_e121 * _e121)) + 1e-12));
-            float _e127 = (_e122 * _e126);
-            phi_161_ = _e127;
-            phi_164_ = 1;
+        float _e115 = phi_143_;
+        int _e117 = phi_146_;
+        local_1 = _e115;
+        if ((_e117 < 4)) {
+            float _e121 = (_e112.x * 6.2831855 + (float(_e117) * 1.5707964));
+            float _e122 = cos(_e121);
+            float _e123 = sin(_e121);
+            vec2 _e124 = vec2(_e122, _e123);
+            vec3 _e130 = (vec3(_e122, _e123, 0.0) - (_e84 * dot(_e84.xy, _e124)));
+            float _e134 = (dot(_e62, _e130) * inversesqrt(dot(_e130, _e130)));
+            float _e135 = -(_e134);
+            float _e139 = inversesqrt(((_e85 * _e85 + (_e134 * _e134)) + 1e-12));
+            float _e140 = (_e135 * _e139);
+            phi_174_ = _e140;
+            phi_177_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e136 = (_e42 * _e45 + ((_e111 * (vec2((_e82 / _e85), 1.0) * ((_e77 * 0.00048828125) / _e49))) * (float(phi_164_) * 0.25)));
-                    vec4 _e141 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e143 = ((floor((_e136 * (vec2(1.0, 1.0) / _e93.zw))) + vec2(0.5, 0.5)) * _e141.zw);
-                    vec4 _e144 = texture(_group_0_binding_0_fs, vec2(_e143));
-                    float _e146 = dot(_e144.zw, vec2(1.0, 0.003921569));
-                    vec2 _e149 = ((_e144.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e150 = (_e149 * 2.0);
-                    vec3 _e155 = vec3(_e150.x, _e150.y, (1.0 - dot(_e149, _e149)));
-                    vec4 _e159 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e162 = ((((_e143 * 2.0) - vec2(1.0, 1.0)) * _e159.xy) * _e146);
-                    vec4 _e170 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e173 = ((((_e136 * 2.0) - vec2(1.0, 1.0)) * _e170.xy) * 1.0);
-                    vec3 _e176 = vec3(_e173.x, _e173.y, -1.0);
-                    vec3 _e184 = ((_e176 * clamp((dot(vec3(_e162.x, _e162.y, -(_e146)), _e155) / dot(_e176, _e155)), (0.5 * _e146), (2.0 * _e146))) - _e70);
-                    float _e185 = dot(_e184, _e184);
-                    float _e187 = inversesqrt((_e185 + 1e-12));
-                    phi_161_ = max(phi_161_, (_e122 * _e126 + ((clamp((-((_e185 * _e187)) * (8192.0 / _e90) + 5.0), 0.0, 1.0) * step(_e146, 1.0)) * (dot(_e74, _e184) * _e187 + -(_e127)))));
-                    phi_164_ = (phi_164_ + 1);
+                    vec2 _e149 = (_e45 * _e48 + ((_e124 * (vec2((_e95 / _e98), 1.0) * ((_e87 * 0.00048828125) / mix(_e52, 1.0, _e90)))) * (float(phi_177_) * 0.25)));
+                    vec4 _e154 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e156 = ((floor((_e149 * (vec2(1.0, 1.0) / _e106.zw))) + vec2(0.5, 0.5)) * _e154.zw);
+                    vec4 _e157 = texture(_group_0_binding_0_fs, vec2(_e156));
+                    float _e159 = dot(_e157.zw, vec2(1.0, 0.003921569));
+                    vec2 _e162 = ((_e157.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e163 = (_e162 * 2.0);
+                    vec3 _e168 = vec3(_e163.x, _e163.y, (1.0 - dot(_e162, _e162)));
+                    vec4 _e172 = _group_0_binding_2_fs._CameraParams;
+                    float _e176 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e178 = ((((_e156 * 2.0) - vec2(1.0, 1.0)) * _e172.xy) * mix(_e159, 1.0, _e176));
+                    vec4 _e186 = _group_0_binding_2_fs._CameraParams;
+                    float _e190 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e192 = ((((_e149 * 2.0) - vec2(1.0, 1.0)) * _e186.xy) * mix(0.0, 1.0, _e190));
+                    vec3 _e195 = vec3(_e192.x, _e192.y, -0.0);
+                    vec4 _e199 = _group_0_binding_2_fs._CameraParams;
+                    float _e203 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e205 = ((((_e149 * 2.0) - vec2(1.0, 1.0)) * _e199.xy) * mix(1.0, 1.0, _e203));
+                    vec3 _e209 = (vec3(_e205.x, _e205.y, -1.0) - _e195);
+                    vec3 _e219 = ((_e195 + (_e209 * clamp((dot((vec3(_e178.x, _e178.y, -(_e159)) - _e195), _e168) / dot(_e209, _e168)), (0.5 * _e159), (2.0 * _e159)))) - _e76);
+                    float _e220 = dot(_e219, _e219);
+                    float _e222 = inversesqrt((_e220 + 1e-12));
+                    phi_174_ = max(phi_174_, (_e135 * _e139 + ((clamp((-((_e220 * _e222)) * (8192.0 / _e103) + 5.0), 0.0, 1.0) * step(_e159, 1.0)) * (dot(_e84, _e219) * _e222 + -(_e140)))));
+                    phi_177_ = (phi_177_ + 1);
                 }
                 loop_init_1 = false;
-                float _e129 = phi_161_;
-                int _e131 = phi_164_;
-                local = _e129;
-                if ((_e131 <= 4)) {
+                float _e142 = phi_174_;
+                int _e144 = phi_177_;
+                local = _e142;
+                if ((_e144 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e202 = local;
-            local_2 = (_e102 + (_e121 * _e126 + _e202));
+            float _e237 = local;
+            local_2 = (_e115 + (_e134 * _e139 + _e237));
             continue;
         } else {
             break;
         }
     }
-    float _e207 = local_1;
-    float _e213 = max(clamp((-(_e207) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e49, 1.0)));
-    u0040_entryPointOutput = vec4(_e213, _e213, _e213, 1.0);
+    float _e242 = local_1;
+    float _e248 = max(clamp((-(_e242) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e52, 1.0)));
+    u0040_entryPointOutput = vec4(_e248, _e248, _e248, 1.0);
     return;
 }
 

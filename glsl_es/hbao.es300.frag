@@ -11,6 +11,7 @@ struct _Global
     highp float _Area;
     highp float _NoiseFactor;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -23,57 +24,60 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _62 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _66 = _62 * _Globals._CameraParams.zw;
-    highp vec4 _68 = texture(_CameraDepthNormalsTexture, _66);
-    highp float _70 = dot(_68.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _72 = _68.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _74 = 2.0 / dot(_72, _72);
-    highp vec3 _80 = vec3(_72.xy * _74, _74 - 1.0);
-    highp vec3 _91 = vec3((((_66 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _70, -_70);
-    highp vec3 _95 = (-_91) * inversesqrt(dot(_91, _91));
-    highp float _96 = dot(_80, _95);
-    highp vec2 _107 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _70);
-    highp float _110 = 8192.0 / _Globals._Area;
-    highp vec2 _114 = vec2(1.0) / _Globals._CameraParams.zw;
-    highp vec4 _119 = texture(_NoiseTex, _66 * _Globals._NoiseFactor);
-    highp float _120 = _119.x;
-    highp float _122;
-    _122 = 0.0;
-    highp float _123;
-    for (int _125 = 0; _125 < 4; _122 = _123, _125++)
+    highp vec2 _65 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _69 = _65 * _Globals._CameraParams.zw;
+    highp vec4 _71 = texture(_CameraDepthNormalsTexture, _69);
+    highp float _73 = dot(_71.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _75 = _71.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _77 = 2.0 / dot(_75, _75);
+    highp vec3 _83 = vec3(_75.xy * _77, _77 - 1.0);
+    highp vec3 _97 = vec3((((_69 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_73, 1.0, _Globals._Orthographic), -_73);
+    highp vec3 _102 = mix(-_97, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
+    highp vec3 _105 = _102 * inversesqrt(dot(_102, _102));
+    highp float _106 = dot(_83, _105);
+    highp vec2 _120 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / mix(_73, 1.0, _Globals._Orthographic));
+    highp float _123 = 8192.0 / _Globals._Area;
+    highp vec2 _127 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec4 _132 = texture(_NoiseTex, _69 * _Globals._NoiseFactor);
+    highp float _133 = _132.x;
+    highp float _135;
+    _135 = 0.0;
+    highp float _136;
+    for (int _138 = 0; _138 < 4; _135 = _136, _138++)
     {
-        highp float _132 = _120 * 6.283185482025146484375 + (float(_125) * 1.57079637050628662109375);
-        highp float _133 = cos(_132);
-        highp float _134 = sin(_132);
-        highp vec2 _135 = vec2(_133, _134);
-        highp vec2 _136 = _135 * _107;
-        highp vec3 _141 = vec3(_133, _134, 0.0) - (_95 * dot(_95.xy, _135));
-        highp float _145 = dot(_80, _141) * inversesqrt(dot(_141, _141));
-        highp float _146 = -_145;
-        highp float _150 = inversesqrt((_96 * _96 + (_145 * _145)) + 9.9999999600419720025001879548654e-13);
-        highp float _151 = _146 * _150;
-        highp float _153;
-        _153 = _151;
-        for (int _156 = 1; _156 <= 4; )
+        highp float _145 = _133 * 6.283185482025146484375 + (float(_138) * 1.57079637050628662109375);
+        highp float _146 = cos(_145);
+        highp float _147 = sin(_145);
+        highp vec2 _148 = vec2(_146, _147);
+        highp vec2 _149 = _148 * _120;
+        highp vec3 _154 = vec3(_146, _147, 0.0) - (_105 * dot(_105.xy, _148));
+        highp float _158 = dot(_83, _154) * inversesqrt(dot(_154, _154));
+        highp float _159 = -_158;
+        highp float _163 = inversesqrt((_106 * _106 + (_158 * _158)) + 9.9999999600419720025001879548654e-13);
+        highp float _164 = _159 * _163;
+        highp float _166;
+        _166 = _164;
+        for (int _169 = 1; _169 <= 4; )
         {
-            highp vec2 _163 = _62 * _Globals._CameraParams.zw + (_136 * (float(_156) * 0.25));
-            highp vec2 _170 = (floor(_163 * _114) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _172 = texture(_CameraDepthNormalsTexture, _170);
-            highp float _174 = dot(_172.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _177 = (_172.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _183 = vec3(_177 * 2.0, 1.0 - dot(_177, _177));
-            highp vec3 _204 = vec3((((_163 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _212 = (_204 * clamp(dot(vec3((((_170 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _174, -_174), _183) / dot(_204, _183), 0.5 * _174, 2.0 * _174)) - _91;
-            highp float _213 = dot(_212, _212);
-            highp float _215 = inversesqrt(_213 + 9.9999999600419720025001879548654e-13);
-            _153 = max(_153, _146 * _150 + ((clamp((-(_213 * _215)) * _110 + 5.0, 0.0, 1.0) * step(_174, 1.0)) * (dot(_95, _212) * _215 + (-_151))));
-            _156++;
+            highp vec2 _176 = _65 * _Globals._CameraParams.zw + (_149 * (float(_169) * 0.25));
+            highp vec2 _183 = (floor(_176 * _127) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _185 = texture(_CameraDepthNormalsTexture, _183);
+            highp float _187 = dot(_185.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _190 = (_185.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _196 = vec3(_190 * 2.0, 1.0 - dot(_190, _190));
+            highp vec2 _206 = (((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_187, 1.0, _Globals._Orthographic);
+            highp vec3 _223 = vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _237 = vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _223;
+            highp vec3 _247 = (_223 + (_237 * clamp(dot(vec3(_206, -_187) - _223, _196) / dot(_237, _196), 0.5 * _187, 2.0 * _187))) - _97;
+            highp float _248 = dot(_247, _247);
+            highp float _250 = inversesqrt(_248 + 9.9999999600419720025001879548654e-13);
+            _166 = max(_166, _159 * _163 + ((clamp((-(_248 * _250)) * _123 + 5.0, 0.0, 1.0) * step(_187, 1.0)) * (dot(_105, _247) * _250 + (-_164))));
+            _169++;
             continue;
         }
-        _123 = _122 + (_145 * _150 + _153);
+        _136 = _135 + (_158 * _163 + _166);
     }
-    highp float _233 = max(clamp((-_122) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_70, 1.0));
-    fragColor = vec4(_233, _233, _233, 1.0);
+    highp float _268 = max(clamp((-_135) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_73, 1.0));
+    fragColor = vec4(_268, _268, _268, 1.0);
 }
 

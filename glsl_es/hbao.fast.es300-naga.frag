@@ -11,6 +11,7 @@ struct u0024_Global {
     float _Area;
     float _NoiseFactor;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 
@@ -26,107 +27,117 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_133_ = vec2(0.0);
-    float phi_136_ = 0.0;
-    int phi_138_ = 0;
-    float phi_170_ = 0.0;
-    int phi_173_ = 0;
+    vec2 phi_146_ = vec2(0.0);
+    float phi_149_ = 0.0;
+    int phi_151_ = 0;
+    float phi_183_ = 0.0;
+    int phi_186_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     vec2 local_2 = vec2(0.0);
     float local_3 = 0.0;
-    vec2 _e36 = pixel_u002e_scrPos_1;
-    vec4 _e38 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e42 = (floor((_e36 / _e38.zw)) + vec2(0.5, 0.5));
-    vec4 _e44 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e45 = _e44.zw;
-    vec2 _e46 = (_e42 * _e45);
-    vec4 _e47 = texture(_group_0_binding_0_fs, vec2(_e46));
-    float _e49 = dot(_e47.zw, vec2(1.0, 0.003921569));
-    vec3 _e51 = (_e47.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e53 = (2.0 / dot(_e51, _e51));
-    vec2 _e55 = (_e51.xy * _e53);
-    vec3 _e59 = vec3(_e55.x, _e55.y, (_e53 - 1.0));
-    vec4 _e63 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e66 = ((((_e46 * 2.0) - vec2(1.0, 1.0)) * _e63.xy) * _e49);
-    vec3 _e70 = vec3(_e66.x, _e66.y, -(_e49));
-    vec3 _e74 = (-(_e70) * inversesqrt(dot(_e70, _e70)));
-    float _e75 = dot(_e59, _e74);
-    float _e77 = _group_0_binding_2_fs._SampleRange;
-    float _e82 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e85 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e90 = _group_0_binding_2_fs._Area;
-    vec4 _e93 = _group_0_binding_2_fs._CameraParams;
-    float _e97 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e99 = texture(_group_0_binding_3_fs, vec2((_e46 * _e97)));
-    phi_133_ = normalize(((_e99.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_136_ = 0.0;
-    phi_138_ = 0;
+    vec2 _e39 = pixel_u002e_scrPos_1;
+    vec4 _e41 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e45 = (floor((_e39 / _e41.zw)) + vec2(0.5, 0.5));
+    vec4 _e47 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e48 = _e47.zw;
+    vec2 _e49 = (_e45 * _e48);
+    vec4 _e50 = texture(_group_0_binding_0_fs, vec2(_e49));
+    float _e52 = dot(_e50.zw, vec2(1.0, 0.003921569));
+    vec3 _e54 = (_e50.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e56 = (2.0 / dot(_e54, _e54));
+    vec2 _e58 = (_e54.xy * _e56);
+    vec3 _e62 = vec3(_e58.x, _e58.y, (_e56 - 1.0));
+    vec4 _e66 = _group_0_binding_2_fs._CameraParams;
+    float _e70 = _group_0_binding_2_fs._Orthographic;
+    vec2 _e72 = ((((_e49 * 2.0) - vec2(1.0, 1.0)) * _e66.xy) * mix(_e52, 1.0, _e70));
+    vec3 _e76 = vec3(_e72.x, _e72.y, -(_e52));
+    float _e79 = _group_0_binding_2_fs._Orthographic;
+    vec3 _e81 = mix(-(_e76), vec3(0.0, 0.0, 1.0), vec3(_e79));
+    vec3 _e84 = (_e81 * inversesqrt(dot(_e81, _e81)));
+    float _e85 = dot(_e62, _e84);
+    float _e87 = _group_0_binding_2_fs._SampleRange;
+    float _e90 = _group_0_binding_2_fs._Orthographic;
+    float _e95 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e98 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e103 = _group_0_binding_2_fs._Area;
+    vec4 _e106 = _group_0_binding_2_fs._CameraParams;
+    float _e110 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e112 = texture(_group_0_binding_3_fs, vec2((_e49 * _e110)));
+    phi_146_ = normalize(((_e112.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_149_ = 0.0;
+    phi_151_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e227 = local_2;
-            phi_133_ = _e227;
-            float _e230 = local_3;
-            phi_136_ = _e230;
-            phi_138_ = (phi_138_ + 1);
+            vec2 _e262 = local_2;
+            phi_146_ = _e262;
+            float _e265 = local_3;
+            phi_149_ = _e265;
+            phi_151_ = (phi_151_ + 1);
         }
         loop_init = false;
-        vec2 _e105 = phi_133_;
-        float _e107 = phi_136_;
-        int _e109 = phi_138_;
-        local_1 = _e107;
-        if ((_e109 < 2)) {
-            vec3 _e127 = (vec3(_e105.x, _e105.y, 0.0) - (_e74 * dot(_e74.xy, _e105)));
-            float _e131 = (dot(_e59, _e127) * inversesqrt(dot(_e127, _e127)));
-            float _e132 = -(_e131);
-            float _e136 = inversesqrt(((_e75 * _e75 + (_e131 * _e131)) + 1e-12));
-            float _e137 = (_e132 * _e136);
-            local_2 = vec2((-1.0 * _e105.x + (_e105.y * 2.0682311e-13)), (-2.0682311e-13 * _e105.x + (-1.0 * _e105.y)));
-            phi_170_ = _e137;
-            phi_173_ = 1;
+        vec2 _e118 = phi_146_;
+        float _e120 = phi_149_;
+        int _e122 = phi_151_;
+        local_1 = _e120;
+        if ((_e122 < 2)) {
+            vec3 _e140 = (vec3(_e118.x, _e118.y, 0.0) - (_e84 * dot(_e84.xy, _e118)));
+            float _e144 = (dot(_e62, _e140) * inversesqrt(dot(_e140, _e140)));
+            float _e145 = -(_e144);
+            float _e149 = inversesqrt(((_e85 * _e85 + (_e144 * _e144)) + 1e-12));
+            float _e150 = (_e145 * _e149);
+            local_2 = vec2((-1.0 * _e118.x + (_e118.y * 2.0682311e-13)), (-2.0682311e-13 * _e118.x + (-1.0 * _e118.y)));
+            phi_183_ = _e150;
+            phi_186_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e146 = (_e42 * _e45 + ((_e105 * (vec2((_e82 / _e85), 1.0) * ((_e77 * 0.00048828125) / _e49))) * (float(phi_173_) * 0.5)));
-                    vec4 _e151 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e153 = ((floor((_e146 * (vec2(1.0, 1.0) / _e93.zw))) + vec2(0.5, 0.5)) * _e151.zw);
-                    vec4 _e154 = texture(_group_0_binding_0_fs, vec2(_e153));
-                    float _e156 = dot(_e154.zw, vec2(1.0, 0.003921569));
-                    vec2 _e159 = ((_e154.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e160 = (_e159 * 2.0);
-                    vec3 _e165 = vec3(_e160.x, _e160.y, (1.0 - dot(_e159, _e159)));
-                    vec4 _e169 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e172 = ((((_e153 * 2.0) - vec2(1.0, 1.0)) * _e169.xy) * _e156);
-                    vec4 _e180 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e183 = ((((_e146 * 2.0) - vec2(1.0, 1.0)) * _e180.xy) * 1.0);
-                    vec3 _e186 = vec3(_e183.x, _e183.y, -1.0);
-                    vec3 _e194 = ((_e186 * clamp((dot(vec3(_e172.x, _e172.y, -(_e156)), _e165) / dot(_e186, _e165)), (0.5 * _e156), (2.0 * _e156))) - _e70);
-                    float _e195 = dot(_e194, _e194);
-                    float _e197 = inversesqrt((_e195 + 1e-12));
-                    phi_170_ = max(phi_170_, (_e132 * _e136 + ((clamp((-((_e195 * _e197)) * (4096.0 / _e90) + 3.0), 0.0, 1.0) * step(_e156, 1.0)) * (dot(_e74, _e194) * _e197 + -(_e137)))));
-                    phi_173_ = (phi_173_ + 1);
+                    vec2 _e159 = (_e45 * _e48 + ((_e118 * (vec2((_e95 / _e98), 1.0) * ((_e87 * 0.00048828125) / mix(_e52, 1.0, _e90)))) * (float(phi_186_) * 0.5)));
+                    vec4 _e164 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e166 = ((floor((_e159 * (vec2(1.0, 1.0) / _e106.zw))) + vec2(0.5, 0.5)) * _e164.zw);
+                    vec4 _e167 = texture(_group_0_binding_0_fs, vec2(_e166));
+                    float _e169 = dot(_e167.zw, vec2(1.0, 0.003921569));
+                    vec2 _e172 = ((_e167.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e173 = (_e172 * 2.0);
+                    vec3 _e178 = vec3(_e173.x, _e173.y, (1.0 - dot(_e172, _e172)));
+                    vec4 _e182 = _group_0_binding_2_fs._CameraParams;
+                    float _e186 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e188 = ((((_e166 * 2.0) - vec2(1.0, 1.0)) * _e182.xy) * mix(_e169, 1.0, _e186));
+                    vec4 _e196 = _group_0_binding_2_fs._CameraParams;
+                    float _e200 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e202 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e196.xy) * mix(0.0, 1.0, _e200));
+                    vec3 _e205 = vec3(_e202.x, _e202.y, -0.0);
+                    vec4 _e209 = _group_0_binding_2_fs._CameraParams;
+                    float _e213 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e215 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e209.xy) * mix(1.0, 1.0, _e213));
+                    vec3 _e219 = (vec3(_e215.x, _e215.y, -1.0) - _e205);
+                    vec3 _e229 = ((_e205 + (_e219 * clamp((dot((vec3(_e188.x, _e188.y, -(_e169)) - _e205), _e178) / dot(_e219, _e178)), (0.5 * _e169), (2.0 * _e169)))) - _e76);
+                    float _e230 = dot(_e229, _e229);
+                    float _e232 = inversesqrt((_e230 + 1e-12));
+                    phi_183_ = max(phi_183_, (_e145 * _e149 + ((clamp((-((_e230 * _e232)) * (4096.0 / _e103) + 3.0), 0.0, 1.0) * step(_e169, 1.0)) * (dot(_e84, _e229) * _e232 + -(_e150)))));
+                    phi_186_ = (phi_186_ + 1);
                 }
                 loop_init_1 = false;
-                float _e139 = phi_170_;
-                int _e141 = phi_173_;
-                local = _e139;
-                if ((_e141 <= 2)) {
+                float _e152 = phi_183_;
+                int _e154 = phi_186_;
+                local = _e152;
+                if ((_e154 <= 2)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e212 = local;
-            local_3 = (_e107 + (_e131 * _e136 + _e212));
+            float _e247 = local;
+            local_3 = (_e120 + (_e144 * _e149 + _e247));
             continue;
         } else {
             break;
         }
     }
-    float _e217 = local_1;
-    float _e223 = max(clamp((-(_e217) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e49, 1.0)));
-    u0040_entryPointOutput = vec4(_e223, _e223, _e223, 1.0);
+    float _e252 = local_1;
+    float _e258 = max(clamp((-(_e252) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e52, 1.0)));
+    u0040_entryPointOutput = vec4(_e258, _e258, _e258, 1.0);
     return;
 }
 

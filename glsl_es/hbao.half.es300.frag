@@ -11,6 +11,7 @@ struct _Global
     highp float _Area;
     highp float _NoiseFactor;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -23,54 +24,56 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _62 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _66 = _62 * _Globals._CameraParams.zw;
-    highp vec4 _68 = texture(_CameraDepthNormalsTexture, _66);
-    highp float _70 = dot(_68.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _72 = _68.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _74 = 2.0 / dot(_72, _72);
-    highp vec3 _80 = vec3(_72.xy * _74, _74 - 1.0);
-    highp vec3 _91 = vec3((((_66 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _70, -_70);
-    highp vec3 _95 = (-_91) * inversesqrt(dot(_91, _91));
-    highp float _96 = dot(_80, _95);
-    highp vec2 _107 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _70);
-    highp float _110 = 4096.0 / _Globals._Area;
-    highp vec2 _114 = vec2(1.0) / _Globals._CameraParams.zw;
-    highp vec2 _125;
-    highp float _128;
-    _125 = normalize((texture(_NoiseTex, _66 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _128 = 0.0;
-    highp vec2 _126;
-    highp float _129;
-    for (int _130 = 0; _130 < 2; _125 = _126, _128 = _129, _130++)
+    highp vec2 _65 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _69 = _65 * _Globals._CameraParams.zw;
+    highp vec4 _71 = texture(_CameraDepthNormalsTexture, _69);
+    highp float _73 = dot(_71.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _75 = _71.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _77 = 2.0 / dot(_75, _75);
+    highp vec3 _83 = vec3(_75.xy * _77, _77 - 1.0);
+    highp vec3 _97 = vec3((((_69 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_73, 1.0, _Globals._Orthographic), -_73);
+    highp vec3 _102 = mix(-_97, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
+    highp vec3 _105 = _102 * inversesqrt(dot(_102, _102));
+    highp float _106 = dot(_83, _105);
+    highp vec2 _120 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / mix(_73, 1.0, _Globals._Orthographic));
+    highp float _123 = 4096.0 / _Globals._Area;
+    highp vec2 _127 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec2 _138;
+    highp float _141;
+    _138 = normalize((texture(_NoiseTex, _69 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _141 = 0.0;
+    highp vec2 _139;
+    highp float _142;
+    for (int _143 = 0; _143 < 2; _138 = _139, _141 = _142, _143++)
     {
-        _126 = vec2((-1.0) * _125.x + (_125.y * 2.0682311115474694140914380113827e-13), (-2.0682311115474694140914380113827e-13) * _125.x + ((-1.0) * _125.y));
-        highp vec2 _143 = _125 * _107;
-        highp vec3 _150 = vec3(_125, 0.0) - (_95 * dot(_95.xy, _125));
-        highp float _154 = dot(_80, _150) * inversesqrt(dot(_150, _150));
-        highp float _155 = -_154;
-        highp float _159 = inversesqrt((_96 * _96 + (_154 * _154)) + 9.9999999600419720025001879548654e-13);
-        highp float _160 = _155 * _159;
-        highp float _162;
-        _162 = _160;
-        for (int _165 = 1; _165 <= 2; )
+        _139 = vec2((-1.0) * _138.x + (_138.y * 2.0682311115474694140914380113827e-13), (-2.0682311115474694140914380113827e-13) * _138.x + ((-1.0) * _138.y));
+        highp vec2 _156 = _138 * _120;
+        highp vec3 _163 = vec3(_138, 0.0) - (_105 * dot(_105.xy, _138));
+        highp float _167 = dot(_83, _163) * inversesqrt(dot(_163, _163));
+        highp float _168 = -_167;
+        highp float _172 = inversesqrt((_106 * _106 + (_167 * _167)) + 9.9999999600419720025001879548654e-13);
+        highp float _173 = _168 * _172;
+        highp float _175;
+        _175 = _173;
+        for (int _178 = 1; _178 <= 2; )
         {
-            highp vec2 _172 = _62 * _Globals._CameraParams.zw + (_143 * (float(_165) * 0.5));
-            highp vec2 _179 = (floor(_172 * _114) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _181 = texture(_CameraDepthNormalsTexture, _179);
-            highp float _183 = dot(_181.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _186 = (_181.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _192 = vec3(_186 * 2.0, 1.0 - dot(_186, _186));
-            highp vec3 _213 = vec3((((_172 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _221 = (_213 * clamp(dot(vec3((((_179 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _183, -_183), _192) / dot(_213, _192), 0.5 * _183, 2.0 * _183)) - _91;
-            highp float _222 = dot(_221, _221);
-            highp float _224 = inversesqrt(_222 + 9.9999999600419720025001879548654e-13);
-            _162 = max(_162, _155 * _159 + ((clamp((-(_222 * _224)) * _110 + 3.0, 0.0, 1.0) * step(_183, 1.0)) * (dot(_95, _221) * _224 + (-_160))));
-            _165++;
+            highp vec2 _185 = _65 * _Globals._CameraParams.zw + (_156 * (float(_178) * 0.5));
+            highp vec2 _192 = (floor(_185 * _127) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _194 = texture(_CameraDepthNormalsTexture, _192);
+            highp float _196 = dot(_194.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _199 = (_194.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _205 = vec3(_199 * 2.0, 1.0 - dot(_199, _199));
+            highp vec3 _232 = vec3((((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _246 = vec3((((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _232;
+            highp vec3 _256 = (_232 + (_246 * clamp(dot(vec3((((_192 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_196, 1.0, _Globals._Orthographic), -_196) - _232, _205) / dot(_246, _205), 0.5 * _196, 2.0 * _196))) - _97;
+            highp float _257 = dot(_256, _256);
+            highp float _259 = inversesqrt(_257 + 9.9999999600419720025001879548654e-13);
+            _175 = max(_175, _168 * _172 + ((clamp((-(_257 * _259)) * _123 + 3.0, 0.0, 1.0) * step(_196, 1.0)) * (dot(_105, _256) * _259 + (-_173))));
+            _178++;
             continue;
         }
-        _129 = _128 + (_154 * _159 + _162);
+        _142 = _141 + (_167 * _172 + _175);
     }
-    fragColor = vec4(max(clamp((-_128) * 0.5 + 1.0, 0.0, 1.0), 1.0 - step(_70, 1.0)), _70, 0.0, 1.0);
+    fragColor = vec4(max(clamp((-_141) * 0.5 + 1.0, 0.0, 1.0), 1.0 - step(_73, 1.0)), _73, 0.0, 1.0);
 }
 

@@ -11,6 +11,7 @@ struct u0024_Global {
     float _Area;
     float _NoiseFactor;
     vec4 _CameraParams;
+    float _Orthographic;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 
@@ -26,107 +27,117 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    vec2 phi_132_ = vec2(0.0);
-    float phi_135_ = 0.0;
-    int phi_137_ = 0;
-    float phi_168_ = 0.0;
-    int phi_171_ = 0;
+    vec2 phi_145_ = vec2(0.0);
+    float phi_148_ = 0.0;
+    int phi_150_ = 0;
+    float phi_181_ = 0.0;
+    int phi_184_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     vec2 local_2 = vec2(0.0);
     float local_3 = 0.0;
-    vec2 _e35 = pixel_u002e_scrPos_1;
-    vec4 _e37 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e41 = (floor((_e35 / _e37.zw)) + vec2(0.5, 0.5));
-    vec4 _e43 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e44 = _e43.zw;
-    vec2 _e45 = (_e41 * _e44);
-    vec4 _e46 = texture(_group_0_binding_0_fs, vec2(_e45));
-    float _e48 = dot(_e46.zw, vec2(1.0, 0.003921569));
-    vec3 _e50 = (_e46.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
-    float _e52 = (2.0 / dot(_e50, _e50));
-    vec2 _e54 = (_e50.xy * _e52);
-    vec3 _e58 = vec3(_e54.x, _e54.y, (_e52 - 1.0));
-    vec4 _e62 = _group_0_binding_2_fs._CameraParams;
-    vec2 _e65 = ((((_e45 * 2.0) - vec2(1.0, 1.0)) * _e62.xy) * _e48);
-    vec3 _e69 = vec3(_e65.x, _e65.y, -(_e48));
-    vec3 _e73 = (-(_e69) * inversesqrt(dot(_e69, _e69)));
-    float _e74 = dot(_e58, _e73);
-    float _e76 = _group_0_binding_2_fs._SampleRange;
-    float _e81 = _group_0_binding_2_fs._CameraParams[1u];
-    float _e84 = _group_0_binding_2_fs._CameraParams[0u];
-    float _e89 = _group_0_binding_2_fs._Area;
-    vec4 _e92 = _group_0_binding_2_fs._CameraParams;
-    float _e96 = _group_0_binding_2_fs._NoiseFactor;
-    vec4 _e98 = texture(_group_0_binding_3_fs, vec2((_e45 * _e96)));
-    phi_132_ = normalize(((_e98.xy * 2.0) - vec2(1.0, 1.0)));
-    phi_135_ = 0.0;
-    phi_137_ = 0;
+    vec2 _e38 = pixel_u002e_scrPos_1;
+    vec4 _e40 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e44 = (floor((_e38 / _e40.zw)) + vec2(0.5, 0.5));
+    vec4 _e46 = _group_0_binding_2_fs._CameraParams;
+    vec2 _e47 = _e46.zw;
+    vec2 _e48 = (_e44 * _e47);
+    vec4 _e49 = texture(_group_0_binding_0_fs, vec2(_e48));
+    float _e51 = dot(_e49.zw, vec2(1.0, 0.003921569));
+    vec3 _e53 = (_e49.xyz * vec3(3.5554, 3.5554, 0.0) + vec3(-1.7777, -1.7777, 1.0));
+    float _e55 = (2.0 / dot(_e53, _e53));
+    vec2 _e57 = (_e53.xy * _e55);
+    vec3 _e61 = vec3(_e57.x, _e57.y, (_e55 - 1.0));
+    vec4 _e65 = _group_0_binding_2_fs._CameraParams;
+    float _e69 = _group_0_binding_2_fs._Orthographic;
+    vec2 _e71 = ((((_e48 * 2.0) - vec2(1.0, 1.0)) * _e65.xy) * mix(_e51, 1.0, _e69));
+    vec3 _e75 = vec3(_e71.x, _e71.y, -(_e51));
+    float _e78 = _group_0_binding_2_fs._Orthographic;
+    vec3 _e80 = mix(-(_e75), vec3(0.0, 0.0, 1.0), vec3(_e78));
+    vec3 _e83 = (_e80 * inversesqrt(dot(_e80, _e80)));
+    float _e84 = dot(_e61, _e83);
+    float _e86 = _group_0_binding_2_fs._SampleRange;
+    float _e89 = _group_0_binding_2_fs._Orthographic;
+    float _e94 = _group_0_binding_2_fs._CameraParams[1u];
+    float _e97 = _group_0_binding_2_fs._CameraParams[0u];
+    float _e102 = _group_0_binding_2_fs._Area;
+    vec4 _e105 = _group_0_binding_2_fs._CameraParams;
+    float _e109 = _group_0_binding_2_fs._NoiseFactor;
+    vec4 _e111 = texture(_group_0_binding_3_fs, vec2((_e48 * _e109)));
+    phi_145_ = normalize(((_e111.xy * 2.0) - vec2(1.0, 1.0)));
+    phi_148_ = 0.0;
+    phi_150_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e225 = local_2;
-            phi_132_ = _e225;
-            float _e228 = local_3;
-            phi_135_ = _e228;
-            phi_137_ = (phi_137_ + 1);
+            vec2 _e260 = local_2;
+            phi_145_ = _e260;
+            float _e263 = local_3;
+            phi_148_ = _e263;
+            phi_150_ = (phi_150_ + 1);
         }
         loop_init = false;
-        vec2 _e104 = phi_132_;
-        float _e106 = phi_135_;
-        int _e108 = phi_137_;
-        local_1 = _e106;
-        if ((_e108 < 4)) {
-            vec3 _e125 = (vec3(_e104.x, _e104.y, 0.0) - (_e73 * dot(_e73.xy, _e104)));
-            float _e129 = (dot(_e58, _e125) * inversesqrt(dot(_e125, _e125)));
-            float _e130 = -(_e129);
-            float _e134 = inversesqrt(((_e74 * _e74 + (_e129 * _e129)) + 1e-12));
-            float _e135 = (_e130 * _e134);
-            local_2 = vec2((-1.03411556e-13 * _e104.x + -(_e104.y)), (-1.03411556e-13 * _e104.y + _e104.x));
-            phi_168_ = _e135;
-            phi_171_ = 1;
+        vec2 _e117 = phi_145_;
+        float _e119 = phi_148_;
+        int _e121 = phi_150_;
+        local_1 = _e119;
+        if ((_e121 < 4)) {
+            vec3 _e138 = (vec3(_e117.x, _e117.y, 0.0) - (_e83 * dot(_e83.xy, _e117)));
+            float _e142 = (dot(_e61, _e138) * inversesqrt(dot(_e138, _e138)));
+            float _e143 = -(_e142);
+            float _e147 = inversesqrt(((_e84 * _e84 + (_e142 * _e142)) + 1e-12));
+            float _e148 = (_e143 * _e147);
+            local_2 = vec2((-1.03411556e-13 * _e117.x + -(_e117.y)), (-1.03411556e-13 * _e117.y + _e117.x));
+            phi_181_ = _e148;
+            phi_184_ = 1;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec2 _e144 = (_e41 * _e44 + ((_e104 * (vec2((_e81 / _e84), 1.0) * ((_e76 * 0.00048828125) / _e48))) * (float(phi_171_) * 0.25)));
-                    vec4 _e149 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e151 = ((floor((_e144 * (vec2(1.0, 1.0) / _e92.zw))) + vec2(0.5, 0.5)) * _e149.zw);
-                    vec4 _e152 = texture(_group_0_binding_0_fs, vec2(_e151));
-                    float _e154 = dot(_e152.zw, vec2(1.0, 0.003921569));
-                    vec2 _e157 = ((_e152.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e158 = (_e157 * 2.0);
-                    vec3 _e163 = vec3(_e158.x, _e158.y, (1.0 - dot(_e157, _e157)));
-                    vec4 _e167 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e170 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e167.xy) * _e154);
-                    vec4 _e178 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e181 = ((((_e144 * 2.0) - vec2(1.0, 1.0)) * _e178.xy) * 1.0);
-                    vec3 _e184 = vec3(_e181.x, _e181.y, -1.0);
-                    vec3 _e192 = ((_e184 * clamp((dot(vec3(_e170.x, _e170.y, -(_e154)), _e163) / dot(_e184, _e163)), (0.5 * _e154), (2.0 * _e154))) - _e69);
-                    float _e193 = dot(_e192, _e192);
-                    float _e195 = inversesqrt((_e193 + 1e-12));
-                    phi_168_ = max(phi_168_, (_e130 * _e134 + ((clamp((-((_e193 * _e195)) * (8192.0 / _e89) + 5.0), 0.0, 1.0) * step(_e154, 1.0)) * (dot(_e73, _e192) * _e195 + -(_e135)))));
-                    phi_171_ = (phi_171_ + 1);
+                    vec2 _e157 = (_e44 * _e47 + ((_e117 * (vec2((_e94 / _e97), 1.0) * ((_e86 * 0.00048828125) / mix(_e51, 1.0, _e89)))) * (float(phi_184_) * 0.25)));
+                    vec4 _e162 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e164 = ((floor((_e157 * (vec2(1.0, 1.0) / _e105.zw))) + vec2(0.5, 0.5)) * _e162.zw);
+                    vec4 _e165 = texture(_group_0_binding_0_fs, vec2(_e164));
+                    float _e167 = dot(_e165.zw, vec2(1.0, 0.003921569));
+                    vec2 _e170 = ((_e165.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e171 = (_e170 * 2.0);
+                    vec3 _e176 = vec3(_e171.x, _e171.y, (1.0 - dot(_e170, _e170)));
+                    vec4 _e180 = _group_0_binding_2_fs._CameraParams;
+                    float _e184 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e186 = ((((_e164 * 2.0) - vec2(1.0, 1.0)) * _e180.xy) * mix(_e167, 1.0, _e184));
+                    vec4 _e194 = _group_0_binding_2_fs._CameraParams;
+                    float _e198 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e200 = ((((_e157 * 2.0) - vec2(1.0, 1.0)) * _e194.xy) * mix(0.0, 1.0, _e198));
+                    vec3 _e203 = vec3(_e200.x, _e200.y, -0.0);
+                    vec4 _e207 = _group_0_binding_2_fs._CameraParams;
+                    float _e211 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e213 = ((((_e157 * 2.0) - vec2(1.0, 1.0)) * _e207.xy) * mix(1.0, 1.0, _e211));
+                    vec3 _e217 = (vec3(_e213.x, _e213.y, -1.0) - _e203);
+                    vec3 _e227 = ((_e203 + (_e217 * clamp((dot((vec3(_e186.x, _e186.y, -(_e167)) - _e203), _e176) / dot(_e217, _e176)), (0.5 * _e167), (2.0 * _e167)))) - _e75);
+                    float _e228 = dot(_e227, _e227);
+                    float _e230 = inversesqrt((_e228 + 1e-12));
+                    phi_181_ = max(phi_181_, (_e143 * _e147 + ((clamp((-((_e228 * _e230)) * (8192.0 / _e102) + 5.0), 0.0, 1.0) * step(_e167, 1.0)) * (dot(_e83, _e227) * _e230 + -(_e148)))));
+                    phi_184_ = (phi_184_ + 1);
                 }
                 loop_init_1 = false;
-                float _e137 = phi_168_;
-                int _e139 = phi_171_;
-                local = _e137;
-                if ((_e139 <= 4)) {
+                float _e150 = phi_181_;
+                int _e152 = phi_184_;
+                local = _e150;
+                if ((_e152 <= 4)) {
                     continue;
                 } else {
                     break;
                 }
             }
-            float _e210 = local;
-            local_3 = (_e106 + (_e129 * _e134 + _e210));
+            float _e245 = local;
+            local_3 = (_e119 + (_e142 * _e147 + _e245));
             continue;
         } else {
             break;
         }
     }
-    float _e215 = local_1;
-    float _e221 = max(clamp((-(_e215) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e48, 1.0)));
-    u0040_entryPointOutput = vec4(_e221, _e221, _e221, 1.0);
+    float _e250 = local_1;
+    float _e256 = max(clamp((-(_e250) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e51, 1.0)));
+    u0040_entryPointOutput = vec4(_e256, _e256, _e256, 1.0);
     return;
 }
 

@@ -11,6 +11,7 @@ struct _Global
     highp float _Area;
     highp float _NoiseFactor;
     highp vec4 _CameraParams;
+    highp float _Orthographic;
 };
 
 uniform _Global _Globals;
@@ -23,55 +24,57 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec2 _61 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
-    highp vec2 _65 = _61 * _Globals._CameraParams.zw;
-    highp vec4 _67 = texture(_CameraDepthNormalsTexture, _65);
-    highp float _69 = dot(_67.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _71 = _67.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _73 = 2.0 / dot(_71, _71);
-    highp vec3 _79 = vec3(_71.xy * _73, _73 - 1.0);
-    highp vec3 _90 = vec3((((_65 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _69, -_69);
-    highp vec3 _94 = (-_90) * inversesqrt(dot(_90, _90));
-    highp float _95 = dot(_79, _94);
-    highp vec2 _106 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / _69);
-    highp float _109 = 8192.0 / _Globals._Area;
-    highp vec2 _113 = vec2(1.0) / _Globals._CameraParams.zw;
-    highp vec2 _124;
-    highp float _127;
-    _124 = normalize((texture(_NoiseTex, _65 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _127 = 0.0;
-    highp vec2 _125;
-    highp float _128;
-    for (int _129 = 0; _129 < 4; _124 = _125, _127 = _128, _129++)
+    highp vec2 _64 = floor(scrPos / _Globals._CameraParams.zw) + vec2(0.5);
+    highp vec2 _68 = _64 * _Globals._CameraParams.zw;
+    highp vec4 _70 = texture(_CameraDepthNormalsTexture, _68);
+    highp float _72 = dot(_70.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _74 = _70.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _76 = 2.0 / dot(_74, _74);
+    highp vec3 _82 = vec3(_74.xy * _76, _76 - 1.0);
+    highp vec3 _96 = vec3((((_68 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_72, 1.0, _Globals._Orthographic), -_72);
+    highp vec3 _101 = mix(-_96, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
+    highp vec3 _104 = _101 * inversesqrt(dot(_101, _101));
+    highp float _105 = dot(_82, _104);
+    highp vec2 _119 = vec2(_Globals._CameraParams.y / _Globals._CameraParams.x, 1.0) * ((_Globals._SampleRange * 0.00048828125) / mix(_72, 1.0, _Globals._Orthographic));
+    highp float _122 = 8192.0 / _Globals._Area;
+    highp vec2 _126 = vec2(1.0) / _Globals._CameraParams.zw;
+    highp vec2 _137;
+    highp float _140;
+    _137 = normalize((texture(_NoiseTex, _68 * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _140 = 0.0;
+    highp vec2 _138;
+    highp float _141;
+    for (int _142 = 0; _142 < 4; _137 = _138, _140 = _141, _142++)
     {
-        _125 = vec2((-1.0341155557737347070457190056914e-13) * _124.x + (-_124.y), (-1.0341155557737347070457190056914e-13) * _124.y + _124.x);
-        highp vec2 _141 = _124 * _106;
-        highp vec3 _148 = vec3(_124, 0.0) - (_94 * dot(_94.xy, _124));
-        highp float _152 = dot(_79, _148) * inversesqrt(dot(_148, _148));
-        highp float _153 = -_152;
-        highp float _157 = inversesqrt((_95 * _95 + (_152 * _152)) + 9.9999999600419720025001879548654e-13);
-        highp float _158 = _153 * _157;
-        highp float _160;
-        _160 = _158;
-        for (int _163 = 1; _163 <= 4; )
+        _138 = vec2((-1.0341155557737347070457190056914e-13) * _137.x + (-_137.y), (-1.0341155557737347070457190056914e-13) * _137.y + _137.x);
+        highp vec2 _154 = _137 * _119;
+        highp vec3 _161 = vec3(_137, 0.0) - (_104 * dot(_104.xy, _137));
+        highp float _165 = dot(_82, _161) * inversesqrt(dot(_161, _161));
+        highp float _166 = -_165;
+        highp float _170 = inversesqrt((_105 * _105 + (_165 * _165)) + 9.9999999600419720025001879548654e-13);
+        highp float _171 = _166 * _170;
+        highp float _173;
+        _173 = _171;
+        for (int _176 = 1; _176 <= 4; )
         {
-            highp vec2 _170 = _61 * _Globals._CameraParams.zw + (_141 * (float(_163) * 0.25));
-            highp vec2 _177 = (floor(_170 * _113) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _179 = texture(_CameraDepthNormalsTexture, _177);
-            highp float _181 = dot(_179.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _184 = (_179.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _190 = vec3(_184 * 2.0, 1.0 - dot(_184, _184));
-            highp vec3 _211 = vec3((((_170 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * 1.0, -1.0);
-            highp vec3 _219 = (_211 * clamp(dot(vec3((((_177 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * _181, -_181), _190) / dot(_211, _190), 0.5 * _181, 2.0 * _181)) - _90;
-            highp float _220 = dot(_219, _219);
-            highp float _222 = inversesqrt(_220 + 9.9999999600419720025001879548654e-13);
-            _160 = max(_160, _153 * _157 + ((clamp((-(_220 * _222)) * _109 + 5.0, 0.0, 1.0) * step(_181, 1.0)) * (dot(_94, _219) * _222 + (-_158))));
-            _163++;
+            highp vec2 _183 = _64 * _Globals._CameraParams.zw + (_154 * (float(_176) * 0.25));
+            highp vec2 _190 = (floor(_183 * _126) + vec2(0.5)) * _Globals._CameraParams.zw;
+            highp vec4 _192 = texture(_CameraDepthNormalsTexture, _190);
+            highp float _194 = dot(_192.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _197 = (_192.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _203 = vec3(_197 * 2.0, 1.0 - dot(_197, _197));
+            highp vec3 _230 = vec3((((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _244 = vec3((((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _230;
+            highp vec3 _254 = (_230 + (_244 * clamp(dot(vec3((((_190 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_194, 1.0, _Globals._Orthographic), -_194) - _230, _203) / dot(_244, _203), 0.5 * _194, 2.0 * _194))) - _96;
+            highp float _255 = dot(_254, _254);
+            highp float _257 = inversesqrt(_255 + 9.9999999600419720025001879548654e-13);
+            _173 = max(_173, _166 * _170 + ((clamp((-(_255 * _257)) * _122 + 5.0, 0.0, 1.0) * step(_194, 1.0)) * (dot(_104, _254) * _257 + (-_171))));
+            _176++;
             continue;
         }
-        _128 = _127 + (_152 * _157 + _160);
+        _141 = _140 + (_165 * _170 + _173);
     }
-    highp float _240 = max(clamp((-_127) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_69, 1.0));
-    fragColor = vec4(_240, _240, _240, 1.0);
+    highp float _275 = max(clamp((-_140) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_72, 1.0));
+    fragColor = vec4(_275, _275, _275, 1.0);
 }
 

@@ -22,26 +22,30 @@
 #error FLIP_Y must be 0 or 1
 #endif
 
-sampler2D _DepthTex;        // window depth 0..1 of a perspective projection (see _ZBufferParams)
+sampler2D _DepthTex;        // window depth 0..1 (see _ZBufferParams)
 #if !NORMALS_FROM_DEPTH
 sampler2D _NormalTex;       // view-space normal * 0.5 + 0.5, +z towards the camera
 #endif
 // Window depth d to linear 0..1 depth (view distance / far, far being the AO's depth unit):
 //   z = 0: 1 / (x d + y), every hyperbolic depth buffer -- standard (1 - far/near, far/near), reversed
 //          (far/near - 1, 1), an infinite far plane (-far/near, far/near), reversed infinite (far/near, 0);
-//   z > 0: (exp2(d z) - 1) x, a logarithmic depth buffer (three.js: z = log2(far + 1), x = 1 / far).
+//   z > 0: (exp2(d z) - 1) x, a logarithmic depth buffer (three.js: z = log2(far + 1), x = 1 / far);
+//   z < 0: x d + y, an orthographic projection, whose depth is linear -- standard ((far - near)/far,
+//          near/far), reversed (-(far - near)/far, 1).
 // w: where the cleared depth is -- 0: d = 1 (standard), 1: d = 0 (reversed). The clip-space
 // convention ([-1, 1] in WebGL, [0, 1] in WebGPU) does not change window depth.
 float4 _ZBufferParams;
-float4 _CameraParams;       // (tan(fov_y/2) * width/height, tan(fov_y/2), 1/width, 1/height)
+float4 _CameraParams;       // as horizon.hlsli: the frustum at unit depth (orthographic: the half extents)
+float _Orthographic;        // 1: an orthographic camera, 0: a perspective one
 
 // Unclamped: beyond the AO's far (an infinite far plane) it exceeds 1, at the cleared depth of an
 // infinite projection it is huge (the denominator's floor keeps it finite, never inf or NaN).
 float LinearRaw(float d)
 {
-    float hyperbolic = 1.0 / max(_ZBufferParams.x * d + _ZBufferParams.y, 1e-20);
+    float affine = _ZBufferParams.x * d + _ZBufferParams.y;
+    float hyperbolic = 1.0 / max(affine, 1e-20);
     float logarithmic = (exp2(d * _ZBufferParams.z) - 1.0) * _ZBufferParams.x;
-    return _ZBufferParams.z > 0.0 ? logarithmic : hyperbolic;
+    return _ZBufferParams.z > 0.0 ? logarithmic : (_ZBufferParams.z < 0.0 ? affine : hyperbolic);
 }
 
 // Clamped to far: a neighbour in the sky stands at far, as a finite projection's sky does.
@@ -68,11 +72,12 @@ float2 EngineUV(float2 uv)
 }
 
 #if NORMALS_FROM_DEPTH
-// View-space position in units of far; the camera looks down -z.
+// View-space position in units of far; the camera looks down -z. Through a perspective the extent
+// grows with z, through an orthographic projection it does not (horizon.hlsli's ViewScale).
 float3 ViewPosition(float2 uv)
 {
     float z = Linear01(tex2D(_DepthTex, EngineUV(uv)).r);
-    return float3((uv * 2.0 - 1.0) * _CameraParams.xy * z, -z);
+    return float3((uv * 2.0 - 1.0) * _CameraParams.xy * lerp(z, 1.0, _Orthographic), -z);
 }
 
 float3 Closer(float3 p, float3 a, float3 b)

@@ -39,9 +39,9 @@ float4 main(v2f pixel) : SV_Target
     float3 normal;
     DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, uv), depth, normal);
     float3 p = ViewPosition(uv, depth);
-    float3 view = normalize(-p);
+    float3 view = ViewVector(p);
     float2 unit = NoiseDirection(uv);
-    float radius = _SampleRange * (1.0 / 2048.0) / depth;    // screen UV per unit of the radius
+    float radius = _SampleRange * (1.0 / 2048.0) / ViewScale(depth);    // screen UV per unit of the radius
     float reach = _Area * (1.0 / 2048.0);                   // the radius in units of far
     float inv_reach2 = 1.0 / (reach * reach);
     float turn_c = cos(PI / SLICES);

@@ -59,10 +59,10 @@ float4 main(v2f pixel) : SV_Target
     float3 normal;
     DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, uv), depth, normal);
     float3 p = ViewPosition(uv, depth);
-    float3 view = -p * rsqrt(dot(p, p));
+    float3 view = ViewVector(p);
     float nv = dot(normal, view);
     // Screen UV per unit of the radius, on each axis (x is wider by the aspect ratio).
-    float2 radius = (_SampleRange * (1.0 / 2048.0) / depth) * float2(_CameraParams.y / _CameraParams.x, 1.0);
+    float2 radius = (_SampleRange * (1.0 / 2048.0) / ViewScale(depth)) * float2(_CameraParams.y / _CameraParams.x, 1.0);
     float reach = _Area * (1.0 / 2048.0);                   // the radius in units of far
     float fade = STEPS / reach;                             // a sample's weight falls 1 per step past R
     float2 texels = 1.0 / _CameraParams.zw;                 // the G-buffer's size: one division per pixel
@@ -103,9 +103,13 @@ float4 main(v2f pixel) : SV_Target
             float2 st = enc.xy * (2.0 * 1.7777) - 1.7777;
             float3 snormal = float3(2.0 * st, 1.0 - dot(st, st));
             float3 centre = ViewPosition(cuv, sdepth);
-            float3 ray = ViewPosition(suv, 1.0);
+            // The view ray through suv, origin + ray * t at depth t: from the eye (origin 0) through a
+            // perspective, from the image plane along -z through an orthographic projection.
+            float3 origin = ViewPosition(suv, 0.0);
+            float3 ray = ViewPosition(suv, 1.0) - origin;
             // Along the ray, the texel's plane; kept within 2x of its depth where the plane is seen edge-on.
-            float3 v = ray * clamp(dot(centre, snormal) / dot(ray, snormal), 0.5 * sdepth, 2.0 * sdepth) - p;
+            float t = clamp(dot(centre - origin, snormal) / dot(ray, snormal), 0.5 * sdepth, 2.0 * sdepth);
+            float3 v = origin + ray * t - p;
             float len2 = dot(v, v);
             float inv = rsqrt(len2 + 1e-12);
             float weight = saturate(STEPS + 1.0 - len2 * inv * fade) * step(sdepth, 1.0);

@@ -2,6 +2,7 @@
 struct u0024_Global {
     _ZBufferParams: vec4<f32>,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(4) 
@@ -22,20 +23,24 @@ fn main_1() {
     let _e30 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e25.x, (1f - _e25.y)));
     let _e34 = _Globals._ZBufferParams[0u];
     let _e37 = _Globals._ZBufferParams[1u];
+    let _e38 = fma(_e34, _e30.x, _e37);
     let _e43 = _Globals._ZBufferParams[2u];
     let _e49 = _Globals._ZBufferParams[0u];
     let _e53 = _Globals._ZBufferParams[2u];
-    let _e59 = _Globals._ZBufferParams[3u];
-    let _e66 = _Globals._ZBufferParams[0u];
-    let _e69 = _Globals._ZBufferParams[1u];
-    let _e75 = _Globals._ZBufferParams[2u];
-    let _e81 = _Globals._ZBufferParams[0u];
-    let _e85 = _Globals._ZBufferParams[2u];
-    let _e94 = textureSample(_NormalTex_image, _NormalTex_sampler, vec2<f32>(_e25.x, (1f - _e25.y)));
-    let _e98 = normalize(((_e94.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e112 = ((((vec3<f32>(_e98.x, -(_e98.y), _e98.z).xy / vec2((_e98.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e114 = fract((vec2<f32>(1f, 255f) * min(select((1f / max(fma(_e34, _e30.x, _e37), 0.00000000000000000001f)), ((exp2((_e30.x * _e43)) - 1f) * _e49), (_e53 > 0f)), 1f)));
-    u0040_entryPointOutput = select(vec4<f32>(_e112.x, _e112.y, fma(-(_e114.y), 0.003921569f, _e114.x), _e114.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e59 > 0.5f)) || (select((1f / max(fma(_e66, _e30.x, _e69), 0.00000000000000000001f)), ((exp2((_e30.x * _e75)) - 1f) * _e81), (_e85 > 0f)) >= 1f))));
+    let _e57 = _Globals._ZBufferParams[2u];
+    let _e64 = _Globals._ZBufferParams[3u];
+    let _e71 = _Globals._ZBufferParams[0u];
+    let _e74 = _Globals._ZBufferParams[1u];
+    let _e75 = fma(_e71, _e30.x, _e74);
+    let _e80 = _Globals._ZBufferParams[2u];
+    let _e86 = _Globals._ZBufferParams[0u];
+    let _e90 = _Globals._ZBufferParams[2u];
+    let _e94 = _Globals._ZBufferParams[2u];
+    let _e104 = textureSample(_NormalTex_image, _NormalTex_sampler, vec2<f32>(_e25.x, (1f - _e25.y)));
+    let _e108 = normalize(((_e104.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e122 = ((((vec3<f32>(_e108.x, -(_e108.y), _e108.z).xy / vec2((_e108.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e124 = fract((vec2<f32>(1f, 255f) * min(select(select((1f / max(_e38, 0.00000000000000000001f)), _e38, (_e57 < 0f)), ((exp2((_e30.x * _e43)) - 1f) * _e49), (_e53 > 0f)), 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e122.x, _e122.y, fma(-(_e124.y), 0.003921569f, _e124.x), _e124.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e64 > 0.5f)) || (select(select((1f / max(_e75, 0.00000000000000000001f)), _e75, (_e94 < 0f)), ((exp2((_e30.x * _e80)) - 1f) * _e86), (_e90 > 0f)) >= 1f))));
     return;
 }
 

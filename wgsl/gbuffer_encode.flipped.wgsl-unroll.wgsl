@@ -2,6 +2,7 @@
 struct u0024_Global {
     _ZBufferParams: vec4<f32>,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(4) 
@@ -23,14 +24,15 @@ fn main_1() {
     let _e30 = textureSample(_DepthTex_image, _DepthTex_sampler, _e29);
     let _e34 = _Globals._ZBufferParams[0u];
     let _e37 = _Globals._ZBufferParams[1u];
+    let _e38 = fma(_e34, _e30.x, _e37);
     let _e43 = _Globals._ZBufferParams[2u];
-    let _e49 = select((1f / max(fma(_e34, _e30.x, _e37), 0.00000000000000000001f)), ((exp2((_e30.x * _e43)) - 1f) * _e34), (_e43 > 0f));
-    let _e53 = _Globals._ZBufferParams[3u];
-    let _e60 = textureSample(_NormalTex_image, _NormalTex_sampler, _e29);
-    let _e64 = normalize(((_e60.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e78 = ((((vec3<f32>(_e64.x, -(_e64.y), _e64.z).xy / vec2((_e64.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e80 = fract((vec2<f32>(1f, 255f) * min(_e49, 1f)));
-    u0040_entryPointOutput = select(vec4<f32>(_e78.x, _e78.y, fma(-(_e80.y), 0.003921569f, _e80.x), _e80.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e53 > 0.5f)) || (_e49 >= 1f))));
+    let _e51 = select(select((1f / max(_e38, 0.00000000000000000001f)), _e38, (_e43 < 0f)), ((exp2((_e30.x * _e43)) - 1f) * _e34), (_e43 > 0f));
+    let _e55 = _Globals._ZBufferParams[3u];
+    let _e62 = textureSample(_NormalTex_image, _NormalTex_sampler, _e29);
+    let _e66 = normalize(((_e62.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e80 = ((((vec3<f32>(_e66.x, -(_e66.y), _e66.z).xy / vec2((_e66.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e82 = fract((vec2<f32>(1f, 255f) * min(_e51, 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e80.x, _e80.y, fma(-(_e82.y), 0.003921569f, _e82.x), _e82.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e55 > 0.5f)) || (_e51 >= 1f))));
     return;
 }
 

@@ -2,6 +2,7 @@
 struct u0024_Global {
     _ZBufferParams: vec4<f32>,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -14,48 +15,56 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    let _e24 = pixel_u002e_scrPos_1;
-    let _e25 = textureSample(_DepthTex_image, _DepthTex_sampler, _e24);
-    let _e29 = _Globals._ZBufferParams[0u];
-    let _e32 = _Globals._ZBufferParams[1u];
-    let _e38 = _Globals._ZBufferParams[2u];
-    let _e43 = (_e38 > 0f);
-    let _e44 = select((1f / max(fma(_e29, _e25.x, _e32), 0.00000000000000000001f)), ((exp2((_e25.x * _e38)) - 1f) * _e29), _e43);
-    let _e48 = _Globals._ZBufferParams[3u];
-    let _e55 = textureSample(_DepthTex_image, _DepthTex_sampler, _e24);
-    let _e65 = min(select((1f / max(fma(_e29, _e55.x, _e32), 0.00000000000000000001f)), ((exp2((_e55.x * _e38)) - 1f) * _e29), _e43), 1f);
-    let _e69 = _Globals._CameraParams;
-    let _e70 = _e69.xy;
-    let _e72 = ((((_e24 * 2f) - vec2<f32>(1f, 1f)) * _e70) * _e65);
-    let _e76 = vec3<f32>(_e72.x, _e72.y, -(_e65));
-    let _e79 = _Globals._CameraParams[2u];
-    let _e80 = vec2<f32>(_e79, 0f);
-    let _e83 = _Globals._CameraParams[3u];
-    let _e84 = vec2<f32>(0f, _e83);
-    let _e85 = (_e24 + _e80);
-    let _e86 = textureSample(_DepthTex_image, _DepthTex_sampler, _e85);
-    let _e96 = min(select((1f / max(fma(_e29, _e86.x, _e32), 0.00000000000000000001f)), ((exp2((_e86.x * _e38)) - 1f) * _e29), _e43), 1f);
-    let _e100 = ((((_e85 * 2f) - vec2<f32>(1f, 1f)) * _e70) * _e96);
-    let _e105 = (vec3<f32>(_e100.x, _e100.y, -(_e96)) - _e76);
-    let _e106 = (_e24 - _e80);
-    let _e107 = textureSample(_DepthTex_image, _DepthTex_sampler, _e106);
-    let _e117 = min(select((1f / max(fma(_e29, _e107.x, _e32), 0.00000000000000000001f)), ((exp2((_e107.x * _e38)) - 1f) * _e29), _e43), 1f);
-    let _e121 = ((((_e106 * 2f) - vec2<f32>(1f, 1f)) * _e70) * _e117);
-    let _e126 = (_e76 - vec3<f32>(_e121.x, _e121.y, -(_e117)));
-    let _e134 = (_e24 + _e84);
-    let _e135 = textureSample(_DepthTex_image, _DepthTex_sampler, _e134);
-    let _e145 = min(select((1f / max(fma(_e29, _e135.x, _e32), 0.00000000000000000001f)), ((exp2((_e135.x * _e38)) - 1f) * _e29), _e43), 1f);
-    let _e149 = ((((_e134 * 2f) - vec2<f32>(1f, 1f)) * _e70) * _e145);
-    let _e154 = (vec3<f32>(_e149.x, _e149.y, -(_e145)) - _e76);
-    let _e155 = (_e24 - _e84);
-    let _e156 = textureSample(_DepthTex_image, _DepthTex_sampler, _e155);
-    let _e166 = min(select((1f / max(fma(_e29, _e156.x, _e32), 0.00000000000000000001f)), ((exp2((_e156.x * _e38)) - 1f) * _e29), _e43), 1f);
-    let _e170 = ((((_e155 * 2f) - vec2<f32>(1f, 1f)) * _e70) * _e166);
-    let _e175 = (_e76 - vec3<f32>(_e170.x, _e170.y, -(_e166)));
-    let _e184 = normalize(cross(select(_e126, _e105, vec3((abs(_e105.z) < abs(_e126.z)))), select(_e175, _e154, vec3((abs(_e154.z) < abs(_e175.z))))));
-    let _e192 = ((((_e184.xy / vec2((_e184.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e194 = fract((vec2<f32>(1f, 255f) * min(_e44, 1f)));
-    u0040_entryPointOutput = select(vec4<f32>(_e192.x, _e192.y, fma(-(_e194.y), 0.003921569f, _e194.x), _e194.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e25.x >= 1f), (_e25.x <= 0f), (_e48 > 0.5f)) || (_e44 >= 1f))));
+    let _e25 = pixel_u002e_scrPos_1;
+    let _e26 = textureSample(_DepthTex_image, _DepthTex_sampler, _e25);
+    let _e30 = _Globals._ZBufferParams[0u];
+    let _e33 = _Globals._ZBufferParams[1u];
+    let _e34 = fma(_e30, _e26.x, _e33);
+    let _e39 = _Globals._ZBufferParams[2u];
+    let _e44 = (_e39 > 0f);
+    let _e45 = (_e39 < 0f);
+    let _e47 = select(select((1f / max(_e34, 0.00000000000000000001f)), _e34, _e45), ((exp2((_e26.x * _e39)) - 1f) * _e30), _e44);
+    let _e51 = _Globals._ZBufferParams[3u];
+    let _e58 = textureSample(_DepthTex_image, _DepthTex_sampler, _e25);
+    let _e60 = fma(_e30, _e58.x, _e33);
+    let _e69 = min(select(select((1f / max(_e60, 0.00000000000000000001f)), _e60, _e45), ((exp2((_e58.x * _e39)) - 1f) * _e30), _e44), 1f);
+    let _e73 = _Globals._CameraParams;
+    let _e74 = _e73.xy;
+    let _e77 = _Globals._Orthographic;
+    let _e79 = ((((_e25 * 2f) - vec2<f32>(1f, 1f)) * _e74) * mix(_e69, 1f, _e77));
+    let _e83 = vec3<f32>(_e79.x, _e79.y, -(_e69));
+    let _e86 = _Globals._CameraParams[2u];
+    let _e87 = vec2<f32>(_e86, 0f);
+    let _e90 = _Globals._CameraParams[3u];
+    let _e91 = vec2<f32>(0f, _e90);
+    let _e92 = (_e25 + _e87);
+    let _e93 = textureSample(_DepthTex_image, _DepthTex_sampler, _e92);
+    let _e95 = fma(_e30, _e93.x, _e33);
+    let _e104 = min(select(select((1f / max(_e95, 0.00000000000000000001f)), _e95, _e45), ((exp2((_e93.x * _e39)) - 1f) * _e30), _e44), 1f);
+    let _e109 = ((((_e92 * 2f) - vec2<f32>(1f, 1f)) * _e74) * mix(_e104, 1f, _e77));
+    let _e114 = (vec3<f32>(_e109.x, _e109.y, -(_e104)) - _e83);
+    let _e115 = (_e25 - _e87);
+    let _e116 = textureSample(_DepthTex_image, _DepthTex_sampler, _e115);
+    let _e118 = fma(_e30, _e116.x, _e33);
+    let _e127 = min(select(select((1f / max(_e118, 0.00000000000000000001f)), _e118, _e45), ((exp2((_e116.x * _e39)) - 1f) * _e30), _e44), 1f);
+    let _e132 = ((((_e115 * 2f) - vec2<f32>(1f, 1f)) * _e74) * mix(_e127, 1f, _e77));
+    let _e137 = (_e83 - vec3<f32>(_e132.x, _e132.y, -(_e127)));
+    let _e145 = (_e25 + _e91);
+    let _e146 = textureSample(_DepthTex_image, _DepthTex_sampler, _e145);
+    let _e148 = fma(_e30, _e146.x, _e33);
+    let _e157 = min(select(select((1f / max(_e148, 0.00000000000000000001f)), _e148, _e45), ((exp2((_e146.x * _e39)) - 1f) * _e30), _e44), 1f);
+    let _e162 = ((((_e145 * 2f) - vec2<f32>(1f, 1f)) * _e74) * mix(_e157, 1f, _e77));
+    let _e167 = (vec3<f32>(_e162.x, _e162.y, -(_e157)) - _e83);
+    let _e168 = (_e25 - _e91);
+    let _e169 = textureSample(_DepthTex_image, _DepthTex_sampler, _e168);
+    let _e171 = fma(_e30, _e169.x, _e33);
+    let _e180 = min(select(select((1f / max(_e171, 0.00000000000000000001f)), _e171, _e45), ((exp2((_e169.x * _e39)) - 1f) * _e30), _e44), 1f);
+    let _e185 = ((((_e168 * 2f) - vec2<f32>(1f, 1f)) * _e74) * mix(_e180, 1f, _e77));
+    let _e190 = (_e83 - vec3<f32>(_e185.x, _e185.y, -(_e180)));
+    let _e199 = normalize(cross(select(_e137, _e114, vec3((abs(_e114.z) < abs(_e137.z)))), select(_e190, _e167, vec3((abs(_e167.z) < abs(_e190.z))))));
+    let _e207 = ((((_e199.xy / vec2((_e199.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e209 = fract((vec2<f32>(1f, 255f) * min(_e47, 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e207.x, _e207.y, fma(-(_e209.y), 0.003921569f, _e209.x), _e209.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e26.x >= 1f), (_e26.x <= 0f), (_e51 > 0.5f)) || (_e47 >= 1f))));
     return;
 }
 

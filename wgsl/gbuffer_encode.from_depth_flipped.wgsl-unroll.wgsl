@@ -2,6 +2,7 @@
 struct u0024_Global {
     _ZBufferParams: vec4<f32>,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -14,49 +15,57 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    let _e24 = pixel_u002e_scrPos_1;
-    let _e28 = vec2<f32>(_e24.x, (1f - _e24.y));
-    let _e29 = textureSample(_DepthTex_image, _DepthTex_sampler, _e28);
-    let _e33 = _Globals._ZBufferParams[0u];
-    let _e36 = _Globals._ZBufferParams[1u];
-    let _e42 = _Globals._ZBufferParams[2u];
-    let _e47 = (_e42 > 0f);
-    let _e48 = select((1f / max(fma(_e33, _e29.x, _e36), 0.00000000000000000001f)), ((exp2((_e29.x * _e42)) - 1f) * _e33), _e47);
-    let _e52 = _Globals._ZBufferParams[3u];
-    let _e59 = textureSample(_DepthTex_image, _DepthTex_sampler, _e28);
-    let _e69 = min(select((1f / max(fma(_e33, _e59.x, _e36), 0.00000000000000000001f)), ((exp2((_e59.x * _e42)) - 1f) * _e33), _e47), 1f);
-    let _e73 = _Globals._CameraParams;
-    let _e74 = _e73.xy;
-    let _e76 = ((((_e24 * 2f) - vec2<f32>(1f, 1f)) * _e74) * _e69);
-    let _e80 = vec3<f32>(_e76.x, _e76.y, -(_e69));
-    let _e83 = _Globals._CameraParams[2u];
-    let _e84 = vec2<f32>(_e83, 0f);
-    let _e87 = _Globals._CameraParams[3u];
-    let _e88 = vec2<f32>(0f, _e87);
-    let _e89 = (_e24 + _e84);
-    let _e94 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e89.x, (1f - _e89.y)));
-    let _e104 = min(select((1f / max(fma(_e33, _e94.x, _e36), 0.00000000000000000001f)), ((exp2((_e94.x * _e42)) - 1f) * _e33), _e47), 1f);
-    let _e108 = ((((_e89 * 2f) - vec2<f32>(1f, 1f)) * _e74) * _e104);
-    let _e113 = (vec3<f32>(_e108.x, _e108.y, -(_e104)) - _e80);
-    let _e114 = (_e24 - _e84);
-    let _e119 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e114.x, (1f - _e114.y)));
-    let _e129 = min(select((1f / max(fma(_e33, _e119.x, _e36), 0.00000000000000000001f)), ((exp2((_e119.x * _e42)) - 1f) * _e33), _e47), 1f);
-    let _e133 = ((((_e114 * 2f) - vec2<f32>(1f, 1f)) * _e74) * _e129);
-    let _e138 = (_e80 - vec3<f32>(_e133.x, _e133.y, -(_e129)));
-    let _e146 = (_e24 + _e88);
-    let _e151 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e146.x, (1f - _e146.y)));
-    let _e161 = min(select((1f / max(fma(_e33, _e151.x, _e36), 0.00000000000000000001f)), ((exp2((_e151.x * _e42)) - 1f) * _e33), _e47), 1f);
-    let _e165 = ((((_e146 * 2f) - vec2<f32>(1f, 1f)) * _e74) * _e161);
-    let _e170 = (vec3<f32>(_e165.x, _e165.y, -(_e161)) - _e80);
-    let _e171 = (_e24 - _e88);
-    let _e176 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e171.x, (1f - _e171.y)));
-    let _e186 = min(select((1f / max(fma(_e33, _e176.x, _e36), 0.00000000000000000001f)), ((exp2((_e176.x * _e42)) - 1f) * _e33), _e47), 1f);
-    let _e190 = ((((_e171 * 2f) - vec2<f32>(1f, 1f)) * _e74) * _e186);
-    let _e195 = (_e80 - vec3<f32>(_e190.x, _e190.y, -(_e186)));
-    let _e204 = normalize(cross(select(_e138, _e113, vec3((abs(_e113.z) < abs(_e138.z)))), select(_e195, _e170, vec3((abs(_e170.z) < abs(_e195.z))))));
-    let _e212 = ((((_e204.xy / vec2((_e204.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e214 = fract((vec2<f32>(1f, 255f) * min(_e48, 1f)));
-    u0040_entryPointOutput = select(vec4<f32>(_e212.x, _e212.y, fma(-(_e214.y), 0.003921569f, _e214.x), _e214.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e29.x >= 1f), (_e29.x <= 0f), (_e52 > 0.5f)) || (_e48 >= 1f))));
+    let _e25 = pixel_u002e_scrPos_1;
+    let _e29 = vec2<f32>(_e25.x, (1f - _e25.y));
+    let _e30 = textureSample(_DepthTex_image, _DepthTex_sampler, _e29);
+    let _e34 = _Globals._ZBufferParams[0u];
+    let _e37 = _Globals._ZBufferParams[1u];
+    let _e38 = fma(_e34, _e30.x, _e37);
+    let _e43 = _Globals._ZBufferParams[2u];
+    let _e48 = (_e43 > 0f);
+    let _e49 = (_e43 < 0f);
+    let _e51 = select(select((1f / max(_e38, 0.00000000000000000001f)), _e38, _e49), ((exp2((_e30.x * _e43)) - 1f) * _e34), _e48);
+    let _e55 = _Globals._ZBufferParams[3u];
+    let _e62 = textureSample(_DepthTex_image, _DepthTex_sampler, _e29);
+    let _e64 = fma(_e34, _e62.x, _e37);
+    let _e73 = min(select(select((1f / max(_e64, 0.00000000000000000001f)), _e64, _e49), ((exp2((_e62.x * _e43)) - 1f) * _e34), _e48), 1f);
+    let _e77 = _Globals._CameraParams;
+    let _e78 = _e77.xy;
+    let _e81 = _Globals._Orthographic;
+    let _e83 = ((((_e25 * 2f) - vec2<f32>(1f, 1f)) * _e78) * mix(_e73, 1f, _e81));
+    let _e87 = vec3<f32>(_e83.x, _e83.y, -(_e73));
+    let _e90 = _Globals._CameraParams[2u];
+    let _e91 = vec2<f32>(_e90, 0f);
+    let _e94 = _Globals._CameraParams[3u];
+    let _e95 = vec2<f32>(0f, _e94);
+    let _e96 = (_e25 + _e91);
+    let _e101 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e96.x, (1f - _e96.y)));
+    let _e103 = fma(_e34, _e101.x, _e37);
+    let _e112 = min(select(select((1f / max(_e103, 0.00000000000000000001f)), _e103, _e49), ((exp2((_e101.x * _e43)) - 1f) * _e34), _e48), 1f);
+    let _e117 = ((((_e96 * 2f) - vec2<f32>(1f, 1f)) * _e78) * mix(_e112, 1f, _e81));
+    let _e122 = (vec3<f32>(_e117.x, _e117.y, -(_e112)) - _e87);
+    let _e123 = (_e25 - _e91);
+    let _e128 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e123.x, (1f - _e123.y)));
+    let _e130 = fma(_e34, _e128.x, _e37);
+    let _e139 = min(select(select((1f / max(_e130, 0.00000000000000000001f)), _e130, _e49), ((exp2((_e128.x * _e43)) - 1f) * _e34), _e48), 1f);
+    let _e144 = ((((_e123 * 2f) - vec2<f32>(1f, 1f)) * _e78) * mix(_e139, 1f, _e81));
+    let _e149 = (_e87 - vec3<f32>(_e144.x, _e144.y, -(_e139)));
+    let _e157 = (_e25 + _e95);
+    let _e162 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e157.x, (1f - _e157.y)));
+    let _e164 = fma(_e34, _e162.x, _e37);
+    let _e173 = min(select(select((1f / max(_e164, 0.00000000000000000001f)), _e164, _e49), ((exp2((_e162.x * _e43)) - 1f) * _e34), _e48), 1f);
+    let _e178 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e78) * mix(_e173, 1f, _e81));
+    let _e183 = (vec3<f32>(_e178.x, _e178.y, -(_e173)) - _e87);
+    let _e184 = (_e25 - _e95);
+    let _e189 = textureSample(_DepthTex_image, _DepthTex_sampler, vec2<f32>(_e184.x, (1f - _e184.y)));
+    let _e191 = fma(_e34, _e189.x, _e37);
+    let _e200 = min(select(select((1f / max(_e191, 0.00000000000000000001f)), _e191, _e49), ((exp2((_e189.x * _e43)) - 1f) * _e34), _e48), 1f);
+    let _e205 = ((((_e184 * 2f) - vec2<f32>(1f, 1f)) * _e78) * mix(_e200, 1f, _e81));
+    let _e210 = (_e87 - vec3<f32>(_e205.x, _e205.y, -(_e200)));
+    let _e219 = normalize(cross(select(_e149, _e122, vec3((abs(_e122.z) < abs(_e149.z)))), select(_e210, _e183, vec3((abs(_e183.z) < abs(_e210.z))))));
+    let _e227 = ((((_e219.xy / vec2((_e219.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e229 = fract((vec2<f32>(1f, 255f) * min(_e51, 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e227.x, _e227.y, fma(-(_e229.y), 0.003921569f, _e229.x), _e229.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e30.x >= 1f), (_e30.x <= 0f), (_e55 > 0.5f)) || (_e51 >= 1f))));
     return;
 }
 

@@ -2,6 +2,7 @@
 struct u0024_Global {
     _ZBufferParams: vec4<f32>,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(4) 
@@ -22,20 +23,24 @@ fn main_1() {
     let _e26 = textureSample(_DepthTex_image, _DepthTex_sampler, _e25);
     let _e30 = _Globals._ZBufferParams[0u];
     let _e33 = _Globals._ZBufferParams[1u];
+    let _e34 = fma(_e30, _e26.x, _e33);
     let _e39 = _Globals._ZBufferParams[2u];
     let _e45 = _Globals._ZBufferParams[0u];
     let _e49 = _Globals._ZBufferParams[2u];
-    let _e55 = _Globals._ZBufferParams[3u];
-    let _e62 = _Globals._ZBufferParams[0u];
-    let _e65 = _Globals._ZBufferParams[1u];
-    let _e71 = _Globals._ZBufferParams[2u];
-    let _e77 = _Globals._ZBufferParams[0u];
-    let _e81 = _Globals._ZBufferParams[2u];
-    let _e86 = textureSample(_NormalTex_image, _NormalTex_sampler, _e25);
-    let _e90 = normalize(((_e86.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e98 = ((((_e90.xy / vec2((_e90.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e100 = fract((vec2<f32>(1f, 255f) * min(select((1f / max(fma(_e30, _e26.x, _e33), 0.00000000000000000001f)), ((exp2((_e26.x * _e39)) - 1f) * _e45), (_e49 > 0f)), 1f)));
-    u0040_entryPointOutput = select(vec4<f32>(_e98.x, _e98.y, fma(-(_e100.y), 0.003921569f, _e100.x), _e100.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e26.x >= 1f), (_e26.x <= 0f), (_e55 > 0.5f)) || (select((1f / max(fma(_e62, _e26.x, _e65), 0.00000000000000000001f)), ((exp2((_e26.x * _e71)) - 1f) * _e77), (_e81 > 0f)) >= 1f))));
+    let _e53 = _Globals._ZBufferParams[2u];
+    let _e60 = _Globals._ZBufferParams[3u];
+    let _e67 = _Globals._ZBufferParams[0u];
+    let _e70 = _Globals._ZBufferParams[1u];
+    let _e71 = fma(_e67, _e26.x, _e70);
+    let _e76 = _Globals._ZBufferParams[2u];
+    let _e82 = _Globals._ZBufferParams[0u];
+    let _e86 = _Globals._ZBufferParams[2u];
+    let _e90 = _Globals._ZBufferParams[2u];
+    let _e96 = textureSample(_NormalTex_image, _NormalTex_sampler, _e25);
+    let _e100 = normalize(((_e96.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e108 = ((((_e100.xy / vec2((_e100.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e110 = fract((vec2<f32>(1f, 255f) * min(select(select((1f / max(_e34, 0.00000000000000000001f)), _e34, (_e53 < 0f)), ((exp2((_e26.x * _e39)) - 1f) * _e45), (_e49 > 0f)), 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e108.x, _e108.y, fma(-(_e110.y), 0.003921569f, _e110.x), _e110.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e26.x >= 1f), (_e26.x <= 0f), (_e60 > 0.5f)) || (select(select((1f / max(_e71, 0.00000000000000000001f)), _e71, (_e90 < 0f)), ((exp2((_e26.x * _e76)) - 1f) * _e82), (_e86 > 0f)) >= 1f))));
     return;
 }
 

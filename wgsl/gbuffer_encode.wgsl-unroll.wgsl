@@ -2,6 +2,7 @@
 struct u0024_Global {
     _ZBufferParams: vec4<f32>,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(4) 
@@ -22,14 +23,15 @@ fn main_1() {
     let _e26 = textureSample(_DepthTex_image, _DepthTex_sampler, _e25);
     let _e30 = _Globals._ZBufferParams[0u];
     let _e33 = _Globals._ZBufferParams[1u];
+    let _e34 = fma(_e30, _e26.x, _e33);
     let _e39 = _Globals._ZBufferParams[2u];
-    let _e45 = select((1f / max(fma(_e30, _e26.x, _e33), 0.00000000000000000001f)), ((exp2((_e26.x * _e39)) - 1f) * _e30), (_e39 > 0f));
-    let _e49 = _Globals._ZBufferParams[3u];
-    let _e56 = textureSample(_NormalTex_image, _NormalTex_sampler, _e25);
-    let _e60 = normalize(((_e56.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
-    let _e68 = ((((_e60.xy / vec2((_e60.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
-    let _e70 = fract((vec2<f32>(1f, 255f) * min(_e45, 1f)));
-    u0040_entryPointOutput = select(vec4<f32>(_e68.x, _e68.y, fma(-(_e70.y), 0.003921569f, _e70.x), _e70.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e26.x >= 1f), (_e26.x <= 0f), (_e49 > 0.5f)) || (_e45 >= 1f))));
+    let _e47 = select(select((1f / max(_e34, 0.00000000000000000001f)), _e34, (_e39 < 0f)), ((exp2((_e26.x * _e39)) - 1f) * _e30), (_e39 > 0f));
+    let _e51 = _Globals._ZBufferParams[3u];
+    let _e58 = textureSample(_NormalTex_image, _NormalTex_sampler, _e25);
+    let _e62 = normalize(((_e58.xyz * 2f) - vec3<f32>(1f, 1f, 1f)));
+    let _e70 = ((((_e62.xy / vec2((_e62.z + 1f))) * vec2<f32>(0.5625246f, 0.5625246f)) * 0.5f) + vec2<f32>(0.5f, 0.5f));
+    let _e72 = fract((vec2<f32>(1f, 255f) * min(_e47, 1f)));
+    u0040_entryPointOutput = select(vec4<f32>(_e70.x, _e70.y, fma(-(_e72.y), 0.003921569f, _e72.x), _e72.y), vec4<f32>(0.5f, 0.5f, 1f, 1f), vec4((select((_e26.x >= 1f), (_e26.x <= 0f), (_e51 > 0.5f)) || (_e47 >= 1f))));
     return;
 }
 

@@ -6,6 +6,7 @@ struct u0024_Global {
     _Area: f32,
     _NoiseFactor: f32,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -22,111 +23,117 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_104_: vec2<f32>;
-    var phi_107_: f32;
-    var phi_109_: i32;
-    var phi_139_: f32;
-    var phi_142_: f32;
-    var phi_144_: i32;
+    var phi_118_: vec2<f32>;
+    var phi_121_: f32;
+    var phi_123_: i32;
+    var phi_153_: f32;
+    var phi_156_: f32;
+    var phi_158_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
     var local_3: vec2<f32>;
     var local_4: f32;
 
-    let _e30 = pixel_u002e_scrPos_1;
-    let _e31 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e30);
-    let _e33 = dot(_e31.zw, vec2<f32>(1f, 0.003921569f));
-    let _e35 = fma(_e31.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e37 = (2f / dot(_e35, _e35));
-    let _e39 = (_e35.xy * _e37);
-    let _e43 = vec3<f32>(_e39.x, _e39.y, (_e37 - 1f));
-    let _e47 = _Globals._CameraParams;
-    let _e50 = ((((_e30 * 2f) - vec2<f32>(1f, 1f)) * _e47.xy) * _e33);
-    let _e54 = vec3<f32>(_e50.x, _e50.y, -(_e33));
-    let _e56 = normalize(-(_e54));
-    let _e58 = _Globals._NoiseFactor;
-    let _e60 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e30 * _e58));
-    let _e66 = _Globals._SampleRange;
-    let _e70 = _Globals._Area;
-    let _e71 = (_e70 * 0.00048828125f);
-    let _e73 = (1f / (_e71 * _e71));
-    phi_104_ = normalize(((_e60.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_107_ = 0f;
-    phi_109_ = 0i;
+    let _e32 = pixel_u002e_scrPos_1;
+    let _e33 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e32);
+    let _e35 = dot(_e33.zw, vec2<f32>(1f, 0.003921569f));
+    let _e37 = fma(_e33.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e39 = (2f / dot(_e37, _e37));
+    let _e41 = (_e37.xy * _e39);
+    let _e45 = vec3<f32>(_e41.x, _e41.y, (_e39 - 1f));
+    let _e49 = _Globals._CameraParams;
+    let _e53 = _Globals._Orthographic;
+    let _e55 = ((((_e32 * 2f) - vec2<f32>(1f, 1f)) * _e49.xy) * mix(_e35, 1f, _e53));
+    let _e59 = vec3<f32>(_e55.x, _e55.y, -(_e35));
+    let _e62 = _Globals._Orthographic;
+    let _e64 = mix(-(_e59), vec3<f32>(0f, 0f, 1f), vec3(_e62));
+    let _e67 = (_e64 * inverseSqrt(dot(_e64, _e64)));
+    let _e69 = _Globals._NoiseFactor;
+    let _e71 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e32 * _e69));
+    let _e77 = _Globals._SampleRange;
+    let _e80 = _Globals._Orthographic;
+    let _e84 = _Globals._Area;
+    let _e85 = (_e84 * 0.00048828125f);
+    let _e87 = (1f / (_e85 * _e85));
+    phi_118_ = normalize(((_e71.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_121_ = 0f;
+    phi_123_ = 0i;
     loop {
-        let _e75 = phi_104_;
-        let _e77 = phi_107_;
-        let _e79 = phi_109_;
-        local_2 = _e77;
-        if (_e79 < 4i) {
-            let _e83 = vec3<f32>(_e75.x, _e75.y, 0f);
-            let _e86 = (_e83 - (_e56 * dot(_e83, _e56)));
-            let _e88 = normalize(cross(_e86, _e56));
-            let _e91 = (_e43 - (_e88 * dot(_e43, _e88)));
-            let _e92 = length(_e91);
-            let _e95 = select(-1f, 1f, (dot(_e86, _e91) >= 0f));
-            let _e98 = clamp((dot(_e91, _e56) / _e92), 0f, 1f);
-            let _e99 = acos(_e98);
-            let _e100 = (_e95 * _e99);
-            let _e102 = cos(fma(_e95, _e99, 1.5707964f));
-            let _e104 = cos(fma(_e95, _e99, -1.5707964f));
-            phi_139_ = _e102;
-            phi_142_ = _e104;
-            phi_144_ = 1i;
+        let _e89 = phi_118_;
+        let _e91 = phi_121_;
+        let _e93 = phi_123_;
+        local_2 = _e91;
+        if (_e93 < 4i) {
+            let _e97 = vec3<f32>(_e89.x, _e89.y, 0f);
+            let _e100 = (_e97 - (_e67 * dot(_e97, _e67)));
+            let _e102 = normalize(cross(_e100, _e67));
+            let _e105 = (_e45 - (_e102 * dot(_e45, _e102)));
+            let _e106 = length(_e105);
+            let _e109 = select(-1f, 1f, (dot(_e100, _e105) >= 0f));
+            let _e112 = clamp((dot(_e105, _e67) / _e106), 0f, 1f);
+            let _e113 = acos(_e112);
+            let _e114 = (_e109 * _e113);
+            let _e116 = cos(fma(_e109, _e113, 1.5707964f));
+            let _e118 = cos(fma(_e109, _e113, -1.5707964f));
+            phi_153_ = _e116;
+            phi_156_ = _e118;
+            phi_158_ = 1i;
             loop {
-                let _e106 = phi_139_;
-                let _e108 = phi_142_;
-                let _e110 = phi_144_;
-                local = _e108;
-                local_1 = _e106;
-                if (_e110 <= 4i) {
+                let _e120 = phi_153_;
+                let _e122 = phi_156_;
+                let _e124 = phi_158_;
+                local = _e122;
+                local_1 = _e120;
+                if (_e124 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e115 = ((_e75 * ((_e66 * 0.00048828125f) / _e33)) * (f32(_e110) * 0.25f));
-                    let _e116 = (_e30 + _e115);
-                    let _e117 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e116);
-                    let _e119 = dot(_e117.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e123 = _Globals._CameraParams;
-                    let _e126 = ((((_e116 * 2f) - vec2<f32>(1f, 1f)) * _e123.xy) * _e119);
-                    let _e131 = (vec3<f32>(_e126.x, _e126.y, -(_e119)) - _e54);
-                    let _e132 = dot(_e131, _e131);
-                    let _e142 = (_e30 - _e115);
-                    let _e143 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e142);
-                    let _e145 = dot(_e143.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e149 = _Globals._CameraParams;
-                    let _e152 = ((((_e142 * 2f) - vec2<f32>(1f, 1f)) * _e149.xy) * _e145);
-                    let _e157 = (vec3<f32>(_e152.x, _e152.y, -(_e145)) - _e54);
-                    let _e158 = dot(_e157, _e157);
-                    phi_139_ = max(_e106, mix(_e102, (dot(_e131, _e56) / sqrt((_e132 + 0.000000000001f))), clamp(fma(-(_e132), _e73, 1f), 0f, 1f)));
-                    phi_142_ = max(_e108, mix(_e104, (dot(_e157, _e56) / sqrt((_e158 + 0.000000000001f))), clamp(fma(-(_e158), _e73, 1f), 0f, 1f)));
-                    phi_144_ = (_e110 + 1i);
+                    let _e129 = ((_e89 * ((_e77 * 0.00048828125f) / mix(_e35, 1f, _e80))) * (f32(_e124) * 0.25f));
+                    let _e130 = (_e32 + _e129);
+                    let _e131 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e130);
+                    let _e133 = dot(_e131.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e137 = _Globals._CameraParams;
+                    let _e141 = _Globals._Orthographic;
+                    let _e143 = ((((_e130 * 2f) - vec2<f32>(1f, 1f)) * _e137.xy) * mix(_e133, 1f, _e141));
+                    let _e148 = (vec3<f32>(_e143.x, _e143.y, -(_e133)) - _e59);
+                    let _e149 = dot(_e148, _e148);
+                    let _e159 = (_e32 - _e129);
+                    let _e160 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e159);
+                    let _e162 = dot(_e160.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e166 = _Globals._CameraParams;
+                    let _e170 = _Globals._Orthographic;
+                    let _e172 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e166.xy) * mix(_e162, 1f, _e170));
+                    let _e177 = (vec3<f32>(_e172.x, _e172.y, -(_e162)) - _e59);
+                    let _e178 = dot(_e177, _e177);
+                    phi_153_ = max(_e120, mix(_e116, (dot(_e148, _e67) / sqrt((_e149 + 0.000000000001f))), clamp(fma(-(_e149), _e87, 1f), 0f, 1f)));
+                    phi_156_ = max(_e122, mix(_e118, (dot(_e177, _e67) / sqrt((_e178 + 0.000000000001f))), clamp(fma(-(_e178), _e87, 1f), 0f, 1f)));
+                    phi_158_ = (_e124 + 1i);
                 }
             }
-            let _e170 = local;
-            let _e177 = fma(_e95, _e99, clamp(fma(-(_e95), _e99, -(acos(clamp(_e170, -1f, 1f)))), -1.5707964f, 1.5707964f));
-            let _e179 = local_1;
-            let _e185 = fma(_e95, _e99, clamp(fma(-(_e95), _e99, acos(clamp(_e179, -1f, 1f))), -1.5707964f, 1.5707964f));
-            local_3 = vec2<f32>(fma(0.70710677f, _e75.x, (_e75.y * -0.70710677f)), (0.70710677f * (_e75.x + _e75.y)));
-            local_4 = fma(_e92, fma((fma((2f * _e177), sin(_e100), _e98) - cos(fma(2f, _e177, -(_e100)))), 0.25f, ((fma((2f * _e185), sin(_e100), _e98) - cos(fma(2f, _e185, -(_e100)))) * 0.25f)), _e77);
+            let _e190 = local;
+            let _e197 = fma(_e109, _e113, clamp(fma(-(_e109), _e113, -(acos(clamp(_e190, -1f, 1f)))), -1.5707964f, 1.5707964f));
+            let _e199 = local_1;
+            let _e205 = fma(_e109, _e113, clamp(fma(-(_e109), _e113, acos(clamp(_e199, -1f, 1f))), -1.5707964f, 1.5707964f));
+            local_3 = vec2<f32>(fma(0.70710677f, _e89.x, (_e89.y * -0.70710677f)), (0.70710677f * (_e89.x + _e89.y)));
+            local_4 = fma(_e106, fma((fma((2f * _e197), sin(_e114), _e112) - cos(fma(2f, _e197, -(_e114)))), 0.25f, ((fma((2f * _e205), sin(_e114), _e112) - cos(fma(2f, _e205, -(_e114)))) * 0.25f)), _e91);
             continue;
         } else {
             break;
         }
         continuing {
-            let _e220 = local_3;
-            phi_104_ = _e220;
-            let _e223 = local_4;
-            phi_107_ = _e223;
-            phi_109_ = (_e79 + 1i);
+            let _e240 = local_3;
+            phi_118_ = _e240;
+            let _e243 = local_4;
+            phi_121_ = _e243;
+            phi_123_ = (_e93 + 1i);
         }
     }
-    let _e214 = local_2;
-    let _e216 = clamp((_e214 * 0.25f), 0f, 1f);
-    u0040_entryPointOutput = vec4<f32>(_e216, _e216, _e216, 1f);
+    let _e234 = local_2;
+    let _e236 = clamp((_e234 * 0.25f), 0f, 1f);
+    u0040_entryPointOutput = vec4<f32>(_e236, _e236, _e236, 1f);
     return;
 }
 

@@ -6,6 +6,7 @@ struct u0024_Global {
     _Area: f32,
     _NoiseFactor: f32,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -22,101 +23,111 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_132_: f32;
-    var phi_135_: i32;
-    var phi_163_: f32;
-    var phi_166_: i32;
+    var phi_145_: f32;
+    var phi_148_: i32;
+    var phi_176_: f32;
+    var phi_179_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
 
-    let _e38 = pixel_u002e_scrPos_1;
-    let _e40 = _Globals._CameraParams;
-    let _e44 = (floor((_e38 / _e40.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e46 = _Globals._CameraParams;
-    let _e47 = _e46.zw;
-    let _e48 = (_e44 * _e47);
-    let _e49 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e48);
-    let _e51 = dot(_e49.zw, vec2<f32>(1f, 0.003921569f));
-    let _e53 = fma(_e49.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e55 = (2f / dot(_e53, _e53));
-    let _e57 = (_e53.xy * _e55);
-    let _e61 = vec3<f32>(_e57.x, _e57.y, (_e55 - 1f));
-    let _e65 = _Globals._CameraParams;
-    let _e68 = ((((_e48 * 2f) - vec2<f32>(1f, 1f)) * _e65.xy) * _e51);
-    let _e72 = vec3<f32>(_e68.x, _e68.y, -(_e51));
-    let _e76 = (-(_e72) * inverseSqrt(dot(_e72, _e72)));
-    let _e77 = dot(_e61, _e76);
-    let _e79 = _Globals._SampleRange;
-    let _e84 = _Globals._CameraParams[1u];
-    let _e87 = _Globals._CameraParams[0u];
-    let _e92 = _Globals._Area;
-    let _e95 = _Globals._CameraParams;
-    let _e99 = _Globals._NoiseFactor;
-    let _e101 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e48 * _e99));
-    phi_132_ = 0f;
-    phi_135_ = 0i;
+    let _e41 = pixel_u002e_scrPos_1;
+    let _e43 = _Globals._CameraParams;
+    let _e47 = (floor((_e41 / _e43.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e49 = _Globals._CameraParams;
+    let _e50 = _e49.zw;
+    let _e51 = (_e47 * _e50);
+    let _e52 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e51);
+    let _e54 = dot(_e52.zw, vec2<f32>(1f, 0.003921569f));
+    let _e56 = fma(_e52.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e58 = (2f / dot(_e56, _e56));
+    let _e60 = (_e56.xy * _e58);
+    let _e64 = vec3<f32>(_e60.x, _e60.y, (_e58 - 1f));
+    let _e68 = _Globals._CameraParams;
+    let _e72 = _Globals._Orthographic;
+    let _e74 = ((((_e51 * 2f) - vec2<f32>(1f, 1f)) * _e68.xy) * mix(_e54, 1f, _e72));
+    let _e78 = vec3<f32>(_e74.x, _e74.y, -(_e54));
+    let _e81 = _Globals._Orthographic;
+    let _e83 = mix(-(_e78), vec3<f32>(0f, 0f, 1f), vec3(_e81));
+    let _e86 = (_e83 * inverseSqrt(dot(_e83, _e83)));
+    let _e87 = dot(_e64, _e86);
+    let _e89 = _Globals._SampleRange;
+    let _e92 = _Globals._Orthographic;
+    let _e97 = _Globals._CameraParams[1u];
+    let _e100 = _Globals._CameraParams[0u];
+    let _e105 = _Globals._Area;
+    let _e108 = _Globals._CameraParams;
+    let _e112 = _Globals._NoiseFactor;
+    let _e114 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e51 * _e112));
+    phi_145_ = 0f;
+    phi_148_ = 0i;
     loop {
-        let _e104 = phi_132_;
-        let _e106 = phi_135_;
-        local_1 = _e104;
-        if (_e106 < 8i) {
-            let _e110 = fma(_e101.x, 6.2831855f, (f32(_e106) * 0.7853982f));
-            let _e111 = cos(_e110);
-            let _e112 = sin(_e110);
-            let _e113 = vec2<f32>(_e111, _e112);
-            let _e119 = (vec3<f32>(_e111, _e112, 0f) - (_e76 * dot(_e76.xy, _e113)));
-            let _e123 = (dot(_e61, _e119) * inverseSqrt(dot(_e119, _e119)));
-            let _e124 = -(_e123);
-            let _e128 = inverseSqrt((fma(_e77, _e77, (_e123 * _e123)) + 0.000000000001f));
-            let _e129 = (_e124 * _e128);
-            phi_163_ = _e129;
-            phi_166_ = 1i;
+        let _e117 = phi_145_;
+        let _e119 = phi_148_;
+        local_1 = _e117;
+        if (_e119 < 8i) {
+            let _e123 = fma(_e114.x, 6.2831855f, (f32(_e119) * 0.7853982f));
+            let _e124 = cos(_e123);
+            let _e125 = sin(_e123);
+            let _e126 = vec2<f32>(_e124, _e125);
+            let _e132 = (vec3<f32>(_e124, _e125, 0f) - (_e86 * dot(_e86.xy, _e126)));
+            let _e136 = (dot(_e64, _e132) * inverseSqrt(dot(_e132, _e132)));
+            let _e137 = -(_e136);
+            let _e141 = inverseSqrt((fma(_e87, _e87, (_e136 * _e136)) + 0.000000000001f));
+            let _e142 = (_e137 * _e141);
+            phi_176_ = _e142;
+            phi_179_ = 1i;
             loop {
-                let _e131 = phi_163_;
-                let _e133 = phi_166_;
-                local = _e131;
-                if (_e133 <= 4i) {
+                let _e144 = phi_176_;
+                let _e146 = phi_179_;
+                local = _e144;
+                if (_e146 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e138 = fma(_e44, _e47, ((_e113 * (vec2<f32>((_e84 / _e87), 1f) * ((_e79 * 0.00048828125f) / _e51))) * (f32(_e133) * 0.25f)));
-                    let _e143 = _Globals._CameraParams;
-                    let _e145 = ((floor((_e138 * (vec2<f32>(1f, 1f) / _e95.zw))) + vec2<f32>(0.5f, 0.5f)) * _e143.zw);
-                    let _e146 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e145);
-                    let _e148 = dot(_e146.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e151 = ((_e146.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e152 = (_e151 * 2f);
-                    let _e157 = vec3<f32>(_e152.x, _e152.y, (1f - dot(_e151, _e151)));
-                    let _e161 = _Globals._CameraParams;
-                    let _e164 = ((((_e145 * 2f) - vec2<f32>(1f, 1f)) * _e161.xy) * _e148);
-                    let _e172 = _Globals._CameraParams;
-                    let _e175 = ((((_e138 * 2f) - vec2<f32>(1f, 1f)) * _e172.xy) * 1f);
-                    let _e178 = vec3<f32>(_e175.x, _e175.y, -1f);
-                    let _e186 = ((_e178 * clamp((dot(vec3<f32>(_e164.x, _e164.y, -(_e148)), _e157) / dot(_e178, _e157)), (0.5f * _e148), (2f * _e148))) - _e72);
-                    let _e187 = dot(_e186, _e186);
-                    let _e189 = inverseSqrt((_e187 + 0.000000000001f));
-                    phi_163_ = max(_e131, fma(_e124, _e128, ((clamp(fma(-((_e187 * _e189)), (8192f / _e92), 5f), 0f, 1f) * step(_e148, 1f)) * fma(dot(_e76, _e186), _e189, -(_e129)))));
-                    phi_166_ = (_e133 + 1i);
+                    let _e151 = fma(_e47, _e50, ((_e126 * (vec2<f32>((_e97 / _e100), 1f) * ((_e89 * 0.00048828125f) / mix(_e54, 1f, _e92)))) * (f32(_e146) * 0.25f)));
+                    let _e156 = _Globals._CameraParams;
+                    let _e158 = ((floor((_e151 * (vec2<f32>(1f, 1f) / _e108.zw))) + vec2<f32>(0.5f, 0.5f)) * _e156.zw);
+                    let _e159 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e158);
+                    let _e161 = dot(_e159.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e164 = ((_e159.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e165 = (_e164 * 2f);
+                    let _e170 = vec3<f32>(_e165.x, _e165.y, (1f - dot(_e164, _e164)));
+                    let _e174 = _Globals._CameraParams;
+                    let _e178 = _Globals._Orthographic;
+                    let _e180 = ((((_e158 * 2f) - vec2<f32>(1f, 1f)) * _e174.xy) * mix(_e161, 1f, _e178));
+                    let _e188 = _Globals._CameraParams;
+                    let _e192 = _Globals._Orthographic;
+                    let _e194 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e188.xy) * mix(0f, 1f, _e192));
+                    let _e197 = vec3<f32>(_e194.x, _e194.y, -0f);
+                    let _e201 = _Globals._CameraParams;
+                    let _e205 = _Globals._Orthographic;
+                    let _e207 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e201.xy) * mix(1f, 1f, _e205));
+                    let _e211 = (vec3<f32>(_e207.x, _e207.y, -1f) - _e197);
+                    let _e221 = ((_e197 + (_e211 * clamp((dot((vec3<f32>(_e180.x, _e180.y, -(_e161)) - _e197), _e170) / dot(_e211, _e170)), (0.5f * _e161), (2f * _e161)))) - _e78);
+                    let _e222 = dot(_e221, _e221);
+                    let _e224 = inverseSqrt((_e222 + 0.000000000001f));
+                    phi_176_ = max(_e144, fma(_e137, _e141, ((clamp(fma(-((_e222 * _e224)), (8192f / _e105), 5f), 0f, 1f) * step(_e161, 1f)) * fma(dot(_e86, _e221), _e224, -(_e142)))));
+                    phi_179_ = (_e146 + 1i);
                 }
             }
-            let _e204 = local;
-            local_2 = (_e104 + fma(_e123, _e128, _e204));
+            let _e239 = local;
+            local_2 = (_e117 + fma(_e136, _e141, _e239));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e219 = local_2;
-            phi_132_ = _e219;
-            phi_135_ = (_e106 + 1i);
+            let _e254 = local_2;
+            phi_145_ = _e254;
+            phi_148_ = (_e119 + 1i);
         }
     }
-    let _e209 = local_1;
-    let _e215 = max(clamp(fma(-(_e209), 0.125f, 1f), 0f, 1f), (1f - step(_e51, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e215, _e215, _e215, 1f);
+    let _e244 = local_1;
+    let _e250 = max(clamp(fma(-(_e244), 0.125f, 1f), 0f, 1f), (1f - step(_e54, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e250, _e250, _e250, 1f);
     return;
 }
 

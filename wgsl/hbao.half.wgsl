@@ -6,6 +6,7 @@ struct u0024_Global {
     _Area: f32,
     _NoiseFactor: f32,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -22,103 +23,113 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_133_: vec2<f32>;
-    var phi_136_: f32;
-    var phi_138_: i32;
-    var phi_170_: f32;
-    var phi_173_: i32;
+    var phi_146_: vec2<f32>;
+    var phi_149_: f32;
+    var phi_151_: i32;
+    var phi_183_: f32;
+    var phi_186_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: vec2<f32>;
     var local_3: f32;
 
-    let _e36 = pixel_u002e_scrPos_1;
-    let _e38 = _Globals._CameraParams;
-    let _e42 = (floor((_e36 / _e38.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e44 = _Globals._CameraParams;
-    let _e45 = _e44.zw;
-    let _e46 = (_e42 * _e45);
-    let _e47 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e46);
-    let _e49 = dot(_e47.zw, vec2<f32>(1f, 0.003921569f));
-    let _e51 = fma(_e47.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e53 = (2f / dot(_e51, _e51));
-    let _e55 = (_e51.xy * _e53);
-    let _e59 = vec3<f32>(_e55.x, _e55.y, (_e53 - 1f));
-    let _e63 = _Globals._CameraParams;
-    let _e66 = ((((_e46 * 2f) - vec2<f32>(1f, 1f)) * _e63.xy) * _e49);
-    let _e70 = vec3<f32>(_e66.x, _e66.y, -(_e49));
-    let _e74 = (-(_e70) * inverseSqrt(dot(_e70, _e70)));
-    let _e75 = dot(_e59, _e74);
-    let _e77 = _Globals._SampleRange;
-    let _e82 = _Globals._CameraParams[1u];
-    let _e85 = _Globals._CameraParams[0u];
-    let _e90 = _Globals._Area;
-    let _e93 = _Globals._CameraParams;
-    let _e97 = _Globals._NoiseFactor;
-    let _e99 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e46 * _e97));
-    phi_133_ = normalize(((_e99.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_136_ = 0f;
-    phi_138_ = 0i;
+    let _e39 = pixel_u002e_scrPos_1;
+    let _e41 = _Globals._CameraParams;
+    let _e45 = (floor((_e39 / _e41.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e47 = _Globals._CameraParams;
+    let _e48 = _e47.zw;
+    let _e49 = (_e45 * _e48);
+    let _e50 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e49);
+    let _e52 = dot(_e50.zw, vec2<f32>(1f, 0.003921569f));
+    let _e54 = fma(_e50.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e56 = (2f / dot(_e54, _e54));
+    let _e58 = (_e54.xy * _e56);
+    let _e62 = vec3<f32>(_e58.x, _e58.y, (_e56 - 1f));
+    let _e66 = _Globals._CameraParams;
+    let _e70 = _Globals._Orthographic;
+    let _e72 = ((((_e49 * 2f) - vec2<f32>(1f, 1f)) * _e66.xy) * mix(_e52, 1f, _e70));
+    let _e76 = vec3<f32>(_e72.x, _e72.y, -(_e52));
+    let _e79 = _Globals._Orthographic;
+    let _e81 = mix(-(_e76), vec3<f32>(0f, 0f, 1f), vec3(_e79));
+    let _e84 = (_e81 * inverseSqrt(dot(_e81, _e81)));
+    let _e85 = dot(_e62, _e84);
+    let _e87 = _Globals._SampleRange;
+    let _e90 = _Globals._Orthographic;
+    let _e95 = _Globals._CameraParams[1u];
+    let _e98 = _Globals._CameraParams[0u];
+    let _e103 = _Globals._Area;
+    let _e106 = _Globals._CameraParams;
+    let _e110 = _Globals._NoiseFactor;
+    let _e112 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e49 * _e110));
+    phi_146_ = normalize(((_e112.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_149_ = 0f;
+    phi_151_ = 0i;
     loop {
-        let _e105 = phi_133_;
-        let _e107 = phi_136_;
-        let _e109 = phi_138_;
-        local_1 = _e107;
-        if (_e109 < 2i) {
-            let _e127 = (vec3<f32>(_e105.x, _e105.y, 0f) - (_e74 * dot(_e74.xy, _e105)));
-            let _e131 = (dot(_e59, _e127) * inverseSqrt(dot(_e127, _e127)));
-            let _e132 = -(_e131);
-            let _e136 = inverseSqrt((fma(_e75, _e75, (_e131 * _e131)) + 0.000000000001f));
-            let _e137 = (_e132 * _e136);
-            local_2 = vec2<f32>(fma(-1f, _e105.x, (_e105.y * 0.00000000000020682311f)), fma(-0.00000000000020682311f, _e105.x, (-1f * _e105.y)));
-            phi_170_ = _e137;
-            phi_173_ = 1i;
+        let _e118 = phi_146_;
+        let _e120 = phi_149_;
+        let _e122 = phi_151_;
+        local_1 = _e120;
+        if (_e122 < 2i) {
+            let _e140 = (vec3<f32>(_e118.x, _e118.y, 0f) - (_e84 * dot(_e84.xy, _e118)));
+            let _e144 = (dot(_e62, _e140) * inverseSqrt(dot(_e140, _e140)));
+            let _e145 = -(_e144);
+            let _e149 = inverseSqrt((fma(_e85, _e85, (_e144 * _e144)) + 0.000000000001f));
+            let _e150 = (_e145 * _e149);
+            local_2 = vec2<f32>(fma(-1f, _e118.x, (_e118.y * 0.00000000000020682311f)), fma(-0.00000000000020682311f, _e118.x, (-1f * _e118.y)));
+            phi_183_ = _e150;
+            phi_186_ = 1i;
             loop {
-                let _e139 = phi_170_;
-                let _e141 = phi_173_;
-                local = _e139;
-                if (_e141 <= 2i) {
+                let _e152 = phi_183_;
+                let _e154 = phi_186_;
+                local = _e152;
+                if (_e154 <= 2i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e146 = fma(_e42, _e45, ((_e105 * (vec2<f32>((_e82 / _e85), 1f) * ((_e77 * 0.00048828125f) / _e49))) * (f32(_e141) * 0.5f)));
-                    let _e151 = _Globals._CameraParams;
-                    let _e153 = ((floor((_e146 * (vec2<f32>(1f, 1f) / _e93.zw))) + vec2<f32>(0.5f, 0.5f)) * _e151.zw);
-                    let _e154 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e153);
-                    let _e156 = dot(_e154.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e159 = ((_e154.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e160 = (_e159 * 2f);
-                    let _e165 = vec3<f32>(_e160.x, _e160.y, (1f - dot(_e159, _e159)));
-                    let _e169 = _Globals._CameraParams;
-                    let _e172 = ((((_e153 * 2f) - vec2<f32>(1f, 1f)) * _e169.xy) * _e156);
-                    let _e180 = _Globals._CameraParams;
-                    let _e183 = ((((_e146 * 2f) - vec2<f32>(1f, 1f)) * _e180.xy) * 1f);
-                    let _e186 = vec3<f32>(_e183.x, _e183.y, -1f);
-                    let _e194 = ((_e186 * clamp((dot(vec3<f32>(_e172.x, _e172.y, -(_e156)), _e165) / dot(_e186, _e165)), (0.5f * _e156), (2f * _e156))) - _e70);
-                    let _e195 = dot(_e194, _e194);
-                    let _e197 = inverseSqrt((_e195 + 0.000000000001f));
-                    phi_170_ = max(_e139, fma(_e132, _e136, ((clamp(fma(-((_e195 * _e197)), (4096f / _e90), 3f), 0f, 1f) * step(_e156, 1f)) * fma(dot(_e74, _e194), _e197, -(_e137)))));
-                    phi_173_ = (_e141 + 1i);
+                    let _e159 = fma(_e45, _e48, ((_e118 * (vec2<f32>((_e95 / _e98), 1f) * ((_e87 * 0.00048828125f) / mix(_e52, 1f, _e90)))) * (f32(_e154) * 0.5f)));
+                    let _e164 = _Globals._CameraParams;
+                    let _e166 = ((floor((_e159 * (vec2<f32>(1f, 1f) / _e106.zw))) + vec2<f32>(0.5f, 0.5f)) * _e164.zw);
+                    let _e167 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e166);
+                    let _e169 = dot(_e167.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e172 = ((_e167.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e173 = (_e172 * 2f);
+                    let _e178 = vec3<f32>(_e173.x, _e173.y, (1f - dot(_e172, _e172)));
+                    let _e182 = _Globals._CameraParams;
+                    let _e186 = _Globals._Orthographic;
+                    let _e188 = ((((_e166 * 2f) - vec2<f32>(1f, 1f)) * _e182.xy) * mix(_e169, 1f, _e186));
+                    let _e196 = _Globals._CameraParams;
+                    let _e200 = _Globals._Orthographic;
+                    let _e202 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e196.xy) * mix(0f, 1f, _e200));
+                    let _e205 = vec3<f32>(_e202.x, _e202.y, -0f);
+                    let _e209 = _Globals._CameraParams;
+                    let _e213 = _Globals._Orthographic;
+                    let _e215 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e209.xy) * mix(1f, 1f, _e213));
+                    let _e219 = (vec3<f32>(_e215.x, _e215.y, -1f) - _e205);
+                    let _e229 = ((_e205 + (_e219 * clamp((dot((vec3<f32>(_e188.x, _e188.y, -(_e169)) - _e205), _e178) / dot(_e219, _e178)), (0.5f * _e169), (2f * _e169)))) - _e76);
+                    let _e230 = dot(_e229, _e229);
+                    let _e232 = inverseSqrt((_e230 + 0.000000000001f));
+                    phi_183_ = max(_e152, fma(_e145, _e149, ((clamp(fma(-((_e230 * _e232)), (4096f / _e103), 3f), 0f, 1f) * step(_e169, 1f)) * fma(dot(_e84, _e229), _e232, -(_e150)))));
+                    phi_186_ = (_e154 + 1i);
                 }
             }
-            let _e212 = local;
-            local_3 = (_e107 + fma(_e131, _e136, _e212));
+            let _e247 = local;
+            local_3 = (_e120 + fma(_e144, _e149, _e247));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e227 = local_2;
-            phi_133_ = _e227;
-            let _e230 = local_3;
-            phi_136_ = _e230;
-            phi_138_ = (_e109 + 1i);
+            let _e262 = local_2;
+            phi_146_ = _e262;
+            let _e265 = local_3;
+            phi_149_ = _e265;
+            phi_151_ = (_e122 + 1i);
         }
     }
-    let _e217 = local_1;
-    u0040_entryPointOutput = vec4<f32>(max(clamp(fma(-(_e217), 0.5f, 1f), 0f, 1f), (1f - step(_e49, 1f))), _e49, 0f, 1f);
+    let _e252 = local_1;
+    u0040_entryPointOutput = vec4<f32>(max(clamp(fma(-(_e252), 0.5f, 1f), 0f, 1f), (1f - step(_e52, 1f))), _e52, 0f, 1f);
     return;
 }
 

@@ -6,6 +6,7 @@ struct u0024_Global {
     _Area: f32,
     _NoiseFactor: f32,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -22,104 +23,114 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_132_: vec2<f32>;
-    var phi_135_: f32;
-    var phi_137_: i32;
-    var phi_168_: f32;
-    var phi_171_: i32;
+    var phi_145_: vec2<f32>;
+    var phi_148_: f32;
+    var phi_150_: i32;
+    var phi_181_: f32;
+    var phi_184_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: vec2<f32>;
     var local_3: f32;
 
-    let _e35 = pixel_u002e_scrPos_1;
-    let _e37 = _Globals._CameraParams;
-    let _e41 = (floor((_e35 / _e37.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e43 = _Globals._CameraParams;
-    let _e44 = _e43.zw;
-    let _e45 = (_e41 * _e44);
-    let _e46 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e45);
-    let _e48 = dot(_e46.zw, vec2<f32>(1f, 0.003921569f));
-    let _e50 = fma(_e46.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e52 = (2f / dot(_e50, _e50));
-    let _e54 = (_e50.xy * _e52);
-    let _e58 = vec3<f32>(_e54.x, _e54.y, (_e52 - 1f));
-    let _e62 = _Globals._CameraParams;
-    let _e65 = ((((_e45 * 2f) - vec2<f32>(1f, 1f)) * _e62.xy) * _e48);
-    let _e69 = vec3<f32>(_e65.x, _e65.y, -(_e48));
-    let _e73 = (-(_e69) * inverseSqrt(dot(_e69, _e69)));
-    let _e74 = dot(_e58, _e73);
-    let _e76 = _Globals._SampleRange;
-    let _e81 = _Globals._CameraParams[1u];
-    let _e84 = _Globals._CameraParams[0u];
-    let _e89 = _Globals._Area;
-    let _e92 = _Globals._CameraParams;
-    let _e96 = _Globals._NoiseFactor;
-    let _e98 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e45 * _e96));
-    phi_132_ = normalize(((_e98.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_135_ = 0f;
-    phi_137_ = 0i;
+    let _e38 = pixel_u002e_scrPos_1;
+    let _e40 = _Globals._CameraParams;
+    let _e44 = (floor((_e38 / _e40.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e46 = _Globals._CameraParams;
+    let _e47 = _e46.zw;
+    let _e48 = (_e44 * _e47);
+    let _e49 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e48);
+    let _e51 = dot(_e49.zw, vec2<f32>(1f, 0.003921569f));
+    let _e53 = fma(_e49.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e55 = (2f / dot(_e53, _e53));
+    let _e57 = (_e53.xy * _e55);
+    let _e61 = vec3<f32>(_e57.x, _e57.y, (_e55 - 1f));
+    let _e65 = _Globals._CameraParams;
+    let _e69 = _Globals._Orthographic;
+    let _e71 = ((((_e48 * 2f) - vec2<f32>(1f, 1f)) * _e65.xy) * mix(_e51, 1f, _e69));
+    let _e75 = vec3<f32>(_e71.x, _e71.y, -(_e51));
+    let _e78 = _Globals._Orthographic;
+    let _e80 = mix(-(_e75), vec3<f32>(0f, 0f, 1f), vec3(_e78));
+    let _e83 = (_e80 * inverseSqrt(dot(_e80, _e80)));
+    let _e84 = dot(_e61, _e83);
+    let _e86 = _Globals._SampleRange;
+    let _e89 = _Globals._Orthographic;
+    let _e94 = _Globals._CameraParams[1u];
+    let _e97 = _Globals._CameraParams[0u];
+    let _e102 = _Globals._Area;
+    let _e105 = _Globals._CameraParams;
+    let _e109 = _Globals._NoiseFactor;
+    let _e111 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e48 * _e109));
+    phi_145_ = normalize(((_e111.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_148_ = 0f;
+    phi_150_ = 0i;
     loop {
-        let _e104 = phi_132_;
-        let _e106 = phi_135_;
-        let _e108 = phi_137_;
-        local_1 = _e106;
-        if (_e108 < 4i) {
-            let _e125 = (vec3<f32>(_e104.x, _e104.y, 0f) - (_e73 * dot(_e73.xy, _e104)));
-            let _e129 = (dot(_e58, _e125) * inverseSqrt(dot(_e125, _e125)));
-            let _e130 = -(_e129);
-            let _e134 = inverseSqrt((fma(_e74, _e74, (_e129 * _e129)) + 0.000000000001f));
-            let _e135 = (_e130 * _e134);
-            local_2 = vec2<f32>(fma(-0.000000000000103411556f, _e104.x, -(_e104.y)), fma(-0.000000000000103411556f, _e104.y, _e104.x));
-            phi_168_ = _e135;
-            phi_171_ = 1i;
+        let _e117 = phi_145_;
+        let _e119 = phi_148_;
+        let _e121 = phi_150_;
+        local_1 = _e119;
+        if (_e121 < 4i) {
+            let _e138 = (vec3<f32>(_e117.x, _e117.y, 0f) - (_e83 * dot(_e83.xy, _e117)));
+            let _e142 = (dot(_e61, _e138) * inverseSqrt(dot(_e138, _e138)));
+            let _e143 = -(_e142);
+            let _e147 = inverseSqrt((fma(_e84, _e84, (_e142 * _e142)) + 0.000000000001f));
+            let _e148 = (_e143 * _e147);
+            local_2 = vec2<f32>(fma(-0.000000000000103411556f, _e117.x, -(_e117.y)), fma(-0.000000000000103411556f, _e117.y, _e117.x));
+            phi_181_ = _e148;
+            phi_184_ = 1i;
             loop {
-                let _e137 = phi_168_;
-                let _e139 = phi_171_;
-                local = _e137;
-                if (_e139 <= 4i) {
+                let _e150 = phi_181_;
+                let _e152 = phi_184_;
+                local = _e150;
+                if (_e152 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e144 = fma(_e41, _e44, ((_e104 * (vec2<f32>((_e81 / _e84), 1f) * ((_e76 * 0.00048828125f) / _e48))) * (f32(_e139) * 0.25f)));
-                    let _e149 = _Globals._CameraParams;
-                    let _e151 = ((floor((_e144 * (vec2<f32>(1f, 1f) / _e92.zw))) + vec2<f32>(0.5f, 0.5f)) * _e149.zw);
-                    let _e152 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e151);
-                    let _e154 = dot(_e152.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e157 = ((_e152.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e158 = (_e157 * 2f);
-                    let _e163 = vec3<f32>(_e158.x, _e158.y, (1f - dot(_e157, _e157)));
-                    let _e167 = _Globals._CameraParams;
-                    let _e170 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e167.xy) * _e154);
-                    let _e178 = _Globals._CameraParams;
-                    let _e181 = ((((_e144 * 2f) - vec2<f32>(1f, 1f)) * _e178.xy) * 1f);
-                    let _e184 = vec3<f32>(_e181.x, _e181.y, -1f);
-                    let _e192 = ((_e184 * clamp((dot(vec3<f32>(_e170.x, _e170.y, -(_e154)), _e163) / dot(_e184, _e163)), (0.5f * _e154), (2f * _e154))) - _e69);
-                    let _e193 = dot(_e192, _e192);
-                    let _e195 = inverseSqrt((_e193 + 0.000000000001f));
-                    phi_168_ = max(_e137, fma(_e130, _e134, ((clamp(fma(-((_e193 * _e195)), (8192f / _e89), 5f), 0f, 1f) * step(_e154, 1f)) * fma(dot(_e73, _e192), _e195, -(_e135)))));
-                    phi_171_ = (_e139 + 1i);
+                    let _e157 = fma(_e44, _e47, ((_e117 * (vec2<f32>((_e94 / _e97), 1f) * ((_e86 * 0.00048828125f) / mix(_e51, 1f, _e89)))) * (f32(_e152) * 0.25f)));
+                    let _e162 = _Globals._CameraParams;
+                    let _e164 = ((floor((_e157 * (vec2<f32>(1f, 1f) / _e105.zw))) + vec2<f32>(0.5f, 0.5f)) * _e162.zw);
+                    let _e165 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e164);
+                    let _e167 = dot(_e165.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e170 = ((_e165.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e171 = (_e170 * 2f);
+                    let _e176 = vec3<f32>(_e171.x, _e171.y, (1f - dot(_e170, _e170)));
+                    let _e180 = _Globals._CameraParams;
+                    let _e184 = _Globals._Orthographic;
+                    let _e186 = ((((_e164 * 2f) - vec2<f32>(1f, 1f)) * _e180.xy) * mix(_e167, 1f, _e184));
+                    let _e194 = _Globals._CameraParams;
+                    let _e198 = _Globals._Orthographic;
+                    let _e200 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e194.xy) * mix(0f, 1f, _e198));
+                    let _e203 = vec3<f32>(_e200.x, _e200.y, -0f);
+                    let _e207 = _Globals._CameraParams;
+                    let _e211 = _Globals._Orthographic;
+                    let _e213 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e207.xy) * mix(1f, 1f, _e211));
+                    let _e217 = (vec3<f32>(_e213.x, _e213.y, -1f) - _e203);
+                    let _e227 = ((_e203 + (_e217 * clamp((dot((vec3<f32>(_e186.x, _e186.y, -(_e167)) - _e203), _e176) / dot(_e217, _e176)), (0.5f * _e167), (2f * _e167)))) - _e75);
+                    let _e228 = dot(_e227, _e227);
+                    let _e230 = inverseSqrt((_e228 + 0.000000000001f));
+                    phi_181_ = max(_e150, fma(_e143, _e147, ((clamp(fma(-((_e228 * _e230)), (8192f / _e102), 5f), 0f, 1f) * step(_e167, 1f)) * fma(dot(_e83, _e227), _e230, -(_e148)))));
+                    phi_184_ = (_e152 + 1i);
                 }
             }
-            let _e210 = local;
-            local_3 = (_e106 + fma(_e129, _e134, _e210));
+            let _e245 = local;
+            local_3 = (_e119 + fma(_e142, _e147, _e245));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e225 = local_2;
-            phi_132_ = _e225;
-            let _e228 = local_3;
-            phi_135_ = _e228;
-            phi_137_ = (_e108 + 1i);
+            let _e260 = local_2;
+            phi_145_ = _e260;
+            let _e263 = local_3;
+            phi_148_ = _e263;
+            phi_150_ = (_e121 + 1i);
         }
     }
-    let _e215 = local_1;
-    let _e221 = max(clamp(fma(-(_e215), 0.25f, 1f), 0f, 1f), (1f - step(_e48, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e221, _e221, _e221, 1f);
+    let _e250 = local_1;
+    let _e256 = max(clamp(fma(-(_e250), 0.25f, 1f), 0f, 1f), (1f - step(_e51, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e256, _e256, _e256, 1f);
     return;
 }
 

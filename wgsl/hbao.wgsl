@@ -6,6 +6,7 @@ struct u0024_Global {
     _Area: f32,
     _NoiseFactor: f32,
     _CameraParams: vec4<f32>,
+    _Orthographic: f32,
 }
 
 @group(0) @binding(2) 
@@ -22,101 +23,111 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_130_: f32;
-    var phi_133_: i32;
-    var phi_161_: f32;
-    var phi_164_: i32;
+    var phi_143_: f32;
+    var phi_146_: i32;
+    var phi_174_: f32;
+    var phi_177_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
 
-    let _e36 = pixel_u002e_scrPos_1;
-    let _e38 = _Globals._CameraParams;
-    let _e42 = (floor((_e36 / _e38.zw)) + vec2<f32>(0.5f, 0.5f));
-    let _e44 = _Globals._CameraParams;
-    let _e45 = _e44.zw;
-    let _e46 = (_e42 * _e45);
-    let _e47 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e46);
-    let _e49 = dot(_e47.zw, vec2<f32>(1f, 0.003921569f));
-    let _e51 = fma(_e47.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e53 = (2f / dot(_e51, _e51));
-    let _e55 = (_e51.xy * _e53);
-    let _e59 = vec3<f32>(_e55.x, _e55.y, (_e53 - 1f));
-    let _e63 = _Globals._CameraParams;
-    let _e66 = ((((_e46 * 2f) - vec2<f32>(1f, 1f)) * _e63.xy) * _e49);
-    let _e70 = vec3<f32>(_e66.x, _e66.y, -(_e49));
-    let _e74 = (-(_e70) * inverseSqrt(dot(_e70, _e70)));
-    let _e75 = dot(_e59, _e74);
-    let _e77 = _Globals._SampleRange;
-    let _e82 = _Globals._CameraParams[1u];
-    let _e85 = _Globals._CameraParams[0u];
-    let _e90 = _Globals._Area;
-    let _e93 = _Globals._CameraParams;
-    let _e97 = _Globals._NoiseFactor;
-    let _e99 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e46 * _e97));
-    phi_130_ = 0f;
-    phi_133_ = 0i;
+    let _e39 = pixel_u002e_scrPos_1;
+    let _e41 = _Globals._CameraParams;
+    let _e45 = (floor((_e39 / _e41.zw)) + vec2<f32>(0.5f, 0.5f));
+    let _e47 = _Globals._CameraParams;
+    let _e48 = _e47.zw;
+    let _e49 = (_e45 * _e48);
+    let _e50 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e49);
+    let _e52 = dot(_e50.zw, vec2<f32>(1f, 0.003921569f));
+    let _e54 = fma(_e50.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e56 = (2f / dot(_e54, _e54));
+    let _e58 = (_e54.xy * _e56);
+    let _e62 = vec3<f32>(_e58.x, _e58.y, (_e56 - 1f));
+    let _e66 = _Globals._CameraParams;
+    let _e70 = _Globals._Orthographic;
+    let _e72 = ((((_e49 * 2f) - vec2<f32>(1f, 1f)) * _e66.xy) * mix(_e52, 1f, _e70));
+    let _e76 = vec3<f32>(_e72.x, _e72.y, -(_e52));
+    let _e79 = _Globals._Orthographic;
+    let _e81 = mix(-(_e76), vec3<f32>(0f, 0f, 1f), vec3(_e79));
+    let _e84 = (_e81 * inverseSqrt(dot(_e81, _e81)));
+    let _e85 = dot(_e62, _e84);
+    let _e87 = _Globals._SampleRange;
+    let _e90 = _Globals._Orthographic;
+    let _e95 = _Globals._CameraParams[1u];
+    let _e98 = _Globals._CameraParams[0u];
+    let _e103 = _Globals._Area;
+    let _e106 = _Globals._CameraParams;
+    let _e110 = _Globals._NoiseFactor;
+    let _e112 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e49 * _e110));
+    phi_143_ = 0f;
+    phi_146_ = 0i;
     loop {
-        let _e102 = phi_130_;
-        let _e104 = phi_133_;
-        local_1 = _e102;
-        if (_e104 < 4i) {
-            let _e108 = fma(_e99.x, 6.2831855f, (f32(_e104) * 1.5707964f));
-            let _e109 = cos(_e108);
-            let _e110 = sin(_e108);
-            let _e111 = vec2<f32>(_e109, _e110);
-            let _e117 = (vec3<f32>(_e109, _e110, 0f) - (_e74 * dot(_e74.xy, _e111)));
-            let _e121 = (dot(_e59, _e117) * inverseSqrt(dot(_e117, _e117)));
-            let _e122 = -(_e121);
-            let _e126 = inverseSqrt((fma(_e75, _e75, (_e121 * _e121)) + 0.000000000001f));
-            let _e127 = (_e122 * _e126);
-            phi_161_ = _e127;
-            phi_164_ = 1i;
+        let _e115 = phi_143_;
+        let _e117 = phi_146_;
+        local_1 = _e115;
+        if (_e117 < 4i) {
+            let _e121 = fma(_e112.x, 6.2831855f, (f32(_e117) * 1.5707964f));
+            let _e122 = cos(_e121);
+            let _e123 = sin(_e121);
+            let _e124 = vec2<f32>(_e122, _e123);
+            let _e130 = (vec3<f32>(_e122, _e123, 0f) - (_e84 * dot(_e84.xy, _e124)));
+            let _e134 = (dot(_e62, _e130) * inverseSqrt(dot(_e130, _e130)));
+            let _e135 = -(_e134);
+            let _e139 = inverseSqrt((fma(_e85, _e85, (_e134 * _e134)) + 0.000000000001f));
+            let _e140 = (_e135 * _e139);
+            phi_174_ = _e140;
+            phi_177_ = 1i;
             loop {
-                let _e129 = phi_161_;
-                let _e131 = phi_164_;
-                local = _e129;
-                if (_e131 <= 4i) {
+                let _e142 = phi_174_;
+                let _e144 = phi_177_;
+                local = _e142;
+                if (_e144 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e136 = fma(_e42, _e45, ((_e111 * (vec2<f32>((_e82 / _e85), 1f) * ((_e77 * 0.00048828125f) / _e49))) * (f32(_e131) * 0.25f)));
-                    let _e141 = _Globals._CameraParams;
-                    let _e143 = ((floor((_e136 * (vec2<f32>(1f, 1f) / _e93.zw))) + vec2<f32>(0.5f, 0.5f)) * _e141.zw);
-                    let _e144 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e143);
-                    let _e146 = dot(_e144.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e149 = ((_e144.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e150 = (_e149 * 2f);
-                    let _e155 = vec3<f32>(_e150.x, _e150.y, (1f - dot(_e149, _e149)));
-                    let _e159 = _Globals._CameraParams;
-                    let _e162 = ((((_e143 * 2f) - vec2<f32>(1f, 1f)) * _e159.xy) * _e146);
-                    let _e170 = _Globals._CameraParams;
-                    let _e173 = ((((_e136 * 2f) - vec2<f32>(1f, 1f)) * _e170.xy) * 1f);
-                    let _e176 = vec3<f32>(_e173.x, _e173.y, -1f);
-                    let _e184 = ((_e176 * clamp((dot(vec3<f32>(_e162.x, _e162.y, -(_e146)), _e155) / dot(_e176, _e155)), (0.5f * _e146), (2f * _e146))) - _e70);
-                    let _e185 = dot(_e184, _e184);
-                    let _e187 = inverseSqrt((_e185 + 0.000000000001f));
-                    phi_161_ = max(_e129, fma(_e122, _e126, ((clamp(fma(-((_e185 * _e187)), (8192f / _e90), 5f), 0f, 1f) * step(_e146, 1f)) * fma(dot(_e74, _e184), _e187, -(_e127)))));
-                    phi_164_ = (_e131 + 1i);
+                    let _e149 = fma(_e45, _e48, ((_e124 * (vec2<f32>((_e95 / _e98), 1f) * ((_e87 * 0.00048828125f) / mix(_e52, 1f, _e90)))) * (f32(_e144) * 0.25f)));
+                    let _e154 = _Globals._CameraParams;
+                    let _e156 = ((floor((_e149 * (vec2<f32>(1f, 1f) / _e106.zw))) + vec2<f32>(0.5f, 0.5f)) * _e154.zw);
+                    let _e157 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e156);
+                    let _e159 = dot(_e157.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e162 = ((_e157.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e163 = (_e162 * 2f);
+                    let _e168 = vec3<f32>(_e163.x, _e163.y, (1f - dot(_e162, _e162)));
+                    let _e172 = _Globals._CameraParams;
+                    let _e176 = _Globals._Orthographic;
+                    let _e178 = ((((_e156 * 2f) - vec2<f32>(1f, 1f)) * _e172.xy) * mix(_e159, 1f, _e176));
+                    let _e186 = _Globals._CameraParams;
+                    let _e190 = _Globals._Orthographic;
+                    let _e192 = ((((_e149 * 2f) - vec2<f32>(1f, 1f)) * _e186.xy) * mix(0f, 1f, _e190));
+                    let _e195 = vec3<f32>(_e192.x, _e192.y, -0f);
+                    let _e199 = _Globals._CameraParams;
+                    let _e203 = _Globals._Orthographic;
+                    let _e205 = ((((_e149 * 2f) - vec2<f32>(1f, 1f)) * _e199.xy) * mix(1f, 1f, _e203));
+                    let _e209 = (vec3<f32>(_e205.x, _e205.y, -1f) - _e195);
+                    let _e219 = ((_e195 + (_e209 * clamp((dot((vec3<f32>(_e178.x, _e178.y, -(_e159)) - _e195), _e168) / dot(_e209, _e168)), (0.5f * _e159), (2f * _e159)))) - _e76);
+                    let _e220 = dot(_e219, _e219);
+                    let _e222 = inverseSqrt((_e220 + 0.000000000001f));
+                    phi_174_ = max(_e142, fma(_e135, _e139, ((clamp(fma(-((_e220 * _e222)), (8192f / _e103), 5f), 0f, 1f) * step(_e159, 1f)) * fma(dot(_e84, _e219), _e222, -(_e140)))));
+                    phi_177_ = (_e144 + 1i);
                 }
             }
-            let _e202 = local;
-            local_2 = (_e102 + fma(_e121, _e126, _e202));
+            let _e237 = local;
+            local_2 = (_e115 + fma(_e134, _e139, _e237));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e217 = local_2;
-            phi_130_ = _e217;
-            phi_133_ = (_e104 + 1i);
+            let _e252 = local_2;
+            phi_143_ = _e252;
+            phi_146_ = (_e117 + 1i);
         }
     }
-    let _e207 = local_1;
-    let _e213 = max(clamp(fma(-(_e207), 0.25f, 1f), 0f, 1f), (1f - step(_e49, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e213, _e213, _e213, 1f);
+    let _e242 = local_1;
+    let _e248 = max(clamp(fma(-(_e242), 0.25f, 1f), 0f, 1f), (1f - step(_e52, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e248, _e248, _e248, 1f);
     return;
 }
 

@@ -45,7 +45,22 @@ def dot(P: Precision, a, b):
     return P.q(P.q(P.q(a[..., 0] * b[..., 0]) + P.q(a[..., 1] * b[..., 1])) + P.q(a[..., 2] * b[..., 2]))
 
 
-def view_position(P, uv: np.ndarray, depth: np.ndarray, cam: np.ndarray) -> np.ndarray:
+def view_scale(P, depth, ortho: float = 0.0):
+    """ViewScale (horizon.hlsli): lerp(depth, 1, _Orthographic) -- the depth itself through a
+    perspective, 1 through an orthographic projection (GLSL's mix is exact at 0 and 1)."""
+    depth = np.asarray(depth)
+    return np.full_like(depth, P.c(1.0)) if ortho >= 0.5 else depth
+
+
+def view_position(P, uv: np.ndarray, depth: np.ndarray, cam: np.ndarray, ortho: float = 0.0) -> np.ndarray:
     xy = P.q(P.q(P.q(uv * P.c(2.0)) - P.c(1.0)) * cam[:2])
-    xy = P.q(xy * depth[..., None])
+    xy = P.q(xy * view_scale(P, depth, ortho)[..., None])
     return np.concatenate([xy, P.q(-depth)[..., None]], axis=-1)
+
+
+def view_vector(P, p: np.ndarray, ortho: float = 0.0) -> np.ndarray:
+    """ViewVector (horizon.hlsli): the unit vector towards the camera, -p / |p| or +z (orthographic)."""
+    if ortho >= 0.5:
+        return np.broadcast_to(np.array([0.0, 0.0, 1.0], dtype=p.dtype), p.shape).copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return P.q(-p * P.q(P.c(1.0) / P.q(np.sqrt(dot(P, p, p))))[..., None])

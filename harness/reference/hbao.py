@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..toolchain.variants import resolve
-from .common import decode_depth, decode_normal, dot, gbuf, screen_uv, view_position
+from .common import decode_depth, decode_normal, dot, gbuf, screen_uv, view_position, view_scale, view_vector
 from .precision import PRECISIONS
 from .ssao import NOISE, ReferenceInputs
 from .textures import sample
@@ -25,9 +25,10 @@ def noise_direction(P, inp: ReferenceInputs, uv: np.ndarray) -> tuple[np.ndarray
 
 
 def _march(P, inp: ReferenceInputs, uv: np.ndarray, p: np.ndarray, view: np.ndarray, tangent: np.ndarray,
-           direction: np.ndarray, steps: int, cam: np.ndarray, fade, wobble) -> np.ndarray:
+           direction: np.ndarray, steps: int, cam: np.ndarray, fade, wobble, ortho: float = 0.0) -> np.ndarray:
     """One direction's horizon cosine: each step's sample on its texel's plane, weighted by the
-    distance limit (hbao.hlsl's inner loop)."""
+    distance limit (hbao.hlsl's inner loop). The view ray through a sample is origin + ray * t:
+    from the eye (origin 0) through a perspective, from the image plane along -z (orthographic)."""
     texel = cam[2:4]
     texels = P.q(P.c(1.0) / texel)
     horizon = tangent.copy()
@@ -41,12 +42,13 @@ def _march(P, inp: ReferenceInputs, uv: np.ndarray, p: np.ndarray, view: np.ndar
         st = P.q(P.q(senc[..., :2] * P.c(2.0 * 1.7777)) - P.c(1.7777))
         stst = P.q(P.q(st[..., 0] * st[..., 0]) + P.q(st[..., 1] * st[..., 1]))
         snormal = np.concatenate([P.q(P.c(2.0) * st), P.q(P.c(1.0) - stst)[..., None]], axis=-1)
-        centre = view_position(P, cuv, sdepth, cam)
-        ray = view_position(P, suv, np.ones_like(sdepth), cam)
+        centre = view_position(P, cuv, sdepth, cam, ortho)
+        origin = view_position(P, suv, np.zeros_like(sdepth), cam, ortho)
+        ray = P.q(view_position(P, suv, np.ones_like(sdepth), cam, ortho) - origin)
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = P.q(dot(P, centre, snormal) / dot(P, ray, snormal))
+            t = P.q(dot(P, P.q(centre - origin), snormal) / dot(P, ray, snormal))
         t = np.clip(np.nan_to_num(t, nan=0.0), P.q(P.c(0.5) * sdepth), P.q(P.c(2.0) * sdepth))
-        v = P.q(P.q(ray * t[..., None]) - p)
+        v = P.q(P.q(origin + P.q(ray * t[..., None])) - p)
         len2 = dot(P, v, v)
         inv = P.q(P.c(1.0) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
         weight = P.q(np.clip(P.q(P.c(steps + 1.0) - P.q(P.q(len2 * inv) * fade)), 0.0, 1.0))
@@ -64,6 +66,7 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
     dirs, steps = d["DIRECTIONS"], d["STEPS"]
     pr = inp.params
     cam = P.q(np.asarray(pr["_CameraParams"], dtype=np.float64))
+    ortho = float(pr.get("_Orthographic", 0.0))
     texel = cam[2:4]
     with np.errstate(divide="ignore", invalid="ignore"):
         uv = P.q(P.q(np.floor(P.q(screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1])) / texel))
@@ -71,16 +74,15 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
     enc = gbuf(P, inp, uv)
     depth = decode_depth(P, enc)
     normal = decode_normal(P, enc)
-    p = view_position(P, uv, depth, cam)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        view = P.q(-p * P.q(P.c(1.0) / P.q(np.sqrt(dot(P, p, p))))[..., None])
+    p = view_position(P, uv, depth, cam, ortho)
+    view = view_vector(P, p, ortho)
     nv = dot(P, normal, view)
     noise, unit = noise_direction(P, inp, uv)
     from_noise = d["DIRECTION_FROM_NOISE"] == 1
     if from_noise:
         tc, ts = P.c(np.cos(TWO_PI / dirs)), P.c(np.sin(TWO_PI / dirs))
     with np.errstate(divide="ignore", invalid="ignore"):
-        scale = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / depth)
+        scale = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / view_scale(P, depth, ortho))
     radius = P.q(scale[..., None] * np.stack([P.q(cam[1] / cam[0]), P.c(1.0)]))
     if len(jitter) > 2:
         # As in the SSAO models: a last-bit difference in the offsets moves a lookup across a texel edge.
@@ -105,7 +107,7 @@ def render_hbao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
         with np.errstate(divide="ignore", invalid="ignore"):
             nd = P.q(dot(P, normal, side) * P.q(P.c(1.0) / P.q(np.sqrt(dot(P, side, side)))))
             tangent = P.q(-nd * P.q(P.c(1.0) / P.q(np.sqrt(P.q(P.q(P.q(nv * nv) + P.q(nd * nd)) + P.c(1e-12))))))
-        horizon = _march(P, inp, uv, p, view, tangent, direction, steps, cam, fade, wobble)
+        horizon = _march(P, inp, uv, p, view, tangent, direction, steps, cam, fade, wobble, ortho)
         occlusion = P.q(occlusion + P.q(horizon - tangent))
     ao = np.clip(P.q(P.c(1.0) - P.q(occlusion / P.c(float(dirs)))), 0.0, 1.0)
     return np.where(depth <= 1.0, ao, P.c(1.0)).astype(ao.dtype)

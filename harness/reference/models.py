@@ -53,7 +53,7 @@ PassModel = Callable[[dict[str, np.ndarray], dict[str, tuple[float, ...]], dict[
 def _encode(tex: dict[str, np.ndarray], u: dict[str, tuple[float, ...]], d: dict[str, int]) -> PassAnswer:
     normals = None if d.get("NORMALS_FROM_DEPTH", 0) else tex["_NormalTex"]
     return render_gbuffer_encode(tex["_DepthTex"], normals, u["_ZBufferParams"], u["_CameraParams"],
-                                 bool(d.get("FLIP_Y", 0)))
+                                 bool(d.get("FLIP_Y", 0)), float(np.ravel(u.get("_Orthographic", 0.0))[0]))
 
 
 PASS_MODELS: dict[str, PassModel] = {

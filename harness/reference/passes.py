@@ -158,10 +158,13 @@ def render_composite(ao: np.ndarray, colour: np.ndarray, params: tuple[float, ..
 # --- gbuffer_encode -------------------------------------------------------------------------------
 
 def _linear_raw(d: np.ndarray, zb: tuple[float, ...], fused: bool) -> np.ndarray:
-    """LinearRaw of gbuffer_encode.hlsl in float32: 1 / (x d + y) or (exp2(d z) - 1) x."""
+    """LinearRaw of gbuffer_encode.hlsl in float32: 1 / (x d + y), (exp2(d z) - 1) x (z > 0, a
+    logarithmic depth buffer) or x d + y (z < 0, an orthographic projection's linear depth)."""
     x, y, z = (np.float32(v) for v in zb[:3])
     if z > 0:
         return F32.q(F32.q(np.exp2(F32.q(d * z)) - np.float32(1.0)) * x)
+    if z < 0:
+        return _mad(x, d, y, fused)
     return F32.q(np.float32(1.0) / np.maximum(_mad(x, d, y, fused), np.float32(1e-20)))
 
 
@@ -183,11 +186,12 @@ def _normalize(v: np.ndarray) -> np.ndarray:
 
 
 def render_gbuffer_encode(depth_tex: np.ndarray, normal_tex: np.ndarray | None, zbuffer: tuple[float, ...],
-                          camera: tuple[float, ...], flip_y: bool = False) -> PassAnswer:
+                          camera: tuple[float, ...], flip_y: bool = False, ortho: float = 0.0) -> PassAnswer:
     """gbuffer_encode.hlsl: window depth (`depth_tex`'s r) to linear depth by _ZBufferParams, the
     normal from `normal_tex` (n * 0.5 + 0.5; n.y negated under FLIP_Y) or, with None
-    (NORMALS_FROM_DEPTH), from the neighbours a texel away on the side of the smaller depth step;
-    the cleared depth and depth past far encode as SKY_TEXEL. FLIP_Y reads the inputs mirrored."""
+    (NORMALS_FROM_DEPTH), from the neighbours a texel away on the side of the smaller depth step
+    (positions scaled by depth, or not with `ortho`: _Orthographic); the cleared depth and depth
+    past far encode as SKY_TEXEL. FLIP_Y reads the inputs mirrored."""
     h, w = depth_tex.shape[:2]
     uv = pixel_uv(w, h)
 
@@ -207,7 +211,8 @@ def render_gbuffer_encode(depth_tex: np.ndarray, normal_tex: np.ndarray | None, 
         if normal_tex is None:
             def position(u: np.ndarray, fused: bool = fused) -> np.ndarray:
                 z = np.minimum(raw(u, fused)[1], np.float32(1.0))
-                xy = F32.q(F32.q(F32.q(F32.q(u * np.float32(2.0)) - np.float32(1.0)) * cam[:2]) * z[..., None])
+                scale = np.ones_like(z) if ortho >= 0.5 else z
+                xy = F32.q(F32.q(F32.q(F32.q(u * np.float32(2.0)) - np.float32(1.0)) * cam[:2]) * scale[..., None])
                 return np.concatenate([xy, -z[..., None]], axis=-1)
             p = position(uv)
             tangents = []

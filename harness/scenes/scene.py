@@ -378,10 +378,23 @@ def shader_params(scene: Scene, width: int, height: int, falloff_fraction: float
 
 
 def camera_params(near: float, far: float, fov_y: float, radius: float, width: int, height: int,
-                  falloff_fraction: float = 0.02, noise_size: int = 16) -> dict[str, float]:
+                  falloff_fraction: float = 0.02, noise_size: int = 16,
+                  ortho: tuple[float, float] | None = None) -> dict[str, float]:
     """shader_params for any camera (near, far, vertical fov in degrees) and radius: the formulas of
-    contract.toml, which the bundles' lutao-uniforms.js computes the same way."""
+    contract.toml, which the bundles' lutao-uniforms.js computes the same way. `ortho`: an
+    orthographic camera's (half width, half height) in world units instead of the fov."""
     r = radius
+    if ortho is not None:
+        hx, hy = ortho[0] / far, ortho[1] / far
+        return {
+            "_SampleRange": 2048.0 * r / (2.0 * far * hy),
+            "_Area": 2048.0 * r / far,
+            "_Falloff": 2048.0 * falloff_fraction * r / far,
+            "_NoiseFactor": width / float(noise_size),
+            "_ProjectionParams": (1.0, near, far, 1.0 / far),
+            "_CameraParams": (hx, hy, 1.0 / width, 1.0 / height),
+            "_Orthographic": 1.0,
+        }
     t = float(np.tan(np.radians(fov_y) / 2.0))
     return {
         "_SampleRange": 2048.0 * r / (2.0 * far * t),
