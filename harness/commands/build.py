@@ -13,35 +13,37 @@ from ..files import ready_out
 
 
 def cmd_build_single(a: argparse.Namespace) -> int:
-    from ..toolchain import single, variants
+    from ..toolchain import build as builder
+    from ..toolchain import variants
     if not a.out:
         raise LutaoError("--shader needs --out DIR: the outputs of a shader of your own go to a folder of your own")
     out = Path(a.out)
-    single.check_out(out)
+    builder.check_out(out)
     defines = variants.parse_defines(a.define or [])
     a.stage = variants.stage_of(Path(a.shader), "main" if a.entry is None else a.entry, a.stage)
     shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, a.stage, defines, a.target)
-    res = single.build_single(shaders, out, a.keep_going)
+    res = builder.build_package(shaders, out, a.keep_going)
     built = sorted(r["target"] for r in res.stages.values())
     print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")
     return _checked(res, out)
 
 
 def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
-    from ..toolchain import package, single
+    from ..toolchain import build as builder
+    from ..toolchain import package
     for flag in ("entry", "define"):
         if getattr(a, flag) not in (None, False, []):
             raise LutaoError(f"--{flag} goes with --shader FILE.hlsl; in a package they are in {src / package.FILE}")
     if not a.out:
         raise LutaoError(f"--src {src} is a shader package: give --out DIR for its outputs")
     out = Path(a.out)
-    single.check_out(out)
+    builder.check_out(out)
     shaders, data = package.load(src)
     if a.target:
         shaders = package.only_targets(shaders, a.target)
     if a.variant:
         shaders = package.only_variants(shaders, a.variant, src / package.FILE)
-    res = single.build_single(shaders, out, a.keep_going, package=data["package"]["name"])
+    res = builder.build_package(shaders, out, a.keep_going, package=data["package"]["name"])
     n = sum(len(s.variants) for s in shaders.values())
     print(f"built {len(res.stages)} programs ({len(shaders)} shaders, {n} variants) of {src / package.FILE} into {out}")
     return _checked(res, out)
@@ -50,7 +52,8 @@ def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
 def _checked(res, out: Path) -> int:
     """The written manifests against this machine's drivers; exit 4 when a target failed (--keep-going)."""
     from ..errors import RendererUnavailable
-    from ..toolchain import driver_check, single
+    from ..toolchain import build as builder
+    from ..toolchain import driver_check
     notes: list[str] = []
     try:
         problems = driver_check.check_folder(out, notes)
@@ -68,7 +71,7 @@ def _checked(res, out: Path) -> int:
     if not any("not checked" in n for n in notes):
         print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
     for t, msg in res.failures.items():
-        print(f"lutao build: {t} failed: {single.summary(msg)}", file=sys.stderr)
+        print(f"lutao build: {t} failed: {builder.summary(msg)}", file=sys.stderr)
     return 4 if res.failures else 0
 
 

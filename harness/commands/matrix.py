@@ -45,7 +45,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
 
     from ..conformance import inputs, run, shards
     from ..matrix.shards import parse_shard
-    from ..toolchain import single
+    from ..toolchain import build as builder
     which = parse_shard(a.shard) if a.shard else None
     given = inputs.parse(a.input or [], a.uniform or [], a.sampler or [], a.size, a.mesh)
     expect = {}
@@ -53,7 +53,7 @@ def cmd_conformance(a: argparse.Namespace) -> int:
         k, sep, v = e.rpartition("=")
         expect[k if sep else ""] = Path(v)
     out = Path(a.out or Path("out", "conformance").absolute())
-    single.check_out(out)
+    builder.check_out(out)
     if (out / "results.json").exists() and not a.force:
         raise LutaoError(f"{out} already holds a conformance run; give another --out, or --force to replace it")
     from ..matrix.runner import OutLock
@@ -74,7 +74,8 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
     """The user's shaders built for every target into out/build, their binary16-emulating twins
     into `tmp` where the package's policy is mediump, and each target that did not build (a row of
     the run: a target the shader cannot reach is left out with --target or the package's `targets`)."""
-    from ..toolchain import package, single, variants
+    from ..toolchain import build as builder
+    from ..toolchain import package, variants
     if a.shader:
         defines = variants.parse_defines(a.define or [])
         entry = "main" if a.entry is None else a.entry
@@ -91,19 +92,19 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
             raise LutaoError(f"--src {a.src}: the package has no fragment shader; lutao matrix draws fragment "
                              "programs (with its own vertex stage): add one, or build the package with `lutao build`")
     build = out / "build"
-    res = single.build_single(shaders, build, keep_going=True)
+    res = builder.build_package(shaders, build, keep_going=True)
     unbuilt = []
     for key, msg in res.failures.items():
         # --shader: the key is the target; a package's is shader.variant.target.
         s, v, t = key.rsplit(".", 2) if "." in key else (*next((sh.name, vn) for sh in shaders.values()
                                                                for vn in sh.variants), key)
-        unbuilt.append({"shader": s, "variant": v, "target": t, "reason": f"not built: {single.summary(msg)}"})
+        unbuilt.append({"shader": s, "variant": v, "target": t, "reason": f"not built: {builder.summary(msg)}"})
     mediump = package.mediump_twins(shaders)
     if not mediump:
         return build, None, unbuilt
-    fres = single.build_single(mediump, tmp / "fp16emu", keep_going=True)
+    fres = builder.build_package(mediump, tmp / "fp16emu", keep_going=True)
     for t, msg in fres.failures.items():
-        print(f"no fp16-emulating build for {t}: {single.summary(msg)}")
+        print(f"no fp16-emulating build for {t}: {builder.summary(msg)}")
     return build, tmp / "fp16emu", unbuilt
 
 

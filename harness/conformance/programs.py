@@ -194,7 +194,7 @@ def _by_location(stages: dict) -> dict[tuple[str, str], dict[int, str]]:
 
 
 def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]], list[str]]:
-    # Each binding's HLSL name is the manifest's (single.hlsl_name); a build without it, its own.
+    # Each binding's HLSL name is the manifest's (toolchain.reflect_emitted.hlsl_name); a build without it, its own.
     tex = [{"hlsl": b["name"]} | b for b in st["bindings"] if b["kind"] == "texture"]
     smp = [{"hlsl": b["name"]} | b for b in st["bindings"] if b["kind"] == "sampler"]
     ubo = [b for b in st["bindings"] if b["kind"] == "uniform_buffer"]
