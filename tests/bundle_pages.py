@@ -5,10 +5,11 @@ is judged (tests/test_bundle_readmes.py).
 A page folder holds the bundle as `lutao/` (the README says to copy it there), the test's scene
 module (it defines the globals the README's code uses, as a user's page would, and steps
 requestAnimationFrame on the test's command) and `readme.js`: the README's ```js blocks, in order,
-as they are written. The scene lists the AO effects the page made in `lutaoDebug.instances` (three.js
-and Babylon.js: the scene records the passes added to a composer and the pipelines added to a
-manager, the bundle itself keeps no global; WebGL and WebGPU: a page-level hook the bundle's modules
-honour), which is how the test reads the G-buffer and the AO the user never sees.
+as they are written. The page lists the AO effects it made in `lutaoDebug.instances` (three.js and
+Babylon.js: the scene records the passes added to a composer and the pipelines added to a manager;
+WebGL and WebGPU: the page's import map sends the README's import of the bundle's module to a
+recorder, which hands every export on and lists each effect createLutaoAO returns). No bundle keeps
+a global of its own; this is how the test reads the G-buffer and the AO the user never sees.
 """
 
 from __future__ import annotations
@@ -52,6 +53,20 @@ def readme_html(readme: str) -> str:
     return "\n".join(re.findall(r"```html\n(.*?)```", readme, re.S))
 
 
+# The raw APIs' modules, whose createLutaoAO the page records (their README imports it by this path).
+RECORDED = {"webgl_scene.js": "lutao-webgl.js", "webgpu_scene.js": "lutao-webgpu.js"}
+RECORDER = """// The test's recorder (tests/bundle_pages.py): the page's import map sends the README's import of
+// the bundle's module here; every export is handed on, and each effect made is listed for the test.
+export * from './lutao/{m}?recorded';
+import {{ createLutaoAO as make }} from './lutao/{m}?recorded';
+export async function createLutaoAO(...args) {{
+  const ao = await make(...args);
+  window.lutaoDebug.instances.push(ao);
+  return ao;
+}}
+"""
+
+
 def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None, block: str = "") -> Path:
     """The user's page: the bundle copied in as `lutao/`, the engine's packages where npm puts them
     (`node_modules/`, the versions the lock pins), the scene, and the README's blocks as written."""
@@ -62,6 +77,10 @@ def page_folder(tmp: Path, bundle: Path, scene: str, code: str | None = None, bl
     shutil.copy(WEB / scene, page / "scene.js")
     readme = (bundle / "README.md").read_text()
     head = readme_html(readme)
+    if scene in RECORDED:
+        (page / "record.js").write_text(RECORDER.format(m=RECORDED[scene]))
+        head = (f'<script type="importmap">{{"imports": {{"./lutao/{RECORDED[scene]}": "./record.js"}}}}</script>'
+                + head)
     (page / "readme.js").write_text(code if code is not None else readme_code(readme, block))
     # The scene first, done (its set-up may await an adapter), then the README's code.
     (page / "index.html").write_text(f'<!doctype html><html><head><meta charset="utf-8">{head}</head>'
@@ -151,15 +170,26 @@ def gbuffer_of(g: np.ndarray, fmt: str = "byte") -> np.ndarray:
     return gbuffer_bytes(g) if fmt == "byte" else g.astype(np.float32)
 
 
-def world_positions(gbuf: np.ndarray, eye, at, fov_y: float, near: float, far: float) -> tuple[np.ndarray, np.ndarray]:
+def world_positions(gbuf: np.ndarray, eye, at, fov_y: float, near: float, far: float,
+                    ortho: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """World position and world normal of each pixel, rebuilt from the DepthNormals G-buffer and the
     camera, and the mask of pixels where something was drawn. `far`: the G-buffer's depth unit (the
-    AO's far). A G-buffer of bytes or of floats (gbuffer_of)."""
+    AO's far). A G-buffer of bytes or of floats (gbuffer_of). `ortho`: an orthographic camera's
+    (half width, half height): parallel rays from the image plane through the eye."""
     from harness.reference.common import decode_depth
     from harness.reference.precision import PRECISIONS
     h, w = gbuf.shape[:2]
-    cam = scenes.Camera(np.asarray(eye, float), np.asarray(at, float), fov_y, near, far)
-    dirs, zscale = scenes.scene.camera_rays(cam, w, h)
+    cam = scenes.Camera(np.asarray(eye, float), np.asarray(at, float), fov_y or 50.0, near, far)
+    if ortho is not None:
+        right, up, back = cam.basis()
+        x = ((np.arange(w) + 0.5) / w * 2 - 1) * ortho[0]
+        y = ((np.arange(h) + 0.5) / h * 2 - 1) * ortho[1]
+        xx, yy = np.meshgrid(x, y)
+        origin = cam.position + xx[..., None] * right + yy[..., None] * up
+        dirs, zscale = np.broadcast_to(-back, (h, w, 3)), np.ones((h, w))
+    else:
+        origin = cam.position
+        dirs, zscale = scenes.scene.camera_rays(cam, w, h)
     if gbuf.dtype == np.uint8:
         mask = ~np.all(gbuf == SKY, axis=-1)
         enc = gbuf.astype(np.float64) / 255.0
@@ -168,7 +198,7 @@ def world_positions(gbuf: np.ndarray, eye, at, fov_y: float, near: float, far: f
         enc = gbuf.astype(np.float64)
     depth = decode_depth(PRECISIONS["float32"], enc)
     t = depth * far / zscale
-    return cam.position + dirs * t[..., None], mask
+    return origin + dirs * t[..., None], mask
 
 
 def region_means(ao: np.ndarray, pos: np.ndarray, mask: np.ndarray, regions: dict) -> dict[str, float]:
@@ -200,6 +230,13 @@ def blockiness(ao: np.ndarray, mask: np.ndarray, blocks: int = 16) -> float:
     return max(ratios)
 
 
+def ortho_of(camera: dict) -> tuple[float, float] | None:
+    """An orthographic camera's (half width, half height) from the page's lutaoTest.camera, else None."""
+    if not camera.get("orthographic"):
+        return None
+    return ((camera["right"] - camera["left"]) / 2, (camera["top"] - camera["bottom"]) / 2)
+
+
 def model_check(gbuf_bytes: np.ndarray, ao: np.ndarray, program: str, camera: dict, radius: float,
                 bias: float = 0.02) -> tuple[str, str, dict]:
     """The effect's AO against lutao's reference model of the same program on the same G-buffer, by
@@ -208,7 +245,8 @@ def model_check(gbuf_bytes: np.ndarray, ao: np.ndarray, program: str, camera: di
     shader, _, variant = program.partition(".")
     v = catalog()[shader].variants[variant or "default"]
     h, w = gbuf_bytes.shape[:2]
-    params = scenes.camera_params(camera["near"], camera["far"], camera["fovY"], radius, w, h, bias, v.noise_size)
+    params = scenes.camera_params(camera["near"], camera["far"], camera.get("fovY"), radius, w, h, bias, v.noise_size,
+                                  ortho_of(camera))
     rinp = ReferenceInputs(gbuf_bytes, lutgen.noise_bytes(v.noise_size, 0), params, w, h)
     lut = None
     if v.lut_encodings:

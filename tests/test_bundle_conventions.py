@@ -5,10 +5,12 @@ orthographic camera. The glue reads the convention from the engine where the eng
 renderer.capabilities and camera.isOrthographicCamera, Babylon's engine.useReverseDepthBuffer,
 camera.maxZ = 0 and camera.mode) and from the user's camera object in raw WebGL / WebGPU. The AO must
 be 1 in the sky, never NaN, darker in creases and contacts than on open floor, and equal to lutao's
-reference model on the glue's own G-buffer (a float one: full precision); what lutao cannot handle
-(an orthographic camera, reversed Z on WebGL 1) is refused by name. A planted glue bug of each kind
-(the reversed flag ignored, logarithmic depth read as hyperbolic, orthographic treated as
-perspective) fails it."""
+reference model on the glue's own G-buffer (a float one: full precision) -- orthographic cameras
+included (standard and reversed Z: the world positions and the model are the orthographic ones).
+What lutao cannot handle (reversed Z on WebGL 1, an orthographic camera with the paper's SSAO, a
+16-bit depth texture) is refused by name, the last with the precision it costs. A planted glue bug
+of each kind (the reversed flag ignored, logarithmic depth read as hyperbolic, orthographic treated
+as perspective, the 16-bit refusal removed) fails it."""
 
 from __future__ import annotations
 
@@ -37,13 +39,29 @@ CASES = {
     "three.js logarithmicDepthBuffer, far 1e4": ("threejs", "?log=1&far=1e4", {"logarithmic": True}),
     "babylon.js useReverseDepthBuffer, maxZ 1e4": ("babylonjs", "?reversed=1&far=1e4", {"reversedZ": True}),
     "babylon.js useReverseDepthBuffer, maxZ 0 (infinite)": ("babylonjs", "?reversed=1&infinite=1", {"reversedZ": True}),
+    "webgl2 orthographic": ("webgl", RAW + "&ortho=1", {"orthographic": True}),
+    "webgl2 orthographic, reversed Z, far 1e4": ("webgl", RAW + "&ortho=1&reversed=1&far=1e4",
+                                                 {"orthographic": True, "reversedZ": True}),
+    "webgl1 orthographic": ("webgl", RAW + "&gl=1&ortho=1", {"orthographic": True}),
+    "webgpu orthographic": ("webgpu", RAW + "&ortho=1", {"orthographic": True}),
+    "webgpu orthographic, reversed Z, far 1e4": ("webgpu", RAW + "&ortho=1&reversed=1&far=1e4",
+                                                 {"orthographic": True, "reversedZ": True}),
+    "three.js OrthographicCamera": ("threejs", "?ortho=1", {"orthographic": True}),
+    "three.js OrthographicCamera, reversedDepthBuffer": ("threejs", "?ortho=1&reversed=1",
+                                                         {"orthographic": True, "reversedZ": True}),
+    # three writes linear depth for an orthographic camera even with logarithmicDepthBuffer on.
+    "three.js OrthographicCamera, logarithmicDepthBuffer": ("threejs", "?ortho=1&log=1",
+                                                            {"orthographic": True, "logarithmic": False}),
+    "babylon.js ORTHOGRAPHIC_CAMERA": ("babylonjs", "?ortho=1", {"orthographic": True}),
+    "babylon.js ORTHOGRAPHIC_CAMERA, useReverseDepthBuffer": ("babylonjs", "?ortho=1&reversed=1",
+                                                              {"orthographic": True, "reversedZ": True}),
 }
 REFUSED = {
-    "webgl2 orthographic": ("webgl", RAW + "&ortho=1", "orthographic cameras are not supported"),
-    "webgpu orthographic": ("webgpu", RAW + "&ortho=1", "orthographic cameras are not supported"),
-    "three.js OrthographicCamera": ("threejs", "?ortho=1", "orthographic cameras are not supported"),
-    "babylon.js ORTHOGRAPHIC_CAMERA": ("babylonjs", "?ortho=1", "orthographic cameras are not supported"),
     "webgl1 reversed Z": ("webgl", RAW + "&gl=1&reversed=1", "reversed Z on WebGL 1 is refused"),
+    # The precision a 16-bit depth texture costs, in the sentence: near 0.1, far 20 -> 0.061 at far.
+    "webgl2 DEPTH_COMPONENT16": ("webgl", RAW + "&depth16=1", "steps by 1/65536 of the depth range: 0.061 world units"),
+    "webgl1 UNSIGNED_SHORT depth": ("webgl", RAW + "&gl=1&depth16=1", "steps by 1/65536 of the depth range: 0.061 world units"),
+    "webgpu depth16unorm": ("webgpu", RAW + "&depth16=1", "steps by 1/65536 of the depth range: 0.061 world units"),
 }
 
 
@@ -121,9 +139,30 @@ PLANTS = {
     "babylon.js: maxZ 0 taken as a far plane": ("babylonjs", "babylon.js useReverseDepthBuffer, maxZ 0 (infinite)",
                                                 "lutao-babylon-umd.js", "far: c.maxZ === 0 ? Infinity : c.maxZ", "far: c.maxZ || 1e4"),
 }
+# Orthographic treated as perspective, in each glue: the shaders' mode left at perspective (the extents
+# and the linear depth right), and three's / Babylon's camera kind not read.
+ORTHO_MODE = ("lutao-uniforms.js", "out._Orthographic = orthographic ? 1.0 : 0.0;", "out._Orthographic = 0.0;")
 ORTHO_PLANTS = {
-    f"{e}: orthographic treated as perspective": (e, case) for case, (e, _, msg) in REFUSED.items() if "orthographic" in msg
+    "webgl: the orthographic mode not passed": ("webgl", "webgl2 orthographic", *ORTHO_MODE),
+    "webgl1: the orthographic mode not passed": ("webgl", "webgl1 orthographic", *ORTHO_MODE),
+    "webgpu: the orthographic mode not passed": ("webgpu", "webgpu orthographic", *ORTHO_MODE),
+    "three.js: the orthographic mode not passed": ("threejs", "three.js OrthographicCamera", *ORTHO_MODE),
+    "babylon.js: the orthographic mode not passed": ("babylonjs", "babylon.js ORTHOGRAPHIC_CAMERA", *ORTHO_MODE),
+    "three.js: isOrthographicCamera not read": ("threejs", "three.js OrthographicCamera", "lutao-three.js",
+                                                "const orthographic = !!camera?.isOrthographicCamera;",
+                                                "const orthographic = false;"),
+    "babylon.js: camera.mode not read": ("babylonjs", "babylon.js ORTHOGRAPHIC_CAMERA", "lutao-babylon-umd.js",
+                                         "orthographic: camera.mode === C.ORTHOGRAPHIC_CAMERA", "orthographic: false"),
 }
+
+
+def _planted(tmp_path: Path, bundles: dict[str, Path], engine: str, f: str, old: str, new: str) -> Path:
+    bundle = tmp_path / "planted"
+    shutil.copytree(bundles[engine], bundle)
+    text = (bundle / f).read_text()
+    assert text.count(old) == 1, (old, "the plant's text is not in the glue")
+    (bundle / f).write_text(text.replace(old, new))
+    return bundle
 
 
 @pytest.mark.parametrize("name", sorted(PLANTS))
@@ -131,11 +170,7 @@ def test_a_planted_convention_bug_fails_the_test(browser_ok: None, bundles: dict
                                                  name: str) -> None:
     from playwright.sync_api import Error as PageError
     engine, case, f, old, new = PLANTS[name]
-    bundle = tmp_path / "planted"
-    shutil.copytree(bundles[engine], bundle)
-    text = (bundle / f).read_text()
-    assert text.count(old) == 1, (name, "the plant's text is not in the glue")
-    (bundle / f).write_text(text.replace(old, new))
+    bundle = _planted(tmp_path, bundles, engine, f, old, new)
     _, query, _read = CASES[case]
     with pytest.raises((AssertionError, PageError)):
         _check(tmp_path, bundle, engine, query, {})
@@ -144,15 +179,49 @@ def test_a_planted_convention_bug_fails_the_test(browser_ok: None, bundles: dict
 @pytest.mark.parametrize("name", sorted(ORTHO_PLANTS))
 def test_orthographic_treated_as_perspective_fails_the_test(browser_ok: None, bundles: dict[str, Path], tmp_path: Path,
                                                             name: str) -> None:
-    engine, case = ORTHO_PLANTS[name]
-    bundle = tmp_path / "planted"
-    shutil.copytree(bundles[engine], bundle)
-    f = bundle / "lutao-effect.js"
-    old = "  if (c.orthographic) {\n"
-    assert f.read_text().count(old) == 1
-    f.write_text(f.read_text().replace(old, "  if (false) {\n"))
-    _, query, message = REFUSED[case]
-    assert message not in _refusal(tmp_path, bundle, engine, query)
+    from playwright.sync_api import Error as PageError
+    engine, case, *plant = ORTHO_PLANTS[name]
+    bundle = _planted(tmp_path, bundles, engine, *plant)
+    with pytest.raises((AssertionError, PageError)):
+        _check(tmp_path, bundle, engine, CASES[case][1], {})
+
+
+def test_an_orthographic_camera_with_the_papers_ssao_is_refused_by_name(browser_ok: None, tmp_path: Path) -> None:
+    """The paper's SSAO keeps its perspective radius (_SampleRange / depth): no orthographic mode, refused
+    when the effect is made, naming the variant and what to export instead."""
+    bundle = bp.export(tmp_path, "webgl", "--variant", "ssao_reflect")
+    said = _refusal(tmp_path, bundle, "webgl", RAW + "&ortho=1")
+    assert "an orthographic camera with ssao_reflect" in said and "hbao" in said, said[:500]
+
+
+# Measured on SwiftShader, 320x240, hbao.d8 + blur, normals from depth, near 0.1, far 20: mean AO over
+# the drawn pixels 0.9616 at 24 bits, 0.9492 at 16 (open floor 0.9999 -> 0.9953). The bar: half of it.
+DEPTH16_COST = 0.006
+
+
+def _drawn_mean(page: bp.Page) -> float:
+    g = bp.gbuffer_of(page.image("gbuffer"), page.js("lutaoDebug.instances[0].gbufferFormat"))
+    mask = ~np.all(g == np.array([0.5, 0.5, 1.0, 1.0], np.float32), axis=-1)
+    return float(page.image("ao_blurred")[..., 0][mask].mean())
+
+
+@pytest.mark.parametrize("gl", ["", "&gl=1"], ids=["webgl2", "webgl1"])
+def test_without_the_16_bit_refusal_the_page_runs_and_loses_ao(browser_ok: None, bundles: dict[str, Path],
+                                                               tmp_path: Path, gl: str) -> None:
+    """The refusal removed (planted): the refusal test's sentence is gone, and what the refusal saves a
+    user from is measured -- the same scene's AO at 16 bits lower than at 24 by DEPTH16_COST or more."""
+    bundle = _planted(tmp_path, bundles, "webgl", "lutao-webgl.js", "if (bits !== null && bits <= 16) {", "if (false) {")
+    assert "65536" not in _refusal(tmp_path, bundle, "webgl", RAW + gl + "&depth16=1")
+    means = {}
+    for q in ("", "&depth16=1"):
+        page = bp.open_page(bp.page_folder(tmp_path, bundle, SCENES["webgl"]), RAW + gl + q)
+        try:
+            page.step()
+            means[q or "24 bits"] = _drawn_mean(page)
+        finally:
+            page.close()
+    print("mean AO of the drawn pixels", means)
+    assert means["24 bits"] - means["&depth16=1"] >= DEPTH16_COST, means
 
 
 # ---- the engines' idioms ------------------------------------------------------------------------

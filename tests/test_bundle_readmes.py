@@ -52,7 +52,7 @@ def _judge(page: bp.Page, program: str, radius: float, regions: dict = REGIONS) 
     g = bp.gbuffer_of(page.image("gbuffer"), page.js("lutaoDebug.instances[0].gbufferFormat"))
     ao = page.image("ao")[..., 0]
     blurred = page.image("ao_blurred")[..., 0]
-    pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
+    pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam.get("fovY"), cam["near"], cam["far"], bp.ortho_of(cam))
     assert (~mask).sum() > 100, "the scene shows no sky"
     assert np.all(ao[~mask] == 1.0), f"AO in the sky: min {ao[~mask].min()}"
     means = bp.region_means(blurred, pos, mask, regions)
@@ -241,7 +241,7 @@ def test_output_modes_and_half_resolution_in_a_users_page(browser_ok: None, webg
         assert page.image("ao").shape[:2] == (120, 160) and page.image("ao_full").shape[:2] == (240, 320)
         cam = page.js("lutaoTest.camera")
         g = bp.gbuffer_of(page.image("gbuffer"), page.js("lutaoDebug.instances[0].gbufferFormat"))
-        pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam["fovY"], cam["near"], cam["far"])
+        pos, mask = bp.world_positions(g, cam["eye"], cam["at"], cam.get("fovY"), cam["near"], cam["far"], bp.ortho_of(cam))
         half = bp.region_means(page.image("ao_blurred")[..., 0], pos, mask, REGIONS)
         assert half["crease"] < half["open floor"] - DARKER_BY and half["contact"] < half["open floor"] - DARKER_BY, half
         page.js("lutaoDebug.instances[0].setParameters({ scale: 1, blur: false })")

@@ -52,7 +52,8 @@ window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length
 const gl = canvas.getContext('webgl2');     // the engine's own context
 window.lutaoTest = {
   // far: the G-buffer's depth unit (the AO's far: 10^4 x near with an infinite far plane).
-  camera: { near: camera.minZ, far: camera.maxZ || camera.minZ * 1e4, fovY: 50, eye: [2.6, 1.7, 3.2], at: [0, 0.5, 0] },
+  camera: { near: camera.minZ, far: camera.maxZ || camera.minZ * 1e4, fovY: 50, eye: [2.6, 1.7, 3.2], at: [0, 0.5, 0],
+            ...(q.get('ortho') === '1' ? { orthographic: true, left: -3, right: 3, top: 2, bottom: -2 } : {}) },
   pending: () => pending.length,
   step() { const cbs = pending.splice(0); for (const cb of cbs) cb(performance.now()); return cbs.length; },
   pixels() { const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight, px = new Uint8Array(w * h * 4);

@@ -43,7 +43,8 @@ const pending = [];
 window.requestAnimationFrame = (cb) => { pending.push(cb); return pending.length; };
 const gl = renderer.getContext();
 window.lutaoTest = {
-  camera: { near: camera.near, far: camera.far, fovY: camera.fov, eye: camera.position.toArray(), at: [0, 0.5, 0] },
+  camera: { near: camera.near, far: camera.far, fovY: camera.fov, eye: camera.position.toArray(), at: [0, 0.5, 0],
+            ...(camera.isOrthographicCamera ? { orthographic: true, left: -3, right: 3, top: 2, bottom: -2 } : {}) },
   pending: () => pending.length,
   step() { const cbs = pending.splice(0); for (const cb of cbs) cb(performance.now()); return cbs.length; },
   pixels() { const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight, px = new Uint8Array(w * h * 4);

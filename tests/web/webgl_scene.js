@@ -15,9 +15,12 @@ const gl2 = !wantGL1;
 // The depth conventions a user's scene may have (?reversed=1, ?far=1e4, ?infinite=1, ?ortho=1): the
 // camera object says them, as the README tells a user to.
 const REVERSED = params.get('reversed') === '1', INFINITE = params.get('infinite') === '1';
+const DEPTH16 = params.get('depth16') === '1';
 const camera = { near: 0.1, far: INFINITE ? Infinity : Number(params.get('far') || 20.0), fovY: 50 };
 if (REVERSED) camera.reversedZ = true;
-if (params.get('ortho') === '1') camera.orthographic = true;
+// An orthographic view (?ortho=1) is given by its projection's extents, as gl-matrix's ortho takes them.
+const ORTHO = params.get('ortho') === '1';
+if (ORTHO) Object.assign(camera, { orthographic: true, left: -3, right: 3, bottom: -2.25, top: 2.25 });
 // EXT_clip_control: WebGPU's [0, 1] clip depth in WebGL 2, where a reversed float depth buffer keeps
 // its precision; without it the reversed projection is written for [-1, 1].
 const clip = REVERSED && gl2 ? gl.getExtension('EXT_clip_control') : null;
@@ -31,6 +34,14 @@ function mul(a, b) {
   }
   return o;
 }
+// An orthographic projection whose window depth is d = a z + b (z the view distance): (z - n) / (f - n),
+// reversed (f - z) / (f - n); clip depth is d itself with EXT_clip_control's [0, 1], else 2 d - 1.
+function ortho(n, f) {
+  const [a, b] = REVERSED ? [-1 / (f - n), f / (f - n)] : [1 / (f - n), -n / (f - n)];
+  const [c, d] = clip ? [-a, b] : [-2 * a, 2 * b - 1];
+  const { left: l, right: r, bottom: bt, top: t } = camera;
+  return [2 / (r - l), 0, 0, 0, 0, 2 / (t - bt), 0, 0, 0, 0, c, 0, -(r + l) / (r - l), -(t + bt) / (t - bt), d, 1];
+}
 function viewProj(aspect) {
   const sub = (a, b) => a.map((x, i) => x - b[i]);
   const norm = (a) => { const l = Math.hypot(...a); return a.map((x) => x / l); };
@@ -40,6 +51,7 @@ function viewProj(aspect) {
   const view = [x[0], y[0], z[0], 0, x[1], y[1], z[1], 0, x[2], y[2], z[2], 0, -dot(x, EYE), -dot(y, EYE), -dot(z, EYE), 1];
   const f = 1 / Math.tan((camera.fovY * Math.PI) / 360), n = camera.near, fa = camera.far;
   const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (fa + n) / (n - fa), -1, 0, 0, (2 * fa * n) / (n - fa), 0];
+  if (ORTHO) return mul(ortho(n, fa), view);
   if (INFINITE && !REVERSED) { proj[10] = -1; proj[14] = -2 * n; }                   // d = 1 - n/z
   else if (INFINITE && clip) { proj[10] = 0; proj[14] = n; }                         // d = n/z
   else if (INFINITE) { proj[10] = 1; proj[14] = 2 * n; }                             // [-1, 1]: d = n/z
@@ -107,10 +119,12 @@ function makeTargets(w, h) {
   colorTexture = tex();
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, w, h, 0, gl.RGBA, gl.UNSIGNED_BYTE, null);
   depthTexture = tex();
-  if (gl2 && REVERSED) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT32F, w, h, 0, gl.DEPTH_COMPONENT, gl.FLOAT, null);
+  // ?depth16=1: a 16-bit depth texture (DEPTH_COMPONENT16; WebGL 1: UNSIGNED_SHORT), which lutao refuses.
+  if (gl2 && DEPTH16) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT16, w, h, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_SHORT, null);
+  else if (gl2 && REVERSED) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT32F, w, h, 0, gl.DEPTH_COMPONENT, gl.FLOAT, null);
   else if (gl2) gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT24, w, h, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_INT, null);
   else { gl.getExtension('WEBGL_depth_texture');
-         gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT, w, h, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_INT, null); }
+         gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT, w, h, 0, gl.DEPTH_COMPONENT, DEPTH16 ? gl.UNSIGNED_SHORT : gl.UNSIGNED_INT, null); }
   fbo = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
   gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, colorTexture, 0);
@@ -158,5 +172,6 @@ window.lutaoTest = {
     return { width: canvas.width, height: canvas.height, data: Array.from(px) }; },
   error: () => gl.getError(),
 };
+// The effects the page made: the recorder the page's import map puts in front of the bundle fills it.
 window.lutaoDebug = { instances: [] };
 Object.assign(window, { gl, canvas, camera, drawScene });

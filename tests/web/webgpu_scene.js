@@ -18,7 +18,11 @@ context.configure({ device, format, usage: GPUTextureUsage.RENDER_ATTACHMENT | G
 const REVERSED = params.get('reversed') === '1', INFINITE = params.get('infinite') === '1';
 const camera = { near: 0.1, far: INFINITE ? Infinity : Number(params.get('far') || 20.0), fovY: 50 };
 if (REVERSED) camera.reversedZ = true;
-if (params.get('ortho') === '1') camera.orthographic = true;
+// An orthographic view (?ortho=1) is given by its projection's extents, as gl-matrix's ortho takes them.
+const ORTHO = params.get('ortho') === '1';
+// ?depth16=1: a depth16unorm depth buffer, which lutao refuses.
+const DEPTH_FORMAT = params.get('depth16') === '1' ? 'depth16unorm' : 'depth32float';
+if (ORTHO) Object.assign(camera, { orthographic: true, left: -3, right: 3, bottom: -2.25, top: 2.25 });
 const EYE = [2.6, 1.7, 3.2], AT = [0.0, 0.5, 0.0];
 
 function viewProj(aspect) {
@@ -31,7 +35,12 @@ function viewProj(aspect) {
   const f = 1 / Math.tan((camera.fovY * Math.PI) / 360), n = camera.near, fa = camera.far;
   // WebGPU's clip space: depth 0..1, y up (no flip: the user's own convention).
   const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, fa / (n - fa), -1, 0, 0, (n * fa) / (n - fa), 0];
-  if (INFINITE && REVERSED) { proj[10] = 0; proj[14] = n; }                           // d = n/z
+  if (ORTHO) {
+    // Orthographic, WebGPU's [0, 1] clip depth: d = (z - n) / (f - n), reversed (f - z) / (f - n).
+    const { left: l, right: r, bottom: bt, top: t } = camera;
+    const [a, b] = REVERSED ? [-1 / (fa - n), fa / (fa - n)] : [1 / (fa - n), -n / (fa - n)];
+    proj.splice(0, 16, 2 / (r - l), 0, 0, 0, 0, 2 / (t - bt), 0, 0, 0, 0, -a, 0, -(r + l) / (r - l), -(t + bt) / (t - bt), b, 1);
+  } else if (INFINITE && REVERSED) { proj[10] = 0; proj[14] = n; }                           // d = n/z
   else if (INFINITE) { proj[10] = -1; proj[14] = -n; }                                // d = 1 - n/z
   else if (REVERSED) { proj[10] = n / (fa - n); proj[14] = (fa * n) / (fa - n); }
   const o = new Float32Array(16);
@@ -81,7 +90,7 @@ const pipe = device.createRenderPipeline({ layout: 'auto',
   vertex: { module: mod, entryPoint: 'vs', buffers: [{ arrayStride: 24, attributes: [
     { format: 'float32x3', offset: 0, shaderLocation: 0 }, { format: 'float32x3', offset: 12, shaderLocation: 1 }] }] },
   fragment: { module: mod, entryPoint: 'fs', targets: [{ format: 'rgba8unorm' }] },
-  depthStencil: { format: 'depth32float', depthWriteEnabled: true, depthCompare: REVERSED ? 'greater' : 'less' }, primitive: { topology: 'triangle-list' } });
+  depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: true, depthCompare: REVERSED ? 'greater' : 'less' }, primitive: { topology: 'triangle-list' } });
 const bind = device.createBindGroup({ layout: pipe.getBindGroupLayout(0), entries: [{ binding: 0, resource: { buffer: ubo } }] });
 
 let colorTexture, depthTexture;
@@ -89,7 +98,7 @@ function makeTargets() {
   colorTexture?.destroy(); depthTexture?.destroy();
   const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_SRC;
   colorTexture = device.createTexture({ size: [W, H], format: 'rgba8unorm', usage });
-  depthTexture = device.createTexture({ size: [W, H], format: 'depth32float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING });
+  depthTexture = device.createTexture({ size: [W, H], format: DEPTH_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING });
   window.colorTexture = colorTexture; window.depthTexture = depthTexture;
 }
 makeTargets();
@@ -146,5 +155,6 @@ window.lutaoTest = {
   error: () => 0,
 };
 device.addEventListener('uncapturederror', (e) => { console.error('WebGPU: ' + e.error.message); });
+// The effects the page made: the recorder the page's import map puts in front of the bundle fills it.
 window.lutaoDebug = { instances: [] };
 Object.assign(window, { device, context, canvas, format, camera, drawScene });

@@ -202,9 +202,16 @@ function define(B) {
   const C = B.Constants;
 
   // Babylon's fov is radians; lutao's fovY degrees: converted here, never left to the user. maxZ = 0
-  // is Babylon's infinite far plane; engine.useReverseDepthBuffer its reversed Z.
-  const cameraOf = (c) => ({ near: c.minZ, far: c.maxZ === 0 ? Infinity : c.maxZ, fovYRadians: c.fov,
-                             ...babylonConventions(c) });
+  // is Babylon's infinite far plane; engine.useReverseDepthBuffer its reversed Z. An orthographic
+  // camera's extents come from its projection matrix (orthoLeft..orthoTop, or the render size where
+  // they are null, as Babylon fills them in): 2 / (right - left) and 2 / (top - bottom) on the diagonal.
+  const cameraOf = (c) => {
+    const conv = babylonConventions(c);
+    const base = { near: c.minZ, far: c.maxZ === 0 ? Infinity : c.maxZ, ...conv };
+    if (!conv.orthographic) return { ...base, fovYRadians: c.fov };
+    const m = c.getProjectionMatrix().m;
+    return { ...base, left: -1 / m[0], right: 1 / m[0], bottom: -1 / m[5], top: 1 / m[5] };
+  };
 
   function babylonConventions(camera) {
     const engine = camera.getScene().getEngine();
@@ -263,6 +270,8 @@ function define(B) {
     const scene = st.scene;
     const engine = scene.getEngine();
     self.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
+    // An orthographic camera needs an AO program that has an orthographic mode: refused by name if not.
+    for (const c of st.cameras) effect.checkProgram(babylonConventions(c), b.program(self.plan.ssao, 'es100').contract);
     st.depth = useDepth(self, scene, st.cameras[0]);
     // Each step's post-process: its own texture holds its input (ratio, type); see STEPS.
     const own = { encode: [1, C.TEXTURETYPE_UNSIGNED_BYTE], ssao: [1, C.TEXTURETYPE_FLOAT], upsample: [0.5, C.TEXTURETYPE_FLOAT],
@@ -369,7 +378,7 @@ function define(B) {
       this.depthRenderer = null;
       this.bundle = null;
       this.plan = null;
-      // An orthographic camera is refused here, by name; reversed Z is read from the engine.
+      // A convention lutao cannot handle is refused here, by name; reversed Z is read from the engine.
       for (const c of this[STATE].cameras) effect.conventions(babylonConventions(c));
       this.params = { ...effect.defaults(), ...effect.checkParameters(params) };
       this.passes = {};

@@ -18,13 +18,13 @@ export interface Parameters {
   /** Where 'split' divides the frame, 0..1 of the width. */
   split: number;
 }
-/** The depth buffer's conventions; orthographic and (WebGL 1) reversed Z are refused by name. */
+/** The depth buffer's conventions; (WebGL 1) reversed Z, and orthographic with the paper's SSAO, are refused by name. */
 export interface DepthConventions {
   /** A reversed depth buffer: cleared to 0, near at 1. */
   reversedZ?: boolean;
   /** three.js's logarithmicDepthBuffer: d = log2(1 + z) / log2(1 + far). */
   logarithmic?: boolean;
-  /** Refused: the AO programs are perspective. */
+  /** An orthographic camera (give left, right, top, bottom instead of a field of view). */
   orthographic?: boolean;
 }
 export interface Camera extends DepthConventions {
@@ -37,6 +37,11 @@ export interface Camera extends DepthConventions {
   fovYRadians?: number;
   /** The farthest view distance that gets AO; default far, or 10^4 x near when far is Infinity. */
   aoFar?: number | null;
+  /** An orthographic camera's projection, world units (three's OrthographicCamera, gl-matrix's ortho). */
+  left?: number;
+  right?: number;
+  top?: number;
+  bottom?: number;
 }
 export interface Step {
   pass: 'encode' | 'ssao' | 'upsample' | 'blur' | 'composite';
@@ -59,7 +64,12 @@ export const CONVENTIONS: Array<keyof DepthConventions>;
 export function conventions<T extends object>(options: T & DepthConventions, context?: { api?: string }):
   { conventions: Required<DepthConventions>; rest: Omit<T, keyof DepthConventions> };
 export function checkCamera(camera: Camera, defaults?: DepthConventions & { api?: string }):
-  { near: number; far: number; fovY: number; reversedZ: boolean; logarithmic: boolean; aoFar: number | null };
+  { near: number; far: number; fovY?: number; reversedZ: boolean; logarithmic: boolean; orthographic: boolean;
+    aoFar: number | null; halfWidth?: number; halfHeight?: number };
+/** Refuses an orthographic camera for a program without an orthographic mode (the paper's SSAO). */
+export function checkProgram(conventions: DepthConventions, program: ProgramContract): void;
+/** Refuses a 16-bit depth buffer, with the depth step it costs at the AO's far. */
+export function refuseDepth16(what: string, camera: ReturnType<typeof checkCamera>, instead: string): never;
 export function programs(contract: Contract, options?: { flipped?: boolean }): Record<string, string>;
 export function plan(params: Parameters, width: number, height: number): Step[];
 export function uniforms(step: Step, contract: ProgramContract, params: Parameters, camera: Camera,

@@ -52,8 +52,9 @@ export function checkParameters(values, contract = null) {
 
 // The depth conventions an effect is made for, taken out of its options (or read from the engine):
 // `reversedZ` (a reversed depth buffer: cleared to 0, near at 1), `logarithmic` (three.js's
-// logarithmicDepthBuffer), `orthographic` (refused: see below). A convention lutao cannot handle is
-// refused here, at construction, by name -- never drawn as black or no AO.
+// logarithmicDepthBuffer), `orthographic` (an orthographic camera: linear depth, positions that do not
+// scale with depth). A convention lutao cannot handle is refused here, at construction, by name --
+// never drawn as black or no AO.
 export const CONVENTIONS = ['reversedZ', 'logarithmic', 'orthographic'];
 
 export function conventions(options = {}, { api = '' } = {}) {
@@ -71,11 +72,6 @@ export function conventions(options = {}, { api = '' } = {}) {
 }
 
 function refuse(c, api) {
-  if (c.orthographic) {
-    throw new Error('lutao: orthographic cameras are not supported: the AO programs project the radius and rebuild ' +
-                    'positions through a perspective (1 / depth), so an orthographic view would get wrong AO; use a ' +
-                    'perspective camera');
-  }
   if (c.logarithmic && c.reversedZ) {
     throw new Error('lutao: a logarithmic depth buffer with reversed Z is not a convention any engine writes ' +
                     '(three.js ignores logarithmicDepthBuffer when reversedDepthBuffer is on); give one of them');
@@ -90,11 +86,11 @@ function refuse(c, api) {
 // camera.fov) or radians (`fovYRadians`, Babylon's camera.fov). A value that reads like radians in
 // `fovY` is refused: that trap gives plausible-looking, wrong AO. `far` may be Infinity (an infinite
 // far plane: the AO reaches `aoFar`, default 10^4 x near). `defaults`: the effect's conventions,
-// which the camera's own reversedZ / logarithmic / orthographic (when given) replace.
+// which the camera's own reversedZ / logarithmic / orthographic (when given) replace. An
+// orthographic camera gives its projection's `left`, `right`, `top`, `bottom` (world units, as
+// three's OrthographicCamera and gl-matrix's ortho take them) instead of a field of view.
 export function checkCamera(camera, defaults = {}) {
   const { near, far } = camera;
-  let fovY = camera.fovY;
-  if (fovY === undefined && camera.fovYRadians !== undefined) fovY = (camera.fovYRadians * 180) / Math.PI;
   const c = { reversedZ: !!(camera.reversedZ ?? defaults.reversedZ), logarithmic: !!(camera.logarithmic ?? defaults.logarithmic),
               orthographic: !!(camera.orthographic ?? defaults.orthographic) };
   refuse(c, defaults.api ?? '');
@@ -102,12 +98,52 @@ export function checkCamera(camera, defaults = {}) {
   if (c.logarithmic && !Number.isFinite(far)) throw new Error('lutao: a logarithmic depth buffer needs a finite far');
   const aoFar = camera.aoFar ?? null;
   if (aoFar !== null && !(aoFar > near)) throw new Error(`lutao: camera aoFar ${aoFar}: need aoFar > near`);
+  const base = { near, far, reversedZ: c.reversedZ, logarithmic: c.logarithmic, orthographic: c.orthographic, aoFar };
+  if (c.orthographic) return { ...base, ...orthoExtents(camera) };
+  let fovY = camera.fovY;
+  if (fovY === undefined && camera.fovYRadians !== undefined) fovY = (camera.fovYRadians * 180) / Math.PI;
   if (!(fovY > 0 && fovY < 180)) throw new Error(`lutao: camera fovY ${fovY}: give degrees in (0, 180), or fovYRadians`);
   if (fovY < 3.2) {
     throw new Error(`lutao: camera fovY = ${fovY} looks like radians; fovY is in degrees (three's camera.fov), ` +
                     'pass fovYRadians for radians (Babylon\'s camera.fov)');
   }
-  return { near, far, fovY, reversedZ: c.reversedZ, logarithmic: c.logarithmic, aoFar };
+  return { ...base, fovY };
+}
+
+// An orthographic camera's half extents from its projection's left/right/top/bottom; an infinite far
+// plane has no orthographic projection (its depth is linear in z), so it is refused with them.
+function orthoExtents(camera) {
+  const { left, right, top, bottom, far } = camera;
+  if (![left, right, top, bottom].every(Number.isFinite) || !(right > left && top > bottom)) {
+    throw new Error(`lutao: an orthographic camera needs its projection's left < right and bottom < top (world units), ` +
+                    `got left ${left}, right ${right}, bottom ${bottom}, top ${top}`);
+  }
+  if (!Number.isFinite(far)) throw new Error('lutao: an orthographic camera needs a finite far (its depth is linear in z)');
+  return { halfWidth: (right - left) / 2, halfHeight: (top - bottom) / 2 };
+}
+
+// The AO program must rebuild orthographic positions itself: the horizon programs (hbao, gtao) take
+// _Orthographic; the paper's SSAO (ssao_lut, ssao_reflect) keeps the paper's perspective radius
+// (_SampleRange / depth), so an orthographic camera is refused for it, naming what works.
+export function checkProgram(conventions, program) {
+  if (!conventions.orthographic) return;
+  const has = program.uniforms?.members?.some((m) => m.member === '_Orthographic');
+  if (!has) {
+    throw new Error(`lutao: an orthographic camera with ${program.shader}${program.variant === 'default' ? '' : '.' + program.variant}: ` +
+                    "the paper's SSAO divides its radius by depth, as a perspective does, and has no orthographic " +
+                    'mode; export hbao or gtao (lutao export --variant hbao.d8) for an orthographic view');
+  }
+}
+
+// A 16-bit depth buffer, refused with what it costs: window depth steps by 1/65536 of its range, so
+// view depth steps by z^2 (1/near - 1/far) / 65536 through a perspective ((far - near) / 65536 through
+// an orthographic projection) -- at the AO's far, on flat faces, bands and contour rings (measured in
+// WebGL 2: mean AO 0.926 on open floor that should be 0.997). `cam`: a checkCamera() result.
+export function refuseDepth16(what, cam, instead) {
+  const far = Number.isFinite(cam.far) ? cam.far : (cam.aoFar ?? cam.near * 1e4);
+  const step = cam.orthographic ? (far - cam.near) / 65536 : (far * far * (1 / cam.near - 1 / far)) / 65536;
+  throw new Error(`lutao: ${what} steps by 1/65536 of the depth range: ${step.toPrecision(2)} world units of depth ` +
+                  `at ${far} (near ${cam.near}), bands and contours in the AO; use ${instead}`);
 }
 
 // The programs of the effect for `target` (es100 | es300 | wgsl): contract.json `effect`.
@@ -144,10 +180,10 @@ export function plan(params, width, height) {
 // The uniforms of one step of the plan for one program's contract.
 export function uniforms(step, contract, params, camera, conventionDefaults = {}) {
   const cam = checkCamera(camera, conventionDefaults);
-  const u = uniformsFromCamera({ near: cam.near, far: cam.far, fovY: cam.fovY, radius: params.radius,
-                                 width: step.width, height: step.height, falloffFraction: params.bias,
-                                 aoWidth: step.from?.width ?? null, aoHeight: step.from?.height ?? null,
-                                 reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, aoFar: cam.aoFar }, contract);
+  if (step.pass === 'ssao') checkProgram(cam, contract);
+  const u = uniformsFromCamera({ ...cam, radius: params.radius, width: step.width, height: step.height,
+                                 falloffFraction: params.bias, aoWidth: step.from?.width ?? null,
+                                 aoHeight: step.from?.height ?? null }, contract);
   u._AOParams = [params.intensity, OUTPUTS[params.output], params.split, 0];
   return u;
 }

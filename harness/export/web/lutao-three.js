@@ -231,10 +231,22 @@ function target(width, height, type = THREE.UnsignedByteType, depth = false) {
 
 // The depth conventions three.js renders with: the camera's kind, and the renderer's
 // reversedDepthBuffer / logarithmicDepthBuffer (WebGLRenderer options, in renderer.capabilities).
+// three writes gl_FragCoord.z for an orthographic camera even with logarithmicDepthBuffer on
+// (logdepthbuf_fragment: vIsPerspective == 0): its depth is then linear, not logarithmic.
 function threeConventions(camera, renderer = null) {
-  return { orthographic: !!camera?.isOrthographicCamera,
+  const orthographic = !!camera?.isOrthographicCamera;
+  return { orthographic,
            reversedZ: !!renderer?.capabilities?.reversedDepthBuffer,
-           logarithmic: !!renderer?.capabilities?.logarithmicDepthBuffer };
+           logarithmic: !!renderer?.capabilities?.logarithmicDepthBuffer && !orthographic };
+}
+
+// The camera as lutao takes it. An OrthographicCamera's extents come from its projection matrix
+// (2 / (right - left) and 2 / (top - bottom) on the diagonal), so zoom and setViewOffset are in; the
+// view's centre does not change the AO.
+function threeCamera(cam, conv) {
+  if (!conv.orthographic) return { near: cam.near, far: cam.far, fovY: cam.fov, ...conv };
+  const e = cam.projectionMatrix.elements;
+  return { near: cam.near, far: cam.far, left: -1 / e[0], right: 1 / e[0], bottom: -1 / e[5], top: 1 / e[5], ...conv };
 }
 
 // Where the pass takes the scene's depth from (`depthSource`): 'auto' (the texture setGBuffer gave,
@@ -260,7 +272,7 @@ export class LutaoAOPass extends Pass {
     if (!DEPTH_SOURCES.includes(depthSource)) {
       throw new Error(`lutao: depthSource ${JSON.stringify(depthSource)}; valid: ${DEPTH_SOURCES.join(', ')}`);
     }
-    // An orthographic camera is refused here, by name (the renderer's conventions are read each frame).
+    // A convention lutao cannot handle is refused here, by name (the renderer's are read each frame).
     effect.conventions(threeConventions(camera));
     this.scene = scene;
     this.camera = camera;
@@ -289,6 +301,8 @@ export class LutaoAOPass extends Pass {
     this.ready = (bundle ? Promise.resolve(bundle) : loadBundle(new URL('./', import.meta.url))).then((b) => {
       this.bundle = b;
       this.plan = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
+      // An orthographic camera needs an AO program that has an orthographic mode: refused by name if not.
+      effect.checkProgram(threeConventions(camera), b.program(this.plan.ssao, 'es300').contract);
       for (const n of [this.plan.encode, this.plan.encodeNormals, this.plan.ssao, this.plan.upsample, this.plan.blur,
                        this.plan.composite]) this.programFor(n);
       return self;
@@ -388,7 +402,7 @@ export class LutaoAOPass extends Pass {
     this.lastRenderer = renderer;
     const cam = this.camera;
     const conv = threeConventions(cam, renderer);
-    const camera = { near: cam.near, far: cam.far, fovY: cam.fov, ...conv };
+    const camera = threeCamera(cam, conv);
     this.conventions = conv;
     const g = this.gbufferInputs(renderer, readBuffer);
     this.depthUsed = g.used;

@@ -369,6 +369,38 @@ function freeTarget(gl, t) {
   gl.deleteTexture(t.texture);
 }
 
+// The bits of a depth texture: WebGL cannot ask a texture for its format, but a framebuffer with it
+// attached answers (WebGL 2: the attachment's DEPTH_SIZE; WebGL 1: DEPTH_BITS of the bound one).
+// Null for a colour texture (window depth in R of a float target).
+function depthBitsOf(gl, texture) {
+  const saved = saveState(gl, []);
+  const fb = gl.createFramebuffer();
+  gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+  gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.TEXTURE_2D, texture, 0);
+  let bits = null;
+  if (gl.getError() === gl.NO_ERROR) {
+    bits = isWebGL2(gl)
+      ? gl.getFramebufferAttachmentParameter(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.FRAMEBUFFER_ATTACHMENT_DEPTH_SIZE)
+      : gl.getParameter(gl.DEPTH_BITS);
+  }
+  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  gl.deleteFramebuffer(fb);
+  while (gl.getError() !== gl.NO_ERROR);     // a colour texture's failed attach is not the engine's error
+  restoreState(gl, saved);
+  return bits || null;
+}
+
+// A 16-bit depth texture (DEPTH_COMPONENT16; WebGL 1's UNSIGNED_SHORT depth) is refused the first time
+// it is given, with what it costs (lutao-effect.js refuseDepth16).
+function checkDepthBits(gl, depth, cam, cache) {
+  if (!cache.has(depth)) cache.set(depth, depthBitsOf(gl, depth));
+  const bits = cache.get(depth);
+  if (bits !== null && bits <= 16) {
+    effect.refuseDepth16(`a ${bits}-bit depth texture (DEPTH_COMPONENT16)`, cam,
+                         'DEPTH_COMPONENT24 or DEPTH_COMPONENT32F (WebGL 1: WEBGL_depth_texture with UNSIGNED_INT)');
+  }
+}
+
 // The AO effect in one object. `options`: width, height (the frame), the parameters of
 // lutao-effect.js (radius, intensity, bias, blur, scale, output, split), `bundle` (a loadBundle()
 // result; default: the bundle this module is in) and `program` (shader[.variant]; default: the
@@ -385,6 +417,7 @@ export async function createLutaoAO(gl, options = {}) {
   const target = isWebGL2(gl) ? 'es300' : 'es100';
   const params = { ...effect.defaults(b.contract), ...effect.checkParameters(rest, b.contract) };
   const progs = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao });
+  effect.checkProgram(conventions, b.program(progs.ssao, target).contract);
   const passes = {};
   const passFor = (name) => {
     if (!passes[name]) {
@@ -396,6 +429,7 @@ export async function createLutaoAO(gl, options = {}) {
     return passes[name];
   };
   const fmt = aoFormat(gl);
+  const depthBits = new WeakMap();      // each depth texture's bits, read once
   // The G-buffer in float where the context renders float (the same encoding, decoded to float32
   // precision: no 16-bit depth bands at far/near = 10^5); else RGBA8, whose depth steps are far/65536.
   const gbufferFmt = fmt.type === gl.FLOAT ? fmt
@@ -438,7 +472,8 @@ export async function createLutaoAO(gl, options = {}) {
         throw new Error(`lutao: output '${params.output}' needs { color } (your scene's colour texture); or setParameters({ output: 'ao' })`);
       }
       const cam = effect.checkCamera(camera, { ...conventions, api: apiName });
-      used = { reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, orthographic: false };
+      used = { reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, orthographic: cam.orthographic };
+      checkDepthBits(gl, depth, cam, depthBits);
       const images = { depth, normal, color };
       for (const step of effect.plan(params, size.width, size.height)) {
         const name = passName(step, !!normal);
@@ -486,11 +521,8 @@ export async function createLutaoAO(gl, options = {}) {
       targets = {};
     },
   };
-  // Page-level inspection (devtools, tests): set globalThis.lutaoDebug = { instances: [] } first.
   // Parameters as properties (ao.radius = 3) and a sealed object: a mistyped property (ao.raduis = 3)
   // throws instead of changing nothing.
   effect.parameterProperties(api, () => params, api.setParameters, b.contract);
-  const ao = effect.guarded(api, 'the AO effect');
-  globalThis.lutaoDebug?.instances?.push(ao);
-  return ao;
+  return effect.guarded(api, 'the AO effect');
 }

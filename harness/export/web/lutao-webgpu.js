@@ -188,6 +188,7 @@ export async function createLutaoAO(device, options = {}) {
   // WebGPU's textures are top row first: the flipped encode and composite (lutao's passes between
   // them keep row 0 at the bottom, as on every API).
   const progs = effect.programs({ ...b.contract, ssao: program ?? b.contract.ssao }, { flipped: true });
+  effect.checkProgram(conventions, b.program(progs.ssao, 'wgsl').contract);
   const AO_FORMAT = 'rgba32float';          // exact, renderable; read NEAREST (unfilterable)
   // The G-buffer in float too: the DepthNormals encoding decodes to float32 precision there, so
   // depth keeps its precision at far/near = 10^5 (an RGBA8 G-buffer steps by far/65536).
@@ -245,7 +246,9 @@ export async function createLutaoAO(device, options = {}) {
       }
       const enc = encoder ?? device.createCommandEncoder();
       const cam = effect.checkCamera(camera, { ...conventions, api: 'webgpu' });
-      used = { reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, orthographic: false };
+      used = { reversedZ: cam.reversedZ, logarithmic: cam.logarithmic, orthographic: cam.orthographic };
+      // A 16-bit depth buffer steps by 1/65536 of window depth: bands and contours in the AO.
+      if (depth.format === 'depth16unorm') effect.refuseDepth16('a depth16unorm depth texture', cam, 'depth24plus or depth32float');
       const images = { depth: viewOf(depth), normal: viewOf(normal), color: viewOf(color) };
       for (const step of effect.plan(params, size.width, size.height)) {
         const name = passName(step, !!normal);
@@ -301,7 +304,5 @@ export async function createLutaoAO(device, options = {}) {
   // Parameters as properties (ao.radius = 3) and a sealed object: a mistyped property (ao.raduis = 3)
   // throws instead of changing nothing.
   effect.parameterProperties(api, () => params, api.setParameters, b.contract);
-  const ao = effect.guarded(api, 'the AO effect');
-  globalThis.lutaoDebug?.instances?.push(ao);
-  return ao;
+  return effect.guarded(api, 'the AO effect');
 }
