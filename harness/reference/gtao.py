@@ -26,10 +26,10 @@ def _cross(P, a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      P.q(P.q(a[..., 0] * b[..., 1]) - P.q(a[..., 1] * b[..., 0]))], axis=-1)
 
 
-def _horizon_cos(P, inp, suv, p, view, low, inv_reach2, cam, ortho=0.0):
+def _horizon_cos(P, inp, suv, p, view, low, inv_reach2, cam, orthographic=0.0):
     suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
     sd = decode_depth(P, gbuf(P, inp, suv))
-    delta = P.q(view_position(P, suv, sd, cam, ortho) - p)
+    delta = P.q(view_position(P, suv, sd, cam, orthographic) - p)
     len2 = dot(P, delta, delta)
     shc = P.q(dot(P, delta, view) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
     weight = P.q(np.clip(P.q(P.c(1.0) - P.q(len2 * inv_reach2)), 0.0, 1.0))
@@ -44,16 +44,17 @@ def render_gtao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
     slices, steps = d["SLICES"], d["STEPS"]
     pr = inp.params
     cam = P.q(np.asarray(pr["_CameraParams"], dtype=np.float64))
-    ortho = float(pr.get("_Orthographic", 0.0))
+    # _Orthographic (not `ortho`: that is each slice's axis below).
+    orthographic = float(pr.get("_Orthographic", 0.0))
     uv = screen_uv(inp.width, inp.height, P, (jitter[0], jitter[1]))
     enc = gbuf(P, inp, uv)
     depth = decode_depth(P, enc)
     normal = decode_normal(P, enc)
-    p = view_position(P, uv, depth, cam, ortho)
-    view = view_vector(P, p, ortho)
+    p = view_position(P, uv, depth, cam, orthographic)
+    view = view_vector(P, p, orthographic)
     _, unit = noise_direction(P, inp, uv)
     with np.errstate(invalid="ignore", divide="ignore"):
-        radius = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / view_scale(P, depth, ortho))
+        radius = P.q(P.q(P.c(float(pr["_SampleRange"])) * P.c(1.0 / 2048.0)) / view_scale(P, depth, orthographic))
     if len(jitter) > 2:
         radius = (radius * (1.0 + jitter[2])).astype(radius.dtype)
     reach = P.q(P.c(float(pr["_Area"])) * P.c(1.0 / 2048.0))
@@ -74,8 +75,8 @@ def render_gtao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
             hc0, hc1 = low0, low1
             for s in range(1, steps + 1):
                 off = P.q(P.q(unit * radius[..., None]) * P.c(float(s) / steps))
-                hc0 = np.fmax(hc0, _horizon_cos(P, inp, P.q(uv + off), p, view, low0, inv_reach2, cam, ortho))
-                hc1 = np.fmax(hc1, _horizon_cos(P, inp, P.q(uv - off), p, view, low1, inv_reach2, cam, ortho))
+                hc0 = np.fmax(hc0, _horizon_cos(P, inp, P.q(uv + off), p, view, low0, inv_reach2, cam, orthographic))
+                hc1 = np.fmax(hc1, _horizon_cos(P, inp, P.q(uv - off), p, view, low1, inv_reach2, cam, orthographic))
             h0 = P.q(n + np.clip(P.q(P.q(-np.arccos(np.clip(hc1, -1.0, 1.0))) - n), -HALF_PI, HALF_PI))
             h1 = P.q(n + np.clip(P.q(P.q(np.arccos(np.clip(hc0, -1.0, 1.0))) - n), -HALF_PI, HALF_PI))
             sin_n = P.q(np.sin(n))
