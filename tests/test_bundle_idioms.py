@@ -10,7 +10,9 @@ the contract has. The Babylon page loads no `babylonjs` script: the bundle impor
 The bundles' own modules are also read for what they must not do: read or write a global, touch a
 Babylon member that is `_`-prefixed (private). A planted bug of each kind -- a setter that drops
 the value, the guard removed, the enum naming another mode, the output mode not passed to the
-composite, a global instance list, a private Babylon member -- fails it."""
+composite, a global instance list, a private Babylon member -- fails it. The raw WebGL / WebGPU
+modules are read the same way, and on the README's page three more effects made by the module
+itself add no global and grow none (the page's own instance list comes from its recorder)."""
 
 from __future__ import annotations
 
@@ -202,3 +204,64 @@ def test_the_bundles_modules_use_no_global_and_no_private_engine_member(bundles:
 def test_the_module_check_finds_each_planted_use(planted: str) -> None:
     assert violations(f"// a comment: globalThis._x\nconst ok = 1;\n{planted}\n") != []
     assert violations("// globalThis._x\nconst slots = {}; if ('_SampleTex' in slots) f();\n") == []
+
+
+# ---- the raw APIs' modules: no global, none growing per instance ---------------------------------
+
+RAW = {"webgl": ("webgl_scene.js", "lutao-webgl.js", "gl, { width: 64, height: 48 }"),
+       "webgpu": ("webgpu_scene.js", "lutao-webgpu.js", "device, { width: 64, height: 48, format }")}
+
+
+@pytest.fixture(scope="module")
+def raw_bundles(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    tmp = tmp_path_factory.mktemp("raw-idioms")
+    return {e: bp.export(tmp, e) for e in RAW}
+
+
+@pytest.mark.parametrize("engine", sorted(RAW))
+def test_the_raw_apis_modules_use_no_global(raw_bundles: dict[str, Path], engine: str) -> None:
+    for m in (RAW[engine][1], "lutao-effect.js", "lutao-bundle.js", "lutao-uniforms.js"):
+        assert violations((raw_bundles[engine] / m).read_text()) == [], m
+
+
+def _globals_grown(tmp_path: Path, bundle: Path, engine: str) -> dict:
+    """Three more effects made on the README's page by the bundle's own module (a URL the page's
+    recorder does not stand in front of): the global names added, and the page's own instance list."""
+    scene, module, args = RAW[engine]
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, scene), "?w=64&h=48")
+    try:
+        page.step()
+        return page.js(f"""async () => {{
+            const m = await import('./lutao/{module}?direct');
+            const names = new Set(Object.getOwnPropertyNames(globalThis));
+            const listed = lutaoDebug.instances.length;
+            const made = [];
+            for (let i = 0; i < 3; i++) made.push(await m.createLutaoAO({args}));
+            for (const a of made) a.dispose();
+            return {{ added: Object.getOwnPropertyNames(globalThis).filter((n) => !names.has(n)),
+                      listed: lutaoDebug.instances.length - listed }};
+        }}""")
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("engine", sorted(RAW))
+def test_no_global_grows_per_instance(browser_ok: None, raw_bundles: dict[str, Path], tmp_path: Path,
+                                      engine: str) -> None:
+    grown = _globals_grown(tmp_path, raw_bundles[engine], engine)
+    assert grown == {"added": [], "listed": 0}, grown
+
+
+@pytest.mark.parametrize("engine", sorted(RAW))
+def test_a_planted_global_instance_list_fails_both_checks(browser_ok: None, raw_bundles: dict[str, Path],
+                                                          tmp_path: Path, engine: str) -> None:
+    """The registry the modules used to keep, planted back: the static check and the page both see it."""
+    bundle = tmp_path / "planted"
+    shutil.copytree(raw_bundles[engine], bundle)
+    f = bundle / RAW[engine][1]
+    old = "  return effect.guarded(api, 'the AO effect');\n"
+    assert f.read_text().count(old) == 1
+    f.write_text(f.read_text().replace(old, "  const ao = effect.guarded(api, 'the AO effect');\n"
+                                            "  globalThis.lutaoDebug?.instances?.push(ao);\n  return ao;\n"))
+    assert violations(f.read_text()) != []
+    assert _globals_grown(tmp_path, bundle, engine)["listed"] == 3

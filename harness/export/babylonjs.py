@@ -61,7 +61,9 @@ window.addEventListener('resize', () => engine.resize());
 
 - Depth conventions are read from Babylon: `engine.useReverseDepthBuffer`, `camera.maxZ = 0` (an
   infinite far plane: AO reaches 10^4 x minZ), maxZ up to 10^5 x minZ without bands (the G-buffer is
-  float); an orthographic camera (`camera.mode`) is refused by name (the AO programs are perspective).
+  float); an orthographic camera (`camera.mode = Camera.ORTHOGRAPHIC_CAMERA`, its extents read from its
+  projection matrix, orthoLeft..orthoTop or the render size), reversed or not, gets its own AO
+  (linear depth, a radius the same at every depth); the paper's SSAO variants refuse it by name.
 - Parameters: radius, intensity, bias, blur, scale, output, split (ranges in contract.json
   `effect.parameters`). `ao.dispose()` frees every GPU resource it made; the scene renders on.
 - The AO view is the pipeline's last step: a pipeline made after it (DefaultRenderingPipeline's tone

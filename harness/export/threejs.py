@@ -75,7 +75,9 @@ window.addEventListener('resize', () => {{
 ```
 
 - Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and `logarithmicDepthBuffer`
-  (float G-buffer: no bands at far/near = 10^5); an OrthographicCamera is refused by name.
+  (float G-buffer: no bands at far/near = 10^5). An OrthographicCamera works as it is (extents, zoom and
+  view offset from its projection matrix; reversed or not; three writes it linear depth even with
+  logarithmicDepthBuffer); the paper's SSAO variants refuse it by name (their radius is perspective).
   `aoPass.depthUsed`: the last frame's depth ('composer', 'given', 'own'). An app's own G-buffer, as for
   GTAOPass: `aoPass.setGBuffer(depthTexture, normalTexture)` (normals packed `n * 0.5 + 0.5`, as
   MeshNormalMaterial; none: rebuilt from depth; 16-bit depth refused: it bands). The own render draws

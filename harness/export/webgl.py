@@ -27,13 +27,17 @@ requestAnimationFrame(frame);
 window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 ```
 
-- `depthTexture`: your framebuffer's depth texture (DEPTH_COMPONENT16/24/32F; WebGL 1:
-  WEBGL_depth_texture); remake it on resize. `camera` may say `fovYRadians` instead of `fovY`, and
-  its depth conventions (or give them to `createLutaoAO`): `reversedZ: true` (cleared to 0; with or
+- `depthTexture`: your framebuffer's depth texture (DEPTH_COMPONENT24/32F; WebGL 1:
+  WEBGL_depth_texture with UNSIGNED_INT); remake it on resize. A 16-bit one (DEPTH_COMPONENT16,
+  UNSIGNED_SHORT) is refused with the depth step it costs (z^2 / near / 65536: 0.061 world units at
+  far 20, near 0.1; bands and contours). `camera` may say `fovYRadians` instead of `fovY`, and its
+  depth conventions (or give them to `createLutaoAO`): `reversedZ: true` (cleared to 0; with or
   without EXT_clip_control), `far: Infinity` (AO reaches `aoFar`, default 10^4 x near),
-  `logarithmic: true` (log2(1 + z) / log2(1 + far)). Refused by name: `orthographic: true` (the AO
-  programs are perspective), reversed Z on WebGL 1. The sky stays AO = 1; the G-buffer is float
-  where the context renders float (no depth bands at far/near = 10^5).
+  `logarithmic: true` (log2(1 + z) / log2(1 + far)), `orthographic: true` with your projection's
+  `left, right, bottom, top` (world units, as `mat4.ortho` takes them) instead of `fovY` (linear
+  depth, reversed or not). Refused by name: reversed Z on WebGL 1; an orthographic camera with the
+  paper's SSAO variants. The sky stays AO = 1; the G-buffer is float where the context renders
+  float (no depth bands at far/near = 10^5).
 - `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time; ranges in
   contract.json `effect.parameters`. `output`: 'composited', 'ao' (AO alone) or 'split'.
 - `render(depth, camera, {{ color, normal, target }})`: `normal` (view normals x 0.5 + 0.5) sharpens

@@ -31,8 +31,10 @@ window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 - Reversed Z (depthCompare 'greater', cleared to 0): `reversedZ: true` in `camera` (or in the
   options of `createLutaoAO`). `far: Infinity` for an infinite far plane (AO then reaches
   `camera.aoFar`, default 10^4 x near); `logarithmic: true` for log2(1 + z) / log2(1 + far) depth.
-  `orthographic: true` is refused by name (the AO programs are perspective). The sky (the cleared
-  depth) stays AO = 1; the G-buffer is rgba32float, full precision at far/near = 10^5.
+  `orthographic: true` with your projection's `left, right, bottom, top` (world units) instead of
+  `fovY` (linear depth, reversed or not; the paper's SSAO variants refuse it by name). The sky (the
+  cleared depth) stays AO = 1; the G-buffer is rgba32float, full precision at far/near = 10^5;
+  depth16unorm is refused with the depth step it costs (use depth24plus or depth32float).
 - `ao.setParameters({{ radius, intensity, bias, blur, scale, output, split }})` any time; ranges in
   contract.json `effect.parameters`. `render(..., {{ encoder }})` records into your command encoder.
 {variants}
