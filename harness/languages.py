@@ -54,6 +54,21 @@ class Language:
     texture_note: str                 # what a shader needing another kind can do
     texel_fetch: bool = True          # Texture2D.Load / texelFetch
     lacks: frozenset[str] = frozenset()   # FEATURES it cannot express
+    # How its programs are read and run. `glsl`: reflected from GLSL declarations (reflect_text.glsl),
+    # validated by glslang, linked by a GL driver, its uniforms set by name or std140 offset; `wgsl`:
+    # reflected from WGSL bindings (reflect_text.wgsl), validated by naga (and tint where present),
+    # bind groups built by wgpu, its uniforms written into buffers at the reflected offsets.
+    family: str = "glsl"
+    version: int | None = None        # the GLSL `#version` (100: attribute/varying, no layout locations)
+    # GLSL ES 1.00's Appendix A limits (loops with constant bounds, indexing by loop index), which
+    # glslang checks under a config of its own; and the GLES2 fragment rule that highp is optional.
+    appendix_a: bool = False
+    optional_fragment_highp: bool = False
+
+    @property
+    def validator_tools(self) -> tuple[str, ...]:
+        """The tools that validate its programs (the build needs them for any target of it)."""
+        return ("naga",) if self.family == "wgsl" else ("glslangValidator",)
 
     def refusals(self, spirv_text: str, translator: str | None = None) -> list[str]:
         """One sentence per feature the module uses that this language cannot express (texture
@@ -390,7 +405,7 @@ TRANSLATORS = {"spirv-cross": "SPIRV-Cross", "naga": "naga"}
 LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
     Language("es100", "GLSL ES 1.00 (GLES2, WebGL 1)", frozenset({"Texture2D", "TextureCube"}), False,
              "build it for es300 and wgsl only (`--target`, or a package's `targets`), or give ES 1.00 a 2D atlas",
-             texel_fetch=False,
+             texel_fetch=False, version=100, appendix_a=True, optional_fragment_highp=True,
              lacks=frozenset(FEATURES) - {"arrays of textures, samplers or buffers", "arrays of separate textures or samplers",
                                           "arrays of textures indexed by a variable", "non-square matrices in a cbuffer",
                                           "arrays of arrays in a cbuffer",
@@ -400,12 +415,12 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
              "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only",
-             lacks=frozenset(_NOT_ES300)),
+             lacks=frozenset(_NOT_ES300), version=300),
     Language("wgsl", "WGSL (WebGPU)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray", "TextureCubeArray",
                         "Texture2DMS", "Texture1D"}), True,
              "WebGPU cannot express it: build the shader for the GLSL targets only, or rewrite that part",
-             lacks=frozenset(_NOT_WGSL)),
+             lacks=frozenset(_NOT_WGSL), family="wgsl"),
 )}
 
 

@@ -34,6 +34,12 @@ class Target:
     unroll: bool = False
     doc: str = ""
 
+    @property
+    def lang(self):
+        """Its language record (languages.py): how its programs are validated, reflected and run."""
+        from .languages import get
+        return get(self.language)
+
     def ext(self, stage: str) -> str:
         return self.vert_ext if stage == "vert" else self.frag_ext
 

@@ -50,7 +50,7 @@ class Drawable:
 
     @property
     def glsl(self) -> bool:
-        return self.program.target.language != "wgsl"
+        return self.program.target.lang.family == "glsl"
 
 
 _FILL = {1: "t.x", 2: "t", 3: "{v}3(t, 0.0)", 4: "{v}4(t, 0.0, 1.0)"}
@@ -66,7 +66,7 @@ def _width(table: dict[str, int], inp: dict, file: Path) -> int:
 
 
 def gl_vertex(language: str, inputs: list[dict], file: Path, jitter: tuple[float, float] = (0.0, 0.0)) -> str:
-    es100 = language == "es100"
+    es100 = languages.get(language).version == 100
     lines = ["#version 100" if es100 else "#version 300 es", "precision highp float;",
              f"{'attribute' if es100 else 'in'} vec2 {POSITION};"]
     body = []
@@ -157,7 +157,7 @@ def _pair(vs: dict, target: targets.Target, vfile: Path, by_location: dict[int, 
             raise NotDrawable(f"{vfile}: vertex input {i['name']} has no semantic lutao can match to a mesh "
                               "attribute; rebuild it with this lutao")
         ins.append((i["name"], i.get("location"), sem, _components(i["type"])))
-    if target.language == "wgsl":
+    if target.lang.family == "wgsl":
         ubo = [b for b in vs.get("bindings", []) if b["kind"] == "uniform_buffer"]
         other = [b for b in vs.get("bindings", []) if b["kind"] != "uniform_buffer"]
         if other or len(ubo) > 1:
@@ -265,7 +265,7 @@ def _manifests(build: Path) -> tuple[list[tuple[str, Path, dict]], dict[tuple[st
 
 def _kinds(st: dict, language: str) -> dict[str, str]:
     """HLSL texture -> its kind (Texture2D, TextureCube, ...), as the stage's manifest declares it."""
-    if language != "wgsl":
+    if languages.get(language).family == "glsl":
         return {s["texture"]: languages.kind_of(s["type"]) for s in st.get("samplers", [])}
     return {b.get("hlsl", b["name"]): languages.kind_of(b["type"]) for b in st.get("bindings", []) if b["kind"] == "texture"}
 
@@ -295,7 +295,7 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
             vname = driver_check.pair_of(st, m["stages"])
             vfile, vins = None, []
             try:
-                if target.language != "wgsl":
+                if target.lang.family == "glsl":
                     prog, pairs = _gl(st, target, file)
                     samplers = sorted({s for _, s in pairs if s})
                 else:
@@ -342,7 +342,7 @@ def browser_contract(st: dict, prog: Program, samplers: list[str]) -> dict:
     the browser runtimes draw a user's program through the code a bundle ships."""
     f = prog.frag
     block = f.uniform_block is not None
-    mode = ("buffer" if st["language"] == "wgsl" else "block") if block else "struct"
+    mode = ("buffer" if languages.get(st["language"]).family == "wgsl" else "block") if block else "struct"
     return {"shader": st["shader"], "variant": st["variant"], "target": st["target"], "language": st["language"],
             "stages": {"vertex": {"file": "lutao-vertex", "entry_point": "main"},
                        "fragment": {"file": st["file"], "entry_point": st["entry_point"]}},
@@ -361,7 +361,7 @@ def browser_contract(st: dict, prog: Program, samplers: list[str]) -> dict:
                           "storage": {}, "sampler": {}} for t in f.textures],
             # Separate samplers (WGSL): their state is the run's (--sampler), set by with_samplers.
             "samplers": [{"name": n, "binding": f.meta["samplers"][n]} for n in samplers]
-            if st["language"] == "wgsl" else []}
+            if languages.get(st["language"]).family == "wgsl" else []}
 
 
 def with_samplers(d: Drawable, states: dict[str, tuple[str, str]], default: tuple[str, str]) -> Program:

@@ -82,6 +82,7 @@ class Result:
     written: list[Path] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
     stages: dict[str, dict] = field(default_factory=dict)       # folder/file -> reflection
+    cached: int = 0                                             # outputs the build cache gave
 
 
 def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = False, package: str | None = None,
@@ -95,14 +96,14 @@ def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = Fals
     # --shader names a failure by its target alone (one shader, one variant); a package by all three.
     label = (lambda f: f.job.target) if package is None else (lambda f: f.job.key)
     res = Result(failures={label(f): f.message for f in compiled.failures},
-                 stages={o.rel: o.reflection for o in compiled.outputs})
+                 stages={o.rel: o.reflection for o in compiled.outputs}, cached=compiled.cached)
     if compiled.failures and not keep_going:
         raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" + "\n".join(
             f"{', '.join(label(g) for g in compiled.failures if g.message == m)}: {m}"
             for m in dict.fromkeys(f.message for f in compiled.failures)))
     first = jobs[0].shader
-    head: dict = ({"generator": "lutao build --shader", "source": str(first.path), "entry": first.entry,
-                   "stage": first.stage} if package is None else {"generator": "lutao build --src", "package": package})
+    head: dict = ({"generator": "lutao build --shader", "schema": "schema/manifest.schema.json", "source": str(first.path), "entry": first.entry,
+                   "stage": first.stage} if package is None else {"generator": "lutao build --src", "schema": "schema/manifest.schema.json", "package": package})
     res.written = write.staged(out, write.package_files(compiled.outputs, compiled.failures, compiled.versions,
                                                         head, label, keep_going))
     return res

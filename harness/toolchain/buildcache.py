@@ -43,10 +43,10 @@ def file_digest(p: Path) -> str | None:
 def tools_for(target: targets.Target) -> tuple[str, ...]:
     """The tools a target's build runs: glslang (front end and GLSL validation), SPIRV-Tools,
     SPIRV-Cross (reflection of every target), and naga where it translates or validates."""
-    need = ["glslangValidator", "spirv-opt", "spirv-cross"]
-    if target.translator == "naga" or target.language == "wgsl":
+    need = ["glslangValidator", "spirv-opt", "spirv-cross", *target.lang.validator_tools]
+    if target.translator == "naga":
         need.append("naga")
-    return tuple(need)
+    return tuple(dict.fromkeys(need))
 
 
 def key(job: Job, src_digest: str, versions: dict[str, str]) -> str:

@@ -70,7 +70,7 @@ def _target(job: Job, base: Path, used: str, invalid: str | None, tmpd: Path) ->
         return Failure(job, str(e))
     try:
         checks = validate.validate(staged, target)
-        if target.language == "es100" and shader.stage == "frag" and v.settings.get("PRECISION_MEDIUMP"):
+        if target.lang.optional_fragment_highp and shader.stage == "frag" and v.settings.get("PRECISION_MEDIUMP"):
             # A mediump ES 1.00 build is the one a Mali-400 or WebGL 1 profile ships.
             checks += validate.gles2_fragment_precision(staged)
         if shader.foreign:

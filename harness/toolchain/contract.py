@@ -69,7 +69,7 @@ def _textures(frag: dict, target: targets.Target, c: dict) -> list[dict]:
                                               if fmt in c["formats"]}},
                 "sampler": {"filter": st.get("filter"), "wrap": st.get("wrap"), "mips": st.get("mips"),
                             "colour_space": st.get("colour_space")}}
-        if target.language == "wgsl":
+        if target.lang.family == "wgsl":
             slot |= {"group": t["group"], "texture_binding": t["unit"], "sampler_binding": t["sampler_binding"]}
         else:
             slot["unit"] = t["unit"]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import languages
 from ..errors import LutaoError
 
 
@@ -21,7 +22,7 @@ _ZERO = {"float": "0.0", "vec2": "vec2(0.0)", "vec3": "vec3(0.0)", "vec4": "vec4
 def _vertex_glsl(refl: dict, language: str) -> str:
     """A vertex stage that feeds the fragment stage's inputs, by name (they link by name)."""
     ins = refl["inputs"]
-    if language == "es100":
+    if languages.get(language).version == 100:
         decl = "".join(f"varying highp {i['type']} {i['name']};\n" for i in ins)
         body = "".join(f"  {i['name']} = {_ZERO.get(i['type'], '0.0')};\n" for i in ins)
         return f"#version 100\nattribute vec2 lutao_pos;\n{decl}void main() {{\n{body}  gl_Position = vec4(lutao_pos, 0.0, 1.0);\n}}\n"
@@ -124,7 +125,8 @@ def _on_driver(text: str, refl: dict, where: str, notes: list[str]) -> list[str]
     """One program against its driver; a program the driver cannot run for a reason the manifest
     lists goes to `notes`, not to the mismatches."""
     try:
-        return check_wgsl(text, refl, where) if refl["language"] == "wgsl" else check_gl(text, refl, where)
+        wgsl = languages.get(refl["language"]).family == "wgsl"
+        return check_wgsl(text, refl, where) if wgsl else check_gl(text, refl, where)
     except NotRunnable as e:
         notes.append(str(e))
         return []
@@ -179,7 +181,7 @@ def check_pair(vs: dict, fs: dict, notes: list[str]) -> list[str]:
     where = f"{vs['path']} + {Path(fs['path']).name}"
     vtext, ftext = Path(vs["path"]).read_text(), Path(fs["path"]).read_text()
     try:
-        if vs["language"] != "wgsl":
+        if languages.get(vs["language"]).family == "glsl":
             import moderngl
 
             from ..runners import gl

@@ -303,7 +303,8 @@ def lowered(text: str, language: str, policy: str, stage: str = "frag") -> list[
     """Every declaration and default-precision statement of a program whose precision is lower
     than `policy` (highp or mediump), in file order. `language`: es100, es300 or wgsl."""
     below = RANK.get(policy, RANK["highp"])     # an unknown policy is read as the strictest
-    if language == "wgsl":
+    from ..languages import get
+    if get(language).family == "wgsl":
         return _wgsl(text, below)
     return _Glsl(text, stage, below).run()
 

@@ -14,7 +14,7 @@ from .variants import Shader
 
 
 def reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what: str) -> dict:
-    if target.language == "wgsl":
+    if target.lang.family == "wgsl":
         r = reflect_text.wgsl(text, shader.stage)
     else:
         r = reflect_text.glsl(text, shader.stage)
@@ -42,7 +42,7 @@ def matrix_order(target: targets.Target, row_major: bool) -> str:
     under `row_major`. naga follows the decoration's memory order; SPIRV-Cross's ES 3.00 reads a
     struct member as the SPIR-V matrix itself, its ES 1.00 swaps the product for a RowMajor one
     (no transpose() there). Measured with a non-symmetric matrix: tests/test_hlsl_uniforms.py."""
-    if target.translator == "spirv-cross" and target.language == "es300":
+    if target.translator == "spirv-cross" and target.lang.version == 300:
         return "rows"
     return "columns" if row_major else "rows"
 

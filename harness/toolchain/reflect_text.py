@@ -146,8 +146,9 @@ EXTENSION_APIS = {"GL_EXT_shader_texture_lod": "webgl1 with EXT_shader_texture_l
 
 
 def incompatibilities(language: str, refl: dict) -> list[str]:
+    from ..languages import get
     out = []
-    if language == "es100":
+    if get(language).version == 100:
         for e in refl.get("extensions", []):
             if e["behaviour"] == "require":
                 out.append(f"{e['name']} is required: WebGL 1 and GLES 2 only where the device has it "

@@ -29,11 +29,12 @@ class Check:
 
 
 def glsl_es(path: Path, language: str) -> list[Check]:
+    from ..languages import get
     args = [str(path)]
-    if language == "es100":
+    if get(language).appendix_a:
         args = [str(APPENDIX_A_CONF), *args]
     run("glslangValidator", args, what=f"{path} ({language}, glslangValidator)")
-    return [Check("glslangValidator" + (" + Appendix A limits" if language == "es100" else ""), True)]
+    return [Check("glslangValidator" + (" + Appendix A limits" if get(language).appendix_a else ""), True)]
 
 
 def unguarded_highp(text: str) -> list[str]:
@@ -88,4 +89,4 @@ def wgsl(path: Path) -> list[Check]:
 
 
 def validate(path: Path, target: Target) -> list[Check]:
-    return wgsl(path) if target.language == "wgsl" else glsl_es(path, target.language)
+    return wgsl(path) if target.lang.family == "wgsl" else glsl_es(path, target.language)

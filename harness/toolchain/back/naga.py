@@ -88,6 +88,13 @@ def wgsl_interface(text: str) -> tuple[list[Interface], list[Interface]]:
     return ins, outs
 
 
+def padded(size: int | None) -> int | None:
+    """A uniform block's size as the runtime must allocate it: a WGSL uniform struct's size is a
+    multiple of its 16-byte alignment, and GL's std140 block data size a multiple of a vec4, which
+    the SPIR-V block's end (52 for a float after three vec4s) is not (driver: 64)."""
+    return None if size is None else -(-size // 16) * 16
+
+
 class WgslBackend(_Naga):
     suffix = ".wgsl"
 
@@ -98,7 +105,7 @@ class WgslBackend(_Naga):
         uniforms = [Uniform(n, n, t, off) for n, t, off in members]
         textures = self._textures(refl, shader, lambda img: img["name"])
         ins, outs = wgsl_interface(text)
-        return self.reflection(file, shader, variant, block=block, binding=binding, size=size,
+        return self.reflection(file, shader, variant, block=block, binding=binding, size=padded(size),
                                uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)
 
 
@@ -126,5 +133,5 @@ class NagaGlslBackend(_Naga):
         for itf in ins + outs:
             if not re.search(rf"\b{itf.name}\b", text):
                 raise ValueError(f"{file}: naga's output has no {itf.name}; its naming scheme changed")
-        return self.reflection(file, shader, variant, block=block, binding=binding, size=size,
+        return self.reflection(file, shader, variant, block=block, binding=binding, size=padded(size),
                                uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)

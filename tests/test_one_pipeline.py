@@ -1,0 +1,156 @@
+"""One compile pipeline (issue 30, item 1): lutao's catalog, a user's [[shader]] package and one
+--shader file are jobs of the same pipeline (one cache, one pool, failures as data, one writer, one
+manifest version and schema), and the language registry is what the build asks about a target."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from harness import cache, languages, targets
+from harness.errors import CompileError, LutaoError
+from harness.toolchain import build, compiler, contract, package, variants
+from harness.toolchain.jobs import Failure, Job, Output
+
+GAIN = """#include "common.hlsli"
+Texture2D Source; SamplerState S;
+float4 PSMain(float4 p : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{ return Source.Sample(S, uv) * GAIN; }
+"""
+BROKEN = "float4 PSMain(float4 p : SV_Position) : SV_Target { return undefined_thing; }\n"
+TOML = """[package]
+name = "pipeline"
+targets = ["es300", "wgsl"]
+[[shader]]
+name = "gain"
+source = "gain.hlsl"
+entry = "PSMain"
+stage = "frag"
+[[shader]]
+name = "broken"
+source = "broken.hlsl"
+entry = "PSMain"
+stage = "frag"
+"""
+
+
+def _package(tmp: Path, broken: bool = False) -> Path:
+    d = tmp / "pkg"
+    d.mkdir(exist_ok=True)
+    (d / "gain.hlsl").write_text(GAIN)
+    (d / "common.hlsli").write_text("#define GAIN 2.0\n")
+    (d / "broken.hlsl").write_text(BROKEN)
+    (d / package.FILE).write_text(TOML if broken else TOML[:TOML.index("[[shader]]\nname = \"broken\"")])
+    return d
+
+
+@pytest.fixture
+def own_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """This test's own build cache: nothing another test or a developer's run left is seen."""
+    monkeypatch.setenv(cache.ENV, str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_a_package_is_served_by_the_same_build_cache_and_an_include_edit_misses(tmp_path: Path, own_cache: Path) -> None:
+    d = _package(tmp_path)
+    shaders, _ = package.load(d)
+    first = build.build_package(shaders, tmp_path / "a", package="pipeline")
+    again = build.build_package(shaders, tmp_path / "b", package="pipeline")
+    assert (first.cached, again.cached) == (0, 2)
+    for rel in ("glsl_es/gain.es300.frag", "wgsl/gain.wgsl", "glsl_es/manifest.json", "wgsl/manifest.json"):
+        assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes(), rel
+    (d / "common.hlsli").write_text("#define GAIN 3.0\n")        # the include, not the source
+    edited = build.build_package(shaders, tmp_path / "c", package="pipeline")
+    assert edited.cached == 0 and "3.0" in (tmp_path / "c" / "glsl_es" / "gain.es300.frag").read_text()
+    assert build.build_package(shaders, tmp_path / "d", package="pipeline", use_cache=False).cached == 0
+
+
+def test_a_failure_is_data_and_keep_going_writes_the_rest_of_a_package(tmp_path: Path, own_cache: Path) -> None:
+    d = _package(tmp_path, broken=True)
+    shaders, _ = package.load(d)
+    with pytest.raises(CompileError, match="nothing was written") as e:
+        build.build_package(shaders, tmp_path / "stop", package="pipeline")
+    assert "broken.default.es300, broken.default.wgsl: " in str(e.value) and not (tmp_path / "stop").exists()
+    res = build.build_package(shaders, tmp_path / "go", keep_going=True, package="pipeline")
+    # The front end failing one shader fails its targets only; the other shader is written.
+    assert set(res.failures) == {"broken.default.es300", "broken.default.wgsl"}
+    assert (tmp_path / "go" / "glsl_es" / "gain.es300.frag").is_file()
+    assert "undefined_thing" in (tmp_path / "go" / "wgsl" / "broken.wgsl.error.txt").read_text()
+    man = json.loads((tmp_path / "go" / "wgsl" / "manifest.json").read_text())
+    assert list(man["failed"]) == ["broken.default.wgsl"] and list(man["stages"]) == ["gain.wgsl"]
+    # compile_variant itself raises nothing: the outcome of every job is an Output or a Failure.
+    s = shaders["broken"]
+    out, deps = compiler.compile_variant([Job(s, s.variants["default"], "es300")])
+    assert [type(r) for r in out] == [Failure] and deps == {}
+    g = shaders["gain"]
+    out, deps = compiler.compile_variant([Job(g, g.variants["default"], "es300")])
+    assert [type(r) for r in out] == [Output] and any(p.endswith("common.hlsli") for p in deps)
+
+
+def _errors(doc: dict) -> list[str]:
+    schema = json.loads(contract.SCHEMA_FILE.read_text())
+    return [e.message for e in jsonschema.Draft202012Validator(schema).iter_errors(doc)]
+
+
+def test_every_way_in_writes_one_manifest_version_that_one_schema_checks(tmp_path: Path, own_cache: Path) -> None:
+    d = _package(tmp_path)
+    shaders, _ = package.load(d)
+    build.build_package(shaders, tmp_path / "pkg_out", package="pipeline")
+    one = variants.single_file(d / "gain.hlsl", "PSMain", "frag", {}, ["es300", "wgsl"])
+    build.build_package(one, tmp_path / "one_out")
+    lutao_own = build.build(tmp_path / "own_out", ["wgsl"], ["fullscreen.default", "ssao_blur.default"])
+    docs = {p: json.loads(p.read_text()) for p in [*tmp_path.glob("*_out/*/manifest.json")]}
+    assert len(docs) == 5 and lutao_own.written
+    for p, doc in docs.items():
+        assert doc["manifest_version"] == contract.MANIFEST_VERSION and not _errors(doc), (p, _errors(doc))
+    user = json.loads((tmp_path / "pkg_out" / "wgsl" / "manifest.json").read_text())
+    # Known bad manifests: an old version, a block size wgpu refuses, no `failed`, lutao's `programs`.
+    bad = [dict(user, manifest_version=1), {k: v for k, v in user.items() if k != "failed"},
+           dict(user, programs={"x": {}})]
+    glsl = json.loads((tmp_path / "pkg_out" / "glsl_es" / "manifest.json").read_text())
+    glsl["stages"]["gain.es300.frag"]["uniform_blocks"] = [{"block": "P", "members": [], "size": 28}]
+    for doc in [*bad, glsl]:
+        assert _errors(doc), doc.get("manifest_version")
+
+
+def test_a_language_record_without_a_generator_is_a_clean_failure_of_its_target(tmp_path: Path, own_cache: Path,
+                                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """A new language registered (as a contributor would start one) before its back end exists:
+    the build of its target fails by name, as data; the other targets build."""
+    fake = dataclasses.replace(languages.get("es300"), name="metal", title="MSL (Metal)")
+    monkeypatch.setitem(languages.LANGUAGES, "metal", fake)
+    monkeypatch.setitem(targets.TARGETS, "msl", dataclasses.replace(targets.get("es300"), name="msl", language="metal"))
+    d = _package(tmp_path)
+    one = variants.single_file(d / "gain.hlsl", "PSMain", "frag", {}, ["msl", "es300"])
+    res = build.build_package(one, tmp_path / "b", keep_going=True)
+    assert "no generator writes metal with spirv-cross" in res.failures["msl"], res.failures
+    assert (tmp_path / "b" / "glsl_es" / "gain.es300.frag").is_file()
+
+
+def test_the_language_record_is_what_validation_and_reflection_ask(tmp_path: Path, own_cache: Path,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """Appendix A's limits are checked because the es100 record says so: a record without them lets
+    a loop Appendix A forbids through glslang (so the if-chain is gone, and the record is read)."""
+    loop = ("cbuffer P { int N; };\nfloat4 PSMain(float4 p : SV_Position) : SV_Target\n"
+            "{ float s = 0; for (int i = 0; i < N; i++) { s += 0.1; } return float4(s, 0, 0, 1); }\n")
+    f = tmp_path / "loop.hlsl"
+    f.write_text(loop)
+    one = variants.single_file(f, "PSMain", "frag", {}, ["es100"])
+    with pytest.raises(CompileError, match="inductive-loop"):
+        build.build_package(one, tmp_path / "a")
+    monkeypatch.setitem(languages.LANGUAGES, "es100", dataclasses.replace(languages.get("es100"), appendix_a=False))
+    assert build.build_package(one, tmp_path / "b", use_cache=False).stages
+
+
+def test_two_jobs_that_would_write_one_file_are_refused_before_compiling(tmp_path: Path) -> None:
+    d = _package(tmp_path)
+    shaders, _ = package.load(d)
+    g = shaders["gain"]
+    # The same shader listed twice (as a merged package could): both jobs would be glsl_es/gain.es300.frag.
+    twice = [Job(g, g.variants["default"], "es300"), Job(g, g.variants["default"], "es300")]
+    with pytest.raises(LutaoError, match=r"two outputs would be .*gain\.es300\.frag"):
+        build._unique(twice)
