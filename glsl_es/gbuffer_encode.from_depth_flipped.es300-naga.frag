@@ -6,8 +6,8 @@ precision highp int;
 
 struct u0024_Global {
     vec4 _ZBufferParams;
-    vec4 _CameraParams;
     float _Orthographic;
+    vec4 _CameraParams;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 

@@ -6,8 +6,8 @@ precision highp int;
 struct _Global
 {
     highp vec4 _ZBufferParams;
-    highp vec4 _CameraParams;
     highp float _Orthographic;
+    highp vec4 _CameraParams;
 };
 
 uniform _Global _Globals;

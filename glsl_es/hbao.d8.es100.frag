@@ -10,8 +10,8 @@ struct _Global
     highp float _Falloff;
     highp float _Area;
     highp float _NoiseFactor;
-    highp vec4 _CameraParams;
     highp float _Orthographic;
+    highp vec4 _CameraParams;
 };
 
 uniform _Global _Globals;

@@ -10,8 +10,8 @@ struct u0024_Global {
     float _Falloff;
     float _Area;
     float _NoiseFactor;
-    vec4 _CameraParams;
     float _Orthographic;
+    vec4 _CameraParams;
 };
 layout(std140) uniform u0024_Global_block_0Fragment { u0024_Global _group_0_binding_2_fs; };
 

@@ -35,8 +35,8 @@ sampler2D _NormalTex;       // view-space normal * 0.5 + 0.5, +z towards the cam
 // w: where the cleared depth is -- 0: d = 1 (standard), 1: d = 0 (reversed). The clip-space
 // convention ([-1, 1] in WebGL, [0, 1] in WebGPU) does not change window depth.
 float4 _ZBufferParams;
+float _Orthographic;        // 1: an orthographic camera, 0: a perspective one (before a float4: horizon.hlsli)
 float4 _CameraParams;       // as horizon.hlsli: the frustum at unit depth (orthographic: the half extents)
-float _Orthographic;        // 1: an orthographic camera, 0: a perspective one
 
 // Unclamped: beyond the AO's far (an infinite far plane) it exceeds 1, at the cleared depth of an
 // infinite projection it is huge (the denominator's floor keeps it finite, never inf or NaN).

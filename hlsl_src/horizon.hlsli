@@ -9,10 +9,12 @@
 
 sampler2D _NoiseTex;
 float _NoiseFactor;
+// Declared before _CameraParams: a block then ends on a float4, whose size std140 and WGSL round
+// to 16 bytes as the manifest counts it (a trailing float would leave 12 bytes the driver adds).
+float _Orthographic;       // 1: an orthographic camera, 0: a perspective one
 // Perspective: (tan(fov_y/2) * width/height, tan(fov_y/2), 1/width, 1/height); orthographic: the
 // view's half width and half height in units of far, then the same texel size.
 float4 _CameraParams;
-float _Orthographic;       // 1: an orthographic camera, 0: a perspective one
 
 // How a view-space extent at `depth` scales _CameraParams.xy: by the depth through a perspective
 // (the frustum widens with distance), by 1 through an orthographic projection (it does not). The

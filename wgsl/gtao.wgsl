@@ -5,8 +5,8 @@ struct u0024_Global {
     _Falloff: f32,
     _Area: f32,
     _NoiseFactor: f32,
-    _CameraParams: vec4<f32>,
     _Orthographic: f32,
+    _CameraParams: vec4<f32>,
 }
 
 @group(0) @binding(2) 
