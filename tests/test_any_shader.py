@@ -45,7 +45,7 @@ def test_a_users_shader_builds_and_its_manifest_is_what_the_drivers_report(gl_ok
     wgsl = man["wgsl"]["stages"][f"{name}.wgsl"]
     assert wgsl["entry_point"] == CASES[name][0] and wgsl["hlsl_entry"] == CASES[name][0]
     notes: list[str] = []
-    assert driver_check.check_folder(out, notes) == []
+    assert driver_check.check(out, notes) == []
     if name == "tonemap":
         # A loop to a uniform count is not GLSL ES 1.00 (Appendix A): that target fails, and says so.
         assert res.returncode == 4 and "es100 failed" in res.stderr and "inductive-loop" in res.stderr
@@ -86,7 +86,7 @@ def test_a_manifest_that_misnames_what_the_driver_reports_fails_the_check(gl_ok:
         if b["kind"] == "sampler":
             b["binding"] += 7
     w.write_text(json.dumps(m))
-    problems = driver_check.check_folder(bad)
+    problems = driver_check.check(bad)
     assert any("_Globals.Intensity" in pr for pr in problems), problems
     assert any("bloom.wgsl" in pr and "refuses" in pr for pr in problems), problems
 

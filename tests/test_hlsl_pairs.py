@@ -75,7 +75,7 @@ def test_a_broken_link_is_caught_on_gl_and_wgpu(tmp_path: Path, gl_ok: None, wgp
     fs.write_text(fs.read_text().replace("v_COLOR0", "v_COLOR1"))
     wf = out / "wgsl" / "sprite_psmain.wgsl"
     wf.write_text(wf.read_text().replace("@location(8)", "@location(9)"))
-    problems = driver_check.check_folder(out)
+    problems = driver_check.check(out)
     assert any("sprite_psmain.es300.frag" in p and "do not link" in p for p in problems), problems
     assert any("sprite_psmain.wgsl" in p and "no pipeline" in p for p in problems), problems
     assert not any("es100" in p or "wgsl-unroll" in p for p in problems), problems

@@ -65,7 +65,7 @@ def test_init_writes_a_package_that_builds_as_written(gl_ok: None, wgpu_ok: None
     names = {"example.es100.frag", "example.es300.frag", "example.es300-naga.frag", "example.wgsl",
              "example.wgsl-unroll.wgsl", "manifest.json"}
     assert {Path(f).name for f in _files(out)} == names        # nothing of lutao's own catalog
-    assert driver_check.check_folder(out) == []
+    assert driver_check.check(out) == []
     again = lutao("init", str(pkg))
     assert again.returncode != 0 and "already exists" in again.stderr and "Traceback" not in again.stderr
 
@@ -85,7 +85,7 @@ def test_a_package_of_other_peoples_shaders_builds_every_variant(gl_ok: None, wg
     # The variant's define reached the code: three taps of BloomLow against one.
     taps = [(out / "wgsl" / f).read_text().count("textureSample(BloomLow") for f in ("bloom.hq.wgsl", "bloom.wgsl")]
     assert taps == [3, 1] and plain["defines"] == {}
-    assert driver_check.check_folder(out) == []
+    assert driver_check.check(out) == []
 
 
 def test_the_precision_policy_reaches_spirv_cross_and_not_naga(tmp_path: Path) -> None:
@@ -306,12 +306,12 @@ def test_lutaos_own_manifest_is_checked_against_its_programs(gl_ok: None, wgpu_o
     else:
         st["inputs"][0]["name"] = "uv"
     mp.write_text(json.dumps(man))
-    problems = driver_check.check_lutao_root(root)
+    problems = driver_check.check(root)
     assert problems and all(name in p for p in problems), problems
     clean = tmp_path / "clean"
     for d in ("glsl_es", "wgsl"):
         shutil.copytree(REPO_ROOT / d, clean / d)
-    assert driver_check.check_lutao_root(clean) == []
+    assert driver_check.check(clean) == []
 
 
 def test_init_in_a_folder_of_shaders_lists_them_with_their_entry_points(gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:

@@ -50,29 +50,34 @@ def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
 
 
 def _checked(res, out: Path) -> int:
-    """The written manifests against this machine's drivers; exit 4 when a target failed (--keep-going)."""
-    from ..errors import RendererUnavailable
+    """A package's written manifests against this machine's drivers; exit 4 when a target failed (--keep-going)."""
     from ..toolchain import build as builder
-    from ..toolchain import driver_check
-    notes: list[str] = []
-    try:
-        problems = driver_check.check_folder(out, notes)
-        for n in notes:
-            print(n)
-    except RendererUnavailable as e:
-        notes.append(f"manifests not checked against a driver here: {e}")
-        print(notes[-1])
-        problems = []
-    if problems:
-        # The files stay written (each target built and validated on its own): the link of a pair
-        # or the reflection is what is wrong, and the rows below say which.
-        raise CompileError(f"the programs in {out} are written, but they disagree with the drivers (fix the "
-                           "shaders and build again):\n" + "\n".join(problems))
-    if not any("not checked" in n for n in notes):
+    if _on_drivers(out):
         print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
     for t, msg in res.failures.items():
         print(f"lutao build: {t} failed: {builder.summary(msg)}", file=sys.stderr)
     return 4 if res.failures else 0
+
+
+def _on_drivers(out: Path, only: set[str] | None = None) -> bool:
+    """The one check of every way in (driver_check.check): each manifest entry against its program's
+    text and this machine's drivers, each pair linked; False where no driver is here to ask. A
+    mismatch fails the build (exit 4) with the files written: each target built and validated on its
+    own, and the rows say what is wrong."""
+    from ..errors import RendererUnavailable
+    from ..toolchain import driver_check
+    notes: list[str] = []
+    try:
+        problems = driver_check.check(out, notes, only)
+    except RendererUnavailable as e:
+        print(f"manifests not checked against a driver here: {e}")
+        return False
+    for n in notes:
+        print(n)
+    if problems:
+        raise CompileError(f"the programs in {out} are written, but they disagree with the drivers (fix the "
+                           "shaders and build again):\n" + "\n".join(problems))
+    return True
 
 
 def cmd_build(a: argparse.Namespace) -> int:
@@ -106,7 +111,8 @@ def cmd_build(a: argparse.Namespace) -> int:
     dt = time.perf_counter() - t0
     # What came from the build cache was checked when it was built (the cache is this machine's).
     fresh = {o.rel for o in res.outputs if not o.cached}
-    _checked_own(out, fresh)
+    if fresh:
+        _on_drivers(out, fresh)
     validators = sorted({c["validator"] for o in res.outputs for c in o.checks if not c.get("skipped")})
     skipped = sorted({f"{c['validator']} ({c['skipped']})" for o in res.outputs for c in o.checks if c.get("skipped")})
     print(f"built {len(res.outputs)} shaders ({res.cached} from cache) into "
@@ -154,23 +160,6 @@ def _checkout_for(src: Path) -> Path:
         return assets.REPO_ROOT
     raise LutaoError(f"give --out DIR: `lutao build` writes into a checkout only for lutao's own catalog there; "
                      f"{src} is built into a folder you name")
-
-
-def _checked_own(root: Path, rels: set[str]) -> None:
-    """lutao's own manifests (written by its conventions) against each program's text and the
-    drivers here, as a user's are; a mismatch fails the build (exit 4)."""
-    from ..errors import RendererUnavailable
-    from ..toolchain import driver_check
-    notes: list[str] = []
-    try:
-        problems = driver_check.check_lutao_root(root, notes, rels)
-    except RendererUnavailable as e:
-        print(f"manifests not checked against a driver here: {e}")
-        return
-    for n in notes:
-        print(n)
-    if problems:
-        raise CompileError("the manifest disagrees with the programs or the drivers:\n" + "\n".join(problems))
 
 
 def cmd_init(a: argparse.Namespace) -> int:

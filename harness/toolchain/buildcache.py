@@ -7,7 +7,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from .. import cache, targets
+from .. import cache, languages, targets
 from ..errors import OutputError
 from ..files import atomic_write
 from . import validate
@@ -43,7 +43,9 @@ def file_digest(p: Path) -> str | None:
 def tools_for(target: targets.Target) -> tuple[str, ...]:
     """The tools a target's build runs: glslang (front end and GLSL validation), SPIRV-Tools,
     SPIRV-Cross (reflection of every target), and naga where it translates or validates."""
-    need = ["glslangValidator", "spirv-opt", "spirv-cross", *target.lang.validator_tools]
+    # A target of a language with no record yet needs no validator: its jobs fail by name (compiler.py).
+    lang = languages.LANGUAGES.get(target.language)
+    need = ["glslangValidator", "spirv-opt", "spirv-cross", *(lang.validator_tools if lang else ())]
     if target.translator == "naga":
         need.append("naga")
     return tuple(dict.fromkeys(need))

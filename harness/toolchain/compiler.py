@@ -78,7 +78,7 @@ def _target(job: Job, base: Path, used: str, invalid: str | None, tmpd: Path) ->
             refl = reflect_emitted.manifest_entry(job, text, spv, checks, w)
         else:
             # lutao's own manifest: its conventions (one varying, loose globals), checked against
-            # the text and the drivers after the build (driver_check.check_lutao_root).
+            # the text and the drivers after the build (driver_check.check).
             own = backend.reflect(spv, text, shader, v, Path(job.rel).name, w)
             own.sha256 = hashlib.sha256(text.encode()).hexdigest()
             refl = own.to_json()

@@ -108,17 +108,25 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
     return []
 
 
-def _fragment_stages(root: Path, only: set[str] | None = None):
-    """(manifest entry, program text, its path) of every fragment stage of a build folder's
-    manifests (`only`: those files, as folder/name)."""
+def _manifests(root: Path, catalog: bool | None = None):
+    """(folder, manifest) of a build folder; `catalog`: only lutao's catalog form (True) or only a
+    user's (False)."""
     import json
     for folder in ("glsl_es", "wgsl"):
         mp = root / folder / "manifest.json"
-        if not mp.is_file():
-            continue
-        for name, st in json.loads(mp.read_text())["stages"].items():
+        if mp.is_file():
+            m = json.loads(mp.read_text())
+            if catalog is None or (m.get("generator") == "lutao build") == catalog:
+                yield folder, m
+
+
+def _fragment_stages(root: Path, only: set[str] | None = None):
+    """(manifest entry, program text, its path, whether in lutao's catalog form) of every fragment
+    stage of a build folder's manifests (`only`: those files, as folder/name)."""
+    for folder, m in _manifests(root):
+        for name, st in m["stages"].items():
             if st["stage"] == "frag" and (only is None or f"{folder}/{name}" in only):
-                yield st, (root / folder / name).read_text(), str(root / folder / name)
+                yield st, (root / folder / name).read_text(), str(root / folder / name), m.get("generator") == "lutao build"
 
 
 def _on_driver(text: str, refl: dict, where: str, notes: list[str]) -> list[str]:
@@ -132,25 +140,29 @@ def _on_driver(text: str, refl: dict, where: str, notes: list[str]) -> list[str]
         return []
 
 
-def check_folder(out: Path, notes: list[str] | None = None) -> list[str]:
-    """Every stage of a `lutao build --shader` output folder against the drivers here, and every
-    vertex + fragment pair linked; programs the driver cannot run for a reason the manifest lists
-    go to `notes`."""
+def check(root: Path, notes: list[str] | None = None, only: set[str] | None = None) -> list[str]:
+    """Every fragment stage of a build folder, whichever way it was built (`only`: those files, as
+    folder/name), against its program's text and the drivers here, and every vertex + fragment pair
+    linked. A user's stage is the emitted program's own reflection; a stage of lutao's catalog (its
+    conventions) is first compared with the text, then put in that form, so that one check serves
+    both. A program the driver cannot run for a reason the manifest lists goes to `notes`."""
     notes = [] if notes is None else notes
-    return [p for st, text, where in _fragment_stages(out) for p in _on_driver(text, st, where, notes)] + \
-        [p for vs, fs in pairs(out) for p in check_pair(vs, fs, notes)]
+    problems = []
+    for st, text, where, catalog in _fragment_stages(root, only):
+        if catalog:
+            problems += convention_vs_text(st, text, where)
+            st = _as_text_reflection(st, text)
+        problems += _on_driver(text, st, where, notes)
+    return problems + [p for vs, fs in pairs(root) for p in check_pair(vs, fs, notes)]
 
 
 def pairs(root: Path) -> list[tuple[dict, dict]]:
     """(vertex, fragment) manifest entries that are one program: the same HLSL source, variant and
     target (a VSMain/PSMain pair of one file, as engines write them), each with its `path`."""
-    import json
     out = []
-    for folder in ("glsl_es", "wgsl"):
-        mp = root / folder / "manifest.json"
-        if not mp.is_file():
-            continue
-        stages = json.loads(mp.read_text())["stages"]
+    # lutao's catalog pairs its stages by its contract's programs, not by source (contract.py).
+    for folder, m in _manifests(root, catalog=False):
+        stages = m["stages"]
         for vname, vs in stages.items():
             for fname, fs in stages.items():
                 if vs["stage"] == "vert" and fs["stage"] == "frag" and pair_of(fs, stages) == vname:
@@ -217,7 +229,7 @@ def check_pair(vs: dict, fs: dict, notes: list[str]) -> list[str]:
 
 
 def require_clean(out: Path) -> None:
-    problems = check_folder(out)
+    problems = check(out)
     if problems:
         raise LutaoError("the manifest disagrees with the drivers:\n" + "\n".join(problems))
 
@@ -226,7 +238,7 @@ def _as_text_reflection(st: dict, text: str) -> dict:
     """A stage of lutao's own manifest (its conventions: StageReflection) in the form the program's
     own text gives (reflect_text.py), for the same driver checks as a user's program."""
     from . import reflect_text
-    if st["target"].startswith("wgsl"):
+    if languages.get(targets_language(st["target"])).family == "wgsl":
         b = [{"group": t["group"] or 0, "binding": t["unit"], "name": t["name"], "kind": "texture"} for t in st["textures"]]
         b += [{"group": t["group"] or 0, "binding": t["sampler_binding"], "name": t["name"] + ":sampler", "kind": "sampler"}
               for t in st["textures"] if t["sampler_binding"] is not None]
@@ -252,7 +264,7 @@ def convention_vs_text(st: dict, text: str, where: str) -> list[str]:
     itself declares: every uniform, sampler or texture binding and interface variable."""
     from . import reflect_text
     out = []
-    if st["target"].startswith("wgsl"):
+    if languages.get(targets_language(st["target"])).family == "wgsl":
         own = reflect_text.wgsl(text, "frag")
         said = {(t["name"], t["unit"]) for t in st["textures"]}
         has = {(b["name"], b["binding"]) for b in own["bindings"] if b["kind"] == "texture"}
@@ -284,15 +296,3 @@ def convention_vs_text(st: dict, text: str, where: str) -> list[str]:
     if ins != has_in:
         out.append(f"{where}: the manifest's inputs {sorted(ins)} are not the program's {sorted(has_in)}")
     return out
-
-
-def check_lutao_root(root: Path, notes: list[str] | None = None, only: set[str] | None = None) -> list[str]:
-    """Every fragment stage of a build of lutao's own package (`lutao build`; `only`: those files,
-    as folder/name): its manifest entry against the program's text, then against the drivers, as
-    a user's program is."""
-    notes = [] if notes is None else notes
-    problems = []
-    for st, text, where in _fragment_stages(root, only):
-        problems += convention_vs_text(st, text, where)
-        problems += _on_driver(text, _as_text_reflection(st, text), where, notes)
-    return problems
