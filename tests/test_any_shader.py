@@ -48,9 +48,9 @@ def test_a_users_shader_builds_and_its_manifest_is_what_the_drivers_report(gl_ok
     assert driver_check.check(out, notes) == []
     if name == "tonemap":
         # A loop to a uniform count is not GLSL ES 1.00 (Appendix A): that target fails, and says so.
-        assert res.returncode == 4 and "es100 failed" in res.stderr and "inductive-loop" in res.stderr
+        assert res.returncode == 4 and "es100 failed" in res.stderr and "trip count is known only at run time" in res.stderr
         assert (out / "glsl_es" / "tonemap.es100.frag.failed").is_file()
-        assert "inductive-loop" in (out / "glsl_es" / "tonemap.es100.frag.error.txt").read_text()
+        assert "trip count is known only at run time" in (out / "glsl_es" / "tonemap.es100.frag.error.txt").read_text()
         es3 = man["glsl_es"]["stages"]["tonemap.es300.frag"]
         assert {u["name"] for u in es3["uniforms"]} == {"_TonemapParams.Exposure", "_TonemapParams.WhitePoint",
                                                          "_TonemapParams.TapCount", "_TonemapParams.TexelSize"}

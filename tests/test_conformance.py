@@ -69,7 +69,7 @@ def test_other_peoples_shaders_pass_on_every_target_they_reach(gl_ok: None, wgpu
     if case == "tonemap":
         # ES 1.00 cannot take its uniform-bound loop: a row that says so, and the run does not pass.
         assert r.returncode == 1 and recs.pop("tonemap.default.es100")["status"] == "not_built", r.stdout
-        assert "inductive-loop" in _records(tmp_path / "run")["tonemap.default.es100"]["reason"]
+        assert "trip count is known only at run time" in _records(tmp_path / "run")["tonemap.default.es100"]["reason"]
     else:
         assert r.returncode == 0, r.stdout + r.stderr
     reached = {"tonemap": {"es300", "es300-naga", "wgsl", "wgsl-unroll"}}.get(case, {"es100", "es300", "es300-naga",

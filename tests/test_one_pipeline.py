@@ -131,17 +131,22 @@ def test_a_language_record_without_a_generator_is_a_clean_failure_of_its_target(
     assert (tmp_path / "b" / "glsl_es" / "gain.es300.frag").is_file()
 
 
-def test_the_language_record_is_what_validation_and_reflection_ask(tmp_path: Path, own_cache: Path,
-                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
-    """Appendix A's limits are checked because the es100 record says so: a record without them lets
-    a loop Appendix A forbids through glslang (so the if-chain is gone, and the record is read)."""
+def test_the_language_record_is_what_validation_asks(tmp_path: Path, own_cache: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """Appendix A's limits are checked because the es100 record says so: a loop to a uniform count
+    is refused in lutao's words; a record without Appendix A lets it through to glslang and builds
+    (so the if-chain on the name is gone, and the record is what is read)."""
     loop = ("cbuffer P { int N; };\nfloat4 PSMain(float4 p : SV_Position) : SV_Target\n"
             "{ float s = 0; for (int i = 0; i < N; i++) { s += 0.1; } return float4(s, 0, 0, 1); }\n")
     f = tmp_path / "loop.hlsl"
     f.write_text(loop)
     one = variants.single_file(f, "PSMain", "frag", {}, ["es100"])
-    with pytest.raises(CompileError, match="inductive-loop"):
+    with pytest.raises(CompileError, match=r"GLSL ES 1\.00 \(GLES2, WebGL 1\) has no loops whose trip count"):
         build.build_package(one, tmp_path / "a")
+    # The advice given is one that builds: a constant bound with each step masked.
+    f.write_text(loop.replace("i < N; i++) { s += 0.1; }", "i < 16; i++) { s += (i < N) ? 0.1 : 0.0; }"))
+    assert build.build_package(one, tmp_path / "masked").stages
+    f.write_text(loop)
     monkeypatch.setitem(languages.LANGUAGES, "es100", dataclasses.replace(languages.get("es100"), appendix_a=False))
     assert build.build_package(one, tmp_path / "b", use_cache=False).stages
 
@@ -154,3 +159,22 @@ def test_two_jobs_that_would_write_one_file_are_refused_before_compiling(tmp_pat
     twice = [Job(g, g.variants["default"], "es300"), Job(g, g.variants["default"], "es300")]
     with pytest.raises(LutaoError, match=r"two outputs would be .*gain\.es300\.frag"):
         build._unique(twice)
+
+
+def test_a_program_that_writes_depth_agrees_with_wgpu_and_a_wrong_binding_still_fails(tmp_path: Path, own_cache: Path,
+                                                                                      wgpu_ok: None) -> None:
+    """SV_Depth makes WGSL's frag_depth, which wgpu takes only in a pipeline with a depth attachment:
+    the drivers' check builds it so (glslang's dx10 sampling tests disagreed before), and a manifest
+    binding moved by one still fails it."""
+    from harness.toolchain import driver_check
+    f = tmp_path / "depth.hlsl"
+    f.write_text("Texture2D T; SamplerState S;\nstruct O { float4 c : SV_Target; float d : SV_Depth; };\n"
+                 "O main(float4 p : SV_Position, float2 uv : TEXCOORD0) { O o; o.c = T.Sample(S, uv); o.d = o.c.r; return o; }\n")
+    one = variants.single_file(f, "main", "frag", {}, ["wgsl"])
+    build.build_package(one, tmp_path / "b")
+    assert driver_check.check(tmp_path / "b") == []
+    mp = tmp_path / "b" / "wgsl" / "manifest.json"
+    man = json.loads(mp.read_text())
+    next(b for b in man["stages"]["depth.wgsl"]["bindings"] if b["kind"] == "texture")["binding"] += 1
+    mp.write_text(json.dumps(man))
+    assert driver_check.check(tmp_path / "b"), "a binding moved by one passed the drivers' check"

@@ -109,7 +109,7 @@ def test_keep_going_in_a_package_keeps_the_failing_targets_error(tmp_path: Path)
     out = tmp_path / "build"
     res = lutao("build", "--src", str(_package(tmp_path / "post", text=text)), "--out", str(out), "--keep-going")
     assert res.returncode == 4 and "tonemap.default.es100 failed" in res.stderr, res.stdout + res.stderr
-    assert "inductive-loop" in (out / "glsl_es" / "tonemap.es100.frag.error.txt").read_text()
+    assert "trip count is known only at run time" in (out / "glsl_es" / "tonemap.es100.frag.error.txt").read_text()
     assert (out / "glsl_es" / "tonemap.es300.frag").is_file()
     man = json.loads((out / "glsl_es" / "manifest.json").read_text())
     assert "tonemap.default.es100" in man["failed"]

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..errors import LutaoError, ToolMissing, writing
+from ..errors import CompileError, LutaoError, ToolMissing, writing
 from ..files import atomic_write
 
 
@@ -93,6 +93,10 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
                              "programs (with its own vertex stage): add one, or build the package with `lutao build`")
     build = out / "build"
     res = builder.build_package(shaders, build, keep_going=True)
+    if not res.stages:
+        # Nothing to draw: the build's reasons are the answer (exit 4), not a refusal of the inputs.
+        raise CompileError("no program built, so there is nothing to draw:\n" + "\n".join(
+            f"{k}: {builder.summary(m)}" for k, m in dict(sorted(res.failures.items())).items()))
     unbuilt = []
     for key, msg in res.failures.items():
         # --shader: the key is the target; a package's is shader.variant.target.

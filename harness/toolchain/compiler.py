@@ -66,6 +66,9 @@ def _target(job: Job, base: Path, used: str, invalid: str | None, tmpd: Path) ->
         staged.parent.mkdir(exist_ok=True)
         text = backend.translate(spv, shader, v, staged, w)
         staged.write_text(text)     # staged: a temporary folder; the validators read it here
+        if target.lang.appendix_a and "OpLoopMerge" in spirv.disassemble(spv, w):
+            # The generated source is kept beside the error: the loop the user must bound is in it.
+            return Failure(job, f"{w}: {unrolled_loop_refusal(target.lang.title)}", text)
     except LutaoError as e:
         return Failure(job, str(e))
     try:
@@ -85,6 +88,16 @@ def _target(job: Job, base: Path, used: str, invalid: str | None, tmpd: Path) ->
     except LutaoError as e:
         return Failure(job, str(e), text)
     return Output(job.rel, text, refl, [c.__dict__ for c in checks], key=job.key)
+
+
+def unrolled_loop_refusal(title: str) -> str:
+    """A loop left in an ES 1.00 target's module after lutao unrolled every loop it could: one whose
+    trip count is known only at run time (a uniform bound, a while on a value, a break), which
+    Appendix A forbids (glslang would say only "inductive-loop condition requires the form ...")."""
+    return (f"{title} has no loops whose trip count is known only at run time (GLSL ES 1.00 Appendix A; "
+            "lutao unrolls every loop for it, and this one's bound is a uniform, a value read at run time or a "
+            "break): give the loop a constant bound and mask each step (`for (int i = 0; i < 16; i++) s += "
+            "(i < N) ? x : 0.0;`), or build the shader for es300 and wgsl only")
 
 
 def refusal(target: targets.Target, used: str, invalid: str | None) -> str | None:

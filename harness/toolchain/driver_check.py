@@ -99,12 +99,15 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
         layout = dev.create_pipeline_layout(bind_group_layouts=[dev.create_bind_group_layout(entries=entries)])
         fs = dev.create_shader_module(code=text)
         vs = dev.create_shader_module(code=_VS_WGSL.format(outs=outs + ("," if outs else "")))
+        # A program that writes SV_Depth (frag_depth) needs a depth attachment to be a pipeline at all.
+        depth = ({"format": wgpu.TextureFormat.depth32float, "depth_write_enabled": True,
+                  "depth_compare": wgpu.CompareFunction.always} if "@builtin(frag_depth)" in text else None)
         dev.create_render_pipeline(layout=layout, vertex={"module": vs, "entry_point": "vs"},
                                    fragment={"module": fs, "entry_point": refl["entry_point"],
                                              "targets": [{"format": wgpu.TextureFormat.rgba8unorm}]},
-                                   primitive={"topology": wgpu.PrimitiveTopology.triangle_list})
+                                   primitive={"topology": wgpu.PrimitiveTopology.triangle_list}, depth_stencil=depth)
     except Exception as e:
-        return [f"{where}: wgpu refuses the manifest's bind group layout: {str(e).splitlines()[0][:300]}"]
+        return [f"{where}: wgpu refuses the manifest's bind group layout: {wgpu_runner.gpu_reason(e)[:300]}"]
     return []
 
 
