@@ -67,8 +67,15 @@ class WgpuRun:
         self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",
                                          usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
         layouts = self._vertex_buffers(program, inputs)
+        # A program that writes SV_Depth (WGSL frag_depth) is a pipeline only with a depth attachment;
+        # its depth is not judged (the colour is), so it is written and dropped.
+        self.depth = (dev.create_texture(size=(*self.size, 1), format="depth32float",
+                                         usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+                      if "@builtin(frag_depth)" in program.frag_src else None)
+        depth_state = ({"format": "depth32float", "depth_write_enabled": True, "depth_compare": "always"}
+                       if self.depth is not None else None)
         try:
-            self.pipeline = dev.create_render_pipeline(
+            self.pipeline = dev.create_render_pipeline(depth_stencil=depth_state,
                 layout="auto",
                 vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"), "buffers": layouts},
                 fragment={"module": fs, "entry_point": program.frag.meta.get("entry", "main"),
@@ -172,7 +179,10 @@ class WgpuRun:
 
     def draw(self, timestamps: bool = False) -> None:
         enc = self.dev.create_command_encoder()
-        kw = {}
+        kw: dict = {}
+        if self.depth is not None:
+            kw["depth_stencil_attachment"] = {"view": self.depth.create_view(), "depth_load_op": "clear",
+                                              "depth_store_op": "discard", "depth_clear_value": 1.0}
         if timestamps:
             kw["timestamp_writes"] = {"query_set": self._qs, "beginning_of_pass_write_index": 0,
                                       "end_of_pass_write_index": 1}
