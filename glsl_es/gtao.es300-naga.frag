@@ -65,10 +65,10 @@ void main_1() {
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e240 = local_3;
-            phi_118_ = _e240;
-            float _e243 = local_4;
-            phi_121_ = _e243;
+            vec2 _e243 = local_3;
+            phi_118_ = _e243;
+            float _e246 = local_4;
+            phi_121_ = _e246;
             phi_123_ = (phi_123_ + 1);
         }
         loop_init = false;
@@ -139,8 +139,8 @@ void main_1() {
         }
     }
     float _e234 = local_2;
-    float _e236 = clamp((_e234 * 0.25), 0.0, 1.0);
-    u0040_entryPointOutput = vec4(_e236, _e236, _e236, 1.0);
+    float _e239 = max(clamp((_e234 * 0.25), 0.0, 1.0), (1.0 - step(_e35, 1.0)));
+    u0040_entryPointOutput = vec4(_e239, _e239, _e239, 1.0);
     return;
 }
 

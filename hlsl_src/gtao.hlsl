@@ -75,6 +75,8 @@ float4 main(v2f pixel) : SV_Target
         visibility += projected_len * (arc0 + arc1);
         unit = float2(turn_c * unit.x - turn_s * unit.y, turn_s * unit.x + turn_c * unit.y);
     }
-    float ao = saturate(visibility / SLICES);
+    // The background (depth past far) is open, as in hbao.hlsl: the sky is 1, not the few hundredths
+    // its own flat "horizon" of sky texels would take off it.
+    float ao = max(saturate(visibility / SLICES), 1.0 - step(depth, 1.0));
     return float4(ao, ao, ao, 1.0);
 }

@@ -71,8 +71,8 @@ def bundles(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return {e: bp.export(tmp, e) for e in SCENES}
 
 
-def _check(tmp_path: Path, bundle: Path, engine: str, query: str, read: dict) -> dict:
-    page = bp.open_page(bp.page_folder(tmp_path, bundle, SCENES[engine]), query)
+def _check(tmp_path: Path, bundle: Path, engine: str, query: str, read: dict, code: str | None = None) -> dict:
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, SCENES[engine], code=code), query)
     try:
         page.step()
         conv = page.js("lutaoDebug.instances[0].conventions")
@@ -184,6 +184,56 @@ def test_orthographic_treated_as_perspective_fails_the_test(browser_ok: None, bu
     bundle = _planted(tmp_path, bundles, engine, *plant)
     with pytest.raises((AssertionError, PageError)):
         _check(tmp_path, bundle, engine, CASES[case][1], {})
+
+
+@pytest.mark.parametrize("engine", ["webgl", "webgpu"])
+def test_the_readmes_orthographic_camera_runs_as_written(browser_ok: None, bundles: dict[str, Path], tmp_path: Path,
+                                                         engine: str) -> None:
+    """The raw APIs' README block for an orthographic view (its `camera`), verbatim, then the README's
+    main code, in the user's orthographic scene (the same extents): the model's AO, the sky at 1.
+    (three.js and Babylon.js need no code of their own: their README's code runs with the scene's
+    orthographic camera in the cases above.)"""
+    readme = (bundles[engine] / "README.md").read_text()
+    code = bp.readme_code(readme, "orthographic") + "\n" + bp.readme_code(readme)
+    print(_check(tmp_path, bundles[engine], engine, RAW + "&ortho=1", {"orthographic": True}, code=code))
+
+
+# gtao samples at uv + offset from the pixel's unsnapped scrPos (hbao snaps to texel centres), and an
+# orthographic radius is the same offset at every depth: measured on SwiftShader at 320x240, 22% of
+# pixels then change by more than the model's ambiguity under its thousandth-of-a-pixel jitters, past
+# the 15% the port verdict judges. The determined pixels are judged here instead, at the bar the
+# other cases measure (hbao: 6e-6 mean against the model; gtao measured 3.6e-5 on 72% of the drawn pixels).
+GTAO_ORTHO_MEAN = 1e-4
+
+
+def test_gtao_takes_an_orthographic_camera_too(browser_ok: None, tmp_path: Path) -> None:
+    """The other horizon program's orthographic mode (its own ViewVector and radius), reversed Z: the
+    sky 1, creases and contacts darker than open floor, and the model's AO on every determined pixel."""
+    import lutgen
+    from harness.reference import ReferenceInputs
+    from harness.stages import oracle
+    from harness.toolchain.variants import catalog
+    bundle = bp.export(tmp_path, "webgl", "--variant", "gtao")
+    page = bp.open_page(bp.page_folder(tmp_path, bundle, SCENES["webgl"]), RAW + "&ortho=1&reversed=1")
+    try:
+        page.step()
+        assert page.js("lutaoDebug.instances[0].conventions")["orthographic"] is True
+        cam = page.js("lutaoTest.camera")
+        g = bp.gbuffer_of(page.image("gbuffer"), "float")
+        ao = page.image("ao")[..., 0]
+        pos, mask = bp.world_positions(g, cam["eye"], cam["at"], None, cam["near"], cam["far"], bp.ortho_of(cam))
+        assert (~mask).sum() > 100 and np.all(ao[~mask] == 1.0), f"AO in the sky: min {ao[~mask].min()}"
+        means = bp.region_means(page.image("ao_blurred")[..., 0], pos, mask, REGIONS)
+        assert means["crease"] < means["open floor"] - 0.02 and means["contact"] < means["open floor"] - 0.02, means
+        h, w = ao.shape
+        v = catalog()["gtao"].variants["default"]
+        params = bp.scenes.camera_params(cam["near"], cam["far"], None, 0.5, w, h, 0.02, v.noise_size, bp.ortho_of(cam))
+        ref = oracle.reference(v, ReferenceInputs(g, lutgen.noise_bytes(v.noise_size, 0), params, w, h), None)
+        off = np.abs(ao - ref.image)[mask & ~ref.ambiguous]
+        print("gtao orthographic:", means, "undetermined", float(ref.ambiguous[mask].mean()), "mean off", float(off.mean()))
+        assert off.mean() < GTAO_ORTHO_MEAN, float(off.mean())
+    finally:
+        page.close()
 
 
 def test_an_orthographic_camera_with_the_papers_ssao_is_refused_by_name(browser_ok: None, tmp_path: Path) -> None:

@@ -124,16 +124,16 @@ fn main_1() {
             break;
         }
         continuing {
-            let _e240 = local_3;
-            phi_118_ = _e240;
-            let _e243 = local_4;
-            phi_121_ = _e243;
+            let _e243 = local_3;
+            phi_118_ = _e243;
+            let _e246 = local_4;
+            phi_121_ = _e246;
             phi_123_ = (_e93 + 1i);
         }
     }
     let _e234 = local_2;
-    let _e236 = clamp((_e234 * 0.25f), 0f, 1f);
-    u0040_entryPointOutput = vec4<f32>(_e236, _e236, _e236, 1f);
+    let _e239 = max(clamp((_e234 * 0.25f), 0f, 1f), (1f - step(_e35, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e239, _e239, _e239, 1f);
     return;
 }
 

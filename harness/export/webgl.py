@@ -27,6 +27,13 @@ requestAnimationFrame(frame);
 window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 ```
 
+An orthographic view: `camera` gives your projection's extents (world units, as
+`mat4.ortho(out, left, right, bottom, top, near, far)` takes them) instead of `fovY`; the rest as above.
+
+```js orthographic
+const camera = {{ near: 0.1, far: 20, orthographic: true, left: -3, right: 3, bottom: -2.25, top: 2.25 }};
+```
+
 - `depthTexture`: your framebuffer's depth texture (DEPTH_COMPONENT24/32F; WebGL 1:
   WEBGL_depth_texture with UNSIGNED_INT); remake it on resize. A 16-bit one (DEPTH_COMPONENT16,
   UNSIGNED_SHORT) is refused with the depth step it costs (z^2 / near / 65536: 0.061 world units at

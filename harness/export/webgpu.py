@@ -27,6 +27,13 @@ requestAnimationFrame(frame);
 window.addEventListener('resize', () => ao.resize(canvas.width, canvas.height));
 ```
 
+An orthographic view: `camera` gives your projection's extents (world units) instead of `fovY`
+(`reversedZ: true` beside them for a reversed one); the rest as above.
+
+```js orthographic
+const camera = {{ near: 0.1, far: 20, orthographic: true, left: -3, right: 3, bottom: -2.25, top: 2.25 }};
+```
+
 - Row order is handled: your textures and your frame stay in WebGPU's order (top row first).
 - Reversed Z (depthCompare 'greater', cleared to 0): `reversedZ: true` in `camera` (or in the
   options of `createLutaoAO`). `far: Infinity` for an infinite far plane (AO then reaches

@@ -87,4 +87,6 @@ def render_gtao(inp: ReferenceInputs, defines: dict[str, int], precision: str = 
             visibility = P.q(visibility + P.q(projected_len * P.q(arc0 + arc1)))
             unit = np.stack([P.q(P.q(tc * unit[..., 0]) - P.q(ts * unit[..., 1])),
                              P.q(P.q(ts * unit[..., 0]) + P.q(tc * unit[..., 1]))], axis=-1)
-    return P.q(np.clip(P.q(visibility / P.c(float(slices))), 0.0, 1.0))
+    ao = P.q(np.clip(P.q(visibility / P.c(float(slices))), 0.0, 1.0))
+    # The background (depth past far) is open: 1 (gtao.hlsl, as hbao's).
+    return np.where(depth <= 1.0, ao, P.c(1.0)).astype(ao.dtype)
