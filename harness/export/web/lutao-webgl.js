@@ -371,22 +371,21 @@ function freeTarget(gl, t) {
 
 // The bits of a depth texture: WebGL cannot ask a texture for its format, but a framebuffer with it
 // attached answers (WebGL 2: the attachment's DEPTH_SIZE; WebGL 1: DEPTH_BITS of the bound one).
-// Null for a colour texture (window depth in R of a float target).
+// Null for a colour texture (window depth in R of a float target): a depth attachment of colour is
+// incomplete, and only a complete framebuffer is asked (no GL error raised, none of the app's eaten).
 function depthBitsOf(gl, texture) {
   const saved = saveState(gl, []);
   const fb = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
   gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.TEXTURE_2D, texture, 0);
   let bits = null;
-  if (gl.getError() === gl.NO_ERROR) {
+  if (gl.checkFramebufferStatus(gl.FRAMEBUFFER) === gl.FRAMEBUFFER_COMPLETE) {
     bits = isWebGL2(gl)
       ? gl.getFramebufferAttachmentParameter(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.FRAMEBUFFER_ATTACHMENT_DEPTH_SIZE)
       : gl.getParameter(gl.DEPTH_BITS);
   }
-  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-  gl.deleteFramebuffer(fb);
-  while (gl.getError() !== gl.NO_ERROR);     // a colour texture's failed attach is not the engine's error
   restoreState(gl, saved);
+  gl.deleteFramebuffer(fb);
   return bits || null;
 }
 
