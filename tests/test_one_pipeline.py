@@ -178,3 +178,46 @@ def test_a_program_that_writes_depth_agrees_with_wgpu_and_a_wrong_binding_still_
     next(b for b in man["stages"]["depth.wgsl"]["bindings"] if b["kind"] == "texture")["binding"] += 1
     mp.write_text(json.dumps(man))
     assert driver_check.check(tmp_path / "b"), "a binding moved by one passed the drivers' check"
+
+
+NESTED = """struct Light { float4 colour; float4x4 toLight; };
+cbuffer Scene { Light key; float4 ambient; };
+struct I { float4 p : SV_Position; float4 w : TEXCOORD1; };
+float4 main(I i) : SV_Target { return mul(key.toLight, key.colour) * i.w + ambient; }
+"""
+STORAGE = """struct Tap { float2 offset; float weight; };
+StructuredBuffer<Tap> Taps;
+RWTexture2D<float> Counts;
+float4 main(float4 p : SV_Position) : SV_Target
+{ Tap t = Taps[0]; Counts[uint2(p.xy)] = t.weight; return float4(t.offset, t.weight, 1); }
+"""
+
+
+@pytest.mark.parametrize(("source", "target", "plant"), [
+    (NESTED, "es300", "drop a nested member"), (NESTED, "es100", "drop a nested member"),
+    (STORAGE, "wgsl", "storage buffer written"), (STORAGE, "wgsl", "storage texture format")])
+def test_nested_structs_and_storage_agree_with_the_drivers(
+        tmp_path: Path, own_cache: Path, gl_ok: None, wgpu_ok: None, source: str, target: str, plant: str) -> None:
+    """A struct inside a cbuffer is reflected member by member (`_Scene.key.toLight`, as GL reports
+    it; the drivers' check feeds the varyings from the vertex attribute, so a linker that propagates
+    constants does not fold the uniforms away and report none), a storage buffer and a storage texture make wgpu's bind
+    group layout; a manifest that misses or misstates one of them fails the drivers' check."""
+    from harness.toolchain import driver_check
+    f = tmp_path / "s.hlsl"
+    f.write_text(source)
+    build.build_package(variants.single_file(f, "main", "frag", {}, [target]), tmp_path / "b")
+    assert driver_check.check(tmp_path / "b") == []
+    folder = targets.get(target).folder
+    mp = tmp_path / "b" / folder / "manifest.json"
+    man = json.loads(mp.read_text())
+    st = next(iter(man["stages"].values()))
+    if plant == "drop a nested member":
+        assert {"key.toLight", "key.colour", "ambient"} <= {u["member"] for u in st["uniforms"]}
+        st["uniforms"] = [u for u in st["uniforms"] if u["member"] != "key.toLight"]
+    elif plant == "storage buffer written":
+        next(b for b in st["bindings"] if b["kind"] == "storage_buffer")["access"] = "read_write"
+    else:
+        b = next(b for b in st["bindings"] if b["kind"] == "storage_texture")
+        b["type"] = b["type"].replace("r32float", "rgba8unorm")
+    mp.write_text(json.dumps(man))
+    assert driver_check.check(tmp_path / "b"), plant

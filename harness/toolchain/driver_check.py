@@ -5,6 +5,7 @@ name the driver reports that the manifest lacks, or a binding the pipeline refus
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from .. import languages
@@ -15,8 +16,17 @@ class NotRunnable(Exception):
     """A program this machine's driver cannot run for a reason the manifest states."""
 
 
-_ZERO = {"float": "0.0", "vec2": "vec2(0.0)", "vec3": "vec3(0.0)", "vec4": "vec4(0.0)", "int": "0",
-         "ivec2": "ivec2(0)", "ivec3": "ivec3(0)", "ivec4": "ivec4(0)"}
+# Each varying is fed from the vertex attribute, not a constant: a driver that links the stages
+# propagates a constant varying into the fragment stage (Mesa does), folding away the uniforms it
+# multiplies, and then reports them inactive: the check would see nothing.
+_FED = {"float": "lutao_pos.x", "vec2": "lutao_pos", "vec3": "vec3(lutao_pos, 1.0)", "vec4": "vec4(lutao_pos, 0.5, 1.0)",
+        "int": "int(lutao_pos.x)", "ivec2": "ivec2(lutao_pos)", "ivec3": "ivec3(lutao_pos, 1.0)",
+        "ivec4": "ivec4(lutao_pos, 1.0, 1.0)", "uint": "uint(lutao_pos.x + 1.0)", "uvec2": "uvec2(lutao_pos + 1.0)",
+        "uvec3": "uvec3(lutao_pos + 1.0, 1.0)", "uvec4": "uvec4(lutao_pos + 1.0, 1.0, 1.0)", "bool": "lutao_pos.x > 0.0"}
+
+
+def _dims(i: dict) -> str:
+    return f"[{i['count']}]" if i.get("count") else ""
 
 
 def _vertex_glsl(refl: dict, language: str) -> str:
@@ -24,14 +34,19 @@ def _vertex_glsl(refl: dict, language: str) -> str:
     ins = refl["inputs"]
     if languages.get(language).version == 100:
         decl = "".join(f"varying highp {i['type']} {i['name']};\n" for i in ins)
-        body = "".join(f"  {i['name']} = {_ZERO.get(i['type'], '0.0')};\n" for i in ins)
+        body = "".join(f"  {i['name']} = {_FED.get(i['type'], 'lutao_pos.x')};\n" for i in ins)
         return f"#version 100\nattribute vec2 lutao_pos;\n{decl}void main() {{\n{body}  gl_Position = vec4(lutao_pos, 0.0, 1.0);\n}}\n"
     def one(i: dict) -> str:
         loc = f"layout(location = {i['location']}) " if i["location"] is not None else ""
         flat = "flat " if i.get("flat") or i["type"].startswith(("int", "ivec", "uint", "uvec")) else ""
-        return f"{loc}{flat}out highp {i['type']} {i['name']};\n"
+        return f"{loc}{flat}out highp {i['type']} {i['name']}{_dims(i)};\n"
+
+    def fill(i: dict) -> str:
+        fed = _FED.get(i["type"], "lutao_pos.x")
+        return "".join(f"  {i['name']}[{k}] = {fed};\n" for k in range(i["count"])) if i.get("count") \
+            else f"  {i['name']} = {fed};\n"
     decl = "".join(one(i) for i in ins)
-    body = "".join(f"  {i['name']} = {_ZERO.get(i['type'], '0.0')};\n" for i in ins)
+    body = "".join(fill(i) for i in ins)
     return f"#version 300 es\nin vec2 lutao_pos;\n{decl}void main() {{\n{body}  gl_Position = vec4(lutao_pos, 0.0, 1.0);\n}}\n"
 
 
@@ -71,32 +86,49 @@ def texture_layout(typ: str) -> dict:
     return {"sample_type": sample, "view_dimension": dim.replace("_", "-"), "multisampled": "multisampled" in typ}
 
 
+def _layout_entry(b: dict) -> dict | None:
+    """A bind group layout entry for one manifest binding (None for a kind lutao does not check)."""
+    import wgpu
+    e: dict = {"binding": b["binding"], "visibility": wgpu.ShaderStage.FRAGMENT}
+    typ = b.get("type", "")
+    if b["kind"] == "texture":
+        e["texture"] = texture_layout(typ)
+    elif b["kind"] == "sampler":
+        e["sampler"] = {"type": "comparison" if typ == "sampler_comparison" else "filtering"}
+    elif b["kind"] == "uniform_buffer":
+        e["buffer"] = {"type": wgpu.BufferBindingType.uniform}
+    elif b["kind"] == "storage_buffer":
+        e["buffer"] = {"type": wgpu.BufferBindingType.storage if b.get("access") == "read_write"
+                       else wgpu.BufferBindingType.read_only_storage}
+    elif b["kind"] == "storage_texture":
+        m = re.fullmatch(r"texture_storage_(\w+)<(\w+),\s*(\w+)>", typ)
+        if m is None:
+            return None
+        e["storage_texture"] = {"access": m.group(3).replace("_", "-"), "format": m.group(2),
+                                "view_dimension": m.group(1).replace("_", "-")}
+    else:
+        return None
+    return e
+
+
 def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
     """The manifest's bindings as a bind group layout; a pipeline wgpu accepts with it, or why not."""
     import wgpu
 
     from ..runners import wgpu_runner
     _, dev = wgpu_runner.device()
-    stage = wgpu.ShaderStage.FRAGMENT
-    entries = []
+    groups: dict[int, list[dict]] = {}
     for b in refl["bindings"]:
-        if b["group"] != 0:
-            return [f"{where}: binding group {b['group']}: only group 0 is checked"]
-        e: dict = {"binding": b["binding"], "visibility": stage}
-        typ = b.get("type", "")
-        if b["kind"] == "texture":
-            e["texture"] = texture_layout(typ)
-        elif b["kind"] == "sampler":
-            e["sampler"] = {"type": "comparison" if typ == "sampler_comparison" else "filtering"}
-        elif b["kind"] == "uniform_buffer":
-            e["buffer"] = {"type": wgpu.BufferBindingType.uniform}
-        else:
+        e = _layout_entry(b)
+        if e is None:
             return [f"{where}: binding {b['name']} ({b['kind']}) is not checked here"]
-        entries.append(e)
+        groups.setdefault(b["group"], []).append(e)
     outs = ", ".join(f"@location({i['location']}){' @interpolate(flat)' if i.get('flat') else ''} v{i['location']}: "
                      f"{i['type']}" for i in refl["inputs"])
     try:
-        layout = dev.create_pipeline_layout(bind_group_layouts=[dev.create_bind_group_layout(entries=entries)])
+        # Every group up to the last the program binds (an empty layout for a gap, as wgpu requires).
+        layout = dev.create_pipeline_layout(bind_group_layouts=[
+            dev.create_bind_group_layout(entries=groups.get(g, [])) for g in range(max(groups, default=-1) + 1)])
         fs = dev.create_shader_module(code=text)
         vs = dev.create_shader_module(code=_VS_WGSL.format(outs=outs + ("," if outs else "")))
         # A program that writes SV_Depth (frag_depth) needs a depth attachment to be a pipeline at all.

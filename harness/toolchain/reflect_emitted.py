@@ -51,8 +51,9 @@ def _matrix_orders(uniforms: list[dict], module: dict, target: targets.Target) -
     """Each matrix uniform of a GL struct with the order its upload takes (matrix_order)."""
     members = {m["name"]: m for t in module.get("types", {}).values() for m in t.get("members", [])}
     for u in uniforms:
-        if u["type"].startswith("mat") and u["member"] in members:
-            u["matrix_order"] = matrix_order(target, bool(members[u["member"]].get("row_major")))
+        leaf = u["member"].rsplit(".", 1)[-1]      # a struct's member: its own name in the module
+        if u["type"].startswith("mat") and leaf in members:
+            u["matrix_order"] = matrix_order(target, bool(members[leaf].get("row_major")))
 
 
 def _block_layout(block: dict, module: dict, target: targets.Target) -> None:

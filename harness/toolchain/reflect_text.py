@@ -54,6 +54,18 @@ def _structs(text: str, wgsl: bool) -> dict[str, list[tuple[str, str, int | None
     return out
 
 
+def _leaves(typ: str, structs: dict, prefix: str = "") -> list[tuple[str, str, int | None]]:
+    """A struct's members as a GL driver reports them: a member that is itself a struct (an HLSL
+    cbuffer holding a struct) by its members, `outer.inner`; an array of structs stays whole."""
+    out = []
+    for m, t, c in structs[typ]:
+        if t in structs and not c:
+            out += _leaves(t, structs, f"{prefix}{m}.")
+        else:
+            out.append((f"{prefix}{m}", t, c))
+    return out
+
+
 def _counted(entry: dict, count: int | None) -> dict:
     """An array member carries its element count; a GL driver names it without `[...]`."""
     return entry | {"count": count} if count else entry
@@ -70,7 +82,7 @@ def glsl(text: str, stage: str = "frag") -> dict:
             samplers.append({"name": name, "type": typ})
         elif typ in structs:
             uniforms += [_counted({"name": f"{name}.{m}", "member": m, "type": t, "struct": typ, "instance": name}, c)
-                         for m, t, c in structs[typ]]
+                         for m, t, c in _leaves(typ, structs)]
         else:
             uniforms.append(_counted({"name": name, "member": name, "type": typ}, int(arr) if arr else None))
     blocks = []
@@ -84,10 +96,13 @@ def glsl(text: str, stage: str = "frag") -> dict:
         blocks.append({"block": block, "instance": inst or None, "members": members})
     inputs, outputs = [], []
     interp = r"((?:(?:smooth|flat|noperspective|centroid)\s+)*)"
-    for loc, how, q, typ, name in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}(in|varying|attribute|out)\s+"
-                                             rf"{prec}(\w+)\s+(\w+)\s*;", text, re.M):
+    for loc, how, q, typ, name, count in re.findall(rf"^\s*(?:layout\(location\s*=\s*(\d+)\)\s*)?{interp}"
+                                                    rf"(in|varying|attribute|out)\s+{prec}(\w+)\s+(\w+)\s*(?:\[(\d+)\])?\s*;",
+                                                    text, re.M):
         # A flat (nointerpolation) varying links only to a flat one: the stage that feeds it says so too.
         entry = {"name": name, "type": typ, "location": int(loc) if loc else None} | ({"flat": True} if "flat" in how else {})
+        if count:
+            entry["count"] = int(count)     # an array varying (`in vec4 v[3]`), linked whole
         (outputs if q == "out" or (q == "varying" and stage == "vert") else inputs).append(entry)
     if "gl_FragData[0]" in text or "gl_FragColor" in text:
         outputs.append({"name": "gl_FragData[0]" if "gl_FragData[0]" in text else "gl_FragColor", "type": "vec4",
@@ -115,6 +130,9 @@ def wgsl(text: str, stage: str) -> dict:
                 else "sampler" if typ.startswith("sampler") else "storage_texture" if typ.startswith("texture_storage")
                 else "texture")
         entry = {"group": int(g), "binding": int(b), "name": name, "type": typ, "kind": kind}
+        if kind == "storage_buffer":
+            # var<storage> is read-only; var<storage, read_write> a buffer the shader writes.
+            entry["access"] = "read_write" if "read_write" in space else "read"
         if kind == "uniform_buffer" and typ in structs:
             entry["members"] = [_counted({"name": m, "type": t}, c) for m, t, c in structs[typ]]
         bindings.append(entry)
