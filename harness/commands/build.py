@@ -22,7 +22,7 @@ def cmd_build_single(a: argparse.Namespace) -> int:
     defines = variants.parse_defines(a.define or [])
     a.stage = variants.stage_of(Path(a.shader), "main" if a.entry is None else a.entry, a.stage)
     shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, a.stage, defines, a.target)
-    res = builder.build_package(shaders, out, a.keep_going)
+    res = builder.build_package(shaders, out, a.keep_going, use_cache=not a.no_cache, jobs=a.jobs)
     built = sorted(r["target"] for r in res.stages.values())
     print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")
     return _checked(res, out)
@@ -43,7 +43,8 @@ def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
         shaders = package.only_targets(shaders, a.target)
     if a.variant:
         shaders = package.only_variants(shaders, a.variant, src / package.FILE)
-    res = builder.build_package(shaders, out, a.keep_going, package=data["package"]["name"])
+    res = builder.build_package(shaders, out, a.keep_going, package=data["package"]["name"], use_cache=not a.no_cache,
+                                jobs=a.jobs)
     n = sum(len(s.variants) for s in shaders.values())
     print(f"built {len(res.stages)} programs ({len(shaders)} shaders, {n} variants) of {src / package.FILE} into {out}")
     return _checked(res, out)

@@ -86,13 +86,13 @@ class Result:
 
 
 def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = False, package: str | None = None,
-                  use_cache: bool = True) -> Result:
+                  use_cache: bool = True, jobs: int | None = None) -> Result:
     """Every variant of every shader of a user's package (`package`: its name) or of one `--shader`
     file (None) for each of its targets, into `out`. Without --keep-going one failure writes nothing;
     with it each failure's error is written beside the outputs, and the others are still written."""
-    jobs = jobs_of(shaders)
-    _unique(jobs)
-    compiled = pipeline.run(jobs, use_cache=use_cache, shown_as=out)
+    todo = jobs_of(shaders)
+    _unique(todo)
+    compiled = pipeline.run(todo, use_cache=use_cache, workers=jobs, shown_as=out)
     # --shader names a failure by its target alone (one shader, one variant); a package by all three.
     label = (lambda f: f.job.target) if package is None else (lambda f: f.job.key)
     res = Result(failures={label(f): f.message for f in compiled.failures},
@@ -101,7 +101,7 @@ def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = Fals
         raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" + "\n".join(
             f"{', '.join(label(g) for g in compiled.failures if g.message == m)}: {m}"
             for m in dict.fromkeys(f.message for f in compiled.failures)))
-    first = jobs[0].shader
+    first = todo[0].shader
     head: dict = ({"generator": "lutao build --shader", "schema": "schema/manifest.schema.json", "source": str(first.path), "entry": first.entry,
                    "stage": first.stage} if package is None else {"generator": "lutao build --src", "schema": "schema/manifest.schema.json", "package": package})
     res.written = write.staged(out, write.package_files(compiled.outputs, compiled.failures, compiled.versions,
