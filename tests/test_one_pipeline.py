@@ -221,3 +221,71 @@ def test_nested_structs_and_storage_agree_with_the_drivers(
         b["type"] = b["type"].replace("r32float", "rgba8unorm")
     mp.write_text(json.dumps(man))
     assert driver_check.check(tmp_path / "b"), plant
+
+
+LIT = """struct Light { float4 colour; float4x4 toLight; };
+cbuffer Scene { Light key; float4 ambient; };
+float4 main(float4 p : SV_Position) : SV_Target
+{ return key.colour * 0.5 + ambient + 0.01 * mul(key.toLight, float4(1, 2, 3, 1)); }
+"""
+
+
+def test_a_struct_in_a_cbuffer_is_set_by_member_path_and_matches_numpy_on_every_target(
+        tmp_path: Path, own_cache: Path, gl_ok: None, wgpu_ok: None) -> None:
+    """`--uniform key.toLight=...` (or the target's longer `_Scene.key.toLight`) sets a struct's
+    member on every target: GL by name, WebGPU at the flattened offset (16 past the struct's start),
+    and the image is NumPy's. A golden with the matrix transposed fails every target."""
+    import numpy as np
+    import OpenImageIO as oiio
+
+    from .conftest import lutao
+    f = tmp_path / "lit.hlsl"
+    f.write_text(LIT)
+    colour, ambient = np.array([0.2, 0.4, 0.6, 1.0]), np.array([0.1, 0.0, 0.05, 0.0])
+    m = np.arange(16, dtype=float).reshape(4, 4) / 10 - 0.5            # not symmetric
+    want = colour * 0.5 + ambient + 0.01 * (m @ np.array([1, 2, 3, 1]))
+    gold, wrong = tmp_path / "gold.exr", tmp_path / "transposed.exr"
+    for path, v in ((gold, want), (wrong, colour * 0.5 + ambient + 0.01 * (m.T @ np.array([1, 2, 3, 1])))):
+        assert oiio.ImageBuf(np.ascontiguousarray(np.broadcast_to(v, (8, 8, 4)).astype(np.float32))).write(str(path))
+    args = ["matrix", "--shader", str(f), "--size", "8x8", "--runtime", "gl", "--runtime", "wgpu",
+            "--uniform", "key.colour=" + ",".join(map(str, colour)), "--uniform", "_Scene.ambient=" + ",".join(map(str, ambient)),
+            "--uniform", "key.toLight=" + ",".join(map(str, m.ravel()))]
+    def verdicts(out: Path) -> dict[str, str]:
+        recs = json.loads((out / "results.json").read_text())["records"]
+        return {r["key"]: r["checks"]["expect"]["verdict"] for r in recs}
+    ok = lutao(*args, "--expect", str(gold), "--out", str(tmp_path / "ok"))
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+    # A constant image is a warning of its own (it cannot show a bug); the golden judges it.
+    assert set(verdicts(tmp_path / "ok").values()) == {"pass"} and len(verdicts(tmp_path / "ok")) == 5, ok.stdout
+    bad = lutao(*args, "--expect", str(wrong), "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 1 and set(verdicts(tmp_path / "bad").values()) == {"fail"}, bad.stdout
+
+
+PAIR = """cbuffer PerObject { float4x4 WorldViewProj; };
+Texture2D Diffuse; SamplerState DiffuseSampler;
+struct VSOut { float4 pos : SV_Position; float2 uv : TEXCOORD0; };
+VSOut VSMain(float3 position : POSITION, float2 uv : TEXCOORD0)
+{ VSOut o; o.pos = mul(WorldViewProj, float4(position, 1.0)); o.uv = uv; return o; }
+float4 PSMain(VSOut i) : SV_Target { return Diffuse.Sample(DiffuseSampler, i.uv); }
+"""
+
+
+def test_a_one_file_pair_whose_cbuffer_only_the_vertex_stage_reads_makes_a_webgpu_pipeline(
+        tmp_path: Path, own_cache: Path, gl_ok: None, wgpu_ok: None) -> None:
+    """Each stage of a VSMain/PSMain file is compiled alone, so glslang numbers its bindings alone:
+    the vertex stage's cbuffer came out at binding 0, where the fragment stage has its texture, and
+    wgpu made no pipeline. Its blocks are now its own (as a two-file pair's); the pair links."""
+    from harness.toolchain import driver_check
+    d = tmp_path / "pkg"
+    d.mkdir()
+    (d / "mesh.hlsl").write_text(PAIR)
+    (d / package.FILE).write_text('[package]\nname = "pair"\ntargets = ["es300", "wgsl"]\n'
+                                  '[[shader]]\nname = "vs"\nsource = "mesh.hlsl"\nentry = "VSMain"\nstage = "vert"\n'
+                                  '[[shader]]\nname = "ps"\nsource = "mesh.hlsl"\nentry = "PSMain"\nstage = "frag"\n'
+                                  '[shader.variants]\ndefault = { defines = {} }\nhot = { defines = { HOT = 1 } }\n')
+    shaders, _ = package.load(d)
+    build.build_package(shaders, tmp_path / "b", package="pair")
+    assert driver_check.check(tmp_path / "b") == []
+    # The fragment variant the vertex stage lacks is drawn with the vertex stage's default.
+    stages = json.loads((tmp_path / "b" / "wgsl" / "manifest.json").read_text())["stages"]
+    assert driver_check.pair_of(stages["ps.hot.wgsl"], stages) == "vs.wgsl"

@@ -67,7 +67,7 @@ def parse(inputs: list[str], uniforms: list[str], samplers: list[str], size: str
             # A NaN or infinite constant makes every image NaN, which no check can judge.
             raise LutaoError(f"--uniform {s!r}: NaN and infinity are not values a shader can be judged at; give "
                              "finite numbers")
-        values[_once("--uniform", n.rsplit(".", 1)[-1], values)] = vec
+        values[_once("--uniform", n, values)] = vec
     states = {}
     for s in samplers:
         n, v = _split(s, "--sampler", "NAME=linear|nearest[,clamp|repeat]")
@@ -160,6 +160,16 @@ def read_stack(name: str, kind: str, paths: tuple[Path, ...]) -> np.ndarray:
     return np.ascontiguousarray(np.stack(arrays))
 
 
+def _by_member(given: Given, members: set[str] | frozenset[str]) -> None:
+    """Each --uniform by the member it sets: a struct's member by its path (`key.colour`), and any
+    longer name a target's code gives it (`_Scene.key.colour`, `_Globals.Exposure`) by its tail."""
+    for name in list(given.uniforms):
+        if name not in members:
+            tail = next((m for m in sorted(members, key=len, reverse=True) if name.endswith("." + m)), None)
+            if tail is not None and tail not in given.uniforms:
+                given.uniforms[tail] = given.uniforms.pop(name)
+
+
 def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: frozenset[str] = frozenset()) -> None:
     """Every texture a program samples has an image; every --input, --uniform and --sampler is read
     by some program (a typo is not silently ignored). The fragment programs are drawn with lutao's
@@ -171,6 +181,7 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
     pair_members = {u.member for d in drawables if d.vertex_file for u in d.program.vert.uniforms}
     members |= pair_members
     samplers = {s for d in drawables for s in d.samplers} | {s for d in drawables for _, s in d.pairs if s}
+    _by_member(given, members | vertex_uniforms)
     missing = sorted(textures - set(given.images))
     if missing:
         raise LutaoError(f"the programs sample {', '.join(missing)}: give " +

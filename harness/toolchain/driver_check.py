@@ -208,13 +208,15 @@ def pairs(root: Path) -> list[tuple[dict, dict]]:
 def pair_of(fs: dict, stages: dict) -> str | None:
     """The manifest name of the vertex stage a fragment stage is one program with: the one its package
     names (`vertex`, same target; its variant of the same name, else its default), else the vertex
-    stage of the same HLSL source, variant and target (a VSMain/PSMain file)."""
+    stage of the same HLSL source and target (a VSMain/PSMain file), of the same variant, else its default."""
     verts = {n: v for n, v in stages.items() if v["stage"] == "vert" and v["target"] == fs["target"]}
     if fs.get("vertex_shader"):
         named = {v["variant"]: n for n, v in verts.items() if v["shader"] == fs["vertex_shader"]}
         return named.get(fs["variant"]) or named.get("default")
-    return next((n for n, v in verts.items() if (v.get("source"), v["variant"]) == (fs.get("source"), fs["variant"])),
-                None)
+    same = {v["variant"]: n for n, v in verts.items() if v.get("source") is not None and v.get("source") == fs.get("source")}
+    # A fragment variant the vertex stage does not have is drawn with its default (`hot` of a
+    # PSMain whose VSMain has only `default`), never silently with lutao's full-screen stage.
+    return same.get(fs["variant"]) or same.get("default")
 
 
 WGSL_FORMATS = {"f32": "float32", "vec2<f32>": "float32x2", "vec3<f32>": "float32x3", "vec4<f32>": "float32x4",

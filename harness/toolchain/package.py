@@ -129,6 +129,12 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
         if "default" not in variants:
             raise LutaoError(f"{path}: shader {s['name']} has no `default` variant")
         shaders[s["name"]] = Shader(s["name"], s["source"], s["stage"], {}, variants, folder, s["entry"], True)
+    for vs in [x for x in shaders.values() if x.stage == "vert"]:
+        if any(fs.stage == "frag" and fs.source == vs.source for fs in shaders.values()):
+            # A VSMain/PSMain pair of one file: each stage is compiled alone, so its bindings are
+            # numbered alone (the vertex stage's cbuffer at 0 where the fragment stage has its
+            # texture: WebGPU makes no pipeline). Its blocks become its own, as a two-file pair's.
+            shaders[vs.name] = _own_blocks(vs)
     for s in data["shader"]:
         # A fragment shader names the vertex shader of another file it is drawn with.
         if "vertex" in s:
@@ -139,9 +145,15 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
                                     else f"give the name of a [[shader]] with stage = \"vert\" (the package's: "
                                     f"{', '.join(n for n, x in shaders.items() if x.stage == 'vert') or 'none'})"))
             # Its blocks become its own (spirv.separate_stage_blocks): two files, two $Globals.
-            shaders[vs.name] = dataclasses.replace(vs, variants={
-                n: dataclasses.replace(v, meta=v.meta | {"paired_vertex": True}) for n, v in vs.variants.items()})
+            shaders[vs.name] = _own_blocks(vs)
     return shaders, data
+
+
+def _own_blocks(vs: Shader) -> Shader:
+    """A pair's vertex stage whose uniform blocks are its own (`_vs` names, bindings from 16:
+    spirv.separate_stage_blocks), filled with the same named values as the fragment stage's."""
+    return dataclasses.replace(vs, variants={
+        n: dataclasses.replace(v, meta=v.meta | {"paired_vertex": True}) for n, v in vs.variants.items()})
 
 
 def only_targets(shaders: dict[str, Shader], names: list[str]) -> dict[str, Shader]:

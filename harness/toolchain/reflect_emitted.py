@@ -56,33 +56,56 @@ def _matrix_orders(uniforms: list[dict], module: dict, target: targets.Target) -
             u["matrix_order"] = matrix_order(target, bool(members[leaf].get("row_major")))
 
 
+def _flat(module: dict, type_id: str, prefix: str = "", base: int = 0) -> dict[str, dict]:
+    """A block type's members by path (`key.colour` for a struct inside a cbuffer), each with its
+    offset from the block's start; an array of structs stays one member."""
+    out: dict[str, dict] = {}
+    for m in module["types"][type_id].get("members", []):
+        path, off = prefix + m["name"], base + m["offset"]
+        inner = module["types"].get(m["type"], {})
+        if inner.get("members") and not m.get("array"):
+            out.update(_flat(module, m["type"], path + ".", off))
+        else:
+            out[path] = m | {"offset": off}
+    return out
+
+
+def _path(name: str, flat: dict[str, dict]) -> str | None:
+    """The module path of a reflected member name: the name less any leading components the target
+    adds (naga's GL `_group_0_binding_0_fs.`), and less the `_` naga appends to a name that ends in a
+    digit (`Mix2` -> `Mix2_`, kept apart from its own numbered names)."""
+    comps = name.split(".")
+    for k in range(len(comps)):
+        tail = comps[k:]
+        for cand in (".".join(tail), ".".join(c[:-1] if c.endswith("_") else c for c in tail)):
+            if cand in flat:
+                return cand
+    return None
+
+
 def _block_layout(block: dict, module: dict, target: targets.Target) -> None:
     """Each member's byte offset (and an array's stride) and the block's size, from the emitted
     module's own layout (what the runtime's buffer must hold): the module's block whose members are
     these. The size is rounded up to 16: a WGSL uniform struct's size is a multiple of its alignment
     and GL's block data size a multiple of a vec4, which the SPIR-V block's end (28 for
     `float3 + float`) is not; wgpu refuses a binding smaller than the struct."""
-    def hlsl(name: str, members: dict) -> str:
-        # naga renames a member that ends in a digit (`Mix2` -> `Mix2_`), keeping it apart from its own
-        # numbered names; the HLSL name is what a user sets.
-        base = name.rsplit(".", 1)[-1]
-        return base if base in members or not base.endswith("_") else base[:-1]
-
     for ubo in module.get("ubos", []):
-        members = {m["name"]: m for m in module["types"][ubo["type"]].get("members", [])}
-        if {hlsl(m["name"], members) for m in block["members"]} <= set(members):
-            block["size"] = -(-ubo["block_size"] // 16) * 16
-            for m in block["members"]:
-                src = members[hlsl(m["name"], members)]
-                if src["name"] != m["name"].rsplit(".", 1)[-1]:
-                    m["member"] = src["name"]
-                m["offset"] = src["offset"]
-                if "array_stride" in src:
-                    m["stride"] = src["array_stride"]
-                if "matrix_stride" in src:
-                    m["matrix_stride"] = src["matrix_stride"]
-                    m["matrix_order"] = matrix_order(target, bool(src.get("row_major")))
-            return
+        flat = _flat(module, ubo["type"])
+        paths = [_path(m["name"], flat) for m in block["members"]]
+        if None in paths:
+            continue
+        block["size"] = -(-ubo["block_size"] // 16) * 16
+        for m, path in zip(block["members"], paths, strict=True):
+            src = flat[path]  # type: ignore[index]
+            if path != m["name"].rsplit(".", 1)[-1]:
+                m["member"] = path       # what a user sets: the HLSL name, a struct member by its path
+            m["offset"] = src["offset"]
+            if "array_stride" in src:
+                m["stride"] = src["array_stride"]
+            if "matrix_stride" in src:
+                m["matrix_stride"] = src["matrix_stride"]
+                m["matrix_order"] = matrix_order(target, bool(src.get("row_major")))
+        return
 
 
 def hlsl_name(name: str, names: set[str]) -> str:

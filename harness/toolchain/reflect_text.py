@@ -91,7 +91,7 @@ def glsl(text: str, stage: str = "frag") -> dict:
         for t, n, c in re.findall(rf"{prec}(\w+)\s+(\w+)(?:\[(\d+)\])?\s*;", body):
             prefix = f"{inst}.{n}" if inst else n
             # A struct member of a block is reported member by member (block.struct.member).
-            members += ([_counted({"name": f"{prefix}.{m}", "type": mt}, mc) for m, mt, mc in structs[t]]
+            members += ([_counted({"name": f"{prefix}.{m}", "type": mt}, mc) for m, mt, mc in _leaves(t, structs)]
                         if t in structs else [_counted({"name": prefix, "type": t}, int(c) if c else None)])
         blocks.append({"block": block, "instance": inst or None, "members": members})
     inputs, outputs = [], []
@@ -134,7 +134,7 @@ def wgsl(text: str, stage: str) -> dict:
             # var<storage> is read-only; var<storage, read_write> a buffer the shader writes.
             entry["access"] = "read_write" if "read_write" in space else "read"
         if kind == "uniform_buffer" and typ in structs:
-            entry["members"] = [_counted({"name": m, "type": t}, c) for m, t, c in structs[typ]]
+            entry["members"] = [_counted({"name": m, "type": t}, c) for m, t, c in _leaves(typ, structs)]
         bindings.append(entry)
     attr = "fragment" if stage == "frag" else "vertex"
     m = re.search(rf"@{attr}\s*\n?\s*fn\s+(\w+)\s*\((.*?)\)\s*(->\s*([^{{]*))?\{{", text, re.S)

@@ -96,7 +96,8 @@ def separate_stage_blocks(text: str) -> str:
     each of its uniform blocks gets a `_vs` name (`_Globals_vs`, type `_Global_vs`) and a binding
     past VERTEX_BINDING_BASE, so its `$Global` and the fragment stage's are two buffers, as in D3D,
     instead of one name of two types (GL refuses to link it) and one binding of two layouts
-    (WebGPU makes no pipeline). A VSMain/PSMain pair of one file shares one $Global and needs none."""
+    (WebGPU makes no pipeline). A VSMain/PSMain pair of one file gets the same: glslang numbers each
+    stage's bindings alone, so its vertex stage's cbuffer lands where the fragment stage has a texture."""
     names = _names(text)
     for ptr, block in re.findall(r"^\s*(%[\w.\-]+) = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M):
         if not re.search(rf"OpDecorate {re.escape(block)} Block\b", text):
