@@ -289,3 +289,27 @@ def test_a_one_file_pair_whose_cbuffer_only_the_vertex_stage_reads_makes_a_webgp
     # The fragment variant the vertex stage lacks is drawn with the vertex stage's default.
     stages = json.loads((tmp_path / "b" / "wgsl" / "manifest.json").read_text())["stages"]
     assert driver_check.pair_of(stages["ps.hot.wgsl"], stages) == "vs.wgsl"
+
+
+def test_a_fraction_for_an_int_is_refused_and_a_rerun_draws_only_what_it_built(tmp_path: Path, gl_ok: None,
+                                                                                wgpu_ok: None) -> None:
+    """`--uniform Taps=4.5` for an int was cut to 4 on upload while results.json said 4.5; and a
+    --force rerun for fewer targets drew the earlier run's other targets again from its build."""
+    from .conftest import lutao
+    f = tmp_path / "taps.hlsl"
+    f.write_text("Texture2D T; SamplerState S;\ncbuffer P { int Taps; };\n"
+                 "float4 main(float4 p : SV_Position, float2 uv : TEXCOORD0) : SV_Target\n"
+                 "{ float4 s = 0; for (int i = 0; i < 8; i++) { s += (i < Taps) ? T.Sample(S, uv + i * 0.01) : 0; } return s / 8; }\n")
+    img = tmp_path / "in.exr"
+    import numpy as np
+    import OpenImageIO as oiio
+    assert oiio.ImageBuf(np.random.default_rng(3).random((16, 16, 4)).astype(np.float32)).write(str(img))
+    base = ["matrix", "--shader", str(f), "--input", f"T={img}", "--runtime", "gl", "--runtime", "wgpu"]
+    frac = lutao(*base, "--uniform", "Taps=4.5", "--out", str(tmp_path / "frac"))
+    assert frac.returncode == 2 and "give whole numbers" in frac.stderr, frac.stderr
+    first = lutao(*base, "--uniform", "Taps=4", "--out", str(tmp_path / "run"))
+    assert first.returncode == 0 and "taps.default.wgsl" in first.stdout, first.stdout + first.stderr
+    again = lutao(*base, "--uniform", "Taps=4", "--target", "es300", "--target", "es300-naga", "--force",
+                  "--out", str(tmp_path / "run"))
+    keys = {r["key"] for r in json.loads((tmp_path / "run" / "results.json").read_text())["records"]}
+    assert keys == {"taps.default.es300", "taps.default.es300-naga"}, (keys, again.stdout)

@@ -92,11 +92,14 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
             raise LutaoError(f"--src {a.src}: the package has no fragment shader; lutao matrix draws fragment "
                              "programs (with its own vertex stage): add one, or build the package with `lutao build`")
     build = out / "build"
+    _forget_earlier_build(build)
     res = builder.build_package(shaders, build, keep_going=True)
     if not res.stages:
         # Nothing to draw: the build's reasons are the answer (exit 4), not a refusal of the inputs.
+        said = {builder.summary(m): [k for k, n in sorted(res.failures.items()) if builder.summary(n) == builder.summary(m)]
+                for m in res.failures.values()}
         raise CompileError("no program built, so there is nothing to draw:\n" + "\n".join(
-            f"{k}: {builder.summary(m)}" for k, m in dict(sorted(res.failures.items())).items()))
+            f"{', '.join(keys)}: {why}" for why, keys in said.items()))
     unbuilt = []
     for key, msg in res.failures.items():
         # --shader: the key is the target; a package's is shader.variant.target.
@@ -110,6 +113,20 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
     for t, msg in fres.failures.items():
         print(f"no fp16-emulating build for {t}: {builder.summary(msg)}")
     return build, tmp / "fp16emu", unbuilt
+
+
+def _forget_earlier_build(build: Path) -> None:
+    """An earlier run's manifests in `build` (a folder it built for other targets would otherwise
+    keep its manifest, and its programs would be drawn again). Only lutao's own manifests of a
+    user's build are removed; nothing else there is touched."""
+    import json
+    for m in build.glob("*/manifest.json"):
+        try:
+            mine = json.loads(m.read_text()).get("generator") in ("lutao build --shader", "lutao build --src")
+        except (OSError, ValueError, AttributeError):
+            mine = False
+        if mine:
+            m.unlink()
 
 
 def _conformance_report(o, which: tuple[int, int] | None) -> int:

@@ -199,6 +199,12 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
                                  "uniforms (float, int, uint, bool, their vectors, square or row_major matrices, and "
                                  "arrays of them), not structs yet")
             what = f"{u.type}[{u.count}]" if u.count else u.type
+            integral = u.type.startswith(("int", "ivec", "uint", "uvec", "i32", "u32", "vec2<i", "vec3<i", "vec4<i",
+                                          "vec2<u", "vec3<u", "vec4<u", "bool", "bvec"))
+            if integral and u.member in given.uniforms and any(v != int(v) for v in given.uniforms[u.member]):
+                # An int takes a whole number: 4.5 would be cut to 4 on upload, unlike what results.json says.
+                raise LutaoError(f"--uniform {u.member}={','.join(f'{v:g}' for v in given.uniforms[u.member])}: the "
+                                 f"shader's {u.member} is a {what}; give whole numbers")
             if u.member in given.uniforms and len(given.uniforms[u.member]) != n:
                 raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
                                  f"{u.member} is a {what} of {n}: give {u.member}=" + ",".join(["V"] * n)
