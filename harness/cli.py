@@ -161,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     own = m.add_argument_group("a shader of your own (conformance/: every target drawn here and judged)")
     own.add_argument("--shader", help="an HLSL file: built for every target it can reach, then drawn")
     own.add_argument("--entry", help="its entry point (default main)")
-    own.add_argument("--stage", choices=("frag",), help="only fragment shaders are drawn (with lutao's own vertex stage)")
+    own.add_argument("--stage", choices=("frag",), help="--shader draws a fragment entry point (with lutao's own vertex stage); a vertex + fragment "
+                     "pair is drawn from a package (--src)")
     own.add_argument("--define", action="append", metavar="K=V")
     own.add_argument("--target", action="append", metavar="T")
     own.add_argument("--precision", choices=("highp", "mediump"), default="highp",
