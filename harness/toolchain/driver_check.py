@@ -111,6 +111,23 @@ def _layout_entry(b: dict) -> dict | None:
     return e
 
 
+# A colour target format for each WGSL output type: WebGPU takes an output into a format of no more
+# channels than it has, of its own kind (an i32 SV_Target into r32sint, a float2 into rg32float).
+_OUT_FORMATS = {"f32": "r32float", "vec2<f32>": "rg32float", "vec3<f32>": "rg32float", "vec4<f32>": "rgba8unorm",
+                "i32": "r32sint", "vec2<i32>": "rg32sint", "vec3<i32>": "rg32sint", "vec4<i32>": "rgba32sint",
+                "u32": "r32uint", "vec2<u32>": "rg32uint", "vec3<u32>": "rg32uint", "vec4<u32>": "rgba32uint"}
+
+
+def colour_targets(outputs: list[dict]) -> list[dict | None]:
+    """The pipeline's colour targets, one per output location (a gap: none), each in a format the
+    output's type can be written to."""
+    located = {o["location"]: o for o in outputs if o.get("location") is not None}
+    if not located:
+        return [{"format": "rgba8unorm"}]
+    return [{"format": _OUT_FORMATS.get(located[k]["type"], "rgba8unorm")} if k in located else None
+            for k in range(max(located) + 1)]
+
+
 def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
     """The manifest's bindings as a bind group layout; a pipeline wgpu accepts with it, or why not."""
     import wgpu
@@ -136,7 +153,7 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
                   "depth_compare": wgpu.CompareFunction.always} if "@builtin(frag_depth)" in text else None)
         dev.create_render_pipeline(layout=layout, vertex={"module": vs, "entry_point": "vs"},
                                    fragment={"module": fs, "entry_point": refl["entry_point"],
-                                             "targets": [{"format": wgpu.TextureFormat.rgba8unorm}]},
+                                             "targets": colour_targets(refl.get("outputs", []))},
                                    primitive={"topology": wgpu.PrimitiveTopology.triangle_list}, depth_stencil=depth)
     except Exception as e:
         return [f"{where}: wgpu refuses the manifest's bind group layout: {wgpu_runner.gpu_reason(e)[:300]}"]
