@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="with --shader: frag or vert (default: what the entry point is: vert when it writes SV_Position)")
     b.add_argument("--define", action="append", help="with --shader: NAME=VALUE (int, float, true/false; repeatable)")
     b.add_argument("--keep-going", action="store_true",
-                   help="with --shader or a package: write what builds, keep each failing target's source and error "
+                   help="write what builds (a package, --shader or lutao's catalog), keep each failing target's source and error "
                    "beside it, exit 4")
     b.add_argument("--check", action="store_true",
                    help="build into a temporary folder and compare with what --out holds (committed outputs): "

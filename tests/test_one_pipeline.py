@@ -313,3 +313,25 @@ def test_a_fraction_for_an_int_is_refused_and_a_rerun_draws_only_what_it_built(t
                   "--out", str(tmp_path / "run"))
     keys = {r["key"] for r in json.loads((tmp_path / "run" / "results.json").read_text())["records"]}
     assert keys == {"taps.default.es300", "taps.default.es300-naga"}, (keys, again.stdout)
+
+
+def test_keep_going_serves_lutaos_catalog_too(tmp_path: Path, own_cache: Path) -> None:
+    """A catalog in lutao's form (a copy of hlsl_src with one shader broken) stops, writing nothing,
+    or with --keep-going writes what builds with the broken one's error beside it, exit 4."""
+    import shutil
+
+    from harness import assets
+
+    from .conftest import lutao
+    src = tmp_path / "src"
+    shutil.copytree(assets.path("hlsl_src"), src)
+    blur = src / "ssao_blur.hlsl"
+    blur.write_text(blur.read_text().replace("return", "retrun", 1))
+    sel = ["--target", "wgsl", "--variant", "ssao_blur.default", "--variant", "fullscreen.default"]
+    stop = lutao("build", "--src", str(src), *sel, "--out", str(tmp_path / "stop"))
+    assert stop.returncode == 4 and "nothing was written" in stop.stderr and not (tmp_path / "stop").exists()
+    go = lutao("build", "--src", str(src), *sel, "--keep-going", "--out", str(tmp_path / "go"))
+    assert go.returncode == 4 and "ssao_blur.default.wgsl failed" in go.stderr, go.stdout + go.stderr
+    assert (tmp_path / "go" / "wgsl" / "fullscreen.wgsl").is_file()
+    assert "retrun" in (tmp_path / "go" / "wgsl" / "ssao_blur.wgsl.error.txt").read_text()
+    assert "Traceback" not in go.stderr

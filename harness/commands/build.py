@@ -102,13 +102,13 @@ def cmd_build(a: argparse.Namespace) -> int:
     files = package.catalog_files(src)
     if files is None:
         return cmd_build_package(a, src)
-    for flag in ("entry", "define", "keep_going"):
+    for flag in ("entry", "define"):
         if getattr(a, flag) not in (None, False, []):
-            raise LutaoError(f"--{flag.replace('_', '-')} goes with --shader FILE.hlsl or a [[shader]] package")
+            raise LutaoError(f"--{flag} goes with --shader FILE.hlsl or a [[shader]] package")
     out = Path(a.out) if a.out else _checkout_for(src)
     t0 = time.perf_counter()
     res = build(out, a.target, a.variant, use_cache=not a.no_cache, jobs=a.jobs,
-                src_dir=src, catalog_file=files[0], contract_file=files[1])
+                src_dir=src, catalog_file=files[0], contract_file=files[1], keep_going=a.keep_going)
     dt = time.perf_counter() - t0
     # What came from the build cache was checked when it was built (the cache is this machine's).
     fresh = {o.rel for o in res.outputs if not o.cached}
@@ -121,7 +121,10 @@ def cmd_build(a: argparse.Namespace) -> int:
           + (f"; the {len(fresh)} built now checked against their text, llvmpipe's active uniforms and wgpu's "
              "bind groups" if fresh else "")
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
-    return 0
+    from ..toolchain.write import summary
+    for key, msg in res.failures.items():
+        print(f"lutao build: {key} failed: {summary(msg)}", file=sys.stderr)
+    return 4 if res.failures else 0
 
 
 def cmd_build_check(a: argparse.Namespace) -> int:

@@ -25,11 +25,12 @@ class BuildResult:
     outputs: list[Output]
     written: list[Path]
     cached: int
+    failures: dict[str, str] = field(default_factory=dict)     # shader.variant.target -> the error (--keep-going)
 
 
 def build(out_dir: Path, target_names: list[str] | None = None, variants: list[str] | None = None,
           use_cache: bool = True, jobs: int | None = None, src_dir: Path = HLSL_DIR,
-          catalog_file: Path | None = None, contract_file: Path | None = None) -> BuildResult:
+          catalog_file: Path | None = None, contract_file: Path | None = None, keep_going: bool = False) -> BuildResult:
     """A package in lutao's catalog form (hlsl_src/lutao.toml: `catalog`, `contract`): its variant
     table's every selected variant x target, with the contract's programs and pipelines joined into
     each manifest where the package has a contract."""
@@ -47,14 +48,17 @@ def build(out_dir: Path, target_names: list[str] | None = None, variants: list[s
     todo = jobs_of(shaders, jobs_list)
     _unique(todo)
     compiled = pipeline.run(todo, use_cache=use_cache, workers=jobs)
-    if compiled.failures:
-        raise CompileError("build failed; nothing was written:\n" + "\n\n".join(
+    if compiled.failures and not keep_going:
+        raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" + "\n\n".join(
             dict.fromkeys(f.message for f in compiled.failures)))
     with writing(out_dir):
         c = contract.data(contract_file) if contract_file else None
         files = write.catalog_files(out_dir, compiled.outputs, compiled.versions, _declared(shaders), c, shaders)
+        # --keep-going: each failure's error (and generated source) beside the outputs, as a package's.
+        files |= write.failure_files(compiled.failures)
         written = write.staged(out_dir, files)
-    return BuildResult(compiled.outputs, written, compiled.cached)
+    return BuildResult(compiled.outputs, written, compiled.cached,
+                       {f.job.key: f.message for f in compiled.failures})
 
 
 def _declared(shaders: dict[str, Shader]):

@@ -80,17 +80,23 @@ def package_files(outputs: list[Output], failures: list[Failure], versions: dict
                   label: Callable[[Failure], str], keep_going: bool) -> dict[str, str]:
     """A user's form: the programs, each folder's manifest of them and of what failed, and with
     --keep-going each failure's error (and generated source, where there is one) beside them."""
-    files: dict[str, str] = {o.rel: o.text for o in outputs}
-    for f in failures if keep_going else []:
-        files[f"{f.rel}.error.txt"] = f.message + "\n"
-        if f.text is not None:
-            files[f"{f.rel}.failed"] = f.text
+    files: dict[str, str] = {o.rel: o.text for o in outputs} | (failure_files(failures) if keep_going else {})
     folders = {targets.get(j.target).folder for j in [*(f.job for f in failures)]} | {o.rel.split("/")[0] for o in outputs}
     for folder in sorted(folders):
         stages = {Path(o.rel).name: o.reflection for o in outputs if o.rel.startswith(folder + "/")}
         failed = {label(f): summary(f.message) for f in failures if f.rel.startswith(folder + "/")}
         files[f"{folder}/manifest.json"] = _manifest(head, versions, stages, {"failed": failed})
     return dict(sorted(files.items()))
+
+
+def failure_files(failures: list[Failure]) -> dict[str, str]:
+    """Each failure's error (`.error.txt`) and, where translation got that far, its source (`.failed`)."""
+    files = {}
+    for f in failures:
+        files[f"{f.rel}.error.txt"] = f.message + "\n"
+        if f.text is not None:
+            files[f"{f.rel}.failed"] = f.text
+    return files
 
 
 def summary(message: str) -> str:
