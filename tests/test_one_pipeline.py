@@ -335,3 +335,20 @@ def test_keep_going_serves_lutaos_catalog_too(tmp_path: Path, own_cache: Path) -
     assert (tmp_path / "go" / "wgsl" / "fullscreen.wgsl").is_file()
     assert "retrun" in (tmp_path / "go" / "wgsl" / "ssao_blur.wgsl.error.txt").read_text()
     assert "Traceback" not in go.stderr
+
+
+def test_a_write_only_rwtexture_of_four_channels_makes_a_webgpu_pipeline(tmp_path: Path, own_cache: Path,
+                                                                         wgpu_ok: None) -> None:
+    """glslang marks no storage image NonReadable, so naga declared a write-only RWTexture2D<float4>
+    `read_write`, which WebGPU has for r32 formats only (glslang's hlsl.rw.swizzle.frag). lutao marks
+    the images a module never reads; naga writes `write`; one that is also read stays read_write."""
+    from harness.toolchain import driver_check
+    f = tmp_path / "w.hlsl"
+    f.write_text("RWTexture2D<float4> Out;\nfloat4 main(float4 p : SV_Position) : SV_Target\n"
+                 "{ Out[uint2(p.xy)] = float4(1, 2, 3, 4); return p; }\n")
+    build.build_package(variants.single_file(f, "main", "frag", {}, ["wgsl"]), tmp_path / "b")
+    assert "texture_storage_2d<rgba32float,write>" in (tmp_path / "b" / "wgsl" / "w.wgsl").read_text()
+    assert driver_check.check(tmp_path / "b") == []
+    f.write_text(f.read_text().replace("= float4(1, 2, 3, 4);", "+= float4(1, 2, 3, 4);"))      # read too
+    res = build.build_package(variants.single_file(f, "main", "frag", {}, ["wgsl"]), tmp_path / "c", keep_going=True)
+    assert "read-write RW textures of more than one 32-bit channel" in res.failures["wgsl"]

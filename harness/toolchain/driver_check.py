@@ -104,7 +104,8 @@ def _layout_entry(b: dict) -> dict | None:
         m = re.fullmatch(r"texture_storage_(\w+)<(\w+),\s*(\w+)>", typ)
         if m is None:
             return None
-        e["storage_texture"] = {"access": m.group(3).replace("_", "-"), "format": m.group(2),
+        access = {"read": "read-only", "write": "write-only", "read_write": "read-write"}.get(m.group(3), m.group(3))
+        e["storage_texture"] = {"access": access, "format": m.group(2),
                                 "view_dimension": m.group(1).replace("_", "-")}
     else:
         return None

@@ -483,6 +483,30 @@ def semantic_location(semantic: str) -> int:
     return FREE[zlib.crc32(s.encode()) % len(FREE)]
 
 
+_SPV_ID = r"%[\w.\-]+"
+
+
+def mark_write_only_images(text: str) -> str:
+    """`OpDecorate NonReadable` on every storage image (an HLSL RWTexture) the module writes but
+    never reads. glslang marks none, and naga then declares each one `read_write`, which WebGPU has
+    only for r32 formats: a write-only RWTexture2D<float4> made no pipeline. With the mark naga
+    writes `write` access, which WebGPU has for every storage format."""
+    images = set(re.findall(rf"^[ \t]*({_SPV_ID}) = OpTypeImage {_SPV_ID} \w+ \d+ \d+ \d+ 2 \w+$", text, re.M))
+    ptrs = {p for p, t in re.findall(rf"^[ \t]*({_SPV_ID}) = OpTypePointer UniformConstant ({_SPV_ID})$", text, re.M)
+            if t in images}
+    variables = [v for v, p in re.findall(rf"^[ \t]*({_SPV_ID}) = OpVariable ({_SPV_ID}) UniformConstant$", text, re.M)
+                 if p in ptrs]
+    loads = re.findall(rf"^[ \t]*({_SPV_ID}) = OpLoad {_SPV_ID} ({_SPV_ID})$", text, re.M)
+    read = set(re.findall(rf"= OpImageRead {_SPV_ID} ({_SPV_ID}) ", text))
+    for v in variables:
+        mine = {x for x, src in loads if src == v}
+        decorated = re.search(rf"OpDecorate {re.escape(v)} NonReadable\b", text)
+        if mine and not (mine & read) and not decorated and not re.search(rf"OpImageTexelPointer {_SPV_ID} {re.escape(v)} ", text):
+            text = re.sub(rf"^([ \t]*OpDecorate {re.escape(v)} Binding \d+)$", rf"\1\n               OpDecorate {v} NonReadable",
+                          text, count=1, flags=re.M)
+    return text
+
+
 def link_by_semantic(text: str) -> str:
     from ..errors import CompileError
     stage = "vert" if re.search(r"OpEntryPoint Vertex ", text) else "frag"

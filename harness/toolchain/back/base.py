@@ -31,7 +31,7 @@ class Backend(ABC):
     def spirv_text_passes(self, variant: Variant) -> list:
         passes = [spirv.name_blocks if variant.meta.get("foreign") else spirv.name_globals]
         if variant.meta.get("foreign"):
-            passes.append(spirv.link_by_semantic)
+            passes += [spirv.link_by_semantic, spirv.mark_write_only_images]
         if variant.meta.get("paired_vertex"):
             passes.append(spirv.separate_stage_blocks)
         if variant.fp16emu:
