@@ -124,8 +124,8 @@ def test_a_port_bug_in_one_targets_vertex_stage_fails_that_target(gl_ok: None, w
     assert run_ok("build", "--src", pkg, "--out", build)
     if plant == "matrix_transposed_es300":     # a row/column-major mix-up, the commonest port bug
         f = build / "glsl_es" / "sprite_vsmain.es300.vert"
-        old, new, edited = "vec4(a_POSITION, 1.0) * spvWorkaroundRowMajor(_Globals._MVP)", \
-            "spvWorkaroundRowMajor(_Globals._MVP) * vec4(a_POSITION, 1.0)", "sprite_psmain.default.es300"
+        old, new, edited = "vec4(a_POSITION, 1.0) * spvWorkaroundRowMajor(_Globals_vs._MVP)", \
+            "spvWorkaroundRowMajor(_Globals_vs._MVP) * vec4(a_POSITION, 1.0)", "sprite_psmain.default.es300"
     else:
         f = build / "wgsl" / "sprite_vsmain.wgsl"
         old, new, edited = "v_TEXCOORD0_ = _e8;", "v_TEXCOORD0_ = _e8.yx;", "sprite_psmain.default.wgsl"

@@ -75,14 +75,12 @@ window.addEventListener('resize', () => {{
 ```
 
 - Read from three each frame: the camera, the renderer's `reversedDepthBuffer` and `logarithmicDepthBuffer`
-  (float G-buffer: no bands at far/near = 10^5). An OrthographicCamera works as it is (extents, zoom and
-  view offset from its projection matrix; reversed or not; three writes it linear depth even with
-  logarithmicDepthBuffer); the paper's SSAO variants refuse it by name (their radius is perspective).
-  `aoPass.depthUsed`: the last frame's depth ('composer', 'given', 'own'). An app's own G-buffer, as for
-  GTAOPass: `aoPass.setGBuffer(depthTexture, normalTexture)` (normals packed `n * 0.5 + 0.5`, as
-  MeshNormalMaterial; none: rebuilt from depth; 16-bit depth refused: it bands). The own render draws
-  view normals (`normals: false`: from depth). `aoPass.dispose()` frees all it made, `aoPass.read(name,
-  renderer)` gives the AO's values; ranges: contract.json `effect.parameters`; demo.html: a small scene.
+  (float G-buffer: no bands at far/near = 10^5). An OrthographicCamera works as it is (extents, zoom and view
+  offset from its projection matrix, reversed or not); the paper's SSAO variants refuse it by name. `aoPass.depthUsed`:
+  the last frame's depth ('composer', 'given', 'own'). An app's own G-buffer, as for GTAOPass: `aoPass.setGBuffer(depth,
+  normals)` (normals `n * 0.5 + 0.5`, as MeshNormalMaterial; none: rebuilt from depth; 16-bit depth refused: it bands).
+  `aoPass.dispose()` frees all it made; `aoPass.read(name, renderer)` gives `{{width, height, data}}` (floats, row 0 at
+  the bottom); ranges: contract.json `effect.parameters`; demo.html: a small scene.
 {variants}
 """
 

@@ -101,6 +101,10 @@ def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = Fals
     label = (lambda f: f.job.target) if package is None else (lambda f: f.job.key)
     res = Result(failures={label(f): f.message for f in compiled.failures},
                  stages={o.rel: o.reflection for o in compiled.outputs}, cached=compiled.cached)
+    msgs = list(dict.fromkeys(f.message for f in compiled.failures))
+    if len(msgs) == 1 and not compiled.outputs and not keep_going:
+        # One cause for every target (the front end failed, an include cycle): said once, as itself.
+        raise CompileError(f"{msgs[0]}\n(nothing was written)")
     if compiled.failures and not keep_going:
         raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" + "\n".join(
             f"{', '.join(label(g) for g in compiled.failures if g.message == m)}: {m}"
