@@ -52,12 +52,17 @@ def cmd_build_package(a: argparse.Namespace, src: Path) -> int:
 
 def _checked(res, out: Path) -> int:
     """A package's written manifests against this machine's drivers; exit 4 when a target failed (--keep-going)."""
-    from ..toolchain import build as builder
     if _on_drivers(out):
         print("manifests checked against the drivers: GL programs linked, WGSL bind groups built")
-    for t, msg in res.failures.items():
-        print(f"lutao build: {t} failed: {builder.summary(msg)}", file=sys.stderr)
-    return 4 if res.failures else 0
+    return _failed(res.failures)
+
+
+def _failed(failures: dict[str, str]) -> int:
+    """Each target that did not build (--keep-going), one line each; exit 4 if any."""
+    from ..toolchain.write import summary
+    for key, msg in failures.items():
+        print(f"lutao build: {key} failed: {summary(msg)}", file=sys.stderr)
+    return 4 if failures else 0
 
 
 def _on_drivers(out: Path, only: set[str] | None = None) -> bool:
@@ -121,10 +126,7 @@ def cmd_build(a: argparse.Namespace) -> int:
           + (f"; the {len(fresh)} built now checked against their text, llvmpipe's active uniforms and wgpu's "
              "bind groups" if fresh else "")
           + (f"; skipped: {'; '.join(skipped)}" if skipped else ""))
-    from ..toolchain.write import summary
-    for key, msg in res.failures.items():
-        print(f"lutao build: {key} failed: {summary(msg)}", file=sys.stderr)
-    return 4 if res.failures else 0
+    return _failed(res.failures)
 
 
 def cmd_build_check(a: argparse.Namespace) -> int:

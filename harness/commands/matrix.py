@@ -96,10 +96,8 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
     res = builder.build_package(shaders, build, keep_going=True)
     if not res.stages:
         # Nothing to draw: the build's reasons are the answer (exit 4), not a refusal of the inputs.
-        said = {builder.summary(m): [k for k, n in sorted(res.failures.items()) if builder.summary(n) == builder.summary(m)]
-                for m in res.failures.values()}
         raise CompileError("no program built, so there is nothing to draw:\n" + "\n".join(
-            f"{', '.join(keys)}: {why}" for why, keys in said.items()))
+            builder.by_cause({k: builder.summary(m) for k, m in res.failures.items()})))
     unbuilt = []
     for key, msg in res.failures.items():
         # --shader: the key is the target; a package's is shader.variant.target.

@@ -199,9 +199,8 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
                                  "uniforms (float, int, uint, bool, their vectors, square or row_major matrices, and "
                                  "arrays of them), not structs yet")
             what = f"{u.type}[{u.count}]" if u.count else u.type
-            integral = u.type.startswith(("int", "ivec", "uint", "uvec", "i32", "u32", "vec2<i", "vec3<i", "vec4<i",
-                                          "vec2<u", "vec3<u", "vec4<u", "bool", "bvec"))
-            if integral and u.member in given.uniforms and any(v != int(v) for v in given.uniforms[u.member]):
+            # The types the upload casts to int (runners.common.INT_TYPES): a fraction would be cut there.
+            if u.type.startswith(INT_TYPES) and u.member in given.uniforms and any(v != int(v) for v in given.uniforms[u.member]):
                 # An int takes a whole number: 4.5 would be cut to 4 on upload, unlike what results.json says.
                 raise LutaoError(f"--uniform {u.member}={','.join(f'{v:g}' for v in given.uniforms[u.member])}: the "
                                  f"shader's {u.member} is a {what}; give whole numbers")

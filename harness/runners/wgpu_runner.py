@@ -69,9 +69,10 @@ class WgpuRun:
         layouts = self._vertex_buffers(program, inputs)
         # A program that writes SV_Depth (WGSL frag_depth) is a pipeline only with a depth attachment;
         # its depth is not judged (the colour is), so it is written and dropped.
+        from ..toolchain.reflect_text import writes_depth
         self.depth = (dev.create_texture(size=(*self.size, 1), format="depth32float",
                                          usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
-                      if "@builtin(frag_depth)" in program.frag_src else None)
+                      if writes_depth(program.frag_src) else None)
         depth_state = ({"format": "depth32float", "depth_write_enabled": True, "depth_compare": "always"}
                        if self.depth is not None else None)
         try:

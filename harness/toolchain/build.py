@@ -16,8 +16,8 @@ from .buildcache import tools_for
 from .jobs import Job, Output, jobs_of
 from .variants import HLSL_DIR, Shader, load, select
 
-__all__ = ["BuildResult", "Output", "Result", "build", "build_package", "check_out", "tools_for"]
-summary = write.summary
+__all__ = ["BuildResult", "Output", "Result", "build", "build_package", "by_cause", "check_out", "summary", "tools_for"]
+summary, by_cause = write.summary, write.by_cause
 
 
 @dataclass
@@ -49,8 +49,7 @@ def build(out_dir: Path, target_names: list[str] | None = None, variants: list[s
     _unique(todo)
     compiled = pipeline.run(todo, use_cache=use_cache, workers=jobs)
     if compiled.failures and not keep_going:
-        raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" + "\n\n".join(
-            dict.fromkeys(f.message for f in compiled.failures)))
+        _stop({f.job.key: f.message for f in compiled.failures}, bool(compiled.outputs))
     with writing(out_dir):
         c = contract.data(contract_file) if contract_file else None
         files = write.catalog_files(out_dir, compiled.outputs, compiled.versions, _declared(shaders), c, shaders)
@@ -73,11 +72,21 @@ def _declared(shaders: dict[str, Shader]):
 
 def _unique(jobs: list[Job]) -> None:
     """Two jobs that would write one file (a shader or variant named twice over) are refused first."""
-    seen: dict[str, Job] = {}
+    seen: set[str] = set()
     for j in jobs:
-        if j.rel in seen and seen[j.rel] is not j:
+        if j.rel in seen:
             raise LutaoError(f"{j.shader.path}: two outputs would be {j.rel}; rename a shader or variant")
-        seen[j.rel] = j
+        seen.add(j.rel)
+
+
+def _stop(failures: dict[str, str], built_some: bool) -> None:
+    """A build without --keep-going that failed: nothing is written, and every error is said once.
+    One cause for every target (the front end failed, an include cycle) is said as itself."""
+    causes = set(failures.values())
+    if len(causes) == 1 and not built_some:
+        raise CompileError(f"{causes.pop()}\n(nothing was written)")
+    raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n"
+                       + "\n".join(write.by_cause(failures)))
 
 
 @dataclass
@@ -101,17 +110,12 @@ def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = Fals
     label = (lambda f: f.job.target) if package is None else (lambda f: f.job.key)
     res = Result(failures={label(f): f.message for f in compiled.failures},
                  stages={o.rel: o.reflection for o in compiled.outputs}, cached=compiled.cached)
-    msgs = list(dict.fromkeys(f.message for f in compiled.failures))
-    if len(msgs) == 1 and not compiled.outputs and not keep_going:
-        # One cause for every target (the front end failed, an include cycle): said once, as itself.
-        raise CompileError(f"{msgs[0]}\n(nothing was written)")
     if compiled.failures and not keep_going:
-        raise CompileError("build failed; nothing was written (--keep-going writes what builds):\n" + "\n".join(
-            f"{', '.join(label(g) for g in compiled.failures if g.message == m)}: {m}"
-            for m in dict.fromkeys(f.message for f in compiled.failures)))
+        _stop(res.failures, bool(compiled.outputs))
     first = todo[0].shader
-    head: dict = ({"generator": "lutao build --shader", "schema": "schema/manifest.schema.json", "source": str(first.path), "entry": first.entry,
-                   "stage": first.stage} if package is None else {"generator": "lutao build --src", "schema": "schema/manifest.schema.json", "package": package})
+    head: dict = {"schema": "schema/manifest.schema.json"} | (
+        {"generator": "lutao build --shader", "source": str(first.path), "entry": first.entry, "stage": first.stage}
+        if package is None else {"generator": "lutao build --src", "package": package})
     res.written = write.staged(out, write.package_files(compiled.outputs, compiled.failures, compiled.versions,
                                                         head, label, keep_going))
     return res

@@ -65,7 +65,7 @@ def key(job: Job, src_digest: str, versions: dict[str, str]) -> str:
     return h.hexdigest()[:32]
 
 
-def lookup(entry_key: str) -> Output | None:
+def lookup(entry_key: str, job_key: str) -> Output | None:
     """A cache entry whose every input file still has the content it was built from."""
     entry = cache.folder("build") / entry_key
     try:
@@ -75,7 +75,7 @@ def lookup(entry_key: str) -> Output | None:
     deps = data.get("deps")
     if not isinstance(deps, dict) or not deps or any(file_digest(Path(p)) != d for p, d in deps.items()):
         return None
-    return Output(data["rel"], data["text"], data["reflection"], data["checks"], True, data.get("key", ""))
+    return Output(data["rel"], data["text"], data["reflection"], data["checks"], True, job_key)
 
 
 def store(entry_key: str, out: Output, deps: dict[str, str | None]) -> None:

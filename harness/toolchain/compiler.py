@@ -13,6 +13,7 @@ from .. import languages, targets
 from ..errors import CompileError, LutaoError
 from . import front, reflect_emitted, spirv, validate
 from .back import backend_for
+from .buildcache import file_digest
 from .jobs import Failure, Job, Output
 from .proc import run
 
@@ -33,7 +34,6 @@ def compile_variant(jobs: list[Job], shown_as: Path | None = None) -> tuple[list
         tmpd = Path(tmp)
         base = tmpd / "base.spv"
         try:
-            from .buildcache import file_digest
             deps = {str(p): file_digest(p) for p in front.compile_hlsl(shader, variant, base)}
             where = f"{shader.path} ({shader.entry}, {variant.name})"
             used, invalid = spirv.disassemble(base, where), front_invalid(base, where)

@@ -8,8 +8,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from .. import languages
+from .. import languages, targets
 from ..errors import LutaoError
+from . import reflect_text
 
 
 class NotRunnable(Exception):
@@ -151,7 +152,7 @@ def check_wgsl(text: str, refl: dict, where: str) -> list[str]:
         vs = dev.create_shader_module(code=_VS_WGSL.format(outs=outs + ("," if outs else "")))
         # A program that writes SV_Depth (frag_depth) needs a depth attachment to be a pipeline at all.
         depth = ({"format": wgpu.TextureFormat.depth32float, "depth_write_enabled": True,
-                  "depth_compare": wgpu.CompareFunction.always} if "@builtin(frag_depth)" in text else None)
+                  "depth_compare": wgpu.CompareFunction.always} if reflect_text.writes_depth(text) else None)
         dev.create_render_pipeline(layout=layout, vertex={"module": vs, "entry_point": "vs"},
                                    fragment={"module": fs, "entry_point": refl["entry_point"],
                                              "targets": colour_targets(refl.get("outputs", []))},
@@ -293,7 +294,7 @@ def _as_text_reflection(st: dict, text: str) -> dict:
     """A stage of lutao's own manifest (its conventions: StageReflection) in the form the program's
     own text gives (reflect_text.py), for the same driver checks as a user's program."""
     from . import reflect_text
-    if languages.get(targets_language(st["target"])).family == "wgsl":
+    if targets.get(st["target"]).lang.family == "wgsl":
         b = [{"group": t["group"] or 0, "binding": t["unit"], "name": t["name"], "kind": "texture"} for t in st["textures"]]
         b += [{"group": t["group"] or 0, "binding": t["sampler_binding"], "name": t["name"] + ":sampler", "kind": "sampler"}
               for t in st["textures"] if t["sampler_binding"] is not None]
@@ -303,15 +304,10 @@ def _as_text_reflection(st: dict, text: str) -> dict:
     own = reflect_text.glsl(text)
     blocks = ([{"block": st["uniform_block"], "members": [{"name": u["name"]} for u in st["uniforms"]]}]
               if st["uniform_block"] else [])
-    return {"language": targets_language(st["target"]), "uniforms": [] if blocks else [{"name": u["name"]} for u in st["uniforms"]],
+    return {"language": targets.get(st["target"]).language, "uniforms": [] if blocks else [{"name": u["name"]} for u in st["uniforms"]],
             "uniform_blocks": blocks, "samplers": [{"name": t["name"]} for t in st["textures"]],
             "inputs": [{"name": i["name"], "type": i["type"], "location": None}   # GL links by name
                        for i in st["inputs"]], "extensions": own["extensions"]}
-
-
-def targets_language(target: str) -> str:
-    from .. import targets
-    return targets.get(target).language
 
 
 def convention_vs_text(st: dict, text: str, where: str) -> list[str]:
@@ -319,7 +315,7 @@ def convention_vs_text(st: dict, text: str, where: str) -> list[str]:
     itself declares: every uniform, sampler or texture binding and interface variable."""
     from . import reflect_text
     out = []
-    if languages.get(targets_language(st["target"])).family == "wgsl":
+    if targets.get(st["target"]).lang.family == "wgsl":
         own = reflect_text.wgsl(text, "frag")
         said = {(t["name"], t["unit"]) for t in st["textures"]}
         has = {(b["name"], b["binding"]) for b in own["bindings"] if b["kind"] == "texture"}

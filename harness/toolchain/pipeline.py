@@ -42,10 +42,7 @@ def run(jobs: list[Job], use_cache: bool = True, workers: int | None = None,
 
     def one(group: list[Job]) -> list[Output | Failure]:
         keys = {j.key: buildcache.key(j, digests[j.shader.root], versions) for j in group}
-        hits = {j.key: buildcache.lookup(keys[j.key]) if use_cache else None for j in group}
-        for j in group:
-            if hits[j.key] is not None:
-                hits[j.key].key = j.key      # type: ignore[union-attr]
+        hits = {j.key: buildcache.lookup(keys[j.key], j.key) if use_cache else None for j in group}
         todo = [j for j in group if hits[j.key] is None]
         done, deps = compile_variant(todo, shown_as) if todo else ([], {})
         for r in done:

@@ -119,6 +119,12 @@ def _wgsl_locations(params: str) -> list[dict]:
                                              params)]
 
 
+def writes_depth(wgsl_text: str) -> bool:
+    """Whether a WGSL fragment stage writes depth (HLSL SV_Depth): WebGPU makes a pipeline of it only
+    with a depth attachment."""
+    return "@builtin(frag_depth)" in wgsl_text
+
+
 def wgsl(text: str, stage: str) -> dict:
     """WGSL as naga writes it."""
     structs = _structs(text, wgsl=True)

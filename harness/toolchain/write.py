@@ -81,7 +81,7 @@ def package_files(outputs: list[Output], failures: list[Failure], versions: dict
     """A user's form: the programs, each folder's manifest of them and of what failed, and with
     --keep-going each failure's error (and generated source, where there is one) beside them."""
     files: dict[str, str] = {o.rel: o.text for o in outputs} | (failure_files(failures) if keep_going else {})
-    folders = {targets.get(j.target).folder for j in [*(f.job for f in failures)]} | {o.rel.split("/")[0] for o in outputs}
+    folders = {f.rel.split("/")[0] for f in failures} | {o.rel.split("/")[0] for o in outputs}
     for folder in sorted(folders):
         stages = {Path(o.rel).name: o.reflection for o in outputs if o.rel.startswith(folder + "/")}
         failed = {label(f): summary(f.message) for f in failures if f.rel.startswith(folder + "/")}
@@ -97,6 +97,15 @@ def failure_files(failures: list[Failure]) -> dict[str, str]:
         if f.text is not None:
             files[f"{f.rel}.failed"] = f.text
     return files
+
+
+def by_cause(failures: dict[str, str]) -> list[str]:
+    """`label, label: the error` lines, one per distinct error: a cause every target shares (the
+    front end, an include cycle) is said once, with the targets it stopped."""
+    causes: dict[str, list[str]] = {}
+    for label, message in sorted(failures.items()):
+        causes.setdefault(message, []).append(label)
+    return [f"{', '.join(labels)}: {message}" for message, labels in causes.items()]
 
 
 def summary(message: str) -> str:
