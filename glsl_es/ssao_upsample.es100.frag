@@ -21,21 +21,22 @@ varying highp vec2 scrPos;
 
 void main()
 {
-    highp float _41 = dot(texture2D(_CameraDepthNormalsTexture, scrPos).zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec2 _47 = floor(scrPos * _Globals._AOTexelSize.zw + vec2(-0.5)) + vec2(0.5);
-    highp vec2 _49 = _47 * _Globals._AOTexelSize.xy + vec2(0.0);
-    highp vec2 _56 = abs(scrPos - _49) * _Globals._AOTexelSize.zw;
-    highp float _65 = ((1.0 - _56.x) * (1.0 - _56.y)) / (abs(_41 - dot(texture2D(_CameraDepthNormalsTexture, _49).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
-    highp vec2 _71 = _47 * _Globals._AOTexelSize.xy + (vec2(1.0, 0.0) * _Globals._AOTexelSize.xy);
-    highp vec2 _78 = abs(scrPos - _71) * _Globals._AOTexelSize.zw;
-    highp float _87 = ((1.0 - _78.x) * (1.0 - _78.y)) / (abs(_41 - dot(texture2D(_CameraDepthNormalsTexture, _71).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
-    highp vec2 _94 = _47 * _Globals._AOTexelSize.xy + (vec2(0.0, 1.0) * _Globals._AOTexelSize.xy);
-    highp vec2 _101 = abs(scrPos - _94) * _Globals._AOTexelSize.zw;
-    highp float _110 = ((1.0 - _101.x) * (1.0 - _101.y)) / (abs(_41 - dot(texture2D(_CameraDepthNormalsTexture, _94).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
-    highp vec2 _116 = _47 * _Globals._AOTexelSize.xy + _Globals._AOTexelSize.xy;
-    highp vec2 _123 = abs(scrPos - _116) * _Globals._AOTexelSize.zw;
-    highp float _132 = ((1.0 - _123.x) * (1.0 - _123.y)) / (abs(_41 - dot(texture2D(_CameraDepthNormalsTexture, _116).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
-    highp float _138 = (texture2D(_AOTex, _116).x * _132 + (texture2D(_AOTex, _94).x * _110 + (texture2D(_AOTex, _71).x * _87 + (texture2D(_AOTex, _49).x * _65 + 0.0)))) / (((_65 + _87) + _110) + _132);
-    gl_FragData[0] = vec4(_138, _138, _138, 1.0);
+    highp float _42 = dot(texture2D(_CameraDepthNormalsTexture, scrPos).zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec2 _48 = floor(scrPos * _Globals._AOTexelSize.zw + vec2(-0.5)) + vec2(0.5);
+    highp vec2 _50 = _48 * _Globals._AOTexelSize.xy + vec2(0.0);
+    highp vec2 _52 = _Globals._AOTexelSize.xy * 0.125;
+    highp vec2 _59 = abs(scrPos - _50) * _Globals._AOTexelSize.zw;
+    highp float _68 = ((1.0 - _59.x) * (1.0 - _59.y)) / (abs(_42 - dot(texture2D(_CameraDepthNormalsTexture, _50 + _52).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
+    highp vec2 _74 = _48 * _Globals._AOTexelSize.xy + (vec2(1.0, 0.0) * _Globals._AOTexelSize.xy);
+    highp vec2 _82 = abs(scrPos - _74) * _Globals._AOTexelSize.zw;
+    highp float _91 = ((1.0 - _82.x) * (1.0 - _82.y)) / (abs(_42 - dot(texture2D(_CameraDepthNormalsTexture, _74 + _52).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
+    highp vec2 _98 = _48 * _Globals._AOTexelSize.xy + (vec2(0.0, 1.0) * _Globals._AOTexelSize.xy);
+    highp vec2 _106 = abs(scrPos - _98) * _Globals._AOTexelSize.zw;
+    highp float _115 = ((1.0 - _106.x) * (1.0 - _106.y)) / (abs(_42 - dot(texture2D(_CameraDepthNormalsTexture, _98 + _52).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
+    highp vec2 _121 = _48 * _Globals._AOTexelSize.xy + _Globals._AOTexelSize.xy;
+    highp vec2 _129 = abs(scrPos - _121) * _Globals._AOTexelSize.zw;
+    highp float _138 = ((1.0 - _129.x) * (1.0 - _129.y)) / (abs(_42 - dot(texture2D(_CameraDepthNormalsTexture, _121 + _52).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
+    highp float _144 = (texture2D(_AOTex, _121).x * _138 + (texture2D(_AOTex, _98).x * _115 + (texture2D(_AOTex, _74).x * _91 + (texture2D(_AOTex, _50).x * _68 + 0.0)))) / (((_68 + _91) + _115) + _138);
+    gl_FragData[0] = vec4(_144, _144, _144, 1.0);
 }
 

@@ -25,63 +25,64 @@ smooth in vec2 _vs2fs_location0;
 layout(location = 0) out vec4 _fs2p_location0;
 
 void main_1() {
-    float phi_59_ = 0.0;
-    float phi_62_ = 0.0;
-    int phi_64_ = 0;
     float phi_60_ = 0.0;
     float phi_63_ = 0.0;
-    int phi_73_ = 0;
+    int phi_65_ = 0;
+    float phi_61_ = 0.0;
+    float phi_64_ = 0.0;
+    int phi_74_ = 0;
     float local = 0.0;
     float local_1 = 0.0;
     float local_2 = 0.0;
     float local_3 = 0.0;
-    vec2 _e21 = pixel_u002e_scrPos_1;
-    vec4 _e22 = texture(_group_0_binding_0_fs, vec2(_e21));
-    vec4 _e26 = _group_0_binding_2_fs._AOTexelSize;
-    vec4 _e32 = _group_0_binding_2_fs._AOTexelSize;
-    phi_59_ = 0.0;
-    phi_62_ = 0.0;
-    phi_64_ = 0;
+    vec2 _e22 = pixel_u002e_scrPos_1;
+    vec4 _e23 = texture(_group_0_binding_0_fs, vec2(_e22));
+    vec4 _e27 = _group_0_binding_2_fs._AOTexelSize;
+    vec4 _e33 = _group_0_binding_2_fs._AOTexelSize;
+    phi_60_ = 0.0;
+    phi_63_ = 0.0;
+    phi_65_ = 0;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e88 = local_2;
-            phi_59_ = _e88;
-            float _e91 = local_3;
-            phi_62_ = _e91;
-            phi_64_ = (phi_64_ + 1);
+            float _e94 = local_2;
+            phi_60_ = _e94;
+            float _e97 = local_3;
+            phi_63_ = _e97;
+            phi_65_ = (phi_65_ + 1);
         }
         loop_init = false;
-        float _e35 = phi_59_;
-        float _e37 = phi_62_;
-        int _e39 = phi_64_;
-        local = _e37;
-        local_1 = _e35;
-        if ((_e39 < 2)) {
-            phi_60_ = _e35;
-            phi_63_ = _e37;
-            phi_73_ = 0;
+        float _e36 = phi_60_;
+        float _e38 = phi_63_;
+        int _e40 = phi_65_;
+        local = _e38;
+        local_1 = _e36;
+        if ((_e40 < 2)) {
+            phi_61_ = _e36;
+            phi_64_ = _e38;
+            phi_74_ = 0;
             bool loop_init_1 = true;
             while(true) {
                 if (!loop_init_1) {
-                    vec4 _e52 = _group_0_binding_2_fs._AOTexelSize;
-                    vec2 _e55 = ((floor((_e21 * _e26.zw + vec2(-0.5, -0.5))) + vec2(0.5, 0.5)) * _e32.xy + (vec2(float(phi_73_), float(_e39)) * _e52.xy));
-                    vec4 _e56 = texture(_group_0_binding_0_fs, vec2(_e55));
-                    vec4 _e62 = _group_0_binding_2_fs._AOTexelSize;
-                    vec2 _e64 = (abs((_e21 - _e55)) * _e62.zw);
-                    float _e73 = (((1.0 - _e64.x) * (1.0 - _e64.y)) / (abs((dot(_e22.zw, vec2(1.0, 0.003921569)) - dot(_e56.zw, vec2(1.0, 0.003921569)))) * 1000.0 + 0.001));
-                    vec4 _e74 = texture(_group_0_binding_3_fs, vec2(_e55));
-                    phi_60_ = (phi_60_ + _e73);
-                    phi_63_ = (_e74.x * _e73 + phi_63_);
-                    phi_73_ = (phi_73_ + 1);
+                    vec4 _e53 = _group_0_binding_2_fs._AOTexelSize;
+                    vec2 _e56 = ((floor((_e22 * _e27.zw + vec2(-0.5, -0.5))) + vec2(0.5, 0.5)) * _e33.xy + (vec2(float(phi_74_), float(_e40)) * _e53.xy));
+                    vec4 _e58 = _group_0_binding_2_fs._AOTexelSize;
+                    vec4 _e62 = texture(_group_0_binding_0_fs, vec2((_e56 + (_e58.xy * 0.125))));
+                    vec4 _e68 = _group_0_binding_2_fs._AOTexelSize;
+                    vec2 _e70 = (abs((_e22 - _e56)) * _e68.zw);
+                    float _e79 = (((1.0 - _e70.x) * (1.0 - _e70.y)) / (abs((dot(_e23.zw, vec2(1.0, 0.003921569)) - dot(_e62.zw, vec2(1.0, 0.003921569)))) * 1000.0 + 0.001));
+                    vec4 _e80 = texture(_group_0_binding_3_fs, vec2(_e56));
+                    phi_61_ = (phi_61_ + _e79);
+                    phi_64_ = (_e80.x * _e79 + phi_64_);
+                    phi_74_ = (phi_74_ + 1);
                 }
                 loop_init_1 = false;
-                float _e42 = phi_60_;
-                float _e44 = phi_63_;
-                int _e46 = phi_73_;
-                local_2 = _e42;
-                local_3 = _e44;
-                if ((_e46 < 2)) {
+                float _e43 = phi_61_;
+                float _e45 = phi_64_;
+                int _e47 = phi_74_;
+                local_2 = _e43;
+                local_3 = _e45;
+                if ((_e47 < 2)) {
                     continue;
                 } else {
                     break;
@@ -92,10 +93,10 @@ void main_1() {
             break;
         }
     }
-    float _e81 = local;
-    float _e83 = local_1;
-    float _e84 = (_e81 / _e83);
-    u0040_entryPointOutput = vec4(_e84, _e84, _e84, 1.0);
+    float _e87 = local;
+    float _e89 = local_1;
+    float _e90 = (_e87 / _e89);
+    u0040_entryPointOutput = vec4(_e90, _e90, _e90, 1.0);
     return;
 }
 

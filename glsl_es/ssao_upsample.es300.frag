@@ -22,33 +22,33 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _40 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _42 = dot(_40.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec2 _48 = floor(scrPos * _Globals._AOTexelSize.zw + vec2(-0.5)) + vec2(0.5);
-    highp float _53;
-    highp float _56;
-    int _58;
-    _53 = 0.0;
-    _56 = 0.0;
-    _58 = 0;
+    highp vec4 _41 = texture(_CameraDepthNormalsTexture, scrPos);
+    highp float _43 = dot(_41.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec2 _49 = floor(scrPos * _Globals._AOTexelSize.zw + vec2(-0.5)) + vec2(0.5);
     highp float _54;
     highp float _57;
-    for (; _58 < 2; _53 = _54, _56 = _57, _58++)
+    int _59;
+    _54 = 0.0;
+    _57 = 0.0;
+    _59 = 0;
+    highp float _55;
+    highp float _58;
+    for (; _59 < 2; _54 = _55, _57 = _58, _59++)
     {
-        _54 = _53;
-        _57 = _56;
-        for (int _67 = 0; _67 < 2; )
+        _55 = _54;
+        _58 = _57;
+        for (int _68 = 0; _68 < 2; )
         {
-            highp vec2 _78 = _48 * _Globals._AOTexelSize.xy + (vec2(float(_67), float(_58)) * _Globals._AOTexelSize.xy);
-            highp vec2 _88 = abs(scrPos - _78) * _Globals._AOTexelSize.zw;
-            highp float _97 = ((1.0 - _88.x) * (1.0 - _88.y)) / (abs(_42 - dot(texture(_CameraDepthNormalsTexture, _78).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
-            _54 += _97;
-            _57 = texture(_AOTex, _78).x * _97 + _57;
-            _67++;
+            highp vec2 _79 = _49 * _Globals._AOTexelSize.xy + (vec2(float(_68), float(_59)) * _Globals._AOTexelSize.xy);
+            highp vec2 _94 = abs(scrPos - _79) * _Globals._AOTexelSize.zw;
+            highp float _103 = ((1.0 - _94.x) * (1.0 - _94.y)) / (abs(_43 - dot(texture(_CameraDepthNormalsTexture, _79 + (_Globals._AOTexelSize.xy * 0.125)).zw, vec2(1.0, 0.0039215688593685626983642578125))) * 1000.0 + 0.001000000047497451305389404296875);
+            _55 += _103;
+            _58 = texture(_AOTex, _79).x * _103 + _58;
+            _68++;
             continue;
         }
     }
-    highp float _101 = _56 / _53;
-    fragColor = vec4(_101, _101, _101, 1.0);
+    highp float _107 = _57 / _54;
+    fragColor = vec4(_107, _107, _107, 1.0);
 }
 

@@ -20,7 +20,11 @@ float4 main(v2f pixel) : SV_Target
             float2 uv = base + float2(i, j) * _AOTexelSize.xy;
             float d;
             float3 n;
-            DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, uv), d, n);
+            // A tap's centre lies on the edge between two G-buffer texels at 2x, so which one a
+            // NEAREST fetch returns would be float32's rounding of uv (fused multiply-add or not);
+            // a quarter of a G-buffer texel further (an eighth of this texel) makes it the one at
+            // the larger u and v on every compiler.
+            DecodeDepthNormal(tex2D(_CameraDepthNormalsTexture, uv + 0.125 * _AOTexelSize.xy), d, n);
             float2 f = abs(pixel.scrPos.xy - uv) * _AOTexelSize.zw;
             float w = (1.0 - f.x) * (1.0 - f.y) / (abs(depth - d) * 1000.0 + 0.001);
             sum += tex2D(_AOTex, uv).r * w;

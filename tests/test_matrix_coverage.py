@@ -102,7 +102,7 @@ PLANTS: dict[str, tuple[str, object]] = {
     "ssao_blur: BLUR_SIGMA 1% off": ("wgsl/ssao_blur.wgsl", _once(r"\(0\.02f \*", "(0.0202f *")),
     # ssao_upsample: joint bilateral 2x
     "ssao_upsample: each tap's depth read at the pixel, not at the tap": (
-        "glsl_es/ssao_upsample.es300.frag", _once(r"texture\(_CameraDepthNormalsTexture, _\d+\)\.zw",
+        "glsl_es/ssao_upsample.es300.frag", _once(r"texture\(_CameraDepthNormalsTexture, _\d+ \+ \(_Globals\._AOTexelSize\.xy \* 0\.125\)\)\.zw",
                                                   "texture(_CameraDepthNormalsTexture, scrPos).zw")),
     "ssao_upsample: a bilinear weight 1% off": (
         "glsl_es/ssao_upsample.es100.frag", _once(r"\(\(1\.0 - (_\d+)\.x\)", r"((1.01 - \1.x)")),
@@ -131,6 +131,11 @@ PLANTS_HBAO: dict[str, tuple[str, object]] = {
         "glsl_es/hbao.d8.es300.frag", _once(r"for \(int (_\d+) = 1; \1 <= 4; \)", r"for (int \1 = 2; \1 <= 4; )")),
     "hbao.d8: the farthest step of each direction dropped (the steps loop one short)": (
         "wgsl/hbao.d8.wgsl", _once(r"if \((_e\d+) <= 4i\)", r"if (\1 <= 3i)")),
+    # In this round for its file (round one plants wgsl/ssao_upsample.wgsl too). The bug the taps on
+    # texel edges let through before the tap's eighth-texel offset: each tap's depth from the
+    # G-buffer texel across the edge (the other one float32's rounding could pick then).
+    "ssao_upsample: each tap's depth from the G-buffer texel across the edge": (
+        "wgsl/ssao_upsample.wgsl", _once(r"(_e\d+\.xy \* )0\.125f\)", r"\g<1>-0.125f)")),
 }
 ROUNDS = (PLANTS, PLANTS_HBAO)
 

@@ -21,56 +21,57 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_59_: f32;
-    var phi_62_: f32;
-    var phi_64_: i32;
     var phi_60_: f32;
     var phi_63_: f32;
-    var phi_73_: i32;
+    var phi_65_: i32;
+    var phi_61_: f32;
+    var phi_64_: f32;
+    var phi_74_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
     var local_3: f32;
 
-    let _e21 = pixel_u002e_scrPos_1;
-    let _e22 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e21);
-    let _e26 = _Globals._AOTexelSize;
-    let _e32 = _Globals._AOTexelSize;
-    phi_59_ = 0f;
-    phi_62_ = 0f;
-    phi_64_ = 0i;
+    let _e22 = pixel_u002e_scrPos_1;
+    let _e23 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e22);
+    let _e27 = _Globals._AOTexelSize;
+    let _e33 = _Globals._AOTexelSize;
+    phi_60_ = 0f;
+    phi_63_ = 0f;
+    phi_65_ = 0i;
     loop {
-        let _e35 = phi_59_;
-        let _e37 = phi_62_;
-        let _e39 = phi_64_;
-        local = _e37;
-        local_1 = _e35;
-        if (_e39 < 2i) {
-            phi_60_ = _e35;
-            phi_63_ = _e37;
-            phi_73_ = 0i;
+        let _e36 = phi_60_;
+        let _e38 = phi_63_;
+        let _e40 = phi_65_;
+        local = _e38;
+        local_1 = _e36;
+        if (_e40 < 2i) {
+            phi_61_ = _e36;
+            phi_64_ = _e38;
+            phi_74_ = 0i;
             loop {
-                let _e42 = phi_60_;
-                let _e44 = phi_63_;
-                let _e46 = phi_73_;
-                local_2 = _e42;
-                local_3 = _e44;
-                if (_e46 < 2i) {
+                let _e43 = phi_61_;
+                let _e45 = phi_64_;
+                let _e47 = phi_74_;
+                local_2 = _e43;
+                local_3 = _e45;
+                if (_e47 < 2i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e52 = _Globals._AOTexelSize;
-                    let _e55 = fma((floor(fma(_e21, _e26.zw, vec2<f32>(-0.5f, -0.5f))) + vec2<f32>(0.5f, 0.5f)), _e32.xy, (vec2<f32>(f32(_e46), f32(_e39)) * _e52.xy));
-                    let _e56 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e55);
-                    let _e62 = _Globals._AOTexelSize;
-                    let _e64 = (abs((_e21 - _e55)) * _e62.zw);
-                    let _e73 = (((1f - _e64.x) * (1f - _e64.y)) / fma(abs((dot(_e22.zw, vec2<f32>(1f, 0.003921569f)) - dot(_e56.zw, vec2<f32>(1f, 0.003921569f)))), 1000f, 0.001f));
-                    let _e74 = textureSample(_AOTex_image, _AOTex_sampler, _e55);
-                    phi_60_ = (_e42 + _e73);
-                    phi_63_ = fma(_e74.x, _e73, _e44);
-                    phi_73_ = (_e46 + 1i);
+                    let _e53 = _Globals._AOTexelSize;
+                    let _e56 = fma((floor(fma(_e22, _e27.zw, vec2<f32>(-0.5f, -0.5f))) + vec2<f32>(0.5f, 0.5f)), _e33.xy, (vec2<f32>(f32(_e47), f32(_e40)) * _e53.xy));
+                    let _e58 = _Globals._AOTexelSize;
+                    let _e62 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, (_e56 + (_e58.xy * 0.125f)));
+                    let _e68 = _Globals._AOTexelSize;
+                    let _e70 = (abs((_e22 - _e56)) * _e68.zw);
+                    let _e79 = (((1f - _e70.x) * (1f - _e70.y)) / fma(abs((dot(_e23.zw, vec2<f32>(1f, 0.003921569f)) - dot(_e62.zw, vec2<f32>(1f, 0.003921569f)))), 1000f, 0.001f));
+                    let _e80 = textureSample(_AOTex_image, _AOTex_sampler, _e56);
+                    phi_61_ = (_e43 + _e79);
+                    phi_64_ = fma(_e80.x, _e79, _e45);
+                    phi_74_ = (_e47 + 1i);
                 }
             }
             continue;
@@ -78,17 +79,17 @@ fn main_1() {
             break;
         }
         continuing {
-            let _e88 = local_2;
-            phi_59_ = _e88;
-            let _e91 = local_3;
-            phi_62_ = _e91;
-            phi_64_ = (_e39 + 1i);
+            let _e94 = local_2;
+            phi_60_ = _e94;
+            let _e97 = local_3;
+            phi_63_ = _e97;
+            phi_65_ = (_e40 + 1i);
         }
     }
-    let _e81 = local;
-    let _e83 = local_1;
-    let _e84 = (_e81 / _e83);
-    u0040_entryPointOutput = vec4<f32>(_e84, _e84, _e84, 1f);
+    let _e87 = local;
+    let _e89 = local_1;
+    let _e90 = (_e87 / _e89);
+    u0040_entryPointOutput = vec4<f32>(_e90, _e90, _e90, 1f);
     return;
 }
 

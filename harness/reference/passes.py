@@ -108,12 +108,13 @@ def render_blur(gbuffer: np.ndarray, ao: np.ndarray, texel_size: tuple[float, ..
 def render_ssao_upsample(gbuffer: np.ndarray, ao_low: np.ndarray, texel_size: tuple[float, ...]) -> PassAnswer:
     """ssao_upsample.hlsl: the four low-resolution texels around each pixel (`ao_low`, (h, w, 4), AO
     in r), each weighted by its bilinear weight / (1000 |depth - d| + 0.001), d the full-resolution
-    G-buffer's depth at the low-resolution texel's centre.
+    G-buffer's depth an eighth of a low-resolution texel past the texel's centre (larger u and v).
 
-    At 2x a low-resolution texel centre lies on the edge between two G-buffer texels: which one a
-    NEAREST fetch returns is float32's rounding of the tap's uv (measured on llvmpipe and lavapipe:
-    the one float32 arithmetic selects, on every pixel), so the tap's uv is computed as the program
-    computes it, fused and not."""
+    At 2x a low-resolution texel centre lies on the edge between two G-buffer texels, so the
+    program reads depth a quarter of a G-buffer texel past it: the texel is then decided by the
+    position, not by float32's rounding of the tap's uv (fused multiply-add or not, which chose
+    between the two before). The tap's uv is still computed both ways, as the program may; both
+    give the same image unless a compiler moves a value across a texel edge."""
     hh, ww = gbuffer.shape[:2]
     uv = pixel_uv(ww, hh)
     ts = F32.q(np.array(texel_size, np.float64))      # _AOTexelSize: (1/w, 1/h, w, h) of ao_low
@@ -127,7 +128,7 @@ def render_ssao_upsample(gbuffer: np.ndarray, ao_low: np.ndarray, texel_size: tu
         for j in range(2):
             for i in range(2):
                 tuv = _mad(base, xy, F32.q(np.array([i, j], np.float32) * xy), fused)
-                d = _depth_at(gbuffer, tuv).astype(np.float64)
+                d = _depth_at(gbuffer, _mad(np.float32(0.125), xy, tuv, fused)).astype(np.float64)
                 f = np.abs(uv.astype(np.float64) - tuv) * zw
                 wt = (1.0 - f[..., 0]) * (1.0 - f[..., 1]) / (np.abs(depth - d) * 1000.0 + 0.001)
                 s += sample(ao_low, tuv, NEAREST)[..., 0] * wt
