@@ -51,7 +51,7 @@ class Language:
     title: str
     textures: frozenset[str]          # the HLSL texture kinds it can sample
     integer_textures: bool            # Texture2D<int4>, <uint4>
-    texture_note: str                 # what a shader needing another kind can do
+    texture_note: str                 # what else a shader needing another kind can do (after build_instead)
     texel_fetch: bool = True          # Texture2D.Load / texelFetch
     lacks: frozenset[str] = frozenset()   # FEATURES it cannot express
     # How its programs are read and run. `glsl`: reflected from GLSL declarations (reflect_text.glsl),
@@ -76,18 +76,21 @@ class Language:
         carry into it (LIMITS)."""
         out = []
         if not self.texel_fetch and re.search(r"= OpImageFetch ", spirv_text):
-            out.append(f"{self.title} has no texel fetch (an HLSL Texture.Load or operator[]); {self.texture_note}")
+            out.append(f"{self.title} has no texel fetch (an HLSL Texture.Load or operator[]); "
+                       + build_instead(targets_where(lambda lang: lang.texel_fetch), "sample it at the texel's centre"))
         for name in sorted(self.lacks):
             feature = FEATURES[name]
             if feature.uses(spirv_text):
                 out.append(f"{self.title} has no {name} ({feature.hlsl}){feature.why_not.get(self.name, '')}; "
-                           f"{_elsewhere(name, spirv_text)}, or rewrite that part")
+                           + build_instead(_elsewhere(name, spirv_text), "rewrite that part"))
         for name, kind, integer in textures_of(spirv_text):
             if kind not in self.textures:
-                out.append(f"{self.title} has no {kind} ({name} is one); {self.texture_note}")
+                out.append(f"{self.title} has no {kind} ({name} is one); "
+                           + build_instead(targets_where(lambda lang, k=kind: k in lang.textures), self.texture_note))
             elif integer and not self.integer_textures:
                 out.append(f"{self.title} has no integer textures ({name} is a {kind} of integers); "
-                           f"{self.texture_note}")
+                           + build_instead(targets_where(lambda lang, k=kind: k in lang.textures and lang.integer_textures),
+                                           self.texture_note))
         for lim in LIMITS:
             if (lim.translator == translator and self.name in lim.languages
                     and not (lim.feature in self.lacks and FEATURES[lim.feature].uses(spirv_text))
@@ -98,23 +101,34 @@ class Language:
                 out.append(f"{TRANSLATORS.get(translator, translator)} cannot carry {lim.feature} "
                            f"({FEATURES[lim.feature].hlsl}) into {self.title}{has}: {lim.why} "
                            f"(the translator's limit, not the language's); {lim.advice}, or "
-                           f"{_elsewhere(lim.feature, spirv_text)}")
+                           + build_instead(_elsewhere(lim.feature, spirv_text)))
         return out
 
 
-def _elsewhere(name: str, spirv_text: str) -> str:
-    """What a shader needing the feature can do: the targets whose language has it and whose
-    translator carries it there, or none."""
+def build_instead(names: list[str], otherwise: str | None = None) -> str:
+    """The one phrase of every refusal that says which of lutao's targets (targets.TARGETS, by name)
+    to build instead, and how; `otherwise`, what else the user can do. No target: rewrite it."""
+    if not names:
+        return "no target lutao writes can take it: rewrite that part without it"
+    return (f"build it for {', '.join(names)} only (`--target`, or a package's `targets`)"
+            + (f", or {otherwise}" if otherwise else ""))
+
+
+def targets_where(has: Callable[[Language], bool]) -> list[str]:
+    """The names of lutao's targets whose language `has` what a refused shader needs."""
+    from . import targets
+    return [t.name for t in targets.TARGETS.values() if t.language in LANGUAGES and has(LANGUAGES[t.language])]
+
+
+def _elsewhere(name: str, spirv_text: str) -> list[str]:
+    """The targets whose language has the feature and whose translator carries it there."""
     from . import targets
     # A target whose translator trips on any of the shader's features is no way out either (an
     # array of separate textures is SPIRV-Cross's limit where it is naga's binding array).
-    have = [t.name for t in targets.TARGETS.values()
+    return [t.name for t in targets.TARGETS.values()
             if t.language in LANGUAGES and name not in LANGUAGES[t.language].lacks and not any(
                 lim.translator == t.translator and t.language in lim.languages and lim.feature not in
                 LANGUAGES[t.language].lacks and (lim.uses or FEATURES[lim.feature].uses)(spirv_text) for lim in LIMITS)]
-    if not have:
-        return "no target lutao writes can take it: rewrite that part without it"
-    return f"build it for {', '.join(have)} only (`--target`, or a package's `targets`)"
 
 
 # The detectors read the front end's SPIR-V disassembly (what the shader uses after preprocessing,
@@ -404,7 +418,7 @@ TRANSLATORS = {"spirv-cross": "SPIRV-Cross", "naga": "naga"}
 
 LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
     Language("es100", "GLSL ES 1.00 (GLES2, WebGL 1)", frozenset({"Texture2D", "TextureCube"}), False,
-             "build it for es300 and wgsl only (`--target`, or a package's `targets`), or give ES 1.00 a 2D atlas",
+             "give ES 1.00 a 2D atlas",
              texel_fetch=False, version=100, appendix_a=True, optional_fragment_highp=True,
              lacks=frozenset(FEATURES) - {"arrays of textures, samplers or buffers", "arrays of separate textures or samplers",
                                           "arrays of textures indexed by a variable", "non-square matrices in a cbuffer",
@@ -414,12 +428,12 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
                                           "arrays as inputs or outputs", "conservative depth"}),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
-             "GLES 3.1/3.2 features are not targeted: build it for the wgsl targets only",
+             "rewrite that part (GLES 3.1/3.2 features are not targeted)",
              lacks=frozenset(_NOT_ES300), version=300),
     Language("wgsl", "WGSL (WebGPU)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray", "TextureCubeArray",
                         "Texture2DMS", "Texture1D"}), True,
-             "WebGPU cannot express it: build the shader for the GLSL targets only, or rewrite that part",
+             "rewrite that part",
              lacks=frozenset(_NOT_WGSL), family="wgsl"),
 )}
 

@@ -92,7 +92,7 @@ def test_a_manifest_that_misnames_what_the_driver_reports_fails_the_check(gl_ok:
 
 
 @pytest.mark.parametrize(("args", "code", "needle"), [
-    (["--entry", "main"], 4, "no entry point 'main'"),
+    (["--entry", "main"], 2, "no entry point 'main'"),
     (["--entry", "PSMain", "--define", "EXPOSURE BIAS"], 2, "NAME=VALUE"),
     (["--entry", "PSMain", "--stage", "geom"], 2, "choose from 'frag', 'vert'"),
     (["--entry", "PSMain", "--target", "es200"], 2, "unknown target"),

@@ -310,7 +310,7 @@ def test_bad_requests_are_refused_by_name(tmp_path: Path, case: str) -> None:
             "not_a_number": "bright", "own_flags_alone": "--input goes with", "lutao_programs": "--input goes with",
             "wrong_arity": "TexelSize=V,V", "yes_define": "EXPOSURE_BIAS=true", "wrong_entry": "the file has: PSMain",
             "no_size": "--size WxH", "matrix_arity": "row after row"}[case]
-    assert r.returncode == (4 if case == "wrong_entry" else 2) and want in r.stderr, r.stderr
+    assert r.returncode == 2 and want in r.stderr, r.stderr
     assert not (tmp_path / "run" / "results.json").exists()
 
 

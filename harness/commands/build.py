@@ -14,7 +14,7 @@ from ..files import ready_out
 
 def cmd_build_single(a: argparse.Namespace) -> int:
     from ..toolchain import build as builder
-    from ..toolchain import variants
+    from ..toolchain import front, variants
     if not a.out:
         raise LutaoError("--shader needs --out DIR: the outputs of a shader of your own go to a folder of your own")
     out = Path(a.out)
@@ -22,6 +22,7 @@ def cmd_build_single(a: argparse.Namespace) -> int:
     defines = variants.parse_defines(a.define or [])
     a.stage = variants.stage_of(Path(a.shader), "main" if a.entry is None else a.entry, a.stage)
     shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, a.stage, defines, a.target)
+    front.check_entry(Path(a.shader), "main" if a.entry is None else a.entry)
     res = builder.build_package(shaders, out, a.keep_going, use_cache=not a.no_cache, jobs=a.jobs)
     built = sorted(r["target"] for r in res.stages.values())
     print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")

@@ -75,7 +75,7 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
     into `tmp` where the package's policy is mediump, and each target that did not build (a row of
     the run: a target the shader cannot reach is left out with --target or the package's `targets`)."""
     from ..toolchain import build as builder
-    from ..toolchain import package, variants
+    from ..toolchain import front, package, variants
     if a.shader:
         defines = variants.parse_defines(a.define or [])
         entry = "main" if a.entry is None else a.entry
@@ -84,6 +84,7 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
                              "draws fragment programs, with its own vertex stage; give the fragment entry point")
         shaders = variants.single_file(Path(a.shader), "main" if a.entry is None else a.entry, "frag", defines, a.target,
                                        precision=a.precision)
+        front.check_entry(Path(a.shader), entry)
     else:
         shaders, _ = package.load(Path(a.src))
         if a.target:

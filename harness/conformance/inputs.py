@@ -182,33 +182,26 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
     members |= pair_members
     samplers = {s for d in drawables for s in d.samplers} | {s for d in drawables for _, s in d.pairs if s}
     _by_member(given, members | vertex_uniforms)
+    # An unknown name first: `--input Scene=...` for a texture called Src is a typo, not a missing Src.
+    unknown = sorted(set(given.images) - textures)
+    if unknown:
+        raise LutaoError(f"--input {', '.join(unknown)}: no program has a texture of "
+                         f"{'that name' if len(unknown) == 1 else 'those names'} (their textures: "
+                         f"{', '.join(sorted(textures)) or 'none'})")
     missing = sorted(textures - set(given.images))
     if missing:
         raise LutaoError(f"the programs sample {', '.join(missing)}: give " +
                          " ".join(f"--input {m}=IMAGE" for m in missing))
-    for flag, names, known in (("--input", given.images, textures), ("--uniform", given.uniforms, members | vertex_uniforms),
+    for flag, names, known in (("--uniform", given.uniforms, members | vertex_uniforms),
                                ("--sampler", given.samplers, samplers)):
         extra = sorted(set(names) - known)
         if extra:
             raise LutaoError(f"{flag} {', '.join(extra)}: no program reads it (they read: {', '.join(sorted(known)) or 'none'})")
-    for d in drawables:
-        for u in [*d.program.frag.uniforms, *(d.program.vert.uniforms if d.vertex_file else [])]:
-            n = u.values
-            if n is None:
-                raise LutaoError(f"{d.file}: uniform {u.name} is a {u.type}; lutao matrix sets scalar and vector "
-                                 "uniforms (float, int, uint, bool, their vectors, square or row_major matrices, and "
-                                 "arrays of them), not structs yet")
-            what = f"{u.type}[{u.count}]" if u.count else u.type
-            # The types the upload casts to int (runners.common.INT_TYPES): a fraction would be cut there.
-            if u.type.startswith(INT_TYPES) and u.member in given.uniforms and any(v != int(v) for v in given.uniforms[u.member]):
-                # An int takes a whole number: 4.5 would be cut to 4 on upload, unlike what results.json says.
-                raise LutaoError(f"--uniform {u.member}={','.join(f'{v:g}' for v in given.uniforms[u.member])}: the "
-                                 f"shader's {u.member} is a {what}; give whole numbers")
-            if u.member in given.uniforms and len(given.uniforms[u.member]) != n:
-                raise LutaoError(f"--uniform {u.member}: {len(given.uniforms[u.member])} value(s), but the shader's "
-                                 f"{u.member} is a {what} of {n}: give {u.member}=" + ",".join(["V"] * n)
-                                 + (" (element by element)" if u.count else "")
-                                 + (" (row after row, as HLSL's matrix constructor takes them)" if u.matrix_order else ""))
+    wrong = _wrong_values(given, drawables)
+    if wrong:
+        # Every wrong uniform at once: one run to fix them all, not one per uniform.
+        raise LutaoError("\n".join(wrong) if len(wrong) == 1 else
+                         f"{len(wrong)} uniforms are given wrong values:\n" + "\n".join(f"  {w}" for w in wrong))
     # A struct or block member is demanded only where the code reads it (`_Globals._MVP`): HLSL's
     # $Globals carries every loose global into each stage, read there or not.
     used = {u.member for d in drawables for st, src in ((d.program.frag, d.program.frag_src),
@@ -220,6 +213,34 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
                          " ".join(f"--uniform {u}=V" for u in unset))
+
+
+def _wrong_values(given: Given, drawables: list[Drawable]) -> list[str]:
+    """One line per --uniform whose values the shader cannot take (a count that is not the type's,
+    a fraction for an int), each said once however many programs read it."""
+    wrong: dict[str, str] = {}
+    for d in drawables:
+        for u in [*d.program.frag.uniforms, *(d.program.vert.uniforms if d.vertex_file else [])]:
+            n = u.values
+            if n is None:
+                raise LutaoError(f"{d.file}: uniform {u.name} is a {u.type}; lutao matrix sets scalar and vector "
+                                 "uniforms (float, int, uint, bool, their vectors, square or row_major matrices, and "
+                                 "arrays of them), not structs yet")
+            vals = given.uniforms.get(u.member)
+            if vals is None or u.member in wrong:
+                continue
+            what = f"{u.type}[{u.count}]" if u.count else u.type
+            if len(vals) != n:
+                wrong[u.member] = (f"--uniform {u.member}: {len(vals)} value(s), but the shader's {u.member} is a "
+                                   f"{what} of {n}: give {u.member}=" + ",".join(["V"] * n)
+                                   + (" (element by element)" if u.count else "")
+                                   + (" (row after row, as HLSL's matrix constructor takes them)" if u.matrix_order else ""))
+            # The types the upload casts to int (runners.common.INT_TYPES): a fraction would be cut there,
+            # unlike what results.json says.
+            elif u.type.startswith(INT_TYPES) and any(v != int(v) for v in vals):
+                wrong[u.member] = (f"--uniform {u.member}={','.join(f'{v:g}' for v in vals)}: the shader's "
+                                   f"{u.member} is a {what}; give whole numbers")
+    return [wrong[k] for k in sorted(wrong)]
 
 
 def blackened(di: DrawInputs) -> DrawInputs:

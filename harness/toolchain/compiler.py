@@ -94,10 +94,12 @@ def unrolled_loop_refusal(title: str) -> str:
     """A loop left in an ES 1.00 target's module after lutao unrolled every loop it could: one whose
     trip count is known only at run time (a uniform bound, a while on a value, a break), which
     Appendix A forbids (glslang would say only "inductive-loop condition requires the form ...")."""
-    return (f"{title} has no loops whose trip count is known only at run time (GLSL ES 1.00 Appendix A; "
-            "lutao unrolls every loop for it, and this one's bound is a uniform, a value read at run time or a "
-            "break): give the loop a constant bound and mask each step (`for (int i = 0; i < 16; i++) s += "
-            "(i < N) ? x : 0.0;`), or build the shader for es300 and wgsl only")
+    return (f"{title} has no loops whose trip count is known only at run time (Appendix A): "
+            + languages.build_instead(languages.targets_where(lambda lang: not lang.appendix_a),
+                                      "give the loop a constant bound and mask each step (`for (int i = 0; i < 16; "
+                                      "i++) s += (i < N) ? x : 0.0;`)")
+            + "; lutao unrolled every loop it could, and this one's bound is a uniform, a value read at run time "
+              "or a break")
 
 
 def refusal(target: targets.Target, used: str, invalid: str | None) -> str | None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..errors import CompileError
+from ..errors import CompileError, LutaoError
 from .proc import run
 from .variants import Shader, Variant
 
@@ -87,6 +87,35 @@ def read_depfile(path: Path, cwd: Path) -> list[Path]:
     text = path.read_text().replace("\\\n", " ")
     _, _, deps = text.partition(": ")
     return sorted({(cwd / d).resolve() for d in deps.split()})
+
+
+def check_entry(path: Path, entry: str) -> None:
+    """Refuse (bad input, exit 2) an --entry the file does not have, before anything is built: the
+    name appears nowhere in the file or the headers it includes (comments aside); the message lists
+    the entry points they seem to have (entry_points). Where an #include
+    cannot be found, or the name appears at all (a macro may make the function), glslang decides."""
+    texts, todo, seen = [], [path.resolve()], set()
+    while todo:
+        p = todo.pop()
+        if p in seen:
+            continue
+        seen.add(p)
+        try:
+            body = _COMMENT_RE.sub("", p.read_bytes().decode("latin-1"))
+        except OSError:
+            return
+        texts.append(body)
+        for name in _INCLUDE_RE.findall(body):
+            inc = next((c.resolve() for c in (p.parent / name, path.parent / name) if c.is_file()), None)
+            if inc is None:
+                return
+            todo.append(inc)
+    if any(re.search(rf"\b{re.escape(entry)}\b", t) for t in texts):
+        return
+    found = list(dict.fromkeys(e for t in texts for e in entry_candidates(t)))
+    has = f"the file has: {', '.join(found)}" if found else "no function of the file looks like an entry point"
+    raise LutaoError(f"{path}: has no entry point {entry!r} ({has}); name the HLSL function with --entry NAME "
+                     "(without --entry: main)")
 
 
 def entry_candidates(text: str) -> list[str]:

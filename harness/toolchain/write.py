@@ -109,6 +109,7 @@ def by_cause(failures: dict[str, str]) -> list[str]:
 
 
 def summary(message: str) -> str:
-    """The line of a tool's error that says what is wrong (glslang's first ERROR), else the first."""
+    """The line of a tool's error that says what is wrong (glslang's first ERROR), else the first
+    (lutao's own refusal: one sentence, kept whole up to a long path's length)."""
     lines = message.splitlines()
-    return next((ln.strip() for ln in lines if "ERROR" in ln or "error:" in ln), lines[0] if lines else "")[:300]
+    return next((ln.strip() for ln in lines if "ERROR" in ln or "error:" in ln), lines[0] if lines else "")[:600]

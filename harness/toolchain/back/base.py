@@ -53,8 +53,9 @@ class Backend(ABC):
         if variant.fp16emu and self.target.unroll:
             # Measured: spirv-opt -O after the binary16 rounding folds the whole sample loop to a
             # constant AO of 1, a silently wrong shader; no unrolled target carries the emulation.
-            raise CompileError(f"{what}: fp16 emulation is not supported on the unrolled target "
-                               f"{self.target.name}; build the variant for es300 or wgsl")
+            from ... import languages, targets
+            raise CompileError(f"{what}: fp16 emulation is not supported on the unrolled target {self.target.name}; "
+                               + languages.build_instead([t.name for t in targets.TARGETS.values() if not t.unroll]))
         cur = src
         opt = self.spirv_opt_passes(variant)
         if opt:
