@@ -10,12 +10,12 @@ leaves where the blur is one row wide), beside the headline score on every scene
 worse a score is the bar).
 
 Noise tiles, each the 16x16 texture the shader reads (a 4x4 tile repeated four times each way):
-- random16: the harness's (lutgen.noise_bytes(16, 0): the paper's noise, random RGB8);
+- random16: the paper's noise (lutgen.noise_bytes(16, 0), random RGB8), which hbao was given before;
 - bayer4: the 16 rotations of the variant's period, stratified, in Bayer order;
 - rows4: the 16 rotations with every row of the tile four evenly spaced ones (k, k + 4, k + 8,
   k + 12 sixteenths of the period) and every column one of each coarse quarter (a Latin square):
   a 4x4 blur averages all 16; where the floor is seen so obliquely that the depth-aware blur keeps
-  only its own row, that row alone is still an even set.
+  only its own row, that row alone is still an even set. The one hbao is now given (lutgen.rotation_noise).
 The default and d8 variants read the rotation from R (angle = R * 2 pi; period a quarter and an
 eighth of a turn), hbao.fast from RG as a unit vector (two directions: half a turn).
 
@@ -34,6 +34,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import lutgen
 from harness import scenes
 from harness.files import atomic_write
 from harness.reference.models import render_variant
@@ -117,7 +118,9 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     result = {}
     for v in PERIOD:
-        noises = {"random16": inputs.noise_bytes(16)} | {k: tile(v, o) for k, o in ORDERS.items()}
+        # rows4 is the tile the variant is given (variants.toml `noise`, lutgen.rotation_noise), the same bytes.
+        noises = {"random16": lutgen.noise_bytes(16, 0), "bayer4": tile(v, ORDERS["bayer4"]),
+                  "rows4": catalog()["hbao"].variants[v].noise_bytes()}
         result[v] = {"contact R=1.5": hatch(v, noises), "scores R=0.5": scores(v, noises)}
         for name, h in result[v]["contact R=1.5"].items():
             sc = result[v]["scores R=0.5"][name]

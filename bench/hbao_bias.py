@@ -42,10 +42,12 @@ for sn in scenes.list_scenes():
     base = scenes.load(sn)
     for R in (0.5, 1.5):
         sc = dataclasses.replace(base, radius=R)
-        si = SceneInputs(sc, scenes.gbuffer(sc, W, H), scenes.shader_params(sc, W, H, noise_size=16), W, H, 16)
+        g, params = scenes.gbuffer(sc, W, H), scenes.shader_params(sc, W, H, noise_size=16)
         gt = scenes.ground_truth(sc, W, H, radius=R)
         m = gt.mask
         for v in VARIANTS:
+            # Each variant over its own noise (variants.toml `noise`), as the matrix and the bundles give it.
+            si = SceneInputs(sc, g, params, W, H, 16, cat[v].noise_texture)
             ao = render_variant("hbao", si.reference(), cat[v].defines, "float32")
             row = {"bias": float((ao - gt.ao)[m].mean()), "min": float(ao[m].min()), "gt_min": float(gt.ao[m].min())}
             if f"{sn} R={R}" in layers:

@@ -14,7 +14,7 @@ Only NumPy is required; `read`/`write` need OpenImageIO (`pip install 'lutgen[io
 from .bake import CODE_SCALE, ENCODINGS, Encoding, bake_lut, code_signs, decode_lut, reflect_rays, sign_codes
 from .errors import LutgenError, MissingExtra
 from .io import LutImage, read, suffix_for, write
-from .kernels import PAPER_KERNEL, kernel, noise_bytes, noise_texture, shader_kernel
+from .kernels import PAPER_KERNEL, kernel, noise_bytes, noise_texture, rotation_noise, shader_kernel
 from .mips import mip_chain, mip_chain_fixed8
 from .storage import FORMATS, StorageFormat, from_storage, quantize, to_storage
 
@@ -23,4 +23,4 @@ __version__ = "0.2.0"
 __all__ = ["CODE_SCALE", "ENCODINGS", "FORMATS", "PAPER_KERNEL", "Encoding", "LutImage", "LutgenError",
            "MissingExtra", "StorageFormat", "__version__", "bake_lut", "code_signs", "decode_lut", "from_storage",
            "kernel", "mip_chain", "mip_chain_fixed8", "noise_bytes", "noise_texture", "quantize", "read",
-           "reflect_rays", "shader_kernel", "sign_codes", "suffix_for", "to_storage", "write"]
+           "reflect_rays", "rotation_noise", "shader_kernel", "sign_codes", "suffix_for", "to_storage", "write"]

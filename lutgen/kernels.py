@@ -61,3 +61,33 @@ def noise_texture(size: int = 16, seed: int = 0) -> np.ndarray:
 def noise_bytes(size: int = 16, seed: int = 0) -> np.ndarray:
     """The same texture as stored in an RGB8 upload: uint8 (size, size, 3), row 0 = bottom."""
     return np.round(noise_texture(size, seed) * 255).astype(np.uint8)
+
+
+# The rotation tile's order (issue 28, bench/contact_hatch.py "even rows"): value 4 L(x, y) + y, L the
+# Latin square 0123/1032/2301/3210. Every 4x4 window of the repeated tile holds all 16 values, every
+# row k the evenly spaced k, k + 4, k + 8, k + 12 and every column one of each quarter, so a 4x4 blur
+# (or, on a floor seen edge-on, one row of it) averages an even set of rotations: no period-16 hatch.
+LATIN4 = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
+ROTATION_ORDER = 4 * LATIN4 + np.arange(4)[:, None]
+NOISE_ENCODINGS = ("angle", "unit")
+
+
+def rotation_noise(size: int = 16, period: float = 0.25, encoding: str = "angle") -> np.ndarray:
+    """The 16 rotations (value + 0.5) / 16 of `period` (a fraction of a turn: a quarter for 4
+    directions), in ROTATION_ORDER's 4x4 tile repeated to `size`, as RGB8 bytes (size, size, 3), row
+    0 = bottom. `encoding` is how the shader reads a texel: "angle", R = the rotation in turns (hbao:
+    angle = R * 2 pi); "unit", RG = (cos, sin) * 0.5 + 0.5 (DIRECTION_FROM_NOISE: normalize(RG * 2 - 1)).
+    The channels a program does not read are 0.5."""
+    if size < 4 or size % 4:
+        raise LutgenError(f"rotation_noise: size must be a multiple of 4, got {size}")
+    if not 0 < period <= 1:
+        raise LutgenError(f"rotation_noise: period must be in (0, 1] of a turn, got {period}")
+    if encoding not in NOISE_ENCODINGS:
+        raise LutgenError(f"rotation_noise: encoding {encoding!r}; valid: {', '.join(NOISE_ENCODINGS)}")
+    turn = (ROTATION_ORDER + 0.5) / 16.0 * period
+    t = np.full((4, 4, 3), 0.5)
+    if encoding == "unit":
+        t[..., 0], t[..., 1] = np.cos(2 * np.pi * turn) * 0.5 + 0.5, np.sin(2 * np.pi * turn) * 0.5 + 0.5
+    else:
+        t[..., 0] = turn
+    return np.round(np.tile(t, (size // 4, size // 4, 1)) * 255).astype(np.uint8)

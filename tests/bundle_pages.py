@@ -241,13 +241,12 @@ def model_check(gbuf_bytes: np.ndarray, ao: np.ndarray, program: str, camera: di
                 bias: float = 0.02) -> tuple[str, str, dict]:
     """The effect's AO against lutao's reference model of the same program on the same G-buffer, by
     the port thresholds (thresholds.toml, SwiftShader's row): what `lutao matrix` would say."""
-    import lutgen
     shader, _, variant = program.partition(".")
     v = catalog()[shader].variants[variant or "default"]
     h, w = gbuf_bytes.shape[:2]
     params = scenes.camera_params(camera["near"], camera["far"], camera.get("fovY"), radius, w, h, bias, v.noise_size,
                                   ortho_of(camera))
-    rinp = ReferenceInputs(gbuf_bytes, lutgen.noise_bytes(v.noise_size, 0), params, w, h)
+    rinp = ReferenceInputs(gbuf_bytes, v.noise_bytes(), params, w, h)
     lut = None
     if v.lut_encodings:
         from harness.stages import inputs

@@ -130,7 +130,7 @@ def _plain_engine() -> types.ModuleType:
     def build(b: bundle.Bundle, v) -> None:
         bundle.add_programs(b, "es300", [b.ssao, *bundle.COMPANIONS])
         bundle.add_lut(b, v.samples, v.noise_size)
-        bundle.add_noise(b, v.noise_size)
+        bundle.add_noise(b)
         b.add("contract.json", bundle.contract_json(b))
         b.add("README.md", f"# lutao AO ({b.ssao}) for plain GLES 3\n\nUpload contract.json's programs.\n")
     mod.build = build  # type: ignore[attr-defined]

@@ -12,7 +12,7 @@ import pytest
 
 from harness import scenes
 from harness.reference.models import render_variant
-from harness.stages.inputs import scene_inputs
+from harness.stages.inputs import for_variant
 from harness.toolchain.variants import catalog
 
 W, H = 160, 90
@@ -23,10 +23,11 @@ VARIANTS = ("default", "d8", "fast")
 def _biases(variant: str, area_scale: float = 1.0, jitter: tuple[float, ...] = (0.0, 0.0)) -> dict[str, float]:
     """Mean AO - GT per bench scene for hbao.`variant` (float32 model), its distance limit
     (_Area) scaled by `area_scale` and its horizon cosines moved by jitter[3]."""
-    defines = catalog()["hbao"].variants[variant].defines
+    v = catalog()["hbao"].variants[variant]
+    defines = v.defines
     out = {}
     for name in scenes.list_scenes():
-        si = scene_inputs(name, W, H)
+        si = for_variant(name, W, H, v)
         rinp = si.reference()
         rinp = dataclasses.replace(rinp, params=dict(rinp.params, _Area=rinp.params["_Area"] * area_scale))
         gt = scenes.ground_truth(si.scene, W, H)

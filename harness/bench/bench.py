@@ -52,7 +52,7 @@ def pass_inputs(p: dict, target: str, scene: str, frame: tuple[int, int], prev: 
     resolution (the downsampled G-buffer), unless it is the downsample itself (`gbuffer = "frame"`)."""
     v = _variant(p)
     res = _pass_res(p, frame)
-    si = inputs.scene_inputs(scene, *(frame if p.get("gbuffer") == "frame" else res), v.noise_size)
+    si = inputs.for_variant(scene, *(frame if p.get("gbuffer") == "frame" else res), v)
     lut_tex = None
     if p["shader"] in ("ssao_lut", "floor_fetch"):
         # floor_fetch reads the same LUT the paper's variant does.

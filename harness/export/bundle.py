@@ -109,20 +109,25 @@ def add_lut(b: Bundle, samples: int, noise_size: int, seed: int = 0) -> None:
              "noise_size": noise_size, "noise_seed": seed, "row_order": "bottom-up (row 0 = bottom)"}
 
 
-def add_noise(b: Bundle, noise_size: int, seed: int = 0) -> None:
-    """The noise texture the original algorithm reads, RGB8 bytes, row 0 = bottom."""
-    b.add("noise.bin", lutgen.noise_bytes(noise_size, seed).tobytes())
+def add_noise(b: Bundle) -> None:
+    """The noise texture the bundle's ssao program reads (its variant's, variants.toml `noise`: the
+    paper's random one for the paper's programs, the rotation tile for hbao), RGB8 bytes, row 0 = bottom."""
+    shader, variant = split(b.ssao)
+    b.add("noise.bin", catalog()[shader].variants[variant].noise_bytes().tobytes())
 
 
 def contract_json(b: Bundle) -> str:
     names = {p["shader"] + ("" if p["variant"] == "default" else "." + p["variant"]) for p in b.programs.values()}
     pipes = [p for p in contract.pipelines() if all(x["program"] in names for x in p["passes"])]
     shader, variant = split(b.ssao)
-    n = catalog()[shader].variants[variant].noise_size
+    kind, n, period, encoding = catalog()[shader].variants[variant].noise_texture
+    noise = {"file": "noise.bin", "width": n, "height": n, "format": "rgb8", "row_order": "bottom-up (row 0 = bottom)",
+             "kind": kind}
+    if kind != "paper":
+        noise |= {"period_turns": period, "encoding": encoding}
     return json.dumps({"manifest_version": contract.MANIFEST_VERSION, "engine": b.engine, "ssao": b.ssao,
                        "programs": b.programs, "pipelines": pipes, "lut": b.lut, "effect": contract.effect(),
-                       "noise": {"file": "noise.bin", "width": n, "height": n, "format": "rgb8",
-                                 "row_order": "bottom-up (row 0 = bottom)"}},
+                       "noise": noise},
                       indent=1, sort_keys=True) + "\n"
 
 
@@ -133,7 +138,7 @@ def web(b: Bundle, v: Variant, targets_: tuple[str, ...], module: str, demo: str
     for t in targets_:
         add_programs(b, t, [b.ssao, *COMPANIONS, *(FLIPPED_COMPANIONS if t == "wgsl" else ())])
     add_lut(b, v.samples, v.noise_size)
-    add_noise(b, v.noise_size)
+    add_noise(b)
     copy_web(b, module, "lutao-uniforms.js", "lutao-bundle.js", "lutao-effect.js")
     if demo:
         b.add("demo.html", (WEB / demo).read_text())

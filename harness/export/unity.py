@@ -9,8 +9,6 @@ import hashlib
 import tempfile
 from pathlib import Path
 
-import lutgen
-
 from ..scenes.export import write_image
 from ..toolchain.variants import HLSL_DIR, Variant
 from . import bundle, unity_text
@@ -39,7 +37,7 @@ def build(b: bundle.Bundle, v: Variant) -> None:
         b.add(f"Textures/{image}", b.files.pop(image))
         b.files.pop("lut.bin")
         b.add(f"Textures/{image}.meta", unity_text.texture_meta(guid(image), b.lut["format"]))
-    b.add("Textures/noise.png", _png(lutgen.noise_bytes(v.noise_size, 0)))
+    b.add("Textures/noise.png", _png(v.noise_bytes()))
     b.add("Textures/noise.png.meta", unity_text.texture_meta(guid("noise.png"), "rgba8"))
     b.add("README.md", unity_text.README.format(ssao=b.ssao))
 

@@ -84,7 +84,7 @@ def run_cell(cell: Cell, out: Path, root: Path = assets.ROOT, on_stage: Callable
         rec.renderer = render.renderer(cell.runtime)
     except LutaoError as e:
         return _ended(rec, Status.UNSUPPORTED, str(e))
-    si = inputs.scene_inputs(cell.scene, w, h, variant.noise_size)
+    si = inputs.for_variant(cell.scene, w, h, variant)
     try:
         lut, lut_tex = _lut(cell, rec.renderer)
     except inputs.Unsupported as e:

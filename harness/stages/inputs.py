@@ -21,6 +21,8 @@ from .. import scenes, tomlfile
 from ..errors import LutaoError
 from ..reference import LutInput, ReferenceInputs, Sampler
 from ..runners.common import DrawInputs, TextureInput
+from ..toolchain.variants import Variant
+from ..toolchain.variants import noise_bytes as variant_noise
 from . import probes
 
 NOISE_SEED = 0
@@ -57,9 +59,12 @@ class SceneInputs:
     width: int
     height: int
     noise_size: int
+    # The variant's _NoiseTex (Variant.noise_texture); None: the paper's random noise of noise_size.
+    noise_texture: tuple | None = None
 
     def noise(self) -> np.ndarray:
-        return noise_bytes(self.noise_size)
+        """The noise the pass is given and the model reads: the same bytes for both."""
+        return noise_bytes(self.noise_size) if self.noise_texture is None else variant_noise(self.noise_texture)
 
     def reference(self) -> ReferenceInputs:
         """The same inputs as the reference model takes them."""
@@ -67,10 +72,17 @@ class SceneInputs:
 
 
 @functools.cache
-def scene_inputs(scene: str, width: int, height: int, noise_size: int = 16) -> SceneInputs:
+def scene_inputs(scene: str, width: int, height: int, noise_size: int = 16, noise_texture: tuple | None = None
+                 ) -> SceneInputs:
     s = scenes.load(scene)
     return SceneInputs(s, scenes.gbuffer(s, width, height),
-                       scenes.shader_params(s, width, height, noise_size=noise_size), width, height, noise_size)
+                       scenes.shader_params(s, width, height, noise_size=noise_size), width, height, noise_size,
+                       noise_texture)
+
+
+def for_variant(scene: str, width: int, height: int, variant: Variant) -> SceneInputs:
+    """A scene's inputs as `variant` is given them: its own noise texture (variants.toml `noise`)."""
+    return scene_inputs(scene, width, height, variant.noise_size, variant.noise_texture)
 
 
 def noise_bytes(size: int = 16) -> np.ndarray:

@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 import lutgen
 
 from .. import assets, targets, tomlfile
@@ -84,6 +86,7 @@ class Variant:
     doc: str = ""
     meta: dict[str, object] = field(default_factory=dict)
     root: Path = HLSL_DIR
+    noise: str = "paper"         # which texture _NoiseTex holds (NOISES); variants.toml's `noise`
 
     @property
     def is_default(self) -> bool:
@@ -100,6 +103,22 @@ class Variant:
     @property
     def noise_size(self) -> int:
         return self.settings["NOISE_SIZE"]
+
+    @property
+    def noise_texture(self) -> tuple[str, int, float, str]:
+        """What the variant's _NoiseTex is: (kind, size, period, encoding) -- the paper's random RGB8
+        (period and encoding unused), or lutgen.rotation_noise's tile of the rotations of the variant's
+        own period (a turn over DIRECTIONS) in the channels it reads (DIRECTION_FROM_NOISE: RG as a unit
+        vector; otherwise R as the angle in turns). Hashable: inputs.scene_inputs caches on it."""
+        s = self.settings
+        if self.noise == "paper":
+            return ("paper", self.noise_size, 1.0, "rgb")
+        return (self.noise, self.noise_size, 1.0 / s["DIRECTIONS"],
+                "unit" if s.get("DIRECTION_FROM_NOISE") else "angle")
+
+    def noise_bytes(self) -> np.ndarray:
+        """The RGB8 bytes of the variant's _NoiseTex (row 0 = bottom): what every path uploads."""
+        return noise_bytes(self.noise_texture)
 
     @property
     def precision(self) -> str:
@@ -130,6 +149,22 @@ class Shader:
     @property
     def path(self) -> Path:
         return self.root / self.source
+
+
+# The noise textures a shader may name (variants.toml `noise`): the paper's random one (seed 0), which
+# the paper's programs need as it is (their LUT is baked from it), or the rotation tile (issue 28).
+NOISES = ("paper", "rotations")
+
+
+@functools.cache
+def _noise(texture: tuple[str, int, float, str]) -> np.ndarray:
+    kind, size, period, encoding = texture
+    return lutgen.noise_bytes(size, 0) if kind == "paper" else lutgen.rotation_noise(size, period, encoding)
+
+
+def noise_bytes(texture: tuple[str, int, float, str]) -> np.ndarray:
+    """A Variant.noise_texture as RGB8 bytes (a copy of the cached one)."""
+    return _noise(texture).copy()
 
 
 def output_name(shader: str, variant: str, target: str, stage: str) -> str:
@@ -193,7 +228,10 @@ def _parse(data: dict, path: Path) -> dict[str, Shader]:
                                  f"valid: {', '.join(targets.TARGETS)}")
             variants[vname] = Variant(sname, vname, dict(v.get("defines", {})), names,
                                       bool(v.get("fp16emu", False)), v.get("doc", ""),
-                                      dict(v.get("meta", {})), path.parent)
+                                      dict(v.get("meta", {})), path.parent, v.get("noise", s.get("noise", "paper")))
+            if variants[vname].noise not in NOISES:
+                raise LutaoError(f"{path}: variant {sname}.{vname} names noise {variants[vname].noise!r}; "
+                                 f"valid: {', '.join(NOISES)}")
             check_define_values(variants[vname].defines, f"{path}: variant {sname}.{vname}")
             _check_lut_meta(variants[vname], path)
         if "default" not in variants:
