@@ -67,8 +67,8 @@ void main_1() {
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e254 = local_2;
-            phi_145_ = _e254;
+            float _e264 = local_2;
+            phi_145_ = _e264;
             phi_148_ = (phi_148_ + 1);
         }
         loop_init = false;
@@ -92,27 +92,29 @@ void main_1() {
                 if (!loop_init_1) {
                     vec2 _e151 = (_e47 * _e50 + ((_e126 * (vec2((_e97 / _e100), 1.0) * ((_e89 * 0.00048828125) / mix(_e54, 1.0, _e92)))) * (float(phi_179_) * 0.25)));
                     vec4 _e156 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e158 = ((floor((_e151 * (vec2(1.0, 1.0) / _e108.zw))) + vec2(0.5, 0.5)) * _e156.zw);
-                    vec4 _e159 = texture(_group_0_binding_0_fs, vec2(_e158));
-                    float _e161 = dot(_e159.zw, vec2(1.0, 0.003921569));
-                    vec2 _e164 = ((_e159.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e165 = (_e164 * 2.0);
-                    vec3 _e170 = vec3(_e165.x, _e165.y, (1.0 - dot(_e164, _e164)));
-                    vec4 _e174 = _group_0_binding_2_fs._CameraParams;
-                    float _e178 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e180 = ((((_e158 * 2.0) - vec2(1.0, 1.0)) * _e174.xy) * mix(_e161, 1.0, _e178));
-                    vec4 _e188 = _group_0_binding_2_fs._CameraParams;
-                    float _e192 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e194 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e188.xy) * mix(0.0, 1.0, _e192));
-                    vec3 _e197 = vec3(_e194.x, _e194.y, -0.0);
-                    vec4 _e201 = _group_0_binding_2_fs._CameraParams;
-                    float _e205 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e207 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e201.xy) * mix(1.0, 1.0, _e205));
-                    vec3 _e211 = (vec3(_e207.x, _e207.y, -1.0) - _e197);
-                    vec3 _e221 = ((_e197 + (_e211 * clamp((dot((vec3(_e180.x, _e180.y, -(_e161)) - _e197), _e170) / dot(_e211, _e170)), (0.5 * _e161), (2.0 * _e161)))) - _e78);
-                    float _e222 = dot(_e221, _e221);
-                    float _e224 = inversesqrt((_e222 + 1e-12));
-                    phi_176_ = max(phi_176_, (_e137 * _e141 + ((clamp((-((_e222 * _e224)) * (8192.0 / _e105) + 5.0), 0.0, 1.0) * step(_e161, 1.0)) * (dot(_e86, _e221) * _e224 + -(_e142)))));
+                    vec4 _e160 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e164 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e168 = clamp(((floor((_e151 * (vec2(1.0, 1.0) / _e108.zw))) + vec2(0.5, 0.5)) * _e156.zw), (_e160.zw * 0.5), (vec2(1.0, 1.0) - (_e164.zw * 0.5)));
+                    vec4 _e169 = texture(_group_0_binding_0_fs, vec2(_e168));
+                    float _e171 = dot(_e169.zw, vec2(1.0, 0.003921569));
+                    vec2 _e174 = ((_e169.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e175 = (_e174 * 2.0);
+                    vec3 _e180 = vec3(_e175.x, _e175.y, (1.0 - dot(_e174, _e174)));
+                    vec4 _e184 = _group_0_binding_2_fs._CameraParams;
+                    float _e188 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e190 = ((((_e168 * 2.0) - vec2(1.0, 1.0)) * _e184.xy) * mix(_e171, 1.0, _e188));
+                    vec4 _e198 = _group_0_binding_2_fs._CameraParams;
+                    float _e202 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e204 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e198.xy) * mix(0.0, 1.0, _e202));
+                    vec3 _e207 = vec3(_e204.x, _e204.y, -0.0);
+                    vec4 _e211 = _group_0_binding_2_fs._CameraParams;
+                    float _e215 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e217 = ((((_e151 * 2.0) - vec2(1.0, 1.0)) * _e211.xy) * mix(1.0, 1.0, _e215));
+                    vec3 _e221 = (vec3(_e217.x, _e217.y, -1.0) - _e207);
+                    vec3 _e231 = ((_e207 + (_e221 * clamp((dot((vec3(_e190.x, _e190.y, -(_e171)) - _e207), _e180) / dot(_e221, _e180)), (0.5 * _e171), (2.0 * _e171)))) - _e78);
+                    float _e232 = dot(_e231, _e231);
+                    float _e234 = inversesqrt((_e232 + 1e-12));
+                    phi_176_ = max(phi_176_, (_e137 * _e141 + ((clamp((-((_e232 * _e234)) * (8192.0 / _e105) + 5.0), 0.0, 1.0) * step(_e171, 1.0)) * (dot(_e86, _e231) * _e234 + -(_e142)))));
                     phi_179_ = (phi_179_ + 1);
                 }
                 loop_init_1 = false;
@@ -125,16 +127,16 @@ void main_1() {
                     break;
                 }
             }
-            float _e239 = local;
-            local_2 = (_e117 + (_e136 * _e141 + _e239));
+            float _e249 = local;
+            local_2 = (_e117 + (_e136 * _e141 + _e249));
             continue;
         } else {
             break;
         }
     }
-    float _e244 = local_1;
-    float _e250 = max(clamp((-(_e244) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e54, 1.0)));
-    u0040_entryPointOutput = vec4(_e250, _e250, _e250, 1.0);
+    float _e254 = local_1;
+    float _e260 = max(clamp((-(_e254) * 0.125 + 1.0), 0.0, 1.0), (1.0 - step(_e54, 1.0)));
+    u0040_entryPointOutput = vec4(_e260, _e260, _e260, 1.0);
     return;
 }
 

@@ -60,24 +60,23 @@ void main()
         for (int _171 = 1; _171 <= 4; )
         {
             highp vec2 _178 = _67 * _Globals._CameraParams.zw + (_151 * (float(_171) * 0.25));
-            highp vec2 _185 = (floor(_178 * _129) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _187 = texture(_CameraDepthNormalsTexture, _185);
-            highp float _189 = dot(_187.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _192 = (_187.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _198 = vec3(_192 * 2.0, 1.0 - dot(_192, _192));
-            highp vec2 _208 = (((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_189, 1.0, _Globals._Orthographic);
-            highp vec3 _225 = vec3((((_178 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
-            highp vec3 _239 = vec3((((_178 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _225;
-            highp vec3 _249 = (_225 + (_239 * clamp(dot(vec3(_208, -_189) - _225, _198) / dot(_239, _198), 0.5 * _189, 2.0 * _189))) - _99;
-            highp float _250 = dot(_249, _249);
-            highp float _252 = inversesqrt(_250 + 9.9999999600419720025001879548654e-13);
-            _168 = max(_168, _161 * _165 + ((clamp((-(_250 * _252)) * _125 + 5.0, 0.0, 1.0) * step(_189, 1.0)) * (dot(_107, _249) * _252 + (-_166))));
+            highp vec2 _195 = clamp((floor(_178 * _129) + vec2(0.5)) * _Globals._CameraParams.zw, _Globals._CameraParams.zw * 0.5, vec2(1.0) - (_Globals._CameraParams.zw * 0.5));
+            highp vec4 _197 = texture(_CameraDepthNormalsTexture, _195);
+            highp float _199 = dot(_197.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _202 = (_197.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _208 = vec3(_202 * 2.0, 1.0 - dot(_202, _202));
+            highp vec3 _235 = vec3((((_178 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _249 = vec3((((_178 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _235;
+            highp vec3 _259 = (_235 + (_249 * clamp(dot(vec3((((_195 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_199, 1.0, _Globals._Orthographic), -_199) - _235, _208) / dot(_249, _208), 0.5 * _199, 2.0 * _199))) - _99;
+            highp float _260 = dot(_259, _259);
+            highp float _262 = inversesqrt(_260 + 9.9999999600419720025001879548654e-13);
+            _168 = max(_168, _161 * _165 + ((clamp((-(_260 * _262)) * _125 + 5.0, 0.0, 1.0) * step(_199, 1.0)) * (dot(_107, _259) * _262 + (-_166))));
             _171++;
             continue;
         }
         _138 = _137 + (_160 * _165 + _168);
     }
-    highp float _270 = max(clamp((-_137) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_75, 1.0));
-    fragColor = vec4(_270, _270, _270, 1.0);
+    highp float _280 = max(clamp((-_137) * 0.125 + 1.0, 0.0, 1.0), 1.0 - step(_75, 1.0));
+    fragColor = vec4(_280, _280, _280, 1.0);
 }
 

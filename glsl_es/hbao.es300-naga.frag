@@ -67,8 +67,8 @@ void main_1() {
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            float _e252 = local_2;
-            phi_143_ = _e252;
+            float _e262 = local_2;
+            phi_143_ = _e262;
             phi_146_ = (phi_146_ + 1);
         }
         loop_init = false;
@@ -92,27 +92,29 @@ void main_1() {
                 if (!loop_init_1) {
                     vec2 _e149 = (_e45 * _e48 + ((_e124 * (vec2((_e95 / _e98), 1.0) * ((_e87 * 0.00048828125) / mix(_e52, 1.0, _e90)))) * (float(phi_177_) * 0.25)));
                     vec4 _e154 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e156 = ((floor((_e149 * (vec2(1.0, 1.0) / _e106.zw))) + vec2(0.5, 0.5)) * _e154.zw);
-                    vec4 _e157 = texture(_group_0_binding_0_fs, vec2(_e156));
-                    float _e159 = dot(_e157.zw, vec2(1.0, 0.003921569));
-                    vec2 _e162 = ((_e157.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e163 = (_e162 * 2.0);
-                    vec3 _e168 = vec3(_e163.x, _e163.y, (1.0 - dot(_e162, _e162)));
-                    vec4 _e172 = _group_0_binding_2_fs._CameraParams;
-                    float _e176 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e178 = ((((_e156 * 2.0) - vec2(1.0, 1.0)) * _e172.xy) * mix(_e159, 1.0, _e176));
-                    vec4 _e186 = _group_0_binding_2_fs._CameraParams;
-                    float _e190 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e192 = ((((_e149 * 2.0) - vec2(1.0, 1.0)) * _e186.xy) * mix(0.0, 1.0, _e190));
-                    vec3 _e195 = vec3(_e192.x, _e192.y, -0.0);
-                    vec4 _e199 = _group_0_binding_2_fs._CameraParams;
-                    float _e203 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e205 = ((((_e149 * 2.0) - vec2(1.0, 1.0)) * _e199.xy) * mix(1.0, 1.0, _e203));
-                    vec3 _e209 = (vec3(_e205.x, _e205.y, -1.0) - _e195);
-                    vec3 _e219 = ((_e195 + (_e209 * clamp((dot((vec3(_e178.x, _e178.y, -(_e159)) - _e195), _e168) / dot(_e209, _e168)), (0.5 * _e159), (2.0 * _e159)))) - _e76);
-                    float _e220 = dot(_e219, _e219);
-                    float _e222 = inversesqrt((_e220 + 1e-12));
-                    phi_174_ = max(phi_174_, (_e135 * _e139 + ((clamp((-((_e220 * _e222)) * (8192.0 / _e103) + 5.0), 0.0, 1.0) * step(_e159, 1.0)) * (dot(_e84, _e219) * _e222 + -(_e140)))));
+                    vec4 _e158 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e162 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e166 = clamp(((floor((_e149 * (vec2(1.0, 1.0) / _e106.zw))) + vec2(0.5, 0.5)) * _e154.zw), (_e158.zw * 0.5), (vec2(1.0, 1.0) - (_e162.zw * 0.5)));
+                    vec4 _e167 = texture(_group_0_binding_0_fs, vec2(_e166));
+                    float _e169 = dot(_e167.zw, vec2(1.0, 0.003921569));
+                    vec2 _e172 = ((_e167.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e173 = (_e172 * 2.0);
+                    vec3 _e178 = vec3(_e173.x, _e173.y, (1.0 - dot(_e172, _e172)));
+                    vec4 _e182 = _group_0_binding_2_fs._CameraParams;
+                    float _e186 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e188 = ((((_e166 * 2.0) - vec2(1.0, 1.0)) * _e182.xy) * mix(_e169, 1.0, _e186));
+                    vec4 _e196 = _group_0_binding_2_fs._CameraParams;
+                    float _e200 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e202 = ((((_e149 * 2.0) - vec2(1.0, 1.0)) * _e196.xy) * mix(0.0, 1.0, _e200));
+                    vec3 _e205 = vec3(_e202.x, _e202.y, -0.0);
+                    vec4 _e209 = _group_0_binding_2_fs._CameraParams;
+                    float _e213 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e215 = ((((_e149 * 2.0) - vec2(1.0, 1.0)) * _e209.xy) * mix(1.0, 1.0, _e213));
+                    vec3 _e219 = (vec3(_e215.x, _e215.y, -1.0) - _e205);
+                    vec3 _e229 = ((_e205 + (_e219 * clamp((dot((vec3(_e188.x, _e188.y, -(_e169)) - _e205), _e178) / dot(_e219, _e178)), (0.5 * _e169), (2.0 * _e169)))) - _e76);
+                    float _e230 = dot(_e229, _e229);
+                    float _e232 = inversesqrt((_e230 + 1e-12));
+                    phi_174_ = max(phi_174_, (_e135 * _e139 + ((clamp((-((_e230 * _e232)) * (8192.0 / _e103) + 5.0), 0.0, 1.0) * step(_e169, 1.0)) * (dot(_e84, _e229) * _e232 + -(_e140)))));
                     phi_177_ = (phi_177_ + 1);
                 }
                 loop_init_1 = false;
@@ -125,16 +127,16 @@ void main_1() {
                     break;
                 }
             }
-            float _e237 = local;
-            local_2 = (_e115 + (_e134 * _e139 + _e237));
+            float _e247 = local;
+            local_2 = (_e115 + (_e134 * _e139 + _e247));
             continue;
         } else {
             break;
         }
     }
-    float _e242 = local_1;
-    float _e248 = max(clamp((-(_e242) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e52, 1.0)));
-    u0040_entryPointOutput = vec4(_e248, _e248, _e248, 1.0);
+    float _e252 = local_1;
+    float _e258 = max(clamp((-(_e252) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e52, 1.0)));
+    u0040_entryPointOutput = vec4(_e258, _e258, _e258, 1.0);
     return;
 }
 

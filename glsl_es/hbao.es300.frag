@@ -60,24 +60,23 @@ void main()
         for (int _169 = 1; _169 <= 4; )
         {
             highp vec2 _176 = _65 * _Globals._CameraParams.zw + (_149 * (float(_169) * 0.25));
-            highp vec2 _183 = (floor(_176 * _127) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _185 = texture(_CameraDepthNormalsTexture, _183);
-            highp float _187 = dot(_185.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _190 = (_185.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _196 = vec3(_190 * 2.0, 1.0 - dot(_190, _190));
-            highp vec2 _206 = (((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_187, 1.0, _Globals._Orthographic);
-            highp vec3 _223 = vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
-            highp vec3 _237 = vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _223;
-            highp vec3 _247 = (_223 + (_237 * clamp(dot(vec3(_206, -_187) - _223, _196) / dot(_237, _196), 0.5 * _187, 2.0 * _187))) - _97;
-            highp float _248 = dot(_247, _247);
-            highp float _250 = inversesqrt(_248 + 9.9999999600419720025001879548654e-13);
-            _166 = max(_166, _159 * _163 + ((clamp((-(_248 * _250)) * _123 + 5.0, 0.0, 1.0) * step(_187, 1.0)) * (dot(_105, _247) * _250 + (-_164))));
+            highp vec2 _193 = clamp((floor(_176 * _127) + vec2(0.5)) * _Globals._CameraParams.zw, _Globals._CameraParams.zw * 0.5, vec2(1.0) - (_Globals._CameraParams.zw * 0.5));
+            highp vec4 _195 = texture(_CameraDepthNormalsTexture, _193);
+            highp float _197 = dot(_195.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _200 = (_195.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _206 = vec3(_200 * 2.0, 1.0 - dot(_200, _200));
+            highp vec3 _233 = vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _247 = vec3((((_176 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _233;
+            highp vec3 _257 = (_233 + (_247 * clamp(dot(vec3((((_193 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_197, 1.0, _Globals._Orthographic), -_197) - _233, _206) / dot(_247, _206), 0.5 * _197, 2.0 * _197))) - _97;
+            highp float _258 = dot(_257, _257);
+            highp float _260 = inversesqrt(_258 + 9.9999999600419720025001879548654e-13);
+            _166 = max(_166, _159 * _163 + ((clamp((-(_258 * _260)) * _123 + 5.0, 0.0, 1.0) * step(_197, 1.0)) * (dot(_105, _257) * _260 + (-_164))));
             _169++;
             continue;
         }
         _136 = _135 + (_158 * _163 + _166);
     }
-    highp float _268 = max(clamp((-_135) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_73, 1.0));
-    fragColor = vec4(_268, _268, _268, 1.0);
+    highp float _278 = max(clamp((-_135) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_73, 1.0));
+    fragColor = vec4(_278, _278, _278, 1.0);
 }
 

@@ -70,10 +70,10 @@ void main_1() {
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e262 = local_2;
-            phi_146_ = _e262;
-            float _e265 = local_3;
-            phi_149_ = _e265;
+            vec2 _e272 = local_2;
+            phi_146_ = _e272;
+            float _e275 = local_3;
+            phi_149_ = _e275;
             phi_151_ = (phi_151_ + 1);
         }
         loop_init = false;
@@ -95,27 +95,29 @@ void main_1() {
                 if (!loop_init_1) {
                     vec2 _e159 = (_e45 * _e48 + ((_e118 * (vec2((_e95 / _e98), 1.0) * ((_e87 * 0.00048828125) / mix(_e52, 1.0, _e90)))) * (float(phi_186_) * 0.5)));
                     vec4 _e164 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e166 = ((floor((_e159 * (vec2(1.0, 1.0) / _e106.zw))) + vec2(0.5, 0.5)) * _e164.zw);
-                    vec4 _e167 = texture(_group_0_binding_0_fs, vec2(_e166));
-                    float _e169 = dot(_e167.zw, vec2(1.0, 0.003921569));
-                    vec2 _e172 = ((_e167.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e173 = (_e172 * 2.0);
-                    vec3 _e178 = vec3(_e173.x, _e173.y, (1.0 - dot(_e172, _e172)));
-                    vec4 _e182 = _group_0_binding_2_fs._CameraParams;
-                    float _e186 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e188 = ((((_e166 * 2.0) - vec2(1.0, 1.0)) * _e182.xy) * mix(_e169, 1.0, _e186));
-                    vec4 _e196 = _group_0_binding_2_fs._CameraParams;
-                    float _e200 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e202 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e196.xy) * mix(0.0, 1.0, _e200));
-                    vec3 _e205 = vec3(_e202.x, _e202.y, -0.0);
-                    vec4 _e209 = _group_0_binding_2_fs._CameraParams;
-                    float _e213 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e215 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e209.xy) * mix(1.0, 1.0, _e213));
-                    vec3 _e219 = (vec3(_e215.x, _e215.y, -1.0) - _e205);
-                    vec3 _e229 = ((_e205 + (_e219 * clamp((dot((vec3(_e188.x, _e188.y, -(_e169)) - _e205), _e178) / dot(_e219, _e178)), (0.5 * _e169), (2.0 * _e169)))) - _e76);
-                    float _e230 = dot(_e229, _e229);
-                    float _e232 = inversesqrt((_e230 + 1e-12));
-                    phi_183_ = max(phi_183_, (_e145 * _e149 + ((clamp((-((_e230 * _e232)) * (4096.0 / _e103) + 3.0), 0.0, 1.0) * step(_e169, 1.0)) * (dot(_e84, _e229) * _e232 + -(_e150)))));
+                    vec4 _e168 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e172 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e176 = clamp(((floor((_e159 * (vec2(1.0, 1.0) / _e106.zw))) + vec2(0.5, 0.5)) * _e164.zw), (_e168.zw * 0.5), (vec2(1.0, 1.0) - (_e172.zw * 0.5)));
+                    vec4 _e177 = texture(_group_0_binding_0_fs, vec2(_e176));
+                    float _e179 = dot(_e177.zw, vec2(1.0, 0.003921569));
+                    vec2 _e182 = ((_e177.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e183 = (_e182 * 2.0);
+                    vec3 _e188 = vec3(_e183.x, _e183.y, (1.0 - dot(_e182, _e182)));
+                    vec4 _e192 = _group_0_binding_2_fs._CameraParams;
+                    float _e196 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e198 = ((((_e176 * 2.0) - vec2(1.0, 1.0)) * _e192.xy) * mix(_e179, 1.0, _e196));
+                    vec4 _e206 = _group_0_binding_2_fs._CameraParams;
+                    float _e210 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e212 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e206.xy) * mix(0.0, 1.0, _e210));
+                    vec3 _e215 = vec3(_e212.x, _e212.y, -0.0);
+                    vec4 _e219 = _group_0_binding_2_fs._CameraParams;
+                    float _e223 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e225 = ((((_e159 * 2.0) - vec2(1.0, 1.0)) * _e219.xy) * mix(1.0, 1.0, _e223));
+                    vec3 _e229 = (vec3(_e225.x, _e225.y, -1.0) - _e215);
+                    vec3 _e239 = ((_e215 + (_e229 * clamp((dot((vec3(_e198.x, _e198.y, -(_e179)) - _e215), _e188) / dot(_e229, _e188)), (0.5 * _e179), (2.0 * _e179)))) - _e76);
+                    float _e240 = dot(_e239, _e239);
+                    float _e242 = inversesqrt((_e240 + 1e-12));
+                    phi_183_ = max(phi_183_, (_e145 * _e149 + ((clamp((-((_e240 * _e242)) * (4096.0 / _e103) + 3.0), 0.0, 1.0) * step(_e179, 1.0)) * (dot(_e84, _e239) * _e242 + -(_e150)))));
                     phi_186_ = (phi_186_ + 1);
                 }
                 loop_init_1 = false;
@@ -128,16 +130,16 @@ void main_1() {
                     break;
                 }
             }
-            float _e247 = local;
-            local_3 = (_e120 + (_e144 * _e149 + _e247));
+            float _e257 = local;
+            local_3 = (_e120 + (_e144 * _e149 + _e257));
             continue;
         } else {
             break;
         }
     }
-    float _e252 = local_1;
-    float _e258 = max(clamp((-(_e252) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e52, 1.0)));
-    u0040_entryPointOutput = vec4(_e258, _e258, _e258, 1.0);
+    float _e262 = local_1;
+    float _e268 = max(clamp((-(_e262) * 0.5 + 1.0), 0.0, 1.0), (1.0 - step(_e52, 1.0)));
+    u0040_entryPointOutput = vec4(_e268, _e268, _e268, 1.0);
     return;
 }
 

@@ -58,17 +58,18 @@ void main()
         for (int _178 = 1; _178 <= 2; )
         {
             highp vec2 _185 = _65 * _Globals._CameraParams.zw + (_156 * (float(_178) * 0.5));
-            highp vec2 _192 = (floor(_185 * _127) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _194 = texture(_CameraDepthNormalsTexture, _192);
-            highp float _196 = dot(_194.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _199 = (_194.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _205 = vec3(_199 * 2.0, 1.0 - dot(_199, _199));
-            highp vec3 _232 = vec3((((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
-            highp vec3 _246 = vec3((((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _232;
-            highp vec3 _256 = (_232 + (_246 * clamp(dot(vec3((((_192 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_196, 1.0, _Globals._Orthographic), -_196) - _232, _205) / dot(_246, _205), 0.5 * _196, 2.0 * _196))) - _97;
-            highp float _257 = dot(_256, _256);
-            highp float _259 = inversesqrt(_257 + 9.9999999600419720025001879548654e-13);
-            _175 = max(_175, _168 * _172 + ((clamp((-(_257 * _259)) * _123 + 3.0, 0.0, 1.0) * step(_196, 1.0)) * (dot(_105, _256) * _259 + (-_173))));
+            highp vec2 _202 = clamp((floor(_185 * _127) + vec2(0.5)) * _Globals._CameraParams.zw, _Globals._CameraParams.zw * 0.5, vec2(1.0) - (_Globals._CameraParams.zw * 0.5));
+            highp vec4 _204 = texture(_CameraDepthNormalsTexture, _202);
+            highp float _206 = dot(_204.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _209 = (_204.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _215 = vec3(_209 * 2.0, 1.0 - dot(_209, _209));
+            highp vec2 _225 = (((_202 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_206, 1.0, _Globals._Orthographic);
+            highp vec3 _242 = vec3((((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _256 = vec3((((_185 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _242;
+            highp vec3 _266 = (_242 + (_256 * clamp(dot(vec3(_225, -_206) - _242, _215) / dot(_256, _215), 0.5 * _206, 2.0 * _206))) - _97;
+            highp float _267 = dot(_266, _266);
+            highp float _269 = inversesqrt(_267 + 9.9999999600419720025001879548654e-13);
+            _175 = max(_175, _168 * _172 + ((clamp((-(_267 * _269)) * _123 + 3.0, 0.0, 1.0) * step(_206, 1.0)) * (dot(_105, _266) * _269 + (-_173))));
             _178++;
             continue;
         }

@@ -70,10 +70,10 @@ void main_1() {
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            vec2 _e260 = local_2;
-            phi_145_ = _e260;
-            float _e263 = local_3;
-            phi_148_ = _e263;
+            vec2 _e270 = local_2;
+            phi_145_ = _e270;
+            float _e273 = local_3;
+            phi_148_ = _e273;
             phi_150_ = (phi_150_ + 1);
         }
         loop_init = false;
@@ -95,27 +95,29 @@ void main_1() {
                 if (!loop_init_1) {
                     vec2 _e157 = (_e44 * _e47 + ((_e117 * (vec2((_e94 / _e97), 1.0) * ((_e86 * 0.00048828125) / mix(_e51, 1.0, _e89)))) * (float(phi_184_) * 0.25)));
                     vec4 _e162 = _group_0_binding_2_fs._CameraParams;
-                    vec2 _e164 = ((floor((_e157 * (vec2(1.0, 1.0) / _e105.zw))) + vec2(0.5, 0.5)) * _e162.zw);
-                    vec4 _e165 = texture(_group_0_binding_0_fs, vec2(_e164));
-                    float _e167 = dot(_e165.zw, vec2(1.0, 0.003921569));
-                    vec2 _e170 = ((_e165.xy * 3.5554) - vec2(1.7777, 1.7777));
-                    vec2 _e171 = (_e170 * 2.0);
-                    vec3 _e176 = vec3(_e171.x, _e171.y, (1.0 - dot(_e170, _e170)));
-                    vec4 _e180 = _group_0_binding_2_fs._CameraParams;
-                    float _e184 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e186 = ((((_e164 * 2.0) - vec2(1.0, 1.0)) * _e180.xy) * mix(_e167, 1.0, _e184));
-                    vec4 _e194 = _group_0_binding_2_fs._CameraParams;
-                    float _e198 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e200 = ((((_e157 * 2.0) - vec2(1.0, 1.0)) * _e194.xy) * mix(0.0, 1.0, _e198));
-                    vec3 _e203 = vec3(_e200.x, _e200.y, -0.0);
-                    vec4 _e207 = _group_0_binding_2_fs._CameraParams;
-                    float _e211 = _group_0_binding_2_fs._Orthographic;
-                    vec2 _e213 = ((((_e157 * 2.0) - vec2(1.0, 1.0)) * _e207.xy) * mix(1.0, 1.0, _e211));
-                    vec3 _e217 = (vec3(_e213.x, _e213.y, -1.0) - _e203);
-                    vec3 _e227 = ((_e203 + (_e217 * clamp((dot((vec3(_e186.x, _e186.y, -(_e167)) - _e203), _e176) / dot(_e217, _e176)), (0.5 * _e167), (2.0 * _e167)))) - _e75);
-                    float _e228 = dot(_e227, _e227);
-                    float _e230 = inversesqrt((_e228 + 1e-12));
-                    phi_181_ = max(phi_181_, (_e143 * _e147 + ((clamp((-((_e228 * _e230)) * (8192.0 / _e102) + 5.0), 0.0, 1.0) * step(_e167, 1.0)) * (dot(_e83, _e227) * _e230 + -(_e148)))));
+                    vec4 _e166 = _group_0_binding_2_fs._CameraParams;
+                    vec4 _e170 = _group_0_binding_2_fs._CameraParams;
+                    vec2 _e174 = clamp(((floor((_e157 * (vec2(1.0, 1.0) / _e105.zw))) + vec2(0.5, 0.5)) * _e162.zw), (_e166.zw * 0.5), (vec2(1.0, 1.0) - (_e170.zw * 0.5)));
+                    vec4 _e175 = texture(_group_0_binding_0_fs, vec2(_e174));
+                    float _e177 = dot(_e175.zw, vec2(1.0, 0.003921569));
+                    vec2 _e180 = ((_e175.xy * 3.5554) - vec2(1.7777, 1.7777));
+                    vec2 _e181 = (_e180 * 2.0);
+                    vec3 _e186 = vec3(_e181.x, _e181.y, (1.0 - dot(_e180, _e180)));
+                    vec4 _e190 = _group_0_binding_2_fs._CameraParams;
+                    float _e194 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e196 = ((((_e174 * 2.0) - vec2(1.0, 1.0)) * _e190.xy) * mix(_e177, 1.0, _e194));
+                    vec4 _e204 = _group_0_binding_2_fs._CameraParams;
+                    float _e208 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e210 = ((((_e157 * 2.0) - vec2(1.0, 1.0)) * _e204.xy) * mix(0.0, 1.0, _e208));
+                    vec3 _e213 = vec3(_e210.x, _e210.y, -0.0);
+                    vec4 _e217 = _group_0_binding_2_fs._CameraParams;
+                    float _e221 = _group_0_binding_2_fs._Orthographic;
+                    vec2 _e223 = ((((_e157 * 2.0) - vec2(1.0, 1.0)) * _e217.xy) * mix(1.0, 1.0, _e221));
+                    vec3 _e227 = (vec3(_e223.x, _e223.y, -1.0) - _e213);
+                    vec3 _e237 = ((_e213 + (_e227 * clamp((dot((vec3(_e196.x, _e196.y, -(_e177)) - _e213), _e186) / dot(_e227, _e186)), (0.5 * _e177), (2.0 * _e177)))) - _e75);
+                    float _e238 = dot(_e237, _e237);
+                    float _e240 = inversesqrt((_e238 + 1e-12));
+                    phi_181_ = max(phi_181_, (_e143 * _e147 + ((clamp((-((_e238 * _e240)) * (8192.0 / _e102) + 5.0), 0.0, 1.0) * step(_e177, 1.0)) * (dot(_e83, _e237) * _e240 + -(_e148)))));
                     phi_184_ = (phi_184_ + 1);
                 }
                 loop_init_1 = false;
@@ -128,16 +130,16 @@ void main_1() {
                     break;
                 }
             }
-            float _e245 = local;
-            local_3 = (_e119 + (_e142 * _e147 + _e245));
+            float _e255 = local;
+            local_3 = (_e119 + (_e142 * _e147 + _e255));
             continue;
         } else {
             break;
         }
     }
-    float _e250 = local_1;
-    float _e256 = max(clamp((-(_e250) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e51, 1.0)));
-    u0040_entryPointOutput = vec4(_e256, _e256, _e256, 1.0);
+    float _e260 = local_1;
+    float _e266 = max(clamp((-(_e260) * 0.25 + 1.0), 0.0, 1.0), (1.0 - step(_e51, 1.0)));
+    u0040_entryPointOutput = vec4(_e266, _e266, _e266, 1.0);
     return;
 }
 

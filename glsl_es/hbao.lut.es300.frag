@@ -58,23 +58,24 @@ void main()
         for (int _176 = 1; _176 <= 4; )
         {
             highp vec2 _183 = _64 * _Globals._CameraParams.zw + (_154 * (float(_176) * 0.25));
-            highp vec2 _190 = (floor(_183 * _126) + vec2(0.5)) * _Globals._CameraParams.zw;
-            highp vec4 _192 = texture(_CameraDepthNormalsTexture, _190);
-            highp float _194 = dot(_192.zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec2 _197 = (_192.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
-            highp vec3 _203 = vec3(_197 * 2.0, 1.0 - dot(_197, _197));
-            highp vec3 _230 = vec3((((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
-            highp vec3 _244 = vec3((((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _230;
-            highp vec3 _254 = (_230 + (_244 * clamp(dot(vec3((((_190 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_194, 1.0, _Globals._Orthographic), -_194) - _230, _203) / dot(_244, _203), 0.5 * _194, 2.0 * _194))) - _96;
-            highp float _255 = dot(_254, _254);
-            highp float _257 = inversesqrt(_255 + 9.9999999600419720025001879548654e-13);
-            _173 = max(_173, _166 * _170 + ((clamp((-(_255 * _257)) * _122 + 5.0, 0.0, 1.0) * step(_194, 1.0)) * (dot(_104, _254) * _257 + (-_171))));
+            highp vec2 _200 = clamp((floor(_183 * _126) + vec2(0.5)) * _Globals._CameraParams.zw, _Globals._CameraParams.zw * 0.5, vec2(1.0) - (_Globals._CameraParams.zw * 0.5));
+            highp vec4 _202 = texture(_CameraDepthNormalsTexture, _200);
+            highp float _204 = dot(_202.zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec2 _207 = (_202.xy * 3.55539989471435546875) - vec2(1.777699947357177734375);
+            highp vec3 _213 = vec3(_207 * 2.0, 1.0 - dot(_207, _207));
+            highp vec2 _223 = (((_200 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_204, 1.0, _Globals._Orthographic);
+            highp vec3 _240 = vec3((((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(0.0, 1.0, _Globals._Orthographic), -0.0);
+            highp vec3 _254 = vec3((((_183 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(1.0, 1.0, _Globals._Orthographic), -1.0) - _240;
+            highp vec3 _264 = (_240 + (_254 * clamp(dot(vec3(_223, -_204) - _240, _213) / dot(_254, _213), 0.5 * _204, 2.0 * _204))) - _96;
+            highp float _265 = dot(_264, _264);
+            highp float _267 = inversesqrt(_265 + 9.9999999600419720025001879548654e-13);
+            _173 = max(_173, _166 * _170 + ((clamp((-(_265 * _267)) * _122 + 5.0, 0.0, 1.0) * step(_204, 1.0)) * (dot(_104, _264) * _267 + (-_171))));
             _176++;
             continue;
         }
         _141 = _140 + (_165 * _170 + _173);
     }
-    highp float _275 = max(clamp((-_140) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_72, 1.0));
-    fragColor = vec4(_275, _275, _275, 1.0);
+    highp float _285 = max(clamp((-_140) * 0.25 + 1.0, 0.0, 1.0), 1.0 - step(_72, 1.0));
+    fragColor = vec4(_285, _285, _285, 1.0);
 }
 

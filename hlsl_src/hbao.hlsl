@@ -96,6 +96,10 @@ float4 main(v2f pixel) : SV_Target
             // Read the texel at its centre: the texel whose plane is used is the one whose centre is
             // used, whichever way a sampler rounds a coordinate near a texel's edge.
             float2 cuv = (floor(suv * texels) + 0.5) * _CameraParams.zw;
+            // Past the screen's edge the sampler returns the edge texel: its plane is taken where
+            // that texel is (the surface continued past the edge), not at the edge's depth moved
+            // off-screen, which stood a wall there and darkened the pixels along every edge.
+            cuv = clamp(cuv, 0.5 * _CameraParams.zw, 1.0 - 0.5 * _CameraParams.zw);
             float4 enc = tex2D(_CameraDepthNormalsTexture, cuv);
             float sdepth = DecodeFloatRG(enc.zw);
             // The texel's normal up to scale, which the plane's cut does not need: DecodeViewNormalStereo

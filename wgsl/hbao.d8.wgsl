@@ -89,45 +89,47 @@ fn main_1() {
                 continuing {
                     let _e151 = fma(_e47, _e50, ((_e126 * (vec2<f32>((_e97 / _e100), 1f) * ((_e89 * 0.00048828125f) / mix(_e54, 1f, _e92)))) * (f32(_e146) * 0.25f)));
                     let _e156 = _Globals._CameraParams;
-                    let _e158 = ((floor((_e151 * (vec2<f32>(1f, 1f) / _e108.zw))) + vec2<f32>(0.5f, 0.5f)) * _e156.zw);
-                    let _e159 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e158);
-                    let _e161 = dot(_e159.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e164 = ((_e159.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e165 = (_e164 * 2f);
-                    let _e170 = vec3<f32>(_e165.x, _e165.y, (1f - dot(_e164, _e164)));
-                    let _e174 = _Globals._CameraParams;
-                    let _e178 = _Globals._Orthographic;
-                    let _e180 = ((((_e158 * 2f) - vec2<f32>(1f, 1f)) * _e174.xy) * mix(_e161, 1f, _e178));
-                    let _e188 = _Globals._CameraParams;
-                    let _e192 = _Globals._Orthographic;
-                    let _e194 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e188.xy) * mix(0f, 1f, _e192));
-                    let _e197 = vec3<f32>(_e194.x, _e194.y, -0f);
-                    let _e201 = _Globals._CameraParams;
-                    let _e205 = _Globals._Orthographic;
-                    let _e207 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e201.xy) * mix(1f, 1f, _e205));
-                    let _e211 = (vec3<f32>(_e207.x, _e207.y, -1f) - _e197);
-                    let _e221 = ((_e197 + (_e211 * clamp((dot((vec3<f32>(_e180.x, _e180.y, -(_e161)) - _e197), _e170) / dot(_e211, _e170)), (0.5f * _e161), (2f * _e161)))) - _e78);
-                    let _e222 = dot(_e221, _e221);
-                    let _e224 = inverseSqrt((_e222 + 0.000000000001f));
-                    phi_176_ = max(_e144, fma(_e137, _e141, ((clamp(fma(-((_e222 * _e224)), (8192f / _e105), 5f), 0f, 1f) * step(_e161, 1f)) * fma(dot(_e86, _e221), _e224, -(_e142)))));
+                    let _e160 = _Globals._CameraParams;
+                    let _e164 = _Globals._CameraParams;
+                    let _e168 = clamp(((floor((_e151 * (vec2<f32>(1f, 1f) / _e108.zw))) + vec2<f32>(0.5f, 0.5f)) * _e156.zw), (_e160.zw * 0.5f), (vec2<f32>(1f, 1f) - (_e164.zw * 0.5f)));
+                    let _e169 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e168);
+                    let _e171 = dot(_e169.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e174 = ((_e169.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e175 = (_e174 * 2f);
+                    let _e180 = vec3<f32>(_e175.x, _e175.y, (1f - dot(_e174, _e174)));
+                    let _e184 = _Globals._CameraParams;
+                    let _e188 = _Globals._Orthographic;
+                    let _e190 = ((((_e168 * 2f) - vec2<f32>(1f, 1f)) * _e184.xy) * mix(_e171, 1f, _e188));
+                    let _e198 = _Globals._CameraParams;
+                    let _e202 = _Globals._Orthographic;
+                    let _e204 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e198.xy) * mix(0f, 1f, _e202));
+                    let _e207 = vec3<f32>(_e204.x, _e204.y, -0f);
+                    let _e211 = _Globals._CameraParams;
+                    let _e215 = _Globals._Orthographic;
+                    let _e217 = ((((_e151 * 2f) - vec2<f32>(1f, 1f)) * _e211.xy) * mix(1f, 1f, _e215));
+                    let _e221 = (vec3<f32>(_e217.x, _e217.y, -1f) - _e207);
+                    let _e231 = ((_e207 + (_e221 * clamp((dot((vec3<f32>(_e190.x, _e190.y, -(_e171)) - _e207), _e180) / dot(_e221, _e180)), (0.5f * _e171), (2f * _e171)))) - _e78);
+                    let _e232 = dot(_e231, _e231);
+                    let _e234 = inverseSqrt((_e232 + 0.000000000001f));
+                    phi_176_ = max(_e144, fma(_e137, _e141, ((clamp(fma(-((_e232 * _e234)), (8192f / _e105), 5f), 0f, 1f) * step(_e171, 1f)) * fma(dot(_e86, _e231), _e234, -(_e142)))));
                     phi_179_ = (_e146 + 1i);
                 }
             }
-            let _e239 = local;
-            local_2 = (_e117 + fma(_e136, _e141, _e239));
+            let _e249 = local;
+            local_2 = (_e117 + fma(_e136, _e141, _e249));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e254 = local_2;
-            phi_145_ = _e254;
+            let _e264 = local_2;
+            phi_145_ = _e264;
             phi_148_ = (_e119 + 1i);
         }
     }
-    let _e244 = local_1;
-    let _e250 = max(clamp(fma(-(_e244), 0.125f, 1f), 0f, 1f), (1f - step(_e54, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e250, _e250, _e250, 1f);
+    let _e254 = local_1;
+    let _e260 = max(clamp(fma(-(_e254), 0.125f, 1f), 0f, 1f), (1f - step(_e54, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e260, _e260, _e260, 1f);
     return;
 }
 

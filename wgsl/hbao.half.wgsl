@@ -90,46 +90,48 @@ fn main_1() {
                 continuing {
                     let _e159 = fma(_e45, _e48, ((_e118 * (vec2<f32>((_e95 / _e98), 1f) * ((_e87 * 0.00048828125f) / mix(_e52, 1f, _e90)))) * (f32(_e154) * 0.5f)));
                     let _e164 = _Globals._CameraParams;
-                    let _e166 = ((floor((_e159 * (vec2<f32>(1f, 1f) / _e106.zw))) + vec2<f32>(0.5f, 0.5f)) * _e164.zw);
-                    let _e167 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e166);
-                    let _e169 = dot(_e167.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e172 = ((_e167.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e173 = (_e172 * 2f);
-                    let _e178 = vec3<f32>(_e173.x, _e173.y, (1f - dot(_e172, _e172)));
-                    let _e182 = _Globals._CameraParams;
-                    let _e186 = _Globals._Orthographic;
-                    let _e188 = ((((_e166 * 2f) - vec2<f32>(1f, 1f)) * _e182.xy) * mix(_e169, 1f, _e186));
-                    let _e196 = _Globals._CameraParams;
-                    let _e200 = _Globals._Orthographic;
-                    let _e202 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e196.xy) * mix(0f, 1f, _e200));
-                    let _e205 = vec3<f32>(_e202.x, _e202.y, -0f);
-                    let _e209 = _Globals._CameraParams;
-                    let _e213 = _Globals._Orthographic;
-                    let _e215 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e209.xy) * mix(1f, 1f, _e213));
-                    let _e219 = (vec3<f32>(_e215.x, _e215.y, -1f) - _e205);
-                    let _e229 = ((_e205 + (_e219 * clamp((dot((vec3<f32>(_e188.x, _e188.y, -(_e169)) - _e205), _e178) / dot(_e219, _e178)), (0.5f * _e169), (2f * _e169)))) - _e76);
-                    let _e230 = dot(_e229, _e229);
-                    let _e232 = inverseSqrt((_e230 + 0.000000000001f));
-                    phi_183_ = max(_e152, fma(_e145, _e149, ((clamp(fma(-((_e230 * _e232)), (4096f / _e103), 3f), 0f, 1f) * step(_e169, 1f)) * fma(dot(_e84, _e229), _e232, -(_e150)))));
+                    let _e168 = _Globals._CameraParams;
+                    let _e172 = _Globals._CameraParams;
+                    let _e176 = clamp(((floor((_e159 * (vec2<f32>(1f, 1f) / _e106.zw))) + vec2<f32>(0.5f, 0.5f)) * _e164.zw), (_e168.zw * 0.5f), (vec2<f32>(1f, 1f) - (_e172.zw * 0.5f)));
+                    let _e177 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e176);
+                    let _e179 = dot(_e177.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e182 = ((_e177.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e183 = (_e182 * 2f);
+                    let _e188 = vec3<f32>(_e183.x, _e183.y, (1f - dot(_e182, _e182)));
+                    let _e192 = _Globals._CameraParams;
+                    let _e196 = _Globals._Orthographic;
+                    let _e198 = ((((_e176 * 2f) - vec2<f32>(1f, 1f)) * _e192.xy) * mix(_e179, 1f, _e196));
+                    let _e206 = _Globals._CameraParams;
+                    let _e210 = _Globals._Orthographic;
+                    let _e212 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e206.xy) * mix(0f, 1f, _e210));
+                    let _e215 = vec3<f32>(_e212.x, _e212.y, -0f);
+                    let _e219 = _Globals._CameraParams;
+                    let _e223 = _Globals._Orthographic;
+                    let _e225 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e219.xy) * mix(1f, 1f, _e223));
+                    let _e229 = (vec3<f32>(_e225.x, _e225.y, -1f) - _e215);
+                    let _e239 = ((_e215 + (_e229 * clamp((dot((vec3<f32>(_e198.x, _e198.y, -(_e179)) - _e215), _e188) / dot(_e229, _e188)), (0.5f * _e179), (2f * _e179)))) - _e76);
+                    let _e240 = dot(_e239, _e239);
+                    let _e242 = inverseSqrt((_e240 + 0.000000000001f));
+                    phi_183_ = max(_e152, fma(_e145, _e149, ((clamp(fma(-((_e240 * _e242)), (4096f / _e103), 3f), 0f, 1f) * step(_e179, 1f)) * fma(dot(_e84, _e239), _e242, -(_e150)))));
                     phi_186_ = (_e154 + 1i);
                 }
             }
-            let _e247 = local;
-            local_3 = (_e120 + fma(_e144, _e149, _e247));
+            let _e257 = local;
+            local_3 = (_e120 + fma(_e144, _e149, _e257));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e262 = local_2;
-            phi_146_ = _e262;
-            let _e265 = local_3;
-            phi_149_ = _e265;
+            let _e272 = local_2;
+            phi_146_ = _e272;
+            let _e275 = local_3;
+            phi_149_ = _e275;
             phi_151_ = (_e122 + 1i);
         }
     }
-    let _e252 = local_1;
-    u0040_entryPointOutput = vec4<f32>(max(clamp(fma(-(_e252), 0.5f, 1f), 0f, 1f), (1f - step(_e52, 1f))), _e52, 0f, 1f);
+    let _e262 = local_1;
+    u0040_entryPointOutput = vec4<f32>(max(clamp(fma(-(_e262), 0.5f, 1f), 0f, 1f), (1f - step(_e52, 1f))), _e52, 0f, 1f);
     return;
 }
 

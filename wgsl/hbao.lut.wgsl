@@ -90,47 +90,49 @@ fn main_1() {
                 continuing {
                     let _e157 = fma(_e44, _e47, ((_e117 * (vec2<f32>((_e94 / _e97), 1f) * ((_e86 * 0.00048828125f) / mix(_e51, 1f, _e89)))) * (f32(_e152) * 0.25f)));
                     let _e162 = _Globals._CameraParams;
-                    let _e164 = ((floor((_e157 * (vec2<f32>(1f, 1f) / _e105.zw))) + vec2<f32>(0.5f, 0.5f)) * _e162.zw);
-                    let _e165 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e164);
-                    let _e167 = dot(_e165.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e170 = ((_e165.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e171 = (_e170 * 2f);
-                    let _e176 = vec3<f32>(_e171.x, _e171.y, (1f - dot(_e170, _e170)));
-                    let _e180 = _Globals._CameraParams;
-                    let _e184 = _Globals._Orthographic;
-                    let _e186 = ((((_e164 * 2f) - vec2<f32>(1f, 1f)) * _e180.xy) * mix(_e167, 1f, _e184));
-                    let _e194 = _Globals._CameraParams;
-                    let _e198 = _Globals._Orthographic;
-                    let _e200 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e194.xy) * mix(0f, 1f, _e198));
-                    let _e203 = vec3<f32>(_e200.x, _e200.y, -0f);
-                    let _e207 = _Globals._CameraParams;
-                    let _e211 = _Globals._Orthographic;
-                    let _e213 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e207.xy) * mix(1f, 1f, _e211));
-                    let _e217 = (vec3<f32>(_e213.x, _e213.y, -1f) - _e203);
-                    let _e227 = ((_e203 + (_e217 * clamp((dot((vec3<f32>(_e186.x, _e186.y, -(_e167)) - _e203), _e176) / dot(_e217, _e176)), (0.5f * _e167), (2f * _e167)))) - _e75);
-                    let _e228 = dot(_e227, _e227);
-                    let _e230 = inverseSqrt((_e228 + 0.000000000001f));
-                    phi_181_ = max(_e150, fma(_e143, _e147, ((clamp(fma(-((_e228 * _e230)), (8192f / _e102), 5f), 0f, 1f) * step(_e167, 1f)) * fma(dot(_e83, _e227), _e230, -(_e148)))));
+                    let _e166 = _Globals._CameraParams;
+                    let _e170 = _Globals._CameraParams;
+                    let _e174 = clamp(((floor((_e157 * (vec2<f32>(1f, 1f) / _e105.zw))) + vec2<f32>(0.5f, 0.5f)) * _e162.zw), (_e166.zw * 0.5f), (vec2<f32>(1f, 1f) - (_e170.zw * 0.5f)));
+                    let _e175 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e174);
+                    let _e177 = dot(_e175.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e180 = ((_e175.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e181 = (_e180 * 2f);
+                    let _e186 = vec3<f32>(_e181.x, _e181.y, (1f - dot(_e180, _e180)));
+                    let _e190 = _Globals._CameraParams;
+                    let _e194 = _Globals._Orthographic;
+                    let _e196 = ((((_e174 * 2f) - vec2<f32>(1f, 1f)) * _e190.xy) * mix(_e177, 1f, _e194));
+                    let _e204 = _Globals._CameraParams;
+                    let _e208 = _Globals._Orthographic;
+                    let _e210 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e204.xy) * mix(0f, 1f, _e208));
+                    let _e213 = vec3<f32>(_e210.x, _e210.y, -0f);
+                    let _e217 = _Globals._CameraParams;
+                    let _e221 = _Globals._Orthographic;
+                    let _e223 = ((((_e157 * 2f) - vec2<f32>(1f, 1f)) * _e217.xy) * mix(1f, 1f, _e221));
+                    let _e227 = (vec3<f32>(_e223.x, _e223.y, -1f) - _e213);
+                    let _e237 = ((_e213 + (_e227 * clamp((dot((vec3<f32>(_e196.x, _e196.y, -(_e177)) - _e213), _e186) / dot(_e227, _e186)), (0.5f * _e177), (2f * _e177)))) - _e75);
+                    let _e238 = dot(_e237, _e237);
+                    let _e240 = inverseSqrt((_e238 + 0.000000000001f));
+                    phi_181_ = max(_e150, fma(_e143, _e147, ((clamp(fma(-((_e238 * _e240)), (8192f / _e102), 5f), 0f, 1f) * step(_e177, 1f)) * fma(dot(_e83, _e237), _e240, -(_e148)))));
                     phi_184_ = (_e152 + 1i);
                 }
             }
-            let _e245 = local;
-            local_3 = (_e119 + fma(_e142, _e147, _e245));
+            let _e255 = local;
+            local_3 = (_e119 + fma(_e142, _e147, _e255));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e260 = local_2;
-            phi_145_ = _e260;
-            let _e263 = local_3;
-            phi_148_ = _e263;
+            let _e270 = local_2;
+            phi_145_ = _e270;
+            let _e273 = local_3;
+            phi_148_ = _e273;
             phi_150_ = (_e121 + 1i);
         }
     }
-    let _e250 = local_1;
-    let _e256 = max(clamp(fma(-(_e250), 0.25f, 1f), 0f, 1f), (1f - step(_e51, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e256, _e256, _e256, 1f);
+    let _e260 = local_1;
+    let _e266 = max(clamp(fma(-(_e260), 0.25f, 1f), 0f, 1f), (1f - step(_e51, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e266, _e266, _e266, 1f);
     return;
 }
 

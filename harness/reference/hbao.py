@@ -24,6 +24,12 @@ def noise_direction(P, inp: ReferenceInputs, uv: np.ndarray) -> tuple[np.ndarray
     return noise, unit
 
 
+def edge_texel(P, cuv: np.ndarray, texel: np.ndarray) -> np.ndarray:
+    """A sample's texel centre, clamped to the screen (hbao.hlsl): past the edge the sampler returns
+    the edge texel, whose plane is taken where that texel is -- the surface continued."""
+    return np.clip(cuv, P.q(P.c(0.5) * texel), P.q(P.c(1.0) - P.q(P.c(0.5) * texel)))
+
+
 def _march(P, inp: ReferenceInputs, uv: np.ndarray, p: np.ndarray, view: np.ndarray, tangent: np.ndarray,
            direction: np.ndarray, steps: int, cam: np.ndarray, fade, wobble, ortho: float = 0.0) -> np.ndarray:
     """One direction's horizon cosine: each step's sample on its texel's plane, weighted by the
@@ -36,6 +42,7 @@ def _march(P, inp: ReferenceInputs, uv: np.ndarray, p: np.ndarray, view: np.ndar
         suv = P.q(uv + P.q(direction * P.c(float(s) / steps)))
         suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
         cuv = P.q(P.q(np.floor(P.q(suv * texels)) + P.c(0.5)) * texel)
+        cuv = edge_texel(P, cuv, texel)
         senc = gbuf(P, inp, cuv)
         sdepth = decode_depth(P, senc)
         # The normal up to scale (hbao.hlsl): (2 st, 1 - st.st), st the stereographic coordinates.
