@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from harness import scenes
+from harness.errors import LutaoError
 from harness.peers import compare, fit, run
 from harness.stages import score, verdict
 
@@ -263,3 +264,38 @@ def test_a_lutao_slower_on_the_heavy_scene_alone_loses_what_it_dominated() -> No
     peer = beaten[0]["peer"]
     row = next(line for line in md.splitlines() if f"| {peer} |" in line and "none (nearest" in line)
     assert f"| {front[peer]['ratio_heavy']['median']:.2f} [" in row
+
+
+def test_lutaos_own_speed_settings_are_frontier_entries_in_both_engines() -> None:
+    """peers.toml [[lutao]] `settings`: lutao's documented speed setting (scale 0.5, lutao-effect.js) on
+    hbao.fast and hbao in both engines, each an entry drawn through its variant's own bundle with the
+    parameter set, cited, and refused where its variant is not exported. Recorded numbers, no timing:
+    a setting's row is a lutao frontier entry like a variant's (here a planted one, the recorded hbao
+    row with 0.8 of the peer's per-round frames, dominates the Babylon SSAO ratio-0.5 setting the
+    recorded run leaves undominated), and the claim's default stays the default export as it ships."""
+    cfg = run.config()
+    sc = scenes.load("crease")
+    for lu in cfg["lutao"]:
+        got = {e.name: e for e in run.entries(sc, *RES, (lu["engine"],)) if e.kind == "lutao" and e.settings}
+        for v in ("hbao.fast", "hbao"):
+            e = got[f"lutao {v} (scale 0.5) ({lu['engine']})"]
+            assert e.variant == v and dict(e.settings) == {"scale": 0.5} and v in lu["variants"]
+            assert e.js("/b/")["settings"] == {"scale": 0.5}
+        assert all("lutao-effect.js" in st["source"] for st in lu["settings"])
+    with pytest.raises(LutaoError, match="which its variants do not export"):
+        run.lutao_settings({"engine": "three", "variants": ["hbao"], "settings": [{"variant": "hbao.fast",
+                                                                                 "scale": 0.5, "source": "x"}]})
+    rec = _with_rounds(_recorded())
+    peer = "babylon-ssao (matched, ssaoRatio 0.5)"
+    before = next(f for f in compare.claim(rec)[1]["frontier"] if f["peer"] == peer)
+    assert before["dominated_by"] is None
+    rows = {r["entry"]: r for r in rec["rows"]}
+    p = rows[peer]
+    better = dict(rows["lutao hbao (babylon)"], entry="lutao hbao (scale 0.5) (babylon)", settings={"scale": 0.5},
+                  frame_ms=[0.8 * t for t in p["frame_ms"]])
+    better["scores"] = {s: min(better["scores"][s], p["scores"][s]) for s in rec["scenes"]}
+    rec["rows"].append(better)
+    [_, babylon] = compare.claim(rec)
+    after = next(f for f in babylon["frontier"] if f["peer"] == peer)
+    assert after["dominated_by"] == better["entry"] and after["ratio"]["median"] == pytest.approx(0.8)
+    assert babylon["lutao"] == f"lutao {compare.DEFAULT} (babylon)"

@@ -62,7 +62,7 @@ def measure(quick: bool = False, progress=print) -> dict:
             spread[sn] = seed_spread(sc, res)
             for e in run.entries(sc, *res, quick=quick):
                 ao, g = run.render(page, sc, res, e)
-                if g is not None and e.variant == DEFAULT:
+                if g is not None and e.variant == DEFAULT and not e.settings:
                     geometry[f"{e.engine}:{sn}"] = run.geometry_error(g, sc, res)
                 r = rows.setdefault(e.name, {"entry": e.name, "engine": e.engine, "kind": e.kind, "setting": e.setting,
                                              "settings": dict(e.settings), "variant": e.variant, "scores": {},
@@ -133,7 +133,7 @@ def claim(data: dict) -> list[dict]:
     out = []
     for engine in run.engines():
         rows = [r for r in data["rows"] if r["engine"] == engine]
-        mine = next(r for r in rows if r["kind"] == "lutao" and r["variant"] == DEFAULT)
+        mine = next(r for r in rows if r["kind"] == "lutao" and r["variant"] == DEFAULT and not r.get("settings"))
         reasons = []
         for peer in sorted({r["kind"] for r in rows if r["kind"] != "lutao"}):
             best = min((r for r in rows if r["kind"] == peer), key=lambda r: r["score_mean"])

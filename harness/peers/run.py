@@ -112,6 +112,22 @@ def entries(scene: scenes.Scene, width: int, height: int, engines: tuple[str, ..
             continue
         for v in lu["variants"][:2] if quick else lu["variants"]:
             out.append(Entry(f"lutao {v} ({lu['engine']})", lu["engine"], "lutao", "lutao", (), v))
+        for st in lutao_settings(lu)[:1] if quick else lutao_settings(lu):
+            v = st["variant"]
+            rest = tuple(sorted((k, x) for k, x in st.items() if k not in ("variant", "source")))
+            out.append(Entry(f"lutao {v} ({_label(dict(rest))}) ({lu['engine']})", lu["engine"], "lutao", "lutao",
+                             rest, v))
+    return out
+
+
+def lutao_settings(lu: dict) -> list[dict]:
+    """A [[lutao]] entry's own speed settings (peers.toml `settings`): each a variant its `variants`
+    exports, drawn with the bundle's parameters (lutao-effect.js PARAMETERS) set as a user sets them."""
+    out = list(lu.get("settings", []))
+    for st in out:
+        if st["variant"] not in lu["variants"]:
+            raise LutaoError(f"{PEERS_FILE}: [[lutao]] {lu['engine']}: a setting names {st['variant']!r}, which its "
+                             f"variants do not export; they are {', '.join(lu['variants'])}")
     return out
 
 

@@ -125,7 +125,9 @@ async function threeEntry(spec, entry) {
   } else if (entry.kind === 'lutao') {
     const { LutaoAOPass } = await import(entry.base + 'lutao-three.js');
     const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
-    pass = new LutaoAOPass(scene, camera, w, h, { output: 'ao', program: entry.variant, bundle: await loadBundle(new URL(entry.base, location.href)) });
+    // entry.settings: lutao's own speed settings (peers.toml [[lutao]] settings: scale 0.5), as a user sets them.
+    pass = new LutaoAOPass(scene, camera, w, h, { output: 'ao', program: entry.variant, ...s,
+                                                  bundle: await loadBundle(new URL(entry.base, location.href)) });
     await pass.ready;
   }
   if (pass) composer.addPass(pass);
@@ -223,7 +225,7 @@ async function babylonEntry(spec, entry) {
     // The bundle's script-tag entry, made on this page's BABYLON (lutao-babylon.js imports @babylonjs/core).
     const { LutaoAORenderingPipeline } = (await import(entry.base + 'lutao-babylon-umd.js')).lutaoBabylon(B);
     const { loadBundle } = await import(entry.base + 'lutao-bundle.js');
-    pipeline = new LutaoAORenderingPipeline('lutao', scene, camera, { output: 'ao', program: entry.variant,
+    pipeline = new LutaoAORenderingPipeline('lutao', scene, camera, { output: 'ao', program: entry.variant, ...s,
                                                                         bundle: await loadBundle(new URL(entry.base, location.href)) });
     await pipeline.ready;
   }
