@@ -89,45 +89,47 @@ fn main_1() {
                 continuing {
                     let _e149 = fma(_e45, _e48, ((_e124 * (vec2<f32>((_e95 / _e98), 1f) * ((_e87 * 0.00048828125f) / mix(_e52, 1f, _e90)))) * (f32(_e144) * 0.25f)));
                     let _e154 = _Globals._CameraParams;
-                    let _e156 = ((floor((_e149 * (vec2<f32>(1f, 1f) / _e106.zw))) + vec2<f32>(0.5f, 0.5f)) * _e154.zw);
-                    let _e157 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e156);
-                    let _e159 = dot(_e157.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e162 = ((_e157.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
-                    let _e163 = (_e162 * 2f);
-                    let _e168 = vec3<f32>(_e163.x, _e163.y, (1f - dot(_e162, _e162)));
-                    let _e172 = _Globals._CameraParams;
-                    let _e176 = _Globals._Orthographic;
-                    let _e178 = ((((_e156 * 2f) - vec2<f32>(1f, 1f)) * _e172.xy) * mix(_e159, 1f, _e176));
-                    let _e186 = _Globals._CameraParams;
-                    let _e190 = _Globals._Orthographic;
-                    let _e192 = ((((_e149 * 2f) - vec2<f32>(1f, 1f)) * _e186.xy) * mix(0f, 1f, _e190));
-                    let _e195 = vec3<f32>(_e192.x, _e192.y, -0f);
-                    let _e199 = _Globals._CameraParams;
-                    let _e203 = _Globals._Orthographic;
-                    let _e205 = ((((_e149 * 2f) - vec2<f32>(1f, 1f)) * _e199.xy) * mix(1f, 1f, _e203));
-                    let _e209 = (vec3<f32>(_e205.x, _e205.y, -1f) - _e195);
-                    let _e219 = ((_e195 + (_e209 * clamp((dot((vec3<f32>(_e178.x, _e178.y, -(_e159)) - _e195), _e168) / dot(_e209, _e168)), (0.5f * _e159), (2f * _e159)))) - _e76);
-                    let _e220 = dot(_e219, _e219);
-                    let _e222 = inverseSqrt((_e220 + 0.000000000001f));
-                    phi_174_ = max(_e142, fma(_e135, _e139, ((clamp(fma(-((_e220 * _e222)), (8192f / _e103), 5f), 0f, 1f) * step(_e159, 1f)) * fma(dot(_e84, _e219), _e222, -(_e140)))));
+                    let _e158 = _Globals._CameraParams;
+                    let _e162 = _Globals._CameraParams;
+                    let _e166 = clamp(((floor((_e149 * (vec2<f32>(1f, 1f) / _e106.zw))) + vec2<f32>(0.5f, 0.5f)) * _e154.zw), (_e158.zw * 0.5f), (vec2<f32>(1f, 1f) - (_e162.zw * 0.5f)));
+                    let _e167 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e166);
+                    let _e169 = dot(_e167.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e172 = ((_e167.xy * 3.5554f) - vec2<f32>(1.7777f, 1.7777f));
+                    let _e173 = (_e172 * 2f);
+                    let _e178 = vec3<f32>(_e173.x, _e173.y, (1f - dot(_e172, _e172)));
+                    let _e182 = _Globals._CameraParams;
+                    let _e186 = _Globals._Orthographic;
+                    let _e188 = ((((_e166 * 2f) - vec2<f32>(1f, 1f)) * _e182.xy) * mix(_e169, 1f, _e186));
+                    let _e196 = _Globals._CameraParams;
+                    let _e200 = _Globals._Orthographic;
+                    let _e202 = ((((_e149 * 2f) - vec2<f32>(1f, 1f)) * _e196.xy) * mix(0f, 1f, _e200));
+                    let _e205 = vec3<f32>(_e202.x, _e202.y, -0f);
+                    let _e209 = _Globals._CameraParams;
+                    let _e213 = _Globals._Orthographic;
+                    let _e215 = ((((_e149 * 2f) - vec2<f32>(1f, 1f)) * _e209.xy) * mix(1f, 1f, _e213));
+                    let _e219 = (vec3<f32>(_e215.x, _e215.y, -1f) - _e205);
+                    let _e229 = ((_e205 + (_e219 * clamp((dot((vec3<f32>(_e188.x, _e188.y, -(_e169)) - _e205), _e178) / dot(_e219, _e178)), (0.5f * _e169), (2f * _e169)))) - _e76);
+                    let _e230 = dot(_e229, _e229);
+                    let _e232 = inverseSqrt((_e230 + 0.000000000001f));
+                    phi_174_ = max(_e142, fma(_e135, _e139, ((clamp(fma(-((_e230 * _e232)), (8192f / _e103), 5f), 0f, 1f) * step(_e169, 1f)) * fma(dot(_e84, _e229), _e232, -(_e140)))));
                     phi_177_ = (_e144 + 1i);
                 }
             }
-            let _e237 = local;
-            local_2 = (_e115 + fma(_e134, _e139, _e237));
+            let _e247 = local;
+            local_2 = (_e115 + fma(_e134, _e139, _e247));
             continue;
         } else {
             break;
         }
         continuing {
-            let _e252 = local_2;
-            phi_143_ = _e252;
+            let _e262 = local_2;
+            phi_143_ = _e262;
             phi_146_ = (_e117 + 1i);
         }
     }
-    let _e242 = local_1;
-    let _e248 = max(clamp(fma(-(_e242), 0.25f, 1f), 0f, 1f), (1f - step(_e52, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e248, _e248, _e248, 1f);
+    let _e252 = local_1;
+    let _e258 = max(clamp(fma(-(_e252), 0.25f, 1f), 0f, 1f), (1f - step(_e52, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e258, _e258, _e258, 1f);
     return;
 }
 
