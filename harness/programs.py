@@ -7,17 +7,20 @@ from pathlib import Path
 
 from . import assets, targets
 from .errors import LutaoError
-from .files import read_json
 from .runners.common import Program
-from .toolchain.reflection import StageReflection, load_manifest
+from .toolchain.reflection import Manifest, StageReflection, read_manifest
 
 
 @functools.cache
-def _manifest(folder: Path) -> dict[str, StageReflection]:
+def _read(folder: Path) -> Manifest:
     path = folder / "manifest.json"
     if not path.is_file():
         raise LutaoError(f"{path} is missing; run `lutao build` first")
-    return load_manifest(path)
+    return read_manifest(path)
+
+
+def _manifest(folder: Path) -> dict[str, StageReflection]:
+    return _read(folder).stages
 
 
 def stages(target: str, root: Path | None = None) -> dict[str, StageReflection]:
@@ -25,10 +28,8 @@ def stages(target: str, root: Path | None = None) -> dict[str, StageReflection]:
     return _manifest((root or assets.root()) / targets.get(target).folder)
 
 
-@functools.cache
 def _contracts(folder: Path) -> dict[str, dict]:
-    data = read_json(folder / "manifest.json", "rebuild it with `lutao build`")
-    progs = data.get("programs", {}) if isinstance(data, dict) else None
+    progs = _read(folder).data.get("programs", {})
     if not isinstance(progs, dict):
         raise LutaoError(f"{folder / 'manifest.json'}: its `programs` is not a table; rebuild it with `lutao build`")
     return progs
@@ -55,10 +56,17 @@ def load(shader: str, variant: str, target: str, root: Path | None = None) -> Pr
     root = root or assets.root()
     t = targets.get(target)
     folder = root / t.folder
-    man = _manifest(folder)
+    m = _read(folder)
+    man = m.stages
     fpath = stage_path(root, shader, variant, target, "frag")
     vpath = stage_path(root, "fullscreen", "default", target, "vert")
     for p in (fpath, vpath):
+        if p.name not in man and m.user:
+            # A build of the user's own shaders reads like any other, and has none of lutao's.
+            raise LutaoError(f"{root}: a `{m.generator}` build of your own shaders, which has no {shader}.{variant} "
+                             f"for {target} ({p.name} is not in {m.path}); this command draws lutao's own programs: "
+                             "give it a build of lutao's catalog (`lutao build --out DIR`), or judge your shaders with "
+                             f"`lutao matrix --programs {root}`")
         if p.name not in man:
             raise LutaoError(f"{p} is not in {folder / 'manifest.json'}; run `lutao build`")
         if not p.is_file():

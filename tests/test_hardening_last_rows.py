@@ -51,19 +51,21 @@ def test_cost_refuses_a_build_whose_listed_program_is_missing_or_a_folder(tmp_pa
 
 
 def test_no04_run_still_names_a_users_build_for_what_it_is(tmp_path: Path, capsys) -> None:
-    """NO04: `lutao cost --root` now costs a user's build (tests/test_phones.py); the readers of
-    lutao's own catalog that cannot (`lutao run --programs`-style loaders) name it, not 'not a lutao
-    manifest (TypeError ...)'."""
+    """NO04: `lutao cost --root` costs a user's build (tests/test_phones.py), and every reader reads
+    its manifests (one reader, issue #30); a loader of lutao's own programs on it names the program
+    it lacks and what to do, not 'not a lutao manifest (TypeError ...)'."""
     from harness import programs
     from harness.errors import LutaoError
 
     from .test_hardening import GRADE
     (tmp_path / "x.hlsl").write_text(GRADE)
     assert run(capsys, "build", "--shader", tmp_path / "x.hlsl", "--out", tmp_path / "b")[0] == 0
+    assert {s.target for s in programs.stages("es300", tmp_path / "b").values()} >= {"es300"}
     with pytest.raises(LutaoError) as e:
-        programs.stages("es300", tmp_path / "b")
-    assert "a `lutao build --shader` output" in str(e.value) and "lutao matrix --programs" in str(e.value)
-    assert "TypeError" not in str(e.value)
+        programs.load("ssao_reflect", "default", "es300", tmp_path / "b")
+    msg = str(e.value)
+    assert "a `lutao build --shader` build of your own shaders" in msg and "ssao_reflect.default" in msg
+    assert "lutao build --out DIR" in msg and "lutao matrix --programs" in msg and "TypeError" not in msg
 
 
 def _shard(t: Path, name: str, info: dict, results: str | None) -> Path:

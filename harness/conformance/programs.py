@@ -13,12 +13,11 @@ from pathlib import Path
 
 from .. import languages, targets
 from ..errors import LutaoError
-from ..files import read_json
 from ..runners.common import QUAD, Program
 from ..toolchain import driver_check
-from ..toolchain.reflection import Interface, StageReflection, Texture, Uniform
+from ..toolchain.reflection import USER_BUILDS, Interface, Manifest, StageReflection, read_manifest
 
-GENERATORS = ("lutao build --shader", "lutao build --src")
+GENERATORS = USER_BUILDS
 POSITION = "lutao_pos"
 
 
@@ -102,34 +101,16 @@ def _member(name: str) -> str:
     return name.rsplit(".", 1)[-1]
 
 
-def _gl_uniforms(st: dict) -> tuple[list[Uniform], str | None, int | None, str]:
-    """(uniforms, block, block size, how they are set) of one GL stage's manifest entry."""
-    blocks = st.get("uniform_blocks", [])
-    if len(blocks) > 1:
-        raise NotDrawable(f"{len(blocks)} uniform blocks (cbuffers): lutao matrix draws programs with one; "
-                          "put the constants it is to set in one cbuffer, or judge this program in your engine")
-    if blocks:
-        b = blocks[0]
-        uniforms = [Uniform(m["name"], m.get("member") or _member(m["name"]), m["type"], m["offset"], m.get("count"),
-                            m.get("stride"), m.get("matrix_order"), m.get("matrix_stride")) for m in b["members"]]
-        block, size, mode = b["block"], b["size"], "block"
-    else:
-        uniforms = [Uniform(u["name"], u["member"], u["type"], None, u.get("count"), None, u.get("matrix_order"))
-                    for u in st["uniforms"]]
-        block, size, mode = None, None, "struct"
-    return uniforms, block, size, mode
-
-
-def _gl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]]]:
+def _gl(st: dict, frag: StageReflection, target: targets.Target,
+        file: Path) -> tuple[Program, list[tuple[str, str | None]]]:
+    # Each combined sampler is its own input: keyed by (texture, sampler), so that one texture
+    # sampled through two samplers gets each its state (inputs.draw_inputs).
     pairs = [(s["texture"], s.get("sampler")) for s in st["samplers"]]
-    textures = [Texture(s["name"], f"{t}|{smp}", unit, None, None, {}) for unit, (s, (t, smp)) in
-                enumerate(zip(st["samplers"], pairs, strict=True))]
-    uniforms, block, size, mode = _gl_uniforms(st)
-    frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
-                           block, 0 if block else None, size, None, uniforms, textures,
-                           [Interface(i["name"], i["location"] or 0, i["type"]) for i in st["inputs"]], [])
+    frag = dataclasses.replace(frag, textures=[dataclasses.replace(t, hlsl_name=f"{tex}|{smp}")
+                                               for t, (tex, smp) in zip(frag.textures, pairs, strict=True)])
     vert = StageReflection("lutao-vertex", st["shader"], st["variant"], st["target"], "vert", {}, False,
                            None, None, None, inputs=[Interface(POSITION, 0, "vec2")])
+    mode = "block" if frag.uniform_block else "struct"
     return (Program(dataclasses.replace(target, uniforms=mode), vert, frag,
                     gl_vertex(target.language, st["inputs"], file), file.read_text()), pairs)
 
@@ -148,7 +129,21 @@ def _semantic(name: str, location: int | None, by_location: dict[int, str]) -> s
     return by_location.get(location) if location is not None else None
 
 
-def _pair(vs: dict, target: targets.Target, vfile: Path, by_location: dict[int, str]) -> tuple[StageReflection, list]:
+def _one_block(st: dict) -> None:
+    if len(st.get("uniform_blocks", [])) > 1:
+        raise NotDrawable(f"{len(st['uniform_blocks'])} uniform blocks (cbuffers): lutao matrix draws programs with "
+                          "one; put the constants it is to set in one cbuffer, or judge this program in your engine")
+
+
+def _reflection(m: Manifest, name: str) -> StageReflection:
+    """A stage's StageReflection (read_manifest's), or the reason it has none as a row's reason."""
+    if name not in m.stages:
+        raise NotDrawable(f"{m.path.parent / name}: {m.refused[name]}")
+    return m.stages[name]
+
+
+def _pair(vs: dict, m: Manifest, vname: str, target: targets.Target, vfile: Path,
+          by_location: dict[int, str]) -> tuple[StageReflection, list]:
     """The user's vertex stage as the runners take it, and its inputs (name, location, semantic, width)."""
     ins = []
     for i in vs["inputs"]:
@@ -163,22 +158,13 @@ def _pair(vs: dict, target: targets.Target, vfile: Path, by_location: dict[int, 
         if other or len(ubo) > 1:
             raise NotDrawable(f"{vfile}: the vertex stage binds {', '.join(b['name'] for b in other) or 'two buffers'}; "
                               "lutao matrix draws vertex stages that read one uniform buffer")
-        uniforms = [Uniform(m["name"], m.get("member") or m["name"], m["type"], m["offset"], m.get("count"),
-                            m.get("stride"), m.get("matrix_order"), m.get("matrix_stride"))
-                    for b in ubo for m in b["members"]]
-        block, binding, size = (ubo[0]["name"], ubo[0]["binding"], ubo[0]["size"]) if ubo else (None, None, None)
+    elif vs.get("samplers"):
+        raise NotDrawable(f"{vfile}: the vertex stage samples textures; lutao matrix draws vertex stages "
+                          "without them")
     else:
-        if vs.get("samplers"):
-            raise NotDrawable(f"{vfile}: the vertex stage samples textures; lutao matrix draws vertex stages "
-                              "without them")
-        uniforms, block, size, _ = _gl_uniforms(vs)
-        binding = 1 if block else None
-    refl = StageReflection(vs["file"], vs["shader"], vs["variant"], vs["target"], "vert", vs["defines"], False,
-                           block, binding, size, None, uniforms, [],
-                           [Interface(n, loc or 0, _type) for (n, loc, _s, _w), _type in
-                            zip(ins, (i["type"] for i in vs["inputs"]), strict=True)], [],
-                           meta={"entry": vs["entry_point"]})
-    return refl, ins
+        _one_block(vs)
+    # What the runners read of a vertex stage: its uniforms and inputs (its outputs are the fragment stage's).
+    return dataclasses.replace(_reflection(m, vname), outputs=[], meta={"entry": vs["entry_point"]}), ins
 
 
 def _by_location(stages: dict) -> dict[tuple[str, str], dict[int, str]]:
@@ -193,33 +179,22 @@ def _by_location(stages: dict) -> dict[tuple[str, str], dict[int, str]]:
     return out
 
 
-def _wgsl(st: dict, target: targets.Target, file: Path) -> tuple[Program, list[tuple[str, str | None]], list[str]]:
-    # Each binding's HLSL name is the manifest's (toolchain.reflect_emitted.hlsl_name); a build without it, its own.
-    tex = [{"hlsl": b["name"]} | b for b in st["bindings"] if b["kind"] == "texture"]
-    smp = [{"hlsl": b["name"]} | b for b in st["bindings"] if b["kind"] == "sampler"]
+def _wgsl(st: dict, m: Manifest, name: str, target: targets.Target,
+          file: Path) -> tuple[Program, list[tuple[str, str | None]], list[str]]:
     ubo = [b for b in st["bindings"] if b["kind"] == "uniform_buffer"]
     other = [b for b in st["bindings"] if b["kind"] not in ("texture", "sampler", "uniform_buffer")]
     if other or len(ubo) > 1 or any(b["group"] != 0 for b in st["bindings"]):
         raise NotDrawable(f"lutao matrix draws group 0's textures, samplers and one uniform buffer (cbuffer); this "
                           f"program also binds {', '.join(b['name'] for b in other) or 'another uniform buffer'}: put "
                           "the constants it is to set in one cbuffer, or judge this program in your engine")
-    textures = [Texture(b["name"], b["hlsl"], b["binding"], None, 0, {}) for b in tex]
-    uniforms, block, binding, size = [], None, None, None
-    if ubo:
-        b = ubo[0]
-        uniforms = [Uniform(m["name"], m.get("member") or m["name"], m["type"], m["offset"], m.get("count"),
-                            m.get("stride"), m.get("matrix_order"), m.get("matrix_stride")) for m in b["members"]]
-        block, binding, size = b["name"], b["binding"], b["size"]
-    frag = StageReflection(st["file"], st["shader"], st["variant"], st["target"], "frag", st["defines"], False,
-                           block, binding, size, None, uniforms, textures,
-                           [Interface(i["name"], i["location"], i["type"]) for i in st["inputs"]], [],
-                           meta={"entry": st["entry_point"], "samplers": {b["hlsl"]: b["binding"] for b in smp}})
+    frag = _reflection(m, name)
     vert = StageReflection("lutao-vertex", st["shader"], st["variant"], st["target"], "vert", {}, False,
                            None, None, None, inputs=[Interface(POSITION, 0, "vec2")], meta={"entry": "main"})
     # Which sampler a WGSL texture is sampled through is not in its bindings: every texture is
     # paired with every sampler's state by name at draw time (inputs.py).
-    pairs = [(b["hlsl"], None) for b in tex]
-    return Program(target, vert, frag, wgsl_vertex(st["inputs"], file), file.read_text()), pairs, [b["hlsl"] for b in smp]
+    pairs = [(t.hlsl_name, None) for t in frag.textures]
+    samplers = list(frag.meta["samplers"])    # type: ignore[arg-type]
+    return Program(target, vert, frag, wgsl_vertex(st["inputs"], file), file.read_text()), pairs, samplers
 
 
 def vertex_uniforms(build: Path) -> frozenset[str]:
@@ -229,8 +204,7 @@ def vertex_uniforms(build: Path) -> frozenset[str]:
         path = build / folder / "manifest.json"
         if not path.is_file():
             continue
-        m = read_json(path, "rebuild it with `lutao build --shader FILE --out DIR`")
-        for st in (m.get("stages", {}) if isinstance(m, dict) else {}).values():
+        for st in read_manifest(path).entries.values():
             if st.get("stage") != "vert":
                 continue
             names |= {u["member"] for u in st.get("uniforms", [])}
@@ -244,21 +218,22 @@ class NotDrawable(LutaoError):
     """A program of a build that lutao's runners cannot draw (what it binds), said as its row's reason."""
 
 
-def _manifests(build: Path) -> tuple[list[tuple[str, Path, dict]], dict[tuple[str, str], dict[int, str]]]:
-    """(folder, path, manifest) of each language's manifest of a user's build, and every vertex
-    input's semantic by location (source, variant) across them (naga's GLSL names inputs by location)."""
+def _manifests(build: Path) -> tuple[list[tuple[str, Manifest]], dict[tuple[str, str], dict[int, str]]]:
+    """(folder, manifest) of each language's manifest of a user's build, read by the one reader
+    (toolchain.reflection.read_manifest), and every vertex input's semantic by location (source,
+    variant) across them (naga's GLSL names inputs by location)."""
     semantics: dict[tuple[str, str], dict[int, str]] = {}
     manifests = []
     for folder in sorted({t.folder for t in targets.TARGETS.values()}):
         path = build / folder / "manifest.json"
         if not path.is_file():
             continue
-        m = read_json(path, "rebuild it with `lutao build --shader FILE --out DIR`")
-        if not isinstance(m, dict) or m.get("generator") not in GENERATORS:
+        m = read_manifest(path)
+        if not m.user:
             raise LutaoError(f"{path}: not the manifest of a shader of your own (`lutao build --shader` or "
                              "`--src DIR` with a lutao.toml writes one); lutao's own programs run with `lutao matrix`")
-        manifests.append((folder, path, m))
-        for k, v in _by_location(m["stages"]).items():
+        manifests.append((folder, m))
+        for k, v in _by_location(m.entries).items():
             semantics.setdefault(k, {}).update(v)
     return manifests, semantics
 
@@ -282,30 +257,32 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
     refused = {} if refused is None else refused
     found = []
     manifests, semantics = _manifests(build)
-    for folder, path, m in manifests:
+    for folder, m in manifests:
+        path = m.path
         # A vertex stage of the same source, variant and target is the fragment stage's pair (a
         # VSMain/PSMain file, as driver_check.pairs links them).
-        for fname, st in sorted(m["stages"].items()):
+        for fname, st in sorted(m.entries.items()):
             if st["stage"] != "frag":
                 continue
             target = targets.get(st["target"])
             file = build / folder / fname
             if not file.is_file():
                 raise LutaoError(f"{file}: listed in {path} but missing; rebuild the folder")
-            vname = driver_check.pair_of(st, m["stages"])
+            vname = driver_check.pair_of(st, m.entries)
             vfile, vins = None, []
             try:
                 if target.lang.family == "glsl":
-                    prog, pairs = _gl(st, target, file)
+                    _one_block(st)
+                    prog, pairs = _gl(st, _reflection(m, fname), target, file)
                     samplers = sorted({s for _, s in pairs if s})
                 else:
-                    prog, pairs, samplers = _wgsl(st, target, file)
+                    prog, pairs, samplers = _wgsl(st, m, fname, target, file)
                 if vname is not None:
-                    vs = m["stages"][vname]
+                    vs = m.entries[vname]
                     vfile = build / folder / vname
                     if not vfile.is_file():
                         raise LutaoError(f"{vfile}: listed in {path} but missing; rebuild the folder")
-                    vrefl, vins = _pair(vs, target, vfile, semantics.get((vs["source"], vs["variant"]), {}))
+                    vrefl, vins = _pair(vs, m, vname, target, vfile, semantics.get((vs["source"], vs["variant"]), {}))
                     prog = dataclasses.replace(prog, vert=vrefl, vert_src=vfile.read_text())
             except NotDrawable as e:
                 # One program lutao cannot draw is a row of the run that says why, not a refused run.
@@ -347,7 +324,9 @@ def browser_contract(st: dict, prog: Program, samplers: list[str]) -> dict:
             "stages": {"vertex": {"file": "lutao-vertex", "entry_point": "main"},
                        "fragment": {"file": st["file"], "entry_point": st["entry_point"]}},
             "draw": {"primitive": "triangle-list", "vertex_count": 6, "vertices": [float(x) for x in QUAD],
-                     "attribute_format": "float32x2", "attribute": {"name": POSITION, "location": 0}},
+                     "attribute_format": "float32x2", "attribute": {"name": POSITION, "location": 0}}
+            # A program that writes SV_Depth is drawn with a depth attachment (the manifest says so).
+            | ({"depth": {"format": "depth32float", "compare": "always"}} if st.get("writes_depth") else {}),
             "uniforms": {"set_by": mode, "block": f.uniform_block, "binding": f.uniform_block_binding,
                          "size": f.uniform_block_size or 0,
                          "members": [{"name": u.name, "member": u.member, "type": u.type, "offset": u.offset}

@@ -41,13 +41,9 @@ class Entry:
 
 def user_build(root: Path) -> bool:
     """Whether `root` is a build of the user's own shaders (`lutao build --shader/--src`)."""
-    from ..conformance.programs import GENERATORS
-    from ..files import read_json
+    from ..toolchain.reflection import read_manifest
     path = root / "glsl_es" / "manifest.json"
-    if not path.is_file():
-        return False
-    m = read_json(path, "rebuild it with `lutao build`")
-    return isinstance(m, dict) and m.get("generator") in GENERATORS
+    return path.is_file() and read_manifest(path).user
 
 
 def entries(target: str, root: Path = assets.ROOT) -> list[Entry]:
@@ -57,10 +53,9 @@ def entries(target: str, root: Path = assets.ROOT) -> list[Entry]:
         vert = programs.stage_path(root, "fullscreen", "default", target, "vert")
         return [Entry(sh, v, target, programs.stage_path(root, sh, v, target, "frag"), vert)
                 for sh, v in phone_programs(target, root)]
-    from ..files import read_json
     from ..toolchain import driver_check
-    path = root / "glsl_es" / "manifest.json"
-    stages = read_json(path, "rebuild it with `lutao build`")["stages"]
+    from ..toolchain.reflection import read_manifest
+    stages = read_manifest(root / "glsl_es" / "manifest.json").entries
     out = []
     for f, st in sorted(stages.items()):
         if st.get("stage") != "frag" or st.get("target") != target:

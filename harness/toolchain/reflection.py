@@ -7,6 +7,7 @@ import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from ..errors import LutaoError
 from .proc import run
 
 
@@ -43,7 +44,6 @@ def matrix_columns(type_: str, order: str | None, values: list[float]) -> list[l
     """The columns to upload for a matrix uniform given as HLSL writes it, row after row (the order
     of HLSL's float3x3(...) constructor): the HLSL rows themselves, or its columns, as the target's
     code reads them (manifest `matrix_order`)."""
-    from ..errors import LutaoError
     cols, rows = matrix_shape(type_) or (0, 0)
     if len(values) != cols * rows:
         raise LutaoError(f"a {type_} takes {cols * rows} values, row after row as HLSL writes it; got {len(values)}")
@@ -137,19 +137,118 @@ def block_members(refl: dict) -> tuple[str | None, int | None, int | None, list[
     return ubo["name"], ubo["binding"], ubo["block_size"], members
 
 
-def load_manifest(path: Path) -> dict[str, StageReflection]:
-    from ..errors import LutaoError
+CATALOG = "lutao build"                                     # lutao's own catalog's manifests
+USER_BUILDS = ("lutao build --shader", "lutao build --src")   # a user's shaders' manifests
+
+
+class Unrepresentable(LutaoError):
+    """An emitted stage that a StageReflection cannot hold (two uniform blocks, a storage buffer):
+    its manifest reads, and the stage is listed with this reason (Manifest.refused)."""
+
+
+def _uniform(m: dict, member: str, offset: int | None) -> Uniform:
+    return Uniform(m["name"], member, m["type"], offset, m.get("count"), m.get("stride"),
+                   m.get("matrix_order"), m.get("matrix_stride"))
+
+
+def _interfaces(entries: list[dict]) -> list[Interface]:
+    return [Interface(i["name"], i.get("location") or 0, i["type"]) for i in entries]
+
+
+def from_emitted(st: dict) -> StageReflection:
+    """A user's manifest entry (toolchain/reflect_emitted.py: the emitted program's own reflection)
+    as the StageReflection every runner takes. GL: one uniform block (its layout, bound by the
+    runner at the point of its stage: fragment 0, vertex 1; GL text names no binding) or loose
+    struct members; a texture per combined sampler, at the unit of its order. WGSL: group 0's
+    textures at their bindings, one uniform buffer, the separate samplers by HLSL name in
+    meta["samplers"] (which texture a sampler serves is not in the bindings)."""
+    from ..languages import get
+    stage = st["stage"]
+    struct = None
+    meta: dict[str, object] = {"entry": st["entry_point"]}
+    if get(st["language"]).family == "wgsl":
+        binds = st.get("bindings", [])
+        ubo = [b for b in binds if b["kind"] == "uniform_buffer"]
+        other = [b["name"] for b in binds if b["kind"] not in ("texture", "sampler", "uniform_buffer")]
+        if other or len(ubo) > 1:
+            raise Unrepresentable(f"it binds {', '.join(other) or 'two uniform buffers'}; one uniform buffer, "
+                                  "textures and samplers are what lutao's runners bind")
+        tex = [b for b in binds if b["kind"] == "texture"]
+        textures = [Texture(b["name"], b.get("hlsl", b["name"]), b["binding"], None, b["group"], {}) for b in tex]
+        meta["samplers"] = {b.get("hlsl", b["name"]): b["binding"] for b in binds if b["kind"] == "sampler"}
+        uniforms = [_uniform(m, m.get("member") or m["name"], m["offset"]) for b in ubo for m in b["members"]]
+        block, binding, size = (ubo[0]["name"], ubo[0]["binding"], ubo[0]["size"]) if ubo else (None, None, None)
+    else:
+        blocks = st.get("uniform_blocks", [])
+        if len(blocks) > 1:
+            raise Unrepresentable(f"{len(blocks)} uniform blocks (cbuffers); lutao's runners set one")
+        textures = [Texture(s["name"], s["texture"], unit, None, None, {}) for unit, s in enumerate(st.get("samplers", []))]
+        if blocks:
+            b = blocks[0]
+            uniforms = [_uniform(m, m.get("member") or m["name"].rsplit(".", 1)[-1], m["offset"]) for m in b["members"]]
+            block, binding, size = b["block"], 0 if stage == "frag" else 1, b["size"]
+        else:
+            loose = st.get("uniforms", [])
+            uniforms = [Uniform(u["name"], u["member"], u["type"], None, u.get("count"), None, u.get("matrix_order"))
+                        for u in loose]
+            block, binding, size = None, None, None
+            # The struct every loose uniform is a member of (SPIRV-Cross's `uniform _Global _Globals;`).
+            instances = {u.get("instance") for u in loose}
+            struct = instances.pop() if len(instances) == 1 else None
+    return StageReflection(st["file"], st["shader"], st["variant"], st["target"], stage, dict(st["defines"]),
+                           bool(st.get("fp16emu", False)), block, binding, size, struct, uniforms, textures,
+                           _interfaces(st["inputs"]), _interfaces(st["outputs"]), meta, st.get("sha256", ""))
+
+
+@dataclass
+class Manifest:
+    """One manifest.json, either form: every stage as a StageReflection (`stages`), the entries as
+    written (`entries`: a user's emitted reflection, for what only it says -- samplers by texture,
+    flat varyings, precision records), and the stages a StageReflection cannot hold (`refused`)."""
+    path: Path
+    generator: str
+    data: dict
+    stages: dict[str, StageReflection]
+    refused: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def user(self) -> bool:
+        """A build of the user's own shaders (`lutao build --shader/--src`), not lutao's catalog."""
+        return self.generator in USER_BUILDS
+
+    @property
+    def entries(self) -> dict[str, dict]:
+        return self.data["stages"]
+
+
+def read_manifest(path: Path) -> Manifest:
+    """The one reader of manifest files: lutao's catalog (StageReflection as written) or a user's
+    build (each emitted entry converted by from_emitted). A malformed file or entry is one
+    LutaoError naming the file (and the stage)."""
     from ..files import read_json
     fix = "rebuild it with `lutao build` (with --out for a build folder)"
     data = read_json(path, fix)
-    made_by = data.get("generator") if isinstance(data, dict) else None
-    if made_by in ("lutao build --shader", "lutao build --src"):
-        # A user's build keeps the manifest shape the conformance run reads; the readers of lutao's
-        # own catalog (run, cost, bench) need the catalog's (one shape for both is issue #30's).
-        raise LutaoError(f"{path}: a `{made_by}` output (a user's shader); this command reads a build of lutao's "
-                         "own catalog (`lutao build --out DIR`). Judge a user's build with "
-                         f"`lutao matrix --programs {path.parent.parent}`")
-    try:
-        return {k: StageReflection.from_json(v) for k, v in data["stages"].items()}  # type: ignore[index]
-    except (KeyError, TypeError, AttributeError, ValueError) as e:
-        raise LutaoError(f"{path}: not a lutao manifest ({type(e).__name__}: {e}); {fix}") from None
+    if not isinstance(data, dict):
+        raise LutaoError(f"{path}: not a lutao manifest (a {type(data).__name__}, not a table); {fix}")
+    # Anything but a user's build is read in the catalog's form (a manifest from before `generator`).
+    made_by = data.get("generator") if data.get("generator") in USER_BUILDS else CATALOG
+    stages = data.get("stages")
+    if not isinstance(stages, dict):
+        raise LutaoError(f"{path}: not a lutao manifest (its `stages` is not a table); {fix}")
+    out, refused = {}, {}
+    for name, st in stages.items():
+        try:
+            if not isinstance(st, dict):
+                raise TypeError(f"a {type(st).__name__}, not a table")
+            out[name] = from_emitted(st) if made_by in USER_BUILDS else StageReflection.from_json(st)
+        except Unrepresentable as e:
+            refused[name] = str(e)
+        except (KeyError, TypeError, AttributeError, ValueError) as e:
+            what = f"missing {e}" if isinstance(e, KeyError) else f"{type(e).__name__}: {e}"
+            raise LutaoError(f"{path}: stage {name} is not a `{made_by}` manifest entry ({what}); {fix}") from None
+    return Manifest(path, made_by, data, out, refused)
+
+
+def load_manifest(path: Path) -> dict[str, StageReflection]:
+    """Every stage of a manifest of either form as a StageReflection (read_manifest)."""
+    return read_manifest(path).stages
