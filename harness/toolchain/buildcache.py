@@ -61,6 +61,8 @@ def key(job: Job, src_digest: str, versions: dict[str, str]) -> str:
         # A user's package: the same names in another folder, file or entry point are another job.
         "path": str(job.shader.path.resolve()), "entry": job.shader.entry, "stage": job.shader.stage,
         "foreign": job.shader.foreign,
+        # What an entry holds: raise it when a manifest entry gains a field (2: a stage's writes_depth).
+        "entry_format": 2,
     }, sort_keys=True, default=str).encode())
     return h.hexdigest()[:32]
 

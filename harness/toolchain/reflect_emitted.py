@@ -150,6 +150,9 @@ def manifest_entry(job, text: str, spv: Path, checks: list, what: str) -> dict:
         # run fails any lowered declaration of the file beyond these (harness/toolchain/precision.py).
         "lowered_precision": precision.record(text, target.language, policy, shader.stage),
         "validated_by": sorted({c.validator for c in checks if not getattr(c, "skipped", None)})}
+    if shader.stage == "frag":
+        # A runtime gives it a depth attachment by this, not by reading the program (WebGPU needs one).
+        refl["writes_depth"] = reflect_text.writes_depth(text)
     if "vertex" in v.meta:
         refl["vertex_shader"] = v.meta["vertex"]      # the pair it is drawn with (driver_check.pairs)
     return refl

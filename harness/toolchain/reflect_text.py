@@ -119,10 +119,10 @@ def _wgsl_locations(params: str) -> list[dict]:
                                              params)]
 
 
-def writes_depth(wgsl_text: str) -> bool:
-    """Whether a WGSL fragment stage writes depth (HLSL SV_Depth): WebGPU makes a pipeline of it only
-    with a depth attachment."""
-    return "@builtin(frag_depth)" in wgsl_text
+def writes_depth(text: str) -> bool:
+    """Whether a fragment stage writes depth (HLSL SV_Depth: WGSL frag_depth, GLSL gl_FragDepth):
+    WebGPU makes a pipeline of it only with a depth attachment (the manifest's `writes_depth`)."""
+    return "@builtin(frag_depth)" in text or re.search(r"\bgl_FragDepth(EXT)?\b", text) is not None
 
 
 def wgsl(text: str, stage: str) -> dict:

@@ -15,6 +15,9 @@ export interface ProgramContract {
   stages: { vertex: { file: string; entry_point: string }; fragment: { file: string; entry_point: string } };
   textures: Array<{ name: string; hlsl_name: string; image: string; sampler: Record<string, unknown>; storage: Record<string, unknown> }>;
   uniforms: { set_by: string; members: Array<{ name: string; member: string; default?: number | number[] }> };
+  /** How to draw it; `depth` only where the program writes depth (HLSL SV_Depth): a WebGPU pipeline of it needs a depth attachment. */
+  draw: { primitive: string; vertex_count: number; vertices: number[]; attribute_format: string;
+          attribute: { name: string; location: number }; depth?: { format: string; compare: string } };
   [key: string]: unknown;
 }
 export interface Contract {

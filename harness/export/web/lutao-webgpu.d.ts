@@ -45,8 +45,13 @@ export interface Pass {
   upload(name: string, image: Pick<Image, 'width' | 'height' | 'data'>, format?: string | null, sampler?: Record<string, unknown> | null): GPUTexture;
   bind(name: string, view: GPUTextureView, sampler?: Record<string, unknown> | null): void;
   setUniforms(values: Record<string, UniformValue>): void;
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView): void;
+  /** `target`: a view of the frame (or the texture itself). A program that writes depth (the contract's
+   *  `draw.depth`) needs `depth`, a view of a depth texture of the target's size, unless `target` is the
+   *  texture itself (the pass then makes its own, its contents discarded). */
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView | GPUTexture, depth?: GPUTextureView | null): void;
   dispose(): void;
 }
 export function createPass(device: GPUDevice, program: ProgramContract, sources: { vertex: string; fragment: string },
-                           options?: { format?: GPUTextureFormat; unfilterable?: string[] }): Pass;
+                           options?: { format?: GPUTextureFormat; unfilterable?: string[];
+                                       /** the depth attachment's format for a program that writes depth (default the contract's) */
+                                       depthFormat?: GPUTextureFormat | null }): Pass;

@@ -46,7 +46,11 @@ function rgbToRgba(data, n) {
 
 // Integer uniforms (a user's `int` constant) are written as 32-bit integers, not floats.
 
-export function createPass(device, program, sources, { format = 'rgba8unorm', unfilterable = [] } = {}) {
+// A program that writes depth (HLSL SV_Depth; the contract's `draw.depth`) is a pipeline only with a
+// depth attachment: encode(encoder, target, depthView) takes a view of a depth texture of the
+// target's size and format (`depthFormat`, default the contract's), or, given the target texture
+// itself rather than a view of it, makes one of its own.
+export function createPass(device, program, sources, { format = 'rgba8unorm', unfilterable = [], depthFormat = null } = {}) {
   const vs = device.createShaderModule({ code: sources.vertex, label: program.stages.vertex.file });
   const fs = device.createShaderModule({ code: sources.fragment, label: program.stages.fragment.file });
   // The bind group layout from the contract, not 'auto': a slot the contract stores unfilterable
@@ -73,6 +77,7 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
     entries.push({ binding: program.uniforms.binding, visibility: GPUShaderStage.FRAGMENT, buffer: { type: 'uniform' } });
   }
   const layout = device.createPipelineLayout({ bindGroupLayouts: [device.createBindGroupLayout({ entries })] });
+  const depth = program.draw.depth ? { ...program.draw.depth, format: depthFormat || program.draw.depth.format } : null;
   const pipeline = device.createRenderPipeline({
     layout,
     vertex: {
@@ -82,6 +87,7 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
     },
     fragment: { module: fs, entryPoint: program.stages.fragment.entry_point, targets: [{ format }] },
     primitive: { topology: program.draw.primitive },
+    ...(depth ? { depthStencil: { format: depth.format, depthWriteEnabled: true, depthCompare: depth.compare } } : {}),
   });
   const vbo = device.createBuffer({ size: program.draw.vertices.length * 4, usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(vbo, 0, new Float32Array(program.draw.vertices));
@@ -92,6 +98,28 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
   const slots = Object.fromEntries(program.textures.map((t) => [t.hlsl_name, t]));
   const views = {};
   const owned = [];
+  let ownDepth = null;     // the depth texture encode() made, at the size of the last target
+
+  function depthAttachment(target, given) {
+    if (!depth) return {};
+    let view = given;
+    if (!view) {
+      const t = target;     // a GPUTexture has its size; a view does not
+      if (typeof t.createView !== 'function') {
+        throw new Error(`lutao: ${program.stages.fragment.file} writes depth (SV_Depth): give encode(encoder, target, depthView) `
+                        + `a ${depth.format} view of the target's size, or the target texture instead of a view`);
+      }
+      if (!ownDepth || ownDepth.width !== t.width || ownDepth.height !== t.height) {
+        if (ownDepth) ownDepth.destroy();
+        ownDepth = device.createTexture({ size: [t.width, t.height], format: depth.format, usage: GPUTextureUsage.RENDER_ATTACHMENT });
+      }
+      view = ownDepth.createView();
+    }
+    const stencil = depth.format.includes('stencil') ? { stencilLoadOp: 'clear', stencilStoreOp: 'discard' } : {};
+    // Your own depth view keeps what the program wrote; lutao's own is only there to make the pipeline draw.
+    return { depthStencilAttachment: { view, depthClearValue: 1, depthLoadOp: 'clear', depthStoreOp: given ? 'store' : 'discard',
+                                       ...stencil } };
+  }
   const values = {};
   let bindGroup = null;
 
@@ -135,7 +163,9 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
     setUniforms(v) {
       Object.assign(values, v);
     },
-    encode(encoder, targetView) {
+    // `target`: a view of the frame to write (or the texture itself).
+    encode(encoder, target, depthView = null) {
+      const targetView = viewOf(target);
       if (ubo) {
         device.queue.writeBuffer(ubo, 0, packUniformBlock(u.members, values, ubo.size));
       }
@@ -152,7 +182,8 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
         bindGroup = device.createBindGroup({ layout: pipeline.getBindGroupLayout(0), entries });
       }
       const pass = encoder.beginRenderPass({ colorAttachments: [{ view: targetView, loadOp: 'clear', storeOp: 'store',
-                                                                 clearValue: [0, 0, 0, 0] }] });
+                                                                 clearValue: [0, 0, 0, 0] }],
+                                             ...depthAttachment(target, depthView) });
       pass.setPipeline(pipeline);
       pass.setBindGroup(0, bindGroup);
       pass.setVertexBuffer(0, vbo);
@@ -163,6 +194,7 @@ export function createPass(device, program, sources, { format = 'rgba8unorm', un
       for (const t of owned) t.destroy();
       vbo.destroy();
       if (ubo) ubo.destroy();
+      if (ownDepth) ownDepth.destroy();
     },
   };
 }

@@ -97,7 +97,7 @@ async function readGPU(dev, width, height, draw) {
   const bpr = Math.ceil((width * 16) / 256) * 256;
   const buf = dev.createBuffer({ size: bpr * height, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
   const enc = dev.createCommandEncoder();
-  draw(enc, target.createView());
+  draw(enc, target.createView(), target);
   enc.copyTextureToBuffer({ texture: target }, { buffer: buf, bytesPerRow: bpr, rowsPerImage: height }, [width, height]);
   dev.queue.submit([enc.finish()]);
   const err = await dev.popErrorScope();
@@ -118,7 +118,8 @@ async function renderGPU(a) {
   const pass = gpuPass(dev, a.program, a.sources, { format: 'rgba32float' });
   for (const t of a.textures) pass.upload(t.name, { width: t.width, height: t.height, data: decode(t.data, t.dtype) }, t.format, t.sampler);
   pass.setUniforms(a.uniforms);
-  const out = await readGPU(dev, a.width, a.height, (enc, view) => pass.encode(enc, view));
+  // The target texture itself: a program that writes depth gets a depth attachment of its size.
+  const out = await readGPU(dev, a.width, a.height, (enc, _view, target) => pass.encode(enc, target));
   pass.dispose();
   return out;
 }

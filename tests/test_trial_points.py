@@ -1,0 +1,142 @@
+"""Small points a new user's trial of `lutao build --shader` / `lutao matrix --shader` found (issue
+30): a wrong entry point is bad input (exit 2) naming what the file has; an --input for a texture no
+program has is named as unknown with the textures there are; every wrong --uniform is said in one
+message; every GLSL ES 1.00 refusal names the same targets to build instead; a program that writes
+SV_Depth draws through the bundles' WebGPU module (a depth attachment from the contract)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from harness import languages, targets
+from harness.errors import LutaoError
+from harness.toolchain import front
+
+from .conftest import lutao
+
+GRADE = """Texture2D Src : register(t0);
+SamplerState SrcSampler : register(s0);
+cbuffer Grade { float Exposure; float3 Tint; float2 Offset; int Steps; };
+float4 PSMain(float2 uv : TEXCOORD0) : SV_Target
+{
+    float3 c = Src.Sample(SrcSampler, uv + Offset).rgb;
+    return float4(c * Exposure * Tint * Steps, 1.0);
+}
+float4 BlitPS(float2 uv : TEXCOORD0) : SV_Target { return Src.Sample(SrcSampler, uv); }
+"""
+# SV_Depth from a texture: WebGPU makes a pipeline of it only with a depth attachment.
+DEPTH = """Texture2D Src : register(t0);
+SamplerState SrcSampler : register(s0);
+float4 PSMain(float2 uv : TEXCOORD0, out float depth : SV_Depth) : SV_Target
+{
+    float4 c = Src.Sample(SrcSampler, uv);
+    depth = c.g * 0.5 + 0.25;
+    return float4(c.rgb, 1.0);
+}
+"""
+
+
+def _files(tmp_path: Path, source: str = GRADE) -> tuple[Path, Path]:
+    f = tmp_path / "grade.hlsl"
+    f.write_text(source)
+    y, x = np.mgrid[0:24, 0:32]
+    img = np.stack([x / 32, y / 24, 0.25 + 0.5 * ((x + y) % 3) / 2, np.ones_like(x, dtype=float)], -1)
+    png = tmp_path / "src.png"
+    assert oiio.ImageBuf(img.astype(np.float32)).write(str(png), "uint8")
+    return f, png
+
+
+@pytest.mark.parametrize("command", ["build", "matrix"])
+def test_a_wrong_entry_point_is_bad_input_naming_the_file_and_its_entry_points(tmp_path: Path, command: str) -> None:
+    f, png = _files(tmp_path)
+    extra = ["--input", f"Src={png}"] if command == "matrix" else []
+    res = lutao(command, "--shader", str(f), "--entry", "PSMian", *extra, "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert str(f) in res.stderr and "'PSMian'" in res.stderr and "the file has: PSMain, BlitPS" in res.stderr
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").rglob("*.frag"))
+
+
+def test_an_entry_point_in_an_included_header_or_a_macro_is_left_to_glslang(tmp_path: Path) -> None:
+    (tmp_path / "common.hlsl").write_text("float4 PSMain(float2 uv : TEXCOORD0) : SV_Target { return uv.xyxy; }\n")
+    f = tmp_path / "main.hlsl"
+    f.write_text('#include "common.hlsl"\n')
+    front.check_entry(f, "PSMain")                       # in the header: no refusal
+    with pytest.raises(LutaoError, match=r"has no entry point 'main' \(the file has: PSMain\)"):
+        front.check_entry(f, "main")
+    (tmp_path / "lost.hlsl").write_text('#include "missing.hlsl"\n')
+    front.check_entry(tmp_path / "lost.hlsl", "main")    # glslang names the missing header itself
+
+
+def test_an_input_for_a_texture_no_program_has_is_named_with_the_ones_they_have(tmp_path: Path) -> None:
+    f, png = _files(tmp_path)
+    res = lutao("matrix", "--shader", str(f), "--entry", "BlitPS", "--target", "es300", "--input", f"Scene={png}",
+                "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert "--input Scene: no program has a texture of that name (their textures: Src)" in res.stderr, res.stderr
+
+
+def test_every_wrong_uniform_value_is_said_in_one_message(tmp_path: Path) -> None:
+    f, png = _files(tmp_path)
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--target", "wgsl",
+                "--input", f"Src={png}", "--uniform", "Exposure=1,2", "--uniform", "Tint=1,1",
+                "--uniform", "Offset=0,0", "--uniform", "Steps=1.5", "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert "3 uniforms are given wrong values" in res.stderr, res.stderr
+    for says in ("Exposure: 2 value(s)", "give Exposure=V", "Tint: 2 value(s)", "give Tint=V,V,V",
+                 "Steps=1.5", "give whole numbers"):
+        assert says in res.stderr, res.stderr
+    assert "Offset" not in res.stderr and res.stderr.count("--uniform Tint") == 1, res.stderr
+
+
+ES100_REFUSED = {
+    "texel fetch": ("has no texel fetch", "Texture2D T;\n"
+                    "float4 main(float4 p : SV_Position) : SV_Target { return T.Load(int3(p.xy, 0)); }"),
+    "volume": ("has no Texture3D", "Texture3D V; SamplerState S;\n"
+               "float4 main(float2 uv : TEXCOORD0) : SV_Target { return V.Sample(S, uv.xyx); }"),
+    "uint": ("has no unsigned integers", "cbuffer C { uint Frame; };\n"
+             "float4 main(float2 uv : TEXCOORD0) : SV_Target { return float4((Frame & 7u) / 7.0, uv, 1); }"),
+    "loop": ("has no loops whose trip count", "Texture2D T; SamplerState S; cbuffer C { float Taps; };\n"
+             "float4 main(float2 uv : TEXCOORD0) : SV_Target { float s = 0; for (float i = 0; i < Taps; i++) "
+             "s += T.Sample(S, uv + i * 0.01).r; return s.xxxx; }"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ES100_REFUSED))
+def test_every_es100_refusal_names_the_same_targets_to_build_instead(tmp_path: Path, case: str) -> None:
+    f = tmp_path / "s.hlsl"
+    refusal, source = ES100_REFUSED[case]
+    f.write_text(source + "\n")
+    res = lutao("build", "--shader", str(f), "--target", "es100", "--out", str(tmp_path / "o"), "--keep-going")
+    assert res.returncode == 4 and refusal in res.stderr, res.stderr
+    # Every target whose language is not GLSL ES 1.00, by its name in the registry, in one phrase.
+    others = [t.name for t in targets.TARGETS.values() if t.language != "es100"]
+    assert f"{languages.build_instead(others)}" in res.stderr, res.stderr
+    assert "es300 and wgsl" not in res.stderr and "for the wgsl targets" not in res.stderr, res.stderr
+
+
+def test_the_phrase_is_built_from_target_names() -> None:
+    assert languages.build_instead([]).startswith("no target lutao writes can take it")
+    names = languages.targets_where(lambda lang: lang.name != "es100")
+    assert names and set(names) <= set(targets.TARGETS)
+    assert languages.build_instead(names, "rewrite it").endswith(", or rewrite it")
+
+
+def test_a_program_that_writes_depth_draws_through_the_bundles_webgpu_module(browser_ok: None, gl_ok: None,
+                                                                             wgpu_ok: None, tmp_path: Path) -> None:
+    f, png = _files(tmp_path, DEPTH)
+    out = tmp_path / "run"
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--target", "wgsl",
+                "--runtime", "gl", "--runtime", "wgpu", "--runtime", "webgpu", "--input", f"Src={png}",
+                "--out", str(out))
+    recs = {r["key"]: r for r in json.loads((out / "results.json").read_text())["records"]}
+    assert recs["grade.default.wgsl@webgpu"]["status"] == "pass", recs["grade.default.wgsl@webgpu"]
+    assert res.returncode == 0 and all(r["status"] == "pass" for r in recs.values()), res.stdout + res.stderr
+    # From the manifest, not from reading the program: the stage says it writes depth.
+    man = json.loads((out / "build" / "wgsl" / "manifest.json").read_text())
+    assert man["stages"]["grade.wgsl"]["writes_depth"] is True
