@@ -14,6 +14,17 @@
 #error FETCH_PATTERN must be 0..3
 #endif
 
+// How many dependent G-buffer fetches: SAMPLES, or FETCHES where hbao's directions x steps is not
+// one of the kernels' sample counts (3 x 2: hbao.d3s2).
+#ifndef FETCHES
+#define FETCHES -1
+#endif
+#if FETCHES < 0
+#define FETCH_COUNT SAMPLES
+#else
+#define FETCH_COUNT FETCHES
+#endif
+
 sampler2D _NoiseTex;
 sampler2D _SampleTex;
 float _NoiseFactor;
@@ -28,7 +39,7 @@ float4 main(v2f pixel) : SV_Target
 #if FETCH_PATTERN == 2
     float2 dir = tex2D(_NoiseTex, pixel.scrPos.xy * _NoiseFactor).xy * 0.001;
 #endif
-    for (int i = 0; i < SAMPLES; i++)
+    for (int i = 0; i < FETCH_COUNT; i++)
     {
 #if FETCH_PATTERN == 2
         float2 off = dir * (i + 1);
@@ -39,6 +50,6 @@ float4 main(v2f pixel) : SV_Target
 #endif
         acc += tex2D(_CameraDepthNormalsTexture, pixel.scrPos.xy + off).z;
     }
-    return float4(acc / (SAMPLES + 1), 0.0, 0.0, 1.0);
+    return float4(acc / (FETCH_COUNT + 1), 0.0, 0.0, 1.0);
 #endif
 }

@@ -231,7 +231,8 @@ def test_lutaos_own_shaders_are_one_package_built_byte_identical(tmp_path: Path)
     src, out = _own_copy(tmp_path), tmp_path / "out"
     r = lutao("build", "--src", str(src), "--out", str(out), "--no-cache")
     assert r.returncode == 0, r.stderr
-    assert "263 built now checked against their text" in r.stdout
+    programs = [p for f in ("glsl_es", "wgsl") for p in (REPO_ROOT / f).iterdir() if p.name != "manifest.json"]
+    assert f"{len(programs)} built now checked against their text" in r.stdout
     for folder in ("glsl_es", "wgsl"):
         mine = sorted(p.name for p in (out / folder).iterdir())
         assert mine == sorted(p.name for p in (REPO_ROOT / folder).iterdir())
