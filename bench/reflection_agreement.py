@@ -1,13 +1,18 @@
 """Issue #30 (b): does the emitted program's own reflection (toolchain/reflect_emitted.py, what a
 user's build records, read into a StageReflection by reflection.from_emitted) say what lutao's
-catalog manifests say (the back ends' `reflect`, lutao's conventions), for every catalog program?
+catalog manifests say (lutao's conventions, the back ends' own `reflect` until issue #30 (b) made
+the catalog's stages of the emitted reflection: reflection.catalog_stage), for every catalog program?
 
-Compiles the catalog (no cache, nothing written), reflects each emitted program both ways and
-compares them field by field with the committed manifest's stage: uniform names, HLSL members,
+Compiles the catalog (no cache, nothing written), takes each emitted program's reflection as the
+build makes it, and compares it (as a user's entry reads: from_emitted) field by field with the
+committed manifest's stage: uniform names, HLSL members,
 types, offsets, array and matrix layout, the block's name, binding and size, the loose struct,
 textures (name, HLSL name, unit/binding, sampler binding, group) and the interface variables.
 
     .venv/bin/python bench/reflection_agreement.py [--json out.json] [--variant NAME ...]
+
+Two tables: as written, and by meaning (compare's `meaning`: what only spelling or an unread
+field tells apart left out).
 """
 
 from __future__ import annotations
@@ -16,7 +21,6 @@ import argparse
 import collections
 import dataclasses
 import json
-import re
 import sys
 from pathlib import Path
 
@@ -24,44 +28,31 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from harness import targets  # noqa: E402
-from harness.toolchain import package, pipeline, reflect_emitted  # noqa: E402
-from harness.toolchain.back.naga import NagaGlslBackend, WgslBackend  # noqa: E402
-from harness.toolchain.back.spirvcross import SpirvCrossBackend  # noqa: E402
+from harness.toolchain import package, pipeline, reflection  # noqa: E402
 from harness.toolchain.jobs import jobs_of  # noqa: E402
-from harness.toolchain.reflection import StageReflection, Unrepresentable, from_emitted, read_manifest  # noqa: E402
+from harness.toolchain.reflection import (  # noqa: E402
+    StageReflection,
+    Unrepresentable,
+    from_emitted,
+    glsl_spelling,
+    read_manifest,
+)
 from harness.toolchain.variants import HLSL_DIR, load, select  # noqa: E402
 
 EMITTED: dict[tuple[str, str], dict] = {}
+BUILT: dict[tuple[str, str], StageReflection] = {}
 
 
-def _record(cls) -> None:
-    own = cls.reflect
+def _record() -> None:
+    """Keep each catalog stage's emitted reflection (and the stage the build makes of it)."""
+    own = reflection.catalog_stage
 
-    def reflect(self, spv, text, shader, variant, file, what):
-        r = own(self, spv, text, shader, variant, file, what)
-        e = reflect_emitted.reflect(text, self.target, shader, spv, what)
-        e.setdefault("entry_point", "main")
-        EMITTED[(self.target.name, file)] = e | {
-            "file": file, "shader": shader.name, "variant": variant.name, "target": self.target.name,
-            "language": self.target.language, "stage": shader.stage, "defines": variant.defines}
-        return r
-    cls.reflect = reflect
-
-
-def glsl_spelling(type_: str) -> str:
-    """A WGSL type as GLSL (and SPIRV-Cross's reflection) spells it: f32 -> float, vec4<f32> -> vec4,
-    vec2<i32> -> ivec2, mat4x4<f32> -> mat4; anything else as it is."""
-    scalar = {"f32": "float", "i32": "int", "u32": "uint", "bool": "bool"}
-    if type_ in scalar:
-        return scalar[type_]
-    m = re.fullmatch(r"vec([234])(?:<(f32|i32|u32|bool)>|([fiu]))", type_)
-    if m:
-        kind = m.group(2) or {"f": "f32", "i": "i32", "u": "u32"}[m.group(3)]
-        return {"f32": "", "i32": "i", "u32": "u", "bool": "b"}[kind] + f"vec{m.group(1)}"
-    m = re.fullmatch(r"mat([234])x([234])(?:<f32>|f)", type_)
-    if m:
-        return f"mat{m.group(1)}" if m.group(1) == m.group(2) else f"mat{m.group(1)}x{m.group(2)}"
-    return type_
+    def catalog_stage(entry, module, textures, meta, fp16emu):
+        st = own(entry, module, textures, meta, fp16emu)
+        EMITTED[(entry["target"], entry["file"])] = entry
+        BUILT[(entry["target"], entry["file"])] = st
+        return st
+    reflection.catalog_stage = catalog_stage
 
 
 def _uniforms(s: StageReflection, meaning: bool) -> dict[str, tuple]:
@@ -110,37 +101,25 @@ def compare(cat: StageReflection, em: StageReflection, meaning: bool = False) ->
     return out
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--json", help="write every disagreement here")
-    ap.add_argument("--variant", action="append", help="only these variants (as lutao build --variant)")
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--meaning", action="store_true", help="compare meanings, not spellings (compare's `meaning`)")
-    a = ap.parse_args()
-    for cls in (SpirvCrossBackend, WgslBackend, NagaGlslBackend):
-        _record(cls)
-    catalog_file, _ = package.catalog_files(HLSL_DIR)
-    shaders = load(catalog_file)
-    compiled = pipeline.run(jobs_of(shaders, select(shaders, a.variant, None)), use_cache=False, workers=a.jobs)
-    committed: dict[tuple[str, str], StageReflection] = {}
-    for folder in targets.folders():
-        for name, st in read_manifest(ROOT / folder / "manifest.json").stages.items():
-            committed[(st.target, name)] = st
+def _table(committed: dict[tuple[str, str], StageReflection], meaning: bool) -> dict[str, list[str]]:
+    """Print one table (stages per target, how many agree, the stages each field tells apart) and
+    one example of each disagreement; return every stage's disagreements."""
     rows: dict[str, list[str]] = {}
     by_field: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
-    stages = collections.Counter()
+    stages: collections.Counter = collections.Counter()
     for (target, file), e in sorted(EMITTED.items()):
+        if (target, file) not in committed:
+            continue       # built now, not in the manifests on disk (a variant added since)
         stages[target] += 1
         try:
-            diff = compare(committed[(target, file)], from_emitted(e), a.meaning)
+            diff = compare(committed[(target, file)], from_emitted(e), meaning)
         except Unrepresentable as err:
             diff = [f"unrepresentable: {err}"]
         rows[f"{target}/{file}"] = diff
-        for d in diff:
-            by_field[target][d.split(":", 1)[0]] += 1
-    for f in compiled.failures:
-        print(f"failed: {f.job.key}: {f.message.splitlines()[0]}")
-    print(f"{'target':12} {'stages':>6} {'agree':>6}  disagreements (field: stages)")
+        for field in {d.split(":", 1)[0] for d in diff}:
+            by_field[target][field] += 1
+    print(f"\n{'by meaning' if meaning else 'as written'}:\n{'target':12} {'stages':>6} {'agree':>6}  "
+          "disagreements (field: stages)")
     for t in sorted(stages):
         agree = sum(1 for k, d in rows.items() if k.startswith(t + "/") and not d)
         print(f"{t:12} {stages[t]:6} {agree:6}  " + ", ".join(f"{k}: {n}" for k, n in by_field[t].most_common()))
@@ -151,8 +130,37 @@ def main() -> int:
             if kind not in seen:
                 seen.add(kind)
                 print(f"  e.g. {k}: {x[:300]}")
+    return rows
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", help="write every disagreement here")
+    ap.add_argument("--variant", action="append", help="only these variants (as lutao build --variant)")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    _record()
+    catalog_file, _ = package.catalog_files(HLSL_DIR)
+    shaders = load(catalog_file)
+    compiled = pipeline.run(jobs_of(shaders, select(shaders, a.variant, None)), use_cache=False, workers=a.jobs)
+    committed: dict[tuple[str, str], StageReflection] = {}
+    for folder in targets.folders():
+        for name, st in read_manifest(ROOT / folder / "manifest.json").stages.items():
+            committed[(st.target, name)] = st
+    for f in compiled.failures:
+        print(f"failed: {f.job.key}: {f.message.splitlines()[0]}")
+    every = {}
+    for meaning in (False, True):
+        rows = _table(committed, meaning)
+        every["by meaning" if meaning else "as written"] = rows
+    # What the build writes (catalog_stage: the emitted reflection and the catalog's facts) is the
+    # committed stage itself.
+    same = sum(1 for k, st in BUILT.items() if k in committed and
+               {**st.to_json(), "sha256": ""} == {**committed[k].to_json(), "sha256": ""})
+    print(f"\ncatalog_stage (what lutao build writes): {same} of {sum(1 for k in BUILT if k in committed)} "
+          "stages equal to the committed manifests'")
     if a.json:
-        Path(a.json).write_text(json.dumps(rows, indent=1, sort_keys=True) + "\n")
+        Path(a.json).write_text(json.dumps(every, indent=1, sort_keys=True) + "\n")
     return 0
 
 

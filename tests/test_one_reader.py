@@ -99,3 +99,19 @@ def test_a_malformed_entry_in_either_form_is_one_error_naming_the_file(form: str
     assert str(e2.value) == msg
     code, _, err = run(capsys, "cost", "--root", root, "--out", tmp_path / "cost")
     assert code == 2 and str(path) in err and "Traceback" not in err
+
+
+def test_the_catalogs_stages_are_the_emitted_reflection_with_the_catalogs_own_facts(tmp_path: Path) -> None:
+    """Issue 30 (b): no generator reflects on its own; a catalog stage is the emitted program's
+    reflection (reflect_emitted, as a user's build records it) with the catalog's facts on top
+    (reflection.catalog_stage), and it is what the committed manifests say, byte for byte
+    (`lutao build --check` checks every stage). ao_upsample's textures are declared in the text in
+    another order than the module binds them: its GL units follow the module."""
+    from harness.toolchain import build
+    from harness.toolchain.back import GENERATORS
+    assert not any(hasattr(cls, "reflect") for cls in GENERATORS.values())
+    res = build.build(tmp_path / "out", variants=["ao_upsample.default", "ao_composite.default"], use_cache=False)
+    assert {o.key.split(".")[-1] for o in res.outputs} >= {"es100", "es300", "es300-naga", "wgsl"}
+    for o in res.outputs:
+        folder, name = o.rel.split("/")
+        assert o.reflection == read_manifest(REPO_ROOT / folder / "manifest.json").entries[name], o.rel

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .. import languages, targets
 from ..errors import CompileError, LutaoError
-from . import front, reflect_emitted, spirv, validate
+from . import front, reflect_emitted, reflection, spirv, validate
 from .back import backend_for
 from .buildcache import file_digest
 from .jobs import Failure, Job, Output
@@ -80,14 +80,26 @@ def _target(job: Job, base: Path, used: str, invalid: str | None, tmpd: Path) ->
             # A user's manifest: read from the emitted program itself (the names a driver reports).
             refl = reflect_emitted.manifest_entry(job, text, spv, checks, w)
         else:
-            # lutao's own manifest: its conventions (one varying, loose globals), checked against
-            # the text and the drivers after the build (driver_check.check).
-            own = backend.reflect(spv, text, shader, v, Path(job.rel).name, w)
+            # lutao's own manifest: the same reflection of the emitted program, with the catalog's
+            # own facts on top (reflection.catalog_stage), checked against the drivers after the
+            # build (driver_check.check).
+            own = reflection.catalog_stage(emitted_entry(job, text, spv, w), reflection.spirv_reflect(spv, w),
+                                           shader.textures, v.meta, v.fp16emu)
             own.sha256 = hashlib.sha256(text.encode()).hexdigest()
             refl = own.to_json()
     except LutaoError as e:
         return Failure(job, str(e), text)
     return Output(job.rel, text, refl, [c.__dict__ for c in checks], key=job.key)
+
+
+def emitted_entry(job: Job, text: str, spv: Path, what: str) -> dict:
+    """The emitted program's reflection (reflect_emitted) with the names of the stage it is: what
+    reflection.from_emitted reads of a user's manifest entry."""
+    target = targets.get(job.target)
+    r = reflect_emitted.reflect(text, target, job.shader, spv, what)
+    return r | {"file": Path(job.rel).name, "shader": job.shader.name, "variant": job.variant.name,
+                "target": job.target, "language": target.language, "stage": job.shader.stage,
+                "defines": job.variant.defines, "entry_point": r.get("entry_point") or "main"}
 
 
 def unrolled_loop_refusal(title: str) -> str:

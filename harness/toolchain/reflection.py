@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from dataclasses import asdict, dataclass, field
@@ -128,15 +129,6 @@ def spirv_reflect(spv: Path, what: str) -> dict:
     return json.loads(run("spirv-cross", [str(spv), "--reflect"], what=what).stdout)
 
 
-def block_members(refl: dict) -> tuple[str | None, int | None, int | None, list[tuple[str, str, int]]]:
-    ubos = refl.get("ubos", [])
-    if not ubos:
-        return None, None, None, []
-    ubo = ubos[0]
-    members = [(m["name"], m["type"], m["offset"]) for m in refl["types"][ubo["type"]]["members"]]
-    return ubo["name"], ubo["binding"], ubo["block_size"], members
-
-
 CATALOG = "lutao build"                                     # lutao's own catalog's manifests
 USER_BUILDS = ("lutao build --shader", "lutao build --src")   # a user's shaders' manifests
 
@@ -198,6 +190,60 @@ def from_emitted(st: dict) -> StageReflection:
     return StageReflection(st["file"], st["shader"], st["variant"], st["target"], stage, dict(st["defines"]),
                            bool(st.get("fp16emu", False)), block, binding, size, struct, uniforms, textures,
                            _interfaces(st["inputs"]), _interfaces(st["outputs"]), meta, st.get("sha256", ""))
+
+
+def glsl_spelling(type_: str) -> str:
+    """A type as GLSL (and SPIRV-Cross's reflection of a module) spells it: WGSL's f32 -> float,
+    vec4<f32> or vec4f -> vec4, vec2<i32> -> ivec2, mat4x4<f32> -> mat4; a GLSL type as it is."""
+    scalar = {"f32": "float", "i32": "int", "u32": "uint"}
+    if type_ in scalar:
+        return scalar[type_]
+    m = re.fullmatch(r"vec([234])(?:<(f32|i32|u32|bool)>|([fiu]))", type_)
+    if m:
+        kind = m.group(2) or {"f": "f32", "i": "i32", "u": "u32"}[m.group(3)]
+        return {"f32": "", "i32": "i", "u32": "u", "bool": "b"}[kind] + f"vec{m.group(1)}"
+    m = re.fullmatch(r"mat([234])x([234])(?:<f32>|f)", type_)
+    if m:
+        return f"mat{m.group(1)}" if m.group(1) == m.group(2) else f"mat{m.group(1)}x{m.group(2)}"
+    return type_
+
+
+def catalog_stage(entry: dict, module: dict, textures: dict, variant_meta: dict, fp16emu: bool) -> StageReflection:
+    """A stage of lutao's catalog: the emitted program's own reflection (`entry`, a user's manifest
+    entry's reflection: from_emitted), with what the catalog adds on top -- each texture's sampler
+    state (variants.toml, `textures`: HLSL name -> state), the variant's meta and emulation, and
+    the numbering its contract publishes, from the SPIR-V module the program was translated from
+    (`module`, spirv_reflect): GL textures at units in the module's binding order, the module's
+    binding of a GL uniform block, a split sampler's set and sampler binding (a WGSL texture's
+    sampler: the one of its HLSL name), the uniform buffer by the module's name, and every type
+    spelt as GLSL spells it (one spelling for the contract's readers in every language)."""
+    st = from_emitted(entry)
+    wgsl = "bindings" in entry
+    combined = {t["name"]: t for t in module.get("textures", [])}
+    split = {i["name"].removesuffix("_image"): i for i in module.get("separate_images", [])}
+    smp = {s["name"].removesuffix("_sampler"): s["binding"] for s in module.get("separate_samplers", [])}
+    samplers = dict(st.meta.get("samplers", {}))  # type: ignore[call-overload]
+    tex: list[tuple[int, Texture]] = []
+    for t in st.textures:
+        state = dict(textures[t.hlsl_name].as_dict()) if t.hlsl_name in textures else {}
+        if wgsl:
+            tex.append((t.unit, dataclasses.replace(t, sampler_binding=samplers.get(t.hlsl_name), state=state)))
+            continue
+        img = split.get(t.hlsl_name)
+        tex.append(((img or combined.get(t.hlsl_name) or {}).get("binding", 0), dataclasses.replace(
+            t, group=img.get("set", 0) if img else None, sampler_binding=smp.get(t.hlsl_name) if img else None,
+            state=state)))
+    # In the module's binding order; a GL texture's unit is its place in it (WGSL's is its binding).
+    ordered = [t for _, t in sorted(tex, key=lambda x: x[0])]
+    if not wgsl:
+        ordered = [dataclasses.replace(t, unit=unit) for unit, t in enumerate(ordered)]
+    ubo = module.get("ubos", [])
+    block, binding = st.uniform_block, st.uniform_block_binding
+    if ubo and block is not None:
+        block, binding = (ubo[0]["name"], binding) if wgsl else (block, ubo[0]["binding"])
+    return dataclasses.replace(
+        st, uniform_block=block, uniform_block_binding=binding, fp16emu=fp16emu, meta=dict(variant_meta),
+        uniforms=[dataclasses.replace(u, type=glsl_spelling(u.type)) for u in st.uniforms], textures=ordered)
 
 
 @dataclass

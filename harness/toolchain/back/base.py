@@ -1,4 +1,5 @@
-"""What every generator does: pick its SPIR-V passes, translate, reflect."""
+"""What every generator does: pick its SPIR-V passes and translate. What a generated program
+declares is read from the program itself (reflect_emitted; a catalog stage: reflection.catalog_stage)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ from pathlib import Path
 from ...errors import CompileError
 from ...targets import Target
 from .. import spirv
-from ..reflection import Interface, StageReflection, Texture, Uniform
 from ..variants import Shader, Variant
 
 
@@ -71,20 +71,6 @@ class Backend(ABC):
 
     @abstractmethod
     def translate(self, spv: Path, shader: Shader, variant: Variant, out: Path, what: str) -> str: ...
-
-    @abstractmethod
-    def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
-                what: str) -> StageReflection: ...
-
-    def reflection(self, file: str, shader: Shader, variant: Variant, *, block: str | None,
-                   binding: int | None, size: int | None, uniforms: list[Uniform], textures: list[Texture],
-                   inputs: list[Interface], outputs: list[Interface]) -> StageReflection:
-        """The stage's reflection: what the variant declares plus what this generator found."""
-        return StageReflection(
-            file=file, shader=shader.name, variant=variant.name, target=self.target.name, stage=shader.stage,
-            defines=variant.defines, fp16emu=variant.fp16emu, uniform_block=block,
-            uniform_block_binding=binding, uniform_block_size=size, uniforms=uniforms, textures=textures,
-            inputs=inputs, outputs=outputs, meta=dict(variant.meta))
 
     def header(self, shader: Shader, variant: Variant) -> str:
         spell = lambda v: str(v).lower() if isinstance(v, bool) else str(v)  # noqa: E731 -- HLSL's true/false

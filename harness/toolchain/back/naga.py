@@ -7,7 +7,6 @@ from pathlib import Path
 
 from .. import spirv
 from ..proc import run
-from ..reflection import Interface, StageReflection, Texture, Uniform, block_members, spirv_reflect
 from ..variants import Shader, Variant
 from .base import Backend, relax_passes
 
@@ -43,17 +42,6 @@ class _Naga(Backend):
             return f"{first}\n{self.header(shader, variant)}\n{rest}"
         return f"{self.header(shader, variant)}\n{text}"
 
-    def _textures(self, refl: dict, shader: Shader, name_of) -> list[Texture]:
-        samplers = {s["name"].removesuffix("_sampler"): s for s in refl.get("separate_samplers", [])}
-        out = []
-        for unit, img in enumerate(sorted(refl.get("separate_images", []), key=lambda t: t["binding"])):
-            hlsl = img["name"].removesuffix("_image")
-            smp = samplers.get(hlsl)
-            out.append(Texture(name_of(img), hlsl, img["binding"] if self.target.runtime == "wgpu" else unit,
-                               smp["binding"] if smp else None, img["set"],
-                               shader.textures[hlsl].as_dict() if hlsl in shader.textures else {}))
-        return out
-
 
 def _semantic_member_names(wgsl: str, spirv_text: str) -> str:
     """naga names a vertex stage's output members member_1, member_2, ...; each takes the name of
@@ -68,45 +56,8 @@ def _semantic_member_names(wgsl: str, spirv_text: str) -> str:
     return wgsl
 
 
-LOC_RE = re.compile(r"@location\((\d+)\)\s+(\w+)\s*:\s*([\w<>]+)")
-
-
-def wgsl_interface(text: str) -> tuple[list[Interface], list[Interface]]:
-    """Entry-point inputs and outputs as WGSL names them; WGSL stages link by @location."""
-    entry = re.search(r"@(vertex|fragment)\s*\n?fn main\((.*?)\)\s*(->\s*([^{]*))?\{", text, re.S)
-    if not entry:
-        raise ValueError("naga's WGSL has no @vertex/@fragment fn main")
-    ins = [Interface(n, int(loc), t) for loc, n, t in LOC_RE.findall(entry.group(2))]
-    ret = (entry.group(4) or "").strip()
-    outs: list[Interface] = []
-    m = re.match(r"@location\((\d+)\)\s+([\w<>]+)", ret)
-    if m:
-        outs.append(Interface("return", int(m.group(1)), m.group(2)))
-    elif ret:
-        struct = re.search(rf"struct {re.escape(ret)} \{{(.*?)\}}", text, re.S)
-        outs = [Interface(n, int(loc), t) for loc, n, t in LOC_RE.findall(struct.group(1))] if struct else []
-    return ins, outs
-
-
-def padded(size: int | None) -> int | None:
-    """A uniform block's size as the runtime must allocate it: a WGSL uniform struct's size is a
-    multiple of its 16-byte alignment, and GL's std140 block data size a multiple of a vec4, which
-    the SPIR-V block's end (52 for a float after three vec4s) is not (driver: 64)."""
-    return None if size is None else -(-size // 16) * 16
-
-
 class WgslBackend(_Naga):
     suffix = ".wgsl"
-
-    def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
-                what: str) -> StageReflection:
-        refl = spirv_reflect(spv, what)
-        block, binding, size, members = block_members(refl)
-        uniforms = [Uniform(n, n, t, off) for n, t, off in members]
-        textures = self._textures(refl, shader, lambda img: img["name"])
-        ins, outs = wgsl_interface(text)
-        return self.reflection(file, shader, variant, block=block, binding=binding, size=padded(size),
-                               uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)
 
 
 class NagaGlslBackend(_Naga):
@@ -116,22 +67,3 @@ class NagaGlslBackend(_Naga):
         # The source is HLSL: D3D clip space already matches GL's orientation, so no y flip.
         return ["--profile", "es300", "--entry-point", shader.entry, "--shader-stage", shader.stage,
                 "--keep-coordinate-space"]
-
-    def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
-                what: str) -> StageReflection:
-        refl = spirv_reflect(spv, what)
-        _, binding, size, members = block_members(refl)
-        st = "fs" if shader.stage == "frag" else "vs"
-        m = re.search(r"uniform (\w+) \{ \w+ (\w+); \};", text)
-        block, inst = (m.group(1), m.group(2)) if m else (None, None)
-        uniforms = [Uniform(f"{inst}.{n}", n, t, off) for n, t, off in members] if inst else []
-        textures = self._textures(refl, shader, lambda img: f"_group_{img['set']}_binding_{img['binding']}_{st}")
-        pin, pout = ("p2vs", "vs2fs") if shader.stage == "vert" else ("vs2fs", "fs2p")
-        ins = [Interface(f"_{pin}_location{i['location']}", i["location"], i["type"]) for i in refl.get("inputs", [])]
-        outs = [Interface(f"_{pout}_location{o['location']}", o["location"], o["type"])
-                for o in refl.get("outputs", [])]
-        for itf in ins + outs:
-            if not re.search(rf"\b{itf.name}\b", text):
-                raise ValueError(f"{file}: naga's output has no {itf.name}; its naming scheme changed")
-        return self.reflection(file, shader, variant, block=block, binding=binding, size=padded(size),
-                               uniforms=uniforms, textures=textures, inputs=ins, outputs=outs)

@@ -7,7 +7,6 @@ from pathlib import Path
 
 from .. import spirv
 from ..proc import run
-from ..reflection import Interface, StageReflection, Texture, Uniform, block_members, spirv_reflect
 from ..variants import Shader, Variant
 from .base import Backend
 
@@ -66,23 +65,3 @@ class SpirvCrossBackend(Backend):
         if self.legalise_es100 and shader.stage == "frag" and variant.settings.get("PRECISION_MEDIUMP"):
             rest = guard_highp(rest)
         return f"{first}\n{self.header(shader, variant)}\n{rest}"
-
-    def reflect(self, spv: Path, text: str, shader: Shader, variant: Variant, file: str,
-                what: str) -> StageReflection:
-        refl = spirv_reflect(spv, what)
-        _, _, _, members = block_members(refl)
-        # Every member of the struct is declared in the code, and GL drivers report every one as an
-        # active uniform (llvmpipe, ANGLE), used or not: list them all, as the driver does.
-        uniforms = [Uniform(f"{GLOBALS}.{n}", n, t, None) for n, t, _ in members]
-        textures = [Texture(t["name"], t["name"], unit, None, None,
-                            shader.textures[t["name"]].as_dict() if t["name"] in shader.textures else {})
-                    for unit, t in enumerate(sorted(refl.get("textures", []), key=lambda t: t["binding"]))]
-        ins = [Interface(VARYING if shader.stage == "frag" else i["name"], i["location"], i["type"])
-               for i in refl.get("inputs", [])]
-        outs = [Interface(VARYING if shader.stage == "vert" else
-                          (FRAG_OUT if self.version >= 300 else "gl_FragData[0]"), o["location"], o["type"])
-                for o in refl.get("outputs", [])]
-        refl_ = self.reflection(file, shader, variant, block=None, binding=None, size=None, uniforms=uniforms,
-                                textures=textures, inputs=ins, outputs=outs)
-        refl_.uniform_struct = GLOBALS if uniforms else None
-        return refl_
