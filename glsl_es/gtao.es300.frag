@@ -24,62 +24,62 @@ layout(location = 0) out highp vec4 fragColor;
 
 void main()
 {
-    highp vec4 _53 = texture(_CameraDepthNormalsTexture, scrPos);
-    highp float _55 = dot(_53.zw, vec2(1.0, 0.0039215688593685626983642578125));
-    highp vec3 _57 = _53.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
-    highp float _59 = 2.0 / dot(_57, _57);
-    highp vec3 _65 = vec3(_57.xy * _59, _59 - 1.0);
-    highp vec3 _79 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_55, 1.0, _Globals._Orthographic), -_55);
-    highp vec3 _84 = mix(-_79, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
-    highp vec3 _87 = _84 * inversesqrt(dot(_84, _84));
-    highp float _103 = (_Globals._SampleRange * 0.00048828125) / mix(_55, 1.0, _Globals._Orthographic);
-    highp float _106 = _Globals._Area * 0.00048828125;
-    highp float _108 = 1.0 / (_106 * _106);
-    highp vec2 _110;
-    highp float _113;
-    _110 = normalize((texture(_NoiseTex, scrPos * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
-    _113 = 0.0;
+    highp vec4 _54 = texture(_CameraDepthNormalsTexture, scrPos);
+    highp float _56 = dot(_54.zw, vec2(1.0, 0.0039215688593685626983642578125));
+    highp vec3 _58 = _54.xyz * vec3(3.55539989471435546875, 3.55539989471435546875, 0.0) + vec3(-1.777699947357177734375, -1.777699947357177734375, 1.0);
+    highp float _60 = 2.0 / dot(_58, _58);
+    highp vec3 _66 = vec3(_58.xy * _60, _60 - 1.0);
+    highp vec3 _80 = vec3((((scrPos * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_56, 1.0, _Globals._Orthographic), -_56);
+    highp vec3 _85 = mix(-_80, vec3(0.0, 0.0, 1.0), vec3(_Globals._Orthographic));
+    highp vec3 _88 = _85 * inversesqrt(dot(_85, _85));
+    highp float _104 = (_Globals._SampleRange * 0.00048828125) / mix(_56, 1.0, _Globals._Orthographic);
+    highp float _107 = _Globals._Area * 0.00048828125;
+    highp float _109 = 1.0 / (_107 * _107);
     highp vec2 _111;
     highp float _114;
-    for (int _115 = 0; _115 < 4; _110 = _111, _113 = _114, _115++)
+    _111 = normalize((texture(_NoiseTex, scrPos * _Globals._NoiseFactor).xy * 2.0) - vec2(1.0));
+    _114 = 0.0;
+    highp vec2 _112;
+    highp float _115;
+    for (int _116 = 0; _116 < 4; _111 = _112, _114 = _115, _116++)
     {
-        highp vec3 _122 = vec3(_110, 0.0);
-        highp vec3 _125 = _122 - (_87 * dot(_122, _87));
-        highp vec3 _127 = normalize(cross(_125, _87));
-        highp vec3 _130 = _65 - (_127 * dot(_65, _127));
-        highp float _131 = length(_130);
-        highp float _134 = (dot(_125, _130) >= 0.0) ? 1.0 : (-1.0);
-        highp float _137 = clamp(dot(_130, _87) / _131, 0.0, 1.0);
-        highp float _138 = acos(_137);
-        highp float _139 = _134 * _138;
-        highp float _141 = cos(_134 * _138 + 1.57079637050628662109375);
-        highp float _143 = cos(_134 * _138 + (-1.57079637050628662109375));
-        highp float _145;
-        highp float _148;
-        _145 = _141;
-        _148 = _143;
-        for (int _150 = 1; _150 <= 4; )
+        highp vec3 _123 = vec3(_111, 0.0);
+        highp vec3 _126 = _123 - (_88 * dot(_123, _88));
+        highp vec3 _128 = normalize(cross(_126, _88));
+        highp vec3 _131 = _66 - (_128 * dot(_66, _128));
+        highp float _132 = length(_131);
+        highp float _135 = (dot(_126, _131) >= 0.0) ? 1.0 : (-1.0);
+        highp float _138 = clamp(dot(_131, _88) / _132, 0.0, 1.0);
+        highp float _139 = acos(_138);
+        highp float _140 = _135 * _139;
+        highp float _142 = cos(_135 * _139 + 1.57079637050628662109375);
+        highp float _144 = cos(_135 * _139 + (-1.57079637050628662109375));
+        highp float _146;
+        highp float _149;
+        _146 = _142;
+        _149 = _144;
+        for (int _151 = 1; _151 <= 4; )
         {
-            highp vec2 _157 = (_110 * _103) * (float(_150) * 0.25);
-            highp vec2 _158 = scrPos + _157;
-            highp float _162 = dot(texture(_CameraDepthNormalsTexture, _158).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _177 = vec3((((_158 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_162, 1.0, _Globals._Orthographic), -_162) - _79;
-            highp float _178 = dot(_177, _177);
-            highp vec2 _187 = scrPos - _157;
-            highp float _191 = dot(texture(_CameraDepthNormalsTexture, _187).zw, vec2(1.0, 0.0039215688593685626983642578125));
-            highp vec3 _206 = vec3((((_187 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_191, 1.0, _Globals._Orthographic), -_191) - _79;
-            highp float _207 = dot(_206, _206);
-            _145 = max(_145, mix(_141, dot(_177, _87) / sqrt(_178 + 9.9999999600419720025001879548654e-13), clamp((-_178) * _108 + 1.0, 0.0, 1.0)));
-            _148 = max(_148, mix(_143, dot(_206, _87) / sqrt(_207 + 9.9999999600419720025001879548654e-13), clamp((-_207) * _108 + 1.0, 0.0, 1.0)));
-            _150++;
+            highp vec2 _158 = (_111 * _104) * (float(_151) * 0.25);
+            highp vec2 _169 = clamp(scrPos + _158, _Globals._CameraParams.zw * 0.5, vec2(1.0) - (_Globals._CameraParams.zw * 0.5));
+            highp float _173 = dot(texture(_CameraDepthNormalsTexture, _169).zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _188 = vec3((((_169 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_173, 1.0, _Globals._Orthographic), -_173) - _80;
+            highp float _189 = dot(_188, _188);
+            highp vec2 _208 = clamp(scrPos - _158, _Globals._CameraParams.zw * 0.5, vec2(1.0) - (_Globals._CameraParams.zw * 0.5));
+            highp float _212 = dot(texture(_CameraDepthNormalsTexture, _208).zw, vec2(1.0, 0.0039215688593685626983642578125));
+            highp vec3 _227 = vec3((((_208 * 2.0) - vec2(1.0)) * _Globals._CameraParams.xy) * mix(_212, 1.0, _Globals._Orthographic), -_212) - _80;
+            highp float _228 = dot(_227, _227);
+            _146 = max(_146, mix(_142, dot(_188, _88) / sqrt(_189 + 9.9999999600419720025001879548654e-13), clamp((-_189) * _109 + 1.0, 0.0, 1.0)));
+            _149 = max(_149, mix(_144, dot(_227, _88) / sqrt(_228 + 9.9999999600419720025001879548654e-13), clamp((-_228) * _109 + 1.0, 0.0, 1.0)));
+            _151++;
             continue;
         }
-        highp float _222 = _134 * _138 + clamp((-_134) * _138 + (-acos(clamp(_148, -1.0, 1.0))), -1.57079637050628662109375, 1.57079637050628662109375);
-        highp float _228 = _134 * _138 + clamp((-_134) * _138 + acos(clamp(_145, -1.0, 1.0)), -1.57079637050628662109375, 1.57079637050628662109375);
-        _114 = _131 * ((((2.0 * _222) * sin(_139) + _137) - cos(2.0 * _222 + (-_139))) * 0.25 + ((((2.0 * _228) * sin(_139) + _137) - cos(2.0 * _228 + (-_139))) * 0.25)) + _113;
-        _111 = vec2(0.707106769084930419921875 * _110.x + (_110.y * (-0.707106769084930419921875)), 0.707106769084930419921875 * (_110.x + _110.y));
+        highp float _243 = _135 * _139 + clamp((-_135) * _139 + (-acos(clamp(_149, -1.0, 1.0))), -1.57079637050628662109375, 1.57079637050628662109375);
+        highp float _249 = _135 * _139 + clamp((-_135) * _139 + acos(clamp(_146, -1.0, 1.0)), -1.57079637050628662109375, 1.57079637050628662109375);
+        _115 = _132 * ((((2.0 * _243) * sin(_140) + _138) - cos(2.0 * _243 + (-_140))) * 0.25 + ((((2.0 * _249) * sin(_140) + _138) - cos(2.0 * _249 + (-_140))) * 0.25)) + _114;
+        _112 = vec2(0.707106769084930419921875 * _111.x + (_111.y * (-0.707106769084930419921875)), 0.707106769084930419921875 * (_111.x + _111.y));
     }
-    highp float _257 = max(clamp(_113 * 0.25, 0.0, 1.0), 1.0 - step(_55, 1.0));
-    fragColor = vec4(_257, _257, _257, 1.0);
+    highp float _278 = max(clamp(_114 * 0.25, 0.0, 1.0), 1.0 - step(_56, 1.0));
+    fragColor = vec4(_278, _278, _278, 1.0);
 }
 

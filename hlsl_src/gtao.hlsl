@@ -22,10 +22,13 @@
 #define HALF_PI 1.57079632679
 
 
-// The horizon cosine a sample at `suv` gives, faded towards `low` beyond the radius.
+// The horizon cosine a sample at `suv` gives, faded towards `low` beyond the radius. Past the
+// screen's edge the sample is the edge texel where that texel is (suv clamped to the edge texels'
+// centres), not the edge's depth moved off-screen, a wall that was not there (as hbao's).
 float HorizonCos(float2 suv, float3 p, float3 view, float low, float inv_reach2)
 {
-    float3 delta = ViewPosition(suv, DecodeFloatRG(tex2D(_CameraDepthNormalsTexture, suv).zw)) - p;
+    float2 cuv = clamp(suv, 0.5 * _CameraParams.zw, 1.0 - 0.5 * _CameraParams.zw);
+    float3 delta = ViewPosition(cuv, DecodeFloatRG(tex2D(_CameraDepthNormalsTexture, cuv).zw)) - p;
     float len2 = dot(delta, delta);
     float shc = dot(delta, view) / sqrt(len2 + 1e-12);
     float weight = saturate(1.0 - len2 * inv_reach2);

@@ -199,7 +199,7 @@ def test_the_readmes_orthographic_camera_runs_as_written(browser_ok: None, bundl
 
 
 # gtao samples at uv + offset from the pixel's unsnapped scrPos (hbao snaps to texel centres), and an
-# orthographic radius is the same offset at every depth: measured on SwiftShader at 320x240, 22% of
+# orthographic radius is the same offset at every depth: measured on SwiftShader at 320x240, 28% of
 # pixels then change by more than the model's ambiguity under its thousandth-of-a-pixel jitters, past
 # the 15% the port verdict judges. The determined pixels are judged here instead, at the bar the
 # other cases measure (hbao: 6e-6 mean against the model; gtao measured 3.6e-5 on 72% of the drawn pixels).

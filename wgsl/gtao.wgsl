@@ -23,117 +23,121 @@ var<private> pixel_u002e_scrPos_1: vec2<f32>;
 var<private> u0040_entryPointOutput: vec4<f32>;
 
 fn main_1() {
-    var phi_118_: vec2<f32>;
-    var phi_121_: f32;
-    var phi_123_: i32;
-    var phi_153_: f32;
-    var phi_156_: f32;
-    var phi_158_: i32;
+    var phi_119_: vec2<f32>;
+    var phi_122_: f32;
+    var phi_124_: i32;
+    var phi_154_: f32;
+    var phi_157_: f32;
+    var phi_159_: i32;
     var local: f32;
     var local_1: f32;
     var local_2: f32;
     var local_3: vec2<f32>;
     var local_4: f32;
 
-    let _e32 = pixel_u002e_scrPos_1;
-    let _e33 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e32);
-    let _e35 = dot(_e33.zw, vec2<f32>(1f, 0.003921569f));
-    let _e37 = fma(_e33.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
-    let _e39 = (2f / dot(_e37, _e37));
-    let _e41 = (_e37.xy * _e39);
-    let _e45 = vec3<f32>(_e41.x, _e41.y, (_e39 - 1f));
-    let _e49 = _Globals._CameraParams;
-    let _e53 = _Globals._Orthographic;
-    let _e55 = ((((_e32 * 2f) - vec2<f32>(1f, 1f)) * _e49.xy) * mix(_e35, 1f, _e53));
-    let _e59 = vec3<f32>(_e55.x, _e55.y, -(_e35));
-    let _e62 = _Globals._Orthographic;
-    let _e64 = mix(-(_e59), vec3<f32>(0f, 0f, 1f), vec3(_e62));
-    let _e67 = (_e64 * inverseSqrt(dot(_e64, _e64)));
-    let _e69 = _Globals._NoiseFactor;
-    let _e71 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e32 * _e69));
-    let _e77 = _Globals._SampleRange;
-    let _e80 = _Globals._Orthographic;
-    let _e84 = _Globals._Area;
-    let _e85 = (_e84 * 0.00048828125f);
-    let _e87 = (1f / (_e85 * _e85));
-    phi_118_ = normalize(((_e71.xy * 2f) - vec2<f32>(1f, 1f)));
-    phi_121_ = 0f;
-    phi_123_ = 0i;
+    let _e33 = pixel_u002e_scrPos_1;
+    let _e34 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e33);
+    let _e36 = dot(_e34.zw, vec2<f32>(1f, 0.003921569f));
+    let _e38 = fma(_e34.xyz, vec3<f32>(3.5554f, 3.5554f, 0f), vec3<f32>(-1.7777f, -1.7777f, 1f));
+    let _e40 = (2f / dot(_e38, _e38));
+    let _e42 = (_e38.xy * _e40);
+    let _e46 = vec3<f32>(_e42.x, _e42.y, (_e40 - 1f));
+    let _e50 = _Globals._CameraParams;
+    let _e54 = _Globals._Orthographic;
+    let _e56 = ((((_e33 * 2f) - vec2<f32>(1f, 1f)) * _e50.xy) * mix(_e36, 1f, _e54));
+    let _e60 = vec3<f32>(_e56.x, _e56.y, -(_e36));
+    let _e63 = _Globals._Orthographic;
+    let _e65 = mix(-(_e60), vec3<f32>(0f, 0f, 1f), vec3(_e63));
+    let _e68 = (_e65 * inverseSqrt(dot(_e65, _e65)));
+    let _e70 = _Globals._NoiseFactor;
+    let _e72 = textureSample(_NoiseTex_image, _NoiseTex_sampler, (_e33 * _e70));
+    let _e78 = _Globals._SampleRange;
+    let _e81 = _Globals._Orthographic;
+    let _e85 = _Globals._Area;
+    let _e86 = (_e85 * 0.00048828125f);
+    let _e88 = (1f / (_e86 * _e86));
+    phi_119_ = normalize(((_e72.xy * 2f) - vec2<f32>(1f, 1f)));
+    phi_122_ = 0f;
+    phi_124_ = 0i;
     loop {
-        let _e89 = phi_118_;
-        let _e91 = phi_121_;
-        let _e93 = phi_123_;
-        local_2 = _e91;
-        if (_e93 < 4i) {
-            let _e97 = vec3<f32>(_e89.x, _e89.y, 0f);
-            let _e100 = (_e97 - (_e67 * dot(_e97, _e67)));
-            let _e102 = normalize(cross(_e100, _e67));
-            let _e105 = (_e45 - (_e102 * dot(_e45, _e102)));
-            let _e106 = length(_e105);
-            let _e109 = select(-1f, 1f, (dot(_e100, _e105) >= 0f));
-            let _e112 = clamp((dot(_e105, _e67) / _e106), 0f, 1f);
-            let _e113 = acos(_e112);
-            let _e114 = (_e109 * _e113);
-            let _e116 = cos(fma(_e109, _e113, 1.5707964f));
-            let _e118 = cos(fma(_e109, _e113, -1.5707964f));
-            phi_153_ = _e116;
-            phi_156_ = _e118;
-            phi_158_ = 1i;
+        let _e90 = phi_119_;
+        let _e92 = phi_122_;
+        let _e94 = phi_124_;
+        local_2 = _e92;
+        if (_e94 < 4i) {
+            let _e98 = vec3<f32>(_e90.x, _e90.y, 0f);
+            let _e101 = (_e98 - (_e68 * dot(_e98, _e68)));
+            let _e103 = normalize(cross(_e101, _e68));
+            let _e106 = (_e46 - (_e103 * dot(_e46, _e103)));
+            let _e107 = length(_e106);
+            let _e110 = select(-1f, 1f, (dot(_e101, _e106) >= 0f));
+            let _e113 = clamp((dot(_e106, _e68) / _e107), 0f, 1f);
+            let _e114 = acos(_e113);
+            let _e115 = (_e110 * _e114);
+            let _e117 = cos(fma(_e110, _e114, 1.5707964f));
+            let _e119 = cos(fma(_e110, _e114, -1.5707964f));
+            phi_154_ = _e117;
+            phi_157_ = _e119;
+            phi_159_ = 1i;
             loop {
-                let _e120 = phi_153_;
-                let _e122 = phi_156_;
-                let _e124 = phi_158_;
-                local = _e122;
-                local_1 = _e120;
-                if (_e124 <= 4i) {
+                let _e121 = phi_154_;
+                let _e123 = phi_157_;
+                let _e125 = phi_159_;
+                local = _e123;
+                local_1 = _e121;
+                if (_e125 <= 4i) {
                     continue;
                 } else {
                     break;
                 }
                 continuing {
-                    let _e129 = ((_e89 * ((_e77 * 0.00048828125f) / mix(_e35, 1f, _e80))) * (f32(_e124) * 0.25f));
-                    let _e130 = (_e32 + _e129);
-                    let _e131 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e130);
-                    let _e133 = dot(_e131.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e130 = ((_e90 * ((_e78 * 0.00048828125f) / mix(_e36, 1f, _e81))) * (f32(_e125) * 0.25f));
+                    let _e133 = _Globals._CameraParams;
                     let _e137 = _Globals._CameraParams;
-                    let _e141 = _Globals._Orthographic;
-                    let _e143 = ((((_e130 * 2f) - vec2<f32>(1f, 1f)) * _e137.xy) * mix(_e133, 1f, _e141));
-                    let _e148 = (vec3<f32>(_e143.x, _e143.y, -(_e133)) - _e59);
-                    let _e149 = dot(_e148, _e148);
-                    let _e159 = (_e32 - _e129);
-                    let _e160 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e159);
-                    let _e162 = dot(_e160.zw, vec2<f32>(1f, 0.003921569f));
-                    let _e166 = _Globals._CameraParams;
-                    let _e170 = _Globals._Orthographic;
-                    let _e172 = ((((_e159 * 2f) - vec2<f32>(1f, 1f)) * _e166.xy) * mix(_e162, 1f, _e170));
-                    let _e177 = (vec3<f32>(_e172.x, _e172.y, -(_e162)) - _e59);
-                    let _e178 = dot(_e177, _e177);
-                    phi_153_ = max(_e120, mix(_e116, (dot(_e148, _e67) / sqrt((_e149 + 0.000000000001f))), clamp(fma(-(_e149), _e87, 1f), 0f, 1f)));
-                    phi_156_ = max(_e122, mix(_e118, (dot(_e177, _e67) / sqrt((_e178 + 0.000000000001f))), clamp(fma(-(_e178), _e87, 1f), 0f, 1f)));
-                    phi_158_ = (_e124 + 1i);
+                    let _e141 = clamp((_e33 + _e130), (_e133.zw * 0.5f), (vec2<f32>(1f, 1f) - (_e137.zw * 0.5f)));
+                    let _e142 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e141);
+                    let _e144 = dot(_e142.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e148 = _Globals._CameraParams;
+                    let _e152 = _Globals._Orthographic;
+                    let _e154 = ((((_e141 * 2f) - vec2<f32>(1f, 1f)) * _e148.xy) * mix(_e144, 1f, _e152));
+                    let _e159 = (vec3<f32>(_e154.x, _e154.y, -(_e144)) - _e60);
+                    let _e160 = dot(_e159, _e159);
+                    let _e172 = _Globals._CameraParams;
+                    let _e176 = _Globals._CameraParams;
+                    let _e180 = clamp((_e33 - _e130), (_e172.zw * 0.5f), (vec2<f32>(1f, 1f) - (_e176.zw * 0.5f)));
+                    let _e181 = textureSample(_CameraDepthNormalsTexture_image, _CameraDepthNormalsTexture_sampler, _e180);
+                    let _e183 = dot(_e181.zw, vec2<f32>(1f, 0.003921569f));
+                    let _e187 = _Globals._CameraParams;
+                    let _e191 = _Globals._Orthographic;
+                    let _e193 = ((((_e180 * 2f) - vec2<f32>(1f, 1f)) * _e187.xy) * mix(_e183, 1f, _e191));
+                    let _e198 = (vec3<f32>(_e193.x, _e193.y, -(_e183)) - _e60);
+                    let _e199 = dot(_e198, _e198);
+                    phi_154_ = max(_e121, mix(_e117, (dot(_e159, _e68) / sqrt((_e160 + 0.000000000001f))), clamp(fma(-(_e160), _e88, 1f), 0f, 1f)));
+                    phi_157_ = max(_e123, mix(_e119, (dot(_e198, _e68) / sqrt((_e199 + 0.000000000001f))), clamp(fma(-(_e199), _e88, 1f), 0f, 1f)));
+                    phi_159_ = (_e125 + 1i);
                 }
             }
-            let _e190 = local;
-            let _e197 = fma(_e109, _e113, clamp(fma(-(_e109), _e113, -(acos(clamp(_e190, -1f, 1f)))), -1.5707964f, 1.5707964f));
-            let _e199 = local_1;
-            let _e205 = fma(_e109, _e113, clamp(fma(-(_e109), _e113, acos(clamp(_e199, -1f, 1f))), -1.5707964f, 1.5707964f));
-            local_3 = vec2<f32>(fma(0.70710677f, _e89.x, (_e89.y * -0.70710677f)), (0.70710677f * (_e89.x + _e89.y)));
-            local_4 = fma(_e106, fma((fma((2f * _e197), sin(_e114), _e112) - cos(fma(2f, _e197, -(_e114)))), 0.25f, ((fma((2f * _e205), sin(_e114), _e112) - cos(fma(2f, _e205, -(_e114)))) * 0.25f)), _e91);
+            let _e211 = local;
+            let _e218 = fma(_e110, _e114, clamp(fma(-(_e110), _e114, -(acos(clamp(_e211, -1f, 1f)))), -1.5707964f, 1.5707964f));
+            let _e220 = local_1;
+            let _e226 = fma(_e110, _e114, clamp(fma(-(_e110), _e114, acos(clamp(_e220, -1f, 1f))), -1.5707964f, 1.5707964f));
+            local_3 = vec2<f32>(fma(0.70710677f, _e90.x, (_e90.y * -0.70710677f)), (0.70710677f * (_e90.x + _e90.y)));
+            local_4 = fma(_e107, fma((fma((2f * _e218), sin(_e115), _e113) - cos(fma(2f, _e218, -(_e115)))), 0.25f, ((fma((2f * _e226), sin(_e115), _e113) - cos(fma(2f, _e226, -(_e115)))) * 0.25f)), _e92);
             continue;
         } else {
             break;
         }
         continuing {
-            let _e243 = local_3;
-            phi_118_ = _e243;
-            let _e246 = local_4;
-            phi_121_ = _e246;
-            phi_123_ = (_e93 + 1i);
+            let _e264 = local_3;
+            phi_119_ = _e264;
+            let _e267 = local_4;
+            phi_122_ = _e267;
+            phi_124_ = (_e94 + 1i);
         }
     }
-    let _e234 = local_2;
-    let _e239 = max(clamp((_e234 * 0.25f), 0f, 1f), (1f - step(_e35, 1f)));
-    u0040_entryPointOutput = vec4<f32>(_e239, _e239, _e239, 1f);
+    let _e255 = local_2;
+    let _e260 = max(clamp((_e255 * 0.25f), 0f, 1f), (1f - step(_e36, 1f)));
+    u0040_entryPointOutput = vec4<f32>(_e260, _e260, _e260, 1f);
     return;
 }
 

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..toolchain.variants import resolve
 from .common import decode_depth, decode_normal, dot, gbuf, screen_uv, view_position, view_scale, view_vector
-from .hbao import noise_direction
+from .hbao import edge_texel, noise_direction
 from .precision import PRECISIONS
 from .ssao import ReferenceInputs
 
@@ -27,9 +27,11 @@ def _cross(P, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _horizon_cos(P, inp, suv, p, view, low, inv_reach2, cam, orthographic=0.0):
+    """HorizonCos (gtao.hlsl): the sample clamped to the edge texels' centres."""
     suv = np.nan_to_num(suv, nan=0.0, posinf=1e9, neginf=-1e9)
-    sd = decode_depth(P, gbuf(P, inp, suv))
-    delta = P.q(view_position(P, suv, sd, cam, orthographic) - p)
+    cuv = edge_texel(P, suv, cam[2:4])
+    sd = decode_depth(P, gbuf(P, inp, cuv))
+    delta = P.q(view_position(P, cuv, sd, cam, orthographic) - p)
     len2 = dot(P, delta, delta)
     shc = P.q(dot(P, delta, view) / P.q(np.sqrt(P.q(len2 + P.c(1e-12)))))
     weight = P.q(np.clip(P.q(P.c(1.0) - P.q(len2 * inv_reach2)), 0.0, 1.0))
