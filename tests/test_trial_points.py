@@ -62,6 +62,20 @@ def test_a_wrong_entry_point_is_bad_input_naming_the_file_and_its_entry_points(t
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").rglob("*.frag"))
 
 
+@pytest.mark.parametrize("command", ["build", "matrix"])
+def test_a_packages_wrong_entry_point_is_bad_input_naming_its_lutao_toml(tmp_path: Path, command: str) -> None:
+    src = tmp_path / "pkg"
+    src.mkdir()
+    (src / "grade.hlsl").write_text(GRADE)
+    (src / "lutao.toml").write_text('[package]\nname = "p"\n[[shader]]\nname = "grade"\nsource = "grade.hlsl"\n'
+                                    'entry = "PSMian"\nstage = "frag"\n')
+    res = lutao(command, "--src", str(src), "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr and str(src / "lutao.toml") in res.stderr, res.stderr
+    assert str(src / "grade.hlsl") in res.stderr and "'PSMian'" in res.stderr, res.stderr
+    assert "the file has: PSMain, BlitPS" in res.stderr and "`entry` of shader grade" in res.stderr, res.stderr
+
+
 def test_an_entry_point_in_an_included_header_or_a_macro_is_left_to_glslang(tmp_path: Path) -> None:
     (tmp_path / "common.hlsl").write_text("float4 PSMain(float2 uv : TEXCOORD0) : SV_Target { return uv.xyxy; }\n")
     f = tmp_path / "main.hlsl"

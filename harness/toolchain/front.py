@@ -89,7 +89,8 @@ def read_depfile(path: Path, cwd: Path) -> list[Path]:
     return sorted({(cwd / d).resolve() for d in deps.split()})
 
 
-def check_entry(path: Path, entry: str) -> None:
+def check_entry(path: Path, entry: str, fix: str = "name the HLSL function with --entry NAME (without --entry: main)"
+                ) -> None:
     """Refuse (bad input, exit 2) an --entry the file does not have, before anything is built: the
     name appears nowhere in the file or the headers it includes (comments aside); the message lists
     the entry points they seem to have (entry_points). Where an #include
@@ -114,8 +115,7 @@ def check_entry(path: Path, entry: str) -> None:
         return
     found = list(dict.fromkeys(e for t in texts for e in entry_candidates(t)))
     has = f"the file has: {', '.join(found)}" if found else "no function of the file looks like an entry point"
-    raise LutaoError(f"{path}: has no entry point {entry!r} ({has}); name the HLSL function with --entry NAME "
-                     "(without --entry: main)")
+    raise LutaoError(f"{path}: has no entry point {entry!r} ({has}); {fix}")
 
 
 def entry_candidates(text: str) -> list[str]:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from .. import targets, tomlfile
 from ..errors import LutaoError
+from . import front
 from .variants import Shader, Variant, check_define_values, check_utf8_source
 
 FILE = "lutao.toml"
@@ -118,6 +119,9 @@ def load(folder: Path) -> tuple[dict[str, Shader], dict]:
         if not (folder / s["source"]).is_file():
             raise LutaoError(f"{path}: shader {s['name']}'s source {s['source']} is not in {folder}")
         check_utf8_source(folder / s["source"], f"{path}: shader {s['name']}'s source ")
+        # A wrong entry point is bad input, said before anything is built (as --entry's).
+        front.check_entry(folder / s["source"], s["entry"],
+                          f"name the HLSL function with `entry` of shader {s['name']} in {path}")
         names = tuple(s.get("targets", default_targets))
         variants = {}
         for vname, v in (s.get("variants") or {"default": {}}).items():
