@@ -154,3 +154,38 @@ def test_a_program_that_writes_depth_draws_through_the_bundles_webgpu_module(bro
     # From the manifest, not from reading the program: the stage says it writes depth.
     man = json.loads((out / "build" / "wgsl" / "manifest.json").read_text())
     assert man["stages"]["grade.wgsl"]["writes_depth"] is True
+
+
+DDX = """Texture2D Src : register(t0);
+SamplerState SrcSampler : register(s0);
+cbuffer P { float Gain; };
+float4 PSMain(float2 uv : TEXCOORD0) : SV_Target
+{
+    float3 c = Src.Sample(SrcSampler, uv).rgb;
+    return float4(abs(ddx(c)) * 4.0 + c * Gain, 1.0);
+}
+"""
+
+
+def _smooth(tmp_path: Path, source: str) -> tuple[Path, Path]:
+    f = tmp_path / "grade.hlsl"
+    f.write_text(source)
+    y, x = np.mgrid[0:24, 0:32]
+    img = np.stack([(x / 32) ** 2, y / 24, 0.5 + 0.25 * np.sin(x / 5.0), np.ones_like(x, dtype=float)], -1)
+    png = tmp_path / "src.png"
+    assert oiio.ImageBuf(img.astype(np.float32)).write(str(png), "uint8")
+    return f, png
+
+
+def test_webgl1_enables_the_extensions_a_program_needs_before_compiling(browser_ok: None, gl_ok: None,
+                                                                        tmp_path: Path) -> None:
+    f, png = _smooth(tmp_path, DDX)
+    out = tmp_path / "run"
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es100", "--target", "es300",
+                "--runtime", "gl", "--runtime", "webgl1", "--input", f"Src={png}", "--uniform", "Gain=0.5",
+                "--out", str(out))
+    recs = {r["key"]: r for r in json.loads((out / "results.json").read_text())["records"]}
+    row = recs["grade.default.es100@webgl1"]
+    # Drawn and judged (OES_standard_derivatives enabled by getExtension), not `unsupported`.
+    assert row["status"] in ("pass", "warn") and "size" in row, row
+    assert res.returncode == 0, res.stdout + res.stderr

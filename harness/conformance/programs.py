@@ -322,7 +322,9 @@ def browser_contract(st: dict, prog: Program, samplers: list[str]) -> dict:
     mode = ("buffer" if languages.get(st["language"]).family == "wgsl" else "block") if block else "struct"
     return {"shader": st["shader"], "variant": st["variant"], "target": st["target"], "language": st["language"],
             "stages": {"vertex": {"file": "lutao-vertex", "entry_point": "main"},
-                       "fragment": {"file": st["file"], "entry_point": st["entry_point"]}},
+                       # WebGL 1 enables each before compiling (lutao-webgl.js: enableExtensions).
+                       "fragment": {"file": st["file"], "entry_point": st["entry_point"],
+                                    "extensions": [e["name"] for e in st.get("extensions", [])]}},
             "draw": {"primitive": "triangle-list", "vertex_count": 6, "vertices": [float(x) for x in QUAD],
                      "attribute_format": "float32x2", "attribute": {"name": POSITION, "location": 0}}
             # A program that writes SV_Depth is drawn with a depth attachment (the manifest says so).

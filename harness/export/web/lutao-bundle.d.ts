@@ -12,7 +12,9 @@ export interface ProgramContract {
   target: 'es100' | 'es300' | 'wgsl';
   language: string;
   noise_size: number;
-  stages: { vertex: { file: string; entry_point: string }; fragment: { file: string; entry_point: string } };
+  /** `extensions`: the GLSL extensions a stage needs (WebGL 1 enables them before compiling). */
+  stages: { vertex: { file: string; entry_point: string; extensions?: string[] };
+            fragment: { file: string; entry_point: string; extensions?: string[] } };
   textures: Array<{ name: string; hlsl_name: string; image: string; sampler: Record<string, unknown>; storage: Record<string, unknown> }>;
   uniforms: { set_by: string; members: Array<{ name: string; member: string; default?: number | number[] }> };
   /** How to draw it; `depth` only where the program writes depth (HLSL SV_Depth): a WebGPU pipeline of it needs a depth attachment. */

@@ -49,6 +49,10 @@ export interface Pass {
   dispose(): void;
 }
 export function createPass(gl: GL, program: ProgramContract, sources: { vertex: string; fragment: string }): Pass;
+/** WebGL 1: enables (gl.getExtension) every extension the program's stages need -- each stage's
+ *  `extensions` in the contract, else its source's `#extension` directives -- and returns their
+ *  WebGL names; throws naming one the context lacks. createPass calls it; WebGL 2: []. */
+export function enableExtensions(gl: GL, program: ProgramContract, sources: { vertex: string; fragment: string }): string[];
 export type GLState = Record<string, unknown>;
 export function saveState(gl: GL, units: number[]): GLState;
 export function restoreState(gl: GL, state: GLState): void;

@@ -38,7 +38,33 @@ function compile(gl, type, source, file) {
   return s;
 }
 
+// WebGL 1 compiles an `#extension` directive only once gl.getExtension has enabled it: every
+// extension a stage needs (its contract's `extensions`, else the source's own directives) is
+// enabled before compiling, by its WebGL name; one the context lacks is refused by name.
+const WEBGL_NAMES = { GL_EXT_draw_buffers: 'WEBGL_draw_buffers' };
+export function enableExtensions(gl, program, sources) {
+  if (isWebGL2(gl)) return [];
+  const names = new Set();
+  for (const stage of ['vertex', 'fragment']) {
+    const listed = program.stages[stage]?.extensions;
+    for (const e of listed ?? []) names.add(typeof e === 'string' ? e : e.name);
+    for (const m of (sources[stage] ?? '').matchAll(/^[ \t]*#[ \t]*extension[ \t]+(\w+)[ \t]*:[ \t]*(\w+)/gm)) {
+      if (m[1] !== 'all' && m[2] !== 'disable') names.add(m[1]);
+    }
+  }
+  const enabled = [];
+  for (const glsl of names) {
+    const name = WEBGL_NAMES[glsl] ?? glsl.replace(/^GL_/, '');
+    if (!gl.getExtension(name)) {
+      throw new Error(`lutao: ${program.stages.fragment.file} needs ${name} (${glsl}), which this WebGL 1 context lacks`);
+    }
+    enabled.push(name);
+  }
+  return enabled;
+}
+
 function link(gl, program, sources) {
+  enableExtensions(gl, program, sources);
   const p = gl.createProgram();
   gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, sources.vertex, program.stages.vertex.file));
   gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, sources.fragment, program.stages.fragment.file));
