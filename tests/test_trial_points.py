@@ -189,3 +189,31 @@ def test_webgl1_enables_the_extensions_a_program_needs_before_compiling(browser_
     # Drawn and judged (OES_standard_derivatives enabled by getExtension), not `unsupported`.
     assert row["status"] in ("pass", "warn") and "size" in row, row
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+MRT = """Texture2D Src : register(t0);
+SamplerState SrcSampler : register(s0);
+struct Out { float4 albedo : SV_Target0; float4 normal : SV_Target1; };
+Out PSMain(float2 uv : TEXCOORD0)
+{
+    Out o;
+    o.albedo = Src.Sample(SrcSampler, uv);
+    o.normal = float4(uv, BUG, 1.0);
+    return o;
+}
+"""
+
+
+@pytest.mark.parametrize("case", ["mrt", "depth"])
+def test_an_output_the_run_does_not_judge_is_said_in_the_row_never_a_silent_pass(gl_ok: None, tmp_path: Path,
+                                                                                 case: str) -> None:
+    f, png = _smooth(tmp_path, MRT.replace("BUG", "0.5") if case == "mrt" else DEPTH)
+    out = tmp_path / "run"
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--target", "es300-naga",
+                "--runtime", "gl", "--input", f"Src={png}", "--out", str(out))
+    recs = json.loads((out / "results.json").read_text())["records"]
+    what = "SV_Target1" if case == "mrt" else "SV_Depth"
+    assert recs and all(r["status"] == "pass" and what in " ".join(r["not_judged"]) for r in recs), recs
+    assert all(what in r["note"] and "not judged" in r["note"] for r in recs), recs
+    assert res.stdout.count("(note: judged on SV_Target0 only") == len(recs), res.stdout
+    assert "not judged" in (out / "junit.xml").read_text()

@@ -132,7 +132,8 @@ def _conformance_report(o, which: tuple[int, int] | None) -> int:
     from ..conformance import shards
     for r in o.records:
         line = f"{r['status']:>12}  {r['key']}"
-        print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else ""))
+        print(line + (f": {r['reason']}" if r.get("reason") and r["status"] != "pass" else "")
+              + (f" (note: {r['note']})" if r.get("note") else ""))
     counts: dict[str, int] = {}
     for r in o.records:
         counts[r["status"]] = counts.get(r["status"], 0) + 1

@@ -46,6 +46,8 @@ class Drawable:
     # width); drawn with a mesh (--mesh) instead of lutao's full-screen vertex stage.
     vertex_file: Path | None = None
     vertex_inputs: list[tuple[str, int | None, str, int]] = dataclasses.field(default_factory=list)
+    # What it writes that the run does not judge: colour outputs past SV_Target0, SV_Depth.
+    not_judged: list[str] = dataclasses.field(default_factory=list)
 
     @property
     def glsl(self) -> bool:
@@ -298,10 +300,19 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                 found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
                                       st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
                                       list(st.get("incompatibilities", [])), kinds, list(st["inputs"]),
-                                      st.get("lowered_precision"), st.get("sha256"), vfile, vins))
+                                      st.get("lowered_precision"), st.get("sha256"), vfile, vins,
+                                      unjudged_outputs(st)))
     if not found and not allow_empty and not refused:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
+
+
+def unjudged_outputs(st: dict) -> list[str]:
+    """What a manifest stage writes beyond colour output 0, which is all a runtime here draws and
+    reads back: SV_Target1 and above, and SV_Depth (a depth attachment is given, never read)."""
+    more = [f"SV_Target{o['location']} ({o['name']})" for o in st.get("outputs", [])
+            if o.get("location") not in (None, 0) and not o["name"].startswith("gl_FragData[0]")]
+    return more + (["SV_Depth"] if st.get("writes_depth") else [])
 
 
 def jittered(d: Drawable, jitter: tuple[float, float]) -> Program:

@@ -231,7 +231,8 @@ def draw_all(s: Setup) -> Drawn:
         key = _key(d, d in s.fp16)
         rec = out.records[key] = {"key": key, "shader": d.shader, "variant": d.variant, "target": d.target,
                                   "runtime": d.runtime, "file": str(d.file), "precision": precision_of(d, d in s.fp16),
-                                  "checks": {}} | ({"vertex_file": str(d.vertex_file)} if d.vertex_file else {})
+                                  "checks": {}} | ({"vertex_file": str(d.vertex_file)} if d.vertex_file else {}) \
+            | ({"not_judged": d.not_judged} if d.not_judged else {})
         # Read from the text, not the image: every driver here ignores mediump, so a demoted
         # accumulator draws the same picture (issue 30). One verdict per file, on every runtime.
         if d.file not in static:
@@ -394,6 +395,10 @@ def status(rec: dict) -> None:
             for n, c in rec["checks"].items() if c["verdict"] == "warn"))
     else:
         rec["status"] = "pass"
+    if rec.get("not_judged") and rec["status"] in ("pass", "warn", "unjudged"):
+        # Never a silent pass: what a planted bug could hide in is said in the row.
+        rec["note"] = ("judged on SV_Target0 only: " + ", ".join(rec["not_judged"]) + " not judged (the runtimes "
+                       "here draw and read back colour output 0); check them in your engine or write them to SV_Target0")
 
 
 def static_failure(rec: dict) -> None:

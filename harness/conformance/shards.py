@@ -51,6 +51,8 @@ def junit_xml(records: list[dict]) -> str:
             lines.append(f'    <failure type="{r["status"]}" message={msg}>{escape(r.get("reason") or "")}</failure>')
         elif r in skipped:
             lines.append(f"    <skipped message={msg}/>")
+        if r.get("note"):
+            lines.append(f"    <system-out>{escape('note: ' + r['note'])}</system-out>")
         lines.append("  </testcase>")
     lines.append("</testsuite>")
     return "\n".join(lines) + "\n"
