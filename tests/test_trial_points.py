@@ -217,3 +217,36 @@ def test_an_output_the_run_does_not_judge_is_said_in_the_row_never_a_silent_pass
     assert all(what in r["note"] and "not judged" in r["note"] for r in recs), recs
     assert res.stdout.count("(note: judged on SV_Target0 only") == len(recs), res.stdout
     assert "not judged" in (out / "junit.xml").read_text()
+
+
+# naga's error as it writes it into a pipe: coloured, the cause on the line after the tool's own.
+NAGA = ("/b/wgsl/post.wgsl (naga validator): naga failed (exit 255):\n"
+        "\x1b[0m\x1b[1m\x1b[38;5;9merror\x1b[0m\x1b[1m: Global variable [2] '_Params' is invalid\x1b[0m\n"
+        "   \x1b[0m\x1b[36m=\x1b[0m The array stride 8 is not a multiple of the required alignment 16\n")
+
+
+def test_a_tools_error_is_stored_without_ansi_escapes_and_summed_up_by_its_cause(tmp_path: Path, monkeypatch) -> None:
+    from harness import tools
+    from harness.errors import CompileError
+    from harness.toolchain import proc, write
+    assert write.summary(NAGA) == ("/b/wgsl/post.wgsl (naga validator): naga failed (exit 255): error: Global "
+                                   "variable [2] '_Params' is invalid")
+    fake = tmp_path / "naga"
+    fake.write_text("#!/bin/sh\nprintf '\\033[1m\\033[38;5;9merror\\033[0m: bad\\n' >&2\nexit 255\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(tools, "require", lambda name: str(fake))
+    with pytest.raises(CompileError) as e:
+        proc.run("naga", [], what="x.wgsl (naga validator)")
+    assert "\x1b" not in str(e.value) and str(e.value).endswith("naga failed (exit 255):\nerror: bad"), repr(str(e.value))
+
+
+def test_a_not_built_row_points_to_its_error_file(tmp_path: Path) -> None:
+    f, png = _smooth(tmp_path, GRADE.replace("int Steps", "uint Steps"))
+    out = tmp_path / "run"
+    lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es100", "--target", "es300",
+          "--runtime", "gl", "--input", f"Src={png}", "--uniform", "Exposure=1", "--uniform", "Tint=1,1,1",
+          "--uniform", "Offset=0,0", "--uniform", "Steps=1", "--out", str(out))
+    row = next(r for r in json.loads((out / "results.json").read_text())["records"] if r["target"] == "es100")
+    err = out / "build" / "glsl_es" / "grade.es100.frag.error.txt"
+    assert row["status"] == "not_built" and f"(the whole error: {err})" in row["reason"], row
+    assert err.is_file() and str(err) in (out / "junit.xml").read_text()

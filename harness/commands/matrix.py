@@ -104,7 +104,8 @@ def _conformance_build(a: argparse.Namespace, out: Path, tmp: Path) -> tuple[Pat
         # --shader: the key is the target; a package's is shader.variant.target.
         s, v, t = key.rsplit(".", 2) if "." in key else (*next((sh.name, vn) for sh in shaders.values()
                                                                for vn in sh.variants), key)
-        unbuilt.append({"shader": s, "variant": v, "target": t, "reason": f"not built: {builder.summary(msg)}"})
+        whole = f" (the whole error: {build / res.error_files[key]})" if key in res.error_files else ""
+        unbuilt.append({"shader": s, "variant": v, "target": t, "reason": f"not built: {builder.summary(msg)}{whole}"})
     mediump = package.mediump_twins(shaders)
     if not mediump:
         return build, None, unbuilt

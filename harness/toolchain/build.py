@@ -95,6 +95,7 @@ class Result:
     written: list[Path] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
     stages: dict[str, dict] = field(default_factory=dict)       # folder/file -> reflection
+    error_files: dict[str, str] = field(default_factory=dict)   # label -> folder/file.error.txt (--keep-going)
     cached: int = 0                                             # outputs the build cache gave
 
 
@@ -109,7 +110,8 @@ def build_package(shaders: dict[str, Shader], out: Path, keep_going: bool = Fals
     # --shader names a failure by its target alone (one shader, one variant); a package by all three.
     label = (lambda f: f.job.target) if package is None else (lambda f: f.job.key)
     res = Result(failures={label(f): f.message for f in compiled.failures},
-                 stages={o.rel: o.reflection for o in compiled.outputs}, cached=compiled.cached)
+                 stages={o.rel: o.reflection for o in compiled.outputs}, cached=compiled.cached,
+                 error_files={label(f): f"{f.rel}.error.txt" for f in compiled.failures} if keep_going else {})
     if compiled.failures and not keep_going:
         _stop(res.failures, bool(compiled.outputs))
     first = todo[0].shader

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import CompileError
 from ..targets import Target
+from . import proc
 from .proc import TIMEOUT_S, run
 
 APPENDIX_A_CONF = Path(__file__).with_name("gles2_appendix_a.conf")
@@ -83,7 +84,7 @@ def wgsl(path: Path) -> list[Check]:
         except subprocess.TimeoutExpired:
             raise CompileError(f"{path} (tint validator): ran past {TIMEOUT_S:.0f} s and was stopped") from None
         if res.returncode != 0:
-            raise CompileError(f"{path} (tint validator): {(res.stdout + res.stderr).strip()}")
+            raise CompileError(f"{path} (tint validator): {proc.plain(res.stdout + res.stderr).strip()}")
         checks.append(Check("tint", True))
     return checks
 

@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 from .. import targets
-from . import contract
+from . import contract, proc
 from .jobs import Failure, Output
 
 
@@ -109,7 +110,13 @@ def by_cause(failures: dict[str, str]) -> list[str]:
 
 
 def summary(message: str) -> str:
-    """The line of a tool's error that says what is wrong (glslang's first ERROR), else the first
-    (lutao's own refusal: one sentence, kept whole up to a long path's length)."""
-    lines = message.splitlines()
-    return next((ln.strip() for ln in lines if "ERROR" in ln or "error:" in ln), lines[0] if lines else "")[:600]
+    """The line of a tool's error that says what is wrong (glslang's first ERROR, naga's `error:`),
+    after the first where that only says which tool failed on which file ("... naga failed (exit
+    255):"), else the first (lutao's own refusal: one sentence, kept whole up to a long path's length)."""
+    lines = [ln.strip() for ln in proc.plain(message).splitlines() if ln.strip()]
+    cause = next((ln for ln in lines if "ERROR" in ln or "error:" in ln), None)
+    if lines and cause is None and re.search(r"failed \(exit -?\d+\):$", lines[0]) and len(lines) > 1:
+        cause = lines[1]
+    if cause is not None and lines and re.search(r"failed \(exit -?\d+\):$", lines[0]) and cause != lines[0]:
+        return f"{lines[0]} {cause}"[:600]
+    return (cause or (lines[0] if lines else ""))[:600]
