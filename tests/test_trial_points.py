@@ -250,3 +250,27 @@ def test_a_not_built_row_points_to_its_error_file(tmp_path: Path) -> None:
     err = out / "build" / "glsl_es" / "grade.es100.frag.error.txt"
     assert row["status"] == "not_built" and f"(the whole error: {err})" in row["reason"], row
     assert err.is_file() and str(err) in (out / "junit.xml").read_text()
+
+
+TWO_CBUFFERS = """Texture2D Src : register(t0);
+SamplerState SrcSampler : register(s0);
+cbuffer PerFrame { float4 Time; };
+cbuffer PerMaterial { float4 Color; };
+float4 PSMain(float2 uv : TEXCOORD0) : SV_Target { return Src.Sample(SrcSampler, uv + Time.y * 0.01) * Color; }
+"""
+
+
+def test_two_cbuffers_draw_where_the_target_sets_them_one_by_one_and_say_what_judged_them(
+        gl_ok: None, wgpu_ok: None, tmp_path: Path) -> None:
+    f, png = _smooth(tmp_path, TWO_CBUFFERS)
+    out = tmp_path / "run"
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--runtime", "gl", "--runtime", "wgpu",
+                "--input", f"Src={png}", "--uniform", "Time=0,1,0,0", "--uniform", "Color=1,0.5,0.25,1",
+                "--out", str(out))
+    recs = {r["target"]: r for r in json.loads((out / "results.json").read_text())["records"]}
+    for t in ("es300-naga", "wgsl", "wgsl-unroll"):
+        assert recs[t]["status"] == "unsupported" and "one cbuffer" in recs[t]["reason"], recs[t]
+    for t in ("es100", "es300"):
+        # SPIRV-Cross's GLSL sets each cbuffer member by member: drawn, and judged by SPIRV-Cross alone.
+        assert recs[t]["status"] in ("pass", "warn") and "spirv-cross" in recs[t]["note"], recs[t]
+        assert "--expect or --model" in recs[t]["note"] and "(note: judged only against" in res.stdout

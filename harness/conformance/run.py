@@ -316,6 +316,7 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
                 recs[k]["checks"]["differential"] |= {
                     "verdict": "fail", "reason": f"every {split[0]} program disagrees with every {split[1]} one: the "
                     "median is the translator with more targets, not the right one; --expect or --model decides"}
+    _one_translator(recs, high, given)
     if not high:
         return
     med = judge.consensus(list(high.values()))
@@ -334,6 +335,15 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
             # A golden image or a model judges what the image is, so a constant program's own
             # constant can be right: said, not failed.
             c["degenerate"] = c["degenerate"] | {"verdict": "warn"}
+
+
+def _one_translator(recs: dict[str, dict], high: dict[str, np.ndarray], given: bool) -> None:
+    """Where every program judged against the others is of one translator (the others unsupported
+    or not built), the differential is a vote of that translator with itself: said in each row."""
+    by = {targets.get(recs[k]["target"]).translator for k in high}
+    if len(high) > 1 and len(by) == 1 and not given:
+        for k in high:
+            recs[k]["one_translator"] = next(iter(by))
 
 
 def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray], g: str, slack: np.ndarray,
@@ -395,10 +405,17 @@ def status(rec: dict) -> None:
             for n, c in rec["checks"].items() if c["verdict"] == "warn"))
     else:
         rec["status"] = "pass"
-    if rec.get("not_judged") and rec["status"] in ("pass", "warn", "unjudged"):
-        # Never a silent pass: what a planted bug could hide in is said in the row.
-        rec["note"] = ("judged on SV_Target0 only: " + ", ".join(rec["not_judged"]) + " not judged (the runtimes "
-                       "here draw and read back colour output 0); check them in your engine or write them to SV_Target0")
+    if rec["status"] not in ("pass", "warn", "unjudged"):
+        return
+    # Never a silent pass: what a planted bug could hide in is said in the row.
+    notes = [("judged on SV_Target0 only: " + ", ".join(rec["not_judged"]) + " not judged (the runtimes here "
+              "draw and read back colour output 0); check them in your engine or write them to SV_Target0")
+             ] if rec.get("not_judged") else []
+    if (t := rec.get("one_translator")) and rec["status"] != "unjudged":
+        notes.append(f"judged only against programs that {t} wrote too (no other translator's program was "
+                     f"drawn): a bug of {t} is in every one of them alike; --expect or --model judges it")
+    if notes:
+        rec["note"] = "; ".join(notes)
 
 
 def static_failure(rec: dict) -> None:
