@@ -304,6 +304,25 @@ def _varying_arrays(text: str) -> bool:
     return False
 
 
+def _square_2x2_in_cbuffer(text: str) -> bool:
+    """A cbuffer's float2x2 (a matrix of 2-component columns with a MatrixStride: HLSL's 16)."""
+    defs = _defs(text)
+    vec2 = {i for i, (op, rest) in defs.items() if op == "OpTypeVector" and rest.split()[1] == "2"}
+    mats = {i for i, (op, rest) in defs.items() if op == "OpTypeMatrix" and rest.split()[0] in vec2
+            and rest.split()[1] == "2"}
+    strided = re.findall(rf"OpMemberDecorate ({_ID}) (\d+) MatrixStride (\d+)", text)
+    return any(defs.get(st, ("", ""))[0] == "OpTypeStruct" and int(n) < len(defs[st][1].split())
+               and _unarray(defs, defs[st][1].split()[int(n)]) in mats and int(stride) != 8
+               for st, n, stride in strided)
+
+
+def _narrow_arrays_read_whole(text: str) -> bool:
+    """A cbuffer's float or float2 array that WGSL cannot take widened (spirv.widen_uniform_arrays):
+    read whole, or through a pointer passed on."""
+    from .toolchain import spirv
+    return spirv.unwidenable(text)
+
+
 def _vector_logic(text: str) -> bool:
     defs = _defs(text)
     bools = {i for i, (op, _) in defs.items() if op == "OpTypeBool"}
@@ -329,6 +348,10 @@ FEATURES: dict[str, Feature] = {
     "runtime-sized arrays inside a buffer's elements": Feature(
         "a StructuredBuffer of a struct that holds an unsized array", _nested_runtime_arrays),
     "arrays of arrays": Feature("a multi-dimensional array such as `float4 a[2][3]`", _arrays_of_arrays),
+    "float2x2 matrices in a cbuffer": Feature(
+        "a float2x2 in a cbuffer, each row in a 16-byte register", _square_2x2_in_cbuffer),
+    "float and float2 arrays of a cbuffer read whole": Feature(
+        "a cbuffer's float or float2 array copied or passed whole (`float w[4] = Weights;`)", _narrow_arrays_read_whole),
     "arrays of arrays in a cbuffer": Feature("a multi-dimensional array such as `float4 a[2][3]` in a cbuffer",
                                              lambda t: _arrays_of_arrays(t, in_block=True)),
     "arrays of textures, samplers or buffers": Feature(
@@ -410,6 +433,13 @@ LIMITS: tuple[Limit, ...] = (
     Limit("naga", frozenset({"es300"}), "conservative depth",
           "its GLSL writer requires GL_EXT_conservative_depth for it, which GLSL ES 3.00 lacks; SPIRV-Cross drops "
           "the hint, which changes no value", "drop the hint", has=False),
+    Limit("naga", _ALL_LANGUAGES, "float2x2 matrices in a cbuffer",
+          "its SPIR-V reader takes a 2x2 matrix only at its packed column stride, 8 bytes, where HLSL's cbuffer has 16",
+          "store the matrix as a float4 (m00, m01, m10, m11) and build the float2x2 from it"),
+    Limit("naga", frozenset({"wgsl"}), "float and float2 arrays of a cbuffer read whole",
+          "WGSL's float and 2-vector arrays stride 4 and 8 bytes where a uniform array strides 16; lutao reads each "
+          "element of such an array through a float4 (as Tint does), which an array read whole cannot be",
+          "read its elements one by one (`Weights[i]`), or declare it float4[]"),
     Limit("naga", _ALL_LANGUAGES, "arrays of arrays in a cbuffer",
           "the inner array loses HLSL's 16-byte stride on the way (lutao's re-layout for naga), so naga's validator refuses it",
           "declare a one-dimensional array and index it `i * N + j`"),
@@ -425,7 +455,9 @@ LANGUAGES: dict[str, Language] = {lang.name: lang for lang in (
                                           "arrays of arrays in a cbuffer",
                                           "specialization constant expressions",
                                           "logical operators on bool vectors", "colour outputs narrower than float4",
-                                          "arrays as inputs or outputs", "conservative depth"}),
+                                          "arrays as inputs or outputs", "conservative depth",
+                                          "float2x2 matrices in a cbuffer",
+                                          "float and float2 arrays of a cbuffer read whole"}),
     Language("es300", "GLSL ES 3.00 (GLES3, WebGL 2)",
              frozenset({"Texture2D", "TextureCube", "Texture3D", "Texture2DArray"}), True,
              "rewrite that part (GLES 3.1/3.2 features are not targeted)",

@@ -78,7 +78,7 @@ def _target(job: Job, base: Path, used: str, invalid: str | None, tmpd: Path) ->
             checks += validate.gles2_fragment_precision(staged)
         if shader.foreign:
             # A user's manifest: read from the emitted program itself (the names a driver reports).
-            refl = reflect_emitted.manifest_entry(job, text, spv, checks, w)
+            refl = reflect_emitted.manifest_entry(job, text, spv, checks, w, base)
         else:
             # lutao's own manifest: the same reflection of the emitted program, with the catalog's
             # own facts on top (reflection.catalog_stage), checked against the drivers after the

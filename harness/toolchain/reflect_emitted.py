@@ -13,7 +13,9 @@ from .reflection import spirv_reflect
 from .variants import Shader
 
 
-def reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what: str) -> dict:
+def reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what: str, front: Path | None = None) -> dict:
+    """`front`: the front end's module, whose cbuffer arrays keep the element type the user sets
+    (spirv.widen_uniform_arrays makes a WGSL module's float and 2-vector arrays 4-vectors)."""
     if target.lang.family == "wgsl":
         r = reflect_text.wgsl(text, shader.stage)
     else:
@@ -30,6 +32,8 @@ def reflect(text: str, target: targets.Target, shader: Shader, spv: Path, what: 
     for b in r["bindings"]:
         if b["kind"] == "uniform_buffer" and "members" in b:
             _block_layout(b, module, target)
+            if front is not None and any(m.get("count") and m["type"].startswith("vec4") for m in b["members"]):
+                _unwidened(b, spirv_reflect(front, what))
         if b["kind"] in ("texture", "sampler"):
             b["hlsl"] = hlsl_name(b["name"], names)
     return r
@@ -108,6 +112,21 @@ def _block_layout(block: dict, module: dict, target: targets.Target) -> None:
         return
 
 
+_WGSL_SPELLING = {"float": "f32", "int": "i32", "uint": "u32", "vec2": "vec2<f32>", "ivec2": "vec2<i32>",
+                  "uvec2": "vec2<u32>"}
+
+
+def _unwidened(block: dict, front: dict) -> None:
+    """A member the WGSL module reads as an array of 4-vectors that the HLSL declares as an array of
+    floats or 2-vectors (spirv.widen_uniform_arrays) is set as the HLSL declares it: its element
+    type, at the 16-byte stride both layouts give it (one element in each 16-byte register)."""
+    declared = {p: m for u in front.get("ubos", []) for p, m in _flat(front, u["type"]).items()}
+    for m in block["members"]:
+        src = declared.get(m.get("member") or m["name"])
+        if m.get("count") and src is not None and src.get("array") and src["type"] in _WGSL_SPELLING:
+            m["type"] = _WGSL_SPELLING[src["type"]]
+
+
 def hlsl_name(name: str, names: set[str]) -> str:
     """The HLSL name of a texture or sampler: lutao's naga path splits an HLSL `sampler2D X` (one
     combined image-sampler in SPIR-V) into X_image and X_sampler, and both are X."""
@@ -135,14 +154,14 @@ def _combined_origins(samplers: list[dict], module: dict) -> None:
         smp["texture"], smp["sampler"] = pairs.get(smp["name"], (smp["name"], smp["name"]))
 
 
-def manifest_entry(job, text: str, spv: Path, checks: list, what: str) -> dict:
+def manifest_entry(job, text: str, spv: Path, checks: list, what: str, front: Path | None = None) -> dict:
     """A user's manifest entry for one emitted program: its reflection and what it was built from."""
     import hashlib
 
     from . import precision
     shader, v, target = job.shader, job.variant, targets.get(job.target)
     policy = v.meta.get("precision", "highp")
-    refl = reflect(text, target, shader, spv, what) | {
+    refl = reflect(text, target, shader, spv, what, front) | {
         "file": Path(job.rel).name, "target": job.target, "language": target.language, "stage": shader.stage,
         "hlsl_entry": shader.entry, "source": shader.source, "shader": shader.name, "variant": v.name,
         "defines": v.defines, "precision_policy": policy, "sha256": hashlib.sha256(text.encode()).hexdigest(),

@@ -461,6 +461,122 @@ def relayout_uniform_blocks(text: str) -> str:
     return text
 
 
+_NARROW = {1: "OpCompositeExtract {t} {v} 0", 2: "OpVectorShuffle {t} {v} {v} 0 1"}
+
+
+def widen_uniform_arrays(text: str) -> str:
+    """A uniform array's stride is 16 bytes in HLSL's cbuffers and in WGSL's uniform address space,
+    but WGSL's own `array<f32>` strides 4 and `array<vec2<f32>>` 8, so naga refuses such a member
+    (`float Weights[4]`, `float2 Offsets[3]`). Each becomes an array of 4-vectors of the same
+    layout, and every load of one element reads its first components (as Tint lowers them). The
+    manifest keeps the HLSL element type (reflect_emitted). A module that reads such an array
+    otherwise (whole, or through a pointer it passes on) is left for naga to refuse."""
+    types = _type_ids(text)
+    consts = dict(re.findall(r"^\s*(%[\w.\-]+) = OpConstant %[\w.\-]+ (\d+)$", text, re.M))
+    uniform = dict(re.findall(r"^\s*(%[\w.\-]+) = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M))
+    out = text
+    for n, block in enumerate(b for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M)
+                              if b in uniform.values()):
+        widened = _widen_block(out, types, consts, uniform, block, n)
+        if widened is None:
+            return text
+        out = widened
+    return out
+
+
+def unwidenable(text: str) -> bool:
+    """Whether a module has a uniform float or 2-vector array that widen_uniform_arrays cannot widen."""
+    types = _type_ids(text)
+    uniform = set(re.findall(r"^\s*%[\w.\-]+ = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M))
+    blocks = [b for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M) if b in uniform]
+    return any(_narrow_arrays(types, b) for b in blocks) and widen_uniform_arrays(text) == text
+
+
+def _narrow_arrays(types: dict[str, str], block: str) -> dict[int, tuple[str, str, int, str]]:
+    """member index -> (array type, scalar type, components, length) of each float/int or
+    2-vector array member of a block."""
+    found = {}
+    for i, m in enumerate(types[block].split()[1:]):
+        op, *args = types[m].split()
+        if op != "OpTypeArray":
+            continue
+        elem = types[args[0]].split()
+        if elem[0] in ("OpTypeFloat", "OpTypeInt") and elem[1] == "32":
+            found[i] = (m, args[0], 1, args[1])
+        elif elem[0] == "OpTypeVector" and elem[2] == "2":
+            found[i] = (m, elem[1], 2, args[1])
+    return found
+
+
+def _widen_block(text: str, types: dict[str, str], consts: dict[str, str], uniform: dict[str, str], block: str,
+                 n: int) -> str | None:
+    narrow = _narrow_arrays(types, block)
+    if not narrow:
+        return text
+    ptr = next(p for p, t in uniform.items() if t == block)
+    var = re.search(rf"^\s*(%[\w.\-]+) = OpVariable {re.escape(ptr)} Uniform$", text, re.M)
+    if var is None:
+        return text
+    v = var.group(1)
+    add, members = [], types[block].split()[1:]
+    wide: dict[int, tuple[str, str]] = {}      # member -> (vec4 type, pointer-to-vec4 type)
+    for i, (arr, scalar, _comps, length) in narrow.items():
+        key = f"wide{n}_{i}"
+        text, ids = _ensure_decls(text, {f"{key}_v4": f"OpTypeVector {scalar} 4"})
+        text, ids2 = _ensure_decls(text, {f"{key}_pv4": f"OpTypePointer Uniform {ids[key + '_v4']}"})
+        new = f"%lutao_{key}"
+        add.append(f"{new} = OpTypeArray {ids[key + '_v4']} {length}")
+        text = re.sub(rf"^(\s*OpDecorate {re.escape(arr)} ArrayStride \d+)$", rf"\1\n               OpDecorate {new} ArrayStride 16",
+                      text, count=1, flags=re.M)
+        members[i] = new
+        wide[i] = (ids[key + "_v4"], ids2[key + "_pv4"])
+    # The block, its pointer and its variable move after the new arrays (declared before the functions).
+    moved = [f"{block} = OpTypeStruct {' '.join(members)}", f"{ptr} = OpTypePointer Uniform {block}",
+             f"{v} = OpVariable {ptr} Uniform"]
+    for decl in (rf"{re.escape(block)} = OpTypeStruct .*", rf"{re.escape(ptr)} = OpTypePointer Uniform .*",
+                 rf"{re.escape(v)} = OpVariable .*"):
+        text = re.sub(rf"^\s*{decl}\n", "", text, count=1, flags=re.M)
+    idx = text.rindex("\n", 0, text.index("OpFunction ")) + 1
+    text = text[:idx] + "\n".join(add + moved) + "\n" + text[idx:]
+    return _narrow_loads(text, consts, v, narrow, wide)
+
+
+def _narrow_loads(text: str, consts: dict[str, str], v: str, narrow: dict, wide: dict) -> str | None:
+    """Every access chain to one element of a widened member points at its 4-vector, and each load
+    of it takes the element's components; None where an element pointer is used otherwise."""
+    elems: dict[str, tuple[int, str]] = {}      # element pointer -> (member, the element's type)
+    lines = text.split("\n")
+    chain = re.compile(rf"^(\s*)(%[\w.\-]+) = (OpAccessChain|OpInBoundsAccessChain) (%[\w.\-]+) {re.escape(v)}((?: %[\w.\-]+)*)$")
+    for k, ln in enumerate(lines):
+        m = chain.match(ln)
+        if not m:
+            continue
+        idx = m.group(5).split()
+        member = int(consts.get(idx[0], -1)) if idx else -1
+        if member not in narrow:
+            continue
+        if len(idx) == 1:
+            return None                         # the whole array
+        if len(idx) == 2:
+            lines[k] = f"{m.group(1)}{m.group(2)} = {m.group(3)} {wide[member][1]} {v} {' '.join(idx)}"
+            elems[m.group(2)] = (member, "")
+    load = re.compile(r"^(\s*)(%[\w.\-]+) = OpLoad (%[\w.\-]+) (%[\w.\-]+)(.*)$")
+    out = []
+    for ln in lines:
+        m = load.match(ln)
+        if m and m.group(4) in elems:
+            member = elems[m.group(4)][0]
+            ind, res, ty = m.group(1), m.group(2), m.group(3)
+            tmp = f"{res}_lutao_v4"
+            out += [f"{ind}{tmp} = OpLoad {wide[member][0]} {m.group(4)}{m.group(5)}",
+                    f"{ind}{res} = " + _NARROW[narrow[member][2]].format(t=ty, v=tmp)]
+            continue
+        if any(re.search(rf"{re.escape(p)}\b(?![\w.\-])", ln) for p in elems) and not chain.match(ln):
+            return None                         # an element pointer passed on or stored
+        out.append(ln)
+    return "\n".join(out)
+
+
 # --- Vertex + fragment pairs: varyings linked by HLSL semantic -----------------------------------
 # GLSL ES links a vertex output to a fragment input by name, WGSL by @location; glslang names them
 # after each stage's own parameter (`@entryPointOutput.uv` in one, `i.uv` in the other) and numbers

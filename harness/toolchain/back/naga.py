@@ -23,7 +23,9 @@ class _Naga(Backend):
         # naga takes only WGSL's uniform layout; HLSL's cbuffer packing is re-laid out to it first.
         # Its reader takes a bool-vector && or || for WGSL's scalar one: lowered to a select.
         # (WGSL only: naga's GLSL writes that select as a bool mix(), which GLSL ES 3.00 lacks.)
-        logic = [spirv.lower_vector_logic] if self.suffix == ".wgsl" else []
+        # WGSL only too: its float and 2-vector arrays stride 4 and 8, a uniform array 16 (GLSL's std140
+        # takes the stride as it is).
+        logic = [spirv.lower_vector_logic, spirv.widen_uniform_arrays] if self.suffix == ".wgsl" else []
         # Its reader types an int result of a uint operation as a uint: the operand is bitcast first.
         return [*super().spirv_text_passes(variant), spirv.relayout_uniform_blocks, spirv.bitcast_mixed_sign, *logic]
 
