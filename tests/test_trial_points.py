@@ -274,3 +274,38 @@ def test_two_cbuffers_draw_where_the_target_sets_them_one_by_one_and_say_what_ju
         # SPIRV-Cross's GLSL sets each cbuffer member by member: drawn, and judged by SPIRV-Cross alone.
         assert recs[t]["status"] in ("pass", "warn") and "spirv-cross" in recs[t]["note"], recs[t]
         assert "--expect or --model" in recs[t]["note"] and "(note: judged only against" in res.stdout
+
+
+def _readme_section() -> str:
+    text = (Path(__file__).parents[1] / "README.md").read_text()
+    return " ".join(text.split("## Your own shaders: the conformance run", 1)[1].split("\n## ", 1)[0].split())
+
+
+@pytest.mark.parametrize("kind", ["Texture2D", "TextureCube"])
+def test_the_readmes_uv_of_an_input_image_and_default_sampler_are_what_is_drawn(gl_ok: None, tmp_path: Path,
+                                                                                kind: str) -> None:
+    img = np.zeros((16, 16, 4), np.float32)
+    img[..., 3] = 1
+    img[:8, :, 0] = 1     # the file's top rows red, its bottom rows blue
+    img[8:, :, 2] = 1
+    png = tmp_path / "tb.png"
+    assert oiio.ImageBuf(img).write(str(png), "uint8")
+    # v = 0.1 (2D) and v = 1.1 (clamped: the top row); +X at y = 0.9 is t = 0.05 of the +X face.
+    at = {"Texture2D": "Src.Sample(S, float2(0.5, 0.1)) + Src.Sample(S, float2(0.5, 1.1)) * 0.5",
+          "TextureCube": "Src.Sample(S, float3(1.0, 0.9, 0.0))"}[kind]
+    f = tmp_path / "uv.hlsl"
+    f.write_text(f"{kind} Src; SamplerState S;\nfloat4 PSMain(float2 uv : TEXCOORD0) : SV_Target "
+                 f"{{ return float4(({at}).rgb, 1.0); }}\n")
+    out = tmp_path / "run"
+    lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--runtime", "gl", "--size", "4x4",
+          "--input", f"Src={','.join([str(png)] * (6 if kind == 'TextureCube' else 1))}", "--out", str(out))
+    got = oiio.ImageBuf(str(out / "images" / "uv.default.es300.exr")).get_pixels()[0, 0, :3]
+    readme = _readme_section()
+    if kind == "Texture2D":
+        assert np.allclose(got, [0.5, 0, 1], atol=0.02), got
+        assert "each with the file's bottom row at v = 0 and its top row at v = 1" in readme
+        assert "Every sampler is `linear,clamp` unless `--sampler NAME=linear|nearest[,clamp|repeat]`" in readme
+    else:
+        assert np.allclose(got, [1, 0, 0], atol=0.02), got
+        assert "each file's top row at t = 0" in readme
+    assert "`wgsl-unroll`: naga's WGSL" in readme and "with row 0 at the bottom (v = 0)" in readme
