@@ -163,8 +163,31 @@ def _colour_outputs(text: str) -> bool:
         v in outs and int(loc) > 0 for v, loc in re.findall(rf"OpDecorate ({_ID}) Location (\d+)", text))
 
 
+def _cbuffer_bools(text: str) -> bool:
+    """HLSL `bool`s in a cbuffer and no other uint: glslang stores each as a 32-bit uint member,
+    loaded from the block and only ever compared with 0 (`OpINotEqual`), never computed with."""
+    defs = _defs(text)
+    uints = {i for i, (op, rest) in defs.items() if op == "OpTypeInt" and rest.split()[1:2] == ["0"]}
+    uints |= {i for i, (op, rest) in defs.items() if op == "OpTypeVector" and rest.split()[0] in uints}
+    ptrs = {i for i, (op, rest) in defs.items() if op == "OpTypePointer" and rest.split()[1:2] and rest.split()[1] in uints}
+    if any(defs[i][1].split()[0] != "Uniform" for i in ptrs):
+        return False
+    loads = set()
+    for i, (op, rest) in defs.items():
+        args = rest.split()
+        if op == "OpLoad" and args and args[0] in uints:
+            loads.add(i)
+        elif args and args[0] in uints and op not in ("OpConstant", "OpConstantComposite", "OpTypeVector", "OpTypeStruct"):
+            return False
+    uses = [(op, rest.split()[1:]) for op, rest in defs.values()]
+    return bool(loads) and all(op == "OpINotEqual" for op, args in uses if set(args) & loads)
+
+
 def _unsigned(text: str) -> bool:
-    """A uint value the shader computes with or stores (a constant alone is glslang's own index)."""
+    """A uint value the shader computes with or stores (a constant alone is glslang's own index; a
+    cbuffer's bool, stored as a uint, is said as a bool)."""
+    if _cbuffer_bools(text):
+        return False
     defs = _defs(text)
     uints = {i for i, (op, rest) in defs.items() if op == "OpTypeInt" and rest.split()[1:2] == ["0"]}
     uints |= {i for i, (op, rest) in defs.items() if op == "OpTypeVector" and rest.split()[0] in uints}
@@ -341,6 +364,8 @@ FEATURES: dict[str, Feature] = {
         "a StructuredBuffer, RWStructuredBuffer, ByteAddressBuffer or tbuffer",
         lambda t: re.search(rf"OpDecorate {_ID} BufferBlock$|OpTypePointer StorageBuffer ", t, re.M) is not None),
     "unsigned integers": Feature("`uint` values", _unsigned),
+    "bools in a cbuffer": Feature("a `bool` in a cbuffer, which HLSL stores as a 32-bit uint: declare it an int or "
+                                  "a float and test it against 0", _cbuffer_bools),
     "non-square matrices": Feature("a float2x3, float4x2 or other non-square matrix", _non_square),
     "non-square matrices in a cbuffer": Feature(
         "a float4x2 or other non-square matrix in a cbuffer, laid out by HLSL's 16-byte rows",

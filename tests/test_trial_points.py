@@ -309,3 +309,31 @@ def test_the_readmes_uv_of_an_input_image_and_default_sampler_are_what_is_drawn(
         assert np.allclose(got, [1, 0, 0], atol=0.02), got
         assert "each file's top row at t = 0" in readme
     assert "`wgsl-unroll`: naga's WGSL" in readme and "with row 0 at the bottom (v = 0)" in readme
+
+
+def test_a_bool_in_a_cbuffer_on_es100_is_refused_as_a_bool_not_a_uint(tmp_path: Path) -> None:
+    f, _ = _smooth(tmp_path, GRADE.replace("int Steps", "bool Invert").replace("* Steps", "* (Invert ? -1.0 : 1.0)"))
+    res = lutao("build", "--shader", str(f), "--entry", "PSMain", "--target", "es100", "--out", str(tmp_path / "o"))
+    assert res.returncode == 4 and "has no bools in a cbuffer (a `bool` in a cbuffer" in res.stderr, res.stderr
+    assert "uint` values" not in res.stderr and "declare it an int or a float" in res.stderr, res.stderr
+    # A real uint is still said as one.
+    f.write_text(GRADE.replace("int Steps", "uint Steps"))
+    res = lutao("build", "--shader", str(f), "--entry", "PSMain", "--target", "es100", "--out", str(tmp_path / "o"))
+    assert res.returncode == 4 and "has no unsigned integers" in res.stderr, res.stderr
+
+
+def test_the_messages_for_a_missing_matrix_and_a_texture2d_of_two_images_say_what_to_give(tmp_path: Path) -> None:
+    src = GRADE.replace("cbuffer Grade {", "cbuffer Grade { float4x4 World; float4 W[3];").replace(
+        "return float4(", "return mul(World, W[2]) + float4(")
+    f, png = _smooth(tmp_path, src)
+    base = ["matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--runtime", "gl",
+            "--out", str(tmp_path / "o")]
+    res = lutao(*base, "--input", f"Src={png}", "--uniform", "Exposure=1", "--uniform", "Tint=1,1,1",
+                "--uniform", "Offset=0,0", "--uniform", "Steps=1")
+    assert res.returncode == 2, res.stderr
+    assert "--uniform World=V,...(16 values, row after row)" in res.stderr, res.stderr
+    assert "--uniform W=V,...(12 values, element by element)" in res.stderr, res.stderr
+    res = lutao(*base, "--input", f"Src={png},{png}", "--uniform", "Exposure=1", "--uniform", "Tint=1,1,1",
+                "--uniform", "Offset=0,0", "--uniform", "Steps=1", "--uniform", f"World={','.join(['1'] * 16)}",
+                "--uniform", f"W={','.join(['1'] * 12)}")
+    assert res.returncode == 2 and res.stderr.rstrip().endswith("is a Texture2D: give one image"), res.stderr

@@ -140,8 +140,8 @@ def read_stack(name: str, kind: str, paths: tuple[Path, ...]) -> np.ndarray:
     with every image the same size and storage (a cube's faces square, each top row first)."""
     want = _IMAGES.get(kind, 1)
     if want is not None and len(paths) != want:
-        raise LutaoError(f"--input {name}: {len(paths)} image(s), but {name} is a {kind}: give {_ONE_OF[kind]}, "
-                         "comma-separated")
+        raise LutaoError(f"--input {name}: {len(paths)} image(s), but {name} is a {kind}: give {_ONE_OF[kind]}"
+                         + (", comma-separated" if want != 1 else ""))
     arrays = [read_image(p)[0] for p in paths]
     if kind == "Texture2D":
         return arrays[0]
@@ -212,7 +212,18 @@ def check_against(given: Given, drawables: list[Drawable], vertex_uniforms: froz
     unset = sorted((members & used) - set(given.uniforms))
     if unset:
         raise LutaoError(f"the programs read the uniforms {', '.join(unset)}: give " +
-                         " ".join(f"--uniform {u}=V" for u in unset))
+                         " ".join(f"--uniform {u}={_values_of(u, drawables)}" for u in unset))
+
+
+def _values_of(member: str, drawables: list[Drawable]) -> str:
+    """How many values --uniform MEMBER takes, as the message asking for it writes them: `V,V,V`,
+    or `V,...(16 values, row after row)` for an array or a matrix."""
+    u = next((u for d in drawables for u in [*d.program.frag.uniforms, *(d.program.vert.uniforms if d.vertex_file else [])]
+              if u.member == member and u.values is not None), None)
+    if u is None or u.values <= 4:
+        return ",".join(["V"] * (u.values if u else 1))
+    how = [f"{u.values} values"] + (["element by element"] if u.count else []) + (["row after row"] if u.matrix_order else [])
+    return f"V,...({', '.join(how)})"
 
 
 def _wrong_values(given: Given, drawables: list[Drawable]) -> list[str]:
