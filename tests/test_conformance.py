@@ -76,8 +76,9 @@ def test_other_peoples_shaders_pass_on_every_target_they_reach(gl_ok: None, wgpu
                                                                                       "wgsl", "wgsl-unroll"})
     assert {r["target"] for r in recs.values()} == reached
     for k, rec in recs.items():
-        if case == "lod_fetch" and rec["target"] == "es100":
-            # Its manifest lists GL_EXT_shader_texture_lod; llvmpipe's GLES2 path has not got it.
+        if case == "lod_fetch" and k == "lod_fetch.default.es100":
+            # Its manifest lists GL_EXT_shader_texture_lod; llvmpipe's GLES2 path has not got it
+            # (WebGL 1 has it once enabled: the @webgl1 row is drawn and judged like the others).
             assert rec["status"] == "unsupported" and "GL_EXT_shader_texture_lod" in rec["reason"]
             continue
         assert rec["status"] == "pass", (k, rec)
