@@ -204,18 +204,42 @@ Out PSMain(float2 uv : TEXCOORD0)
 """
 
 
-@pytest.mark.parametrize("case", ["mrt", "depth"])
-def test_an_output_the_run_does_not_judge_is_said_in_the_row_never_a_silent_pass(gl_ok: None, tmp_path: Path,
-                                                                                 case: str) -> None:
-    f, png = _smooth(tmp_path, MRT.replace("BUG", "0.5") if case == "mrt" else DEPTH)
+def test_every_colour_output_is_drawn_and_judged_on_gl_and_wgpu_a_planted_bug_fails(gl_ok: None, wgpu_ok: None,
+                                                                                     tmp_path: Path) -> None:
+    f, png = _smooth(tmp_path, MRT.replace("BUG", "0.5"))
     out = tmp_path / "run"
     res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--target", "es300-naga",
-                "--runtime", "gl", "--input", f"Src={png}", "--out", str(out))
+                "--target", "wgsl", "--target", "wgsl-unroll", "--runtime", "gl", "--runtime", "wgpu",
+                "--input", f"Src={png}", "--out", str(out))
+    recs = {r["key"]: r for r in json.loads((out / "results.json").read_text())["records"]}
+    assert res.returncode == 0 and all(r["status"] == "pass" and "note" not in r for r in recs.values()), res.stdout
+    assert recs["grade.default:SV_Target1.es300"]["output"] == "SV_Target1" and len(recs) == 8, sorted(recs)
+    # A bug planted in SV_Target1 of one target (a build edited by hand) fails that row, and the run.
+    prog = out / "build" / "glsl_es" / "grade.es300.frag"
+    text = prog.read_text()
+    assert text.count("0.5, 1.0)") == 1, text
+    prog.write_text(text.replace("0.5, 1.0)", "0.55, 1.0)"))
+    res = lutao("matrix", "--programs", str(out / "build"), "--runtime", "gl", "--runtime", "wgpu",
+                "--input", f"Src={png}", "--out", str(tmp_path / "bug"))
+    recs = {r["key"]: r for r in json.loads((tmp_path / "bug" / "results.json").read_text())["records"]}
+    assert res.returncode == 1 and recs["grade.default:SV_Target1.es300"]["status"] == "fail", res.stdout
+    assert recs["grade.default.es300"]["status"] == "pass", res.stdout
+
+
+@pytest.mark.parametrize("case", ["mrt", "depth"])
+def test_an_output_the_run_does_not_judge_is_said_in_the_row_never_a_silent_pass(browser_ok: None, gl_ok: None,
+                                                                                 tmp_path: Path, case: str) -> None:
+    f, png = _smooth(tmp_path, MRT.replace("BUG", "0.5") if case == "mrt" else DEPTH)
+    out = tmp_path / "run"
+    # The browser runtimes draw SV_Target0 only; no runtime here reads depth back.
+    runtime = "webgl2" if case == "mrt" else "gl"
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--target", "es300-naga",
+                "--runtime", runtime, "--input", f"Src={png}", "--out", str(out))
     recs = json.loads((out / "results.json").read_text())["records"]
     what = "SV_Target1" if case == "mrt" else "SV_Depth"
     assert recs and all(r["status"] == "pass" and what in " ".join(r["not_judged"]) for r in recs), recs
     assert all(what in r["note"] and "not judged" in r["note"] for r in recs), recs
-    assert res.stdout.count("(note: judged on SV_Target0 only") == len(recs), res.stdout
+    assert res.stdout.count("(note: not judged: ") == len(recs), res.stdout
     assert "not judged" in (out / "junit.xml").read_text()
 
 

@@ -48,6 +48,9 @@ class Drawable:
     vertex_inputs: list[tuple[str, int | None, str, int]] = dataclasses.field(default_factory=list)
     # What it writes that the run does not judge: colour outputs past SV_Target0, SV_Depth.
     not_judged: list[str] = dataclasses.field(default_factory=list)
+    # The colour output (SV_Target<output>) this row reads back, of the `outputs` drawn.
+    output: int = 0
+    outputs: int = 1
 
     @property
     def glsl(self) -> bool:
@@ -292,26 +295,43 @@ def load(build: Path, only_runtimes: list[str] | None = None, allow_empty: bool 
                     "shader": st["shader"], "variant": st["variant"], "target": st["target"], "reason": str(e)}
                 continue
             prog = dataclasses.replace(prog, contract=browser_contract(st, prog, samplers))
-            base = f"{st['shader']}.{st['variant']}.{st['target']}"
-            kinds = _kinds(st, target.language)
-            for r in runtimes.for_language(target.language):
-                if only_runtimes and r not in only_runtimes:
-                    continue
-                found.append(Drawable(base if r == target.runtime else f"{base}@{r}", st["shader"], st["variant"],
-                                      st["target"], r, prog, pairs, samplers, st.get("precision_policy", "highp"), file,
-                                      list(st.get("incompatibilities", [])), kinds, list(st["inputs"]),
-                                      st.get("lowered_precision"), st.get("sha256"), vfile, vins,
-                                      unjudged_outputs(st)))
+            found += [dataclasses.replace(d, pairs=pairs, samplers=samplers, vertex_file=vfile, vertex_inputs=vins)
+                      for d in _on_runtimes(st, target, prog, file, only_runtimes)]
     if not found and not allow_empty and not refused:
         raise LutaoError(f"{build}: no fragment program of a `lutao build --shader/--src` build in it")
     return found
 
 
-def unjudged_outputs(st: dict) -> list[str]:
-    """What a manifest stage writes beyond colour output 0, which is all a runtime here draws and
-    reads back: SV_Target1 and above, and SV_Depth (a depth attachment is given, never read)."""
+def _on_runtimes(st: dict, target: targets.Target, prog: Program, file: Path,
+                 only_runtimes: list[str] | None) -> list[Drawable]:
+    """The program on each runtime of its language. gl and wgpu draw every colour output into an
+    attachment of its own, each read back as a row (`shader.variant:SV_TargetN.target`) judged with
+    the other targets' same output; the browser runtimes draw SV_Target0 only, the rest not judged."""
+    from .. import runtimes
+    out = []
+    locs = sorted({o["location"] for o in st.get("outputs", []) if o.get("location") is not None}) or [0]
+    base = f"{st['shader']}.{st['variant']}.{st['target']}"
+    for r in runtimes.for_language(target.language):
+        if only_runtimes and r not in only_runtimes:
+            continue
+        browser = runtimes.get(r).browser
+        for loc in ([0] if browser else locs):
+            v = st["variant"] if loc == 0 else f"{st['variant']}:SV_Target{loc}"
+            key = base if loc == 0 else f"{st['shader']}.{v}.{st['target']}"
+            out.append(Drawable(key if r == target.runtime else f"{key}@{r}", st["shader"], v, st["target"], r, prog,
+                                [], [], st.get("precision_policy", "highp"), file, list(st.get("incompatibilities", [])),
+                                _kinds(st, target.language), list(st["inputs"]), st.get("lowered_precision"),
+                                st.get("sha256"), not_judged=unjudged_outputs(st, browser), output=loc,
+                                outputs=1 if browser else max(locs) + 1))
+    return out
+
+
+def unjudged_outputs(st: dict, browser: bool = True) -> list[str]:
+    """What a manifest stage writes that a runtime does not judge: SV_Target1 and above where it
+    draws colour output 0 only (the browser runtimes), and SV_Depth (a depth attachment is given,
+    never read)."""
     more = [f"SV_Target{o['location']} ({o['name']})" for o in st.get("outputs", [])
-            if o.get("location") not in (None, 0) and not o["name"].startswith("gl_FragData[0]")]
+            if browser and o.get("location") not in (None, 0)]
     return more + (["SV_Depth"] if st.get("writes_depth") else [])
 
 

@@ -100,6 +100,7 @@ def _pairs_by_texture(drawables: list[programs.Drawable]) -> dict[str, str]:
 
 
 def check_expect(expect: dict[str, Path], groups: list[str]) -> None:
+    groups = [g for g in groups if ":SV_Target" not in g]     # a golden image is SV_Target0's
     if "" in expect and len(groups) > 1:
         raise LutaoError(f"--expect IMAGE: the build has {len(groups)} shader variants ({', '.join(groups)}); "
                          "give --expect SHADER.VARIANT=IMAGE for each")
@@ -232,7 +233,7 @@ def draw_all(s: Setup) -> Drawn:
         rec = out.records[key] = {"key": key, "shader": d.shader, "variant": d.variant, "target": d.target,
                                   "runtime": d.runtime, "file": str(d.file), "precision": precision_of(d, d in s.fp16),
                                   "checks": {}} | ({"vertex_file": str(d.vertex_file)} if d.vertex_file else {}) \
-            | ({"not_judged": d.not_judged} if d.not_judged else {})
+            | ({"not_judged": d.not_judged} if d.not_judged else {}) | ({"output": f"SV_Target{d.output}"} if d.output else {})
         # Read from the text, not the image: every driver here ignores mediump, so a demoted
         # accumulator draws the same picture (issue 30). One verdict per file, on every runtime.
         if d.file not in static:
@@ -242,7 +243,8 @@ def draw_all(s: Setup) -> Drawn:
             rec.update(status="unsupported", reason=why)
             continue
         try:
-            di = inputs.draw_inputs(d, s.given, s.images, paired, s.mesh)
+            di = dataclasses.replace(inputs.draw_inputs(d, s.given, s.images, paired, s.mesh), outputs=d.outputs,
+                                     output=d.output)
             prog = programs.with_samplers(d, s.given.samplers, inputs.DEFAULT_SAMPLER)
             img = _draw(d.runtime, prog, di)
             shifts = [(k / (256 * di.width), k / (256 * di.height)) for k in (1.0, -1.0)]
@@ -254,7 +256,8 @@ def draw_all(s: Setup) -> Drawn:
                 out.shifted[key] = [_draw(d.runtime, dataclasses.replace(programs.jittered(d, sh),
                                                                          contract=prog.contract), di) for sh in shifts]
             # Once more with every texture black: an image that does not change did not read them.
-            black = _draw(d.runtime, prog, inputs.blackened(di)) if di.textures else None
+            # (SV_Target0's: a further output may not read them, a G-buffer's normal say.)
+            black = _draw(d.runtime, prog, inputs.blackened(di)) if di.textures and not d.output else None
             rec["renderer"] = out.renderers.setdefault(d.runtime, _renderer(d.runtime))
         except RendererUnavailable as e:
             rec.update(status="skipped", reason=str(e))
@@ -350,6 +353,8 @@ def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray],
                    wanted: dict[tuple[str, str], np.ndarray] | None = None) -> None:
     """The checks against what the user gave: a golden image (--expect), a NumPy model (--model)."""
     b = s.bars
+    if ":SV_Target" in g:
+        return      # a golden image and a model are SV_Target0's: SV_Target1 and above are judged differentially
     golden = s.expect.get("", s.expect.get(g))
     if golden is not None:
         gi, c = s.goldens["" if "" in s.expect else g]     # an RGB file (the run's own PNGs) is judged on RGB
@@ -408,8 +413,8 @@ def status(rec: dict) -> None:
     if rec["status"] not in ("pass", "warn", "unjudged"):
         return
     # Never a silent pass: what a planted bug could hide in is said in the row.
-    notes = [("judged on SV_Target0 only: " + ", ".join(rec["not_judged"]) + " not judged (the runtimes here "
-              "draw and read back colour output 0); check them in your engine or write them to SV_Target0")
+    notes = [("not judged: " + ", ".join(rec["not_judged"]) + " (no runtime here reads depth back; the browser "
+              "runtimes draw SV_Target0 only, gl and wgpu every colour output); check them in your engine")
              ] if rec.get("not_judged") else []
     if (t := rec.get("one_translator")) and rec["status"] != "unjudged":
         notes.append(f"judged only against programs that {t} wrote too (no other translator's program was "

@@ -54,6 +54,9 @@ class DrawInputs:
     samplers: dict[str, tuple[str, str]] = field(default_factory=dict)
     # A vertex + fragment pair's mesh; None: lutao's full-screen quad into its own vertex stage.
     attributes: list[Attribute] | None = None
+    # Colour attachments to draw into (a program's SV_Target0..N-1) and the one read back.
+    outputs: int = 1
+    output: int = 0
 
 
 @dataclass

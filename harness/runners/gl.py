@@ -118,7 +118,9 @@ class GLRun:
                         gu.write(data[: gu.array_length * gu.dimension].tobytes())
                     else:
                         gu.value = inputs.uniforms[u.member]
-        self.fbo = ctx.framebuffer(color_attachments=[ctx.texture((inputs.width, inputs.height), 4, dtype="f4")])
+        self.fbo = ctx.framebuffer(color_attachments=[ctx.texture((inputs.width, inputs.height), 4, dtype="f4")
+                                                      for _ in range(inputs.outputs)])
+        self.output = inputs.output
         self.size = (inputs.width, inputs.height)
 
     def draw(self) -> None:
@@ -148,11 +150,12 @@ class GLRun:
         return wall, q.elapsed / 1e6
 
     def read(self) -> np.ndarray:
-        data = self.fbo.read(components=4, dtype="f4")
+        data = self.fbo.read(components=4, dtype="f4", attachment=self.output)
         return np.frombuffer(data, dtype=np.float32).reshape(self.size[1], self.size[0], 4).copy()
 
     def release(self) -> None:
-        for obj in (self.vao, *self.vbos, self.prog, self.fbo, *(t for t, _ in self.textures), *(u for u, _ in self.ubos)):
+        for obj in (self.vao, *self.vbos, self.prog, *self.fbo.color_attachments, self.fbo, *(t for t, _ in self.textures),
+                    *(u for u, _ in self.ubos)):
             obj.release()
 
 

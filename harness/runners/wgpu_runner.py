@@ -64,8 +64,11 @@ class WgpuRun:
         except wgpu.GPUError as e:
             raise CompileError(f"{program.frag.file}: wgpu rejected the shader: {e}") from None
         self.size = (inputs.width, inputs.height)
-        self.target = dev.create_texture(size=(*self.size, 1), format="rgba32float",
-                                         usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+        # One attachment per colour output (SV_Target0..N-1); the one asked for is read back.
+        self.targets = [dev.create_texture(size=(*self.size, 1), format="rgba32float",
+                                           usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+                        for _ in range(inputs.outputs)]
+        self.target = self.targets[inputs.output]
         layouts = self._vertex_buffers(program, inputs)
         # A program that writes SV_Depth (WGSL frag_depth) is a pipeline only with a depth attachment;
         # its depth is not judged (the colour is), so it is written and dropped.
@@ -80,7 +83,7 @@ class WgpuRun:
                 layout="auto",
                 vertex={"module": vs, "entry_point": program.vert.meta.get("entry", "main"), "buffers": layouts},
                 fragment={"module": fs, "entry_point": program.frag.meta.get("entry", "main"),
-                          "targets": [{"format": "rgba32float"}]},
+                          "targets": [{"format": "rgba32float"}] * len(self.targets)},
                 primitive={"topology": "triangle-list"})
         except wgpu.GPUError as e:
             # A pair whose stages do not fit (a varying the vertex stage does not write): the
@@ -187,8 +190,8 @@ class WgpuRun:
         if timestamps:
             kw["timestamp_writes"] = {"query_set": self._qs, "beginning_of_pass_write_index": 0,
                                       "end_of_pass_write_index": 1}
-        rp = enc.begin_render_pass(color_attachments=[{"view": self.target.create_view(), "load_op": "clear",
-                                                       "store_op": "store", "clear_value": (0, 0, 0, 0)}], **kw)
+        rp = enc.begin_render_pass(color_attachments=[{"view": t.create_view(), "load_op": "clear", "store_op": "store",
+                                                       "clear_value": (0, 0, 0, 0)} for t in self.targets], **kw)
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind_group)
         for slot, vbo in enumerate(self.vbos):
@@ -231,7 +234,8 @@ class WgpuRun:
         return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4).copy()
 
     def release(self) -> None:
-        self.target.destroy()
+        for t in self.targets:
+            t.destroy()
 
 
 def render(program: Program, inputs: DrawInputs) -> np.ndarray:
