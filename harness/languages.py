@@ -376,7 +376,7 @@ FEATURES: dict[str, Feature] = {
     "float2x2 matrices in a cbuffer": Feature(
         "a float2x2 in a cbuffer, each row in a 16-byte register", _square_2x2_in_cbuffer),
     "float and float2 arrays of a cbuffer read whole": Feature(
-        "a cbuffer's float or float2 array copied or passed whole (`float w[4] = Weights;`)", _narrow_arrays_read_whole),
+        "`float w[4] = Weights;`, or the array passed to a function", _narrow_arrays_read_whole),
     "arrays of arrays in a cbuffer": Feature("a multi-dimensional array such as `float4 a[2][3]` in a cbuffer",
                                              lambda t: _arrays_of_arrays(t, in_block=True)),
     "arrays of textures, samplers or buffers": Feature(
@@ -462,9 +462,8 @@ LIMITS: tuple[Limit, ...] = (
           "its SPIR-V reader takes a 2x2 matrix only at its packed column stride, 8 bytes, where HLSL's cbuffer has 16",
           "store the matrix as a float4 (m00, m01, m10, m11) and build the float2x2 from it"),
     Limit("naga", frozenset({"wgsl"}), "float and float2 arrays of a cbuffer read whole",
-          "WGSL's float and 2-vector arrays stride 4 and 8 bytes where a uniform array strides 16; lutao reads each "
-          "element of such an array through a float4 (as Tint does), which an array read whole cannot be",
-          "read its elements one by one (`Weights[i]`), or declare it float4[]"),
+          "WGSL's float and float2 arrays stride 4 and 8 bytes, a uniform one 16; lutao reads each element through "
+          "a float4, which a whole array cannot be", "read it element by element, or declare it float4[]"),
     Limit("naga", _ALL_LANGUAGES, "arrays of arrays in a cbuffer",
           "the inner array loses HLSL's 16-byte stride on the way (lutao's re-layout for naga), so naga's validator refuses it",
           "declare a one-dimensional array and index it `i * N + j`"),

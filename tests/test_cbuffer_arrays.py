@@ -77,7 +77,7 @@ def test_the_same_named_values_give_the_golden_image_on_every_target(run: Path, 
 @pytest.mark.parametrize(("hlsl", "words"), [
     ("cbuffer P { float W[4]; };\nfloat S(float w[4]) { return w[0] + w[3]; }\n"
      "float4 PSMain(float2 uv : TEXCOORD0) : SV_Target { float w[4] = W; return float4(S(w), uv, 1); }\n",
-     "read its elements one by one (`Weights[i]`), or declare it float4[]"),
+     "read it element by element, or declare it float4[]"),
     ("cbuffer P { float2x2 M; };\nfloat4 PSMain(float2 uv : TEXCOORD0) : SV_Target { return float4(mul(M, uv), 0, 1); }\n",
      "store the matrix as a float4 (m00, m01, m10, m11)"),
 ])
