@@ -226,6 +226,31 @@ def test_every_colour_output_is_drawn_and_judged_on_gl_and_wgpu_a_planted_bug_fa
     assert recs["grade.default.es300"]["status"] == "pass", res.stdout
 
 
+def test_a_bug_in_every_naga_sv_target1_fails_with_a_golden_for_sv_target0(gl_ok: None, wgpu_ok: None,
+                                                                          tmp_path: Path) -> None:
+    """The second trial: an --expect for SV_Target0 dropped the translator-wide rule for SV_Target1,
+    so one bug in all three naga programs passed them and failed SPIRV-Cross's right es300."""
+    from harness.conformance.inputs import read_image
+    f, png = _smooth(tmp_path, MRT.replace("BUG", "0.5"))
+    out, args = tmp_path / "run", ["--runtime", "gl", "--runtime", "wgpu", "--input", f"Src={png}"]
+    res = lutao("matrix", "--shader", str(f), "--entry", "PSMain", "--target", "es300", "--target", "es300-naga",
+                "--target", "wgsl", "--target", "wgsl-unroll", *args, "--out", str(out))
+    assert res.returncode == 0, res.stdout + res.stderr
+    golden = tmp_path / "albedo.exr"
+    rec = next(r for r in json.loads((out / "results.json").read_text())["records"] if r["key"] == "grade.default.es300")
+    assert oiio.ImageBuf(read_image(Path(rec["images"]["exr"]))[0][::-1].astype(np.float32)).write(str(golden))
+    for prog in [*(out / "build" / "glsl_es").glob("*es300-naga.frag"), *(out / "build" / "wgsl").glob("*.wgsl")]:
+        text = prog.read_text()
+        assert text.count("0.5f, 1f)") + text.count("0.5, 1.0)") == 1, prog
+        prog.write_text(text.replace("0.5f, 1f)", "0.55f, 1f)").replace("0.5, 1.0)", "0.55, 1.0)"))
+    res = lutao("matrix", "--programs", str(out / "build"), *args, "--expect", str(golden), "--out", str(tmp_path / "bug"))
+    recs = {r["key"]: r for r in json.loads((tmp_path / "bug" / "results.json").read_text())["records"]}
+    assert res.returncode == 1, res.stdout
+    for t in ("es300-naga", "wgsl", "wgsl-unroll"):
+        assert recs[f"grade.default:SV_Target1.{t}"]["status"] == "fail", (t, res.stdout)
+        assert recs[f"grade.default.{t}"]["status"] == "pass", (t, res.stdout)
+
+
 @pytest.mark.parametrize("case", ["mrt", "depth"])
 def test_an_output_the_run_does_not_judge_is_said_in_the_row_never_a_silent_pass(browser_ok: None, gl_ok: None,
                                                                                  tmp_path: Path, case: str) -> None:

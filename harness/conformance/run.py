@@ -312,7 +312,8 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
         recs[k]["checks"]["differential"] = r
     split = judge.translator_split({k: recs[k]["checks"]["differential"]["verdict"] for k in high},
                                    {k: targets.get(recs[k]["target"]).translator for k in high})
-    given = s.expect.get("", s.expect.get(g)) is not None or bool(s.model)
+    # A golden image and a model are SV_Target0's (_against_given): they decide nothing of SV_Target1.
+    given = ":SV_Target" not in g and (s.expect.get("", s.expect.get(g)) is not None or bool(s.model))
     if split and not given:
         for k in high:
             if targets.get(recs[k]["target"]).translator == split[1]:
