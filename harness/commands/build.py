@@ -25,7 +25,11 @@ def cmd_build_single(a: argparse.Namespace) -> int:
     front.check_entry(Path(a.shader), "main" if a.entry is None else a.entry)
     res = builder.build_package(shaders, out, a.keep_going, use_cache=not a.no_cache, jobs=a.jobs)
     built = sorted(r["target"] for r in res.stages.values())
-    print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built) or 'no target'} into {out}")
+    if not built:
+        # --keep-going with every target refused: nothing to say it built or to check on the drivers.
+        print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for no target", file=sys.stderr)
+        return _failed(res.failures)
+    print(f"built {Path(a.shader).name} ({a.entry or 'main'}, {a.stage}) for {', '.join(built)} into {out}")
     return _checked(res, out)
 
 

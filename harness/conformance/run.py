@@ -414,8 +414,12 @@ def status(rec: dict) -> None:
     if rec["status"] not in ("pass", "warn", "unjudged"):
         return
     # Never a silent pass: what a planted bug could hide in is said in the row.
-    notes = [("not judged: " + ", ".join(rec["not_judged"]) + " (no runtime here reads depth back; the browser "
-              "runtimes draw SV_Target0 only, gl and wgpu every colour output); check them in your engine")
+    why = []
+    if any("SV_Depth" in n for n in rec.get("not_judged", [])):
+        why.append("no runtime here reads depth back")
+    if any("SV_Target" in n for n in rec.get("not_judged", [])):
+        why.append("the browser runtimes draw SV_Target0 only, gl and wgpu every colour output")
+    notes = [f"not judged: {', '.join(rec['not_judged'])} ({'; '.join(why)}); check them in your engine"
              ] if rec.get("not_judged") else []
     if (t := rec.get("one_translator")) and rec["status"] != "unjudged":
         notes.append(f"judged only against programs that {t} wrote too (no other translator's program was "
