@@ -386,3 +386,17 @@ def test_the_messages_for_a_missing_matrix_and_a_texture2d_of_two_images_say_wha
                 "--uniform", "Offset=0,0", "--uniform", "Steps=1", "--uniform", f"World={','.join(['1'] * 16)}",
                 "--uniform", f"W={','.join(['1'] * 12)}")
     assert res.returncode == 2 and res.stderr.rstrip().endswith("is a Texture2D: give one image"), res.stderr
+
+
+def test_an_image_constant_as_its_user_sees_it_is_degenerate() -> None:
+    """The second trial: an edge detect of a linear ramp gave half-float rounding alone (3.5e-4)
+    and passed the exact-constant test. Under an 8-bit step on every channel it is constant."""
+    from harness.conformance import judge
+    rng = np.random.default_rng(3)
+    near = (0.5 + rng.uniform(-1.75e-4, 1.75e-4, (16, 16, 4))).astype(np.float32)
+    said = judge.degenerate(near, None, [])
+    assert said is not None and said["verdict"] == "fail" and "within an 8-bit step" in said["reason"], said
+    varies = near.copy()
+    varies[0, 0, 1] += 2.0 / 255.0                         # one channel of one pixel moves two steps
+    assert judge.degenerate(varies, None, []) is None
+    assert "every pixel is (0.5" in judge.degenerate(np.full((4, 4, 4), 0.5, np.float32), None, [])["reason"]

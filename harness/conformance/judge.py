@@ -114,11 +114,14 @@ def degenerate(img: np.ndarray, black: np.ndarray | None, textures: list[str]) -
     the same value at every pixel (blank, or the inputs do not exercise the program), or the same
     image when every texture is black (it does not read them: an unbound or mistyped texture samples
     black on every target alike, which a differential judges equal). None when it is neither."""
-    flat = img.reshape(-1, img.shape[2])
-    if (flat == flat[0]).all():
-        return {"verdict": "fail", "reason": "every pixel is (" + ", ".join(f"{v:.4g}" for v in flat[0]) + "): a constant "
-                "image cannot show a bug; give inputs the program's output varies with (a textured image, other "
-                "uniforms), or judge a constant program with --expect"}
+    flat = img.reshape(-1, img.shape[2]).astype(np.float64)
+    # Constant as its user sees it: no channel moves by an 8-bit step (a half-float image's rounding
+    # alone moved an edge detect of a linear ramp by 3.5e-4, past an exact test).
+    if (np.ptp(flat, axis=0) < 1.0 / 255.0).all():
+        exact = (flat == flat[0]).all()
+        return {"verdict": "fail", "reason": ("every pixel is (" if exact else "every pixel is within an 8-bit step of (")
+                + ", ".join(f"{v:.4g}" for v in flat[0]) + "): a constant image cannot show a bug; give inputs the "
+                "program's output varies with (a textured image, other uniforms), or judge a constant program with --expect"}
     if textures and black is not None and np.array_equal(img, black.astype(img.dtype)):
         return {"verdict": "fail", "reason": f"the image is the same with every texture black ({', '.join(textures)}): "
                 "the program does not read its textures at these inputs, or samples one that is not bound"}
