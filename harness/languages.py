@@ -265,9 +265,16 @@ def _non_square(text: str, uniform_only: bool = False) -> bool:
             and vec.get(rest.split()[0]) not in (None, int(rest.split()[1]))}
     if not uniform_only:
         return bool(mats)
-    strided = {(s, n) for s, n in re.findall(rf"OpMemberDecorate ({_ID}) (\d+) MatrixStride", text)}
-    return any(defs.get(s, ("", ""))[0] == "OpTypeStruct" and int(n) < len(defs[s][1].split())
-               and _unarray(defs, defs[s][1].split()[int(n)]) in mats for s, n in strided)
+    return any(m in mats for m, _ in _strided_matrices(text, defs))
+
+
+def _strided_matrices(text: str, defs: dict[str, tuple[str, str]]) -> list[tuple[str, int]]:
+    """(matrix type, MatrixStride) of each struct member with a MatrixStride (a cbuffer's matrix)."""
+    out = []
+    for st, n, stride in re.findall(rf"OpMemberDecorate ({_ID}) (\d+) MatrixStride (\d+)", text):
+        if defs.get(st, ("", ""))[0] == "OpTypeStruct" and int(n) < len(defs[st][1].split()):
+            out.append((_unarray(defs, defs[st][1].split()[int(n)]), int(stride)))
+    return out
 
 
 def _unarray(defs: dict[str, tuple[str, str]], tid: str) -> str:
@@ -333,10 +340,7 @@ def _square_2x2_in_cbuffer(text: str) -> bool:
     vec2 = {i for i, (op, rest) in defs.items() if op == "OpTypeVector" and rest.split()[1] == "2"}
     mats = {i for i, (op, rest) in defs.items() if op == "OpTypeMatrix" and rest.split()[0] in vec2
             and rest.split()[1] == "2"}
-    strided = re.findall(rf"OpMemberDecorate ({_ID}) (\d+) MatrixStride (\d+)", text)
-    return any(defs.get(st, ("", ""))[0] == "OpTypeStruct" and int(n) < len(defs[st][1].split())
-               and _unarray(defs, defs[st][1].split()[int(n)]) in mats and int(stride) != 8
-               for st, n, stride in strided)
+    return any(m in mats and stride != 8 for m, stride in _strided_matrices(text, defs))
 
 
 def _narrow_arrays_read_whole(text: str) -> bool:

@@ -430,12 +430,17 @@ class _Unsupported(Exception):
     pass
 
 
+def uniform_blocks(text: str) -> dict[str, str]:
+    """Each Block-decorated struct of the Uniform storage class (a cbuffer) -> its pointer type."""
+    ptrs = {b: p for p, b in re.findall(r"^\s*(%[\w.\-]+) = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M)}
+    return {b: ptrs[b] for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M) if b in ptrs}
+
+
 def relayout_uniform_blocks(text: str) -> str:
     """Every Uniform block whose HLSL offsets WGSL cannot express, with its members at WGSL's offsets
     (nested structs and array strides too)."""
     lay = _Layout(text)
-    uniform_types = set(re.findall(r"= OpTypePointer Uniform (%[\w.\-]+)$", text, re.M))
-    blocks = [b for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M) if b in uniform_types]
+    blocks = list(uniform_blocks(text))
     todo: list[str] = []
     for b in blocks:
         try:
@@ -473,11 +478,9 @@ def widen_uniform_arrays(text: str) -> str:
     otherwise (whole, or through a pointer it passes on) is left for naga to refuse."""
     types = _type_ids(text)
     consts = dict(re.findall(r"^\s*(%[\w.\-]+) = OpConstant %[\w.\-]+ (\d+)$", text, re.M))
-    uniform = dict(re.findall(r"^\s*(%[\w.\-]+) = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M))
     out = text
-    for n, block in enumerate(b for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M)
-                              if b in uniform.values()):
-        widened = _widen_block(out, types, consts, uniform, block, n)
+    for n, (block, ptr) in enumerate(uniform_blocks(text).items()):
+        widened = _widen_block(out, types, consts, block, ptr, n)
         if widened is None:
             return text
         out = widened
@@ -487,9 +490,7 @@ def widen_uniform_arrays(text: str) -> str:
 def unwidenable(text: str) -> bool:
     """Whether a module has a uniform float or 2-vector array that widen_uniform_arrays cannot widen."""
     types = _type_ids(text)
-    uniform = set(re.findall(r"^\s*%[\w.\-]+ = OpTypePointer Uniform (%[\w.\-]+)$", text, re.M))
-    blocks = [b for b in re.findall(r"OpDecorate (%[\w.\-]+) Block$", text, re.M) if b in uniform]
-    return any(_narrow_arrays(types, b) for b in blocks) and widen_uniform_arrays(text) == text
+    return any(_narrow_arrays(types, b) for b in uniform_blocks(text)) and widen_uniform_arrays(text) == text
 
 
 def _narrow_arrays(types: dict[str, str], block: str) -> dict[int, tuple[str, str, int, str]]:
@@ -508,12 +509,11 @@ def _narrow_arrays(types: dict[str, str], block: str) -> dict[int, tuple[str, st
     return found
 
 
-def _widen_block(text: str, types: dict[str, str], consts: dict[str, str], uniform: dict[str, str], block: str,
+def _widen_block(text: str, types: dict[str, str], consts: dict[str, str], block: str, ptr: str,
                  n: int) -> str | None:
     narrow = _narrow_arrays(types, block)
     if not narrow:
         return text
-    ptr = next(p for p, t in uniform.items() if t == block)
     var = re.search(rf"^\s*(%[\w.\-]+) = OpVariable {re.escape(ptr)} Uniform$", text, re.M)
     if var is None:
         return text
