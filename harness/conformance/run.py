@@ -100,7 +100,7 @@ def _pairs_by_texture(drawables: list[programs.Drawable]) -> dict[str, str]:
 
 
 def check_expect(expect: dict[str, Path], groups: list[str]) -> None:
-    groups = [g for g in groups if ":SV_Target" not in g]     # a golden image is SV_Target0's
+    groups = [g for g in groups if not extra_output(g)]     # a golden image is SV_Target0's
     if "" in expect and len(groups) > 1:
         raise LutaoError(f"--expect IMAGE: the build has {len(groups)} shader variants ({', '.join(groups)}); "
                          "give --expect SHADER.VARIANT=IMAGE for each")
@@ -280,6 +280,12 @@ def draw_all(s: Setup) -> Drawn:
     return out
 
 
+def extra_output(group: str) -> bool:
+    """Whether a group is SV_Target1 or above (shader.variant:SV_TargetN), which a golden image or a
+    model, both SV_Target0's, does not judge."""
+    return ":SV_Target" in group
+
+
 def judge_group(s: Setup, d: Drawn, g: str) -> None:
     """Every check of one shader variant's images; like is judged with like: the targets that
     compute at highp against each other, those that lower precision (mediump written out, binary16
@@ -313,7 +319,7 @@ def judge_group(s: Setup, d: Drawn, g: str) -> None:
     split = judge.translator_split({k: recs[k]["checks"]["differential"]["verdict"] for k in high},
                                    {k: targets.get(recs[k]["target"]).translator for k in high})
     # A golden image and a model are SV_Target0's (_against_given): they decide nothing of SV_Target1.
-    given = ":SV_Target" not in g and (s.expect.get("", s.expect.get(g)) is not None or bool(s.model))
+    given = not extra_output(g) and (s.expect.get("", s.expect.get(g)) is not None or bool(s.model))
     if split and not given:
         for k in high:
             if targets.get(recs[k]["target"]).translator == split[1]:
@@ -354,7 +360,7 @@ def _against_given(s: Setup, recs: dict[str, dict], mine: dict[str, np.ndarray],
                    wanted: dict[tuple[str, str], np.ndarray] | None = None) -> None:
     """The checks against what the user gave: a golden image (--expect), a NumPy model (--model)."""
     b = s.bars
-    if ":SV_Target" in g:
+    if extra_output(g):
         return      # a golden image and a model are SV_Target0's: SV_Target1 and above are judged differentially
     golden = s.expect.get("", s.expect.get(g))
     if golden is not None:
